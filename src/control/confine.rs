@@ -1,0 +1,185 @@
+//! Approximation-free confinement laws (paper eq. 10; DESIGN §2.2-2.3).
+//!
+//! All laws are written in the `beta` form `-(k/rho) beta(xi) e`, with `beta(xi) = zeta(xi)/xi`,
+//! so `e = 0` needs no special case (Lemma 2's continuity). A sample at `xi >= 1` is reported
+//! as lost, never clamped.
+
+use nalgebra::Vector2;
+
+/// `zeta(xi) = ln((1 + xi)/(1 - xi))`, the log barrier on `[0, 1)`.
+pub fn zeta(xi: f64) -> f64 {
+    2.0 * xi.atanh()
+}
+
+/// `beta(xi) = zeta(xi)/xi`, smooth and even, `beta(0) = 2`.
+pub fn beta(xi: f64) -> f64 {
+    if xi.abs() < 1e-4 {
+        let x2 = xi * xi;
+        2.0 + x2 * (2.0 / 3.0 + x2 * 2.0 / 5.0)
+    } else {
+        zeta(xi) / xi
+    }
+}
+
+/// The barrier reached or passed 1: the law is undefined here.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lost {
+    /// The normalised error at the sample.
+    pub xi: f64,
+}
+
+/// `-(k / rho) beta(|e|/rho) e`, or [`Lost`] when `|e| >= rho`.
+pub fn log_barrier(gain: f64, rho: f64, e: Vector2<f64>) -> Result<(Vector2<f64>, f64), Lost> {
+    let xi = e.norm() / rho;
+    if !(xi < 1.0) {
+        return Err(Lost { xi });
+    }
+    Ok((-(gain / rho) * beta(xi) * e, xi))
+}
+
+/// First-order law (eq. 10): `u = -k zeta(xi) e/|e|`, `k`'s sign that of `g + g^T`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FirstOrder {
+    /// `k`.
+    pub gain: f64,
+    /// `r_c`.
+    pub zone_radius: f64,
+}
+
+impl FirstOrder {
+    /// `u` for `e = x - c`, with `xi`.
+    pub fn input(&self, e: Vector2<f64>) -> Result<(Vector2<f64>, f64), Lost> {
+        log_barrier(self.gain, self.zone_radius, e)
+    }
+}
+
+/// Second-order cascade (DESIGN §2.3): position barrier to a velocity reference, velocity
+/// barrier in a shrinking funnel to a force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cascade {
+    /// `k1`.
+    pub k1: f64,
+    /// `k2`.
+    pub k2: f64,
+    /// `r_c`.
+    pub zone_radius: f64,
+    /// `rho0`.
+    pub rho0: f64,
+    /// `rho_inf`.
+    pub rho_inf: f64,
+    /// `l`.
+    pub decay: f64,
+}
+
+/// The cascade's output at one sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CascadeOutput {
+    /// Commanded force `F`.
+    pub force: Vector2<f64>,
+    /// Velocity reference `v_d`.
+    pub velocity_reference: Vector2<f64>,
+    /// `xi1`.
+    pub xi1: f64,
+    /// `xi2`.
+    pub xi2: f64,
+}
+
+impl Cascade {
+    /// `rho(t) = (rho0 - rho_inf) exp(-l t) + rho_inf`.
+    pub fn funnel(&self, t: f64) -> f64 {
+        (self.rho0 - self.rho_inf) * (-self.decay * t).exp() + self.rho_inf
+    }
+
+    /// The force for `e1 = x - c` and velocity `v` at time `t`; `Err` carries both xis.
+    pub fn force(&self, t: f64, e1: Vector2<f64>, v: Vector2<f64>) -> Result<CascadeOutput, (f64, f64)> {
+        let (vd, xi1) = log_barrier(self.k1, self.zone_radius, e1).map_err(|l| (l.xi, f64::NAN))?;
+        let rho = self.funnel(t);
+        let (force, xi2) = log_barrier(self.k2, rho, v - vd).map_err(|l| (xi1, l.xi))?;
+        Ok(CascadeOutput {
+            force,
+            velocity_reference: vd,
+            xi1,
+            xi2,
+        })
+    }
+}
+
+/// Angular-rate barrier `tau = -k zeta(|w|/w_max) sign(w)`: keeps `|w| < w_max`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngularBarrier {
+    /// Torque scale.
+    pub gain: f64,
+    /// `w_max`.
+    pub rate_limit: f64,
+}
+
+impl AngularBarrier {
+    /// Torque and `|w|/w_max`, or [`Lost`].
+    pub fn torque(&self, w: f64) -> Result<(f64, f64), Lost> {
+        let xi = w.abs() / self.rate_limit;
+        if !(xi < 1.0) {
+            return Err(Lost { xi });
+        }
+        Ok((-(self.gain / self.rate_limit) * beta(xi) * w, xi))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lemma 2: u is continuous at e = 0 (u -> 0 as e -> 0, from every direction).
+    #[test]
+    fn first_order_law_is_continuous_at_zero() {
+        let law = FirstOrder { gain: 5.0, zone_radius: 0.5 };
+        assert_eq!(law.input(Vector2::zeros()).unwrap().0, Vector2::zeros());
+        let mut prev = f64::INFINITY;
+        for k in 1..12 {
+            let s = 10f64.powi(-k);
+            let xi = s / 0.5;
+            for a in 0..8 {
+                let th = a as f64 * 0.785;
+                let e = Vector2::new(th.cos(), th.sin()) * s;
+                let (u, got_xi) = law.input(e).unwrap();
+                assert!((got_xi - xi).abs() < 1e-15);
+                // |u| = k zeta(xi) = 2 k xi (1 + xi^2/3 + ...), pointing along -e.
+                let ratio = u.norm() / (2.0 * 5.0 * xi);
+                assert!(ratio >= 1.0 - 1e-12 && ratio - 1.0 <= xi * xi / 2.0 + 1e-12, "{ratio} at {s}");
+                assert!((u.normalize() + e.normalize()).norm() < 1e-9);
+            }
+            let here = law.input(Vector2::new(s, 0.0)).unwrap().0.norm();
+            assert!(here < prev);
+            prev = here;
+        }
+        assert!(prev < 1e-9);
+    }
+
+    #[test]
+    fn beta_series_matches_closed_form() {
+        for &x in &[1e-5, 9e-5, 1.1e-4, 0.01, 0.5, 0.99] {
+            let closed = zeta(x) / x;
+            assert!((beta(x) - closed).abs() < 1e-10 * closed, "{x}");
+        }
+        assert_eq!(beta(0.0), 2.0);
+    }
+
+    #[test]
+    fn barrier_at_one_is_lost_not_clamped() {
+        let law = FirstOrder { gain: 1.0, zone_radius: 1.0 };
+        assert_eq!(law.input(Vector2::new(1.0, 0.0)), Err(Lost { xi: 1.0 }));
+        assert!(law.input(Vector2::new(0.999, 0.0)).is_ok());
+        assert!(log_barrier(1.0, 1.0, Vector2::new(f64::NAN, 0.0)).is_err());
+    }
+
+    #[test]
+    fn law_direction_opposes_error() {
+        let law = FirstOrder { gain: -2.0, zone_radius: 0.5 };
+        let e = Vector2::new(0.01, -0.02);
+        // Negative k (g negative definite) pushes along e, as eq. 10 says.
+        assert!(law.input(e).unwrap().0.dot(&e) > 0.0);
+        let c = Cascade { k1: 2.0, k2: 20.0, zone_radius: 0.5, rho0: 1.0, rho_inf: 0.3, decay: 1.0 };
+        let out = c.force(0.0, e, Vector2::zeros()).unwrap();
+        assert!(out.velocity_reference.dot(&e) < 0.0);
+        assert!((c.funnel(0.0) - 1.0).abs() < 1e-15 && (c.funnel(1e3) - 0.3).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,103 @@
+//! The method, as math only: barriers, the CBF-QP, the virtual zone and the confinement laws.
+//!
+//! Nothing here reads the engine or the world's true shapes. The controller is given an
+//! [`Observation`] — time, measured position and velocity, and one ball per obstacle — and
+//! returns an [`Action`]. That wall is what makes the judge's verdict mean something.
+
+pub mod barrier;
+pub mod confine;
+pub mod qp;
+pub mod vcz;
+
+use nalgebra::Vector2;
+
+/// An obstacle as the controller knows it (Assumption 2.1): a ball containing its true shape
+/// grown by the body's own radius, with the center's velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct ObstacleBall {
+    /// `b_j(t)`.
+    pub center: Vector2<f64>,
+    /// `b_j'(t)`.
+    pub velocity: Vector2<f64>,
+    /// `r_j`, already grown by the body's bounding radius.
+    pub radius: f64,
+}
+
+/// Everything the controller may know at one sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// Time `t`.
+    pub t: f64,
+    /// Measured reference point `x`.
+    pub position: Vector2<f64>,
+    /// Measured velocity `v` (ignored by first-order laws).
+    pub velocity: Vector2<f64>,
+    /// Measured turn rate `w` (only a free-rotating body's angular barrier uses it).
+    pub spin: f64,
+    /// One ball per obstacle, in world order.
+    pub obstacles: &'a [ObstacleBall],
+}
+
+/// How the CBF-QP ended, in our own terms (clarabel's statuses mapped, none hidden).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum QpStatus {
+    /// Solved to tolerance.
+    #[default]
+    Solved,
+    /// Solved to clarabel's reduced tolerance; used, but counted.
+    Inaccurate,
+    /// The avoid constraints (which are never relaxed) admit no input: the fallback was used.
+    Infeasible,
+    /// The solver stopped without an answer (iterations, numerics): the fallback was used.
+    Failed,
+    /// No QP in this controller (baselines without one).
+    None,
+}
+
+impl QpStatus {
+    /// Whether this sample's `u_c` came from a fallback rather than the QP.
+    pub fn is_failure(self) -> bool {
+        matches!(self, QpStatus::Infeasible | QpStatus::Failed)
+    }
+
+    /// The name written to traces.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            QpStatus::Solved => "solved",
+            QpStatus::Inaccurate => "inaccurate",
+            QpStatus::Infeasible => "infeasible",
+            QpStatus::Failed => "failed",
+            QpStatus::None => "none",
+        }
+    }
+}
+
+/// What a controller outputs at one sample, plus what it wants recorded.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Action {
+    /// The plant input: `u` for a first-order plant, the commanded force `F` for a rigid body.
+    pub input: Vector2<f64>,
+    /// Commanded torque (free-rotating bodies), else 0.
+    pub torque: f64,
+    /// Zone center `c(t)` at this sample.
+    pub zone_center: Vector2<f64>,
+    /// Virtual input `u_c` (the zone's velocity over the coming step).
+    pub zone_velocity: Vector2<f64>,
+    /// `xi1 = |x - c| / r_c`.
+    pub xi1: f64,
+    /// `xi2 = |v - v_d| / rho` (0 for first-order laws).
+    pub xi2: f64,
+    /// Reach slack used by the QP.
+    pub slack: f64,
+    /// The QP's status.
+    pub qp_status: QpStatus,
+    /// A barrier reached 1 at this sample: the law is undefined, the run must stop.
+    pub confinement_lost: bool,
+}
+
+/// A feedback law over observations; one instance per run (it may keep state, e.g. `c`).
+pub trait Controller {
+    /// Computes the action at this sample and advances internal state over one step.
+    fn act(&mut self, obs: &Observation) -> Action;
+}

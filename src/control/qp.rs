@@ -1,0 +1,232 @@
+//! The CBF-QP (paper eq. 9) on clarabel, one reused solver per run.
+//!
+//! Variables `(u_c, s)`: `min 1/2 u^T H u + F^T u + 1/2 p s^2` subject to, for single-integrator
+//! virtual dynamics (`f_c = 0`, `g_c = I`),
+//! - avoid `j`: `dh_j/dc u + dh_j/dt + alpha_a h_j >= 0` (never relaxed),
+//! - reach: `dh_d/dc u + dh_d/dt + alpha_d h_d + s >= 0`, `s >= 0`,
+//! - optionally `|u_i| <= u_max`.
+//!
+//! In clarabel's form `A x + z = b, z >= 0` each row is `-(row) x <= rhs`. The constraint matrix
+//! keeps a fixed dense pattern so that `update_A` writes in place; rows are scaled to unit norm,
+//! which changes no feasible set but keeps the interior-point method well conditioned.
+
+use super::QpStatus;
+use super::barrier::Barrier;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverStatus,
+};
+use nalgebra::{Matrix2, Vector2};
+
+/// Errors of the QP layer: only construction can fail; solves report a [`QpStatus`].
+#[derive(Debug, thiserror::Error)]
+pub enum QpError {
+    /// Clarabel refused the problem data.
+    #[error("the CBF-QP could not be set up: {0}")]
+    Setup(String),
+}
+
+/// The QP's fixed parts for one run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QpConfig {
+    /// `H` (symmetric positive definite).
+    pub cost: Matrix2<f64>,
+    /// `p`, the slack's quadratic cost.
+    pub slack_penalty: f64,
+    /// Optional box on each component of `u_c`.
+    pub speed_limit: Option<f64>,
+}
+
+/// One affine constraint `coef . u + offset >= 0` on the QP's input.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Constraint {
+    /// Coefficient of `u`.
+    pub coef: Vector2<f64>,
+    /// Everything else.
+    pub offset: f64,
+}
+
+impl Constraint {
+    /// The CBF condition `dh/dc u + dh/dt + alpha h >= 0` for single-integrator virtual
+    /// dynamics (paper eq. 9 with `f_c = 0`, `g_c = I`).
+    pub fn cbf(h: &Barrier, alpha: f64) -> Constraint {
+        Constraint {
+            coef: h.gradient,
+            offset: h.time_derivative + alpha * h.value,
+        }
+    }
+
+    /// A constraint every input meets (for controllers without a reach barrier).
+    pub fn vacuous() -> Constraint {
+        Constraint {
+            coef: Vector2::zeros(),
+            offset: 1.0,
+        }
+    }
+}
+
+/// The solution of one sample's QP.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QpSolution {
+    /// `u_c` (from the QP, or the caller's fallback when the status is a failure).
+    pub input: Vector2<f64>,
+    /// Reach slack actually used: how far `u_c` falls short of the un-relaxed reach condition
+    /// (0 when the shortfall is within [`SLACK_TOLERANCE`], the solver's residue).
+    pub slack: f64,
+    /// How the solve ended.
+    pub status: QpStatus,
+}
+
+/// Relative size below which a reach shortfall is solver residue, not slack.
+pub const SLACK_TOLERANCE: f64 = 1e-6;
+
+/// A CBF-QP solver sized for a fixed number of obstacles, reused every sample.
+pub struct CbfQp {
+    solver: DefaultSolver<f64>,
+    config: QpConfig,
+    obstacles: usize,
+    rows: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    q: Vec<f64>,
+}
+
+impl CbfQp {
+    /// Builds the solver for `obstacles` avoid constraints.
+    pub fn new(obstacles: usize, config: QpConfig) -> Result<CbfQp, QpError> {
+        let rows = obstacles + 2 + if config.speed_limit.is_some() { 4 } else { 0 };
+        let h = config.cost;
+        let p = CscMatrix::new(
+            3,
+            3,
+            vec![0, 1, 3, 4],
+            vec![0, 0, 1, 2],
+            vec![h[(0, 0)], h[(0, 1)], h[(1, 1)], config.slack_penalty],
+        );
+        let rowval: Vec<usize> = (0..3).flat_map(|_| 0..rows).collect();
+        let colptr = vec![0, rows, 2 * rows, 3 * rows];
+        let mut qp = CbfQp {
+            solver: DefaultSolver::new(
+                &p,
+                &[0.0; 3],
+                &CscMatrix::new(rows, 3, colptr, rowval, vec![1.0; 3 * rows]),
+                &vec![1.0; rows],
+                &[NonnegativeConeT(rows)],
+                settings()?,
+            )
+            .map_err(|e| QpError::Setup(e.to_string()))?,
+            config,
+            obstacles,
+            rows,
+            a: vec![0.0; 3 * rows],
+            b: vec![0.0; rows],
+            q: vec![0.0; 3],
+        };
+        if !qp.solver.is_data_update_allowed() {
+            return Err(QpError::Setup("clarabel does not allow data updates".into()));
+        }
+        // Fixed rows: s >= 0 and the box.
+        qp.set_row(obstacles + 1, [0.0, 0.0, -1.0], 0.0);
+        if let Some(m) = config.speed_limit {
+            let base = obstacles + 2;
+            qp.set_row(base, [1.0, 0.0, 0.0], m);
+            qp.set_row(base + 1, [-1.0, 0.0, 0.0], m);
+            qp.set_row(base + 2, [0.0, 1.0, 0.0], m);
+            qp.set_row(base + 3, [0.0, -1.0, 0.0], m);
+        }
+        Ok(qp)
+    }
+
+    /// Number of avoid constraints this solver was sized for.
+    pub fn obstacles(&self) -> usize {
+        self.obstacles
+    }
+
+    /// The fixed configuration.
+    pub fn config(&self) -> &QpConfig {
+        &self.config
+    }
+
+    /// Writes row `i` as `coef . x <= rhs`, scaled to unit norm.
+    fn set_row(&mut self, i: usize, coef: [f64; 3], rhs: f64) {
+        let n = (coef[0] * coef[0] + coef[1] * coef[1] + coef[2] * coef[2]).sqrt();
+        let s = if n > 1e-12 { 1.0 / n } else { 1.0 };
+        for (col, c) in coef.iter().enumerate() {
+            self.a[col * self.rows + i] = c * s;
+        }
+        self.b[i] = rhs * s;
+    }
+
+    /// Solves for `u` given this sample's hard constraints, the soft reach constraint and the
+    /// nominal input (`F = -H u_nom`). On infeasibility or failure the solution carries
+    /// `fallback` and says so in its status.
+    pub fn solve(
+        &mut self,
+        avoid: &[Constraint],
+        reach: &Constraint,
+        nominal: Vector2<f64>,
+        fallback: Vector2<f64>,
+    ) -> QpSolution {
+        debug_assert_eq!(avoid.len(), self.obstacles);
+        for (j, c) in avoid.iter().enumerate() {
+            self.set_row(j, [-c.coef.x, -c.coef.y, 0.0], c.offset);
+        }
+        self.set_row(self.obstacles, [-reach.coef.x, -reach.coef.y, -1.0], reach.offset);
+        let f = -(self.config.cost * nominal);
+        self.q[0] = f.x;
+        self.q[1] = f.y;
+        let updated = self
+            .solver
+            .update_q(&self.q)
+            .and_then(|_| self.solver.update_A(&self.a))
+            .and_then(|_| self.solver.update_b(&self.b));
+        let fail = |status| QpSolution {
+            input: fallback,
+            slack: 0.0,
+            status,
+        };
+        if updated.is_err() || self.b.iter().chain(&self.a).chain(&self.q).any(|v| !v.is_finite()) {
+            return fail(QpStatus::Failed);
+        }
+        self.solver.solve();
+        let x = &self.solver.solution.x;
+        let status = match self.solver.solution.status {
+            SolverStatus::Solved => QpStatus::Solved,
+            SolverStatus::AlmostSolved => QpStatus::Inaccurate,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return fail(QpStatus::Infeasible);
+            }
+            _ => return fail(QpStatus::Failed),
+        };
+        let input = Vector2::new(x[0], x[1]);
+        // Report how far the returned input falls short of the un-relaxed reach condition,
+        // ignoring interior-point residue at the solver's tolerance.
+        let shortfall = -(reach.coef.dot(&input) + reach.offset);
+        let slack = if shortfall > SLACK_TOLERANCE * (1.0 + reach.coef.norm() + reach.offset.abs()) {
+            shortfall
+        } else {
+            0.0
+        };
+        QpSolution {
+            input,
+            slack,
+            status,
+        }
+    }
+}
+
+fn settings() -> Result<DefaultSettings<f64>, QpError> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(100)
+        .tol_gap_abs(1e-9)
+        .tol_gap_rel(1e-9)
+        .tol_feas(1e-9)
+        .presolve_enable(false)
+        .equilibrate_enable(false)
+        .input_sparse_dropzeros(false)
+        .build()
+        .map_err(|e| QpError::Setup(e.to_string()))
+}
+

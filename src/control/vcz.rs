@@ -1,0 +1,135 @@
+//! The VCZ-CBF controller: the CBF-QP moves the zone center `c`, a confinement law keeps the
+//! body inside the zone (paper Steps 1 and 2).
+
+use super::barrier::{self, ReachSchedule};
+use super::confine::{AngularBarrier, Cascade, FirstOrder};
+use super::qp::{CbfQp, Constraint, QpConfig, QpError};
+use super::{Action, Controller, Observation};
+use nalgebra::Vector2;
+
+/// The confinement law the zone is held with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Confinement {
+    /// Paper eq. 10, for `x' = f + g u + w`.
+    FirstOrder(FirstOrder),
+    /// DESIGN §2.3, for force-driven bodies; with an angular-rate barrier if the body turns.
+    Cascade(Cascade, Option<AngularBarrier>),
+}
+
+/// Everything the VCZ controller is configured with (none of it about the plant).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VczConfig {
+    /// `r_c`.
+    pub zone_radius: f64,
+    /// `b_R`.
+    pub target: Vector2<f64>,
+    /// `r_r(t)`.
+    pub reach: ReachSchedule,
+    /// `alpha` for avoid.
+    pub alpha_avoid: f64,
+    /// `alpha` for reach.
+    pub alpha_reach: f64,
+    /// `(gain, max_speed)` of `u_nom = sat(gain (b_R - c))`, if any.
+    pub nominal: Option<(f64, f64)>,
+    /// Controller period `h` (the zone is integrated exactly under hold: `c += h u_c`).
+    pub period: f64,
+    /// The confinement law.
+    pub confinement: Confinement,
+}
+
+/// `u_nom = sat_vmax(k (b_R - c))`.
+pub fn nominal_velocity(gain: f64, max_speed: f64, target: Vector2<f64>, at: Vector2<f64>) -> Vector2<f64> {
+    let u = (target - at) * gain;
+    let n = u.norm();
+    if n > max_speed { u * (max_speed / n) } else { u }
+}
+
+/// The VCZ-CBF controller for one run.
+pub struct VczController {
+    config: VczConfig,
+    qp: CbfQp,
+    center: Vector2<f64>,
+    last_feasible: Vector2<f64>,
+    avoid: Vec<Constraint>,
+}
+
+impl VczController {
+    /// Starts the zone at `c(0) = start` (so `xi1(0) = 0`).
+    pub fn new(config: VczConfig, qp: QpConfig, obstacles: usize, start: Vector2<f64>) -> Result<Self, QpError> {
+        Ok(VczController {
+            config,
+            qp: CbfQp::new(obstacles, qp)?,
+            center: start,
+            last_feasible: Vector2::zeros(),
+            avoid: vec![Constraint::default(); obstacles],
+        })
+    }
+
+    /// The zone center now.
+    pub fn center(&self) -> Vector2<f64> {
+        self.center
+    }
+}
+
+impl Controller for VczController {
+    fn act(&mut self, obs: &Observation) -> Action {
+        let cfg = self.config;
+        let c = self.center;
+        let speed = self.last_feasible.norm();
+        for (slot, o) in self.avoid.iter_mut().zip(obs.obstacles) {
+            let grow = (speed + o.velocity.norm()) * cfg.period / 2.0;
+            let h = barrier::avoid(c, o.center, o.velocity, o.radius + grow, cfg.zone_radius);
+            *slot = Constraint::cbf(&h, cfg.alpha_avoid);
+        }
+        let reach = Constraint::cbf(&barrier::reach(c, obs.t, cfg.target, &cfg.reach), cfg.alpha_reach);
+        let nominal = cfg
+            .nominal
+            .map_or(Vector2::zeros(), |(k, v)| nominal_velocity(k, v, cfg.target, c));
+        let sol = self.qp.solve(&self.avoid, &reach, nominal, self.last_feasible);
+        if !sol.status.is_failure() {
+            self.last_feasible = sol.input;
+        }
+        let mut action = Action {
+            zone_center: c,
+            zone_velocity: sol.input,
+            slack: sol.slack,
+            qp_status: sol.status,
+            ..Action::default()
+        };
+        let e1 = obs.position - c;
+        match cfg.confinement {
+            Confinement::FirstOrder(law) => match law.input(e1) {
+                Ok((u, xi)) => {
+                    action.input = u;
+                    action.xi1 = xi;
+                }
+                Err(l) => {
+                    action.xi1 = l.xi;
+                    action.confinement_lost = true;
+                }
+            },
+            Confinement::Cascade(law, angular) => {
+                match law.force(obs.t, e1, obs.velocity) {
+                    Ok(out) => {
+                        action.input = out.force;
+                        action.xi1 = out.xi1;
+                        action.xi2 = out.xi2;
+                    }
+                    Err((xi1, xi2)) => {
+                        action.xi1 = xi1;
+                        action.xi2 = xi2;
+                        action.confinement_lost = true;
+                    }
+                }
+                if let Some(a) = angular {
+                    match a.torque(obs.spin) {
+                        Ok((tau, _)) => action.torque = tau,
+                        Err(_) => action.confinement_lost = true,
+                    }
+                }
+            }
+        }
+        self.center = c + sol.input * cfg.period;
+        action
+    }
+}

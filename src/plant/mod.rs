@@ -1,0 +1,42 @@
+//! The unknown systems the controller drives: the paper's first-order ODE and a rapier body.
+//!
+//! A plant advances itself by one step under a held input and reports the true state of the
+//! body and of every obstacle. The controller never sees a plant; the simulation loop reads
+//! measurements from it and the judge reads true poses from it.
+
+pub mod ode;
+
+use crate::world::Kinematics;
+use nalgebra::Vector2;
+
+/// Errors of the plant layer.
+#[derive(Debug, thiserror::Error)]
+pub enum PlantError {
+    /// The state became NaN or infinite (a drift expression blew up, say).
+    #[error("the plant state became non-finite at t = {t:.4}")]
+    NonFinite { t: f64 },
+    /// The world's plant could not be built.
+    #[error("cannot build the plant: {0}")]
+    Build(String),
+}
+
+/// What the actuator did with one command.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Applied {
+    /// The force (or `g u`) that actually acted.
+    pub force: Vector2<f64>,
+    /// Whether the force limit cut the command.
+    pub saturated: bool,
+}
+
+/// A system under test, stepping at a fixed `dt`.
+pub trait Plant {
+    /// The current time.
+    fn time(&self) -> f64;
+    /// The body's true pose and twist now.
+    fn body(&self) -> Kinematics;
+    /// Every obstacle's true pose and twist now, in world order.
+    fn obstacles(&self, out: &mut [Kinematics]);
+    /// Holds `input` (and `torque`) over one step and advances time by `dt`.
+    fn step(&mut self, input: Vector2<f64>, torque: f64) -> Result<Applied, PlantError>;
+}

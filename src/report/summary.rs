@@ -1,0 +1,87 @@
+//! The run summary (`summary.json`); field names are part of the interface (README).
+
+use crate::certify::Certificate;
+use serde::Serialize;
+
+/// What one run did, in numbers a user checks first.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    /// World name.
+    pub world: String,
+    /// Which controller drove it (`vcz`, `nominal`, `cbf-model`).
+    pub controller: String,
+    /// The world seed used.
+    pub seed: u64,
+    /// Campaign episode index, if this run is one.
+    pub episode: Option<u64>,
+    /// Steps taken (the trace has one more row).
+    pub steps: usize,
+    /// `t_f`.
+    pub horizon: f64,
+    /// Reached the target by `t_f` (the judge's reach test).
+    pub reached: bool,
+    /// `|x(t_f) - b_R|`.
+    pub final_distance: f64,
+    /// `r_R`.
+    pub target_radius: f64,
+    /// Smallest distance from the body's true shape to any obstacle's (the certificate's).
+    pub min_clearance: f64,
+    /// When.
+    pub min_clearance_time: f64,
+    /// Largest `xi1 = |x - c| / r_c` seen (0 for baselines without a zone).
+    pub max_zone_error: f64,
+    /// Largest `xi2 = |v - v_d| / rho` seen.
+    pub max_velocity_error: f64,
+    /// A sample reached `xi >= 1`; the run stopped there.
+    pub confinement_lost: bool,
+    /// Samples whose QP was infeasible or failed (a fallback was used).
+    pub qp_failures: usize,
+    /// Samples that used reach slack (the prescribed-time promise is void for this run).
+    pub slack_steps: usize,
+    /// Samples where the force limit cut the command (the guarantee was void there).
+    pub saturated_steps: usize,
+    /// Largest commanded input norm `|u|` (or `|F|`).
+    pub max_control: f64,
+    /// Largest applied force norm (`|g u|` for the ODE plant, `|B F|` for a rigid body).
+    pub max_force: f64,
+    /// `certified`, `violated` or `inconclusive`.
+    pub verdict: String,
+    /// The judge's certificate.
+    pub certificate: Certificate,
+    /// Everything that weakens the result, in words.
+    pub notes: Vec<String>,
+}
+
+impl Summary {
+    /// A readable multi-line report.
+    pub fn to_text(&self) -> String {
+        let c = &self.certificate;
+        let mut s = format!(
+            "world {} ({} controller, seed {})\n  verdict         {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n",
+            self.world,
+            self.controller,
+            self.seed,
+            self.verdict,
+            self.reached,
+            self.final_distance,
+            self.target_radius,
+            self.min_clearance,
+            self.min_clearance_time,
+            c.min_clearance_obstacle.map_or(String::new(), |j| format!(" (obstacle #{j})")),
+            c.min_swept_bound,
+            self.max_zone_error,
+            self.max_velocity_error,
+            self.max_control,
+            self.max_force,
+            self.steps,
+            self.horizon,
+            self.qp_failures,
+            self.slack_steps,
+            self.saturated_steps,
+        );
+        for n in &self.notes {
+            s.push_str(&format!("  note: {n}\n"));
+        }
+        s
+    }
+}

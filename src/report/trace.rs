@@ -1,0 +1,104 @@
+//! The per-step trace: one row per sample from `t = 0` to `t = t_f` inclusive.
+//!
+//! Columns: `t,x1,x2,c1,c2,u1,u2,uc1,uc2,xi,slack,qp_status,v1,v2,f1,f2,xi2,angle,spin,torque`,
+//! then every obstacle's pose `o<j>_x,o<j>_y,o<j>_angle`, then the judge's signed distance
+//! `d<j>` and swept bound `s<j>` per obstacle. Floats are written in Rust's shortest
+//! round-trip form, so re-reading gives the same bits.
+
+use crate::control::QpStatus;
+use std::fmt::Write;
+
+/// Numeric columns before `qp_status`.
+pub const HEAD: [&str; 11] = ["t", "x1", "x2", "c1", "c2", "u1", "u2", "uc1", "uc2", "xi", "slack"];
+/// Numeric columns after `qp_status`, before the per-obstacle ones.
+pub const TAIL: [&str; 8] = ["v1", "v2", "f1", "f2", "xi2", "angle", "spin", "torque"];
+
+/// A trace held in memory as a flat table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    obstacles: usize,
+    width: usize,
+    values: Vec<f64>,
+    status: Vec<QpStatus>,
+}
+
+impl Trace {
+    /// An empty trace for `obstacles` obstacles, with room for `rows` rows.
+    pub fn new(obstacles: usize, rows: usize) -> Trace {
+        let width = HEAD.len() + TAIL.len() + 5 * obstacles;
+        Trace {
+            obstacles,
+            width,
+            values: Vec::with_capacity(rows * width),
+            status: Vec::with_capacity(rows),
+        }
+    }
+
+    /// The header names, in order.
+    pub fn header(&self) -> Vec<String> {
+        let mut h: Vec<String> = HEAD.iter().map(|s| s.to_string()).collect();
+        h.push("qp_status".into());
+        h.extend(TAIL.iter().map(|s| s.to_string()));
+        for j in 0..self.obstacles {
+            h.extend([format!("o{j}_x"), format!("o{j}_y"), format!("o{j}_angle")]);
+        }
+        h.extend((0..self.obstacles).map(|j| format!("d{j}")));
+        h.extend((0..self.obstacles).map(|j| format!("s{j}")));
+        h
+    }
+
+    /// Appends a row: `numeric` holds every numeric column in header order (without
+    /// `qp_status`); its length must be the trace's width.
+    pub fn push(&mut self, numeric: &[f64], status: QpStatus) {
+        debug_assert_eq!(numeric.len(), self.width);
+        self.values.extend_from_slice(numeric);
+        self.status.push(status);
+    }
+
+    /// Number of numeric columns in a row.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.status.len()
+    }
+
+    /// Whether no row was pushed.
+    pub fn is_empty(&self) -> bool {
+        self.status.is_empty()
+    }
+
+    /// Row `i`'s numeric values.
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.values[i * self.width..(i + 1) * self.width]
+    }
+
+    /// Row `i`'s QP status.
+    pub fn status(&self, i: usize) -> QpStatus {
+        self.status[i]
+    }
+
+    /// The CSV text.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::with_capacity(self.values.len() * 12);
+        out.push_str(&self.header().join(","));
+        out.push('\n');
+        for i in 0..self.len() {
+            let row = self.row(i);
+            for (c, v) in row.iter().enumerate() {
+                if c == HEAD.len() {
+                    out.push_str(self.status[i].as_str());
+                    out.push(',');
+                }
+                let _ = write!(out, "{v}");
+                if c + 1 < row.len() {
+                    out.push(',');
+                }
+            }
+            out.push('\n');
+        }
+        out
+    }
+}

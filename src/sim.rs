@@ -1,0 +1,304 @@
+//! The loop: observe -> QP -> zone -> confine -> plant step -> judge -> trace (DESIGN §3).
+//!
+//! This is the only place that sees both sides of the two walls: it turns the plant's true
+//! state into the controller's [`Observation`], and hands the same true state to the judge.
+
+use crate::certify::{CertifyError, Judge, Verdict};
+use crate::control::barrier::ReachSchedule;
+use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
+use crate::control::qp::{QpConfig, QpError};
+use crate::control::vcz::{Confinement, VczConfig, VczController};
+use crate::control::{Controller, ObstacleBall, Observation};
+use crate::plant::ode::OdePlant;
+use crate::plant::{Plant, PlantError};
+use crate::report::summary::Summary;
+use crate::report::trace::Trace;
+use crate::world::{Kinematics, PlantSpec, World};
+use nalgebra::{Matrix2, Vector2};
+
+/// Errors of a run that stop it before it starts or in the middle.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The QP could not be set up.
+    #[error(transparent)]
+    Qp(#[from] QpError),
+    /// The plant failed.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// The judge could not be built.
+    #[error(transparent)]
+    Certify(#[from] CertifyError),
+}
+
+/// How to run a world.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Keep the per-step trace (campaigns leave it off).
+    pub record_trace: bool,
+    /// Seed override (default: the world's own `seed`).
+    pub seed: Option<u64>,
+}
+
+/// The result of one run.
+pub struct RunResult {
+    /// The summary.
+    pub summary: Summary,
+    /// The trace, if recorded.
+    pub trace: Option<Trace>,
+}
+
+/// Builds the VCZ-CBF controller from the world's controller section (never from the plant).
+pub fn vcz_controller(world: &World) -> Result<VczController, QpError> {
+    let s = world.schedule();
+    let c = &world.controller;
+    let confinement = match (&c.gain, &c.cascade) {
+        (Some(k), _) => Confinement::FirstOrder(FirstOrder {
+            gain: k.0,
+            zone_radius: s.zone_radius,
+        }),
+        (None, Some(cas)) => Confinement::Cascade(
+            Cascade {
+                k1: cas.k1.0,
+                k2: cas.k2.0,
+                zone_radius: s.zone_radius,
+                rho0: cas.rho0.0,
+                rho_inf: cas.rho_inf.0,
+                decay: cas.decay.0,
+            },
+            cas.angular.as_ref().map(|a| AngularBarrier {
+                gain: a.gain.0,
+                rate_limit: a.rate_limit.0,
+            }),
+        ),
+        (None, None) => return Err(QpError::Setup("the world has no confinement law".into())),
+    };
+    let cost = c.cost.map_or(Matrix2::identity(), |h| {
+        Matrix2::new(h[0][0].0, h[0][1].0, h[1][0].0, h[1][1].0)
+    });
+    let config = VczConfig {
+        zone_radius: s.zone_radius,
+        target: world.target_center(),
+        reach: ReachSchedule {
+            start: s.reach_start,
+            end: s.reach_end,
+            horizon: world.horizon.0,
+        },
+        alpha_avoid: s.alpha_avoid,
+        alpha_reach: s.alpha_reach,
+        nominal: c.nominal.as_ref().map(|n| (n.gain.0, n.max_speed.0)),
+        period: world.dt(),
+        confinement,
+    };
+    let qp = QpConfig {
+        cost,
+        slack_penalty: c.slack_penalty.map_or(1e4, |p| p.0),
+        speed_limit: c.zone_speed_limit.map(|p| p.0),
+    };
+    VczController::new(config, qp, world.obstacles.len(), world.start())
+}
+
+/// Builds the plant the world describes.
+pub fn plant(world: &World, _seed: u64) -> Result<Box<dyn Plant>, PlantError> {
+    match &world.plant {
+        PlantSpec::Ode(spec) => Ok(Box::new(OdePlant::new(spec, &world.obstacles, world.dt()))),
+        PlantSpec::Rigid(_) => Err(PlantError::Build("rigid plants are not built yet".into())),
+    }
+}
+
+/// The controller's view of the obstacles at `t`: bounding balls grown by `R_a` (Assumption 2.1).
+pub fn observe_obstacles(world: &World, t: f64, out: &mut [ObstacleBall]) {
+    let ra = world.body_radius();
+    for (o, slot) in world.obstacles.iter().zip(out) {
+        let (center, velocity, r) = o.ball(t);
+        *slot = ObstacleBall {
+            center,
+            velocity,
+            radius: r + ra,
+        };
+    }
+}
+
+/// Runs a world with its VCZ controller.
+pub fn run(world: &World, options: &RunOptions) -> Result<RunResult, SimError> {
+    let mut controller = vcz_controller(world)?;
+    run_with(world, &mut controller, "vcz", options)
+}
+
+/// Runs a world with any controller.
+pub fn run_with(
+    world: &World,
+    controller: &mut dyn Controller,
+    controller_name: &str,
+    options: &RunOptions,
+) -> Result<RunResult, SimError> {
+    let seed = options.seed.unwrap_or(world.seed);
+    let mut plant = plant(world, seed)?;
+    let mut judge = Judge::new(world)?;
+    let n_obs = world.obstacles.len();
+    let steps = world.steps();
+    let dt = world.dt();
+    let mut balls = vec![ObstacleBall::default(); n_obs];
+    let mut truth = vec![
+        Kinematics {
+            position: Vector2::zeros(),
+            angle: 0.0,
+            velocity: Vector2::zeros(),
+            spin: 0.0,
+        };
+        n_obs
+    ];
+    let mut trace = options.record_trace.then(|| Trace::new(n_obs, steps + 1));
+    let mut row = vec![0.0; trace.as_ref().map_or(0, |t| t.width())];
+
+    let (mut max_xi1, mut max_xi2, mut max_u, mut max_f) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut qp_failures, mut slack_steps, mut saturated) = (0usize, 0usize, 0usize);
+    let mut first_qp_failure: Option<f64> = None;
+    let mut lost_at: Option<f64> = None;
+    let mut plant_error: Option<PlantError> = None;
+    let mut taken = 0usize;
+
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        let body = plant.body();
+        plant.obstacles(&mut truth);
+        judge.observe(t, &body, &truth);
+        observe_obstacles(world, t, &mut balls);
+        let obs = Observation {
+            t,
+            position: body.position,
+            velocity: body.velocity,
+            spin: body.spin,
+            obstacles: &balls,
+        };
+        let action = controller.act(&obs);
+        max_xi1 = max_xi1.max(action.xi1);
+        max_xi2 = max_xi2.max(action.xi2);
+        if action.qp_status.is_failure() {
+            qp_failures += 1;
+            first_qp_failure.get_or_insert(t);
+        }
+        if action.slack > 0.0 {
+            slack_steps += 1;
+        }
+        let last = k == steps || action.confinement_lost;
+        let applied = if last {
+            None
+        } else {
+            match plant.step(action.input, action.torque) {
+                Ok(a) => Some(a),
+                Err(e) => {
+                    plant_error = Some(e);
+                    None
+                }
+            }
+        };
+        if !action.confinement_lost {
+            max_u = max_u.max(action.input.norm());
+        }
+        if let Some(a) = &applied {
+            max_f = max_f.max(a.force.norm());
+            saturated += a.saturated as usize;
+        }
+        if let Some(tr) = trace.as_mut() {
+            let f = applied.map_or(Vector2::repeat(f64::NAN), |a| a.force);
+            let u = if action.confinement_lost { Vector2::repeat(f64::NAN) } else { action.input };
+            row[..19].copy_from_slice(&[
+                t,
+                body.position.x,
+                body.position.y,
+                action.zone_center.x,
+                action.zone_center.y,
+                u.x,
+                u.y,
+                action.zone_velocity.x,
+                action.zone_velocity.y,
+                action.xi1,
+                action.slack,
+                body.velocity.x,
+                body.velocity.y,
+                f.x,
+                f.y,
+                action.xi2,
+                body.angle,
+                body.spin,
+                action.torque,
+            ]);
+            let mut i = 19;
+            for o in &truth {
+                row[i] = o.position.x;
+                row[i + 1] = o.position.y;
+                row[i + 2] = o.angle;
+                i += 3;
+            }
+            row[i..i + n_obs].copy_from_slice(judge.distances());
+            row[i + n_obs..i + 2 * n_obs].copy_from_slice(judge.swept_bounds());
+            tr.push(&row, action.qp_status);
+        }
+        if action.confinement_lost {
+            lost_at = Some(t);
+        }
+        if last || plant_error.is_some() {
+            break;
+        }
+        taken += 1;
+    }
+    if let Some(e) = plant_error {
+        return Err(e.into());
+    }
+
+    let cert = judge.finish();
+    let mut notes = cert.reasons.clone();
+    if let Some(t) = lost_at {
+        notes.push(format!(
+            "confinement lost at t = {t:.4}: a barrier reached 1 (xi1 = {max_xi1:.4}, xi2 = {max_xi2:.4}); the run stopped"
+        ));
+    }
+    if qp_failures > 0 {
+        notes.push(format!(
+            "the CBF-QP was infeasible or failed at {qp_failures} sample(s), first at t = {:.4}; \
+             a fallback input was used, so the run is not certified",
+            first_qp_failure.unwrap_or(0.0)
+        ));
+    }
+    if slack_steps > 0 {
+        notes.push(format!(
+            "reach slack was used at {slack_steps} sample(s): the prescribed-time promise is void for this run"
+        ));
+    }
+    if saturated > 0 {
+        notes.push(format!(
+            "the force limit cut the command at {saturated} step(s): the confinement guarantee was void while saturated"
+        ));
+    }
+    // The judge speaks for the geometry; a fallback input means the method's own promise did
+    // not hold, so a geometrically clean run is still not called certified.
+    let verdict = match cert.verdict {
+        Verdict::Certified if qp_failures > 0 || lost_at.is_some() => Verdict::Inconclusive,
+        v => v,
+    };
+    let summary = Summary {
+        world: world.name.clone(),
+        controller: controller_name.to_string(),
+        seed,
+        episode: None,
+        steps: taken,
+        horizon: world.horizon.0,
+        reached: cert.reached,
+        final_distance: cert.final_distance,
+        target_radius: world.target.radius.0,
+        min_clearance: cert.min_clearance,
+        min_clearance_time: cert.min_clearance_time,
+        max_zone_error: max_xi1,
+        max_velocity_error: max_xi2,
+        confinement_lost: lost_at.is_some(),
+        qp_failures,
+        slack_steps,
+        saturated_steps: saturated,
+        max_control: max_u,
+        max_force: max_f,
+        verdict: verdict.as_str().to_string(),
+        certificate: cert,
+        notes,
+    };
+    Ok(RunResult { summary, trace })
+}

@@ -1,0 +1,231 @@
+//! Pre-flight checks of the paper's assumptions, in words (`vcz check`).
+//!
+//! These use the controller's view (bounding balls grown by the body radius) because the
+//! assumptions are about what the QP will see; the body-overlap check uses the true shapes.
+
+use super::rigid::symmetric_part_min_eig;
+use super::{PlantSpec, ReachMode, World};
+use nalgebra::{Matrix2, Vector2};
+use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::shape::Ball;
+
+/// One violated assumption, said in words.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Violation {
+    /// Which assumption or rule, e.g. "Assumption 2.2".
+    pub rule: &'static str,
+    /// What is wrong, with the numbers.
+    pub message: String,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.rule, self.message)
+    }
+}
+
+/// How many instants in `[0, t_f]` the time-sampled checks look at, at most.
+const MAX_SAMPLES: usize = 20_000;
+
+/// Checks every assumption; an empty list means the world is admissible.
+pub fn check(world: &World) -> Vec<Violation> {
+    let mut out = Vec::new();
+    let s = world.schedule();
+    let rc = s.zone_radius;
+    let ra = s.body_radius;
+    let tf = world.horizon.0;
+    let bo = world.target_center();
+    let rr = world.target.radius.0;
+    let x0 = world.start();
+    let grown: Vec<f64> = world
+        .obstacles
+        .iter()
+        .map(|o| o.shape.bounding_ball().1 + ra)
+        .collect();
+
+    // Assumption 2.2: the zone fits between any two obstacles, sampled over [0, t_f].
+    let n = world.steps().min(MAX_SAMPLES);
+    for i in 0..world.obstacles.len() {
+        for j in i + 1..world.obstacles.len() {
+            let need = 2.0 * rc + grown[i] + grown[j];
+            let mut worst = (f64::INFINITY, 0.0);
+            for k in 0..=n {
+                let t = tf * k as f64 / n as f64;
+                let d = (world.obstacles[i].ball(t).0 - world.obstacles[j].ball(t).0).norm();
+                if d < worst.0 {
+                    worst = (d, t);
+                }
+            }
+            if worst.0 < need {
+                out.push(Violation {
+                    rule: "Assumption 2.2 (obstacle separation)",
+                    message: format!(
+                        "obstacles {} and {} come within {:.4} of each other at t = {:.3}, \
+                         but the zone needs {:.4} (2 r_c + both bounding radii) to pass between them",
+                        world.obstacles[i].label(i),
+                        world.obstacles[j].label(j),
+                        worst.0,
+                        worst.1,
+                        need
+                    ),
+                });
+            }
+        }
+    }
+
+    // Assumption 2.3: the target is free of obstacles at t_f.
+    for (j, o) in world.obstacles.iter().enumerate() {
+        let d = (o.ball(tf).0 - bo).norm();
+        if d < grown[j] + rr {
+            out.push(Violation {
+                rule: "Assumption 2.3 (free target)",
+                message: format!(
+                    "obstacle {} overlaps the target at t_f = {tf}: its bounding ball is {:.4} from \
+                     the target center, less than {:.4}",
+                    o.label(j),
+                    d,
+                    grown[j] + rr
+                ),
+            });
+        }
+    }
+
+    // The zone must fit inside the target.
+    let need_rc = if world.target.reach == ReachMode::Shape { rc + ra } else { rc };
+    if need_rc >= rr {
+        out.push(Violation {
+            rule: "r_c < r_R",
+            message: format!(
+                "the zone radius{} {need_rc:.4} is not smaller than the target radius {rr:.4}",
+                if world.target.reach == ReachMode::Shape { " plus the body radius" } else { "" }
+            ),
+        });
+    }
+    if s.reach_end > rr - need_rc + 1e-12 {
+        out.push(Violation {
+            rule: "reach schedule (r_rf <= r_R - r_c)",
+            message: format!(
+                "reach_radius_end {:.4} exceeds r_R - r_c{} = {:.4}, so the zone could end outside the target",
+                s.reach_end,
+                if world.target.reach == ReachMode::Shape { " - R_a" } else { "" },
+                rr - need_rc
+            ),
+        });
+    }
+
+    // x(0) in C(0) (c(0) = x(0) by construction) and C(0) clear of every obstacle.
+    for (j, o) in world.obstacles.iter().enumerate() {
+        let d = (x0 - o.ball(0.0).0).norm();
+        if d < grown[j] + rc {
+            out.push(Violation {
+                rule: "initial zone clear (h_j(0) >= 0)",
+                message: format!(
+                    "the initial zone around x(0) = ({:.3}, {:.3}) overlaps obstacle {}: center distance {:.4} < {:.4} \
+                     (its bounding radius{} plus r_c)",
+                    x0.x,
+                    x0.y,
+                    o.label(j),
+                    d,
+                    grown[j] + rc,
+                    if ra > 0.0 { " plus the body radius" } else { "" }
+                ),
+            });
+        }
+    }
+    out.extend(body_overlaps(world));
+
+    // r_r0 >= |c(0) - b_R|.
+    let d0 = (x0 - bo).norm();
+    if s.reach_start < d0 {
+        out.push(Violation {
+            rule: "reach schedule (r_r0 >= |c(0) - b_R|)",
+            message: format!(
+                "reach_radius_start {:.4} is smaller than the initial distance to the target {:.4}",
+                s.reach_start, d0
+            ),
+        });
+    }
+
+    // alpha_reach >= 2 |r_r'| / r_rf keeps the QP feasible near the target.
+    let need_alpha = 2.0 * ((s.reach_start - s.reach_end) / tf).abs() / s.reach_end;
+    if s.alpha_reach < need_alpha {
+        out.push(Violation {
+            rule: "reach feasibility (alpha_reach >= 2 |r_r'| / r_rf)",
+            message: format!(
+                "alpha_reach = {:.4} is below 2 |r_r'| / r_rf = {:.4}: near the target the reach \
+                 constraint cannot be met without slack",
+                s.alpha_reach, need_alpha
+            ),
+        });
+    }
+
+    match &world.plant {
+        PlantSpec::Ode(o) => {
+            // Assumption 1: the symmetric part of g has the sign of k (checked at x(0), t = 0).
+            let g = Matrix2::from_fn(|r, c| o.g[r][c].eval(0.0, x0.x, x0.y));
+            let k = world.controller.gain.map_or(0.0, |k| k.0);
+            let e = symmetric_part_min_eig(&(g * k.signum()));
+            if !(e > 0.0) {
+                out.push(Violation {
+                    rule: "Assumption 1 (sign-definite g)",
+                    message: format!(
+                        "at x(0), (g + g^T)/2 is not {} definite (smallest eigenvalue of sign(k) g_s is {e:.4}), \
+                         so the sign of the gain k = {k} is wrong or g is not sign-definite",
+                        if k > 0.0 { "positive" } else { "negative" }
+                    ),
+                });
+            }
+        }
+        PlantSpec::Rigid(r) => {
+            if let Some(c) = &world.controller.cascade {
+                let v0 = Vector2::new(r.velocity[0].0, r.velocity[1].0).norm();
+                if v0 >= c.rho0.0 {
+                    out.push(Violation {
+                        rule: "initial velocity in the funnel (xi2(0) < 1)",
+                        message: format!(
+                            "|v(0) - v_d(0)| = {v0:.4} is not below rho0 = {:.4}",
+                            c.rho0.0
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// True-shape overlap at `t = 0` between the body and any obstacle.
+fn body_overlaps(world: &World) -> Vec<Violation> {
+    let mut out = Vec::new();
+    let body = match world.body_shape() {
+        Some(s) => match s.to_parry() {
+            Ok(s) => s,
+            Err(_) => return out,
+        },
+        None => parry2d_f64::shape::SharedShape::new(Ball::new(0.0)),
+    };
+    let angle = match &world.plant {
+        PlantSpec::Rigid(r) => r.angle.0,
+        PlantSpec::Ode(_) => 0.0,
+    };
+    let x0 = world.start();
+    let pb = Pose::new(Vector::new(x0.x, x0.y), angle);
+    for (j, o) in world.obstacles.iter().enumerate() {
+        let Ok(shape) = o.shape.to_parry() else { continue };
+        let k = o.kinematics(0.0);
+        let po = Pose::new(Vector::new(k.position.x, k.position.y), k.angle);
+        if let Ok(Some(c)) = parry2d_f64::query::contact(&pb, body.as_ref(), &po, shape.as_ref(), 0.0)
+            && c.dist <= 0.0
+        {
+            out.push(Violation {
+                rule: "body starts clear",
+                message: format!(
+                    "the body starts overlapping obstacle {} (penetration depth {:.4})",
+                    o.label(j),
+                    -c.dist
+                ),
+            });
+        }
+    }
+    out
+}

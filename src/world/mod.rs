@@ -1,0 +1,470 @@
+//! What a scenario is: the world file's schema, its validation, shapes and motion laws.
+//!
+//! A world is one TOML file. Serde parses it with `deny_unknown_fields` everywhere, and the
+//! value types in [`values`] check numbers where they are written, so a bad file is reported
+//! with its line and column. Cross-field rules are checked in [`World::load`], and the paper's
+//! assumptions by [`assumptions::check`].
+
+pub mod assumptions;
+pub mod expr;
+pub mod motion;
+pub mod rigid;
+pub mod shape;
+pub mod values;
+
+use expr::Expr;
+use motion::MotionLaw;
+use nalgebra::{Rotation2, Vector2};
+use rigid::RigidSpec;
+use serde::{Deserialize, Serialize};
+use shape::ShapeSpec;
+use std::path::{Path, PathBuf};
+use values::{Finite, Positive, Vec2, v2};
+
+/// Errors of the world layer: reading, parsing and validating a world file.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The file is not a valid world: bad TOML, an unknown key, a wrong type or a bad value.
+    #[error("{path}:{line}:{column}: {message}")]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// The file parses but its parts do not fit together.
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+}
+
+/// A whole scenario (DESIGN §1).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct World {
+    /// Short name; also the default output folder `out/<name>/`.
+    pub name: String,
+    /// What the world stresses, in words.
+    #[serde(default)]
+    pub description: String,
+    /// The prescribed time `t_f`.
+    pub horizon: Positive,
+    /// The step `dt`: the ODE integration step, or the physics step (default 1/240 s).
+    #[serde(default)]
+    pub dt: Option<Positive>,
+    /// Base seed of everything random in the world (gusts, campaign draws).
+    #[serde(default)]
+    pub seed: u64,
+    /// The unknown system.
+    pub plant: PlantSpec,
+    /// Obstacles, in order; index `j` in traces and certificates.
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// The target ball `B(b_R, r_R)`.
+    pub target: Target,
+    /// The controller's parameters.
+    pub controller: ControllerSpec,
+    /// Where the world was read from.
+    #[serde(skip)]
+    pub source: PathBuf,
+}
+
+/// The plant, by kind.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum PlantSpec {
+    /// The paper's first-order system `x' = f(x,t) + g(x,t) u + w(t)`.
+    Ode(OdeSpec),
+    /// A rapier rigid body pushed by forces.
+    Rigid(Box<RigidSpec>),
+}
+
+/// A first-order control-affine system given by expressions (paper eq. 1).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OdeSpec {
+    /// Initial state.
+    pub x0: Vec2,
+    /// Drift `f`.
+    pub f: [Expr; 2],
+    /// Input matrix `g`, row-major.
+    pub g: [[Expr; 2]; 2],
+    /// Disturbance `w`.
+    #[serde(default)]
+    pub w: Option<[Expr; 2]>,
+}
+
+/// An obstacle: a true shape moving by a law, turning at a constant rate.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Optional label for tables.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// True shape in its local frame.
+    pub shape: ShapeSpec,
+    /// How its reference point moves.
+    pub motion: MotionLaw,
+    /// Orientation at `t = 0`, radians.
+    #[serde(default)]
+    pub angle: Finite,
+    /// Constant turn rate, rad/s.
+    #[serde(default)]
+    pub spin: Finite,
+}
+
+/// Pose and twist of a rigid thing at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kinematics {
+    /// Reference point.
+    pub position: Vector2<f64>,
+    /// Orientation.
+    pub angle: f64,
+    /// Velocity of the reference point.
+    pub velocity: Vector2<f64>,
+    /// Angular velocity.
+    pub spin: f64,
+}
+
+impl Obstacle {
+    /// Exact pose and twist at `t`, from the motion law.
+    pub fn kinematics(&self, t: f64) -> Kinematics {
+        let (position, velocity) = self.motion.state(t);
+        Kinematics {
+            position,
+            angle: self.angle.0 + self.spin.0 * t,
+            velocity,
+            spin: self.spin.0,
+        }
+    }
+
+    /// The obstacle's bounding ball at `t`: center, center velocity, radius. This is what the
+    /// controller is told (Assumption 2.1), before growing it by the body's own radius.
+    pub fn ball(&self, t: f64) -> (Vector2<f64>, Vector2<f64>, f64) {
+        let k = self.kinematics(t);
+        let (local, r) = self.shape.bounding_ball();
+        let off = Rotation2::new(k.angle) * local;
+        let v = k.velocity + Vector2::new(-off.y, off.x) * k.spin;
+        (k.position + off, v, r)
+    }
+
+    /// A label: its name, or `#j`.
+    pub fn label(&self, j: usize) -> String {
+        self.name.clone().unwrap_or_else(|| format!("#{j}"))
+    }
+}
+
+/// Whether the reference point or the whole body must end in the target.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ReachMode {
+    /// The reference point `x(t_f)` must lie in the target ball.
+    #[default]
+    Point,
+    /// The whole true shape must lie in the target ball.
+    Shape,
+}
+
+/// The target ball.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// `b_R`.
+    pub center: Vec2,
+    /// `r_R`.
+    pub radius: Positive,
+    /// What must be inside at `t_f`.
+    #[serde(default)]
+    pub reach: ReachMode,
+}
+
+/// The nominal goal-seeking velocity `u_nom = sat_vmax(k (b_R - c))`, giving `F = -H u_nom`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NominalSpec {
+    /// Proportional gain, 1/s.
+    pub gain: Positive,
+    /// Saturation speed.
+    pub max_speed: Positive,
+}
+
+/// The second-order cascade's parameters (DESIGN §2.3).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CascadeSpec {
+    /// Outer gain `k1` (m/s): the velocity reference's scale.
+    pub k1: Positive,
+    /// Inner gain `k2` (N): the force's scale.
+    pub k2: Positive,
+    /// Velocity funnel start `rho0`; must exceed `|v(0) - v_d(0)|`.
+    pub rho0: Positive,
+    /// Velocity funnel floor `rho_inf`.
+    pub rho_inf: Positive,
+    /// Funnel decay rate `l`, 1/s.
+    pub decay: values::NonNegative,
+    /// Angular-rate barrier for a free-rotating body.
+    #[serde(default)]
+    pub angular: Option<AngularSpec>,
+}
+
+/// `tau = -gain zeta(|w|/rate_limit) sign(w)`: keeps the turn rate under `rate_limit`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AngularSpec {
+    /// Torque scale, N m.
+    pub gain: Positive,
+    /// Bound on `|w|`, rad/s.
+    pub rate_limit: Positive,
+}
+
+/// The controller: the CBF-QP on the zone center and the confinement law.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// `r_c`, the zone radius.
+    pub zone_radius: Positive,
+    /// First-order confinement gain `k` (eq. 10); its sign is the known sign of `g + g^T`.
+    #[serde(default)]
+    pub gain: Option<Finite>,
+    /// Second-order cascade, for force-driven plants.
+    #[serde(default)]
+    pub cascade: Option<CascadeSpec>,
+    /// `alpha` of the avoid constraints (`gamma(h) = alpha h`). Default 2.
+    #[serde(default)]
+    pub alpha_avoid: Option<Positive>,
+    /// `alpha` of the reach constraint. Default `3 |r_r'| / r_rf`, half again the floor.
+    #[serde(default)]
+    pub alpha_reach: Option<Positive>,
+    /// `r_r0`. Default `|c(0) - b_R| + r_c`.
+    #[serde(default)]
+    pub reach_radius_start: Option<Positive>,
+    /// `r_rf`. Default `0.9 (r_R - r_c - R_a)` (R_a only when the whole shape must reach).
+    #[serde(default)]
+    pub reach_radius_end: Option<Positive>,
+    /// `H`, row-major; default identity.
+    #[serde(default)]
+    pub cost: Option<[[Finite; 2]; 2]>,
+    /// Nominal velocity for `F`; none means `F = 0` (pure min-norm).
+    #[serde(default)]
+    pub nominal: Option<NominalSpec>,
+    /// `p` in `1/2 p s^2`, the reach slack's cost. Default 1e4.
+    #[serde(default)]
+    pub slack_penalty: Option<Positive>,
+    /// Box `|u_c|_inf <= limit` on the zone's speed. Default none.
+    #[serde(default)]
+    pub zone_speed_limit: Option<Positive>,
+}
+
+/// Every derived number the controller needs, fixed once per world (DESIGN §2.1 defaults).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Schedule {
+    /// `r_c`.
+    pub zone_radius: f64,
+    /// `r_r0`.
+    pub reach_start: f64,
+    /// `r_rf`.
+    pub reach_end: f64,
+    /// `alpha` for avoid.
+    pub alpha_avoid: f64,
+    /// `alpha` for reach.
+    pub alpha_reach: f64,
+    /// `R_a`, the body's bounding radius about its reference point (0 for a point).
+    pub body_radius: f64,
+}
+
+impl World {
+    /// Reads, parses and validates a world file. Errors name the file, line and column.
+    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        World::parse(&text, path)
+    }
+
+    /// Parses world text; `path` is only used in messages and as [`World::source`].
+    pub fn parse(text: &str, path: &Path) -> Result<World, WorldError> {
+        let mut world: World = toml::from_str(text).map_err(|e| {
+            let (line, column) = e
+                .span()
+                .map(|s| line_col(text, s.start))
+                .unwrap_or((1, 1));
+            WorldError::Parse {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        world.source = path.to_path_buf();
+        world.validate(text)?;
+        Ok(world)
+    }
+
+    fn validate(&self, text: &str) -> Result<(), WorldError> {
+        let at = |needle: &str, message: String| {
+            let (line, column) = text
+                .find(needle)
+                .map(|i| line_col(text, i))
+                .unwrap_or((1, 1));
+            WorldError::Parse {
+                path: self.source.clone(),
+                line,
+                column,
+                message,
+            }
+        };
+        for (j, o) in self.obstacles.iter().enumerate() {
+            o.motion
+                .validate()
+                .map_err(|m| at("[[obstacles]]", format!("obstacle {}: {m}", o.label(j))))?;
+        }
+        let c = &self.controller;
+        match &self.plant {
+            PlantSpec::Ode(_) => {
+                match c.gain {
+                    None => {
+                        return Err(at(
+                            "[controller]",
+                            "an `ode` plant needs `controller.gain` (the confinement gain k of eq. 10)"
+                                .into(),
+                        ));
+                    }
+                    Some(k) if k.0 == 0.0 => {
+                        return Err(at("gain", "`controller.gain` must not be zero".into()));
+                    }
+                    _ => {}
+                }
+                if c.cascade.is_some() {
+                    return Err(at(
+                        "cascade",
+                        "`controller.cascade` is for `rigid` plants; an `ode` plant uses `controller.gain`"
+                            .into(),
+                    ));
+                }
+            }
+            PlantSpec::Rigid(r) => {
+                let Some(cas) = &c.cascade else {
+                    return Err(at(
+                        "[controller]",
+                        "a `rigid` plant needs `[controller.cascade]` (k1, k2, rho0, rho_inf, decay)"
+                            .into(),
+                    ));
+                };
+                if cas.rho_inf.0 > cas.rho0.0 {
+                    return Err(at(
+                        "rho_inf",
+                        "`rho_inf` must not exceed `rho0`: the velocity funnel shrinks".into(),
+                    ));
+                }
+                if r.rotation == rigid::Rotation::Free && cas.angular.is_none() {
+                    return Err(at(
+                        "rotation",
+                        "a body with `rotation = \"free\"` needs `[controller.cascade.angular]` \
+                         (gain, rate_limit) for its angular-rate barrier"
+                            .into(),
+                    ));
+                }
+                if c.gain.is_some() {
+                    return Err(at(
+                        "gain",
+                        "`controller.gain` is for `ode` plants; a `rigid` plant uses `[controller.cascade]`"
+                            .into(),
+                    ));
+                }
+            }
+        }
+        if let Some(h) = &c.cost {
+            let m = nalgebra::Matrix2::new(h[0][0].0, h[0][1].0, h[1][0].0, h[1][1].0);
+            if (m - m.transpose()).norm() > 1e-12 || rigid::symmetric_part_min_eig(&m) <= 0.0 {
+                return Err(at(
+                    "cost",
+                    "`controller.cost` (H) must be symmetric positive definite".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The step `dt`: as written, or 1 ms for an ODE and 1/240 s for a rigid body.
+    pub fn dt(&self) -> f64 {
+        match (&self.dt, &self.plant) {
+            (Some(d), _) => d.0,
+            (None, PlantSpec::Ode(_)) => 1e-3,
+            (None, PlantSpec::Rigid(_)) => 1.0 / 240.0,
+        }
+    }
+
+    /// Number of steps: `t_f / dt`, rounded; the trace has one more row.
+    pub fn steps(&self) -> usize {
+        (self.horizon.0 / self.dt()).round().max(1.0) as usize
+    }
+
+    /// Initial reference point `x(0)`.
+    pub fn start(&self) -> Vector2<f64> {
+        match &self.plant {
+            PlantSpec::Ode(o) => v2(&o.x0),
+            PlantSpec::Rigid(r) => v2(&r.start),
+        }
+    }
+
+    /// The body's true shape (centred on its centroid), or `None` for the ODE's point.
+    pub fn body_shape(&self) -> Option<ShapeSpec> {
+        match &self.plant {
+            PlantSpec::Ode(_) => None,
+            PlantSpec::Rigid(r) => Some(r.shape.centered()),
+        }
+    }
+
+    /// `R_a`: the body's bounding radius about its reference point.
+    pub fn body_radius(&self) -> f64 {
+        self.body_shape().map_or(0.0, |s| s.reach_from_origin())
+    }
+
+    /// The target center `b_R`.
+    pub fn target_center(&self) -> Vector2<f64> {
+        v2(&self.target.center)
+    }
+
+    /// The derived schedule: defaults of DESIGN §2.1 filled in.
+    pub fn schedule(&self) -> Schedule {
+        let c = &self.controller;
+        let rc = c.zone_radius.0;
+        let ra = self.body_radius();
+        let shape_reach = self.target.reach == ReachMode::Shape;
+        let reach_start = c
+            .reach_radius_start
+            .map(|p| p.0)
+            .unwrap_or_else(|| (self.start() - self.target_center()).norm() + rc);
+        let reach_end = c.reach_radius_end.map(|p| p.0).unwrap_or_else(|| {
+            0.9 * (self.target.radius.0 - rc - if shape_reach { ra } else { 0.0 })
+        });
+        let rate = (reach_start - reach_end).abs() / self.horizon.0;
+        let alpha_reach = c
+            .alpha_reach
+            .map(|p| p.0)
+            .unwrap_or_else(|| (3.0 * rate / reach_end.max(1e-9)).max(1.0));
+        Schedule {
+            zone_radius: rc,
+            reach_start,
+            reach_end,
+            alpha_avoid: c.alpha_avoid.map_or(2.0, |p| p.0),
+            alpha_reach,
+            body_radius: ra,
+        }
+    }
+}
+
+/// 1-based line and column of a byte offset.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
+    (line, col)
+}

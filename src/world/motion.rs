@@ -1,0 +1,177 @@
+//! Motion laws `b(t)` with their exact derivatives `b'(t)` (Assumption 2.1: known center and
+//! velocity). Each law is closed-form so that the controller's `b'` and the engine's kinematic
+//! path come from the same formula.
+
+use super::values::{Finite, NonNegative, Vec2, v2};
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// One timed waypoint of a piecewise-linear path.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Time at which the obstacle is at `position`.
+    pub t: Finite,
+    /// Where it is then.
+    pub position: Vec2,
+}
+
+/// How an obstacle's reference point moves.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+pub enum MotionLaw {
+    /// Fixed at `position`.
+    Static { position: Vec2 },
+    /// `b(t) = start + velocity t`.
+    Linear { start: Vec2, velocity: Vec2 },
+    /// `b(t) = center + radius (cos(w t + phase), sin(w t + phase))`.
+    Circular {
+        center: Vec2,
+        radius: NonNegative,
+        angular_speed: Finite,
+        #[serde(default)]
+        phase: Finite,
+    },
+    /// Piecewise linear through timed points; held at the first before it and the last after.
+    Waypoints { points: Vec<Waypoint> },
+}
+
+impl MotionLaw {
+    /// Checks what serde cannot: waypoint times strictly increasing, at least one point.
+    pub fn validate(&self) -> Result<(), String> {
+        if let MotionLaw::Waypoints { points } = self {
+            if points.is_empty() {
+                return Err("a waypoint path needs at least one point".into());
+            }
+            for w in points.windows(2) {
+                if w[1].t.0 <= w[0].t.0 {
+                    return Err(format!(
+                        "waypoint times must increase strictly, found {} then {}",
+                        w[0].t.0, w[1].t.0
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Position `b(t)`.
+    pub fn position(&self, t: f64) -> Vector2<f64> {
+        self.state(t).0
+    }
+
+    /// Velocity `b'(t)` (the right derivative at waypoint knots).
+    pub fn velocity(&self, t: f64) -> Vector2<f64> {
+        self.state(t).1
+    }
+
+    /// `(b(t), b'(t))` together.
+    pub fn state(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
+        match self {
+            MotionLaw::Static { position } => (v2(position), Vector2::zeros()),
+            MotionLaw::Linear { start, velocity } => {
+                let v = v2(velocity);
+                (v2(start) + v * t, v)
+            }
+            MotionLaw::Circular {
+                center,
+                radius,
+                angular_speed,
+                phase,
+            } => {
+                let (w, th) = (angular_speed.0, angular_speed.0 * t + phase.0);
+                let (s, c) = th.sin_cos();
+                (
+                    v2(center) + Vector2::new(c, s) * radius.0,
+                    Vector2::new(-s, c) * (radius.0 * w),
+                )
+            }
+            MotionLaw::Waypoints { points } => waypoint_state(points, t),
+        }
+    }
+
+    /// An upper bound on `|b'(t)|` over all time (for swept bounds and sampling margins).
+    pub fn max_speed(&self) -> f64 {
+        match self {
+            MotionLaw::Static { .. } => 0.0,
+            MotionLaw::Linear { velocity, .. } => v2(velocity).norm(),
+            MotionLaw::Circular {
+                radius,
+                angular_speed,
+                ..
+            } => radius.0 * angular_speed.0.abs(),
+            MotionLaw::Waypoints { points } => points
+                .windows(2)
+                .map(|w| (v2(&w[1].position) - v2(&w[0].position)).norm() / (w[1].t.0 - w[0].t.0))
+                .fold(0.0, f64::max),
+        }
+    }
+}
+
+fn waypoint_state(points: &[Waypoint], t: f64) -> (Vector2<f64>, Vector2<f64>) {
+    let Some(first) = points.first() else {
+        return (Vector2::zeros(), Vector2::zeros());
+    };
+    if t < first.t.0 || points.len() == 1 {
+        return (v2(&first.position), Vector2::zeros());
+    }
+    for w in points.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if t < b.t.0 {
+            let v = (v2(&b.position) - v2(&a.position)) / (b.t.0 - a.t.0);
+            return (v2(&a.position) + v * (t - a.t.0), v);
+        }
+    }
+    let last = &points[points.len() - 1];
+    (v2(&last.position), Vector2::zeros())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(x: f64, y: f64) -> Vec2 {
+        [Finite(x), Finite(y)]
+    }
+
+    /// Every law's velocity is the derivative of its position (central differences).
+    #[test]
+    fn velocity_is_derivative_of_position() {
+        let laws = [
+            MotionLaw::Static { position: p(1.0, 2.0) },
+            MotionLaw::Linear { start: p(5.0, 5.0), velocity: p(0.4, -0.4) },
+            MotionLaw::Circular {
+                center: p(1.0, -1.0),
+                radius: NonNegative(2.0),
+                angular_speed: Finite(0.7),
+                phase: Finite(0.3),
+            },
+            MotionLaw::Waypoints {
+                points: vec![
+                    Waypoint { t: Finite(0.0), position: p(0.0, 0.0) },
+                    Waypoint { t: Finite(2.0), position: p(2.0, 1.0) },
+                    Waypoint { t: Finite(5.0), position: p(-1.0, 4.0) },
+                ],
+            },
+        ];
+        let h = 1e-6;
+        for law in &laws {
+            for &t in &[0.37, 1.1, 3.3, 4.4, 7.0] {
+                let fd = (law.position(t + h) - law.position(t - h)) / (2.0 * h);
+                assert!((fd - law.velocity(t)).norm() < 1e-6, "{law:?} at {t}");
+                assert!(law.velocity(t).norm() <= law.max_speed() + 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn waypoints_must_increase() {
+        let law = MotionLaw::Waypoints {
+            points: vec![
+                Waypoint { t: Finite(1.0), position: p(0.0, 0.0) },
+                Waypoint { t: Finite(1.0), position: p(1.0, 0.0) },
+            ],
+        };
+        assert!(law.validate().is_err());
+    }
+}
