@@ -58,8 +58,12 @@ pub fn default_out(world: &World) -> PathBuf {
     PathBuf::from("out").join(&world.name)
 }
 
-/// Writes `trace.csv` (if any) and `summary.json` into `dir`, each whole or not at all.
-pub fn write_results(dir: &Path, result: &RunResult) -> Result<(), AppError> {
+/// Writes `trace.csv` (if any), `summary.json` and a copy of the world file (`world.toml`, so
+/// that `vcz plot DIR` and `vcz replay DIR` need nothing else) into `dir`, each whole or not at all.
+pub fn write_results(dir: &Path, world: &World, result: &RunResult) -> Result<(), AppError> {
+    if let Ok(text) = std::fs::read(&world.source) {
+        write_atomic(&dir.join("world.toml"), &text)?;
+    }
     if let Some(trace) = &result.trace {
         write_atomic(&dir.join("trace.csv"), trace.to_csv().as_bytes())?;
     }

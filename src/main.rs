@@ -31,6 +31,19 @@ enum Command {
         /// Run even if the world violates the method's assumptions.
         #[arg(long)]
         unchecked: bool,
+        /// Also draw the figures (PNG and SVG) next to the trace.
+        #[arg(long)]
+        plot: bool,
+    },
+    /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml).
+    Plot {
+        /// A run's output folder.
+        dir: PathBuf,
+    },
+    /// Write DIR/replay.html, a self-contained animated replay of a finished run.
+    Replay {
+        /// A run's output folder.
+        dir: PathBuf,
     },
     /// Parse, validate and check the paper's assumptions; non-zero exit on any violation.
     Check {
@@ -59,21 +72,39 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             json,
             seed,
             unchecked,
+            plot,
         } => {
             let w = app::load_checked(&world, unchecked)?;
             let options = RunOptions {
                 record_trace: true,
                 seed,
+                ..RunOptions::default()
             };
             let result = app::run_world(&w, &options)?;
             let dir = out.unwrap_or_else(|| app::default_out(&w));
-            app::write_results(&dir, &result)?;
+            app::write_results(&dir, &w, &result)?;
+            if plot {
+                for f in vcz::report::plot::plot_dir(&dir)? {
+                    println!("  wrote {}", f.display());
+                }
+            }
             if json {
                 println!("{}", app::summary_json(&result));
             } else {
                 print!("{}", result.summary.to_text());
                 println!("  wrote {}/trace.csv and summary.json", dir.display());
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plot { dir } => {
+            for f in vcz::report::plot::plot_dir(&dir)? {
+                println!("wrote {}", f.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Replay { dir } => {
+            let f = vcz::report::replay::write_replay(&dir)?;
+            println!("wrote {}", f.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { worlds } => {

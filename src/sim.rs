@@ -15,6 +15,8 @@ use crate::report::summary::Summary;
 use crate::report::trace::Trace;
 use crate::world::{Kinematics, PlantSpec, World};
 use nalgebra::{Matrix2, Vector2};
+use rand::SeedableRng;
+use rand_distr::Distribution;
 
 /// Errors of a run that stop it before it starts or in the middle.
 #[derive(Debug, thiserror::Error)]
@@ -37,6 +39,20 @@ pub struct RunOptions {
     pub record_trace: bool,
     /// Seed override (default: the world's own `seed`).
     pub seed: Option<u64>,
+    /// Imperfect sensing and actuation (stress campaigns).
+    pub imperfections: Imperfections,
+}
+
+/// Sensor noise and actuation delay between the plant and the controller. The judge always
+/// sees the truth.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Imperfections {
+    /// Standard deviation of Gaussian noise on each measured position coordinate.
+    pub position_noise: f64,
+    /// Standard deviation of Gaussian noise on each measured velocity coordinate.
+    pub velocity_noise: f64,
+    /// The plant receives the command computed this many steps earlier (zero before).
+    pub control_delay: usize,
 }
 
 /// The result of one run.
@@ -153,6 +169,19 @@ pub fn run_with(
     let (mut max_xi1, mut max_xi2, mut max_u, mut max_f) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let (mut qp_failures, mut slack_steps, mut saturated) = (0usize, 0usize, 0usize);
     let mut first_qp_failure: Option<f64> = None;
+    let imp = options.imperfections;
+    // Sensor noise has its own stream so that adding noise does not shift the plant's draws.
+    let mut noise_rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6e6f_6973_6500_0000);
+    let normal = |rng: &mut rand_chacha::ChaCha8Rng, sigma: f64| {
+        if sigma > 0.0 {
+            let z: f64 = rand_distr::StandardNormal.sample(rng);
+            sigma * z
+        } else {
+            0.0
+        }
+    };
+    let mut delayed: std::collections::VecDeque<(Vector2<f64>, f64)> =
+        std::iter::repeat_n((Vector2::zeros(), 0.0), imp.control_delay).collect();
     let mut lost_at: Option<f64> = None;
     let mut plant_error: Option<PlantError> = None;
     let mut taken = 0usize;
@@ -163,10 +192,12 @@ pub fn run_with(
         plant.obstacles(&mut truth);
         judge.observe(t, &body, &truth);
         observe_obstacles(world, t, &mut balls);
+        let pn = Vector2::new(normal(&mut noise_rng, imp.position_noise), normal(&mut noise_rng, imp.position_noise));
+        let vn = Vector2::new(normal(&mut noise_rng, imp.velocity_noise), normal(&mut noise_rng, imp.velocity_noise));
         let obs = Observation {
             t,
-            position: body.position,
-            velocity: body.velocity,
+            position: body.position + pn,
+            velocity: body.velocity + vn,
             spin: body.spin,
             obstacles: &balls,
         };
@@ -184,7 +215,9 @@ pub fn run_with(
         let applied = if last {
             None
         } else {
-            match plant.step(action.input, action.torque) {
+            delayed.push_back((action.input, action.torque));
+            let (input, torque) = delayed.pop_front().unwrap_or((action.input, action.torque));
+            match plant.step(input, torque) {
                 Ok(a) => Some(a),
                 Err(e) => {
                     plant_error = Some(e);

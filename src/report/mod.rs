@@ -1,5 +1,7 @@
 //! Outputs of a run: the trace CSV and the summary JSON, written whole or not at all.
 
+pub mod plot;
+pub mod replay;
 pub mod summary;
 pub mod trace;
 
