@@ -10,6 +10,7 @@ use crate::control::qp::{QpConfig, QpError};
 use crate::control::vcz::{Confinement, VczConfig, VczController};
 use crate::control::{Controller, ObstacleBall, Observation};
 use crate::plant::ode::OdePlant;
+use crate::plant::rigid::RigidPlant;
 use crate::plant::{Plant, PlantError};
 use crate::report::summary::Summary;
 use crate::report::trace::Trace;
@@ -107,17 +108,17 @@ pub fn vcz_controller(world: &World) -> Result<VczController, QpError> {
     };
     let qp = QpConfig {
         cost,
-        slack_penalty: c.slack_penalty.map_or(1e4, |p| p.0),
+        slack_penalty: c.slack_penalty.map_or(1e6, |p| p.0),
         speed_limit: c.zone_speed_limit.map(|p| p.0),
     };
     VczController::new(config, qp, world.obstacles.len(), world.start())
 }
 
 /// Builds the plant the world describes.
-pub fn plant(world: &World, _seed: u64) -> Result<Box<dyn Plant>, PlantError> {
+pub fn plant(world: &World, seed: u64) -> Result<Box<dyn Plant>, PlantError> {
     match &world.plant {
         PlantSpec::Ode(spec) => Ok(Box::new(OdePlant::new(spec, &world.obstacles, world.dt()))),
-        PlantSpec::Rigid(_) => Err(PlantError::Build("rigid plants are not built yet".into())),
+        PlantSpec::Rigid(spec) => Ok(Box::new(RigidPlant::new(world, spec, seed)?)),
     }
 }
 
@@ -154,16 +155,10 @@ pub fn run_with(
     let steps = world.steps();
     let dt = world.dt();
     let mut balls = vec![ObstacleBall::default(); n_obs];
-    let mut truth = vec![
-        Kinematics {
-            position: Vector2::zeros(),
-            angle: 0.0,
-            velocity: Vector2::zeros(),
-            spin: 0.0,
-        };
-        n_obs
-    ];
-    let mut trace = options.record_trace.then(|| Trace::new(n_obs, steps + 1));
+    let mut truth = vec![Kinematics::rest(); n_obs];
+    let n_debris = plant.debris_count();
+    let mut debris = vec![Kinematics::rest(); n_debris];
+    let mut trace = options.record_trace.then(|| Trace::new(n_obs, n_debris, steps + 1));
     let mut row = vec![0.0; trace.as_ref().map_or(0, |t| t.width())];
 
     let (mut max_xi1, mut max_xi2, mut max_u, mut max_f) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
@@ -261,6 +256,13 @@ pub fn run_with(
                 row[i] = o.position.x;
                 row[i + 1] = o.position.y;
                 row[i + 2] = o.angle;
+                i += 3;
+            }
+            plant.debris(&mut debris);
+            for p in &debris {
+                row[i] = p.position.x;
+                row[i + 1] = p.position.y;
+                row[i + 2] = p.angle;
                 i += 3;
             }
             row[i..i + n_obs].copy_from_slice(judge.distances());

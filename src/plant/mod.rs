@@ -4,7 +4,9 @@
 //! body and of every obstacle. The controller never sees a plant; the simulation loop reads
 //! measurements from it and the judge reads true poses from it.
 
+pub mod disturbance;
 pub mod ode;
+pub mod rigid;
 
 use crate::world::Kinematics;
 use nalgebra::Vector2;
@@ -37,6 +39,16 @@ pub trait Plant {
     fn body(&self) -> Kinematics;
     /// Every obstacle's true pose and twist now, in world order.
     fn obstacles(&self, out: &mut [Kinematics]);
+    /// Number of loose debris bodies.
+    fn debris_count(&self) -> usize {
+        0
+    }
+    /// Debris poses now (none by default).
+    fn debris(&self, _out: &mut [Kinematics]) {}
+    /// Which obstacles the engine itself reports as touching the body (`dist <= 0`).
+    fn engine_contacts(&self, out: &mut [bool]) {
+        out.fill(false);
+    }
     /// Holds `input` (and `torque`) over one step and advances time by `dt`.
     fn step(&mut self, input: Vector2<f64>, torque: f64) -> Result<Applied, PlantError>;
 }

@@ -1,8 +1,9 @@
 //! The per-step trace: one row per sample from `t = 0` to `t = t_f` inclusive.
 //!
 //! Columns: `t,x1,x2,c1,c2,u1,u2,uc1,uc2,xi,slack,qp_status,v1,v2,f1,f2,xi2,angle,spin,torque`,
-//! then every obstacle's pose `o<j>_x,o<j>_y,o<j>_angle`, then the judge's signed distance
-//! `d<j>` and swept bound `s<j>` per obstacle. Floats are written in Rust's shortest
+//! then every obstacle's pose `o<j>_x,o<j>_y,o<j>_angle`, every debris body's pose
+//! `p<k>_x,p<k>_y,p<k>_angle`, then the judge's signed distance `d<j>` and swept bound `s<j>`
+//! per obstacle (`s<j>` bounds the step that ends at the row; the first row's is `inf`). Floats are written in Rust's shortest
 //! round-trip form, so re-reading gives the same bits.
 
 use crate::control::QpStatus;
@@ -17,17 +18,19 @@ pub const TAIL: [&str; 8] = ["v1", "v2", "f1", "f2", "xi2", "angle", "spin", "to
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
     obstacles: usize,
+    debris: usize,
     width: usize,
     values: Vec<f64>,
     status: Vec<QpStatus>,
 }
 
 impl Trace {
-    /// An empty trace for `obstacles` obstacles, with room for `rows` rows.
-    pub fn new(obstacles: usize, rows: usize) -> Trace {
-        let width = HEAD.len() + TAIL.len() + 5 * obstacles;
+    /// An empty trace for `obstacles` obstacles and `debris` loose bodies, with room for `rows` rows.
+    pub fn new(obstacles: usize, debris: usize, rows: usize) -> Trace {
+        let width = HEAD.len() + TAIL.len() + 5 * obstacles + 3 * debris;
         Trace {
             obstacles,
+            debris,
             width,
             values: Vec::with_capacity(rows * width),
             status: Vec::with_capacity(rows),
@@ -41,6 +44,9 @@ impl Trace {
         h.extend(TAIL.iter().map(|s| s.to_string()));
         for j in 0..self.obstacles {
             h.extend([format!("o{j}_x"), format!("o{j}_y"), format!("o{j}_angle")]);
+        }
+        for k in 0..self.debris {
+            h.extend([format!("p{k}_x"), format!("p{k}_y"), format!("p{k}_angle")]);
         }
         h.extend((0..self.obstacles).map(|j| format!("d{j}")));
         h.extend((0..self.obstacles).map(|j| format!("s{j}")));

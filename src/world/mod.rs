@@ -131,6 +131,18 @@ pub struct Kinematics {
     pub spin: f64,
 }
 
+impl Kinematics {
+    /// At the origin, at rest.
+    pub fn rest() -> Kinematics {
+        Kinematics {
+            position: Vector2::zeros(),
+            angle: 0.0,
+            velocity: Vector2::zeros(),
+            spin: 0.0,
+        }
+    }
+}
+
 impl Obstacle {
     /// Exact pose and twist at `t`, from the motion law.
     pub fn kinematics(&self, t: f64) -> Kinematics {
@@ -252,7 +264,8 @@ pub struct ControllerSpec {
     /// Nominal velocity for `F`; none means `F = 0` (pure min-norm).
     #[serde(default)]
     pub nominal: Option<NominalSpec>,
-    /// `p` in `1/2 p s^2`, the reach slack's cost. Default 1e4.
+    /// `p` in `1/2 p s^2`, the reach slack's cost. Default 1e6: large enough that the optimum
+    /// takes slack only where the reach condition cannot be met, not as a trade against `F`.
     #[serde(default)]
     pub slack_penalty: Option<Positive>,
     /// Box `|u_c|_inf <= limit` on the zone's speed. Default none.

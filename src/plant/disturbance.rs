@@ -1,0 +1,81 @@
+//! External forces on a rigid body: constant, sinusoid, seeded gusts and a force field.
+//! All of it is hidden from the controller.
+
+use crate::world::rigid::Disturbance;
+use crate::world::values::v2;
+use nalgebra::Vector2;
+use rand::{Rng, SeedableRng};
+
+/// One gust: a constant force over `[start, start + duration)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Gust {
+    start: f64,
+    end: f64,
+    force: Vector2<f64>,
+}
+
+/// The disturbance as a function of time and position, with its gusts drawn once from the seed.
+#[derive(Clone, Debug)]
+pub struct Wind {
+    spec: Disturbance,
+    gusts: Vec<Gust>,
+}
+
+impl Wind {
+    /// Draws the gust schedule over `[0, horizon]` from `seed` (Poisson arrivals, uniform
+    /// direction, magnitude uniform in `[0, strength]`).
+    pub fn new(spec: &Disturbance, horizon: f64, seed: u64) -> Wind {
+        let mut gusts = Vec::new();
+        if let Some(g) = &spec.gusts
+            && g.rate.0 > 0.0
+            && g.strength.0 > 0.0
+        {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6775_7374);
+            let mut t = 0.0;
+            loop {
+                let u: f64 = rng.random();
+                t += -(1.0 - u).ln() / g.rate.0;
+                if t > horizon {
+                    break;
+                }
+                let th: f64 = rng.random::<f64>() * std::f64::consts::TAU;
+                let mag: f64 = rng.random::<f64>() * g.strength.0;
+                gusts.push(Gust {
+                    start: t,
+                    end: t + g.duration.0,
+                    force: Vector2::new(th.cos(), th.sin()) * mag,
+                });
+            }
+        }
+        Wind {
+            spec: spec.clone(),
+            gusts,
+        }
+    }
+
+    /// The total external force at `(t, x)`.
+    pub fn force(&self, t: f64, x: Vector2<f64>) -> Vector2<f64> {
+        let mut f = v2(&self.spec.constant);
+        if let Some(s) = &self.spec.sine {
+            let (a, p) = (v2(&s.amplitude), v2(&s.phase));
+            f += Vector2::new(
+                a.x * (s.omega.0 * t + p.x).sin(),
+                a.y * (s.omega.0 * t + p.y).sin(),
+            );
+        }
+        for g in &self.gusts {
+            if t >= g.start && t < g.end {
+                f += g.force;
+            }
+        }
+        if let Some([e1, e2]) = &self.spec.field {
+            f += Vector2::new(e1.eval(t, x.x, x.y), e2.eval(t, x.x, x.y));
+        }
+        f
+    }
+
+    /// Largest gust force drawn (for reports).
+    pub fn max_gust(&self) -> f64 {
+        self.gusts.iter().map(|g| g.force.norm()).fold(0.0, f64::max)
+    }
+}

@@ -1,0 +1,295 @@
+//! A rapier2d rigid body pushed by forces, among fixed walls, kinematic obstacles and debris.
+//!
+//! The body's mass, actuator `B`, friction, contacts and wind are all unknown to the
+//! controller. Obstacles are placed by their motion law at every step (kinematic
+//! position-based bodies), so the engine's poses are exactly the world's `b(t)`.
+
+use super::disturbance::Wind;
+use super::{Applied, Plant, PlantError};
+use crate::world::rigid::{RigidSpec, Rotation};
+use crate::world::shape::ShapeSpec;
+use crate::world::values::v2;
+use crate::world::{Kinematics, Obstacle, World};
+use nalgebra::{Matrix2, Vector2};
+use rapier2d_f64::prelude::{
+    ActiveEvents, CCDSolver, ColliderBuilder, ColliderHandle, ColliderSet, DefaultBroadPhase,
+    ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet, NarrowPhase,
+    PhysicsPipeline, RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SoftBodySet,
+};
+use rapier2d_f64::math::{Pose, Vector};
+
+/// Below this speed the Coulomb force is scaled down linearly, so it stays continuous.
+const COULOMB_REGULARISATION: f64 = 1e-3;
+
+/// One obstacle in the engine: its collider and, if it moves, its kinematic body.
+struct EngineObstacle {
+    law: Obstacle,
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    moving: bool,
+}
+
+/// The engine-backed plant.
+pub struct RigidPlant {
+    pipeline: PhysicsPipeline,
+    params: IntegrationParameters,
+    islands: IslandManager,
+    broad_phase: DefaultBroadPhase,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    body: RigidBodyHandle,
+    body_collider: ColliderHandle,
+    obstacles: Vec<EngineObstacle>,
+    debris: Vec<RigidBodyHandle>,
+    actuator: Matrix2<f64>,
+    force_limit: Option<f64>,
+    torque_limit: Option<f64>,
+    coulomb: f64,
+    viscous: f64,
+    wind: Wind,
+    k: usize,
+    dt: f64,
+}
+
+fn vec(v: Vector2<f64>) -> Vector {
+    Vector::new(v.x, v.y)
+}
+
+fn na(v: Vector) -> Vector2<f64> {
+    Vector2::new(v.x, v.y)
+}
+
+fn collider(shape: &ShapeSpec) -> Result<ColliderBuilder, PlantError> {
+    let s = shape
+        .to_parry()
+        .map_err(|e| PlantError::Build(e.to_string()))?;
+    Ok(ColliderBuilder::new(s))
+}
+
+impl RigidPlant {
+    /// Builds the rapier world for `world`'s rigid plant; `seed` draws the gusts.
+    pub fn new(world: &World, spec: &RigidSpec, seed: u64) -> Result<RigidPlant, PlantError> {
+        let dt = world.dt();
+        let mut params = IntegrationParameters::default();
+        params.dt = dt;
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+
+        let mut rb = RigidBodyBuilder::dynamic()
+            .translation(vec(v2(&spec.start)))
+            .rotation(spec.angle.0)
+            .linvel(vec(v2(&spec.velocity)))
+            .linear_damping(spec.linear_damping.0)
+            .angular_damping(spec.angular_damping.0)
+            .can_sleep(false)
+            .ccd_enabled(true);
+        if spec.rotation == Rotation::Locked {
+            rb = rb.lock_rotations();
+        }
+        let body = bodies.insert(rb);
+        let shape = spec.shape.centered();
+        let body_collider = colliders.insert_with_parent(
+            collider(&shape)?
+                .mass(spec.mass.0)
+                .friction(spec.friction.0)
+                .restitution(spec.restitution.0)
+                .active_events(ActiveEvents::COLLISION_EVENTS),
+            body,
+            &mut bodies,
+        );
+
+        let mut obstacles = Vec::with_capacity(world.obstacles.len());
+        for o in &world.obstacles {
+            let moving = !matches!(o.motion, crate::world::motion::MotionLaw::Static { .. })
+                || o.spin.0 != 0.0;
+            let k = o.kinematics(0.0);
+            let builder = if moving {
+                RigidBodyBuilder::kinematic_position_based()
+            } else {
+                RigidBodyBuilder::fixed()
+            };
+            let handle = bodies.insert(builder.translation(vec(k.position)).rotation(k.angle));
+            let collider = colliders.insert_with_parent(
+                collider(&o.shape)?.friction(0.5),
+                handle,
+                &mut bodies,
+            );
+            obstacles.push(EngineObstacle {
+                law: o.clone(),
+                body: handle,
+                collider,
+                moving,
+            });
+        }
+
+        let mut debris = Vec::with_capacity(spec.debris.len());
+        for d in &spec.debris {
+            let shape = d.shape.centered();
+            let h = bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(vec(v2(&d.position)))
+                    .rotation(d.angle.0)
+                    .linear_damping(d.linear_damping.0)
+                    .angular_damping(d.linear_damping.0),
+            );
+            colliders.insert_with_parent(
+                collider(&shape)?.mass(d.mass.0).friction(d.friction.0),
+                h,
+                &mut bodies,
+            );
+            debris.push(h);
+        }
+
+        Ok(RigidPlant {
+            pipeline: PhysicsPipeline::new(),
+            params,
+            islands: IslandManager::new(),
+            broad_phase: DefaultBroadPhase::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            body,
+            body_collider,
+            obstacles,
+            debris,
+            actuator: spec.actuator.gain.matrix(),
+            force_limit: spec.actuator.force_limit.map(|p| p.0),
+            torque_limit: spec.actuator.torque_limit.map(|p| p.0),
+            coulomb: spec.ground_friction.coulomb.0,
+            viscous: spec.ground_friction.viscous.0,
+            wind: Wind::new(&spec.disturbance, world.horizon.0, seed),
+            k: 0,
+            dt,
+        })
+    }
+
+}
+
+fn kinematics(rb: &rapier2d_f64::prelude::RigidBody) -> Kinematics {
+    Kinematics {
+        position: na(rb.translation()),
+        angle: rb.rotation().angle(),
+        velocity: na(rb.linvel()),
+        spin: rb.angvel(),
+    }
+}
+
+impl Plant for RigidPlant {
+    fn debris_count(&self) -> usize {
+        self.debris.len()
+    }
+
+    fn debris(&self, out: &mut [Kinematics]) {
+        for (h, slot) in self.debris.iter().zip(out.iter_mut()) {
+            *slot = kinematics(&self.bodies[*h]);
+        }
+    }
+
+    /// A manifold point at `dist <= 0`; rapier's speculative contacts are ignored (api.md R2).
+    fn engine_contacts(&self, out: &mut [bool]) {
+        for (o, slot) in self.obstacles.iter().zip(out.iter_mut()) {
+            *slot = self
+                .narrow_phase
+                .contact_pair(self.body_collider, o.collider)
+                .is_some_and(|pair| {
+                    pair.manifolds()
+                        .iter()
+                        .flat_map(|m| m.points.iter())
+                        .any(|p| p.dist <= 0.0)
+                });
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.k as f64 * self.dt
+    }
+
+    fn body(&self) -> Kinematics {
+        kinematics(&self.bodies[self.body])
+    }
+
+    fn obstacles(&self, out: &mut [Kinematics]) {
+        for (o, slot) in self.obstacles.iter().zip(out.iter_mut()) {
+            *slot = kinematics(&self.bodies[o.body]);
+        }
+    }
+
+    fn step(&mut self, command: Vector2<f64>, torque: f64) -> Result<Applied, PlantError> {
+        let t = self.time();
+        let mut saturated = false;
+        let mut f = command;
+        if let Some(m) = self.force_limit
+            && f.norm() > m
+        {
+            f *= m / f.norm();
+            saturated = true;
+        }
+        let mut tau = torque;
+        if let Some(m) = self.torque_limit
+            && tau.abs() > m
+        {
+            tau = tau.signum() * m;
+            saturated = true;
+        }
+        let applied = self.actuator * f;
+        let state = kinematics(&self.bodies[self.body]);
+        let v = state.velocity;
+        let speed = v.norm();
+        let coulomb = if speed > 0.0 {
+            -v * (self.coulomb / speed.max(COULOMB_REGULARISATION))
+        } else {
+            Vector2::zeros()
+        };
+        let total = applied + coulomb - v * self.viscous + self.wind.force(t, state.position);
+        if !total.iter().all(|x| x.is_finite()) || !tau.is_finite() {
+            return Err(PlantError::NonFinite { t });
+        }
+        let rb = &mut self.bodies[self.body];
+        rb.reset_forces(true);
+        rb.reset_torques(true);
+        rb.add_force(vec(total), true);
+        rb.add_torque(tau, true);
+
+        let t_next = (self.k + 1) as f64 * self.dt;
+        for o in &self.obstacles {
+            if o.moving {
+                let k = o.law.kinematics(t_next);
+                self.bodies[o.body]
+                    .set_next_kinematic_position(Pose::new(vec(k.position), k.angle));
+            }
+        }
+        self.pipeline.step(
+            Vector::ZERO,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+        self.k += 1;
+        let after = kinematics(&self.bodies[self.body]);
+        if !(after.position.iter().chain(after.velocity.iter()).all(|x| x.is_finite())) {
+            return Err(PlantError::NonFinite { t: self.time() });
+        }
+        Ok(Applied {
+            force: applied,
+            saturated,
+        })
+    }
+}
