@@ -231,9 +231,7 @@ impl Judge {
             0.0,
             Kinematics {
                 position: Vector2::repeat(f64::NAN),
-                angle: 0.0,
-                velocity: Vector2::zeros(),
-                spin: 0.0,
+                ..Kinematics::rest()
             },
         ));
         let completed = t_end >= self.horizon - 1e-9;
