@@ -1,12 +1,117 @@
-//! Figures of a run (owned by the figures work; see issue "Figures and a replay page").
+//! Figures of a finished run, drawn with `plotters` from the run folder alone.
+//!
+//! [`plot_dir`] reads `DIR/trace.csv`, `DIR/world.toml` and `DIR/summary.json` and writes, next
+//! to them, each figure as PNG and SVG:
+//!
+//! - `trajectory`: the plane, with the body's path, the obstacles' true shapes at marked times
+//!   (time written beside each marker, as the paper's Fig. 2a), the zone at those times, the
+//!   target and the shrinking reach ball;
+//! - `states`: each coordinate over time inside the band `c ± r_c` (the paper's Fig. 2b);
+//! - `clearance`: the judge's signed distance per obstacle, with its swept lower bound;
+//! - `barriers`: `xi1` (and `xi2`) with the limit 1;
+//! - `effort`: `|u|` (or `|F|`) and the applied force, with the force limit if any.
+//!
+//! Plotting runs only on request, after a run, from the files it wrote: the run loop never
+//! calls it. Output is deterministic: the font is embedded, nothing iterates a hash map, and
+//! numbers are formatted the same way each time, so rendering one run twice gives the same
+//! bytes.
+//!
+//! A new figure (for example a campaign's histogram or scatter) is a type implementing
+//! [`Figure`], drawn once for both backends by [`render`].
 
-use super::ReportError;
+pub mod clip;
+pub mod data;
+mod draw;
+pub mod geom;
+mod panel;
+mod plane;
+mod series;
+pub mod style;
+
+use super::{ReportError, write_atomic};
+use plotters::coord::Shift;
+use plotters::prelude::*;
 use std::path::{Path, PathBuf};
+
+pub use data::RunData;
+
+/// What drawing returns: plotters' errors, boxed.
+pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+/// One figure, drawn the same way on any plotters backend.
+pub trait Figure {
+    /// File stem (`trajectory` gives `trajectory.png` and `trajectory.svg`).
+    fn name(&self) -> &str;
+    /// Size in pixels.
+    fn size(&self) -> (u32, u32);
+    /// Draws the whole figure on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static;
+}
+
+fn draw_error(path: &Path, e: impl std::fmt::Display) -> ReportError {
+    ReportError::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(format!("cannot draw the figure: {e}")),
+    }
+}
+
+/// Renders `fig` into `dir/<name>.svg` and `dir/<name>.png` (each written atomically) and
+/// returns both paths.
+pub fn render(dir: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, ReportError> {
+    let (w, h) = fig.size();
+    let svg_path = dir.join(format!("{}.svg", fig.name()));
+    let png_path = dir.join(format!("{}.png", fig.name()));
+    if !style::ensure_font() {
+        return Err(draw_error(
+            &svg_path,
+            "the embedded font could not be loaded",
+        ));
+    }
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        fig.draw(&root).map_err(|e| draw_error(&svg_path, e))?;
+        root.present().map_err(|e| draw_error(&svg_path, e))?;
+    }
+    write_atomic(&svg_path, svg.as_bytes())?;
+
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        fig.draw(&root).map_err(|e| draw_error(&png_path, e))?;
+        root.present().map_err(|e| draw_error(&png_path, e))?;
+    }
+    let png = encode_png(&rgb, w, h).map_err(|e| draw_error(&png_path, e))?;
+    write_atomic(&png_path, &png)?;
+    Ok(vec![png_path, svg_path])
+}
+
+/// Encodes an RGB8 buffer as PNG.
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut writer = enc.write_header()?;
+        writer.write_image_data(rgb)?;
+    }
+    Ok(out)
+}
 
 /// Draws every figure of the run in `dir` and returns the files written.
 pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
-    Err(ReportError::Read {
-        path: dir.to_path_buf(),
-        message: "plotting is not implemented yet".into(),
-    })
+    let run = RunData::load(dir)?;
+    let mut out = Vec::new();
+    out.extend(render(dir, &plane::Trajectory(&run))?);
+    out.extend(render(dir, &series::States(&run))?);
+    out.extend(render(dir, &series::Clearance(&run))?);
+    out.extend(render(dir, &series::Barriers(&run))?);
+    out.extend(render(dir, &series::Effort(&run))?);
+    Ok(out)
 }

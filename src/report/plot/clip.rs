@@ -1,0 +1,168 @@
+//! Cutting polylines and polygons to the view, and dashing them (data units).
+
+use super::geom::{P, Rect};
+
+/// The part of segment `a-b` inside `r` (Liang-Barsky), if any.
+fn clip_segment(a: P, b: P, r: &Rect) -> Option<(P, P)> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, a.0 - r.x0),
+        (dx, r.x1 - a.0),
+        (-dy, a.1 - r.y0),
+        (dy, r.y1 - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    if t0 > t1 {
+        return None;
+    }
+    Some((
+        (a.0 + t0 * dx, a.1 + t0 * dy),
+        (a.0 + t1 * dx, a.1 + t1 * dy),
+    ))
+}
+
+/// A polyline cut to the view: the pieces inside `r`. Non-finite points break the line.
+pub fn clip_polyline(pts: &[P], r: &Rect) -> Vec<Vec<P>> {
+    let mut out: Vec<Vec<P>> = Vec::new();
+    let mut cur: Vec<P> = Vec::new();
+    let ok = |p: &P| p.0.is_finite() && p.1.is_finite();
+    for w in pts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        match (ok(&a) && ok(&b)).then(|| clip_segment(a, b, r)).flatten() {
+            Some((p, q)) => {
+                if cur.last() != Some(&p) && !cur.is_empty() {
+                    out.push(std::mem::take(&mut cur));
+                }
+                if cur.is_empty() {
+                    cur.push(p);
+                }
+                cur.push(q);
+            }
+            None => {
+                if !cur.is_empty() {
+                    out.push(std::mem::take(&mut cur));
+                }
+            }
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
+/// A polygon cut to the view (Sutherland-Hodgman), for filling.
+pub fn clip_polygon(pts: &[P], r: &Rect) -> Vec<P> {
+    let mut poly = pts.to_vec();
+    type Inside = fn(P, &Rect) -> bool;
+    type Cross = fn(P, P, &Rect) -> P;
+    let edges: [(Inside, Cross); 4] = [
+        (
+            |p, r| p.0 >= r.x0,
+            |a, b, r| cut(a, b, (r.x0 - a.0) / (b.0 - a.0)),
+        ),
+        (
+            |p, r| p.0 <= r.x1,
+            |a, b, r| cut(a, b, (r.x1 - a.0) / (b.0 - a.0)),
+        ),
+        (
+            |p, r| p.1 >= r.y0,
+            |a, b, r| cut(a, b, (r.y0 - a.1) / (b.1 - a.1)),
+        ),
+        (
+            |p, r| p.1 <= r.y1,
+            |a, b, r| cut(a, b, (r.y1 - a.1) / (b.1 - a.1)),
+        ),
+    ];
+    for (inside, cross) in edges {
+        if poly.is_empty() {
+            break;
+        }
+        let input = std::mem::take(&mut poly);
+        let mut prev = input[input.len() - 1];
+        for &p in &input {
+            match (inside(p, r), inside(prev, r)) {
+                (true, true) => poly.push(p),
+                (true, false) => {
+                    poly.push(cross(prev, p, r));
+                    poly.push(p);
+                }
+                (false, true) => poly.push(cross(prev, p, r)),
+                (false, false) => {}
+            }
+            prev = p;
+        }
+    }
+    poly
+}
+
+fn cut(a: P, b: P, t: f64) -> P {
+    (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+}
+
+/// A polyline broken into dashes `dash` long with gaps `gap` long (data units).
+pub fn dashes(pts: &[P], dash: f64, gap: f64) -> Vec<Vec<P>> {
+    let mut out = Vec::new();
+    let mut cur = vec![];
+    let (mut on, mut left) = (true, dash);
+    for w in pts.windows(2) {
+        let (mut a, b) = (w[0], w[1]);
+        let mut len = (b.0 - a.0).hypot(b.1 - a.1);
+        while len > 0.0 {
+            let step = left.min(len);
+            let q = cut(a, b, step / len);
+            if on {
+                if cur.is_empty() {
+                    cur.push(a);
+                }
+                cur.push(q);
+            }
+            left -= step;
+            len -= step;
+            a = q;
+            if left <= 1e-12 {
+                if on {
+                    out.push(std::mem::take(&mut cur));
+                }
+                on = !on;
+                left = if on { dash } else { gap };
+            }
+        }
+    }
+    if cur.len() > 1 {
+        out.push(cur);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clipping_keeps_the_inside() {
+        let r = Rect {
+            x0: 0.0,
+            x1: 1.0,
+            y0: 0.0,
+            y1: 1.0,
+        };
+        let pieces = clip_polyline(&[(-1.0, 0.5), (2.0, 0.5)], &r);
+        assert_eq!(pieces, vec![vec![(0.0, 0.5), (1.0, 0.5)]]);
+        let sq = clip_polygon(&[(-1.0, -1.0), (2.0, -1.0), (2.0, 2.0), (-1.0, 2.0)], &r);
+        assert_eq!(sq.len(), 4);
+    }
+}

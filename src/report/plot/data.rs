@@ -1,0 +1,286 @@
+//! A finished run read back from its folder: the trace as named columns, the world, the summary.
+//!
+//! Columns are found by header name, never by position, so traces with more or fewer
+//! per-obstacle or debris columns (rigid-body worlds) read the same way.
+
+use crate::report::ReportError;
+use crate::world::shape::ShapeSpec;
+use crate::world::{PlantSpec, World};
+use std::path::{Path, PathBuf};
+
+/// The trace as columns. Text columns (`qp_status`) are kept apart from the numeric ones.
+#[derive(Clone, Debug, Default)]
+pub struct Table {
+    names: Vec<String>,
+    cols: Vec<Vec<f64>>,
+    text: Vec<(String, Vec<String>)>,
+}
+
+/// Columns that hold words, not numbers.
+const TEXT_COLUMNS: [&str; 1] = ["qp_status"];
+
+impl Table {
+    /// Parses CSV text with a header row. `inf`, `-inf` and `NaN` are read as such; an
+    /// unparsable number is an error naming its line and column.
+    pub fn parse(text: &str) -> Result<Table, String> {
+        let mut lines = text.lines();
+        let header = lines.next().ok_or("the trace is empty")?;
+        let all: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        let is_text: Vec<bool> = all
+            .iter()
+            .map(|n| TEXT_COLUMNS.contains(&n.as_str()))
+            .collect();
+        let mut table = Table::default();
+        for (n, &t) in all.iter().zip(&is_text) {
+            if t {
+                table.text.push((n.clone(), Vec::new()));
+            } else {
+                table.names.push(n.clone());
+                table.cols.push(Vec::new());
+            }
+        }
+        for (i, line) in lines.enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != all.len() {
+                return Err(format!(
+                    "line {}: {} fields, the header has {}",
+                    i + 2,
+                    fields.len(),
+                    all.len()
+                ));
+            }
+            let (mut num, mut txt) = (0, 0);
+            for (c, f) in fields.iter().enumerate() {
+                if is_text[c] {
+                    table.text[txt].1.push(f.trim().to_string());
+                    txt += 1;
+                } else {
+                    let v: f64 = f.trim().parse().map_err(|_| {
+                        format!("line {}, column `{}`: `{f}` is not a number", i + 2, all[c])
+                    })?;
+                    table.cols[num].push(v);
+                    num += 1;
+                }
+            }
+        }
+        Ok(table)
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.cols.first().map_or(0, Vec::len)
+    }
+
+    /// A numeric column by name.
+    pub fn col(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.cols[i].as_slice())
+    }
+
+    /// A text column by name.
+    pub fn text(&self, name: &str) -> Option<&[String]> {
+        self.text
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+
+    /// A pose `(x, y, angle)` stored as `<prefix>_x, <prefix>_y, <prefix>_angle`.
+    pub fn pose(&self, prefix: &str) -> Option<[&[f64]; 3]> {
+        Some([
+            self.col(&format!("{prefix}_x"))?,
+            self.col(&format!("{prefix}_y"))?,
+            self.col(&format!("{prefix}_angle"))?,
+        ])
+    }
+}
+
+/// A column, or a column of zeros when the trace lacks it.
+pub fn or_zeros(c: Option<&[f64]>, n: usize) -> Vec<f64> {
+    c.map_or_else(|| vec![0.0; n], <[f64]>::to_vec)
+}
+
+/// Something drawn at a pose: a true shape and where it was at every row.
+#[derive(Clone, Debug)]
+pub struct Mover {
+    /// Label for legends.
+    pub label: String,
+    /// The true shape in its local frame.
+    pub shape: ShapeSpec,
+    /// Per-row `x`, `y`, angle.
+    pub x: Vec<f64>,
+    /// See `x`.
+    pub y: Vec<f64>,
+    /// See `x`.
+    pub angle: Vec<f64>,
+}
+
+impl Mover {
+    /// Whether its pose changes over the run (a static obstacle is drawn once).
+    pub fn moves(&self) -> bool {
+        let moved = |v: &[f64]| {
+            let first = v.first().copied().unwrap_or(0.0);
+            v.iter().any(|a| (a - first).abs() > 1e-12)
+        };
+        moved(&self.x) || moved(&self.y) || moved(&self.angle)
+    }
+}
+
+/// Everything the figures and the replay page read from a run folder.
+#[derive(Clone, Debug)]
+pub struct RunData {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// The world, from the folder's `world.toml`.
+    pub world: World,
+    /// `summary.json`, if present.
+    pub summary: Option<serde_json::Value>,
+    /// The trace.
+    pub table: Table,
+    /// Sample times.
+    pub t: Vec<f64>,
+    /// Obstacles in world order, with their traced poses.
+    pub obstacles: Vec<Mover>,
+    /// Debris bodies (rigid worlds), with their traced poses.
+    pub debris: Vec<Mover>,
+}
+
+fn read(path: &Path) -> Result<String, ReportError> {
+    std::fs::read_to_string(path).map_err(|e| ReportError::Read {
+        path: path.to_path_buf(),
+        message: format!("cannot read: {e}"),
+    })
+}
+
+impl RunData {
+    /// Reads `dir/trace.csv`, `dir/world.toml` and (if present) `dir/summary.json`.
+    pub fn load(dir: &Path) -> Result<RunData, ReportError> {
+        let trace_path = dir.join("trace.csv");
+        let table = Table::parse(&read(&trace_path)?).map_err(|message| ReportError::Read {
+            path: trace_path.clone(),
+            message,
+        })?;
+        let world_path = dir.join("world.toml");
+        let world = World::load(&world_path).map_err(|e| ReportError::Read {
+            path: world_path.clone(),
+            message: e.to_string(),
+        })?;
+        let summary = std::fs::read_to_string(dir.join("summary.json"))
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok());
+        let bad = |message: String| ReportError::Read {
+            path: trace_path.clone(),
+            message,
+        };
+        let t = table
+            .col("t")
+            .ok_or_else(|| bad("no `t` column".into()))?
+            .to_vec();
+        if t.is_empty() {
+            return Err(bad("the trace has no rows".into()));
+        }
+        for c in ["x1", "x2"] {
+            if table.col(c).is_none() {
+                return Err(bad(format!("no `{c}` column")));
+            }
+        }
+        let mut obstacles = Vec::new();
+        for (j, o) in world.obstacles.iter().enumerate() {
+            let mover = match table.pose(&format!("o{j}")) {
+                Some([x, y, a]) => Mover {
+                    label: o.label(j),
+                    shape: o.shape.clone(),
+                    x: x.to_vec(),
+                    y: y.to_vec(),
+                    angle: a.to_vec(),
+                },
+                // An older trace without poses: the motion law gives the same b(t).
+                None => {
+                    let k: Vec<_> = t.iter().map(|&s| o.kinematics(s)).collect();
+                    Mover {
+                        label: o.label(j),
+                        shape: o.shape.clone(),
+                        x: k.iter().map(|k| k.position.x).collect(),
+                        y: k.iter().map(|k| k.position.y).collect(),
+                        angle: k.iter().map(|k| k.angle).collect(),
+                    }
+                }
+            };
+            obstacles.push(mover);
+        }
+        let mut debris = Vec::new();
+        if let PlantSpec::Rigid(r) = &world.plant {
+            for (k, d) in r.debris.iter().enumerate() {
+                if let Some([x, y, a]) = table.pose(&format!("p{k}")) {
+                    debris.push(Mover {
+                        label: format!("debris #{k}"),
+                        // The engine places debris by their centroid (as the body).
+                        shape: d.shape.centered(),
+                        x: x.to_vec(),
+                        y: y.to_vec(),
+                        angle: a.to_vec(),
+                    });
+                }
+            }
+        }
+        Ok(RunData {
+            dir: dir.to_path_buf(),
+            world,
+            summary,
+            table,
+            t,
+            obstacles,
+            debris,
+        })
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.t.len()
+    }
+
+    /// A numeric column, or zeros.
+    pub fn col(&self, name: &str) -> Vec<f64> {
+        or_zeros(self.table.col(name), self.rows())
+    }
+
+    /// The reach ball's radius `r_r(t)`: linear from `r_r0` to `r_rf` over `t_f`, held after.
+    pub fn reach_radius(&self, t: f64) -> f64 {
+        let s = self.world.schedule();
+        let tf = self.world.horizon.0;
+        let a = (t / tf).clamp(0.0, 1.0);
+        s.reach_start + (s.reach_end - s.reach_start) * a
+    }
+
+    /// The force limit of a rigid plant's actuator, if it has one.
+    pub fn force_limit(&self) -> Option<f64> {
+        match &self.world.plant {
+            PlantSpec::Rigid(r) => r.actuator.force_limit.map(|p| p.0),
+            PlantSpec::Ode(_) => None,
+        }
+    }
+
+    /// Whether the plant is force-driven (rigid) rather than the paper's first-order system.
+    pub fn is_rigid(&self) -> bool {
+        matches!(self.world.plant, PlantSpec::Rigid(_))
+    }
+
+    /// A summary field as a string, if present.
+    pub fn summary_str(&self, key: &str) -> Option<String> {
+        self.summary
+            .as_ref()?
+            .get(key)?
+            .as_str()
+            .map(str::to_string)
+    }
+
+    /// The row index at or just before time `t`.
+    pub fn row_at(&self, t: f64) -> usize {
+        self.t.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
+    }
+}

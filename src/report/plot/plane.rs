@@ -1,0 +1,287 @@
+//! The trajectory figure (the paper's Fig. 2a): the plane at marked times.
+//!
+//! Drawn back to front: the reach ball `B(b_R, r_r(t))` at each marked time (dashed), the
+//! target, the obstacles' true shapes (static ones once, moving ones at each marked time with
+//! the time beside them), debris, the zone `B(c, r_c)` at each marked time, the zone center's
+//! path, the body's path, and the body (its true shape, or a square for a point) at each
+//! marked time with the time beside it. Everything is clipped to the view, which has one
+//! scale on both axes.
+
+use super::data::RunData;
+use super::draw::{Marks, label, mover, path, shape, style_of, view_unit};
+use super::geom::{self, P, Rect, circle, closed, outline};
+use super::panel::run_notes;
+use super::style::{self, Entry, Key};
+use super::{DrawResult, Figure};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The trajectory figure of a run.
+pub struct Trajectory<'a>(pub &'a RunData);
+
+const W: u32 = 1200;
+const H: u32 = 900;
+const LEGEND_W: u32 = 330;
+const MARGIN: u32 = 14;
+const X_LABELS: u32 = 46;
+const Y_LABELS: u32 = 60;
+const CAPTION: u32 = 34;
+
+fn marks(run: &RunData) -> Marks {
+    let t_end = run.t.last().copied().unwrap_or(0.0);
+    let times = geom::mark_times(t_end, run.world.horizon.0);
+    let rows = times.iter().map(|&t| run.row_at(t)).collect();
+    Marks { times, rows }
+}
+
+/// Everything that should be in view.
+fn bounds(run: &RunData, m: &Marks) -> Rect {
+    let mut r = Rect::empty();
+    let rc = run.world.controller.zone_radius.0;
+    let (x, y) = (run.col("x1"), run.col("x2"));
+    let (cx, cy) = (run.col("c1"), run.col("c2"));
+    for i in 0..run.rows() {
+        r.add((x[i], y[i]));
+        r.add((cx[i] - rc, cy[i] - rc));
+        r.add((cx[i] + rc, cy[i] + rc));
+    }
+    let b = run.world.target_center();
+    let rr = run.world.target.radius.0;
+    r.add((b.x - rr, b.y - rr));
+    r.add((b.x + rr, b.y + rr));
+    for o in run.obstacles.iter().chain(&run.debris) {
+        for &i in &m.rows {
+            for p in outline(&o.shape, o.x[i], o.y[i], o.angle[i]) {
+                r.add(p);
+            }
+        }
+    }
+    r
+}
+
+/// Where to write a reach circle's time: the first candidate angle that lands in view.
+fn reach_label_at(b: P, r: f64, view: &Rect) -> Option<P> {
+    [
+        100.0f64, 80.0, 120.0, 60.0, 140.0, 40.0, 160.0, 20.0, 200.0, 340.0,
+    ]
+    .iter()
+    .map(|d| {
+        let a = d.to_radians();
+        (b.0 + r * a.cos(), b.1 + r * a.sin())
+    })
+    .find(|p| {
+        let e = 2.0 * view_unit(view);
+        p.0 > view.x0 + e && p.0 < view.x1 - 4.0 * e && p.1 > view.y0 + e && p.1 < view.y1 - e
+    })
+}
+
+impl Figure for Trajectory<'_> {
+    fn name(&self) -> &str {
+        "trajectory"
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (W, H)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let run = self.0;
+        root.fill(&WHITE)?;
+        let (left, right) = root.split_horizontally(W - LEGEND_W);
+        let m = marks(run);
+        let pw = (W - LEGEND_W - 2 * MARGIN - Y_LABELS) as f64;
+        let ph = (H - 2 * MARGIN - X_LABELS - CAPTION) as f64;
+        let view = bounds(run, &m).framed(0.04, pw, ph);
+        let title = format!("trajectory in the plane, marks every {} s", {
+            let s = m.times.get(1).copied().unwrap_or(0.0) - m.times[0];
+            geom::fmt_time(s)
+        });
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, style::font(18.0))
+            .margin(MARGIN)
+            .x_label_area_size(X_LABELS)
+            .y_label_area_size(Y_LABELS)
+            .build_cartesian_2d(view.x0..view.x1, view.y0..view.y1)?;
+        chart
+            .configure_mesh()
+            .x_desc("x1 [m]")
+            .y_desc("x2 [m]")
+            .label_style(style::font(13.0))
+            .axis_desc_style(style::font(14.0))
+            .light_line_style(style::GRID.mix(0.5))
+            .bold_line_style(style::GRID)
+            .draw()?;
+
+        let b = run.world.target_center();
+        let b = (b.x, b.y);
+        let unit = view_unit(&view);
+        for &t in &m.times {
+            let r = run.reach_radius(t);
+            path(
+                &mut chart,
+                &view,
+                &closed(circle(b, r, 192)),
+                style_of(style::REACH, 1),
+                Some(unit),
+            )?;
+            if let Some(at) = reach_label_at(b, r, &view) {
+                label(
+                    &mut chart,
+                    &view,
+                    at,
+                    (3, -14),
+                    format!("r_r({})", geom::fmt_time(t)),
+                    style::REACH,
+                )?;
+            }
+        }
+        let target = circle(b, run.world.target.radius.0, 128);
+        shape(&mut chart, &view, &target, style::TARGET, 0.18, 2)?;
+
+        for (j, o) in run.obstacles.iter().enumerate() {
+            mover(&mut chart, &view, o, &m, style::obstacle_color(j))?;
+        }
+        for d in &run.debris {
+            mover(&mut chart, &view, d, &m, style::DEBRIS)?;
+        }
+
+        let rc = run.world.controller.zone_radius.0;
+        let (cx, cy) = (run.col("c1"), run.col("c2"));
+        for &i in &m.rows {
+            let z = closed(circle((cx[i], cy[i]), rc, 96));
+            path(
+                &mut chart,
+                &view,
+                &z,
+                style_of(style::ZONE, 2),
+                Some(unit * 0.8),
+            )?;
+        }
+        let thin = |x: &[f64], y: &[f64]| -> Vec<P> {
+            let stride = x.len().div_ceil(4000).max(1);
+            let mut v: Vec<P> = (0..x.len()).step_by(stride).map(|i| (x[i], y[i])).collect();
+            if let (Some(&lx), Some(&ly)) = (x.last(), y.last()) {
+                v.push((lx, ly));
+            }
+            v
+        };
+        path(
+            &mut chart,
+            &view,
+            &thin(&cx, &cy),
+            style_of(style::ZONE, 1),
+            Some(unit * 0.5),
+        )?;
+        let (x, y, a) = (run.col("x1"), run.col("x2"), run.col("angle"));
+        path(
+            &mut chart,
+            &view,
+            &thin(&x, &y),
+            style_of(style::BODY, 2),
+            None,
+        )?;
+        let body = run.world.body_shape();
+        for (&i, &t) in m.rows.iter().zip(&m.times) {
+            if let Some(s) = &body {
+                shape(
+                    &mut chart,
+                    &view,
+                    &outline(s, x[i], y[i], a[i]),
+                    style::BODY,
+                    0.3,
+                    1,
+                )?;
+            }
+            if x[i].is_finite() && y[i].is_finite() {
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at((x[i], y[i]))
+                        + Rectangle::new([(-4, -4), (4, 4)], style::BODY.filled()),
+                ))?;
+                label(
+                    &mut chart,
+                    &view,
+                    (x[i], y[i]),
+                    (6, 4),
+                    geom::fmt_time(t),
+                    style::darker(style::BODY),
+                )?;
+            }
+        }
+
+        let mut entries = vec![
+            Entry::new(
+                Key::Line {
+                    color: style::BODY,
+                    width: 2,
+                    dashed: false,
+                },
+                "body path x(t)",
+            ),
+            Entry::new(Key::Marker(style::BODY), "body at marked times (t in s)"),
+            Entry::new(
+                Key::Line {
+                    color: style::ZONE,
+                    width: 1,
+                    dashed: true,
+                },
+                "zone center c(t)",
+            ),
+            Entry::new(
+                Key::Line {
+                    color: style::ZONE,
+                    width: 2,
+                    dashed: true,
+                },
+                format!("zone B(c, r_c), r_c = {rc}, at marks"),
+            ),
+        ];
+        for (j, o) in run.obstacles.iter().enumerate() {
+            let how = if o.moves() {
+                "true shape at marks"
+            } else {
+                "true shape, static"
+            };
+            entries.push(Entry::new(
+                Key::Fill(style::obstacle_color(j)),
+                format!("obstacle {}: {how}", o.label),
+            ));
+        }
+        if !run.debris.is_empty() {
+            entries.push(Entry::new(Key::Fill(style::DEBRIS), "debris at marks"));
+        }
+        entries.push(Entry::new(
+            Key::Fill(style::TARGET),
+            format!("target B(b_R, r_R), r_R = {}", run.world.target.radius.0),
+        ));
+        let s = run.world.schedule();
+        entries.push(Entry::new(
+            Key::Line {
+                color: style::REACH,
+                width: 1,
+                dashed: true,
+            },
+            "reach ball B(b_R, r_r(t)) at marks",
+        ));
+        entries.push(Entry::new(
+            Key::Note,
+            format!(
+                "r_r: {} to {} over {} s",
+                s.reach_start, s.reach_end, run.world.horizon.0
+            ),
+        ));
+        entries.extend(run_notes(run));
+        if let Some(c) = run
+            .summary
+            .as_ref()
+            .and_then(|s| s.get("min_clearance"))
+            .and_then(|v| v.as_f64())
+        {
+            entries.push(Entry::new(Key::Note, format!("min clearance: {c:.4} m")));
+        }
+        style::legend(&right, &entries)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,175 @@
+//! Colors, the embedded font, and the legend column every figure carries on its right.
+//!
+//! Obstacle `j` always has [`obstacle_color`]`(j)`, in every figure and in the replay page,
+//! so a reader can match a clearance curve to a shape in the plane.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::sync::OnceLock;
+
+/// The font every figure uses (DejaVu Sans, embedded so that output does not depend on the
+/// machine's fonts; license in `assets/fonts/DejaVuSans-LICENSE.txt`).
+const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+/// The family name the font is registered under.
+pub const FAMILY: &str = "sans-serif";
+
+/// Registers the embedded font once; `false` if it could not be parsed.
+pub fn ensure_font() -> bool {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    *DONE.get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok())
+}
+
+/// The figure font, about `size` pixels tall (plotters draws glyphs at `1 / 1.24` of the
+/// nominal size, which this undoes).
+pub fn font(size: f64) -> TextStyle<'static> {
+    TextStyle::from((FAMILY, size * 1.24).into_font())
+}
+
+/// A darker shade of `c` (for a second line in an obstacle's color).
+pub fn darker(c: RGBColor) -> RGBColor {
+    let f = |v: u8| (v as f64 * 0.55) as u8;
+    RGBColor(f(c.0), f(c.1), f(c.2))
+}
+
+/// The body and its path.
+pub const BODY: RGBColor = RGBColor(31, 80, 220);
+/// The zone `B(c, r_c)` and its center `c(t)`.
+pub const ZONE: RGBColor = RGBColor(130, 60, 200);
+/// The target ball.
+pub const TARGET: RGBColor = RGBColor(30, 150, 60);
+/// The shrinking reach ball.
+pub const REACH: RGBColor = RGBColor(20, 100, 50);
+/// Limits (xi = 1, the force limit, contact).
+pub const LIMIT: RGBColor = RGBColor(210, 20, 20);
+/// Secondary series (xi2, the applied force).
+pub const SECOND: RGBColor = RGBColor(0, 150, 170);
+/// Debris.
+pub const DEBRIS: RGBColor = RGBColor(120, 110, 100);
+/// Light grid lines.
+pub const GRID: RGBColor = RGBColor(225, 225, 225);
+
+/// Obstacle colors, by world index (wrapping).
+pub const OBSTACLES: [RGBColor; 8] = [
+    RGBColor(230, 120, 20),
+    RGBColor(200, 40, 60),
+    RGBColor(190, 60, 170),
+    RGBColor(140, 90, 40),
+    RGBColor(150, 150, 0),
+    RGBColor(0, 140, 140),
+    RGBColor(240, 110, 150),
+    RGBColor(90, 90, 90),
+];
+
+/// Obstacle `j`'s color.
+pub fn obstacle_color(j: usize) -> RGBColor {
+    OBSTACLES[j % OBSTACLES.len()]
+}
+
+/// `#rrggbb`, for the replay page.
+pub fn hex(c: RGBColor) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+/// How a legend entry is drawn.
+#[derive(Clone, Copy, Debug)]
+pub enum Key {
+    /// A line, solid or dashed.
+    Line {
+        /// Color.
+        color: RGBColor,
+        /// Width in pixels.
+        width: u32,
+        /// Dashed.
+        dashed: bool,
+    },
+    /// A filled patch with an outline.
+    Fill(RGBColor),
+    /// A square marker.
+    Marker(RGBColor),
+    /// Plain text (a note, not a series).
+    Note,
+}
+
+/// One legend row.
+#[derive(Clone, Debug)]
+pub struct Entry {
+    /// Its key.
+    pub key: Key,
+    /// Its text.
+    pub label: String,
+}
+
+impl Entry {
+    /// A legend row.
+    pub fn new(key: Key, label: impl Into<String>) -> Entry {
+        Entry {
+            key,
+            label: label.into(),
+        }
+    }
+}
+
+/// Draws the legend column: a framed box titled "legend", one row per entry.
+pub fn legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[Entry],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (w, _) = area.dim_in_pixel();
+    let w = w as i32;
+    let row = 24;
+    let top = 40;
+    let h = top + row * entries.len() as i32 + 8;
+    area.draw(&Rectangle::new([(4, 16), (w - 8, h)], WHITE.filled()))?;
+    area.draw(&Rectangle::new(
+        [(4, 16), (w - 8, h)],
+        BLACK.mix(0.5).stroke_width(1),
+    ))?;
+    area.draw(&Text::new("legend", (12, 22), font(14.0)))?;
+    let text = font(13.0).pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, e) in entries.iter().enumerate() {
+        let y = top + 12 + row * i as i32;
+        let x = 14;
+        match e.key {
+            Key::Line {
+                color,
+                width,
+                dashed,
+            } => {
+                let style = color.stroke_width(width);
+                if dashed {
+                    for k in 0..3 {
+                        let a = x + k * 11;
+                        area.draw(&PathElement::new(vec![(a, y), (a + 6, y)], style))?;
+                    }
+                } else {
+                    area.draw(&PathElement::new(vec![(x, y), (x + 28, y)], style))?;
+                }
+            }
+            Key::Fill(color) => {
+                area.draw(&Rectangle::new(
+                    [(x, y - 6), (x + 28, y + 6)],
+                    color.mix(0.3).filled(),
+                ))?;
+                area.draw(&Rectangle::new(
+                    [(x, y - 6), (x + 28, y + 6)],
+                    color.stroke_width(1),
+                ))?;
+            }
+            Key::Marker(color) => {
+                area.draw(&Rectangle::new(
+                    [(x + 9, y - 5), (x + 19, y + 5)],
+                    color.filled(),
+                ))?;
+            }
+            Key::Note => {}
+        }
+        let tx = if matches!(e.key, Key::Note) {
+            x
+        } else {
+            x + 38
+        };
+        area.draw(&Text::new(e.label.clone(), (tx, y), text.clone()))?;
+    }
+    Ok(())
+}
