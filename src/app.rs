@@ -83,3 +83,144 @@ pub fn check(paths: &[PathBuf]) -> Vec<(PathBuf, Result<Vec<Violation>, WorldErr
         .map(|p| (p.clone(), World::load(p).map(|w| assumptions::check(&w))))
         .collect()
 }
+
+/// One row of `vcz certify`.
+#[derive(Debug, serde::Serialize)]
+pub struct CertifyRow {
+    /// The world file.
+    pub path: PathBuf,
+    /// Its summary, or the error that stopped it.
+    #[serde(flatten)]
+    pub outcome: CertifyOutcome,
+}
+
+/// A world's outcome in `vcz certify`.
+#[derive(Debug, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CertifyOutcome {
+    /// It ran.
+    Summary(Box<crate::Summary>),
+    /// It could not run (bad file, violated assumption, failed plant).
+    Error(String),
+}
+
+impl CertifyRow {
+    /// Certified by the judge, with the method's promises intact.
+    pub fn certified(&self) -> bool {
+        matches!(&self.outcome, CertifyOutcome::Summary(s) if crate::check_certified(s).is_ok())
+    }
+}
+
+/// Runs and certifies each world (in parallel; each run is independent).
+pub fn certify_all(paths: &[PathBuf]) -> Vec<CertifyRow> {
+    use rayon::prelude::*;
+    paths
+        .par_iter()
+        .map(|p| CertifyRow {
+            path: p.clone(),
+            outcome: match crate::certify_world(p) {
+                Ok(s) => CertifyOutcome::Summary(Box::new(s)),
+                Err(e) => CertifyOutcome::Error(e.to_string()),
+            },
+        })
+        .collect()
+}
+
+/// The certificates as JSON.
+pub fn certify_json(rows: &[CertifyRow]) -> String {
+    serde_json::to_string_pretty(rows).unwrap_or_default()
+}
+
+/// The `vcz certify` table.
+pub fn certify_table(rows: &[CertifyRow]) -> String {
+    let mut s = format!(
+        "{:<28} {:<13} {:>8} {:>11} {:>11} {:>8}  {}\n",
+        "world", "verdict", "reached", "clearance", "swept min", "max xi", "first violation / reason"
+    );
+    for r in rows {
+        let name = r.path.display().to_string();
+        match &r.outcome {
+            CertifyOutcome::Summary(x) => {
+                let c = &x.certificate;
+                let why = c
+                    .first_violation
+                    .as_ref()
+                    .map(|v| format!("obstacle #{} at t = {:.4}, depth {:.2e}", v.obstacle, v.time, v.depth))
+                    .or_else(|| x.notes.first().cloned())
+                    .unwrap_or_default();
+                s.push_str(&format!(
+                    "{:<28} {:<13} {:>8} {:>11.4} {:>11.4} {:>8.4}  {}\n",
+                    name,
+                    x.verdict,
+                    x.reached,
+                    x.min_clearance,
+                    c.min_swept_bound,
+                    x.max_zone_error.max(x.max_velocity_error),
+                    why
+                ));
+            }
+            CertifyOutcome::Error(e) => {
+                s.push_str(&format!("{name:<28} {:<13} {}\n", "error", e.replace('\n', " ")));
+            }
+        }
+    }
+    let ok = rows.iter().filter(|r| r.certified()).count();
+    s.push_str(&format!("{ok} of {} certified\n", rows.len()));
+    s
+}
+
+/// One controller's row in `vcz compare` (in the spirit of the paper's Table 1).
+#[derive(Debug, serde::Serialize)]
+pub struct CompareRow {
+    /// Controller name.
+    pub controller: String,
+    /// Its summary.
+    pub summary: crate::Summary,
+}
+
+/// Runs the world with each controller.
+pub fn compare(world: &World) -> Result<Vec<CompareRow>, AppError> {
+    use crate::sim::ControllerKind;
+    [ControllerKind::Vcz, ControllerKind::CbfModel, ControllerKind::Nominal]
+        .into_iter()
+        .map(|kind| {
+            let options = RunOptions {
+                controller: kind,
+                ..RunOptions::default()
+            };
+            run_world(world, &options).map(|r| CompareRow {
+                controller: kind.name().to_string(),
+                summary: r.summary,
+            })
+        })
+        .collect()
+}
+
+/// The `vcz compare` table.
+pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
+    let mut s = format!(
+        "world {}: {}\n{:<10} {:<13} {:>8} {:>10} {:>11} {:>9}  {}\n",
+        world.name,
+        world.description.lines().next().unwrap_or(""),
+        "controller",
+        "verdict",
+        "reached",
+        "final dist",
+        "clearance",
+        "max |F|",
+        "first contact"
+    );
+    for r in rows {
+        let x = &r.summary;
+        let contact = x
+            .certificate
+            .first_violation
+            .as_ref()
+            .map_or("none".to_string(), |v| format!("obstacle #{} at t = {:.3}", v.obstacle, v.time));
+        s.push_str(&format!(
+            "{:<10} {:<13} {:>8} {:>10.4} {:>11.4} {:>9.3}  {}\n",
+            r.controller, x.verdict, x.reached, x.final_distance, x.min_clearance, x.max_force, contact
+        ));
+    }
+    s
+}

@@ -22,8 +22,53 @@ pub mod control;
 pub mod plant;
 pub mod report;
 pub mod sim;
+pub mod stress;
 pub mod world;
 
 pub use certify::{Certificate, Verdict};
 pub use report::summary::Summary;
 pub use world::World;
+
+/// Runs the world file at `path` with its VCZ-CBF controller (after checking the method's
+/// assumptions) and returns the summary, whose `verdict` is the judge's.
+///
+/// ```no_run
+/// let summary = vcz::certify_world("worlds/paper.toml").unwrap();
+/// assert_eq!(summary.verdict, "certified");
+/// ```
+pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::AppError> {
+    let world = app::load_checked(path.as_ref(), false)?;
+    Ok(app::run_world(&world, &sim::RunOptions::default())?.summary)
+}
+
+/// `Ok` when the run is certified and the method's own promises held (no QP fallback, no lost
+/// confinement); otherwise every reason, in words.
+pub fn check_certified(summary: &Summary) -> Result<(), String> {
+    let mut why = Vec::new();
+    if summary.verdict != "certified" {
+        why.push(format!("verdict is {}", summary.verdict));
+    }
+    if summary.qp_failures > 0 || summary.confinement_lost {
+        why.push("the method's own promise did not hold (QP fallback or lost confinement)".into());
+    }
+    if why.is_empty() {
+        return Ok(());
+    }
+    why.extend(summary.notes.iter().cloned());
+    Err(format!("world {} is not certified:\n  - {}", summary.world, why.join("\n  - ")))
+}
+
+/// Asserts in one line that a world file runs certified: `vcz::assert_certified!("worlds/x.toml");`
+#[macro_export]
+macro_rules! assert_certified {
+    ($path:expr) => {
+        match $crate::certify_world($path) {
+            Ok(summary) => {
+                if let Err(why) = $crate::check_certified(&summary) {
+                    panic!("{why}");
+                }
+            }
+            Err(e) => panic!("{}", e),
+        }
+    };
+}

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use vcz::app::{self, AppError};
-use vcz::sim::RunOptions;
+use vcz::sim::{ControllerKind, RunOptions};
 
 #[derive(Parser)]
 #[command(name = "vcz", version, about = "VCZ-CBF testbed: run, check and certify worlds")]
@@ -34,6 +34,12 @@ enum Command {
         /// Also draw the figures (PNG and SVG) next to the trace.
         #[arg(long)]
         plot: bool,
+        /// Which controller drives the body.
+        #[arg(long, value_enum, default_value_t = ControllerArg::Vcz)]
+        controller: ControllerArg,
+        /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace.
+        #[arg(long, value_name = "I")]
+        episode: Option<u64>,
     },
     /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml).
     Plot {
@@ -45,12 +51,56 @@ enum Command {
         /// A run's output folder.
         dir: PathBuf,
     },
+    /// Run a randomized stress campaign: DIR/episodes.jsonl and DIR/campaign.json.
+    Stress(vcz::stress::cli::StressArgs),
+    /// Merge the outputs of a campaign's shards into the summary of one run.
+    Merge(vcz::stress::cli::MergeArgs),
+    /// Search a campaign's ranges for the worst case (cross-entropy method vs random search).
+    Falsify(vcz::stress::cli::FalsifyArgs),
+    /// Run and certify each world with the independent judge; exit 0 only if all are certified.
+    Certify {
+        /// World files.
+        #[arg(required = true)]
+        worlds: Vec<PathBuf>,
+        /// Print the certificates as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a world with vcz, cbf-model and nominal, and print reach, clearance and verdict.
+    Compare {
+        /// The world file.
+        world: PathBuf,
+        /// Print the rows as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Parse, validate and check the paper's assumptions; non-zero exit on any violation.
     Check {
         /// World files.
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
     },
+}
+
+/// `--controller` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum ControllerArg {
+    /// VCZ-CBF (the method under test).
+    Vcz,
+    /// Goal seeking with no barrier.
+    Nominal,
+    /// CBF-QP on an assumed unit-mass double integrator, no confinement.
+    CbfModel,
+}
+
+impl From<ControllerArg> for ControllerKind {
+    fn from(c: ControllerArg) -> Self {
+        match c {
+            ControllerArg::Vcz => ControllerKind::Vcz,
+            ControllerArg::Nominal => ControllerKind::Nominal,
+            ControllerArg::CbfModel => ControllerKind::CbfModel,
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -73,11 +123,17 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             seed,
             unchecked,
             plot,
+            controller,
+            episode,
         } => {
+            if let Some(i) = episode {
+                return vcz::stress::cli::replay(&world, seed, i, out, json, unchecked, plot);
+            }
             let w = app::load_checked(&world, unchecked)?;
             let options = RunOptions {
                 record_trace: true,
                 seed,
+                controller: controller.into(),
                 ..RunOptions::default()
             };
             let result = app::run_world(&w, &options)?;
@@ -105,6 +161,29 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Replay { dir } => {
             let f = vcz::report::replay::write_replay(&dir)?;
             println!("wrote {}", f.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Stress(a) => Ok(vcz::stress::cli::stress(a)),
+        Command::Merge(a) => Ok(vcz::stress::cli::merge(a)),
+        Command::Falsify(a) => Ok(vcz::stress::cli::falsify(a)),
+        Command::Certify { worlds, json } => {
+            let rows = app::certify_all(&worlds);
+            if json {
+                println!("{}", app::certify_json(&rows));
+            } else {
+                print!("{}", app::certify_table(&rows));
+            }
+            let all = rows.iter().all(|r| r.certified());
+            Ok(if all { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+        }
+        Command::Compare { world, json } => {
+            let w = app::load_checked(&world, false)?;
+            let rows = app::compare(&w)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
+            } else {
+                print!("{}", app::compare_table(&w, &rows));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { worlds } => {

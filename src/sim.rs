@@ -8,6 +8,7 @@ use crate::control::barrier::ReachSchedule;
 use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
 use crate::control::qp::{QpConfig, QpError};
 use crate::control::vcz::{Confinement, VczConfig, VczController};
+use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
 use crate::control::{Controller, ObstacleBall, Observation};
 use crate::plant::ode::OdePlant;
 use crate::plant::rigid::RigidPlant;
@@ -42,6 +43,8 @@ pub struct RunOptions {
     pub seed: Option<u64>,
     /// Imperfect sensing and actuation (stress campaigns).
     pub imperfections: Imperfections,
+    /// The controller (default VCZ-CBF).
+    pub controller: ControllerKind,
 }
 
 /// Sensor noise and actuation delay between the plant and the controller. The judge always
@@ -64,16 +67,80 @@ pub struct RunResult {
     pub trace: Option<Trace>,
 }
 
+/// Which controller drives a run.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum ControllerKind {
+    /// VCZ-CBF: the method under test.
+    #[default]
+    Vcz,
+    /// Goal seeking, no barrier.
+    Nominal,
+    /// A CBF-QP on an assumed model (unit-mass double integrator, or `x' = u`), no zone.
+    CbfModel,
+    /// The VCZ's QP with the cascade replaced by a PD tracker of `c`.
+    Pd {
+        /// Stiffness.
+        kp: f64,
+        /// Damping.
+        kd: f64,
+    },
+}
+
+impl ControllerKind {
+    /// The name used in summaries and on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerKind::Vcz => "vcz",
+            ControllerKind::Nominal => "nominal",
+            ControllerKind::CbfModel => "cbf-model",
+            ControllerKind::Pd { .. } => "pd",
+        }
+    }
+}
+
+/// Builds the controller of the given kind from the world's controller section only.
+pub fn controller(world: &World, kind: ControllerKind) -> Result<Box<dyn Controller>, QpError> {
+    let c = &world.controller;
+    let nominal = c.nominal.as_ref().map_or((1.0, 1.5), |n| (n.gain.0, n.max_speed.0));
+    let order = match (&c.gain, &c.cascade) {
+        (Some(k), _) => Order::First { gain: k.0.signum() },
+        (None, Some(cas)) => Order::Second {
+            velocity_gain: 2.0 * cas.k2.0 / cas.rho0.0,
+        },
+        (None, None) => Order::First { gain: 1.0 },
+    };
+    let base = BaselineConfig {
+        target: world.target_center(),
+        nominal,
+        order,
+        alpha: world.schedule().alpha_avoid,
+    };
+    Ok(match kind {
+        ControllerKind::Vcz => Box::new(vcz_controller(world)?),
+        ControllerKind::Nominal => Box::new(NominalController::new(base)),
+        ControllerKind::CbfModel => Box::new(ModelCbfController::new(base, world.obstacles.len())?),
+        ControllerKind::Pd { kp, kd } => {
+            Box::new(vcz_controller_with(world, Some(Confinement::Pd { kp, kd }))?)
+        }
+    })
+}
+
 /// Builds the VCZ-CBF controller from the world's controller section (never from the plant).
 pub fn vcz_controller(world: &World) -> Result<VczController, QpError> {
+    vcz_controller_with(world, None)
+}
+
+/// The VCZ-CBF controller, with its confinement law optionally replaced.
+fn vcz_controller_with(world: &World, law: Option<Confinement>) -> Result<VczController, QpError> {
     let s = world.schedule();
     let c = &world.controller;
-    let confinement = match (&c.gain, &c.cascade) {
-        (Some(k), _) => Confinement::FirstOrder(FirstOrder {
+    let confinement = match (law, &c.gain, &c.cascade) {
+        (Some(law), _, _) => law,
+        (None, Some(k), _) => Confinement::FirstOrder(FirstOrder {
             gain: k.0,
             zone_radius: s.zone_radius,
         }),
-        (None, Some(cas)) => Confinement::Cascade(
+        (None, None, Some(cas)) => Confinement::Cascade(
             Cascade {
                 k1: cas.k1.0,
                 k2: cas.k2.0,
@@ -87,7 +154,9 @@ pub fn vcz_controller(world: &World) -> Result<VczController, QpError> {
                 rate_limit: a.rate_limit.0,
             }),
         ),
-        (None, None) => return Err(QpError::Setup("the world has no confinement law".into())),
+        (None, None, None) => {
+            return Err(QpError::Setup("the world has no confinement law".into()));
+        }
     };
     let cost = c.cost.map_or(Matrix2::identity(), |h| {
         Matrix2::new(h[0][0].0, h[0][1].0, h[1][0].0, h[1][1].0)
@@ -135,10 +204,10 @@ pub fn observe_obstacles(world: &World, t: f64, out: &mut [ObstacleBall]) {
     }
 }
 
-/// Runs a world with its VCZ controller.
+/// Runs a world with its VCZ controller (or `options.controller`).
 pub fn run(world: &World, options: &RunOptions) -> Result<RunResult, SimError> {
-    let mut controller = vcz_controller(world)?;
-    run_with(world, &mut controller, "vcz", options)
+    let mut c = controller(world, options.controller)?;
+    run_with(world, c.as_mut(), options.controller.name(), options)
 }
 
 /// Runs a world with any controller.
@@ -149,13 +218,26 @@ pub fn run_with(
     options: &RunOptions,
 ) -> Result<RunResult, SimError> {
     let seed = options.seed.unwrap_or(world.seed);
-    let mut plant = plant(world, seed)?;
+    let plant = plant(world, seed)?;
+    run_with_plant(world, plant, controller, controller_name, options)
+}
+
+/// Runs a world on a given plant (for fault injection: a test can wrap the real plant).
+pub fn run_with_plant(
+    world: &World,
+    mut plant: Box<dyn Plant>,
+    controller: &mut dyn Controller,
+    controller_name: &str,
+    options: &RunOptions,
+) -> Result<RunResult, SimError> {
+    let seed = options.seed.unwrap_or(world.seed);
     let mut judge = Judge::new(world)?;
     let n_obs = world.obstacles.len();
     let steps = world.steps();
     let dt = world.dt();
     let mut balls = vec![ObstacleBall::default(); n_obs];
     let mut truth = vec![Kinematics::rest(); n_obs];
+    let mut touching = vec![false; n_obs];
     let n_debris = plant.debris_count();
     let mut debris = vec![Kinematics::rest(); n_debris];
     let mut trace = options.record_trace.then(|| Trace::new(n_obs, n_debris, steps + 1));
@@ -185,7 +267,8 @@ pub fn run_with(
         let t = k as f64 * dt;
         let body = plant.body();
         plant.obstacles(&mut truth);
-        judge.observe(t, &body, &truth);
+        plant.engine_contacts(&mut touching);
+        judge.observe(t, &body, &truth, &touching);
         observe_obstacles(world, t, &mut balls);
         let pn = Vector2::new(normal(&mut noise_rng, imp.position_noise), normal(&mut noise_rng, imp.position_noise));
         let vn = Vector2::new(normal(&mut noise_rng, imp.velocity_noise), normal(&mut noise_rng, imp.velocity_noise));

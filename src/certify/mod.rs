@@ -3,10 +3,16 @@
 //! It is built from the world's geometry alone and fed the plant's true poses and velocities
 //! after every step. It never reads the controller: no barrier values, no zone radius, no
 //! bounding balls. (A test fails if any file here names the controller's module.)
+//!
+//! Per step and obstacle it computes the signed distance (parry `contact`/`distance`), the
+//! Lipschitz lower bound over the step (the proof), parry's nonlinear time of impact where
+//! that bound is not comfortable (the cross-check), and takes the engine's own contacts.
 
 mod geometry;
+mod swept;
 
 pub use geometry::{farthest_distance, signed_distance};
+pub use swept::{lipschitz_bound, point_speed_bound};
 
 use crate::world::shape::ShapeSpec;
 use crate::world::{Kinematics, ReachMode, World};
@@ -23,7 +29,8 @@ pub const TOLERANCE: f64 = 1e-9;
 pub enum Verdict {
     /// Every step's swept bound is clear, and the target was reached at `t_f`.
     Certified,
-    /// A sample touched or penetrated an obstacle, or the run ended outside the target.
+    /// A contact was found (sampled, by time of impact, or by the engine), or the run ended
+    /// outside the target at `t_f`.
     Violated,
     /// Nothing was seen to touch, but something could not be proven: a swept bound failed
     /// between clear samples, or the run stopped before `t_f`.
@@ -41,15 +48,29 @@ impl Verdict {
     }
 }
 
-/// The first sampled contact.
+/// How a contact was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Witness {
+    /// A sample's signed distance was `<= 0`.
+    Sample,
+    /// Parry's time of impact found a contact between two clear samples.
+    TimeOfImpact,
+    /// Rapier reported a contact point at `dist <= 0` while parry's sample was clear.
+    Engine,
+}
+
+/// The first contact.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Contact {
     /// When.
     pub time: f64,
     /// Which obstacle (world order).
     pub obstacle: usize,
-    /// Penetration depth (>= 0; 0 is exact touching).
+    /// Penetration depth (>= 0; 0 is exact touching or a between-samples impact).
     pub depth: f64,
+    /// How it was found.
+    pub witness: Witness,
 }
 
 /// The judge's answer for one run, with its witness.
@@ -71,7 +92,11 @@ pub struct Certificate {
     pub min_swept_obstacle: Option<usize>,
     /// Steps whose swept bound was not above [`TOLERANCE`] although both samples were clear.
     pub unproven_steps: usize,
-    /// The first sampled contact, if any.
+    /// Steps checked with parry's time of impact (those without a comfortable swept bound).
+    pub toi_checks: usize,
+    /// Samples at which rapier itself reported touching an obstacle.
+    pub engine_contacts: usize,
+    /// The first contact, if any.
     pub first_violation: Option<Contact>,
     /// Whether the run reached `t_f`.
     pub completed: bool,
@@ -83,6 +108,7 @@ pub struct Certificate {
     pub reasons: Vec<String>,
 }
 
+#[derive(Clone, Copy)]
 struct Best {
     value: f64,
     time: f64,
@@ -108,6 +134,22 @@ impl Best {
     }
 }
 
+/// Errors of the judge: a shape it cannot measure.
+#[derive(Debug, thiserror::Error)]
+pub enum CertifyError {
+    /// A world shape could not be turned into a parry shape.
+    #[error("cannot certify: {0}")]
+    Shape(String),
+}
+
+/// The last sample, kept to judge the step that follows it.
+struct Previous {
+    t: f64,
+    body: Kinematics,
+    obstacles: Vec<Kinematics>,
+    distances: Vec<f64>,
+}
+
 /// One run's judge.
 pub struct Judge {
     body: SharedShape,
@@ -116,23 +158,16 @@ pub struct Judge {
     obstacles: Vec<(SharedShape, f64)>,
     target: (Vector2<f64>, f64, ReachMode),
     horizon: f64,
-    prev: Option<(f64, f64, Vec<f64>, Vec<f64>)>,
+    prev: Option<Previous>,
     distances: Vec<f64>,
     swept: Vec<f64>,
-    speeds: Vec<f64>,
     clearance: Best,
     swept_min: Best,
     unproven: usize,
+    toi_checks: usize,
+    engine_contacts: usize,
     first_violation: Option<Contact>,
     last_body: Option<(f64, Kinematics)>,
-}
-
-/// Errors of the judge: a shape it cannot measure.
-#[derive(Debug, thiserror::Error)]
-pub enum CertifyError {
-    /// A world shape could not be turned into a parry shape.
-    #[error("cannot certify: {0}")]
-    Shape(String),
 }
 
 impl Judge {
@@ -164,52 +199,102 @@ impl Judge {
             prev: None,
             distances: vec![f64::INFINITY; n],
             swept: vec![f64::INFINITY; n],
-            speeds: vec![0.0; n],
             clearance: Best::new(),
             swept_min: Best::new(),
             unproven: 0,
+            toi_checks: 0,
+            engine_contacts: 0,
             first_violation: None,
             last_body: None,
         })
     }
 
-    /// Judges one sample: the body's and the obstacles' true poses and twists at `t`.
-    pub fn observe(&mut self, t: f64, body: &Kinematics, obstacles: &[Kinematics]) {
-        let body_speed = body.velocity.norm() + body.spin.abs() * self.body_reach;
-        for (j, ((shape, reach), k)) in self.obstacles.iter().zip(obstacles).enumerate() {
-            let d = signed_distance(self.body.as_ref(), body, shape.as_ref(), k);
+    fn flag(&mut self, contact: Contact) {
+        if self.first_violation.is_none() {
+            self.first_violation = Some(contact);
+        }
+    }
+
+    /// Judges one sample: the body's and the obstacles' true poses and twists at `t`, and
+    /// which obstacles the engine reports touching (all `false` for plants without one).
+    pub fn observe(&mut self, t: f64, body: &Kinematics, obstacles: &[Kinematics], engine: &[bool]) {
+        for j in 0..self.obstacles.len() {
+            let d = signed_distance(self.body.as_ref(), body, self.obstacles[j].0.as_ref(), &obstacles[j]);
             self.distances[j] = d;
-            self.speeds[j] = body_speed + k.velocity.norm() + k.spin.abs() * reach;
             self.clearance.offer(d, t, j);
-            if d <= 0.0 && self.first_violation.is_none() {
-                self.first_violation = Some(Contact {
+        }
+        // The step that ends here: between two clear samples, prove it or look harder.
+        if let Some(prev) = self.prev.take() {
+            let h = t - prev.t;
+            for j in 0..self.obstacles.len() {
+                let (shape, reach) = &self.obstacles[j];
+                let l = point_speed_bound(&prev.body, body, h, self.body_reach)
+                    + point_speed_bound(&prev.obstacles[j], &obstacles[j], h, *reach);
+                let (d0, d1) = (prev.distances[j], self.distances[j]);
+                let bound = lipschitz_bound(d0, d1, l, h);
+                self.swept[j] = bound;
+                self.swept_min.offer(bound, prev.t, j);
+                let clear = d0 > 0.0 && d1 > 0.0;
+                if clear && bound <= TOLERANCE {
+                    self.unproven += 1;
+                }
+                // Cross-check only where the bound is within a step's travel of failing.
+                if clear && bound <= l * h {
+                    self.toi_checks += 1;
+                    if let Some(toi) = swept::time_of_impact(
+                        self.body.as_ref(),
+                        &prev.body,
+                        body,
+                        shape.as_ref(),
+                        &prev.obstacles[j],
+                        &obstacles[j],
+                        h,
+                    ) {
+                        self.flag(Contact {
+                            time: prev.t + toi,
+                            obstacle: j,
+                            depth: 0.0,
+                            witness: Witness::TimeOfImpact,
+                        });
+                    }
+                }
+            }
+            self.prev = Some(prev);
+        }
+        for j in 0..self.obstacles.len() {
+            let d = self.distances[j];
+            if d <= 0.0 {
+                self.flag(Contact {
                     time: t,
                     obstacle: j,
                     depth: -d,
+                    witness: Witness::Sample,
+                });
+            } else if engine.get(j).copied().unwrap_or(false) {
+                self.flag(Contact {
+                    time: t,
+                    obstacle: j,
+                    depth: 0.0,
+                    witness: Witness::Engine,
                 });
             }
         }
-        if let Some((t0, _, d0, l0)) = &self.prev {
-            let h = t - t0;
-            for j in 0..self.obstacles.len() {
-                // d is L-Lipschitz along the interpolated motion; take the larger endpoint speed
-                // so the bound holds for either endpoint's velocity driving the step.
-                let l = self.speeds[j].max(l0[j]);
-                let bound = (d0[j] + self.distances[j] - l * h) / 2.0;
-                self.swept[j] = bound;
-                self.swept_min.offer(bound, *t0, j);
-                if bound <= TOLERANCE && d0[j] > 0.0 && self.distances[j] > 0.0 {
-                    self.unproven += 1;
-                }
-            }
-        }
+        self.engine_contacts += engine.iter().filter(|&&c| c).count();
         match &mut self.prev {
-            Some((t0, _, d0, l0)) => {
-                *t0 = t;
-                d0.copy_from_slice(&self.distances);
-                l0.copy_from_slice(&self.speeds);
+            Some(p) => {
+                p.t = t;
+                p.body = *body;
+                p.obstacles.copy_from_slice(obstacles);
+                p.distances.copy_from_slice(&self.distances);
             }
-            None => self.prev = Some((t, 0.0, self.distances.clone(), self.speeds.clone())),
+            None => {
+                self.prev = Some(Previous {
+                    t,
+                    body: *body,
+                    obstacles: obstacles.to_vec(),
+                    distances: self.distances.clone(),
+                })
+            }
         }
         self.last_body = Some((t, *body));
     }
@@ -243,8 +328,13 @@ impl Judge {
         let reached = completed && inside;
         let mut reasons = Vec::new();
         if let Some(c) = &self.first_violation {
+            let how = match c.witness {
+                Witness::Sample => "at a sample",
+                Witness::TimeOfImpact => "between samples (parry time of impact)",
+                Witness::Engine => "by the engine's contact report",
+            };
             reasons.push(format!(
-                "touched obstacle #{} at t = {:.4} (depth {:.3e})",
+                "touched obstacle #{} at t = {:.4} {how} (depth {:.3e})",
                 c.obstacle, c.time, c.depth
             ));
         }
@@ -277,6 +367,8 @@ impl Judge {
             min_swept_time: self.swept_min.time,
             min_swept_obstacle: self.swept_min.obstacle,
             unproven_steps: self.unproven,
+            toi_checks: self.toi_checks,
+            engine_contacts: self.engine_contacts,
             first_violation: self.first_violation.clone(),
             completed,
             reached,

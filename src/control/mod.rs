@@ -5,6 +5,7 @@
 //! returns an [`Action`]. That wall is what makes the judge's verdict mean something.
 
 pub mod barrier;
+pub mod baseline;
 pub mod confine;
 pub mod qp;
 pub mod vcz;

@@ -14,6 +14,14 @@ pub enum Confinement {
     FirstOrder(FirstOrder),
     /// DESIGN §2.3, for force-driven bodies; with an angular-rate barrier if the body turns.
     Cascade(Cascade, Option<AngularBarrier>),
+    /// A plain PD tracker of `c`, `F = kp (c - x) + kd (u_c - v)`: the baseline the cascade is
+    /// measured against. It has no barrier, so it never declares confinement lost.
+    Pd {
+        /// Stiffness, N/m.
+        kp: f64,
+        /// Damping, N s/m.
+        kd: f64,
+    },
 }
 
 /// Everything the VCZ controller is configured with (none of it about the plant).
@@ -127,6 +135,10 @@ impl Controller for VczController {
                         Err(_) => action.confinement_lost = true,
                     }
                 }
+            }
+            Confinement::Pd { kp, kd } => {
+                action.input = -e1 * kp + (sol.input - obs.velocity) * kd;
+                action.xi1 = e1.norm() / cfg.zone_radius;
             }
         }
         self.center = c + sol.input * cfg.period;

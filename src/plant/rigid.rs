@@ -194,7 +194,9 @@ impl Plant for RigidPlant {
         }
     }
 
-    /// A manifold point at `dist <= 0`; rapier's speculative contacts are ignored (api.md R2).
+    /// A manifold point at `dist <= 0`, or one through which the solver pushed (a positive
+    /// normal impulse: the obstacle exerted a force on the body). Rapier's speculative points
+    /// that push nothing are ignored: they appear millimetres early (api.md R2).
     fn engine_contacts(&self, out: &mut [bool]) {
         for (o, slot) in self.obstacles.iter().zip(out.iter_mut()) {
             *slot = self
@@ -204,7 +206,7 @@ impl Plant for RigidPlant {
                     pair.manifolds()
                         .iter()
                         .flat_map(|m| m.points.iter())
-                        .any(|p| p.dist <= 0.0)
+                        .any(|p| p.dist <= 0.0 || p.data.impulse > 0.0)
                 });
         }
     }

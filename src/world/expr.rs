@@ -16,7 +16,9 @@ pub const VARIABLES: [&str; 3] = ["t", "x1", "x2"];
 #[derive(Clone, Debug)]
 pub struct Expr {
     text: String,
-    flat: FlatEx<f64>,
+    /// Boxed: exmex keeps its operator list inline (kilobytes), and serde moves values
+    /// through several stack frames while parsing.
+    flat: Box<FlatEx<f64>>,
     /// For each of exmex's (alphabetical) variables, its index in `[t, x1, x2]`.
     slots: Vec<usize>,
 }
@@ -45,7 +47,7 @@ impl Expr {
         }
         Ok(Expr {
             text: text.to_string(),
-            flat,
+            flat: Box::new(flat),
             slots,
         })
     }
@@ -54,7 +56,7 @@ impl Expr {
     pub fn constant(v: f64) -> Expr {
         Expr::parse(&format!("{v:?}")).unwrap_or_else(|_| Expr {
             text: "0".into(),
-            flat: exmex::parse::<f64>("0").expect("literal 0 parses"),
+            flat: Box::new(exmex::parse::<f64>("0").expect("literal 0 parses")),
             slots: vec![],
         })
     }
