@@ -10,6 +10,7 @@ pub mod expr;
 pub mod motion;
 pub mod rigid;
 pub mod shape;
+pub mod stress;
 pub mod values;
 
 use expr::Expr;
@@ -69,6 +70,9 @@ pub struct World {
     pub target: Target,
     /// The controller's parameters.
     pub controller: ControllerSpec,
+    /// Ranges of a randomized stress campaign (`vcz stress`, `vcz falsify`).
+    #[serde(default)]
+    pub stress: Option<stress::StressSpec>,
     /// Where the world was read from.
     #[serde(skip)]
     pub source: PathBuf,
@@ -401,6 +405,9 @@ impl World {
                     "`controller.cost` (H) must be symmetric positive definite".into(),
                 ));
             }
+        }
+        if let Some(s) = &self.stress {
+            s.validate(self, text).map_err(|(needle, m)| at(&needle, m))?;
         }
         Ok(())
     }

@@ -85,6 +85,7 @@ fn normal_cdf(z: f64) -> f64 {
 }
 
 /// `erfc` to about 1e-12 relative (Numerical Recipes' Chebyshev fit, `erfccheb`).
+#[allow(clippy::excessive_precision)] // the published coefficients, as printed
 fn erfc(x: f64) -> f64 {
     const COF: [f64; 28] = [
         -1.3026537197817094,
@@ -130,6 +131,7 @@ fn erfc(x: f64) -> f64 {
 }
 
 /// Inverse standard normal CDF: Acklam's rational start, then one Halley step on [`normal_cdf`].
+#[allow(clippy::excessive_precision)] // the published coefficients, as printed
 fn normal_quantile(p: f64) -> f64 {
     const A: [f64; 6] = [
         -3.969683028665376e1,
@@ -228,7 +230,9 @@ impl<'de> Visitor<'de> for DistVisitor {
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Dist, A::Error> {
         let pair = |x: Option<f64>| {
-            x.ok_or_else(|| de::Error::custom(format!("a range is `[lo, hi]`; expected {DIST_FORMS}")))
+            x.ok_or_else(|| {
+                de::Error::custom(format!("a range is `[lo, hi]`; expected {DIST_FORMS}"))
+            })
         };
         let a = finite(pair(seq.next_element::<f64>()?)?)?;
         let b = finite(pair(seq.next_element::<f64>()?)?)?;
@@ -256,7 +260,9 @@ impl<'de> Visitor<'de> for DistVisitor {
             }
         };
         if map.next_key::<String>()?.is_some() {
-            return Err(de::Error::custom("a distribution table has exactly one key"));
+            return Err(de::Error::custom(
+                "a distribution table has exactly one key",
+            ));
         }
         d.check().map_err(de::Error::custom)?;
         Ok(d)
@@ -402,7 +408,12 @@ impl StressSpec {
             ("damping", self.damping, NONNEG, true),
             ("ground_coulomb", self.ground_coulomb, NONNEG, true),
             ("ground_viscous", self.ground_viscous, NONNEG, true),
-            ("actuator_misalignment", self.actuator_misalignment, (-half_pi, true, half_pi, true), false),
+            (
+                "actuator_misalignment",
+                self.actuator_misalignment,
+                (-half_pi, true, half_pi, true),
+                false,
+            ),
             ("actuator_gain", self.actuator_gain, POS, false),
             ("disturbance_scale", self.disturbance_scale, NONNEG, false),
             ("sine_omega", self.sine_omega, NONNEG, true),
@@ -435,27 +446,75 @@ impl StressSpec {
         push("mass".into(), Knob::Mass, self.mass);
         push("friction".into(), Knob::Friction, self.friction);
         push("damping".into(), Knob::Damping, self.damping);
-        push("ground_coulomb".into(), Knob::GroundCoulomb, self.ground_coulomb);
-        push("ground_viscous".into(), Knob::GroundViscous, self.ground_viscous);
-        push("actuator_misalignment".into(), Knob::Misalignment, self.actuator_misalignment);
+        push(
+            "ground_coulomb".into(),
+            Knob::GroundCoulomb,
+            self.ground_coulomb,
+        );
+        push(
+            "ground_viscous".into(),
+            Knob::GroundViscous,
+            self.ground_viscous,
+        );
+        push(
+            "actuator_misalignment".into(),
+            Knob::Misalignment,
+            self.actuator_misalignment,
+        );
         for i in 0..2 {
-            push(format!("actuator_gain.{}", axis(i)), Knob::Gain(i), self.actuator_gain);
+            push(
+                format!("actuator_gain.{}", axis(i)),
+                Knob::Gain(i),
+                self.actuator_gain,
+            );
         }
-        push("disturbance_scale".into(), Knob::DisturbanceScale, self.disturbance_scale);
+        push(
+            "disturbance_scale".into(),
+            Knob::DisturbanceScale,
+            self.disturbance_scale,
+        );
         push("sine_omega".into(), Knob::SineOmega, self.sine_omega);
-        push("gust_strength".into(), Knob::GustStrength, self.gust_strength);
+        push(
+            "gust_strength".into(),
+            Knob::GustStrength,
+            self.gust_strength,
+        );
         for (j, label) in &moving {
-            push(format!("obstacle_speed.{label}"), Knob::ObstacleSpeed(*j), self.obstacle_speed);
+            push(
+                format!("obstacle_speed.{label}"),
+                Knob::ObstacleSpeed(*j),
+                self.obstacle_speed,
+            );
         }
         for (j, label) in &moving {
-            push(format!("obstacle_phase.{label}"), Knob::ObstaclePhase(*j), self.obstacle_phase);
+            push(
+                format!("obstacle_phase.{label}"),
+                Knob::ObstaclePhase(*j),
+                self.obstacle_phase,
+            );
         }
         for i in 0..2 {
-            push(format!("start_jitter.{}", axis(i)), Knob::Start(i), self.start_jitter);
+            push(
+                format!("start_jitter.{}", axis(i)),
+                Knob::Start(i),
+                self.start_jitter,
+            );
         }
-        push("position_noise".into(), Knob::PositionNoise, self.position_noise);
-        push("velocity_noise".into(), Knob::VelocityNoise, self.velocity_noise);
-        push("control_delay".into(), Knob::ControlDelay, self.control_delay);
+        push(
+            "position_noise".into(),
+            Knob::PositionNoise,
+            self.position_noise,
+        );
+        push(
+            "velocity_noise".into(),
+            Knob::VelocityNoise,
+            self.velocity_noise,
+        );
+        push(
+            "control_delay".into(),
+            Knob::ControlDelay,
+            self.control_delay,
+        );
         push("dt".into(), Knob::Dt, self.dt);
         out
     }
@@ -469,7 +528,10 @@ impl StressSpec {
             PlantSpec::Ode(_) => None,
         };
         if self.runs == Some(0) {
-            return Err((needle(text, "runs"), "`stress.runs` must be at least 1".into()));
+            return Err((
+                needle(text, "runs"),
+                "`stress.runs` must be at least 1".into(),
+            ));
         }
         for (key, dist, domain, rigid_only) in self.keys(world) {
             let Some(dist) = dist else { continue };
@@ -506,7 +568,8 @@ impl StressSpec {
             }
             if key == "gust_strength" && !gusts {
                 return err(
-                    "the world has no `[plant.disturbance.gusts]` (rate and duration) to vary".into(),
+                    "the world has no `[plant.disturbance.gusts]` (rate and duration) to vary"
+                        .into(),
                 );
             }
             let moving = world
@@ -530,11 +593,18 @@ impl StressSpec {
                 ));
             };
             let key = name.split('.').next().unwrap_or(name);
-            let domain = self.keys(world).into_iter().find(|k| k.0 == key).map_or(ANY, |k| k.2);
+            let domain = self
+                .keys(world)
+                .into_iter()
+                .find(|k| k.0 == key)
+                .map_or(ANY, |k| k.2);
             if !in_domain(v, domain) || (key == "control_delay" && v.fract() != 0.0) {
                 return Err((
                     needle(text, "pin"),
-                    format!("stress.pin: `{}` = {v} is not a value that key can take", p.name),
+                    format!(
+                        "stress.pin: `{}` = {v} is not a value that key can take",
+                        p.name
+                    ),
                 ));
             }
         }
@@ -588,7 +658,10 @@ mod tests {
     #[test]
     fn normal_quantile_inverts_cdf() {
         for &p in &[1e-6, 0.01, 0.2, 0.5, 0.77, 0.999] {
-            assert!((normal_cdf(normal_quantile(p)) - p).abs() < 1e-12 * p.max(1e-3), "{p}");
+            assert!(
+                (normal_cdf(normal_quantile(p)) - p).abs() < 1e-12 * p.max(1e-3),
+                "{p}"
+            );
         }
         assert!((normal_cdf(1.959963984540054) - 0.975).abs() < 1e-12);
     }

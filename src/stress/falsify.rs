@@ -1,0 +1,406 @@
+//! `vcz falsify`: search the campaign's ranges for the worst case, by the cross-entropy method
+//! (CEM), against plain random search at the same budget.
+//!
+//! Both search the unit cube: a point `u` gives each parameter its quantile at `u` (see
+//! [`super::sample`]), so the campaign's distributions are the search space. Random search's
+//! evaluation `k` *is* campaign episode `k`. CEM's first generation is the first `P` of those
+//! same episodes (evaluated once, counted for both); each later generation draws `P` points
+//! from independent normals (clipped to the cube) whose means and spreads move, smoothed, to
+//! those of the generation's elite. Evaluation `k` of either method runs with episode `k`'s
+//! run seed. Worse is [`stats::worse`]: a contact, then lost confinement, then a missed
+//! deadline, then anything uncertified, and within each the smaller clearance.
+//!
+//! CEM is written here rather than taken from a crate: the one CMA-ES crate (`cmaes`) pulls a
+//! second nalgebra, rand 0.8 and statrs, and has no box bounds; CEM needs thirty lines and
+//! handles the cube and the integer delay by clipping and quantiles.
+
+use super::campaign::{self, line, pool, progress_bar};
+use super::sample::{self, run_point};
+use super::stats::{self, Row};
+use super::{Campaign, StressError, replay_command};
+use crate::report::write_atomic;
+use crate::world::World;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::cmp::Ordering as Cmp;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How to search.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Evaluations per method.
+    pub budget: u64,
+    /// Campaign seed `S`.
+    pub seed: u64,
+    /// Worker threads.
+    pub jobs: Option<usize>,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// The world file as named (for replay commands).
+    pub world_file: String,
+    /// The base world skipped its assumption check.
+    pub unchecked: bool,
+    /// CEM population per generation (default `budget / 5`, within 4..=64).
+    pub population: Option<usize>,
+    /// Rank sampled worlds that violate an assumption below every admissible one.
+    pub admissible_only: bool,
+}
+
+/// The worst case a method found.
+#[derive(Clone, Debug, Serialize)]
+pub struct Found {
+    /// Evaluation index (the episode whose run seed it used).
+    pub eval: u64,
+    pub seed: u64,
+    pub verdict: String,
+    pub severity: u8,
+    pub min_clearance: Option<f64>,
+    pub max_xi1: f64,
+    pub max_xi2: f64,
+    pub inadmissible: bool,
+    /// The drawn values.
+    pub params: serde_json::Value,
+    /// The command that replays it.
+    pub command: String,
+}
+
+/// One method's result.
+#[derive(Clone, Debug, Serialize)]
+pub struct MethodResult {
+    pub method: String,
+    pub evaluations: u64,
+    /// Evaluations that were not certified.
+    pub failures: u64,
+    pub worst: Option<Found>,
+    /// `(eval, severity, clearance)` each time the worst so far got worse.
+    pub progress: Vec<(u64, u8, Option<f64>)>,
+}
+
+/// `falsify.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub campaign: Campaign,
+    pub budget: u64,
+    pub population: usize,
+    pub elite: usize,
+    pub admissible_only: bool,
+    pub random: MethodResult,
+    pub cem: MethodResult,
+    /// `cem`, `random` or `tie`: whose worst case is worse.
+    pub worse: String,
+}
+
+struct Eval {
+    k: u64,
+    units: Vec<f64>,
+    row: Row,
+    params: serde_json::Value,
+}
+
+fn rank(admissible_only: bool) -> impl Fn(&Row, &Row) -> Cmp {
+    move |a, b| {
+        let gate = if admissible_only {
+            a.inadmissible.cmp(&b.inadmissible)
+        } else {
+            Cmp::Equal
+        };
+        gate.then_with(|| stats::worse(a, b))
+    }
+}
+
+/// Runs both searches and writes `falsify.json`, `evaluations.jsonl` and, when CEM's worst
+/// case is not a campaign episode, `worst.toml` (the world with every drawn value pinned).
+pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
+    let spec = world
+        .stress
+        .as_ref()
+        .ok_or_else(|| StressError::NoStress(world.source.clone()))?;
+    let params = spec.parameters(world);
+    let campaign = campaign::identity(
+        world,
+        &opts.world_file,
+        opts.seed,
+        opts.budget,
+        opts.unchecked,
+    );
+    let budget = opts.budget.max(1);
+    let pop = opts
+        .population
+        .unwrap_or((budget / 5) as usize)
+        .clamp(4, 64)
+        .min(budget as usize)
+        .max(1);
+    let elite = pop.div_ceil(5).max(2).min(pop);
+    let path = opts.out.join("evaluations.jsonl");
+    std::fs::create_dir_all(&opts.out).map_err(|source| StressError::Io {
+        path: opts.out.clone(),
+        source,
+    })?;
+    let file = Mutex::new(
+        std::fs::File::create(&path).map_err(|source| StressError::Io {
+            path: path.clone(),
+            source,
+        })?,
+    );
+    let bar = progress_bar(2 * budget - pop as u64, opts.progress);
+    let jobs = pool(opts.jobs)?;
+    let order = rank(opts.admissible_only);
+
+    // Evaluates points `(k, units)` in parallel, logging each under `method`.
+    let evaluate = |method: &str, points: Vec<(u64, Vec<f64>)>| -> Vec<Eval> {
+        let mut out: Vec<Eval> = jobs.install(|| {
+            points
+                .into_par_iter()
+                .filter_map(|(k, units)| {
+                    if stop.load(Ordering::SeqCst) {
+                        return None;
+                    }
+                    let values = sample::values(spec, &params, &units);
+                    let o = run_point(
+                        world,
+                        &params,
+                        values,
+                        sample::run_seed(opts.seed, k),
+                        k,
+                        false,
+                    );
+                    let text = line(&params, k, &o);
+                    let mut v: serde_json::Value = serde_json::from_str(&text).ok()?;
+                    v["method"] = method.into();
+                    if let Ok(mut f) = file.lock() {
+                        let _guard = campaign::WRITING.lock().unwrap_or_else(|e| e.into_inner());
+                        let _ = writeln!(f, "{v}");
+                    }
+                    bar.inc(1);
+                    let row = Row::parse(&text).ok()?;
+                    Some(Eval {
+                        k,
+                        units,
+                        row,
+                        params: v["params"].take(),
+                    })
+                })
+                .collect()
+        });
+        out.sort_by_key(|e| e.k);
+        out
+    };
+
+    let random_points = (0..budget)
+        .map(|k| (k, sample::draw(&params, opts.seed, k).1))
+        .collect();
+    let random = evaluate("random", random_points);
+
+    // CEM: generation 0 is random search's first `pop` episodes.
+    let d = params.len();
+    let (mut mean, mut sd) = (vec![0.5; d], vec![0.3; d]);
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x6365_6d5f_7365_6564);
+    // The current generation, as (units, row) copies.
+    let copy = |e: &Eval| (e.units.clone(), e.row.clone());
+    let mut generation: Vec<(Vec<f64>, Row)> = random.iter().take(pop).map(copy).collect();
+    let mut cem_owned: Vec<Eval> = Vec::new();
+    let mut next = pop as u64;
+    loop {
+        let mut sorted = generation.clone();
+        sorted.sort_by(|a, b| order(&a.1, &b.1));
+        let top = &sorted[..elite.min(sorted.len())];
+        if !top.is_empty() {
+            for i in 0..d {
+                let m = top.iter().map(|e| e.0[i]).sum::<f64>() / top.len() as f64;
+                let v = top.iter().map(|e| (e.0[i] - m).powi(2)).sum::<f64>() / top.len() as f64;
+                mean[i] = 0.7 * m + 0.3 * mean[i];
+                sd[i] = (0.7 * v.sqrt() + 0.3 * sd[i]).max(0.01);
+            }
+        }
+        if next >= budget || stop.load(Ordering::SeqCst) {
+            break;
+        }
+        let n = (pop as u64).min(budget - next);
+        let points = (next..next + n)
+            .map(|k| {
+                let u = (0..d)
+                    .map(|i| {
+                        let z: f64 = StandardNormal.sample(&mut rng);
+                        (mean[i] + sd[i] * z).clamp(0.0, 1.0)
+                    })
+                    .collect();
+                (k, u)
+            })
+            .collect();
+        next += n;
+        let start = cem_owned.len();
+        cem_owned.extend(evaluate("cem", points));
+        generation = cem_owned[start..].iter().map(copy).collect();
+    }
+    bar.finish_and_clear();
+    let cem_all: Vec<&Eval> = random.iter().take(pop).chain(cem_owned.iter()).collect();
+    let random_all: Vec<&Eval> = random.iter().collect();
+
+    let summarize = |method: &str, evals: &[&Eval], worst_command: &dyn Fn(&Eval) -> String| {
+        let mut progress: Vec<(u64, u8, Option<f64>)> = Vec::new();
+        let mut best: Option<&Eval> = None;
+        for e in evals {
+            if best.is_none_or(|b| order(&e.row, &b.row) == Cmp::Less) {
+                best = Some(e);
+                progress.push((e.k, e.row.severity(), e.row.clearance));
+            }
+        }
+        MethodResult {
+            method: method.into(),
+            evaluations: evals.len() as u64,
+            failures: evals.iter().filter(|e| !e.row.success()).count() as u64,
+            worst: best.map(|e| Found {
+                eval: e.k,
+                seed: e.row.seed,
+                verdict: e.row.verdict.clone(),
+                severity: e.row.severity(),
+                min_clearance: e.row.clearance,
+                max_xi1: e.row.xi1,
+                max_xi2: e.row.xi2,
+                inadmissible: e.row.inadmissible,
+                params: e.params.clone(),
+                command: worst_command(e),
+            }),
+            progress,
+        }
+    };
+    let episode_command =
+        |e: &Eval| replay_command(&opts.world_file, opts.seed, e.k, opts.unchecked);
+    let random_result = summarize("random", &random_all, &episode_command);
+    let worst_toml = opts.out.join("worst.toml");
+    let mut pinned: Option<&Eval> = None;
+    let cem_command = |e: &Eval| {
+        if e.k < pop as u64 {
+            episode_command(e)
+        } else {
+            replay_command(
+                &worst_toml.display().to_string(),
+                opts.seed,
+                e.k,
+                opts.unchecked,
+            )
+        }
+    };
+    let cem_result = summarize("cem", &cem_all, &cem_command);
+    if let Some(w) = &cem_result.worst
+        && w.eval >= pop as u64
+    {
+        pinned = cem_owned.iter().find(|e| e.k == w.eval);
+    }
+    if let Some(e) = pinned {
+        let values = sample::values(spec, &params, &e.units);
+        write_pinned(
+            world,
+            &params
+                .iter()
+                .map(|p| p.name.clone())
+                .zip(values)
+                .collect::<Vec<_>>(),
+            &worst_toml,
+        )?;
+    }
+    let worse = match (&cem_result.worst, &random_result.worst) {
+        (Some(_), None) => "cem",
+        (None, Some(_)) => "random",
+        (None, None) => "tie",
+        (Some(_), Some(_)) => {
+            let c = cem_all
+                .iter()
+                .find(|e| Some(e.k) == cem_result.worst.as_ref().map(|w| w.eval));
+            let r = random_all
+                .iter()
+                .find(|e| Some(e.k) == random_result.worst.as_ref().map(|w| w.eval));
+            match (c, r) {
+                (Some(c), Some(r)) => match order(&c.row, &r.row) {
+                    Cmp::Less => "cem",
+                    Cmp::Greater if c.k != r.k => "random",
+                    _ => "tie",
+                },
+                _ => "tie",
+            }
+        }
+    }
+    .to_string();
+    let report = Report {
+        campaign,
+        budget,
+        population: pop,
+        elite,
+        admissible_only: opts.admissible_only,
+        random: random_result,
+        cem: cem_result,
+        worse,
+    };
+    let json = serde_json::to_string_pretty(&report).unwrap_or_default();
+    write_atomic(&opts.out.join("falsify.json"), json.as_bytes())?;
+    Ok(report)
+}
+
+/// Writes the world file with `[stress.pin]` holding every drawn value: replaying an episode
+/// of it gives exactly that point.
+fn write_pinned(world: &World, values: &[(String, f64)], path: &Path) -> Result<(), StressError> {
+    let io = |source| StressError::Io {
+        path: world.source.clone(),
+        source,
+    };
+    let text = std::fs::read_to_string(&world.source).map_err(io)?;
+    let mut table: toml::Table = toml::from_str(&text)
+        .map_err(|e| StressError::Merge(format!("{}: {e}", world.source.display())))?;
+    let stress = table
+        .entry("stress")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let toml::Value::Table(s) = stress {
+        let pin: toml::Table = values
+            .iter()
+            .map(|(k, v)| (k.clone(), toml::Value::Float(*v)))
+            .collect();
+        s.insert("pin".into(), toml::Value::Table(pin));
+    }
+    let out = toml::to_string(&table).map_err(|e| StressError::Merge(e.to_string()))?;
+    write_atomic(path, out.as_bytes())?;
+    Ok(())
+}
+
+impl Report {
+    /// The printed comparison.
+    pub fn to_table(&self) -> String {
+        let c = &self.campaign;
+        let mut s = format!(
+            "falsify campaign {} on world {} (seed {}, budget {} per method; CEM population {}, elite {})\n",
+            c.name, c.world, c.seed, self.budget, self.population, self.elite
+        );
+        s += "  method  evals  failures  worst: verdict     clearance      xi1     xi2\n";
+        for m in [&self.random, &self.cem] {
+            let w = m.worst.as_ref();
+            s += &format!(
+                "  {:<6} {:>6} {:>9}  {:<16} {:>10} {:>8} {:>7}\n",
+                m.method,
+                m.evaluations,
+                m.failures,
+                w.map_or("-".into(), |w| w.verdict.clone()),
+                w.and_then(|w| w.min_clearance)
+                    .map_or("-".into(), |x| format!("{x:.4}")),
+                w.map_or("-".into(), |w| format!("{:.3}", w.max_xi1)),
+                w.map_or("-".into(), |w| format!("{:.3}", w.max_xi2)),
+            );
+        }
+        s += &match self.worse.as_str() {
+            "tie" => "  both methods found equally bad worst cases\n".to_string(),
+            m => format!("  {m} found the worse case\n"),
+        };
+        for m in [&self.cem, &self.random] {
+            if let Some(w) = &m.worst {
+                s += &format!("  replay the worst ({}): {}\n", m.method, w.command);
+            }
+        }
+        s
+    }
+}

@@ -1,0 +1,256 @@
+//! Drawing an episode and applying it to a world.
+//!
+//! Episode `i` of a campaign with seed `S` is a pure function of `(world, S, i)`: its own
+//! ChaCha8 stream (`seed S`, `stream i`) gives first the run seed (gusts, sensor noise), then
+//! one uniform `u` in `[0, 1)` per drawn parameter, in [`StressSpec::parameters`] order. Each
+//! value is the parameter's quantile at `u` unless the campaign pins it. So a replay, a shard
+//! and a parallel campaign all see the same episode, and a search over the unit cube
+//! ([`super::falsify`]) is a search over the campaign's ranges.
+
+use crate::sim::{self, Imperfections, RunOptions, RunResult, SimError};
+use crate::world::expr::Expr;
+use crate::world::motion::MotionLaw;
+use crate::world::rigid::{GainMatrix, symmetric_part_min_eig};
+use crate::world::stress::{Knob, Parameter, StressSpec};
+use crate::world::values::{Finite, NonNegative, Positive};
+use crate::world::{PlantSpec, World, assumptions};
+use nalgebra::{Matrix2, Rotation2};
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The episode's own random stream.
+fn stream(seed: u64, index: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index);
+    rng
+}
+
+/// The run seed of episode `index` (gusts and sensor noise inside the run).
+pub fn run_seed(seed: u64, index: u64) -> u64 {
+    stream(seed, index).next_u64()
+}
+
+/// Episode `index`'s run seed and unit draws, one per parameter.
+pub fn draw(params: &[Parameter], seed: u64, index: u64) -> (u64, Vec<f64>) {
+    let mut rng = stream(seed, index);
+    let run = rng.next_u64();
+    let units = params.iter().map(|_| rng.random::<f64>()).collect();
+    (run, units)
+}
+
+/// Values from unit draws: each parameter's quantile, or its pin.
+pub fn values(spec: &StressSpec, params: &[Parameter], units: &[f64]) -> Vec<f64> {
+    params
+        .iter()
+        .zip(units)
+        .map(|(p, &u)| match spec.pin.get(&p.name) {
+            Some(&v) => v,
+            None if p.knob == Knob::ControlDelay => delay_quantile(p, u),
+            None => p.dist.quantile(u),
+        })
+        .collect()
+}
+
+/// Whole steps: `[lo, hi]` gives each of `lo..=hi` with equal weight.
+fn delay_quantile(p: &Parameter, u: f64) -> f64 {
+    let (lo, hi) = p.dist.support();
+    (lo + (u * (hi - lo + 1.0)).floor()).min(hi)
+}
+
+fn scaled(e: &Expr, s: f64) -> Expr {
+    Expr::parse(&format!("({s:?})*({})", e.text())).unwrap_or_else(|_| e.clone())
+}
+
+/// The world and imperfections of one episode: `world` with `values` applied.
+pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imperfections) {
+    let mut w = world.clone();
+    w.stress = None;
+    let mut imp = Imperfections::default();
+    let (mut theta, mut gain) = (0.0, [1.0, 1.0]);
+    let mut actuator = false;
+    let mut jitter = [0.0, 0.0];
+    let mut dscale = None;
+    let obstacles = world.obstacles.len();
+    let (mut speed, mut phase) = (vec![1.0; obstacles], vec![0.0; obstacles]);
+    for (p, &v) in params.iter().zip(values) {
+        let rigid = match &mut w.plant {
+            PlantSpec::Rigid(r) => Some(r),
+            PlantSpec::Ode(_) => None,
+        };
+        match (p.knob, rigid) {
+            (Knob::Mass, Some(r)) => r.mass = Positive(v),
+            (Knob::Friction, Some(r)) => r.friction = NonNegative(v),
+            (Knob::Damping, Some(r)) => r.linear_damping = NonNegative(v),
+            (Knob::GroundCoulomb, Some(r)) => r.ground_friction.coulomb = NonNegative(v),
+            (Knob::GroundViscous, Some(r)) => r.ground_friction.viscous = NonNegative(v),
+            (Knob::SineOmega, Some(r)) => {
+                if let Some(s) = &mut r.disturbance.sine {
+                    s.omega = NonNegative(v);
+                }
+            }
+            (Knob::GustStrength, Some(r)) => {
+                if let Some(g) = &mut r.disturbance.gusts {
+                    g.strength = NonNegative(v);
+                }
+            }
+            (Knob::Misalignment, _) => (theta, actuator) = (v, true),
+            (Knob::Gain(i), _) => (gain[i], actuator) = (v, true),
+            (Knob::DisturbanceScale, _) => dscale = Some(v),
+            (Knob::ObstacleSpeed(j), _) => speed[j] = v,
+            (Knob::ObstaclePhase(j), _) => phase[j] = v,
+            (Knob::Start(i), _) => jitter[i] = v,
+            (Knob::PositionNoise, _) => imp.position_noise = v,
+            (Knob::VelocityNoise, _) => imp.velocity_noise = v,
+            (Knob::ControlDelay, _) => imp.control_delay = v.max(0.0) as usize,
+            (Knob::Dt, _) => w.dt = Some(Positive(v)),
+            // Rigid-only knobs on an ODE world are refused by validation.
+            _ => {}
+        }
+    }
+    // The input matrix becomes R(theta) B diag(sx, sy).
+    let rot = Rotation2::new(theta).into_inner();
+    let scale = Matrix2::from_diagonal(&gain.into());
+    let f = |x: f64| Finite(x);
+    match &mut w.plant {
+        PlantSpec::Rigid(r) => {
+            if actuator {
+                let b = rot * r.actuator.gain.matrix() * scale;
+                r.actuator.gain =
+                    GainMatrix([[f(b[(0, 0)]), f(b[(0, 1)])], [f(b[(1, 0)]), f(b[(1, 1)])]]);
+            }
+            if let Some(s) = dscale {
+                let d = &mut r.disturbance;
+                d.constant = [f(d.constant[0].0 * s), f(d.constant[1].0 * s)];
+                if let Some(sine) = &mut d.sine {
+                    sine.amplitude = [f(sine.amplitude[0].0 * s), f(sine.amplitude[1].0 * s)];
+                }
+                if let Some(field) = &mut d.field {
+                    *field = [scaled(&field[0], s), scaled(&field[1], s)];
+                }
+            }
+            r.start = [f(r.start[0].0 + jitter[0]), f(r.start[1].0 + jitter[1])];
+        }
+        PlantSpec::Ode(o) => {
+            if actuator {
+                // Entry by entry, as expressions: g'_rc = (R_r0 g_0c + R_r1 g_1c) s_c.
+                let g = o.g.clone();
+                for (row, out) in o.g.iter_mut().enumerate() {
+                    for (col, e) in out.iter_mut().enumerate() {
+                        let (a, b) = (rot[(row, 0)] * gain[col], rot[(row, 1)] * gain[col]);
+                        let text = format!(
+                            "({a:?})*({})+({b:?})*({})",
+                            g[0][col].text(),
+                            g[1][col].text()
+                        );
+                        *e = Expr::parse(&text).unwrap_or_else(|_| e.clone());
+                    }
+                }
+            }
+            if let (Some(s), Some(wd)) = (dscale, &mut o.w) {
+                *wd = [scaled(&wd[0], s), scaled(&wd[1], s)];
+            }
+            o.x0 = [f(o.x0[0].0 + jitter[0]), f(o.x0[1].0 + jitter[1])];
+        }
+    }
+    for (o, (&s, &tau)) in w.obstacles.iter_mut().zip(speed.iter().zip(&phase)) {
+        retime(&mut o.motion, s, tau);
+    }
+    (w, imp)
+}
+
+/// Speeds a motion law up by `s` about `t = 0`, then advances it by `tau` seconds.
+fn retime(motion: &mut MotionLaw, s: f64, tau: f64) {
+    match motion {
+        MotionLaw::Static { .. } => {}
+        MotionLaw::Linear { start, velocity } => {
+            for i in 0..2 {
+                velocity[i] = Finite(velocity[i].0 * s);
+                start[i] = Finite(start[i].0 + velocity[i].0 * tau);
+            }
+        }
+        MotionLaw::Circular {
+            angular_speed,
+            phase,
+            ..
+        } => {
+            angular_speed.0 *= s;
+            phase.0 += angular_speed.0 * tau;
+        }
+        MotionLaw::Waypoints { points } => {
+            for p in points {
+                p.t = Finite(p.t.0 / s - tau);
+            }
+        }
+    }
+}
+
+/// Why a sampled world is outside what the method promises: the paper's assumptions, and
+/// for a rigid body the sign condition on the drawn actuator (`B + B^T` positive definite).
+pub fn inadmissible(world: &World) -> Vec<String> {
+    let mut out: Vec<String> = assumptions::check(world)
+        .iter()
+        .map(|v| v.to_string())
+        .collect();
+    if let PlantSpec::Rigid(r) = &world.plant {
+        let e = symmetric_part_min_eig(&r.actuator.gain.matrix());
+        if e.is_nan() || e <= 0.0 {
+            out.push(format!(
+                "Assumption 1 (sign-definite B): the drawn actuator's symmetric part has smallest eigenvalue {e:.4}"
+            ));
+        }
+    }
+    out
+}
+
+/// One evaluated point of a campaign: what was drawn and what the run did.
+pub struct Outcome {
+    /// The run seed.
+    pub seed: u64,
+    /// Parameter values, in parameter order.
+    pub values: Vec<f64>,
+    /// Violated assumptions of the sampled world (empty when admissible).
+    pub inadmissible: Vec<String>,
+    /// The run (its summary's `episode` filled in), or why it could not run.
+    pub result: Result<RunResult, SimError>,
+    /// The sampled world.
+    pub world: World,
+}
+
+/// Runs `world` at `values` with run seed `seed`, labelled as episode `index`.
+pub fn run_point(
+    world: &World,
+    params: &[Parameter],
+    values: Vec<f64>,
+    seed: u64,
+    index: u64,
+    record_trace: bool,
+) -> Outcome {
+    let (w, imperfections) = apply(world, params, &values);
+    let inadmissible = inadmissible(&w);
+    let options = RunOptions {
+        record_trace,
+        seed: Some(seed),
+        imperfections,
+        ..RunOptions::default()
+    };
+    let result = sim::run(&w, &options).map(|mut r| {
+        r.summary.episode = Some(index);
+        r
+    });
+    Outcome {
+        seed,
+        values,
+        inadmissible,
+        result,
+        world: w,
+    }
+}
+
+/// Runs episode `index` of the campaign `(world, seed)`.
+pub fn run_episode(world: &World, seed: u64, index: u64, record_trace: bool) -> Option<Outcome> {
+    let spec = world.stress.as_ref()?;
+    let params = spec.parameters(world);
+    let (run, units) = draw(&params, seed, index);
+    let values = values(spec, &params, &units);
+    Some(run_point(world, &params, values, run, index, record_trace))
+}

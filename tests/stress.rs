@@ -1,0 +1,361 @@
+//! Stress campaigns end to end, through the binary: replay, determinism across `--jobs`,
+//! shard merge, Ctrl-C, and falsification against random search.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const RIGID: &str = "tests/fixtures/stress/rigid_crossing.toml";
+const ODE: &str = "tests/fixtures/stress/crossing.toml";
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn vcz(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("vcz runs");
+    assert!(
+        out.status.success(),
+        "vcz {args:?} failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("stress")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+fn json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("readable")).expect("json")
+}
+
+/// `episodes.jsonl` (or `evaluations.jsonl`) lines, sorted by episode index.
+fn lines(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).expect("readable");
+    let mut v: Vec<String> = text.lines().map(str::to_string).collect();
+    v.sort_by_key(|l| serde_json::from_str::<Value>(l).expect("whole line")["episode"].as_u64());
+    v
+}
+
+/// Runs a printed replay command into `out` and returns its summary.json.
+fn replay(command: &str, out: &Path) -> Value {
+    let words: Vec<&str> = command.split_whitespace().collect();
+    assert_eq!(words[..2], ["vcz", "run"], "{command}");
+    let mut args = words[1..].to_vec();
+    args.extend(["--out", s(out)]);
+    vcz(&args);
+    json(&out.join("summary.json"))
+}
+
+fn episode_summary(lines: &[String], episode: u64) -> Value {
+    lines
+        .iter()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap())
+        .find(|v| v["episode"] == episode)
+        .expect("episode present")["summary"]
+        .clone()
+}
+
+#[test]
+fn worst_episode_replays_exactly() {
+    let dir = tmp("replay");
+    vcz(&[
+        "stress",
+        RIGID,
+        "--runs",
+        "6",
+        "--seed",
+        "1",
+        "--jobs",
+        "2",
+        "--out",
+        s(&dir),
+    ]);
+    let campaign = json(&dir.join("campaign.json"));
+    let all = lines(&dir.join("episodes.jsonl"));
+    assert_eq!(all.len(), 6);
+    let worst = campaign["stats"]["worst"].as_array().unwrap();
+    assert_eq!(worst.len(), 5);
+    for w in &worst[..2] {
+        let i = w["episode"].as_u64().unwrap();
+        let command = w["command"].as_str().unwrap();
+        assert_eq!(command, format!("vcz run {RIGID} --seed 1 --episode {i}"));
+        let replayed = replay(command, &dir.join(format!("replay-{i}")));
+        assert_eq!(
+            replayed,
+            episode_summary(&all, i),
+            "episode {i} replays differently"
+        );
+        assert!(dir.join(format!("replay-{i}/trace.csv")).exists());
+    }
+}
+
+#[test]
+fn jobs_do_not_change_episodes() {
+    let one = tmp("jobs1");
+    let two = tmp("jobs2");
+    vcz(&[
+        "stress",
+        RIGID,
+        "--runs",
+        "8",
+        "--seed",
+        "7",
+        "--jobs",
+        "1",
+        "--out",
+        s(&one),
+        "--quiet",
+    ]);
+    vcz(&[
+        "stress",
+        RIGID,
+        "--runs",
+        "8",
+        "--seed",
+        "7",
+        "--jobs",
+        "2",
+        "--out",
+        s(&two),
+        "--quiet",
+    ]);
+    let (a, b) = (
+        lines(&one.join("episodes.jsonl")),
+        lines(&two.join("episodes.jsonl")),
+    );
+    assert_eq!(a.len(), 8);
+    assert_eq!(a, b, "--jobs 1 and --jobs 2 gave different episodes");
+    let (ca, cb) = (
+        json(&one.join("campaign.json")),
+        json(&two.join("campaign.json")),
+    );
+    assert_eq!(ca["stats"], cb["stats"]);
+}
+
+#[test]
+fn merged_shards_equal_one_run() {
+    let single = tmp("single");
+    vcz(&[
+        "stress",
+        ODE,
+        "--runs",
+        "9",
+        "--seed",
+        "3",
+        "--out",
+        s(&single),
+        "--quiet",
+    ]);
+    let mut dirs = Vec::new();
+    for k in 0..3 {
+        let d = tmp(&format!("shard{k}"));
+        vcz(&[
+            "stress",
+            ODE,
+            "--runs",
+            "9",
+            "--seed",
+            "3",
+            "--shard",
+            &format!("{k}/3"),
+            "--out",
+            s(&d),
+        ]);
+        let c = json(&d.join("campaign.json"));
+        assert_eq!(c["shard"], format!("{k}/3"));
+        assert_eq!(c["finished"], 3);
+        dirs.push(d);
+    }
+    let merged = tmp("merged");
+    let mut args = vec!["merge", "--out", s(&merged)];
+    args.extend(dirs.iter().map(|d| s(d)));
+    vcz(&args);
+    let (mut a, mut b) = (
+        json(&single.join("campaign.json")),
+        json(&merged.join("campaign.json")),
+    );
+    for v in [&mut a, &mut b] {
+        v.as_object_mut().unwrap().remove("run");
+    }
+    assert_eq!(a, b, "the merged summary differs from the single run's");
+    assert_eq!(
+        lines(&single.join("episodes.jsonl")),
+        lines(&merged.join("episodes.jsonl"))
+    );
+
+    // Two shards of three are a partial merge that says so.
+    let partial = tmp("partial");
+    vcz(&["merge", "--out", s(&partial), s(&dirs[0]), s(&dirs[2])]);
+    let p = json(&partial.join("campaign.json"));
+    assert_eq!(p["shard"], "0/3+2/3");
+    assert_eq!(p["planned"], 6);
+    assert_eq!(p["stats"]["episodes"], 6);
+}
+
+#[test]
+fn merge_refuses_another_campaign() {
+    let a = tmp("other-a");
+    let b = tmp("other-b");
+    vcz(&[
+        "stress",
+        ODE,
+        "--runs",
+        "2",
+        "--seed",
+        "1",
+        "--shard",
+        "0/2",
+        "--out",
+        s(&a),
+        "--quiet",
+    ]);
+    vcz(&[
+        "stress",
+        ODE,
+        "--runs",
+        "2",
+        "--seed",
+        "2",
+        "--shard",
+        "1/2",
+        "--out",
+        s(&b),
+        "--quiet",
+    ]);
+    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args(["merge", "--out", s(&tmp("other-m")), s(&a), s(&b)])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("another campaign"));
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_keeps_whole_lines_and_a_summary() {
+    let dir = tmp("interrupt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args([
+            "stress",
+            ODE,
+            "--runs",
+            "100000",
+            "--jobs",
+            "2",
+            "--quiet",
+            "--out",
+            s(&dir),
+        ])
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let file = dir.join("episodes.jsonl");
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&file).map_or(0, |t| t.lines().count()) < 3 {
+        assert!(start.elapsed().as_secs() < 120, "no episodes finished");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.ends_with('\n'));
+    let n = text
+        .lines()
+        .inspect(|l| drop(serde_json::from_str::<Value>(l).expect("whole line")))
+        .count();
+    let c = json(&dir.join("campaign.json"));
+    assert_eq!(c["interrupted"], true);
+    assert_eq!(c["finished"], n as u64);
+    assert_eq!(c["stats"]["episodes"], n as u64);
+    assert!(n < 100000);
+}
+
+#[test]
+fn ranges_past_the_limit_fail_and_cem_beats_random() {
+    let dir = tmp("past-limit");
+    vcz(&[
+        "stress",
+        RIGID,
+        "--runs",
+        "20",
+        "--seed",
+        "1",
+        "--out",
+        s(&dir),
+        "--quiet",
+    ]);
+    let c = json(&dir.join("campaign.json"));
+    let certified = c["stats"]["success"]["count"].as_u64().unwrap();
+    assert!(
+        certified < 20,
+        "a campaign past the force limit should show failures"
+    );
+    assert!(c["stats"]["counts"]["confinement_lost"].as_u64().unwrap() > 0);
+
+    let f = tmp("falsify");
+    vcz(&[
+        "falsify",
+        RIGID,
+        "--budget",
+        "40",
+        "--seed",
+        "1",
+        "--out",
+        s(&f),
+        "--quiet",
+    ]);
+    let r = json(&f.join("falsify.json"));
+    assert_eq!(
+        r["worse"], "cem",
+        "CEM should find a worse case than random search: {r:#}"
+    );
+    let cem = &r["cem"]["worst"];
+    let random = &r["random"]["worst"];
+    assert!(cem["severity"].as_u64() >= random["severity"].as_u64());
+    assert!(r["cem"]["failures"].as_u64() > r["random"]["failures"].as_u64());
+
+    // The worst case replays exactly from its printed command.
+    let k = cem["eval"].as_u64().unwrap();
+    let evals: Vec<Value> = std::fs::read_to_string(f.join("evaluations.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let method = if k < r["population"].as_u64().unwrap() {
+        "random"
+    } else {
+        "cem"
+    };
+    let found = evals
+        .iter()
+        .find(|v| v["method"] == method && v["episode"] == k)
+        .expect("the worst evaluation is logged");
+    let replayed = replay(cem["command"].as_str().unwrap(), &f.join("replay"));
+    assert_eq!(replayed, found["summary"]);
+}
