@@ -79,13 +79,49 @@ pub struct World {
 }
 
 /// The plant, by kind.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum PlantSpec {
     /// The paper's first-order system `x' = f(x,t) + g(x,t) u + w(t)`.
     Ode(OdeSpec),
     /// A rapier rigid body pushed by forces.
     Rigid(Box<RigidSpec>),
+}
+
+/// `kind` is read first and the rest of `[plant]` is handed straight to the kind's struct, so
+/// that a bad value deep in a multi-line plant table is reported at its own line (serde's
+/// internally tagged enums buffer the table and lose every position but the table's).
+impl<'de> Deserialize<'de> for PlantSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Kinded;
+        impl<'de> serde::de::Visitor<'de> for Kinded {
+            type Value = PlantSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a plant table starting with kind = \"ode\" or \"rigid\"")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<PlantSpec, A::Error> {
+                use serde::de::Error;
+                match map.next_key::<String>()?.as_deref() {
+                    Some("kind") => {}
+                    Some(other) => {
+                        return Err(A::Error::custom(format!(
+                            "`kind` must be the first key of [plant] (found `{other}` first); \
+                             it is \"ode\" or \"rigid\""
+                        )));
+                    }
+                    None => return Err(A::Error::missing_field("kind")),
+                }
+                let kind: String = map.next_value()?;
+                let rest = serde::de::value::MapAccessDeserializer::new(map);
+                match kind.as_str() {
+                    "ode" => OdeSpec::deserialize(rest).map(PlantSpec::Ode),
+                    "rigid" => RigidSpec::deserialize(rest).map(|r| PlantSpec::Rigid(Box::new(r))),
+                    other => Err(A::Error::unknown_variant(other, &["ode", "rigid"])),
+                }
+            }
+        }
+        d.deserialize_map(Kinded)
+    }
 }
 
 /// A first-order control-affine system given by expressions (paper eq. 1).

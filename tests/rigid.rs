@@ -1,0 +1,137 @@
+//! Force-driven bodies: the cascade against a plain PD tracker of the same zone, and bodies a
+//! world file must not be allowed to declare.
+
+use std::path::{Path, PathBuf};
+use vcz::sim::{self, ControllerKind, RunOptions};
+use vcz::world::assumptions;
+use vcz::world::{World, WorldError};
+
+fn paper_rigid_text() -> String {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_rigid.toml");
+    std::fs::read_to_string(p).unwrap()
+}
+
+fn run(world: &World, controller: ControllerKind) -> vcz::Summary {
+    sim::run(
+        world,
+        &RunOptions {
+            controller,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap()
+    .summary
+}
+
+/// The paper-rigid world with the cascade swapped for a PD tracker of the same zone center
+/// (critically damped for the unit mass and identity actuator it assumes: kp = w^2, kd = 2w,
+/// w = 4 rad/s). Under the hidden actuator diag(0.8, 0.5), 1.5 kg and the drift field, the PD
+/// body leaves the zone the QP planned for, while the cascade keeps it well inside.
+#[test]
+fn pd_tracker_twin_does_visibly_worse() {
+    let world = World::parse(&paper_rigid_text(), Path::new("paper_rigid.toml")).unwrap();
+    let cascade = run(&world, ControllerKind::Vcz);
+    let pd = run(&world, ControllerKind::Pd { kp: 16.0, kd: 8.0 });
+    eprintln!(
+        "cascade: xi1 {:.3} clearance {:.3} final {:.3} | pd: xi1 {:.3} clearance {:.3} final {:.3} verdict {}",
+        cascade.max_zone_error,
+        cascade.min_clearance,
+        cascade.final_distance,
+        pd.max_zone_error,
+        pd.min_clearance,
+        pd.final_distance,
+        pd.verdict
+    );
+    assert_eq!(cascade.verdict, "certified");
+    assert!(cascade.max_zone_error < 0.6);
+    // Out of the zone: the VCZ's guarantee is gone for the PD body.
+    assert!(pd.max_zone_error > 1.0, "pd max xi1 {}", pd.max_zone_error);
+    assert!(pd.max_zone_error > 2.0 * cascade.max_zone_error);
+    assert!(pd.min_clearance < cascade.min_clearance);
+}
+
+fn parse_err(text: &str) -> (usize, String) {
+    match World::parse(text, Path::new("bad.toml")) {
+        Err(WorldError::Parse { line, message, .. }) => (line, message),
+        other => panic!("expected a positioned parse error, got {other:?}"),
+    }
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).expect("needle in text") + 1
+}
+
+#[test]
+fn actuator_without_positive_definite_symmetric_part_is_rejected() {
+    // A 100-degree rotation: B + B^T is indefinite.
+    let bad = "gain = [[-0.17, -0.98], [0.98, -0.17]]";
+    let text = paper_rigid_text().replace("gain = [[0.8, 0.0], [0.0, 0.5]]", bad);
+    let (line, msg) = parse_err(&text);
+    assert_eq!(line, line_of(&text, bad));
+    assert!(msg.contains("positive definite"), "{msg}");
+}
+
+#[test]
+fn zero_mass_is_rejected() {
+    let text = paper_rigid_text().replace("mass = 1.5", "mass = 0.0");
+    let (line, msg) = parse_err(&text);
+    assert_eq!(line, line_of(&text, "mass = 0.0"));
+    assert!(msg.contains("above zero"), "{msg}");
+}
+
+#[test]
+fn non_convex_body_polygon_is_rejected() {
+    let bad = r#"shape = { type = "polygon", vertices = [[0.0, 0.0], [0.4, 0.0], [0.2, 0.1], [0.4, 0.4], [0.0, 0.4]] }"#;
+    let text = paper_rigid_text().replace(r#"shape = { type = "circle", radius = 0.2 }"#, bad);
+    let (line, msg) = parse_err(&text);
+    assert_eq!(line, line_of(&text, bad));
+    assert!(msg.contains("not convex"), "{msg}");
+}
+
+#[test]
+fn convex_body_polygon_is_accepted() {
+    let ok = r#"shape = { type = "polygon", vertices = [[0.0, 0.0], [0.3, 0.0], [0.3, 0.2], [0.0, 0.2]] }"#;
+    let text = paper_rigid_text().replace(r#"shape = { type = "circle", radius = 0.2 }"#, ok);
+    let world = World::parse(&text, Path::new("ok.toml")).unwrap();
+    assert!(assumptions::check(&world).is_empty());
+}
+
+#[test]
+fn body_starting_inside_an_obstacle_is_reported() {
+    let text = paper_rigid_text().replace("start = [0.0, 0.0]", "start = [1.6, 2.1]");
+    let world = World::parse(&text, Path::new("overlap.toml")).unwrap();
+    let v = assumptions::check(&world);
+    assert!(
+        v.iter().any(|x| x.message.contains("starts overlapping obstacle static")),
+        "{v:?}"
+    );
+    // The CLI refuses to run it, in words.
+    let dir = std::env::temp_dir().join(format!("vcz-overlap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("overlap.toml");
+    std::fs::write(&file, &text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args(["run", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("starts overlapping"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A force limit below what the disturbance needs saturates, and the summary says the
+/// guarantee was void while saturated.
+#[test]
+fn saturation_is_counted_and_reported() {
+    let text = paper_rigid_text().replace(
+        "actuator = { gain = [[0.8, 0.0], [0.0, 0.5]] }",
+        "actuator = { gain = [[0.8, 0.0], [0.0, 0.5]], force_limit = 8.0 }",
+    );
+    let world = World::parse(&text, Path::new("limited.toml")).unwrap();
+    let s = run(&world, ControllerKind::Vcz);
+    assert!(s.saturated_steps > 0);
+    assert!(s.max_control > 8.0, "the command exceeds the limit that cut it");
+    assert!(s.notes.iter().any(|n| n.contains("void while saturated")), "{:?}", s.notes);
+}
