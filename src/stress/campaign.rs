@@ -65,38 +65,6 @@ pub struct Report {
     pub run: serde_json::Value,
 }
 
-impl Report {
-    /// The printed table.
-    pub fn to_table(&self) -> String {
-        let c = &self.campaign;
-        let mut s = format!(
-            "campaign {} on world {} (seed {}, {} runs{}{})\n  parameters        {}\n",
-            c.name,
-            c.world,
-            c.seed,
-            c.runs,
-            self.shard
-                .as_ref()
-                .map_or(String::new(), |k| format!(", shard {k}")),
-            if self.interrupted {
-                ", INTERRUPTED"
-            } else {
-                ""
-            },
-            if c.parameters.is_empty() {
-                "(none: seeds only)".to_string()
-            } else {
-                c.parameters.join(", ")
-            },
-        );
-        s += &format!(
-            "  finished          {} of {}\n",
-            self.finished, self.planned
-        );
-        s + &self.stats.to_table()
-    }
-}
-
 /// The campaign identity of `world` under `opts`.
 pub fn identity(
     world: &World,

@@ -368,39 +368,3 @@ fn write_pinned(world: &World, values: &[(String, f64)], path: &Path) -> Result<
     write_atomic(path, out.as_bytes())?;
     Ok(())
 }
-
-impl Report {
-    /// The printed comparison.
-    pub fn to_table(&self) -> String {
-        let c = &self.campaign;
-        let mut s = format!(
-            "falsify campaign {} on world {} (seed {}, budget {} per method; CEM population {}, elite {})\n",
-            c.name, c.world, c.seed, self.budget, self.population, self.elite
-        );
-        s += "  method  evals  failures  worst: verdict     clearance      xi1     xi2\n";
-        for m in [&self.random, &self.cem] {
-            let w = m.worst.as_ref();
-            s += &format!(
-                "  {:<6} {:>6} {:>9}  {:<16} {:>10} {:>8} {:>7}\n",
-                m.method,
-                m.evaluations,
-                m.failures,
-                w.map_or("-".into(), |w| w.verdict.clone()),
-                w.and_then(|w| w.min_clearance)
-                    .map_or("-".into(), |x| format!("{x:.4}")),
-                w.map_or("-".into(), |w| format!("{:.3}", w.max_xi1)),
-                w.map_or("-".into(), |w| format!("{:.3}", w.max_xi2)),
-            );
-        }
-        s += &match self.worse.as_str() {
-            "tie" => "  both methods found equally bad worst cases\n".to_string(),
-            m => format!("  {m} found the worse case\n"),
-        };
-        for m in [&self.cem, &self.random] {
-            if let Some(w) = &m.worst {
-                s += &format!("  replay the worst ({}): {}\n", m.method, w.command);
-            }
-        }
-        s
-    }
-}

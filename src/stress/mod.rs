@@ -9,7 +9,7 @@
 //! - [`stats`]: the summary, computed from the lines alone.
 //! - [`merge`]: `vcz merge`: shards into the summary one run would have given.
 //! - [`falsify`]: `vcz falsify`: the cross-entropy method against random search.
-//! - [`cli`]: what the subcommands print.
+//! - [`table`]: the printed tables; [`cli`]: the subcommands.
 //!
 //! A sampled world may leave the method's assumptions (an obstacle moved onto the start, a
 //! misaligned actuator past 90 degrees). Such an episode is still run and counted, and its line
@@ -22,6 +22,7 @@ pub mod falsify;
 pub mod merge;
 pub mod sample;
 pub mod stats;
+pub mod table;
 
 use crate::app::AppError;
 use crate::report::ReportError;
