@@ -27,7 +27,10 @@ pub enum AppError {
 }
 
 fn list(v: &[Violation]) -> String {
-    v.iter().map(|x| format!("  - {x}")).collect::<Vec<_>>().join("\n")
+    v.iter()
+        .map(|x| format!("  - {x}"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Loads a world and refuses it if it violates an assumption (unless `unchecked`).
@@ -73,7 +76,8 @@ pub fn write_results(dir: &Path, world: &World, result: &RunResult) -> Result<()
 
 /// The summary as pretty JSON.
 pub fn summary_json(result: &RunResult) -> String {
-    serde_json::to_string_pretty(&result.summary).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    serde_json::to_string_pretty(&result.summary)
+        .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
 /// `vcz check`: every violation of every world, in words; `Ok(true)` when all are admissible.
@@ -135,7 +139,13 @@ pub fn certify_json(rows: &[CertifyRow]) -> String {
 pub fn certify_table(rows: &[CertifyRow]) -> String {
     let mut s = format!(
         "{:<28} {:<13} {:>8} {:>11} {:>11} {:>8}  {}\n",
-        "world", "verdict", "reached", "clearance", "swept min", "max xi", "first violation / reason"
+        "world",
+        "verdict",
+        "reached",
+        "clearance",
+        "swept min",
+        "max xi",
+        "first violation / reason"
     );
     for r in rows {
         let name = r.path.display().to_string();
@@ -145,7 +155,12 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
                 let why = c
                     .first_violation
                     .as_ref()
-                    .map(|v| format!("obstacle #{} at t = {:.4}, depth {:.2e}", v.obstacle, v.time, v.depth))
+                    .map(|v| {
+                        format!(
+                            "obstacle #{} at t = {:.4}, depth {:.2e}",
+                            v.obstacle, v.time, v.depth
+                        )
+                    })
                     .or_else(|| x.notes.first().cloned())
                     .unwrap_or_default();
                 s.push_str(&format!(
@@ -160,7 +175,11 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
                 ));
             }
             CertifyOutcome::Error(e) => {
-                s.push_str(&format!("{name:<28} {:<13} {}\n", "error", e.replace('\n', " ")));
+                s.push_str(&format!(
+                    "{name:<28} {:<13} {}\n",
+                    "error",
+                    e.replace('\n', " ")
+                ));
             }
         }
     }
@@ -181,19 +200,23 @@ pub struct CompareRow {
 /// Runs the world with each controller.
 pub fn compare(world: &World) -> Result<Vec<CompareRow>, AppError> {
     use crate::sim::ControllerKind;
-    [ControllerKind::Vcz, ControllerKind::CbfModel, ControllerKind::Nominal]
-        .into_iter()
-        .map(|kind| {
-            let options = RunOptions {
-                controller: kind,
-                ..RunOptions::default()
-            };
-            run_world(world, &options).map(|r| CompareRow {
-                controller: kind.name().to_string(),
-                summary: r.summary,
-            })
+    [
+        ControllerKind::Vcz,
+        ControllerKind::CbfModel,
+        ControllerKind::Nominal,
+    ]
+    .into_iter()
+    .map(|kind| {
+        let options = RunOptions {
+            controller: kind,
+            ..RunOptions::default()
+        };
+        run_world(world, &options).map(|r| CompareRow {
+            controller: kind.name().to_string(),
+            summary: r.summary,
         })
-        .collect()
+    })
+    .collect()
 }
 
 /// The `vcz compare` table.
@@ -216,10 +239,18 @@ pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
             .certificate
             .first_violation
             .as_ref()
-            .map_or("none".to_string(), |v| format!("obstacle #{} at t = {:.3}", v.obstacle, v.time));
+            .map_or("none".to_string(), |v| {
+                format!("obstacle #{} at t = {:.3}", v.obstacle, v.time)
+            });
         s.push_str(&format!(
             "{:<10} {:<13} {:>8} {:>10.4} {:>11.4} {:>9.3}  {}\n",
-            r.controller, x.verdict, x.reached, x.final_distance, x.min_clearance, x.max_force, contact
+            r.controller,
+            x.verdict,
+            x.reached,
+            x.final_distance,
+            x.min_clearance,
+            x.max_force,
+            contact
         ));
     }
     s

@@ -55,7 +55,11 @@ pub fn check_certified(summary: &Summary) -> Result<(), String> {
         return Ok(());
     }
     why.extend(summary.notes.iter().cloned());
-    Err(format!("world {} is not certified:\n  - {}", summary.world, why.join("\n  - ")))
+    Err(format!(
+        "world {} is not certified:\n  - {}",
+        summary.world,
+        why.join("\n  - ")
+    ))
 }
 
 /// Asserts in one line that a world file runs certified: `vcz::assert_certified!("worlds/x.toml");`

@@ -7,7 +7,11 @@ use vcz::app::{self, AppError};
 use vcz::sim::{ControllerKind, RunOptions};
 
 #[derive(Parser)]
-#[command(name = "vcz", version, about = "VCZ-CBF testbed: run, check and certify worlds")]
+#[command(
+    name = "vcz",
+    version,
+    about = "VCZ-CBF testbed: run, check and certify worlds"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -174,13 +178,20 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 print!("{}", app::certify_table(&rows));
             }
             let all = rows.iter().all(|r| r.certified());
-            Ok(if all { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+            Ok(if all {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
         }
         Command::Compare { world, json } => {
             let w = app::load_checked(&world, false)?;
             let rows = app::compare(&w)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&rows).unwrap_or_default()
+                );
             } else {
                 print!("{}", app::compare_table(&w, &rows));
             }
@@ -204,7 +215,11 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                     }
                 }
             }
-            Ok(if bad { ExitCode::FAILURE } else { ExitCode::SUCCESS })
+            Ok(if bad {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            })
         }
     }
 }

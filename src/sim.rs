@@ -5,11 +5,11 @@
 
 use crate::certify::{CertifyError, Judge, Verdict};
 use crate::control::barrier::ReachSchedule;
+use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
 use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
 use crate::control::qp::{QpConfig, QpError};
 use crate::control::vcz::{Confinement, VczConfig, VczController};
-use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
-use crate::control::{Controller, ObstacleBall, Observation};
+use crate::control::{Controller, Observation, ObstacleBall};
 use crate::plant::ode::OdePlant;
 use crate::plant::rigid::RigidPlant;
 use crate::plant::{Plant, PlantError};
@@ -101,7 +101,10 @@ impl ControllerKind {
 /// Builds the controller of the given kind from the world's controller section only.
 pub fn controller(world: &World, kind: ControllerKind) -> Result<Box<dyn Controller>, QpError> {
     let c = &world.controller;
-    let nominal = c.nominal.as_ref().map_or((1.0, 1.5), |n| (n.gain.0, n.max_speed.0));
+    let nominal = c
+        .nominal
+        .as_ref()
+        .map_or((1.0, 1.5), |n| (n.gain.0, n.max_speed.0));
     let order = match (&c.gain, &c.cascade) {
         (Some(k), _) => Order::First { gain: k.0.signum() },
         (None, Some(cas)) => Order::Second {
@@ -119,9 +122,10 @@ pub fn controller(world: &World, kind: ControllerKind) -> Result<Box<dyn Control
         ControllerKind::Vcz => Box::new(vcz_controller(world)?),
         ControllerKind::Nominal => Box::new(NominalController::new(base)),
         ControllerKind::CbfModel => Box::new(ModelCbfController::new(base, world.obstacles.len())?),
-        ControllerKind::Pd { kp, kd } => {
-            Box::new(vcz_controller_with(world, Some(Confinement::Pd { kp, kd }))?)
-        }
+        ControllerKind::Pd { kp, kd } => Box::new(vcz_controller_with(
+            world,
+            Some(Confinement::Pd { kp, kd }),
+        )?),
     })
 }
 
@@ -240,7 +244,9 @@ pub fn run_with_plant(
     let mut touching = vec![false; n_obs];
     let n_debris = plant.debris_count();
     let mut debris = vec![Kinematics::rest(); n_debris];
-    let mut trace = options.record_trace.then(|| Trace::new(n_obs, n_debris, steps + 1));
+    let mut trace = options
+        .record_trace
+        .then(|| Trace::new(n_obs, n_debris, steps + 1));
     let mut row = vec![0.0; trace.as_ref().map_or(0, |t| t.width())];
 
     let (mut max_xi1, mut max_xi2, mut max_u, mut max_f) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
@@ -270,8 +276,14 @@ pub fn run_with_plant(
         plant.engine_contacts(&mut touching);
         judge.observe(t, &body, &truth, &touching);
         observe_obstacles(world, t, &mut balls);
-        let pn = Vector2::new(normal(&mut noise_rng, imp.position_noise), normal(&mut noise_rng, imp.position_noise));
-        let vn = Vector2::new(normal(&mut noise_rng, imp.velocity_noise), normal(&mut noise_rng, imp.velocity_noise));
+        let pn = Vector2::new(
+            normal(&mut noise_rng, imp.position_noise),
+            normal(&mut noise_rng, imp.position_noise),
+        );
+        let vn = Vector2::new(
+            normal(&mut noise_rng, imp.velocity_noise),
+            normal(&mut noise_rng, imp.velocity_noise),
+        );
         let obs = Observation {
             t,
             position: body.position + pn,
@@ -312,7 +324,11 @@ pub fn run_with_plant(
         }
         if let Some(tr) = trace.as_mut() {
             let f = applied.map_or(Vector2::repeat(f64::NAN), |a| a.force);
-            let u = if action.confinement_lost { Vector2::repeat(f64::NAN) } else { action.input };
+            let u = if action.confinement_lost {
+                Vector2::repeat(f64::NAN)
+            } else {
+                action.input
+            };
             row[..19].copy_from_slice(&[
                 t,
                 body.position.x,

@@ -15,8 +15,11 @@ fn forbidden_references(text: &str) -> Vec<String> {
                 let before = rest[..p].chars().last();
                 let after = &rest[p + word.len()..];
                 let ident_before = before.is_some_and(|c| c.is_alphanumeric() || c == '_');
-                let is_path = after.starts_with("::") || after.starts_with(';') || after.starts_with(" as ")
-                    || after.starts_with('}') || after.starts_with(',');
+                let is_path = after.starts_with("::")
+                    || after.starts_with(';')
+                    || after.starts_with(" as ")
+                    || after.starts_with('}')
+                    || after.starts_with(',');
                 if !ident_before && is_path {
                     out.push(format!("line {}: {}", i + 1, line.trim()));
                 }
@@ -29,7 +32,10 @@ fn forbidden_references(text: &str) -> Vec<String> {
 
 fn rust_files(dir: &Path) -> Vec<PathBuf> {
     let mut v = Vec::new();
-    for e in std::fs::read_dir(dir).expect("src/certify exists").flatten() {
+    for e in std::fs::read_dir(dir)
+        .expect("src/certify exists")
+        .flatten()
+    {
         let p = e.path();
         if p.is_dir() {
             v.extend(rust_files(&p));
@@ -44,7 +50,11 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
 fn certify_never_names_the_controller() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/certify");
     let files = rust_files(&dir);
-    assert!(files.len() >= 2, "expected the judge's sources under {}", dir.display());
+    assert!(
+        files.len() >= 2,
+        "expected the judge's sources under {}",
+        dir.display()
+    );
     let mut bad = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(&f).expect("readable");
@@ -52,7 +62,11 @@ fn certify_never_names_the_controller() {
             bad.push(format!("{}: {r}", f.display()));
         }
     }
-    assert!(bad.is_empty(), "the judge names the controller:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "the judge names the controller:\n{}",
+        bad.join("\n")
+    );
 }
 
 /// The scanner itself must catch the imports it exists to catch.

@@ -31,7 +31,10 @@ fn traced(world: &World, controller: ControllerKind) -> sim::RunResult {
 
 /// Column index by header name.
 fn col(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
 }
 
 /// Plain-geometry distance from a disc (center `p`, radius `r`) to a posed true shape; only
@@ -68,7 +71,10 @@ fn recompute(world: &World, csv: &str) -> Vec<(f64, usize, f64)> {
         let f = |i: usize| v[i].parse::<f64>().unwrap();
         let p = Vector2::new(f(cx), f(cy));
         for (j, o) in world.obstacles.iter().enumerate() {
-            let at = Vector2::new(f(col(&header, &format!("o{j}_x"))), f(col(&header, &format!("o{j}_y"))));
+            let at = Vector2::new(
+                f(col(&header, &format!("o{j}_x"))),
+                f(col(&header, &format!("o{j}_y"))),
+            );
             let angle = f(col(&header, &format!("o{j}_angle")));
             out.push((f(ct), j, plain_distance(p, body_r, &o.shape, at, angle)));
         }
@@ -80,7 +86,11 @@ fn recompute(world: &World, csv: &str) -> Vec<(f64, usize, f64)> {
 /// with circles and (rotating) boxes, for a point body and for a disc body.
 #[test]
 fn certified_clearance_matches_plain_geometry() {
-    for rel in ["worlds/paper.toml", "worlds/paper_rigid.toml", "worlds/corridor.toml"] {
+    for rel in [
+        "worlds/paper.toml",
+        "worlds/paper_rigid.toml",
+        "worlds/corridor.toml",
+    ] {
         let world = load(rel);
         let result = traced(&world, ControllerKind::Vcz);
         let csv = result.trace.as_ref().unwrap().to_csv();
@@ -90,7 +100,11 @@ fn certified_clearance_matches_plain_geometry() {
             .unwrap();
         let s = &result.summary;
         assert_eq!(s.verdict, "certified", "{rel}");
-        assert!((s.min_clearance - d).abs() <= 1e-9, "{rel}: judge {} vs plain {d}", s.min_clearance);
+        assert!(
+            (s.min_clearance - d).abs() <= 1e-9,
+            "{rel}: judge {} vs plain {d}",
+            s.min_clearance
+        );
         assert_eq!(s.certificate.min_clearance_obstacle, Some(j), "{rel}");
         assert!((s.min_clearance_time - t).abs() < 1e-12, "{rel}");
     }
@@ -115,12 +129,18 @@ fn baselines_that_collide_are_caught() {
         let csv = r.trace.as_ref().unwrap().to_csv();
         // Rapier stops a body a hair short of the surface (it leaves a gap of up to about
         // 1e-4 after an impact), so "real contact" is a plain distance under 1e-3.
-        let (t_real, j_real) = first_real_contact(&world, &csv, 1e-3).expect("the baseline really hits");
+        let (t_real, j_real) =
+            first_real_contact(&world, &csv, 1e-3).expect("the baseline really hits");
         let s = &r.summary;
         assert_eq!(s.verdict, "violated", "{}", kind.name());
         let v = s.certificate.first_violation.as_ref().expect("a witness");
         assert_eq!(v.obstacle, j_real, "{}", kind.name());
-        assert!((v.time - t_real).abs() <= dt + 1e-12, "{}: judge {} vs real {t_real}", kind.name(), v.time);
+        assert!(
+            (v.time - t_real).abs() <= dt + 1e-12,
+            "{}: judge {} vs real {t_real}",
+            kind.name(),
+            v.time
+        );
     }
 }
 
@@ -171,15 +191,29 @@ fn injected_overlap_is_violated() {
     let world = load("worlds/paper_rigid.toml");
     let inner = sim::plant(&world, 0).unwrap();
     let onto = world.obstacles[1].kinematics(500.0 * world.dt()).position;
-    let plant = Box::new(Teleport { inner, from_step: 500, steps: 3, onto, k: 0 });
+    let plant = Box::new(Teleport {
+        inner,
+        from_step: 500,
+        steps: 3,
+        onto,
+        k: 0,
+    });
     let mut c = sim::controller(&world, ControllerKind::Vcz).unwrap();
     let r = sim::run_with_plant(&world, plant, c.as_mut(), "vcz", &RunOptions::default()).unwrap();
-    let v = r.summary.certificate.first_violation.as_ref().expect("overlap caught");
+    let v = r
+        .summary
+        .certificate
+        .first_violation
+        .as_ref()
+        .expect("overlap caught");
     assert_eq!(r.summary.verdict, "violated");
     assert_eq!(v.obstacle, 1);
     assert_eq!(v.witness, Witness::Sample);
     assert!((v.time - 500.0 * world.dt()).abs() < 1e-9);
-    assert!(v.depth > 1.0, "a disc at the center of a 1.5 m disc is deep inside");
+    assert!(
+        v.depth > 1.0,
+        "a disc at the center of a 1.5 m disc is deep inside"
+    );
 }
 
 /// A fast obstacle that passes through the body between two clear samples is never certified.
@@ -194,7 +228,10 @@ fn tunnelling_obstacle_is_not_certified() {
     assert_ne!(r.summary.verdict, "certified");
     assert!(c.min_swept_bound < 0.0);
     // Parry's time of impact pins it: the disc reaches the point at t = 0.0045 s.
-    let v = c.first_violation.as_ref().expect("time of impact finds the hit");
+    let v = c
+        .first_violation
+        .as_ref()
+        .expect("time of impact finds the hit");
     assert_eq!(v.witness, Witness::TimeOfImpact);
     assert!((v.time - 0.0045).abs() < 1e-4, "{}", v.time);
 }

@@ -58,7 +58,10 @@ fn parse_err(text: &str) -> (usize, String) {
 }
 
 fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).expect("needle in text") + 1
+    text.lines()
+        .position(|l| l.contains(needle))
+        .expect("needle in text")
+        + 1
 }
 
 #[test]
@@ -102,7 +105,8 @@ fn body_starting_inside_an_obstacle_is_reported() {
     let world = World::parse(&text, Path::new("overlap.toml")).unwrap();
     let v = assumptions::check(&world);
     assert!(
-        v.iter().any(|x| x.message.contains("starts overlapping obstacle static")),
+        v.iter()
+            .any(|x| x.message.contains("starts overlapping obstacle static")),
         "{v:?}"
     );
     // The CLI refuses to run it, in words.
@@ -111,7 +115,12 @@ fn body_starting_inside_an_obstacle_is_reported() {
     let file = dir.join("overlap.toml");
     std::fs::write(&file, &text).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .args(["run", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()])
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
@@ -132,6 +141,13 @@ fn saturation_is_counted_and_reported() {
     let world = World::parse(&text, Path::new("limited.toml")).unwrap();
     let s = run(&world, ControllerKind::Vcz);
     assert!(s.saturated_steps > 0);
-    assert!(s.max_control > 8.0, "the command exceeds the limit that cut it");
-    assert!(s.notes.iter().any(|n| n.contains("void while saturated")), "{:?}", s.notes);
+    assert!(
+        s.max_control > 8.0,
+        "the command exceeds the limit that cut it"
+    );
+    assert!(
+        s.notes.iter().any(|n| n.contains("void while saturated")),
+        "{:?}",
+        s.notes
+    );
 }

@@ -21,7 +21,10 @@ fn main() {
     let mut trials: Vec<Trial> = files
         .into_iter()
         .map(|path| {
-            let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
             Trial::test(format!("world::{name}"), move || certify(&path))
         })
         .collect();
@@ -30,7 +33,11 @@ fn main() {
         let n = std::fs::read_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds"))
             .map(|rd| rd.count())
             .unwrap_or(0);
-        if n >= 10 { Ok(()) } else { Err(format!("only {n} world files").into()) }
+        if n >= 10 {
+            Ok(())
+        } else {
+            Err(format!("only {n} world files").into())
+        }
     }));
     libtest_mimic::run(&args, trials).exit();
 }

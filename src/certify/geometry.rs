@@ -40,8 +40,12 @@ pub fn farthest_distance(shape: Option<&ShapeSpec>, k: &Kinematics, point: Vecto
                 .map(|(x, y)| at(Vector2::new(x, y)))
                 .fold(0.0, f64::max)
         }
-        Some(ShapeSpec::Capsule { half_length, radius }) => {
-            at(Vector2::new(half_length.0, 0.0)).max(at(Vector2::new(-half_length.0, 0.0))) + radius.0
+        Some(ShapeSpec::Capsule {
+            half_length,
+            radius,
+        }) => {
+            at(Vector2::new(half_length.0, 0.0)).max(at(Vector2::new(-half_length.0, 0.0)))
+                + radius.0
         }
         Some(ShapeSpec::Polygon { vertices }) => vertices
             .0

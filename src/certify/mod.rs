@@ -150,6 +150,13 @@ struct Previous {
     distances: Vec<f64>,
 }
 
+/// Keeps the earliest contact.
+fn flag(first: &mut Option<Contact>, contact: Contact) {
+    if first.is_none() {
+        *first = Some(contact);
+    }
+}
+
 /// One run's judge.
 pub struct Judge {
     body: SharedShape,
@@ -174,7 +181,9 @@ impl Judge {
     /// Builds the judge from the world's true geometry only.
     pub fn new(world: &World) -> Result<Judge, CertifyError> {
         let body = match world.body_shape() {
-            Some(s) => s.to_parry().map_err(|e| CertifyError::Shape(format!("body: {e}")))?,
+            Some(s) => s
+                .to_parry()
+                .map_err(|e| CertifyError::Shape(format!("body: {e}")))?,
             None => SharedShape::new(Ball::new(0.0)),
         };
         let obstacles = world
@@ -194,7 +203,11 @@ impl Judge {
             body_spec: world.body_shape(),
             body_reach: world.body_radius(),
             obstacles,
-            target: (world.target_center(), world.target.radius.0, world.target.reach),
+            target: (
+                world.target_center(),
+                world.target.radius.0,
+                world.target.reach,
+            ),
             horizon: world.horizon.0,
             prev: None,
             distances: vec![f64::INFINITY; n],
@@ -209,25 +222,24 @@ impl Judge {
         })
     }
 
-    fn flag(&mut self, contact: Contact) {
-        if self.first_violation.is_none() {
-            self.first_violation = Some(contact);
-        }
-    }
-
     /// Judges one sample: the body's and the obstacles' true poses and twists at `t`, and
     /// which obstacles the engine reports touching (all `false` for plants without one).
-    pub fn observe(&mut self, t: f64, body: &Kinematics, obstacles: &[Kinematics], engine: &[bool]) {
-        for j in 0..self.obstacles.len() {
-            let d = signed_distance(self.body.as_ref(), body, self.obstacles[j].0.as_ref(), &obstacles[j]);
+    pub fn observe(
+        &mut self,
+        t: f64,
+        body: &Kinematics,
+        obstacles: &[Kinematics],
+        engine: &[bool],
+    ) {
+        for (j, ((shape, _), k)) in self.obstacles.iter().zip(obstacles).enumerate() {
+            let d = signed_distance(self.body.as_ref(), body, shape.as_ref(), k);
             self.distances[j] = d;
             self.clearance.offer(d, t, j);
         }
         // The step that ends here: between two clear samples, prove it or look harder.
         if let Some(prev) = self.prev.take() {
             let h = t - prev.t;
-            for j in 0..self.obstacles.len() {
-                let (shape, reach) = &self.obstacles[j];
+            for (j, (shape, reach)) in self.obstacles.iter().enumerate() {
                 let l = point_speed_bound(&prev.body, body, h, self.body_reach)
                     + point_speed_bound(&prev.obstacles[j], &obstacles[j], h, *reach);
                 let (d0, d1) = (prev.distances[j], self.distances[j]);
@@ -250,12 +262,15 @@ impl Judge {
                         &obstacles[j],
                         h,
                     ) {
-                        self.flag(Contact {
-                            time: prev.t + toi,
-                            obstacle: j,
-                            depth: 0.0,
-                            witness: Witness::TimeOfImpact,
-                        });
+                        flag(
+                            &mut self.first_violation,
+                            Contact {
+                                time: prev.t + toi,
+                                obstacle: j,
+                                depth: 0.0,
+                                witness: Witness::TimeOfImpact,
+                            },
+                        );
                     }
                 }
             }
@@ -264,19 +279,25 @@ impl Judge {
         for j in 0..self.obstacles.len() {
             let d = self.distances[j];
             if d <= 0.0 {
-                self.flag(Contact {
-                    time: t,
-                    obstacle: j,
-                    depth: -d,
-                    witness: Witness::Sample,
-                });
+                flag(
+                    &mut self.first_violation,
+                    Contact {
+                        time: t,
+                        obstacle: j,
+                        depth: -d,
+                        witness: Witness::Sample,
+                    },
+                );
             } else if engine.get(j).copied().unwrap_or(false) {
-                self.flag(Contact {
-                    time: t,
-                    obstacle: j,
-                    depth: 0.0,
-                    witness: Witness::Engine,
-                });
+                flag(
+                    &mut self.first_violation,
+                    Contact {
+                        time: t,
+                        obstacle: j,
+                        depth: 0.0,
+                        witness: Witness::Engine,
+                    },
+                );
             }
         }
         self.engine_contacts += engine.iter().filter(|&&c| c).count();
@@ -339,7 +360,10 @@ impl Judge {
             ));
         }
         if !completed {
-            reasons.push(format!("the run stopped at t = {t_end:.4}, before t_f = {}", self.horizon));
+            reasons.push(format!(
+                "the run stopped at t = {t_end:.4}, before t_f = {}",
+                self.horizon
+            ));
         } else if !reached {
             reasons.push(format!(
                 "missed the target: at t_f the body is {final_distance:.4} from its center (radius {radius})"

@@ -14,7 +14,13 @@ pub struct Barrier {
 }
 
 /// Avoid barrier (eq. 6): `h_j = |c - b_j|^2 - (r_j + r_c)^2`.
-pub fn avoid(c: Vector2<f64>, b: Vector2<f64>, b_dot: Vector2<f64>, r_j: f64, zone_radius: f64) -> Barrier {
+pub fn avoid(
+    c: Vector2<f64>,
+    b: Vector2<f64>,
+    b_dot: Vector2<f64>,
+    r_j: f64,
+    zone_radius: f64,
+) -> Barrier {
     let d = c - b;
     let r = r_j + zone_radius;
     Barrier {

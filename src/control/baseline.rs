@@ -126,7 +126,9 @@ impl Controller for ModelCbfController {
             };
         }
         let goal = self.config.goal(obs);
-        let sol = self.qp.solve(&self.rows, &Constraint::vacuous(), goal, self.last);
+        let sol = self
+            .qp
+            .solve(&self.rows, &Constraint::vacuous(), goal, self.last);
         if !sol.status.is_failure() {
             self.last = sol.input;
         }

@@ -31,7 +31,7 @@ pub struct Lost {
 /// `-(k / rho) beta(|e|/rho) e`, or [`Lost`] when `|e| >= rho`.
 pub fn log_barrier(gain: f64, rho: f64, e: Vector2<f64>) -> Result<(Vector2<f64>, f64), Lost> {
     let xi = e.norm() / rho;
-    if !(xi < 1.0) {
+    if xi >= 1.0 || xi.is_nan() {
         return Err(Lost { xi });
     }
     Ok((-(gain / rho) * beta(xi) * e, xi))
@@ -91,7 +91,12 @@ impl Cascade {
     }
 
     /// The force for `e1 = x - c` and velocity `v` at time `t`; `Err` carries both xis.
-    pub fn force(&self, t: f64, e1: Vector2<f64>, v: Vector2<f64>) -> Result<CascadeOutput, (f64, f64)> {
+    pub fn force(
+        &self,
+        t: f64,
+        e1: Vector2<f64>,
+        v: Vector2<f64>,
+    ) -> Result<CascadeOutput, (f64, f64)> {
         let (vd, xi1) = log_barrier(self.k1, self.zone_radius, e1).map_err(|l| (l.xi, f64::NAN))?;
         let rho = self.funnel(t);
         let (force, xi2) = log_barrier(self.k2, rho, v - vd).map_err(|l| (xi1, l.xi))?;
@@ -117,7 +122,7 @@ impl AngularBarrier {
     /// Torque and `|w|/w_max`, or [`Lost`].
     pub fn torque(&self, w: f64) -> Result<(f64, f64), Lost> {
         let xi = w.abs() / self.rate_limit;
-        if !(xi < 1.0) {
+        if xi >= 1.0 || xi.is_nan() {
             return Err(Lost { xi });
         }
         Ok((-(self.gain / self.rate_limit) * beta(xi) * w, xi))
@@ -131,7 +136,10 @@ mod tests {
     /// Lemma 2: u is continuous at e = 0 (u -> 0 as e -> 0, from every direction).
     #[test]
     fn first_order_law_is_continuous_at_zero() {
-        let law = FirstOrder { gain: 5.0, zone_radius: 0.5 };
+        let law = FirstOrder {
+            gain: 5.0,
+            zone_radius: 0.5,
+        };
         assert_eq!(law.input(Vector2::zeros()).unwrap().0, Vector2::zeros());
         let mut prev = f64::INFINITY;
         for k in 1..12 {
@@ -144,7 +152,10 @@ mod tests {
                 assert!((got_xi - xi).abs() < 1e-15);
                 // |u| = k zeta(xi) = 2 k xi (1 + xi^2/3 + ...), pointing along -e.
                 let ratio = u.norm() / (2.0 * 5.0 * xi);
-                assert!(ratio >= 1.0 - 1e-12 && ratio - 1.0 <= xi * xi / 2.0 + 1e-12, "{ratio} at {s}");
+                assert!(
+                    ratio >= 1.0 - 1e-12 && ratio - 1.0 <= xi * xi / 2.0 + 1e-12,
+                    "{ratio} at {s}"
+                );
                 assert!((u.normalize() + e.normalize()).norm() < 1e-9);
             }
             let here = law.input(Vector2::new(s, 0.0)).unwrap().0.norm();
@@ -165,7 +176,10 @@ mod tests {
 
     #[test]
     fn barrier_at_one_is_lost_not_clamped() {
-        let law = FirstOrder { gain: 1.0, zone_radius: 1.0 };
+        let law = FirstOrder {
+            gain: 1.0,
+            zone_radius: 1.0,
+        };
         assert_eq!(law.input(Vector2::new(1.0, 0.0)), Err(Lost { xi: 1.0 }));
         assert!(law.input(Vector2::new(0.999, 0.0)).is_ok());
         assert!(log_barrier(1.0, 1.0, Vector2::new(f64::NAN, 0.0)).is_err());
@@ -173,11 +187,21 @@ mod tests {
 
     #[test]
     fn law_direction_opposes_error() {
-        let law = FirstOrder { gain: -2.0, zone_radius: 0.5 };
+        let law = FirstOrder {
+            gain: -2.0,
+            zone_radius: 0.5,
+        };
         let e = Vector2::new(0.01, -0.02);
         // Negative k (g negative definite) pushes along e, as eq. 10 says.
         assert!(law.input(e).unwrap().0.dot(&e) > 0.0);
-        let c = Cascade { k1: 2.0, k2: 20.0, zone_radius: 0.5, rho0: 1.0, rho_inf: 0.3, decay: 1.0 };
+        let c = Cascade {
+            k1: 2.0,
+            k2: 20.0,
+            zone_radius: 0.5,
+            rho0: 1.0,
+            rho_inf: 0.3,
+            decay: 1.0,
+        };
         let out = c.force(0.0, e, Vector2::zeros()).unwrap();
         assert!(out.velocity_reference.dot(&e) < 0.0);
         assert!((c.funnel(0.0) - 1.0).abs() < 1e-15 && (c.funnel(1e3) - 0.3).abs() < 1e-12);

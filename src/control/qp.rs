@@ -124,7 +124,9 @@ impl CbfQp {
             q: vec![0.0; 3],
         };
         if !qp.solver.is_data_update_allowed() {
-            return Err(QpError::Setup("clarabel does not allow data updates".into()));
+            return Err(QpError::Setup(
+                "clarabel does not allow data updates".into(),
+            ));
         }
         // Fixed rows: s >= 0 and the box.
         qp.set_row(obstacles + 1, [0.0, 0.0, -1.0], 0.0);
@@ -172,7 +174,11 @@ impl CbfQp {
         for (j, c) in avoid.iter().enumerate() {
             self.set_row(j, [-c.coef.x, -c.coef.y, 0.0], c.offset);
         }
-        self.set_row(self.obstacles, [-reach.coef.x, -reach.coef.y, -1.0], reach.offset);
+        self.set_row(
+            self.obstacles,
+            [-reach.coef.x, -reach.coef.y, -1.0],
+            reach.offset,
+        );
         let f = -(self.config.cost * nominal);
         self.q[0] = f.x;
         self.q[1] = f.y;
@@ -186,7 +192,14 @@ impl CbfQp {
             slack: 0.0,
             status,
         };
-        if updated.is_err() || self.b.iter().chain(&self.a).chain(&self.q).any(|v| !v.is_finite()) {
+        if updated.is_err()
+            || self
+                .b
+                .iter()
+                .chain(&self.a)
+                .chain(&self.q)
+                .any(|v| !v.is_finite())
+        {
             return fail(QpStatus::Failed);
         }
         self.solver.solve();
@@ -203,7 +216,8 @@ impl CbfQp {
         // Report how far the returned input falls short of the un-relaxed reach condition,
         // ignoring interior-point residue at the solver's tolerance.
         let shortfall = -(reach.coef.dot(&input) + reach.offset);
-        let slack = if shortfall > SLACK_TOLERANCE * (1.0 + reach.coef.norm() + reach.offset.abs()) {
+        let slack = if shortfall > SLACK_TOLERANCE * (1.0 + reach.coef.norm() + reach.offset.abs())
+        {
             shortfall
         } else {
             0.0
@@ -229,4 +243,3 @@ fn settings() -> Result<DefaultSettings<f64>, QpError> {
         .build()
         .map_err(|e| QpError::Setup(e.to_string()))
 }
-

@@ -46,10 +46,19 @@ pub struct VczConfig {
 }
 
 /// `u_nom = sat_vmax(k (b_R - c))`.
-pub fn nominal_velocity(gain: f64, max_speed: f64, target: Vector2<f64>, at: Vector2<f64>) -> Vector2<f64> {
+pub fn nominal_velocity(
+    gain: f64,
+    max_speed: f64,
+    target: Vector2<f64>,
+    at: Vector2<f64>,
+) -> Vector2<f64> {
     let u = (target - at) * gain;
     let n = u.norm();
-    if n > max_speed { u * (max_speed / n) } else { u }
+    if n > max_speed {
+        u * (max_speed / n)
+    } else {
+        u
+    }
 }
 
 /// The VCZ-CBF controller for one run.
@@ -63,7 +72,12 @@ pub struct VczController {
 
 impl VczController {
     /// Starts the zone at `c(0) = start` (so `xi1(0) = 0`).
-    pub fn new(config: VczConfig, qp: QpConfig, obstacles: usize, start: Vector2<f64>) -> Result<Self, QpError> {
+    pub fn new(
+        config: VczConfig,
+        qp: QpConfig,
+        obstacles: usize,
+        start: Vector2<f64>,
+    ) -> Result<Self, QpError> {
         Ok(VczController {
             config,
             qp: CbfQp::new(obstacles, qp)?,
@@ -89,11 +103,16 @@ impl Controller for VczController {
             let h = barrier::avoid(c, o.center, o.velocity, o.radius + grow, cfg.zone_radius);
             *slot = Constraint::cbf(&h, cfg.alpha_avoid);
         }
-        let reach = Constraint::cbf(&barrier::reach(c, obs.t, cfg.target, &cfg.reach), cfg.alpha_reach);
-        let nominal = cfg
-            .nominal
-            .map_or(Vector2::zeros(), |(k, v)| nominal_velocity(k, v, cfg.target, c));
-        let sol = self.qp.solve(&self.avoid, &reach, nominal, self.last_feasible);
+        let reach = Constraint::cbf(
+            &barrier::reach(c, obs.t, cfg.target, &cfg.reach),
+            cfg.alpha_reach,
+        );
+        let nominal = cfg.nominal.map_or(Vector2::zeros(), |(k, v)| {
+            nominal_velocity(k, v, cfg.target, c)
+        });
+        let sol = self
+            .qp
+            .solve(&self.avoid, &reach, nominal, self.last_feasible);
         if !sol.status.is_failure() {
             self.last_feasible = sol.input;
         }

@@ -76,6 +76,9 @@ impl Wind {
 
     /// Largest gust force drawn (for reports).
     pub fn max_gust(&self) -> f64 {
-        self.gusts.iter().map(|g| g.force.norm()).fold(0.0, f64::max)
+        self.gusts
+            .iter()
+            .map(|g| g.force.norm())
+            .fold(0.0, f64::max)
     }
 }

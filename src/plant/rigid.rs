@@ -11,12 +11,12 @@ use crate::world::shape::ShapeSpec;
 use crate::world::values::v2;
 use crate::world::{Kinematics, Obstacle, World};
 use nalgebra::{Matrix2, Vector2};
+use rapier2d_f64::math::{Pose, Vector};
 use rapier2d_f64::prelude::{
     ActiveEvents, CCDSolver, ColliderBuilder, ColliderHandle, ColliderSet, DefaultBroadPhase,
     ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet, NarrowPhase,
     PhysicsPipeline, RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SoftBodySet,
 };
-use rapier2d_f64::math::{Pose, Vector};
 
 /// Below this speed the Coulomb force is scaled down linearly, so it stays continuous.
 const COULOMB_REGULARISATION: f64 = 1e-3;
@@ -75,8 +75,10 @@ impl RigidPlant {
     /// Builds the rapier world for `world`'s rigid plant; `seed` draws the gusts.
     pub fn new(world: &World, spec: &RigidSpec, seed: u64) -> Result<RigidPlant, PlantError> {
         let dt = world.dt();
-        let mut params = IntegrationParameters::default();
-        params.dt = dt;
+        let params = IntegrationParameters {
+            dt,
+            ..IntegrationParameters::default()
+        };
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
 
@@ -171,7 +173,6 @@ impl RigidPlant {
             dt,
         })
     }
-
 }
 
 fn kinematics(rb: &rapier2d_f64::prelude::RigidBody) -> Kinematics {
@@ -286,7 +287,12 @@ impl Plant for RigidPlant {
         );
         self.k += 1;
         let after = kinematics(&self.bodies[self.body]);
-        if !(after.position.iter().chain(after.velocity.iter()).all(|x| x.is_finite())) {
+        if !(after
+            .position
+            .iter()
+            .chain(after.velocity.iter())
+            .all(|x| x.is_finite()))
+        {
             return Err(PlantError::NonFinite { t: self.time() });
         }
         Ok(Applied {

@@ -67,7 +67,8 @@ impl Summary {
             self.target_radius,
             self.min_clearance,
             self.min_clearance_time,
-            c.min_clearance_obstacle.map_or(String::new(), |j| format!(" (obstacle #{j})")),
+            c.min_clearance_obstacle
+                .map_or(String::new(), |j| format!(" (obstacle #{j})")),
             c.min_swept_bound,
             self.max_zone_error,
             self.max_velocity_error,

@@ -10,7 +10,9 @@ use crate::control::QpStatus;
 use std::fmt::Write;
 
 /// Numeric columns before `qp_status`.
-pub const HEAD: [&str; 11] = ["t", "x1", "x2", "c1", "c2", "u1", "u2", "uc1", "uc2", "xi", "slack"];
+pub const HEAD: [&str; 11] = [
+    "t", "x1", "x2", "c1", "c2", "u1", "u2", "uc1", "uc2", "xi", "slack",
+];
 /// Numeric columns after `qp_status`, before the per-obstacle ones.
 pub const TAIL: [&str; 8] = ["v1", "v2", "f1", "f2", "xi2", "angle", "spin", "torque"];
 

@@ -91,13 +91,21 @@ pub fn check(world: &World) -> Vec<Violation> {
     }
 
     // The zone must fit inside the target.
-    let need_rc = if world.target.reach == ReachMode::Shape { rc + ra } else { rc };
+    let need_rc = if world.target.reach == ReachMode::Shape {
+        rc + ra
+    } else {
+        rc
+    };
     if need_rc >= rr {
         out.push(Violation {
             rule: "r_c < r_R",
             message: format!(
                 "the zone radius{} {need_rc:.4} is not smaller than the target radius {rr:.4}",
-                if world.target.reach == ReachMode::Shape { " plus the body radius" } else { "" }
+                if world.target.reach == ReachMode::Shape {
+                    " plus the body radius"
+                } else {
+                    ""
+                }
             ),
         });
     }
@@ -165,7 +173,7 @@ pub fn check(world: &World) -> Vec<Violation> {
             let g = Matrix2::from_fn(|r, c| o.g[r][c].eval(0.0, x0.x, x0.y));
             let k = world.controller.gain.map_or(0.0, |k| k.0);
             let e = symmetric_part_min_eig(&(g * k.signum()));
-            if !(e > 0.0) {
+            if e <= 0.0 || e.is_nan() {
                 out.push(Violation {
                     rule: "Assumption 1 (sign-definite g)",
                     message: format!(
@@ -211,10 +219,13 @@ fn body_overlaps(world: &World) -> Vec<Violation> {
     let x0 = world.start();
     let pb = Pose::new(Vector::new(x0.x, x0.y), angle);
     for (j, o) in world.obstacles.iter().enumerate() {
-        let Ok(shape) = o.shape.to_parry() else { continue };
+        let Ok(shape) = o.shape.to_parry() else {
+            continue;
+        };
         let k = o.kinematics(0.0);
         let po = Pose::new(Vector::new(k.position.x, k.position.y), k.angle);
-        if let Ok(Some(c)) = parry2d_f64::query::contact(&pb, body.as_ref(), &po, shape.as_ref(), 0.0)
+        if let Ok(Some(c)) =
+            parry2d_f64::query::contact(&pb, body.as_ref(), &po, shape.as_ref(), 0.0)
             && c.dist <= 0.0
         {
             out.push(Violation {

@@ -74,7 +74,9 @@ impl Expr {
         for (a, &s) in args.iter_mut().zip(&self.slots) {
             *a = all[s];
         }
-        self.flat.eval(&args[..self.slots.len()]).unwrap_or(f64::NAN)
+        self.flat
+            .eval(&args[..self.slots.len()])
+            .unwrap_or(f64::NAN)
     }
 }
 
@@ -131,7 +133,11 @@ mod tests {
 
     #[test]
     fn rejects_unknown_names_and_garbage() {
-        assert!(Expr::parse("x3 + 1").unwrap_err().contains("unknown variable `x3`"));
+        assert!(
+            Expr::parse("x3 + 1")
+                .unwrap_err()
+                .contains("unknown variable `x3`")
+        );
         assert!(Expr::parse("sin(x1").is_err());
     }
 }

@@ -83,7 +83,7 @@ pub struct World {
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum PlantSpec {
     /// The paper's first-order system `x' = f(x,t) + g(x,t) u + w(t)`.
-    Ode(OdeSpec),
+    Ode(Box<OdeSpec>),
     /// A rapier rigid body pushed by forces.
     Rigid(Box<RigidSpec>),
 }
@@ -99,7 +99,10 @@ impl<'de> Deserialize<'de> for PlantSpec {
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str("a plant table starting with kind = \"ode\" or \"rigid\"")
             }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<PlantSpec, A::Error> {
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<PlantSpec, A::Error> {
                 use serde::de::Error;
                 match map.next_key::<String>()?.as_deref() {
                     Some("kind") => {}
@@ -114,7 +117,7 @@ impl<'de> Deserialize<'de> for PlantSpec {
                 let kind: String = map.next_value()?;
                 let rest = serde::de::value::MapAccessDeserializer::new(map);
                 match kind.as_str() {
-                    "ode" => OdeSpec::deserialize(rest).map(PlantSpec::Ode),
+                    "ode" => OdeSpec::deserialize(rest).map(|o| PlantSpec::Ode(Box::new(o))),
                     "rigid" => RigidSpec::deserialize(rest).map(|r| PlantSpec::Rigid(Box::new(r))),
                     other => Err(A::Error::unknown_variant(other, &["ode", "rigid"])),
                 }
@@ -344,10 +347,7 @@ impl World {
     /// Parses world text; `path` is only used in messages and as [`World::source`].
     pub fn parse(text: &str, path: &Path) -> Result<World, WorldError> {
         let mut world: World = toml::from_str(text).map_err(|e| {
-            let (line, column) = e
-                .span()
-                .map(|s| line_col(text, s.start))
-                .unwrap_or((1, 1));
+            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
             WorldError::Parse {
                 path: path.to_path_buf(),
                 line,
@@ -443,7 +443,8 @@ impl World {
             }
         }
         if let Some(s) = &self.stress {
-            s.validate(self, text).map_err(|(needle, m)| at(&needle, m))?;
+            s.validate(self, text)
+                .map_err(|(needle, m)| at(&needle, m))?;
         }
         Ok(())
     }
@@ -521,6 +522,9 @@ impl World {
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.len(), |i| before.len() - i - 1)
+        + 1;
     (line, col)
 }

@@ -138,8 +138,13 @@ mod tests {
     #[test]
     fn velocity_is_derivative_of_position() {
         let laws = [
-            MotionLaw::Static { position: p(1.0, 2.0) },
-            MotionLaw::Linear { start: p(5.0, 5.0), velocity: p(0.4, -0.4) },
+            MotionLaw::Static {
+                position: p(1.0, 2.0),
+            },
+            MotionLaw::Linear {
+                start: p(5.0, 5.0),
+                velocity: p(0.4, -0.4),
+            },
             MotionLaw::Circular {
                 center: p(1.0, -1.0),
                 radius: NonNegative(2.0),
@@ -148,9 +153,18 @@ mod tests {
             },
             MotionLaw::Waypoints {
                 points: vec![
-                    Waypoint { t: Finite(0.0), position: p(0.0, 0.0) },
-                    Waypoint { t: Finite(2.0), position: p(2.0, 1.0) },
-                    Waypoint { t: Finite(5.0), position: p(-1.0, 4.0) },
+                    Waypoint {
+                        t: Finite(0.0),
+                        position: p(0.0, 0.0),
+                    },
+                    Waypoint {
+                        t: Finite(2.0),
+                        position: p(2.0, 1.0),
+                    },
+                    Waypoint {
+                        t: Finite(5.0),
+                        position: p(-1.0, 4.0),
+                    },
                 ],
             },
         ];
@@ -168,8 +182,14 @@ mod tests {
     fn waypoints_must_increase() {
         let law = MotionLaw::Waypoints {
             points: vec![
-                Waypoint { t: Finite(1.0), position: p(0.0, 0.0) },
-                Waypoint { t: Finite(1.0), position: p(1.0, 0.0) },
+                Waypoint {
+                    t: Finite(1.0),
+                    position: p(0.0, 0.0),
+                },
+                Waypoint {
+                    t: Finite(1.0),
+                    position: p(1.0, 0.0),
+                },
             ],
         };
         assert!(law.validate().is_err());

@@ -33,15 +33,22 @@ pub struct Vertices(pub Vec<Vec2>);
 impl<'de> Deserialize<'de> for Vertices {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let v = Vec::<Vec2>::deserialize(d)?;
-        ccw_convex(&v.iter().map(|p| Vector2::new(p[0].0, p[1].0)).collect::<Vec<_>>())
-            .map_err(serde::de::Error::custom)?;
+        ccw_convex(
+            &v.iter()
+                .map(|p| Vector2::new(p[0].0, p[1].0))
+                .collect::<Vec<_>>(),
+        )
+        .map_err(serde::de::Error::custom)?;
         Ok(Vertices(v))
     }
 }
 
 impl Vertices {
     fn points(&self) -> Vec<Vector2<f64>> {
-        self.0.iter().map(|p| Vector2::new(p[0].0, p[1].0)).collect()
+        self.0
+            .iter()
+            .map(|p| Vector2::new(p[0].0, p[1].0))
+            .collect()
     }
 }
 
@@ -81,9 +88,10 @@ impl ShapeSpec {
     pub fn to_parry(&self) -> Result<SharedShape, ShapeProblem> {
         Ok(match self {
             ShapeSpec::Circle { radius } => SharedShape::new(Ball::new(radius.0)),
-            ShapeSpec::Box { half_extents } => {
-                SharedShape::new(Cuboid::new(Vector::new(half_extents[0].0, half_extents[1].0)))
-            }
+            ShapeSpec::Box { half_extents } => SharedShape::new(Cuboid::new(Vector::new(
+                half_extents[0].0,
+                half_extents[1].0,
+            ))),
             ShapeSpec::Capsule {
                 half_length,
                 radius,
@@ -107,10 +115,9 @@ impl ShapeSpec {
     pub fn bounding_ball(&self) -> (Vector2<f64>, f64) {
         match self {
             ShapeSpec::Circle { radius } => (Vector2::zeros(), radius.0),
-            ShapeSpec::Box { half_extents } => (
-                Vector2::zeros(),
-                half_extents[0].0.hypot(half_extents[1].0),
-            ),
+            ShapeSpec::Box { half_extents } => {
+                (Vector2::zeros(), half_extents[0].0.hypot(half_extents[1].0))
+            }
             ShapeSpec::Capsule {
                 half_length,
                 radius,
@@ -233,7 +240,8 @@ fn ccw_convex(p: &[Vector2<f64>]) -> Result<Vec<Vector2<f64>>, ShapeProblem> {
 
 /// Smallest circle enclosing a point set (Welzl's idea, iterative; fine for a few vertices).
 fn min_enclosing_circle(p: &[Vector2<f64>]) -> (Vector2<f64>, f64) {
-    let inside = |c: &Vector2<f64>, r: f64, q: &Vector2<f64>| (q - c).norm() <= r * (1.0 + 1e-12) + 1e-12;
+    let inside =
+        |c: &Vector2<f64>, r: f64, q: &Vector2<f64>| (q - c).norm() <= r * (1.0 + 1e-12) + 1e-12;
     let mut c = p[0];
     let mut r = 0.0;
     for i in 1..p.len() {
@@ -297,7 +305,10 @@ mod tests {
             poly(&[[0., 0.], [2., 0.], [1., 0.5], [2., 2.], [0., 2.]]).validate(),
             Err(ShapeProblem::NotConvex)
         );
-        assert_eq!(poly(&[[0., 0.], [1., 0.]]).validate(), Err(ShapeProblem::TooFewVertices(2)));
+        assert_eq!(
+            poly(&[[0., 0.], [1., 0.]]).validate(),
+            Err(ShapeProblem::TooFewVertices(2))
+        );
     }
 
     #[test]

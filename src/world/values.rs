@@ -25,7 +25,9 @@ fn finite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(D::Error::custom(format!("expected a finite number, found {v}")))
+        Err(D::Error::custom(format!(
+            "expected a finite number, found {v}"
+        )))
     }
 }
 
@@ -41,7 +43,9 @@ impl<'de> Deserialize<'de> for Positive {
         if v > 0.0 {
             Ok(Positive(v))
         } else {
-            Err(D::Error::custom(format!("expected a number above zero, found {v}")))
+            Err(D::Error::custom(format!(
+                "expected a number above zero, found {v}"
+            )))
         }
     }
 }
@@ -52,7 +56,9 @@ impl<'de> Deserialize<'de> for NonNegative {
         if v >= 0.0 {
             Ok(NonNegative(v))
         } else {
-            Err(D::Error::custom(format!("expected a number at or above zero, found {v}")))
+            Err(D::Error::custom(format!(
+                "expected a number at or above zero, found {v}"
+            )))
         }
     }
 }
