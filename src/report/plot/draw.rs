@@ -9,6 +9,8 @@ use plotters::prelude::*;
 
 /// Where the body is drawn at marked times, and the rows of those times.
 pub struct Marks {
+    /// Their spacing.
+    pub step: f64,
     /// The marked times.
     pub times: Vec<f64>,
     /// Their rows.
@@ -136,7 +138,16 @@ where
         Some(view_unit(view) * 0.6),
     )?;
     let n = m.rows.len();
+    let mut last: Option<usize> = None;
     for (k, (&i, &t)) in m.rows.iter().zip(&m.times).enumerate() {
+        // A body at rest between marks (debris) is drawn once, not stacked with labels.
+        if let Some(l) = last {
+            let moved = (o.x[i] - o.x[l]).hypot(o.y[i] - o.y[l]);
+            if moved < 0.5 * view_unit(view) && (o.angle[i] - o.angle[l]).abs() < 0.05 {
+                continue;
+            }
+        }
+        last = Some(i);
         let poly = outline(&o.shape, o.x[i], o.y[i], o.angle[i]);
         let fill = 0.08 + 0.25 * (k + 1) as f64 / n as f64;
         shape(chart, view, &poly, color, fill, 1)?;
@@ -144,7 +155,7 @@ where
         chart.draw_series(std::iter::once(
             EmptyElement::at(at) + Rectangle::new([(-3, -3), (3, 3)], color.filled()),
         ))?;
-        label(chart, view, at, (5, 2), geom::fmt_time(t), BLACK)?;
+        label(chart, view, at, (5, 2), geom::short(t), BLACK)?;
     }
     Ok(())
 }

@@ -195,10 +195,11 @@ pub fn nice_step(span: f64, count: f64) -> f64 {
     }
 }
 
-/// Times to mark on the trajectory: nice multiples from 0 to `t_end`, about six of them, and
+/// Times to mark on the trajectory and their spacing: nice multiples from 0 to `t_end`, about
+/// six of them (spread over the horizon, or over `t_end` for a run that stopped early), and
 /// `t_end` itself when the run stopped between marks.
-pub fn mark_times(t_end: f64, horizon: f64) -> Vec<f64> {
-    let step = nice_step(horizon, 5.0);
+pub fn mark_times(t_end: f64, horizon: f64) -> (f64, Vec<f64>) {
+    let step = nice_step(horizon.min(t_end).max(1e-6), 5.0);
     let mut v = Vec::new();
     let mut i = 0.0;
     while i * step <= t_end + 1e-9 {
@@ -210,11 +211,11 @@ pub fn mark_times(t_end: f64, horizon: f64) -> Vec<f64> {
     {
         v.push(t_end);
     }
-    v
+    (step, v)
 }
 
-/// A time as short text: `2`, `2.5`, `3.142`.
-pub fn fmt_time(t: f64) -> String {
+/// A number (a time, a radius) as short text: `2`, `2.5`, `3.142`.
+pub fn short(t: f64) -> String {
     let s = format!("{t:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" { "0".into() } else { s.to_string() }
@@ -254,9 +255,15 @@ mod tests {
 
     #[test]
     fn marks_are_nice() {
-        assert_eq!(mark_times(10.0, 10.0), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
-        assert_eq!(mark_times(3.2, 10.0).last(), Some(&3.2));
-        assert_eq!(fmt_time(2.0), "2");
-        assert_eq!(fmt_time(2.50), "2.5");
+        assert_eq!(
+            mark_times(10.0, 10.0),
+            (2.0, vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0])
+        );
+        assert_eq!(mark_times(3.2, 10.0).1.last(), Some(&3.2));
+        let (step, early) = mark_times(0.579, 10.0);
+        assert_eq!(step, 0.1);
+        assert_eq!(early.len(), 7);
+        assert_eq!(short(2.0), "2");
+        assert_eq!(short(2.50), "2.5");
     }
 }

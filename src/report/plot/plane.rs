@@ -29,9 +29,9 @@ const CAPTION: u32 = 34;
 
 fn marks(run: &RunData) -> Marks {
     let t_end = run.t.last().copied().unwrap_or(0.0);
-    let times = geom::mark_times(t_end, run.world.horizon.0);
+    let (step, times) = geom::mark_times(t_end, run.world.horizon.0);
     let rows = times.iter().map(|&t| run.row_at(t)).collect();
-    Marks { times, rows }
+    Marks { step, times, rows }
 }
 
 /// Everything that should be in view.
@@ -95,10 +95,10 @@ impl Figure for Trajectory<'_> {
         let pw = (W - LEGEND_W - 2 * MARGIN - Y_LABELS) as f64;
         let ph = (H - 2 * MARGIN - X_LABELS - CAPTION) as f64;
         let view = bounds(run, &m).framed(0.04, pw, ph);
-        let title = format!("trajectory in the plane, marks every {} s", {
-            let s = m.times.get(1).copied().unwrap_or(0.0) - m.times[0];
-            geom::fmt_time(s)
-        });
+        let title = format!(
+            "trajectory in the plane, marks every {} s",
+            geom::short(m.step)
+        );
         let mut chart = ChartBuilder::on(&left)
             .caption(title, style::font(18.0))
             .margin(MARGIN)
@@ -133,7 +133,7 @@ impl Figure for Trajectory<'_> {
                     &view,
                     at,
                     (3, -14),
-                    format!("r_r({})", geom::fmt_time(t)),
+                    format!("r_r({})", geom::short(t)),
                     style::REACH,
                 )?;
             }
@@ -205,7 +205,7 @@ impl Figure for Trajectory<'_> {
                     &view,
                     (x[i], y[i]),
                     (6, 4),
-                    geom::fmt_time(t),
+                    geom::short(t),
                     style::darker(style::BODY),
                 )?;
             }
@@ -269,7 +269,9 @@ impl Figure for Trajectory<'_> {
             Key::Note,
             format!(
                 "r_r: {} to {} over {} s",
-                s.reach_start, s.reach_end, run.world.horizon.0
+                geom::short(s.reach_start),
+                geom::short(s.reach_end),
+                geom::short(run.world.horizon.0)
             ),
         ));
         entries.extend(run_notes(run));

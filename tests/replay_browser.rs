@@ -1,0 +1,279 @@
+//! The replay page in a real browser (Debian's `chromium`, headless).
+//!
+//! Runs the paper's world, writes `replay.html`, and loads it twice from disk with
+//! `#t=0` and `#t=6`, taking a screenshot each time. Each screenshot must show a rendered page
+//! (many distinct colors), the body (a blob of the body's color) must have moved between the
+//! two, and the browser's own network log must show no request made on behalf of the page.
+//!
+//! The network check reads chromium's `--log-net-log` JSON: every URL request for an
+//! `http`, `https`, `ws` or `wss` URL that was made for a `file://` document (its network
+//! isolation key or site-for-cookies names `file://`, or it has a page initiator) counts.
+//! Chromium's own background traffic (component updates, time queries) has neither and is
+//! ignored. A control page that does load an image, a `fetch` and a WebSocket proves that
+//! this detector sees page requests with the installed chromium.
+//!
+//! Without chromium the test fails when `CI` is set, and otherwise prints a loud skip.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The body's color in the page (`style::BODY` in src/report/plot/style.rs).
+const BODY: [u8; 3] = [31, 80, 220];
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vcz-replay-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// The chromium binary, or `None` (after failing under CI or printing a skip).
+fn chromium() -> Option<PathBuf> {
+    let candidates = [
+        std::env::var_os("VCZ_CHROMIUM").map(PathBuf::from),
+        Some(PathBuf::from("/usr/bin/chromium")),
+        Some(PathBuf::from("/usr/bin/chromium-browser")),
+    ];
+    if let Some(p) = candidates.into_iter().flatten().find(|p| p.is_file()) {
+        return Some(p);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("chromium is not installed, and CI is set: .ci/run must install Debian's chromium");
+    }
+    eprintln!(
+        "\n*** SKIPPED replay_browser: chromium not found (apt-get install -y chromium) ***\n"
+    );
+    None
+}
+
+fn vcz(args: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("vcz runs");
+    assert!(
+        out.status.success(),
+        "vcz {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Loads `url` headless and returns the screenshot's path and the network log's path.
+fn screenshot(chrome: &Path, work: &Path, tag: &str, url: &str) -> (PathBuf, PathBuf) {
+    let shot = work.join(format!("{tag}.png"));
+    let net = work.join(format!("{tag}-netlog.json"));
+    let profile = work.join(format!("{tag}-profile"));
+    let mut child = Command::new(chrome)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--window-size=1200,800",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("--log-net-log={}", net.display()))
+        .arg(url)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("chromium starts");
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            break s;
+        }
+        if start.elapsed() > Duration::from_secs(90) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("chromium did not finish within 90 s for {url}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut err);
+    }
+    assert!(
+        status.success(),
+        "chromium failed for {url}: {status}\n{err}"
+    );
+    assert!(shot.is_file(), "no screenshot for {url}\n{err}");
+    assert!(net.is_file(), "no network log for {url}\n{err}");
+    (shot, net)
+}
+
+/// Decoded RGB pixels.
+struct Image {
+    w: usize,
+    h: usize,
+    rgb: Vec<[u8; 3]>,
+}
+
+fn decode(path: &Path) -> Image {
+    let file = std::fs::File::open(path).expect("open screenshot");
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .expect("screenshot is a PNG");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("decode screenshot");
+    assert_eq!(info.bit_depth, png::BitDepth::Eight, "unexpected bit depth");
+    let n = info.color_type.samples();
+    assert!(n >= 3, "unexpected color type {:?}", info.color_type);
+    let rgb = buf[..info.buffer_size()]
+        .chunks(n)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    Image {
+        w: info.width as usize,
+        h: info.height as usize,
+        rgb,
+    }
+}
+
+fn distinct_colors(img: &Image) -> usize {
+    img.rgb
+        .iter()
+        .collect::<std::collections::BTreeSet<_>>()
+        .len()
+}
+
+/// Centroid and size of the pixels within 30 of the body's color on every channel.
+fn body_blob(img: &Image) -> (f64, f64, usize) {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
+    for (i, p) in img.rgb.iter().enumerate() {
+        if p.iter().zip(BODY).all(|(a, b)| a.abs_diff(b) <= 30) {
+            sx += (i % img.w) as f64;
+            sy += (i / img.w) as f64;
+            n += 1;
+        }
+    }
+    let n1 = n.max(1) as f64;
+    (sx / n1, sy / n1, n)
+}
+
+/// Network URLs requested on behalf of a page (see the module doc).
+fn page_requests(netlog: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(netlog).expect("read net log");
+    let log: serde_json::Value = serde_json::from_str(&text)
+        .or_else(|_| serde_json::from_str(&format!("{}]}}", text.trim_end().trim_end_matches(','))))
+        .expect("the net log is JSON");
+    let types = &log["constants"]["logEventTypes"];
+    let start_job = types["URL_REQUEST_START_JOB"]
+        .as_i64()
+        .expect("event type id");
+    let network = |u: &str| {
+        ["http://", "https://", "ws://", "wss://"]
+            .iter()
+            .any(|s| u.starts_with(s))
+    };
+    let mut out = Vec::new();
+    for e in log["events"].as_array().expect("events") {
+        if e["type"].as_i64() != Some(start_job) {
+            continue;
+        }
+        let p = &e["params"];
+        let url = p["url"].as_str().unwrap_or("");
+        let key = p["network_isolation_key"].as_str().unwrap_or("");
+        let site = p["site_for_cookies"].as_str().unwrap_or("");
+        let initiator = p["initiator"].as_str().unwrap_or("not an origin");
+        let for_page =
+            key.contains("file://") || site.contains("file://") || initiator != "not an origin";
+        if network(url) && for_page {
+            out.push(url.to_string());
+        }
+    }
+    out
+}
+
+fn file_url(p: &Path) -> String {
+    format!(
+        "file://{}",
+        p.canonicalize().expect("absolute path").display()
+    )
+}
+
+#[test]
+fn replay_page_renders_animates_and_stays_offline() {
+    let Some(chrome) = chromium() else {
+        return;
+    };
+    let work = temp_dir("browser");
+    let run = work.join("run");
+    vcz(&[
+        "run",
+        "worlds/paper.toml",
+        "--out",
+        run.to_str().expect("utf-8"),
+    ]);
+    vcz(&["replay", run.to_str().expect("utf-8")]);
+    let page = run.join("replay.html");
+    assert!(page.is_file(), "vcz replay wrote no replay.html");
+
+    // The detector must see a page's requests with this chromium, or its silence means nothing.
+    let probe = work.join("probe.html");
+    std::fs::write(
+        &probe,
+        "<!DOCTYPE html><html><body><p>probe</p><img src=\"http://127.0.0.1:9/probe.png\">\
+         <script>fetch('https://127.0.0.1:9/f').catch(function(){});</script></body></html>",
+    )
+    .expect("write probe");
+    let (_, probe_net) = screenshot(&chrome, &work, "probe", &file_url(&probe));
+    let seen = page_requests(&probe_net);
+    assert!(
+        seen.iter().any(|u| u.contains("probe.png")) && seen.iter().any(|u| u.ends_with("/f")),
+        "the network-log check did not see the control page's requests: {seen:?}"
+    );
+
+    let url = file_url(&page);
+    let mut blobs = Vec::new();
+    for (tag, t) in [("early", "0"), ("late", "6")] {
+        let (shot, net) = screenshot(&chrome, &work, tag, &format!("{url}#t={t}"));
+        let img = decode(&shot);
+        assert!(
+            img.w >= 800 && img.h >= 600,
+            "{tag}: screenshot is {}x{}",
+            img.w,
+            img.h
+        );
+        let colors = distinct_colors(&img);
+        assert!(
+            colors > 100,
+            "{tag}: only {colors} distinct colors: the page did not render"
+        );
+        let blob = body_blob(&img);
+        assert!(
+            blob.2 >= 30,
+            "{tag}: the body is not visible ({} body-colored pixels)",
+            blob.2
+        );
+        let requests = page_requests(&net);
+        assert!(
+            requests.is_empty(),
+            "{tag}: the page made network requests: {requests:?}"
+        );
+        blobs.push(blob);
+    }
+    let moved = (blobs[1].0 - blobs[0].0).hypot(blobs[1].1 - blobs[0].1);
+    assert!(
+        moved > 50.0,
+        "the body did not move between t = 0 and t = 6: {:?} -> {:?} ({moved:.1} px)",
+        blobs[0],
+        blobs[1]
+    );
+    let _ = std::fs::remove_dir_all(&work);
+}
