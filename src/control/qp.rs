@@ -90,6 +90,7 @@ pub struct CbfQp {
     a: Vec<f64>,
     b: Vec<f64>,
     q: Vec<f64>,
+    fast_path: usize,
 }
 
 impl CbfQp {
@@ -122,6 +123,7 @@ impl CbfQp {
             a: vec![0.0; 3 * rows],
             b: vec![0.0; rows],
             q: vec![0.0; 3],
+            fast_path: 0,
         };
         if !qp.solver.is_data_update_allowed() {
             return Err(QpError::Setup(
@@ -148,6 +150,20 @@ impl CbfQp {
     /// The fixed configuration.
     pub fn config(&self) -> &QpConfig {
         &self.config
+    }
+
+    /// Samples answered by the unconstrained minimum without calling clarabel.
+    pub fn fast_path_count(&self) -> usize {
+        self.fast_path
+    }
+
+    /// Whether `x` meets every row `a x <= b` exactly.
+    fn satisfied_by(&self, x: [f64; 3]) -> bool {
+        (0..self.rows).all(|i| {
+            let lhs =
+                self.a[i] * x[0] + self.a[self.rows + i] * x[1] + self.a[2 * self.rows + i] * x[2];
+            lhs <= self.b[i]
+        })
     }
 
     /// Writes row `i` as `coef . x <= rhs`, scaled to unit norm.
@@ -201,6 +217,16 @@ impl CbfQp {
                 .any(|v| !v.is_finite())
         {
             return fail(QpStatus::Failed);
+        }
+        // The objective's unconstrained minimum is (u_nom, 0). When it meets every constraint it
+        // is the QP's exact solution, and the interior-point method has nothing to add.
+        if self.satisfied_by([nominal.x, nominal.y, 0.0]) {
+            self.fast_path += 1;
+            return QpSolution {
+                input: nominal,
+                slack: 0.0,
+                status: QpStatus::Solved,
+            };
         }
         self.solver.solve();
         let x = &self.solver.solution.x;
