@@ -82,6 +82,7 @@ fn worst_episode_replays_exactly() {
         "1",
         "--jobs",
         "2",
+        "--keep-traces",
         "--out",
         s(&dir),
     ]);
@@ -100,7 +101,12 @@ fn worst_episode_replays_exactly() {
             episode_summary(&all, i),
             "episode {i} replays differently"
         );
-        assert!(dir.join(format!("replay-{i}/trace.csv")).exists());
+        let read = |p: PathBuf| std::fs::read(p).expect("a trace");
+        assert!(
+            read(dir.join(format!("replay-{i}/trace.csv")))
+                == read(dir.join(format!("traces/episode-{i}.csv"))),
+            "episode {i}'s replayed trace is not bit-identical to the campaign's"
+        );
     }
 }
 
