@@ -91,6 +91,7 @@ pub struct CbfQp {
     b: Vec<f64>,
     q: Vec<f64>,
     fast_path: usize,
+    iterations: u64,
 }
 
 impl CbfQp {
@@ -124,6 +125,7 @@ impl CbfQp {
             b: vec![0.0; rows],
             q: vec![0.0; 3],
             fast_path: 0,
+            iterations: 0,
         };
         if !qp.solver.is_data_update_allowed() {
             return Err(QpError::Setup(
@@ -150,6 +152,11 @@ impl CbfQp {
     /// The fixed configuration.
     pub fn config(&self) -> &QpConfig {
         &self.config
+    }
+
+    /// Interior-point iterations taken by clarabel, summed over every solve so far.
+    pub fn iterations(&self) -> u64 {
+        self.iterations
     }
 
     /// Samples answered by the unconstrained minimum without calling clarabel.
@@ -229,6 +236,7 @@ impl CbfQp {
             };
         }
         self.solver.solve();
+        self.iterations += u64::from(self.solver.info.iterations);
         let x = &self.solver.solution.x;
         let status = match self.solver.solution.status {
             SolverStatus::Solved => QpStatus::Solved,
@@ -260,9 +268,9 @@ fn settings() -> Result<DefaultSettings<f64>, QpError> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(100)
-        .tol_gap_abs(1e-9)
-        .tol_gap_rel(1e-9)
-        .tol_feas(1e-9)
+        .tol_gap_abs(1e-8)
+        .tol_gap_rel(1e-8)
+        .tol_feas(1e-8)
         .presolve_enable(false)
         .equilibrate_enable(false)
         .input_sparse_dropzeros(false)

@@ -87,6 +87,11 @@ impl VczController {
         })
     }
 
+    /// The QP solver (for its counters).
+    pub fn qp(&self) -> &CbfQp {
+        &self.qp
+    }
+
     /// The zone center now.
     pub fn center(&self) -> Vector2<f64> {
         self.center
