@@ -178,7 +178,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let file = std::fs::File::create(&path).map_err(io(&path))?;
     let planned = planned(opts.runs, opts.shard);
     let bar = progress_bar(planned, opts.progress);
-    let rows = Mutex::new(Vec::with_capacity(planned as usize));
+    let rows = Mutex::new(Vec::new());
     let failed = AtomicU64::new(0);
     let error: Mutex<Option<StressError>> = Mutex::new(None);
     let started = Instant::now();

@@ -2,19 +2,28 @@
 //!
 //! Every folder must hold `campaign.json` and `episodes.jsonl` of the same campaign (same
 //! world, seed, runs and ranges). Lines are read one at a time; an episode found in two
-//! folders must have the same line in both. The merged folder holds every line sorted by
-//! episode and a `campaign.json` whose `stats` are computed exactly as a single run's.
+//! folders must have the same line in both. The merged folder holds every line once (in no
+//! particular order, as a parallel run writes them) and a `campaign.json` whose `stats` are
+//! computed exactly as a single run's.
 
 use super::campaign::Report;
 use super::stats::{self, Row};
 use super::{Campaign, Shard, StressError};
 use crate::report::write_atomic;
 use std::collections::BTreeMap;
-use std::io::BufRead;
+use std::hash::{Hash, Hasher};
+use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 fn bad(m: String) -> StressError {
     StressError::Merge(m)
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> StressError + '_ {
+    move |source| StressError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 fn read(path: &Path) -> Result<String, StressError> {
@@ -73,41 +82,46 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
             (None, false) => {}
         }
     }
-    let mut lines: BTreeMap<u64, String> = BTreeMap::new();
+    // Lines are copied as they are read (the merged file, like a parallel run's, is in no
+    // particular order); only a hash of each line is kept, to check repeated episodes.
+    let merged = out.join("episodes.jsonl");
+    let tmp = out.join(format!(".episodes.jsonl.merge-{}", std::process::id()));
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let mut sink = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
+    let mut seen: BTreeMap<u64, u64> = BTreeMap::new();
     let mut rows = Vec::new();
     for d in dirs {
         let path = d.join("episodes.jsonl");
-        let file = std::fs::File::open(&path).map_err(|source| StressError::Io {
-            path: path.clone(),
-            source,
-        })?;
+        let file = std::fs::File::open(&path).map_err(io(&path))?;
         for (n, l) in std::io::BufReader::new(file).lines().enumerate() {
-            let l = l.map_err(|source| StressError::Io {
-                path: path.clone(),
-                source,
-            })?;
+            let l = l.map_err(io(&path))?;
             if l.trim().is_empty() {
                 continue;
             }
-            let row =
-                Row::parse(&l).map_err(|e| bad(format!("{}:{}: {e}", path.display(), n + 1)))?;
-            match lines.get(&row.episode) {
-                Some(prev) if *prev != l => {
-                    return Err(bad(format!(
-                        "{}:{}: episode {} differs from the same episode in another folder",
-                        path.display(),
-                        n + 1,
+            let at = |m: String| bad(format!("{}:{}: {m}", path.display(), n + 1));
+            let row = Row::parse(&l).map_err(at)?;
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            l.hash(&mut h);
+            match seen.insert(row.episode, h.finish()) {
+                Some(prev) if prev != h.finish() => {
+                    return Err(at(format!(
+                        "episode {} differs from the same episode in another folder",
                         row.episode
                     )));
                 }
                 Some(_) => {}
                 None => {
-                    lines.insert(row.episode, l);
+                    writeln!(sink, "{l}").map_err(io(&tmp))?;
                     rows.push(row);
                 }
             }
         }
     }
+    sink.into_inner()
+        .map_err(|e| io(&tmp)(e.into_error()))?
+        .sync_all()
+        .map_err(io(&tmp))?;
+    std::fs::rename(&tmp, &merged).map_err(io(&merged))?;
     let runs = campaign.runs;
     let (shard, planned) = match cover.as_mut() {
         None => (None, runs),
@@ -122,12 +136,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
             (if all { None } else { Some(label) }, n)
         }
     };
-    let mut text = String::new();
-    for l in lines.values() {
-        text.push_str(l);
-        text.push('\n');
-    }
-    write_atomic(&out.join("episodes.jsonl"), text.as_bytes())?;
     let finished = rows.len() as u64;
     let report = Report {
         shard,
