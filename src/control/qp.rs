@@ -92,6 +92,8 @@ pub struct CbfQp {
     q: Vec<f64>,
     fast_path: usize,
     iterations: u64,
+    rescues: usize,
+    p: CscMatrix<f64>,
 }
 
 impl CbfQp {
@@ -110,12 +112,12 @@ impl CbfQp {
         let colptr = vec![0, rows, 2 * rows, 3 * rows];
         let mut qp = CbfQp {
             solver: DefaultSolver::new(
-                &p,
+                &p.clone(),
                 &[0.0; 3],
                 &CscMatrix::new(rows, 3, colptr, rowval, vec![1.0; 3 * rows]),
                 &vec![1.0; rows],
                 &[NonnegativeConeT(rows)],
-                settings()?,
+                settings(false)?,
             )
             .map_err(|e| QpError::Setup(e.to_string()))?,
             config,
@@ -126,6 +128,8 @@ impl CbfQp {
             q: vec![0.0; 3],
             fast_path: 0,
             iterations: 0,
+            rescues: 0,
+            p,
         };
         if !qp.solver.is_data_update_allowed() {
             return Err(QpError::Setup(
@@ -152,6 +156,35 @@ impl CbfQp {
     /// The fixed configuration.
     pub fn config(&self) -> &QpConfig {
         &self.config
+    }
+
+    /// Solves that the reused solver could not finish and a fresh, equilibrated one retried.
+    pub fn rescue_count(&self) -> usize {
+        self.rescues
+    }
+
+    /// A fresh solver on the current data, with equilibration.
+    fn rescue(&mut self) -> Option<(SolverStatus, Vec<f64>)> {
+        let rows = self.rows;
+        let a = CscMatrix::new(
+            rows,
+            3,
+            vec![0, rows, 2 * rows, 3 * rows],
+            (0..3).flat_map(|_| 0..rows).collect(),
+            self.a.clone(),
+        );
+        let mut fresh = DefaultSolver::new(
+            &self.p,
+            &self.q,
+            &a,
+            &self.b,
+            &[NonnegativeConeT(rows)],
+            settings(true).ok()?,
+        )
+        .ok()?;
+        fresh.solve();
+        self.iterations += u64::from(fresh.info.iterations);
+        Some((fresh.solution.status, fresh.solution.x.clone()))
     }
 
     /// Interior-point iterations taken by clarabel, summed over every solve so far.
@@ -237,8 +270,23 @@ impl CbfQp {
         }
         self.solver.solve();
         self.iterations += u64::from(self.solver.info.iterations);
-        let x = &self.solver.solution.x;
-        let status = match self.solver.solution.status {
+        let (mut status, mut x) = (self.solver.solution.status, self.solver.solution.x.clone());
+        if !matches!(
+            status,
+            SolverStatus::Solved
+                | SolverStatus::AlmostSolved
+                | SolverStatus::PrimalInfeasible
+                | SolverStatus::AlmostPrimalInfeasible
+        ) {
+            // Without equilibration the reused solver stalls on about one problem in 1500
+            // (MaxIterations, InsufficientProgress). Solve that one afresh, equilibrated on its
+            // own data: it allocates, but only on this rare path.
+            self.rescues += 1;
+            if let Some((st, sol)) = self.rescue() {
+                (status, x) = (st, sol);
+            }
+        }
+        let status = match status {
             SolverStatus::Solved => QpStatus::Solved,
             SolverStatus::AlmostSolved => QpStatus::Inaccurate,
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
@@ -264,7 +312,9 @@ impl CbfQp {
     }
 }
 
-fn settings() -> Result<DefaultSettings<f64>, QpError> {
+/// Equilibration off for the reused solver (its scaling would go stale as the data change,
+/// api.md C6, and small well-scaled problems solve faster without it); on for a rescue.
+fn settings(equilibrate: bool) -> Result<DefaultSettings<f64>, QpError> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(100)
@@ -272,7 +322,7 @@ fn settings() -> Result<DefaultSettings<f64>, QpError> {
         .tol_gap_rel(1e-8)
         .tol_feas(1e-8)
         .presolve_enable(false)
-        .equilibrate_enable(false)
+        .equilibrate_enable(equilibrate)
         .input_sparse_dropzeros(false)
         .build()
         .map_err(|e| QpError::Setup(e.to_string()))

@@ -11,6 +11,7 @@ pub mod motion;
 pub mod rigid;
 pub mod shape;
 pub mod stress;
+pub(crate) mod tagged;
 pub mod values;
 
 use expr::Expr;
@@ -88,44 +89,11 @@ pub enum PlantSpec {
     Rigid(Box<RigidSpec>),
 }
 
-/// `kind` is read first and the rest of `[plant]` is handed straight to the kind's struct, so
-/// that a bad value deep in a multi-line plant table is reported at its own line (serde's
-/// internally tagged enums buffer the table and lose every position but the table's).
-impl<'de> Deserialize<'de> for PlantSpec {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct Kinded;
-        impl<'de> serde::de::Visitor<'de> for Kinded {
-            type Value = PlantSpec;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a plant table starting with kind = \"ode\" or \"rigid\"")
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> Result<PlantSpec, A::Error> {
-                use serde::de::Error;
-                match map.next_key::<String>()?.as_deref() {
-                    Some("kind") => {}
-                    Some(other) => {
-                        return Err(A::Error::custom(format!(
-                            "`kind` must be the first key of [plant] (found `{other}` first); \
-                             it is \"ode\" or \"rigid\""
-                        )));
-                    }
-                    None => return Err(A::Error::missing_field("kind")),
-                }
-                let kind: String = map.next_value()?;
-                let rest = serde::de::value::MapAccessDeserializer::new(map);
-                match kind.as_str() {
-                    "ode" => OdeSpec::deserialize(rest).map(|o| PlantSpec::Ode(Box::new(o))),
-                    "rigid" => RigidSpec::deserialize(rest).map(|r| PlantSpec::Rigid(Box::new(r))),
-                    other => Err(A::Error::unknown_variant(other, &["ode", "rigid"])),
-                }
-            }
-        }
-        d.deserialize_map(Kinded)
-    }
-}
+// `kind` first, so a bad value deep in a multi-line `[plant]` keeps its line (see `tagged`).
+tagged::tagged_deserialize!(PlantSpec, "kind", "[plant]", {
+    "ode" => |rest| OdeSpec::deserialize(rest).map(|o| PlantSpec::Ode(Box::new(o))),
+    "rigid" => |rest| RigidSpec::deserialize(rest).map(|r| PlantSpec::Rigid(Box::new(r))),
+});
 
 /// A first-order control-affine system given by expressions (paper eq. 1).
 #[derive(Clone, Debug, Deserialize, Serialize)]

@@ -17,8 +17,8 @@ pub struct Waypoint {
 }
 
 /// How an obstacle's reference point moves.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(tag = "type", rename_all = "lowercase")]
 pub enum MotionLaw {
     /// Fixed at `position`.
     Static { position: Vec2 },
@@ -29,12 +29,54 @@ pub enum MotionLaw {
         center: Vec2,
         radius: NonNegative,
         angular_speed: Finite,
-        #[serde(default)]
         phase: Finite,
     },
     /// Piecewise linear through timed points; held at the first before it and the last after.
     Waypoints { points: Vec<Waypoint> },
 }
+
+mod fields {
+    //! Each law's fields, read straight from the table after its `type`.
+    use super::*;
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Static {
+        pub position: Vec2,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Linear {
+        pub start: Vec2,
+        pub velocity: Vec2,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Circular {
+        pub center: Vec2,
+        pub radius: NonNegative,
+        pub angular_speed: Finite,
+        #[serde(default)]
+        pub phase: Finite,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Waypoints {
+        pub points: Vec<Waypoint>,
+    }
+}
+
+crate::world::tagged::tagged_deserialize!(MotionLaw, "type", "a motion law", {
+    "static" => |r| fields::Static::deserialize(r).map(|f| MotionLaw::Static { position: f.position }),
+    "linear" => |r| fields::Linear::deserialize(r)
+        .map(|f| MotionLaw::Linear { start: f.start, velocity: f.velocity }),
+    "circular" => |r| fields::Circular::deserialize(r).map(|f| MotionLaw::Circular {
+        center: f.center,
+        radius: f.radius,
+        angular_speed: f.angular_speed,
+        phase: f.phase,
+    }),
+    "waypoints" => |r| fields::Waypoints::deserialize(r).map(|f| MotionLaw::Waypoints { points: f.points }),
+});
 
 impl MotionLaw {
     /// Checks what serde cannot: waypoint times strictly increasing, at least one point.

@@ -9,8 +9,8 @@ use parry2d_f64::shape::{Ball, Capsule, ConvexPolygon, Cuboid, SharedShape};
 use serde::{Deserialize, Serialize};
 
 /// A shape in its local frame (the reference point is the local origin).
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(tag = "type", rename_all = "lowercase")]
 pub enum ShapeSpec {
     /// A disc of the given radius.
     Circle { radius: Positive },
@@ -24,6 +24,40 @@ pub enum ShapeSpec {
     /// A convex polygon; vertices in either winding order, at least three.
     Polygon { vertices: Vertices },
 }
+
+mod fields {
+    //! Each variant's fields, read straight from the table after its `type`.
+    use super::*;
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Circle {
+        pub radius: Positive,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Box {
+        pub half_extents: [Positive; 2],
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Capsule {
+        pub half_length: Positive,
+        pub radius: Positive,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Polygon {
+        pub vertices: Vertices,
+    }
+}
+
+crate::world::tagged::tagged_deserialize!(ShapeSpec, "type", "a shape", {
+    "circle" => |r| fields::Circle::deserialize(r).map(|f| ShapeSpec::Circle { radius: f.radius }),
+    "box" => |r| fields::Box::deserialize(r).map(|f| ShapeSpec::Box { half_extents: f.half_extents }),
+    "capsule" => |r| fields::Capsule::deserialize(r)
+        .map(|f| ShapeSpec::Capsule { half_length: f.half_length, radius: f.radius }),
+    "polygon" => |r| fields::Polygon::deserialize(r).map(|f| ShapeSpec::Polygon { vertices: f.vertices }),
+});
 
 /// Polygon vertices, checked for convexity as they are parsed so the error has a position.
 #[derive(Clone, Debug, Serialize, PartialEq)]
