@@ -59,7 +59,7 @@ pub struct StressArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Output folder (default out/<world>/stress, or out/<world>/stress-K-of-N for a shard).
+    /// Output folder (default out/WORLD/stress, or out/WORLD/stress-K-of-N for a shard).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Run only the episodes i with i mod N == K.
@@ -68,7 +68,7 @@ pub struct StressArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Also write every episode's trace (DIR/traces/episode-<i>.csv).
+    /// Also write every episode's trace (DIR/traces/episode-I.csv).
     #[arg(long)]
     pub keep_traces: bool,
     /// Run even if the base world violates the method's assumptions.
@@ -155,7 +155,7 @@ pub struct FalsifyArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Output folder (default out/<world>/falsify).
+    /// Output folder (default out/WORLD/falsify).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// CEM population per generation (default budget/5, within 4..=64).
@@ -206,7 +206,7 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
 }
 
 /// `vcz run WORLD --seed S --episode i`: replays campaign episode `i` with its trace, into
-/// `out` (default out/<world>/episode-<i>). `world.toml` there is the sampled world, and
+/// `out` (default out/WORLD/episode-I). `world.toml` there is the sampled world, and
 /// `episode.json` holds the drawn values and the imperfections.
 pub fn replay(
     world: &Path,
