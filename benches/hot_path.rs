@@ -1,1 +1,160 @@
-fn main() {}
+//! Criterion benches of the hot path: `cargo bench --bench hot_path`.
+//!
+//! One function per bench, all in one group at the bottom; add a bench by writing a function
+//! and listing it there. Names are part of BENCHMARKS.md.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{Matrix2, Vector2};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+use vcz::control::barrier::{self, ReachSchedule};
+use vcz::control::qp::{CbfQp, Constraint, QpConfig};
+use vcz::sim::{self, RunOptions};
+use vcz::world::World;
+
+/// One QP's data, shaped like the loop's: avoid rows from barriers around random obstacles,
+/// the reach row toward a target, and a saturated nominal velocity.
+struct QpData {
+    avoid: Vec<Constraint>,
+    reach: Constraint,
+    nominal: Vector2<f64>,
+}
+
+fn qp_data(rng: &mut ChaCha8Rng, obstacles: usize) -> QpData {
+    let c = Vector2::new(rng.random_range(0.0..8.0), rng.random_range(0.0..8.0));
+    let avoid = (0..obstacles)
+        .map(|_| {
+            let a = rng.random_range(0.0..std::f64::consts::TAU);
+            let b = c + Vector2::new(a.cos(), a.sin()) * rng.random_range(1.5..6.0);
+            let v = Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            Constraint::cbf(
+                &barrier::avoid(c, b, v, rng.random_range(0.2..1.0), 0.5),
+                2.0,
+            )
+        })
+        .collect();
+    let target = Vector2::new(10.0, 10.0);
+    let schedule = ReachSchedule {
+        start: 15.0,
+        end: 0.5,
+        horizon: 10.0,
+    };
+    let t = rng.random_range(0.0..10.0);
+    let reach = Constraint::cbf(&barrier::reach(c, t, target, &schedule), 8.0);
+    let u = target - c;
+    let nominal = if u.norm() > 2.0 {
+        u * (2.0 / u.norm())
+    } else {
+        u
+    };
+    QpData {
+        avoid,
+        reach,
+        nominal,
+    }
+}
+
+/// Whether `u_nom` itself violates a row, so that the QP has real work to do (the solver may
+/// return the unconstrained minimum without an interior-point solve when it is feasible).
+fn needs_solve(d: &QpData) -> bool {
+    d.avoid
+        .iter()
+        .chain(std::iter::once(&d.reach))
+        .any(|c| c.coef.dot(&d.nominal) + c.offset < 0.0)
+}
+
+/// `cbf_qp/N`: one solve on a reused solver; each iteration gets a different problem (drawn
+/// from a pool so that drawing is not timed), and every problem in the pool has its nominal
+/// velocity outside the feasible set, so each is a real solve.
+fn cbf_qp(c: &mut Criterion) {
+    let mut group = c.benchmark_group("cbf_qp");
+    for n in [2usize, 10] {
+        let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+        let pool: Vec<QpData> = std::iter::repeat_with(|| qp_data(&mut rng, n))
+            .filter(needs_solve)
+            .take(1024)
+            .collect();
+        let config = QpConfig {
+            cost: Matrix2::identity(),
+            slack_penalty: 1e4,
+            speed_limit: None,
+        };
+        let mut qp = CbfQp::new(n, config).expect("solver builds");
+        let mut i = 0usize;
+        group.bench_function(n.to_string(), |b| {
+            b.iter(|| {
+                let d = &pool[i % pool.len()];
+                i += 1;
+                black_box(qp.solve(&d.avoid, &d.reach, d.nominal, Vector2::zeros()))
+            })
+        });
+    }
+    group.finish();
+}
+
+/// The paper world as written (dt = 1 ms, t_f = 10 s: 10 000 steps).
+fn paper_world() -> World {
+    let world = World::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper.toml"))
+        .expect("paper world loads");
+    assert_eq!(
+        world.steps(),
+        10_000,
+        "the bench is defined at dt = 1 ms, 10 000 steps"
+    );
+    world
+}
+
+/// `episode_paper`: the whole paper run, without a trace.
+fn episode_paper(c: &mut Criterion) {
+    let world = paper_world();
+    let options = RunOptions {
+        record_trace: false,
+        ..RunOptions::default()
+    };
+    // A run takes about a second: 10 samples of one run each.
+    tuned(
+        c,
+        |c| c.sample_size(10).measurement_time(Duration::from_secs(10)),
+        |c| {
+            c.bench_function("episode_paper", |b| {
+                b.iter(|| black_box(sim::run(&world, &options).expect("run")))
+            });
+        },
+    );
+}
+
+/// The settings every bench gets unless it says otherwise. No plots: criterion's plotters
+/// backend panics on a machine without system fonts (FontUnavailable).
+fn defaults(c: Criterion) -> Criterion {
+    c.without_plots()
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3))
+        .sample_size(100)
+}
+
+/// Runs `f` with `c` changed by `tune` (e.g. fewer samples for a slow bench), then restores
+/// [`defaults`]. Criterion keeps one configuration per `Criterion`, and a bench without a group
+/// (a name without a `/`) can only take it from there.
+fn tuned(
+    c: &mut Criterion,
+    tune: impl FnOnce(Criterion) -> Criterion,
+    f: impl FnOnce(&mut Criterion),
+) {
+    let mut t = tune(std::mem::take(c));
+    f(&mut t);
+    *c = defaults(t);
+}
+
+fn config() -> Criterion {
+    defaults(Criterion::default())
+}
+
+criterion_group! {
+    name = hot_path;
+    config = config();
+    targets = cbf_qp, episode_paper
+}
+criterion_main!(hot_path);
