@@ -108,6 +108,14 @@ impl From<ControllerArg> for ControllerKind {
 }
 
 fn main() -> ExitCode {
+    // Piping into `head` must end the process quietly, as other command-line tools do, rather
+    // than panic in `println!` on a closed stdout: restore the default SIGPIPE action that the
+    // Rust runtime ignores.
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any thread exists; SIG_DFL is a valid action.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     match dispatch(cli.command) {
         Ok(code) => code,
