@@ -19,6 +19,7 @@
 //! A new figure (for example a campaign's histogram or scatter) is a type implementing
 //! [`Figure`], drawn once for both backends by [`render`].
 
+pub mod campaign;
 pub mod clip;
 pub mod data;
 mod draw;
@@ -33,6 +34,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
+pub use campaign::plot_campaign;
 pub use data::RunData;
 
 /// What drawing returns: plotters' errors, boxed.

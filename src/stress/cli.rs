@@ -74,6 +74,9 @@ pub struct StressArgs {
     /// Run even if the base world violates the method's assumptions.
     #[arg(long)]
     pub unchecked: bool,
+    /// Also draw the campaign figures (clearance histogram, success rate, clearance scatter).
+    #[arg(long)]
+    pub plot: bool,
 }
 
 /// Runs `vcz stress`.
@@ -106,6 +109,11 @@ pub fn stress(a: StressArgs) -> ExitCode {
         let report = campaign::run(&w, &opts, &STOP)?;
         print!("{}", report.to_table());
         println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
+        if a.plot {
+            for f in crate::report::plot::plot_campaign(&out)? {
+                println!("  wrote {}", f.display());
+            }
+        }
         Ok(if report.interrupted {
             ExitCode::from(130)
         } else {

@@ -1,0 +1,133 @@
+//! The scatter of minimum clearance against the most influential sampled parameter.
+
+use super::super::geom::{finite_range, padded};
+use super::super::style::{self, Entry, Key};
+use super::super::{DrawResult, Figure};
+use super::figures::{SIZE, verdict_color, verdict_entries, with_legend};
+use super::{CampaignData, Episode, spearman};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// Minimum clearance against the most influential sampled parameter.
+pub struct Scatter<'a>(pub &'a CampaignData);
+
+impl Scatter<'_> {
+    /// Each parameter's Spearman correlation with min clearance, and the largest in size.
+    fn influence(&self) -> (Vec<Option<f64>>, Option<usize>) {
+        let d = self.0;
+        let rho: Vec<Option<f64>> = (d.parameters.iter())
+            .map(|p| {
+                let (x, y): (Vec<f64>, Vec<f64>) = (d.episodes.iter())
+                    .filter_map(|e| Some((*e.params.get(p)?, e.clearance()?)))
+                    .filter(|(x, _)| x.is_finite())
+                    .unzip();
+                spearman(&x, &y)
+            })
+            .collect();
+        let mut best: Option<usize> = None;
+        for (i, r) in rho.iter().enumerate() {
+            if let Some(r) = r
+                && best.is_none_or(|b| r.abs() > rho[b].unwrap_or(0.0).abs())
+            {
+                best = Some(i);
+            }
+        }
+        (rho, best)
+    }
+}
+
+impl Figure for Scatter<'_> {
+    fn name(&self) -> &str {
+        "clearance_scatter"
+    }
+    fn size(&self) -> (u32, u32) {
+        SIZE
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let d = self.0;
+        let (rho, best) = self.influence();
+        let (title, x_desc, name) = match best {
+            Some(b) => {
+                let p = &d.parameters[b];
+                let r = rho[b].unwrap_or(0.0);
+                let t = format!("min clearance vs {p}: largest |Spearman ρ| = {r:.2}");
+                (t, format!("{p} (sampled value, world units)"), Some(p))
+            }
+            None => (
+                "min clearance per episode (no parameter correlates: too few episodes or none varies)"
+                    .to_string(),
+                "episode index".to_string(),
+                None,
+            ),
+        };
+        let pts: Vec<(f64, f64, &Episode)> = (d.episodes.iter())
+            .filter_map(|e| {
+                let x = name.map_or(Some(e.row.episode as f64), |p| e.params.get(p).copied())?;
+                Some((x, e.clearance()?, e)).filter(|p| p.0.is_finite())
+            })
+            .collect();
+        let mut entries: Vec<Entry> = (verdict_entries(d).into_iter())
+            .map(|e| match e.key {
+                Key::Fill(c) => Entry::new(Key::Marker(c), e.label),
+                _ => e,
+            })
+            .collect();
+        if d.episodes.iter().any(|e| e.row.inadmissible) {
+            entries.push(Entry::new(Key::Note, "hollow: sampled world inadmissible"));
+        }
+        let contact = Key::Line {
+            color: style::LIMIT,
+            width: 2,
+            dashed: true,
+        };
+        entries.push(Entry::new(contact, "contact (clearance 0)"));
+        entries.push(Entry::new(Key::Note, "Spearman ρ with min clearance:"));
+        for (p, r) in d.parameters.iter().zip(&rho) {
+            let r = r.map_or("n/a".to_string(), |r| format!("{r:+.3}"));
+            entries.push(Entry::new(Key::Note, format!("  {p}: {r}")));
+        }
+        entries.extend(d.entries(pts.len()));
+        let area = with_legend(root, &entries)?;
+        let x = padded(
+            finite_range(pts.iter().map(|p| &p.0)).unwrap_or((0.0, 1.0)),
+            0.05,
+        );
+        let (ylo, yhi) = finite_range(pts.iter().map(|p| &p.1)).unwrap_or((0.0, 1.0));
+        let y = padded((ylo.min(0.0), yhi), 0.05);
+        let mut chart = ChartBuilder::on(&area)
+            .caption(title, style::font(17.0))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc("minimum clearance [m]")
+            .label_style(style::font(13.0))
+            .axis_desc_style(style::font(14.0))
+            .light_line_style(style::GRID.mix(0.6))
+            .bold_line_style(style::GRID)
+            .draw()?;
+        let zero = [(x.0, 0.0), (x.1, 0.0)];
+        chart.draw_series(DashedLineSeries::new(
+            zero,
+            7,
+            5,
+            style::LIMIT.stroke_width(2),
+        ))?;
+        for &(px, py, e) in &pts {
+            let c = verdict_color(&e.row.verdict);
+            let s = if e.row.inadmissible {
+                c.stroke_width(2)
+            } else {
+                c.filled()
+            };
+            chart.draw_series([Circle::new((px, py), 4, s)])?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,100 @@
+//! `vcz stress --plot`: a small campaign writes its three figures as real PNG and SVG, the
+//! scatter names one of the campaign's sampled parameters, and re-plotting the same folder with
+//! the library's `plot_campaign` gives the same SVG bytes.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const FIGURES: [&str; 3] = ["clearance_histogram", "success_rate", "clearance_scatter"];
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vcz-campaign-figs-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let file = std::fs::File::open(path).expect("open png");
+    let decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let mut reader = decoder.read_info().expect("a PNG header");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("a PNG frame");
+    let distinct: std::collections::BTreeSet<&[u8]> = buf[..info.buffer_size()]
+        .chunks(info.color_type.samples())
+        .collect();
+    assert!(distinct.len() > 8, "{}: nearly blank", path.display());
+    (info.width, info.height)
+}
+
+#[test]
+fn stress_plot_writes_campaign_figures_deterministically() {
+    let dir = temp_dir("run");
+    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args(["stress", "tests/fixtures/stress/crossing.toml"])
+        .args(["--runs", "12", "--seed", "3", "--quiet", "--plot", "--out"])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("vcz runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let mut first = Vec::new();
+    for name in FIGURES {
+        let png = dir.join(format!("{name}.png"));
+        let svg = dir.join(format!("{name}.svg"));
+        assert!(
+            stdout.contains(&format!("wrote {}", png.display())),
+            "{stdout}"
+        );
+        assert!(
+            stdout.contains(&format!("wrote {}", svg.display())),
+            "{stdout}"
+        );
+        assert_eq!(png_size(&png), (1100, 560), "{name}");
+        let text = std::fs::read_to_string(&svg).expect("read svg");
+        assert!(
+            text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+            "{name}"
+        );
+        assert!(text.len() > 5000 && text.contains("<text"), "{name}");
+        first.push(text);
+    }
+
+    let campaign: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("campaign.json")).expect("campaign.json"),
+    )
+    .expect("campaign.json parses");
+    let params: Vec<&str> = campaign["campaign"]["parameters"]
+        .as_array()
+        .expect("parameters")
+        .iter()
+        .filter_map(|p| p.as_str())
+        .collect();
+    assert!(!params.is_empty());
+    let scatter = &first[2];
+    assert!(
+        scatter.contains("Spearman"),
+        "the scatter says how it chose"
+    );
+    assert!(
+        params
+            .iter()
+            .any(|p| scatter.contains(&format!("min clearance vs {p}:"))),
+        "the scatter's title names one of {params:?}"
+    );
+    assert!(first[1].contains("Wilson 95%"));
+    assert!(first[0].contains("certified: "));
+
+    let again = vcz::report::plot::plot_campaign(&dir).expect("re-plot");
+    assert_eq!(again.len(), 6);
+    for (name, before) in FIGURES.iter().zip(&first) {
+        let after = std::fs::read_to_string(dir.join(format!("{name}.svg"))).expect("svg");
+        assert!(after == *before, "{name}.svg differs when drawn twice");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
