@@ -284,7 +284,7 @@ impl Judge {
                     Contact {
                         time: t,
                         obstacle: j,
-                        depth: -d,
+                        depth: (-d).max(0.0),
                         witness: Witness::Sample,
                     },
                 );

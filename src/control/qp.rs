@@ -164,7 +164,7 @@ impl CbfQp {
     }
 
     /// A fresh solver on the current data, with equilibration.
-    fn rescue(&mut self) -> Option<(SolverStatus, Vec<f64>)> {
+    fn rescue(&mut self) -> Option<(SolverStatus, [f64; 3])> {
         let rows = self.rows;
         let a = CscMatrix::new(
             rows,
@@ -184,7 +184,8 @@ impl CbfQp {
         .ok()?;
         fresh.solve();
         self.iterations += u64::from(fresh.info.iterations);
-        Some((fresh.solution.status, fresh.solution.x.clone()))
+        let x = &fresh.solution.x;
+        Some((fresh.solution.status, [x[0], x[1], x[2]]))
     }
 
     /// Interior-point iterations taken by clarabel, summed over every solve so far.
@@ -270,7 +271,8 @@ impl CbfQp {
         }
         self.solver.solve();
         self.iterations += u64::from(self.solver.info.iterations);
-        let (mut status, mut x) = (self.solver.solution.status, self.solver.solution.x.clone());
+        let sol = &self.solver.solution;
+        let (mut status, mut x) = (sol.status, [sol.x[0], sol.x[1], sol.x[2]]);
         if !matches!(
             status,
             SolverStatus::Solved
