@@ -197,14 +197,39 @@ pub fn plant(world: &World, seed: u64) -> Result<Box<dyn Plant>, PlantError> {
 
 /// The controller's view of the obstacles at `t`: bounding balls grown by `R_a` (Assumption 2.1).
 pub fn observe_obstacles(world: &World, t: f64, out: &mut [ObstacleBall]) {
-    let ra = world.body_radius();
-    for (o, slot) in world.obstacles.iter().zip(out) {
-        let (center, velocity, r) = o.ball(t);
-        *slot = ObstacleBall {
-            center,
-            velocity,
-            radius: r + ra,
-        };
+    ObstacleView::new(world).observe(world, t, out)
+}
+
+/// The fixed part of the controller's view: each obstacle's local bounding ball and the body's
+/// radius, computed once per run (a polygon's minimal circle is not per-step work).
+pub struct ObstacleView {
+    local_balls: Vec<(Vector2<f64>, f64)>,
+    body_radius: f64,
+}
+
+impl ObstacleView {
+    /// Precomputes the view of `world`.
+    pub fn new(world: &World) -> ObstacleView {
+        ObstacleView {
+            local_balls: world
+                .obstacles
+                .iter()
+                .map(|o| o.shape.bounding_ball())
+                .collect(),
+            body_radius: world.body_radius(),
+        }
+    }
+
+    /// The balls at `t`, grown by `R_a`.
+    pub fn observe(&self, world: &World, t: f64, out: &mut [ObstacleBall]) {
+        for ((o, local), slot) in world.obstacles.iter().zip(&self.local_balls).zip(out) {
+            let (center, velocity, r) = o.ball_from(*local, t);
+            *slot = ObstacleBall {
+                center,
+                velocity,
+                radius: r + self.body_radius,
+            };
+        }
     }
 }
 
@@ -240,6 +265,7 @@ pub fn run_with_plant(
     let steps = world.steps();
     let dt = world.dt();
     let mut balls = vec![ObstacleBall::default(); n_obs];
+    let view = ObstacleView::new(world);
     let mut truth = vec![Kinematics::rest(); n_obs];
     let mut touching = vec![false; n_obs];
     let n_debris = plant.debris_count();
@@ -275,7 +301,7 @@ pub fn run_with_plant(
         plant.obstacles(&mut truth);
         plant.engine_contacts(&mut touching);
         judge.observe(t, &body, &truth, &touching);
-        observe_obstacles(world, t, &mut balls);
+        view.observe(world, t, &mut balls);
         let pn = Vector2::new(
             normal(&mut noise_rng, imp.position_noise),
             normal(&mut noise_rng, imp.position_noise),

@@ -239,9 +239,10 @@ impl Judge {
         // The step that ends here: between two clear samples, prove it or look harder.
         if let Some(prev) = self.prev.take() {
             let h = t - prev.t;
+            let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
             for (j, (shape, reach)) in self.obstacles.iter().enumerate() {
-                let l = point_speed_bound(&prev.body, body, h, self.body_reach)
-                    + point_speed_bound(&prev.obstacles[j], &obstacles[j], h, *reach);
+                let l =
+                    body_speed + point_speed_bound(&prev.obstacles[j], &obstacles[j], h, *reach);
                 let (d0, d1) = (prev.distances[j], self.distances[j]);
                 let bound = lipschitz_bound(d0, d1, l, h);
                 self.swept[j] = bound;

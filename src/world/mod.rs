@@ -169,8 +169,16 @@ impl Obstacle {
     /// The obstacle's bounding ball at `t`: center, center velocity, radius. This is what the
     /// controller is told (Assumption 2.1), before growing it by the body's own radius.
     pub fn ball(&self, t: f64) -> (Vector2<f64>, Vector2<f64>, f64) {
+        self.ball_from(self.shape.bounding_ball(), t)
+    }
+
+    /// [`Obstacle::ball`] for a local bounding ball computed once beforehand.
+    pub fn ball_from(
+        &self,
+        (local, r): (Vector2<f64>, f64),
+        t: f64,
+    ) -> (Vector2<f64>, Vector2<f64>, f64) {
         let k = self.kinematics(t);
-        let (local, r) = self.shape.bounding_ball();
         let off = Rotation2::new(k.angle) * local;
         let v = k.velocity + Vector2::new(-off.y, off.x) * k.spin;
         (k.position + off, v, r)
