@@ -138,9 +138,10 @@ pub fn certify_json(rows: &[CertifyRow]) -> String {
 /// The `vcz certify` table.
 pub fn certify_table(rows: &[CertifyRow]) -> String {
     let mut s = format!(
-        "{:<28} {:<13} {:>8} {:>11} {:>11} {:>8}  {}\n",
+        "{:<28} {:<13} {:<10} {:>8} {:>11} {:>11} {:>8}  {}\n",
         "world",
         "verdict",
+        "guarantee",
         "reached",
         "clearance",
         "swept min",
@@ -162,11 +163,18 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
                         )
                     })
                     .or_else(|| x.notes.first().cloned())
+                    .or_else(|| (!x.guarantee.is_intact()).then(|| x.guarantee.describe()))
                     .unwrap_or_default();
+                let guarantee = if x.guarantee.is_intact() {
+                    "intact"
+                } else {
+                    "void"
+                };
                 s.push_str(&format!(
-                    "{:<28} {:<13} {:>8} {:>11.4} {:>11.4} {:>8.4}  {}\n",
+                    "{:<28} {:<13} {:<10} {:>8} {:>11.4} {:>11.4} {:>8.4}  {}\n",
                     name,
                     x.verdict,
+                    guarantee,
                     x.reached,
                     x.min_clearance,
                     c.min_swept_bound,
@@ -184,7 +192,10 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
         }
     }
     let ok = rows.iter().filter(|r| r.certified()).count();
-    s.push_str(&format!("{ok} of {} certified\n", rows.len()));
+    s.push_str(&format!(
+        "{ok} of {} certified (verdict certified and guarantee intact)\n",
+        rows.len()
+    ));
     s
 }
 
@@ -222,11 +233,12 @@ pub fn compare(world: &World) -> Result<Vec<CompareRow>, AppError> {
 /// The `vcz compare` table.
 pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
     let mut s = format!(
-        "world {}: {}\n{:<10} {:<13} {:>8} {:>10} {:>11} {:>9}  {}\n",
+        "world {}: {}\n{:<10} {:<13} {:<24} {:>8} {:>10} {:>11} {:>9}  {}\n",
         world.name,
         world.description.lines().next().unwrap_or(""),
         "controller",
         "verdict",
+        "guarantee",
         "reached",
         "final dist",
         "clearance",
@@ -243,9 +255,10 @@ pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
                 format!("obstacle #{} at t = {:.3}", v.obstacle, v.time)
             });
         s.push_str(&format!(
-            "{:<10} {:<13} {:>8} {:>10.4} {:>11.4} {:>9.3}  {}\n",
+            "{:<10} {:<13} {:<24} {:>8} {:>10.4} {:>11.4} {:>9.3}  {}\n",
             r.controller,
             x.verdict,
+            x.guarantee.describe(),
             x.reached,
             x.final_distance,
             x.min_clearance,

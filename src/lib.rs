@@ -30,7 +30,7 @@ pub use report::summary::Summary;
 pub use world::World;
 
 /// Runs the world file at `path` with its VCZ-CBF controller (after checking the method's
-/// assumptions) and returns the summary, whose `verdict` is the judge's.
+/// assumptions) and returns the summary: `verdict` is the judge's, `guarantee` the method's.
 ///
 /// ```no_run
 /// let summary = vcz::certify_world("worlds/paper.toml").unwrap();
@@ -41,15 +41,16 @@ pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::
     Ok(app::run_world(&world, &sim::RunOptions::default())?.summary)
 }
 
-/// `Ok` when the run is certified and the method's own promises held (no QP fallback, no lost
-/// confinement); otherwise every reason, in words.
+/// `Ok` when both facts hold: the judge certified the geometry (`verdict`), and the method's
+/// own promise held (`guarantee` intact: no saturation, slack, QP fallback, lost confinement
+/// or broken assumption). Otherwise every reason, in words.
 pub fn check_certified(summary: &Summary) -> Result<(), String> {
     let mut why = Vec::new();
-    if summary.verdict != "certified" {
+    if summary.verdict != Verdict::Certified {
         why.push(format!("verdict is {}", summary.verdict));
     }
-    if summary.qp_failures > 0 || summary.confinement_lost {
-        why.push("the method's own promise did not hold (QP fallback or lost confinement)".into());
+    if !summary.guarantee.is_intact() {
+        why.push(format!("the guarantee is {}", summary.guarantee.describe()));
     }
     if why.is_empty() {
         return Ok(());

@@ -3,22 +3,25 @@
 //! This is the only place that sees both sides of the two walls: it turns the plant's true
 //! state into the controller's [`Observation`], and hands the same true state to the judge.
 
-use crate::certify::{CertifyError, Judge, Verdict};
+mod episode;
+mod tally;
+
+pub use episode::run_with_plant;
+
+use crate::certify::CertifyError;
 use crate::control::barrier::ReachSchedule;
 use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
 use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
 use crate::control::qp::{QpConfig, QpError};
 use crate::control::vcz::{Confinement, VczConfig, VczController};
-use crate::control::{Controller, Observation, ObstacleBall};
+use crate::control::{Controller, ObstacleBall};
 use crate::plant::ode::OdePlant;
 use crate::plant::rigid::RigidPlant;
 use crate::plant::{Plant, PlantError};
 use crate::report::summary::Summary;
 use crate::report::trace::Trace;
-use crate::world::{Kinematics, PlantSpec, World};
+use crate::world::{PlantSpec, World};
 use nalgebra::{Matrix2, Vector2};
-use rand::SeedableRng;
-use rand_distr::Distribution;
 
 /// Errors of a run that stop it before it starts or in the middle.
 #[derive(Debug, thiserror::Error)]
@@ -190,7 +193,11 @@ fn vcz_controller_with(world: &World, law: Option<Confinement>) -> Result<VczCon
 /// Builds the plant the world describes.
 pub fn plant(world: &World, seed: u64) -> Result<Box<dyn Plant>, PlantError> {
     match &world.plant {
-        PlantSpec::Ode(spec) => Ok(Box::new(OdePlant::new(spec, &world.obstacles, world.dt()))),
+        PlantSpec::Ode(spec) => Ok(Box::new(OdePlant::new(
+            spec,
+            &world.obstacles,
+            world.time_grid(),
+        ))),
         PlantSpec::Rigid(spec) => Ok(Box::new(RigidPlant::new(world, spec, seed)?)),
     }
 }
@@ -249,216 +256,4 @@ pub fn run_with(
     let seed = options.seed.unwrap_or(world.seed);
     let plant = plant(world, seed)?;
     run_with_plant(world, plant, controller, controller_name, options)
-}
-
-/// Runs a world on a given plant (for fault injection: a test can wrap the real plant).
-pub fn run_with_plant(
-    world: &World,
-    mut plant: Box<dyn Plant>,
-    controller: &mut dyn Controller,
-    controller_name: &str,
-    options: &RunOptions,
-) -> Result<RunResult, SimError> {
-    let seed = options.seed.unwrap_or(world.seed);
-    let mut judge = Judge::new(world)?;
-    let n_obs = world.obstacles.len();
-    let steps = world.steps();
-    let dt = world.dt();
-    let mut balls = vec![ObstacleBall::default(); n_obs];
-    let view = ObstacleView::new(world);
-    let mut truth = vec![Kinematics::rest(); n_obs];
-    let mut touching = vec![false; n_obs];
-    let n_debris = plant.debris_count();
-    let mut debris = vec![Kinematics::rest(); n_debris];
-    let mut trace = options
-        .record_trace
-        .then(|| Trace::new(n_obs, n_debris, steps + 1));
-    let mut row = vec![0.0; trace.as_ref().map_or(0, |t| t.width())];
-
-    let (mut max_xi1, mut max_xi2, mut max_u, mut max_f) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let (mut qp_failures, mut slack_steps, mut saturated) = (0usize, 0usize, 0usize);
-    let mut first_qp_failure: Option<f64> = None;
-    let imp = options.imperfections;
-    // Sensor noise has its own stream so that adding noise does not shift the plant's draws.
-    let mut noise_rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6e6f_6973_6500_0000);
-    let normal = |rng: &mut rand_chacha::ChaCha8Rng, sigma: f64| {
-        if sigma > 0.0 {
-            let z: f64 = rand_distr::StandardNormal.sample(rng);
-            sigma * z
-        } else {
-            0.0
-        }
-    };
-    let mut delayed: std::collections::VecDeque<(Vector2<f64>, f64)> =
-        std::iter::repeat_n((Vector2::zeros(), 0.0), imp.control_delay).collect();
-    let mut lost_at: Option<f64> = None;
-    let mut plant_error: Option<PlantError> = None;
-    let mut taken = 0usize;
-
-    for k in 0..=steps {
-        let t = k as f64 * dt;
-        let body = plant.body();
-        plant.obstacles(&mut truth);
-        plant.engine_contacts(&mut touching);
-        judge.observe(t, &body, &truth, &touching);
-        view.observe(world, t, &mut balls);
-        let pn = Vector2::new(
-            normal(&mut noise_rng, imp.position_noise),
-            normal(&mut noise_rng, imp.position_noise),
-        );
-        let vn = Vector2::new(
-            normal(&mut noise_rng, imp.velocity_noise),
-            normal(&mut noise_rng, imp.velocity_noise),
-        );
-        let obs = Observation {
-            t,
-            position: body.position + pn,
-            velocity: body.velocity + vn,
-            spin: body.spin,
-            obstacles: &balls,
-        };
-        let action = controller.act(&obs);
-        max_xi1 = max_xi1.max(action.xi1);
-        max_xi2 = max_xi2.max(action.xi2);
-        if action.qp_status.is_failure() {
-            qp_failures += 1;
-            first_qp_failure.get_or_insert(t);
-        }
-        if action.slack > 0.0 {
-            slack_steps += 1;
-        }
-        let last = k == steps || action.confinement_lost;
-        let applied = if last {
-            None
-        } else {
-            delayed.push_back((action.input, action.torque));
-            let (input, torque) = delayed.pop_front().unwrap_or((action.input, action.torque));
-            match plant.step(input, torque) {
-                Ok(a) => Some(a),
-                Err(e) => {
-                    plant_error = Some(e);
-                    None
-                }
-            }
-        };
-        if !action.confinement_lost {
-            max_u = max_u.max(action.input.norm());
-        }
-        if let Some(a) = &applied {
-            max_f = max_f.max(a.force.norm());
-            saturated += a.saturated as usize;
-        }
-        if let Some(tr) = trace.as_mut() {
-            let f = applied.map_or(Vector2::repeat(f64::NAN), |a| a.force);
-            let u = if action.confinement_lost {
-                Vector2::repeat(f64::NAN)
-            } else {
-                action.input
-            };
-            row[..19].copy_from_slice(&[
-                t,
-                body.position.x,
-                body.position.y,
-                action.zone_center.x,
-                action.zone_center.y,
-                u.x,
-                u.y,
-                action.zone_velocity.x,
-                action.zone_velocity.y,
-                action.xi1,
-                action.slack,
-                body.velocity.x,
-                body.velocity.y,
-                f.x,
-                f.y,
-                action.xi2,
-                body.angle,
-                body.spin,
-                action.torque,
-            ]);
-            let mut i = 19;
-            for o in &truth {
-                row[i] = o.position.x;
-                row[i + 1] = o.position.y;
-                row[i + 2] = o.angle;
-                i += 3;
-            }
-            plant.debris(&mut debris);
-            for p in &debris {
-                row[i] = p.position.x;
-                row[i + 1] = p.position.y;
-                row[i + 2] = p.angle;
-                i += 3;
-            }
-            row[i..i + n_obs].copy_from_slice(judge.distances());
-            row[i + n_obs..i + 2 * n_obs].copy_from_slice(judge.swept_bounds());
-            tr.push(&row, action.qp_status);
-        }
-        if action.confinement_lost {
-            lost_at = Some(t);
-        }
-        if last || plant_error.is_some() {
-            break;
-        }
-        taken += 1;
-    }
-    if let Some(e) = plant_error {
-        return Err(e.into());
-    }
-
-    let cert = judge.finish();
-    let mut notes = cert.reasons.clone();
-    if let Some(t) = lost_at {
-        notes.push(format!(
-            "confinement lost at t = {t:.4}: a barrier reached 1 (xi1 = {max_xi1:.4}, xi2 = {max_xi2:.4}); the run stopped"
-        ));
-    }
-    if qp_failures > 0 {
-        notes.push(format!(
-            "the CBF-QP was infeasible or failed at {qp_failures} sample(s), first at t = {:.4}; \
-             a fallback input was used, so the run is not certified",
-            first_qp_failure.unwrap_or(0.0)
-        ));
-    }
-    if slack_steps > 0 {
-        notes.push(format!(
-            "reach slack was used at {slack_steps} sample(s): the prescribed-time promise is void for this run"
-        ));
-    }
-    if saturated > 0 {
-        notes.push(format!(
-            "the force limit cut the command at {saturated} step(s): the confinement guarantee was void while saturated"
-        ));
-    }
-    // The judge speaks for the geometry; a fallback input means the method's own promise did
-    // not hold, so a geometrically clean run is still not called certified.
-    let verdict = match cert.verdict {
-        Verdict::Certified if qp_failures > 0 || lost_at.is_some() => Verdict::Inconclusive,
-        v => v,
-    };
-    let summary = Summary {
-        world: world.name.clone(),
-        controller: controller_name.to_string(),
-        seed,
-        episode: None,
-        steps: taken,
-        horizon: world.horizon.0,
-        reached: cert.reached,
-        final_distance: cert.final_distance,
-        target_radius: world.target.radius.0,
-        min_clearance: cert.min_clearance,
-        min_clearance_time: cert.min_clearance_time,
-        max_zone_error: max_xi1,
-        max_velocity_error: max_xi2,
-        confinement_lost: lost_at.is_some(),
-        qp_failures,
-        slack_steps,
-        saturated_steps: saturated,
-        max_control: max_u,
-        max_force: max_f,
-        verdict: verdict.as_str().to_string(),
-        certificate: cert,
-        notes,
-    };
-    Ok(RunResult { summary, trace })
 }

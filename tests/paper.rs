@@ -191,7 +191,13 @@ fn an_infeasible_qp_is_reported_not_hidden() {
         let (_, result) = run(path);
         let s = &result.summary;
         assert!(s.qp_failures > 0, "{name}: no QP failure reported: {s:#?}");
-        assert_ne!(s.verdict, "certified", "{name}");
+        assert!(vcz::check_certified(s).is_err(), "{name}");
+        assert!(
+            s.guarantee
+                .reasons
+                .contains(&vcz::report::summary::VoidReason::QpFallback),
+            "{name}"
+        );
         assert!(
             s.notes
                 .iter()

@@ -1,6 +1,7 @@
 //! The paper's plant `x' = f(x,t) + g(x,t) u + w(t)`, integrated by RK4 with `u` held.
 
 use super::{Applied, Plant, PlantError};
+use crate::world::time::TimeGrid;
 use crate::world::{Kinematics, Obstacle, OdeSpec, values::v2};
 use nalgebra::{Matrix2, Vector2};
 
@@ -11,20 +12,20 @@ pub struct OdePlant {
     x: Vector2<f64>,
     t: f64,
     k: usize,
-    dt: f64,
+    grid: TimeGrid,
     last_rate: Vector2<f64>,
 }
 
 impl OdePlant {
-    /// Starts at `x(0)` from the spec.
-    pub fn new(spec: &OdeSpec, obstacles: &[Obstacle], dt: f64) -> OdePlant {
+    /// Starts at `x(0)` from the spec; steps along `grid` (a shortened last step included).
+    pub fn new(spec: &OdeSpec, obstacles: &[Obstacle], grid: TimeGrid) -> OdePlant {
         OdePlant {
             x: v2(&spec.x0),
             spec: spec.clone(),
             obstacles: obstacles.to_vec(),
             t: 0.0,
             k: 0,
-            dt,
+            grid,
             last_rate: Vector2::zeros(),
         }
     }
@@ -68,7 +69,7 @@ impl Plant for OdePlant {
     }
 
     fn step(&mut self, u: Vector2<f64>, _torque: f64) -> Result<Applied, PlantError> {
-        let (t, h, x) = (self.t, self.dt, self.x);
+        let (t, h, x) = (self.t, self.grid.step_length(self.k), self.x);
         let k1 = self.rate(t, x, u);
         let k2 = self.rate(t + h / 2.0, x + k1 * (h / 2.0), u);
         let k3 = self.rate(t + h / 2.0, x + k2 * (h / 2.0), u);
@@ -76,8 +77,8 @@ impl Plant for OdePlant {
         let force = self.input_matrix(t, x) * u;
         self.x = x + (k1 + 2.0 * k2 + 2.0 * k3 + k4) * (h / 6.0);
         self.k += 1;
-        // Time from the step count, so 10 000 steps of 1 ms end at exactly 10.
-        self.t = self.k as f64 * h;
+        // Time from the grid, so 10 000 steps of 1 ms end at exactly 10.
+        self.t = self.grid.time(self.k);
         // Chord velocity: the straight-line interpolation the judge bounds between samples.
         self.last_rate = (self.x - x) / h;
         if !self.x.iter().all(|v| v.is_finite()) {

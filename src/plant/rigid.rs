@@ -8,6 +8,7 @@ use super::disturbance::Wind;
 use super::{Applied, Plant, PlantError};
 use crate::world::rigid::{RigidSpec, Rotation};
 use crate::world::shape::ShapeSpec;
+use crate::world::time::TimeGrid;
 use crate::world::values::v2;
 use crate::world::{Kinematics, Obstacle, World};
 use nalgebra::{Matrix2, Vector2};
@@ -53,7 +54,7 @@ pub struct RigidPlant {
     viscous: f64,
     wind: Wind,
     k: usize,
-    dt: f64,
+    grid: TimeGrid,
 }
 
 fn vec(v: Vector2<f64>) -> Vector {
@@ -170,7 +171,7 @@ impl RigidPlant {
             viscous: spec.ground_friction.viscous.0,
             wind: Wind::new(&spec.disturbance, world.horizon.0, seed),
             k: 0,
-            dt,
+            grid: world.time_grid(),
         })
     }
 }
@@ -213,7 +214,7 @@ impl Plant for RigidPlant {
     }
 
     fn time(&self) -> f64 {
-        self.k as f64 * self.dt
+        self.grid.time(self.k)
     }
 
     fn body(&self) -> Kinematics {
@@ -262,7 +263,9 @@ impl Plant for RigidPlant {
         rb.add_force(vec(total), true);
         rb.add_torque(tau, true);
 
-        let t_next = (self.k + 1) as f64 * self.dt;
+        let t_next = self.grid.time(self.k + 1);
+        // A shortened last step (t_f not a multiple of dt) runs the engine for just that long.
+        self.params.dt = self.grid.step_length(self.k);
         for o in &self.obstacles {
             if o.moving {
                 let k = o.law.kinematics(t_next);

@@ -1,7 +1,85 @@
 //! The run summary (`summary.json`); field names are part of the interface (README).
 
-use crate::certify::Certificate;
+use crate::certify::{Certificate, Verdict};
+use crate::world::assumptions::Assessment;
 use serde::Serialize;
+
+/// Why the method's own promise (confinement, prescribed-time reach) did not hold for a run.
+/// These are facts about the controller's premises, separate from the judge's geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VoidReason {
+    /// The force or torque limit cut a command: the confinement law's input was not applied.
+    Saturation,
+    /// The reach constraint took slack: the prescribed-time promise is void.
+    Slack,
+    /// The CBF-QP was infeasible or failed and a fallback input was used.
+    QpFallback,
+    /// A barrier reached 1: the confinement law is undefined from there on.
+    ConfinementLost,
+    /// The world breaks one of the method's assumptions (run with `--unchecked`, or a sampled
+    /// campaign world).
+    Assumption,
+}
+
+impl VoidReason {
+    /// The name used in tables and JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            VoidReason::Saturation => "saturation",
+            VoidReason::Slack => "slack",
+            VoidReason::QpFallback => "qp_fallback",
+            VoidReason::ConfinementLost => "confinement_lost",
+            VoidReason::Assumption => "assumption",
+        }
+    }
+}
+
+/// Whether the method's guarantee held over the whole run: `intact`, or `void` with reasons.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Guarantee {
+    /// `intact` or `void`.
+    pub status: GuaranteeStatus,
+    /// Every reason it is void (empty when intact).
+    pub reasons: Vec<VoidReason>,
+}
+
+/// The two states of a [`Guarantee`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuaranteeStatus {
+    /// Every premise of the method held at every sample.
+    Intact,
+    /// Some premise failed; see the reasons.
+    Void,
+}
+
+impl Guarantee {
+    /// `intact` when `reasons` is empty.
+    pub fn from_reasons(reasons: Vec<VoidReason>) -> Guarantee {
+        let status = if reasons.is_empty() {
+            GuaranteeStatus::Intact
+        } else {
+            GuaranteeStatus::Void
+        };
+        Guarantee { status, reasons }
+    }
+
+    /// Whether every premise held.
+    pub fn is_intact(&self) -> bool {
+        self.status == GuaranteeStatus::Intact
+    }
+
+    /// `intact`, or `void (saturation, slack)`.
+    pub fn describe(&self) -> String {
+        if self.is_intact() {
+            "intact".into()
+        } else {
+            let r: Vec<&str> = self.reasons.iter().map(|r| r.as_str()).collect();
+            format!("void ({})", r.join(", "))
+        }
+    }
+}
 
 /// What one run did, in numbers a user checks first.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -44,8 +122,13 @@ pub struct Summary {
     pub max_control: f64,
     /// Largest applied force norm (`|g u|` for the ODE plant, `|B F|` for a rigid body).
     pub max_force: f64,
-    /// `certified`, `violated` or `inconclusive`.
-    pub verdict: String,
+    /// The judge's verdict on the geometry alone: `certified`, `violated` or `inconclusive`.
+    pub verdict: Verdict,
+    /// Whether the method's own promise held (no saturation, slack, QP fallback, lost
+    /// confinement or broken assumption). A run is certified only with both.
+    pub guarantee: Guarantee,
+    /// Each of the method's assumptions checked on this world, and its result in words.
+    pub assumptions: Vec<Assessment>,
     /// The judge's certificate.
     pub certificate: Certificate,
     /// Everything that weakens the result, in words.
@@ -57,11 +140,12 @@ impl Summary {
     pub fn to_text(&self) -> String {
         let c = &self.certificate;
         let mut s = format!(
-            "world {} ({} controller, seed {})\n  verdict         {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n",
+            "world {} ({} controller, seed {})\n  verdict         {}\n  guarantee       {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n",
             self.world,
             self.controller,
             self.seed,
             self.verdict,
+            self.guarantee.describe(),
             self.reached,
             self.final_distance,
             self.target_radius,
@@ -80,6 +164,9 @@ impl Summary {
             self.slack_steps,
             self.saturated_steps,
         );
+        for a in self.assumptions.iter().filter(|a| !a.holds) {
+            s.push_str(&format!("  assumption broken: {}: {}\n", a.rule, a.result));
+        }
         for n in &self.notes {
             s.push_str(&format!("  note: {n}\n"));
         }

@@ -10,7 +10,7 @@
 use crate::sim::{self, Imperfections, RunOptions, RunResult, SimError};
 use crate::world::expr::Expr;
 use crate::world::motion::MotionLaw;
-use crate::world::rigid::{GainMatrix, symmetric_part_min_eig};
+use crate::world::rigid::GainMatrix;
 use crate::world::stress::{Knob, Parameter, StressSpec};
 use crate::world::values::{Finite, NonNegative, Positive};
 use crate::world::{PlantSpec, World, assumptions};
@@ -184,22 +184,13 @@ fn retime(motion: &mut MotionLaw, s: f64, tau: f64) {
     }
 }
 
-/// Why a sampled world is outside what the method promises: the paper's assumptions, and
-/// for a rigid body the sign condition on the drawn actuator (`B + B^T` positive definite).
+/// Why a sampled world is outside what the method promises: the paper's assumptions,
+/// including the sign condition on the drawn actuator (`B + B^T` positive definite).
 pub fn inadmissible(world: &World) -> Vec<String> {
-    let mut out: Vec<String> = assumptions::check(world)
+    assumptions::check(world)
         .iter()
         .map(|v| v.to_string())
-        .collect();
-    if let PlantSpec::Rigid(r) = &world.plant {
-        let e = symmetric_part_min_eig(&r.actuator.gain.matrix());
-        if e.is_nan() || e <= 0.0 {
-            out.push(format!(
-                "Assumption 1 (sign-definite B): the drawn actuator's symmetric part has smallest eigenvalue {e:.4}"
-            ));
-        }
-    }
-    out
+        .collect()
 }
 
 /// One evaluated point of a campaign: what was drawn and what the run did.

@@ -8,6 +8,7 @@ use super::{PlantSpec, ReachMode, World};
 use nalgebra::{Matrix2, Vector2};
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::shape::Ball;
+use serde::Serialize;
 
 /// One violated assumption, said in words.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,6 +23,83 @@ impl std::fmt::Display for Violation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}: {}", self.rule, self.message)
     }
+}
+
+/// The rule "Assumption 2.2 (obstacle separation)".
+pub const SEPARATION: &str = "Assumption 2.2 (obstacle separation)";
+/// The rule "Assumption 2.3 (free target)".
+pub const FREE_TARGET: &str = "Assumption 2.3 (free target)";
+/// The rule "r_c < r_R".
+pub const ZONE_IN_TARGET: &str = "r_c < r_R";
+/// The rule "reach schedule (r_rf <= r_R - r_c)".
+pub const REACH_END: &str = "reach schedule (r_rf <= r_R - r_c)";
+/// The rule "initial zone clear (h_j(0) >= 0)".
+pub const INITIAL_ZONE: &str = "initial zone clear (h_j(0) >= 0)";
+/// The rule "reach schedule (r_r0 >= |c(0) - b_R|)".
+pub const REACH_START: &str = "reach schedule (r_r0 >= |c(0) - b_R|)";
+/// The rule "reach feasibility (alpha_reach >= 2 |r_r'| / r_rf)".
+pub const REACH_FEASIBLE: &str = "reach feasibility (alpha_reach >= 2 |r_r'| / r_rf)";
+/// The rule "Assumption 1 (sign-definite g)".
+pub const SIGN_G: &str = "Assumption 1 (sign-definite g)";
+/// The rule "initial velocity in the funnel (xi2(0) < 1)".
+pub const INITIAL_VELOCITY: &str = "initial velocity in the funnel (xi2(0) < 1)";
+/// The rule "body starts clear".
+pub const BODY_CLEAR: &str = "body starts clear";
+/// The rule "Assumption 1 (sign-definite B)": the rigid actuator `B + B^T` is positive definite.
+pub const SIGN_B: &str = "Assumption 1 (sign-definite B)";
+
+/// The rules that apply to `world`, in the order [`check`] reports them.
+pub fn rules(world: &World) -> Vec<&'static str> {
+    let mut r = vec![
+        SEPARATION,
+        FREE_TARGET,
+        ZONE_IN_TARGET,
+        REACH_END,
+        INITIAL_ZONE,
+        BODY_CLEAR,
+        REACH_START,
+        REACH_FEASIBLE,
+    ];
+    match &world.plant {
+        PlantSpec::Ode(_) => r.push(SIGN_G),
+        PlantSpec::Rigid(_) => r.extend([INITIAL_VELOCITY, SIGN_B]),
+    }
+    r
+}
+
+/// One assumption's result on one world, in words (`summary.json`'s `assumptions`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Assessment {
+    /// Which assumption or rule.
+    pub rule: &'static str,
+    /// Whether it holds.
+    pub holds: bool,
+    /// `holds`, or what is wrong, with the numbers.
+    pub result: String,
+}
+
+/// Every applicable assumption with its result: the premise a run's guarantee rests on.
+pub fn assess(world: &World) -> Vec<Assessment> {
+    let violations = check(world);
+    rules(world)
+        .into_iter()
+        .map(|rule| {
+            let broken: Vec<&str> = violations
+                .iter()
+                .filter(|v| v.rule == rule)
+                .map(|v| v.message.as_str())
+                .collect();
+            Assessment {
+                rule,
+                holds: broken.is_empty(),
+                result: if broken.is_empty() {
+                    "holds".into()
+                } else {
+                    broken.join("; ")
+                },
+            }
+        })
+        .collect()
 }
 
 /// How many instants in `[0, t_f]` the time-sampled checks look at, at most.
@@ -58,7 +136,7 @@ pub fn check(world: &World) -> Vec<Violation> {
             }
             if worst.0 < need {
                 out.push(Violation {
-                    rule: "Assumption 2.2 (obstacle separation)",
+                    rule: SEPARATION,
                     message: format!(
                         "obstacles {} and {} come within {:.4} of each other at t = {:.3}, \
                          but the zone needs {:.4} (2 r_c + both bounding radii) to pass between them",
@@ -78,7 +156,7 @@ pub fn check(world: &World) -> Vec<Violation> {
         let d = (o.ball(tf).0 - bo).norm();
         if d < grown[j] + rr {
             out.push(Violation {
-                rule: "Assumption 2.3 (free target)",
+                rule: FREE_TARGET,
                 message: format!(
                     "obstacle {} overlaps the target at t_f = {tf}: its bounding ball is {:.4} from \
                      the target center, less than {:.4}",
@@ -98,7 +176,7 @@ pub fn check(world: &World) -> Vec<Violation> {
     };
     if need_rc >= rr {
         out.push(Violation {
-            rule: "r_c < r_R",
+            rule: ZONE_IN_TARGET,
             message: format!(
                 "the zone radius{} {need_rc:.4} is not smaller than the target radius {rr:.4}",
                 if world.target.reach == ReachMode::Shape {
@@ -111,7 +189,7 @@ pub fn check(world: &World) -> Vec<Violation> {
     }
     if s.reach_end > rr - need_rc + 1e-12 {
         out.push(Violation {
-            rule: "reach schedule (r_rf <= r_R - r_c)",
+            rule: REACH_END,
             message: format!(
                 "reach_radius_end {:.4} exceeds r_R - r_c{} = {:.4}, so the zone could end outside the target",
                 s.reach_end,
@@ -126,7 +204,7 @@ pub fn check(world: &World) -> Vec<Violation> {
         let d = (x0 - o.ball(0.0).0).norm();
         if d < grown[j] + rc {
             out.push(Violation {
-                rule: "initial zone clear (h_j(0) >= 0)",
+                rule: INITIAL_ZONE,
                 message: format!(
                     "the initial zone around x(0) = ({:.3}, {:.3}) overlaps obstacle {}: center distance {:.4} < {:.4} \
                      (its bounding radius{} plus r_c)",
@@ -146,7 +224,7 @@ pub fn check(world: &World) -> Vec<Violation> {
     let d0 = (x0 - bo).norm();
     if s.reach_start < d0 {
         out.push(Violation {
-            rule: "reach schedule (r_r0 >= |c(0) - b_R|)",
+            rule: REACH_START,
             message: format!(
                 "reach_radius_start {:.4} is smaller than the initial distance to the target {:.4}",
                 s.reach_start, d0
@@ -158,7 +236,7 @@ pub fn check(world: &World) -> Vec<Violation> {
     let need_alpha = 2.0 * ((s.reach_start - s.reach_end) / tf).abs() / s.reach_end;
     if s.alpha_reach < need_alpha {
         out.push(Violation {
-            rule: "reach feasibility (alpha_reach >= 2 |r_r'| / r_rf)",
+            rule: REACH_FEASIBLE,
             message: format!(
                 "alpha_reach = {:.4} is below 2 |r_r'| / r_rf = {:.4}: near the target the reach \
                  constraint cannot be met without slack",
@@ -175,7 +253,7 @@ pub fn check(world: &World) -> Vec<Violation> {
             let e = symmetric_part_min_eig(&(g * k.signum()));
             if e <= 0.0 || e.is_nan() {
                 out.push(Violation {
-                    rule: "Assumption 1 (sign-definite g)",
+                    rule: SIGN_G,
                     message: format!(
                         "at x(0), (g + g^T)/2 is not {} definite (smallest eigenvalue of sign(k) g_s is {e:.4}), \
                          so the sign of the gain k = {k} is wrong or g is not sign-definite",
@@ -185,11 +263,21 @@ pub fn check(world: &World) -> Vec<Violation> {
             }
         }
         PlantSpec::Rigid(r) => {
+            let e = symmetric_part_min_eig(&r.actuator.gain.matrix());
+            if e.is_nan() || e <= 0.0 {
+                out.push(Violation {
+                    rule: SIGN_B,
+                    message: format!(
+                        "the actuator's symmetric part (B + B^T)/2 has smallest eigenvalue {e:.4}, \
+                         so a force along the command can push against it"
+                    ),
+                });
+            }
             if let Some(c) = &world.controller.cascade {
                 let v0 = Vector2::new(r.velocity[0].0, r.velocity[1].0).norm();
                 if v0 >= c.rho0.0 {
                     out.push(Violation {
-                        rule: "initial velocity in the funnel (xi2(0) < 1)",
+                        rule: INITIAL_VELOCITY,
                         message: format!(
                             "|v(0) - v_d(0)| = {v0:.4} is not below rho0 = {:.4}",
                             c.rho0.0
@@ -229,7 +317,7 @@ fn body_overlaps(world: &World) -> Vec<Violation> {
             && c.dist <= 0.0
         {
             out.push(Violation {
-                rule: "body starts clear",
+                rule: BODY_CLEAR,
                 message: format!(
                     "the body starts overlapping obstacle {} (penetration depth {:.4})",
                     o.label(j),

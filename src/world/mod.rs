@@ -12,6 +12,7 @@ pub mod rigid;
 pub mod shape;
 pub mod stress;
 pub(crate) mod tagged;
+pub mod time;
 pub mod values;
 
 use expr::Expr;
@@ -434,9 +435,15 @@ impl World {
         }
     }
 
-    /// Number of steps: `t_f / dt`, rounded; the trace has one more row.
+    /// The sample instants: `k dt`, ending at `t_f` exactly (a shortened last step when
+    /// `t_f` is not a multiple of `dt`).
+    pub fn time_grid(&self) -> time::TimeGrid {
+        time::TimeGrid::new(self.horizon.0, self.dt())
+    }
+
+    /// Number of steps (the last one possibly shortened); the trace has one more row.
     pub fn steps(&self) -> usize {
-        (self.horizon.0 / self.dt()).round().max(1.0) as usize
+        self.time_grid().steps
     }
 
     /// Initial reference point `x(0)`.

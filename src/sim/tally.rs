@@ -1,0 +1,112 @@
+//! What a run counts as it goes (barrier peaks, QP failures, slack, saturation), and what the
+//! counts mean at the end: the notes in words and the method's [`Guarantee`].
+
+use crate::control::Action;
+use crate::plant::Applied;
+use crate::report::summary::{Guarantee, VoidReason};
+use crate::world::assumptions::Assessment;
+
+/// The running counts of one run.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Tally {
+    pub max_xi1: f64,
+    pub max_xi2: f64,
+    pub max_u: f64,
+    pub max_f: f64,
+    pub qp_failures: usize,
+    pub first_qp_failure: Option<f64>,
+    pub slack_steps: usize,
+    pub saturated: usize,
+    pub lost_at: Option<f64>,
+    /// Steps the plant took.
+    pub taken: usize,
+}
+
+impl Tally {
+    /// Counts the controller's action at sample time `t`.
+    pub fn action(&mut self, t: f64, a: &Action) {
+        self.max_xi1 = self.max_xi1.max(a.xi1);
+        self.max_xi2 = self.max_xi2.max(a.xi2);
+        if a.qp_status.is_failure() {
+            self.qp_failures += 1;
+            self.first_qp_failure.get_or_insert(t);
+        }
+        if a.slack > 0.0 {
+            self.slack_steps += 1;
+        }
+        if a.confinement_lost {
+            self.lost_at.get_or_insert(t);
+        } else {
+            self.max_u = self.max_u.max(a.input.norm());
+        }
+    }
+
+    /// Counts what the actuator did with a command.
+    pub fn applied(&mut self, a: &Applied) {
+        self.max_f = self.max_f.max(a.force.norm());
+        self.saturated += a.saturated as usize;
+    }
+
+    /// Why the method's promise is void, from the counts and the world's assumptions.
+    pub fn guarantee(&self, assumptions: &[Assessment]) -> Guarantee {
+        let mut r = Vec::new();
+        if self.saturated > 0 {
+            r.push(VoidReason::Saturation);
+        }
+        if self.slack_steps > 0 {
+            r.push(VoidReason::Slack);
+        }
+        if self.qp_failures > 0 {
+            r.push(VoidReason::QpFallback);
+        }
+        if self.lost_at.is_some() {
+            r.push(VoidReason::ConfinementLost);
+        }
+        if assumptions.iter().any(|a| !a.holds) {
+            r.push(VoidReason::Assumption);
+        }
+        Guarantee::from_reasons(r)
+    }
+
+    /// Everything in the counts that weakens the result, in words.
+    pub fn notes(&self, assumptions: &[Assessment]) -> Vec<String> {
+        let mut notes = Vec::new();
+        if let Some(t) = self.lost_at {
+            notes.push(format!(
+                "confinement lost at t = {t:.4}: a barrier reached 1 (xi1 = {:.4}, xi2 = {:.4}); the run stopped",
+                self.max_xi1, self.max_xi2
+            ));
+        }
+        if self.qp_failures > 0 {
+            notes.push(format!(
+                "the CBF-QP was infeasible or failed at {} sample(s), first at t = {:.4}; \
+                 a fallback input was used, so the method's guarantee is void",
+                self.qp_failures,
+                self.first_qp_failure.unwrap_or(0.0)
+            ));
+        }
+        if self.slack_steps > 0 {
+            notes.push(format!(
+                "reach slack was used at {} sample(s): the prescribed-time promise is void for this run",
+                self.slack_steps
+            ));
+        }
+        if self.saturated > 0 {
+            notes.push(format!(
+                "the force limit cut the command at {} step(s): the confinement guarantee was void while saturated",
+                self.saturated
+            ));
+        }
+        let broken: Vec<&Assessment> = assumptions.iter().filter(|a| !a.holds).collect();
+        if !broken.is_empty() {
+            let names: Vec<&str> = broken.iter().map(|a| a.rule).collect();
+            notes.push(format!(
+                "the world breaks {} of the method's assumptions ({}), so its premise did not hold \
+                 (see `assumptions`)",
+                broken.len(),
+                names.join("; ")
+            ));
+        }
+        notes
+    }
+}
