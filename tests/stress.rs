@@ -323,6 +323,32 @@ fn ranges_past_the_limit_fail_and_cem_beats_random() {
         "a campaign past the force limit should show failures"
     );
     assert!(c["stats"]["counts"]["confinement_lost"].as_u64().unwrap() > 0);
+    // A success is a certified verdict with the guarantee intact in an admissible world,
+    // counted from the lines themselves: saturated or inadmissible episodes never count.
+    let honest = std::fs::read_to_string(dir.join("episodes.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap())
+        .filter(|v| {
+            v["summary"]["verdict"] == "certified"
+                && v["summary"]["guarantee"]["status"] == "intact"
+                && v["inadmissible"].as_array().is_some_and(|a| a.is_empty())
+        })
+        .count() as u64;
+    assert_eq!(certified, honest);
+    let o = &c["stats"]["outcomes"];
+    let split: u64 = [
+        "certified",
+        "certified_void",
+        "inadmissible",
+        "violated",
+        "inconclusive",
+        "error",
+    ]
+    .iter()
+    .map(|k| o[*k].as_u64().unwrap())
+    .sum();
+    assert_eq!(split, 20, "the outcome classes split the campaign");
 
     let f = tmp("falsify");
     vcz(&[

@@ -217,7 +217,6 @@ pub fn run_point(
     record_trace: bool,
 ) -> Outcome {
     let (w, imperfections) = apply(world, params, &values);
-    let inadmissible = inadmissible(&w);
     let options = RunOptions {
         record_trace,
         seed: Some(seed),
@@ -228,6 +227,17 @@ pub fn run_point(
         r.summary.episode = Some(index);
         r
     });
+    // The run assessed the assumptions already; only a run that failed needs them again.
+    let inadmissible = match &result {
+        Ok(r) => r
+            .summary
+            .assumptions
+            .iter()
+            .filter(|a| !a.holds)
+            .map(|a| format!("{}: {}", a.rule, a.result))
+            .collect(),
+        Err(_) => inadmissible(&w),
+    };
     Outcome {
         seed,
         values,

@@ -38,6 +38,14 @@ struct SummaryIn {
     slack_steps: u64,
     saturated_steps: u64,
     certificate: CertificateIn,
+    /// Absent in files written before the guarantee existed: read as void (not a success).
+    #[serde(default)]
+    guarantee: Option<GuaranteeIn>,
+}
+
+#[derive(Deserialize)]
+struct GuaranteeIn {
+    status: String,
 }
 
 #[derive(Deserialize)]
@@ -68,6 +76,9 @@ pub struct Row {
     pub saturated: bool,
     /// The sampled world violates an assumption.
     pub inadmissible: bool,
+    /// The method's guarantee held over the whole run (no saturation, slack, QP fallback,
+    /// lost confinement or broken assumption).
+    pub guarantee_intact: bool,
     /// Minimum clearance (`None` without obstacles or without a run).
     pub clearance: Option<f64>,
     /// Largest `xi1`.
@@ -93,6 +104,7 @@ impl Row {
                 slack: s.slack_steps > 0,
                 saturated: s.saturated_steps > 0,
                 inadmissible,
+                guarantee_intact: s.guarantee.is_some_and(|g| g.status == "intact"),
                 clearance: s.min_clearance,
                 xi1: s.max_zone_error.unwrap_or(f64::NAN),
                 xi2: s.max_velocity_error.unwrap_or(f64::NAN),
@@ -108,6 +120,7 @@ impl Row {
                 slack: false,
                 saturated: false,
                 inadmissible,
+                guarantee_intact: false,
                 clearance: None,
                 xi1: f64::NAN,
                 xi2: f64::NAN,
@@ -115,9 +128,22 @@ impl Row {
         })
     }
 
-    /// Certified: clear, proven between samples, on time, the method's promise intact.
+    /// Certified: clear, proven between samples, on time, the method's promise intact, and
+    /// the sampled world within the method's assumptions.
     pub fn success(&self) -> bool {
-        self.verdict == "certified"
+        self.outcome() == Outcome::Certified
+    }
+
+    /// The one class this episode falls in (the classes split the campaign).
+    pub fn outcome(&self) -> Outcome {
+        match self.verdict.as_str() {
+            "error" => Outcome::Error,
+            _ if self.inadmissible => Outcome::Inadmissible,
+            "violated" => Outcome::Violated,
+            "inconclusive" => Outcome::Inconclusive,
+            _ if !self.guarantee_intact => Outcome::CertifiedVoid,
+            _ => Outcome::Certified,
+        }
     }
 
     /// How bad the outcome is: 4 touched an obstacle, 3 lost confinement or could not run,
@@ -133,6 +159,39 @@ impl Row {
             1
         } else {
             0
+        }
+    }
+}
+
+/// The classes that split a campaign; every episode is in exactly one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// No contact, proven between samples, on time, guarantee intact, admissible world.
+    Certified,
+    /// No contact and on time, but saturation, slack, a QP fallback or lost confinement
+    /// voided the method's guarantee: not a success.
+    CertifiedVoid,
+    /// The sampled world broke one of the method's assumptions (whatever the run did).
+    Inadmissible,
+    /// A contact, or the target missed at `t_f`.
+    Violated,
+    /// Nothing seen to touch, but not proven.
+    Inconclusive,
+    /// The run could not be carried out.
+    Error,
+}
+
+impl Outcome {
+    /// The name used in tables (`certified-void`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Certified => "certified",
+            Outcome::CertifiedVoid => "certified-void",
+            Outcome::Inadmissible => "inadmissible",
+            Outcome::Violated => "violated",
+            Outcome::Inconclusive => "inconclusive",
+            Outcome::Error => "error",
         }
     }
 }
@@ -182,12 +241,29 @@ impl Rate {
     }
 }
 
-/// Episode counts by outcome (an episode can be in several).
+/// The campaign split by [`Outcome`]: the six counts add up to the episodes.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
-pub struct Counts {
+pub struct Split {
     pub certified: u64,
+    pub certified_void: u64,
+    pub inadmissible: u64,
     pub violated: u64,
     pub inconclusive: u64,
+    pub error: u64,
+}
+
+/// Episode counts by verdict and by flag (an episode can be in several).
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Counts {
+    /// Certified with the guarantee intact in an admissible world (the successes).
+    pub certified: u64,
+    /// The judge's verdict was `certified` (geometry alone, whatever the guarantee).
+    pub verdict_certified: u64,
+    pub violated: u64,
+    pub inconclusive: u64,
+    /// The method's guarantee was void (saturation, slack, QP fallback, lost confinement,
+    /// broken assumption).
+    pub guarantee_void: u64,
     /// Touched an obstacle (a sampled contact).
     pub collided: u64,
     /// Not in the target at `t_f`.
@@ -227,6 +303,8 @@ pub struct Worst {
     pub episode: u64,
     pub seed: u64,
     pub verdict: String,
+    /// Its class in the campaign's split.
+    pub outcome: Outcome,
     pub reached: bool,
     pub collided: bool,
     pub confinement_lost: bool,
@@ -243,10 +321,13 @@ pub struct Worst {
 pub struct Stats {
     /// Episodes summarized.
     pub episodes: u64,
-    /// Certified episodes among all.
+    /// Successes (certified, guarantee intact, admissible) among all episodes.
     pub success: Rate,
-    /// Certified episodes among those whose sampled world meets the assumptions.
+    /// Successes among the episodes whose sampled world meets the assumptions: the
+    /// campaign's headline rate.
     pub admissible_success: Rate,
+    /// Every episode in exactly one class.
+    pub outcomes: Split,
     pub counts: Counts,
     pub min_clearance: Quantiles,
     pub max_xi1: Extreme,
@@ -282,8 +363,19 @@ fn extreme(rows: &[Row], f: impl Fn(&Row) -> f64) -> Extreme {
 pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
     rows.sort_by_key(|r| r.episode);
     let mut c = Counts::default();
+    let mut split = Split::default();
     for r in &rows {
+        match r.outcome() {
+            Outcome::Certified => split.certified += 1,
+            Outcome::CertifiedVoid => split.certified_void += 1,
+            Outcome::Inadmissible => split.inadmissible += 1,
+            Outcome::Violated => split.violated += 1,
+            Outcome::Inconclusive => split.inconclusive += 1,
+            Outcome::Error => split.error += 1,
+        }
         c.certified += r.success() as u64;
+        c.verdict_certified += (r.verdict == "certified") as u64;
+        c.guarantee_void += (!r.guarantee_intact) as u64;
         c.violated += (r.verdict == "violated") as u64;
         c.inconclusive += (r.verdict == "inconclusive") as u64;
         c.collided += r.collided as u64;
@@ -320,13 +412,13 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
         },
         max_xi1: extreme(&rows, |r| r.xi1),
         max_xi2: extreme(&rows, |r| r.xi2),
-        worst: order
-            .iter()
-            .take(WORST)
+        worst: worst_with_smallest_clearance(&order)
+            .into_iter()
             .map(|r| Worst {
                 episode: r.episode,
                 seed: r.seed,
                 verdict: r.verdict.clone(),
+                outcome: r.outcome(),
                 reached: r.reached,
                 collided: r.collided,
                 confinement_lost: r.confinement_lost,
@@ -337,8 +429,28 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
                 command: command(r.episode),
             })
             .collect(),
+        outcomes: split,
         counts: c,
     }
+}
+
+/// The [`WORST`] worst episodes (`order` is worst first), always with the episode of the
+/// smallest clearance among them: it takes the last place if severity ranked it lower.
+fn worst_with_smallest_clearance<'a>(order: &[&'a Row]) -> Vec<&'a Row> {
+    let mut worst: Vec<&Row> = order.iter().take(WORST).copied().collect();
+    let key = |r: &Row| r.clearance.filter(|x| !x.is_nan()).unwrap_or(f64::INFINITY);
+    let smallest = order
+        .iter()
+        .copied()
+        .filter(|r| key(r).is_finite())
+        .min_by(|a, b| key(a).total_cmp(&key(b)).then(a.episode.cmp(&b.episode)));
+    if let Some(m) = smallest
+        && !worst.iter().any(|r| r.episode == m.episode)
+    {
+        worst.pop();
+        worst.push(m);
+    }
+    worst
 }
 
 #[cfg(test)]

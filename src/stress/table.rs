@@ -11,36 +11,43 @@ fn num(x: Option<f64>) -> String {
 impl Stats {
     /// The printed table.
     pub fn to_table(&self) -> String {
-        let s = &self.success;
-        let c = &self.counts;
-        let interval = s.wilson95.map_or("-".into(), |[a, b]| {
-            format!("[{:.1}%, {:.1}%]", 100.0 * a, 100.0 * b)
-        });
+        let rate = |r: &super::stats::Rate| {
+            let interval = r.wilson95.map_or("-".into(), |[a, b]| {
+                format!("[{:.1}%, {:.1}%]", 100.0 * a, 100.0 * b)
+            });
+            format!(
+                "{}/{} = {} (Wilson 95% {interval})",
+                r.count,
+                r.of,
+                r.rate.map_or("-".into(), |x| format!("{:.1}%", 100.0 * x))
+            )
+        };
+        let (o, c) = (&self.outcomes, &self.counts);
         let mut out = format!(
-            "  episodes          {}\n  success           {}/{} = {} (Wilson 95% {interval})\n",
+            "  episodes          {}\n  success           {} of admissible episodes\n                    {} of all episodes\n",
             self.episodes,
-            s.count,
-            s.of,
-            s.rate.map_or("-".into(), |r| format!("{:.1}%", 100.0 * r)),
+            rate(&self.admissible_success),
+            rate(&self.success),
         );
-        if c.inadmissible > 0 {
-            let a = &self.admissible_success;
-            out += &format!(
-                "  admissible        {}/{} certified ({} sampled worlds violate an assumption)\n",
-                a.count, a.of, c.inadmissible
-            );
-        }
         out += &format!(
-            "  violated {}  inconclusive {}  collided {}  missed deadline {}  confinement lost {}\n  \
-             qp failed {}  slack used {}  saturated {}  errors {}\n",
+            "  outcomes          certified {}  certified-void {}  inadmissible {}  violated {}  inconclusive {}  error {}\n",
+            o.certified, o.certified_void, o.inadmissible, o.violated, o.inconclusive, o.error
+        );
+        out += &format!(
+            "  verdicts          certified {}  violated {}  inconclusive {}  (geometry alone)\n  \
+             flags             guarantee void {}  collided {}  missed deadline {}  confinement lost {}\n                    \
+             qp failed {}  slack used {}  saturated {}  inadmissible {}  errors {}\n",
+            c.verdict_certified,
             c.violated,
             c.inconclusive,
+            c.guarantee_void,
             c.collided,
             c.missed_deadline,
             c.confinement_lost,
             c.qp_failed,
             c.slack_used,
             c.saturated,
+            c.inadmissible,
             c.errors
         );
         let q = &self.min_clearance;
@@ -58,9 +65,9 @@ impl Stats {
         out += "  worst episodes\n";
         for w in &self.worst {
             out += &format!(
-                "    #{:<6} {:<12} clearance {:>9}  xi1 {:.3}  xi2 {:.3}{}{}\n      {}\n",
+                "    #{:<6} {:<14} clearance {:>9}  xi1 {:.3}  xi2 {:.3}{}{}\n      {}\n",
                 w.episode,
-                w.verdict,
+                w.outcome.as_str(),
                 num(w.min_clearance),
                 w.max_xi1,
                 w.max_xi2,

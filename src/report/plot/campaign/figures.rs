@@ -222,7 +222,10 @@ impl Figure for SuccessRate<'_> {
                 chart.draw_series([EmptyElement::at((x.clone(), y)) + cap])?;
             }
         }
-        let kinds: [Kind; 10] = [
+        let kinds: [Kind; 11] = [
+            ("certified, guarantee void", style::SECOND, |r| {
+                r.outcome() == crate::stress::stats::Outcome::CertifiedVoid
+            }),
             ("violated", VERDICTS[2].1, |r| r.verdict == "violated"),
             ("inconclusive", VERDICTS[1].1, |r| {
                 r.verdict == "inconclusive"
