@@ -359,3 +359,45 @@ fn vcz_run_unchecked_reports_an_infeasible_qp() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The paper world with its `w = [...]` line replaced.
+fn paper_with_wind(w: &str) -> Result<RunResult, String> {
+    let text = std::fs::read_to_string(paper()).expect("paper.toml");
+    let line = "w = [\"0.4*cos(t)\", \"0.4*sin(t)\"]";
+    assert!(text.contains(line), "paper.toml's wind line moved");
+    let world = World::parse(&text.replace(line, w), &paper()).map_err(|e| e.to_string())?;
+    let options = RunOptions {
+        record_trace: true,
+        ..RunOptions::default()
+    };
+    sim::run(&world, &options).map_err(|e| e.to_string())
+}
+
+/// `w = [1e20, 0.00001]` as TOML numbers once ran with no wind at all and was certified:
+/// the constant went through text exmex could not read and silently became 0.
+#[test]
+fn a_numeric_wind_is_the_wind_written() {
+    let numbers = paper_with_wind("w = [1e20, 0.00001]");
+    let strings = paper_with_wind("w = [\"1e20\", \"0.00001\"]");
+    match (&numbers, &strings) {
+        (Ok(a), Ok(b)) => {
+            assert_eq!(a.summary, b.summary);
+            let (ta, tb) = (a.trace.as_ref().expect("trace"), b.trace.as_ref());
+            assert!(ta.to_csv() == tb.expect("trace").to_csv(), "traces differ");
+            assert!(
+                vcz::check_certified(&a.summary).is_err(),
+                "a 1e20 N wind is certified"
+            );
+        }
+        (Err(a), Err(b)) => assert_eq!(a, b),
+        _ => panic!(
+            "numbers gave {:?}, strings {:?}",
+            numbers.is_ok(),
+            strings.is_ok()
+        ),
+    }
+    // A small constant wind is that wind: the run differs from the windless one.
+    let small = paper_with_wind("w = [0.00001, 0.0]").expect("runs");
+    let none = paper_with_wind("w = [0.0, 0.0]").expect("runs");
+    assert_ne!(small.summary.final_distance, none.summary.final_distance);
+}

@@ -151,3 +151,29 @@ fn saturation_is_counted_and_reported() {
         s.notes
     );
 }
+
+/// paper_rigid with its force field replaced, run to its summary (or its error, in words).
+fn rigid_with_field(field: &str) -> Result<vcz::Summary, String> {
+    let text = paper_rigid_text();
+    let line = "field = [\"5*sin(x1*x2)\", \"5*cos(x1*x2)\"]";
+    assert!(text.contains(line), "paper_rigid.toml's field line moved");
+    let world = World::parse(&text.replace(line, field), Path::new("paper_rigid.toml"))
+        .map_err(|e| e.to_string())?;
+    sim::run(&world, &RunOptions::default())
+        .map(|r| r.summary)
+        .map_err(|e| e.to_string())
+}
+
+/// `field = [1e20, 0.0]` as TOML numbers once ran with no field at all and was certified.
+#[test]
+fn a_numeric_force_field_is_the_field_written() {
+    let numbers = rigid_with_field("field = [1e20, 0.0]");
+    let strings = rigid_with_field("field = [\"1e20\", \"0.0\"]");
+    assert_eq!(numbers, strings);
+    if let Ok(s) = &numbers {
+        assert!(
+            vcz::check_certified(s).is_err(),
+            "a 1e20 N field is certified"
+        );
+    }
+}

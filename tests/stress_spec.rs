@@ -225,3 +225,47 @@ fn draws_depend_on_seed_and_index_only_and_pins_hold() {
         );
     }
 }
+
+/// Small stress values once vanished: the sampler rebuilt `g` and `w` as text `(1e-5)*(...)`,
+/// which exmex could not read, and silently kept the unscaled expression. Episodes were
+/// recorded at 1e-5 but ran at 1.
+#[test]
+fn small_scales_reach_the_ode_exactly() {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper.toml"))
+            .unwrap();
+    let text = format!(
+        "{text}\n[stress]\nactuator_gain = 0.00001\nactuator_misalignment = 1e-7\ndisturbance_scale = 1e-5\n"
+    );
+    let w = parse(text).unwrap();
+    let params = w.stress.as_ref().unwrap().parameters(&w);
+    let values = vec![1e-7, 1e-5, 1e-5, 1e-5];
+    let (v, _) = big_stack({
+        let (w, params) = (w.clone(), params.clone());
+        move || sample::apply(&w, &params, &values)
+    });
+    let (PlantSpec::Ode(a), PlantSpec::Ode(b)) = (&w.plant, &v.plant) else {
+        panic!()
+    };
+    let (c, s) = (1e-7f64.cos(), 1e-7f64.sin());
+    let at = |e: &vcz::world::expr::Expr| e.eval(0.1, 0.2, 0.3);
+    for row in 0..2 {
+        for col in 0..2 {
+            let (r0, r1) = if row == 0 { (c, -s) } else { (s, c) };
+            let want = r0 * 1e-5 * at(&a.g[0][col]) + r1 * 1e-5 * at(&a.g[1][col]);
+            assert_eq!(
+                at(&b.g[row][col]).to_bits(),
+                want.to_bits(),
+                "g[{row}][{col}]"
+            );
+        }
+    }
+    let (wa, wb) = (a.w.as_ref().unwrap(), b.w.as_ref().unwrap());
+    for i in 0..2 {
+        assert_eq!(
+            at(&wb[i]).to_bits(),
+            (1e-5 * at(&wa[i])).to_bits(),
+            "w[{i}]"
+        );
+    }
+}

@@ -124,7 +124,11 @@ const CASES: &[Case] = &[
         file: "expression_syntax.toml",
         needle: "\"0.5*sin(x1*x2\"",
         skip: 0,
-        says: &["0.5*sin(x1*x2", "does not parse"],
+        says: &[
+            "0.5*sin(x1*x2",
+            "does not parse",
+            "the `(` at column 8 is never closed",
+        ],
     },
     Case {
         file: "expression_unknown_x3.toml",

@@ -57,10 +57,6 @@ fn delay_quantile(p: &Parameter, u: f64) -> f64 {
     (lo + (u * (hi - lo + 1.0)).floor()).min(hi)
 }
 
-fn scaled(e: &Expr, s: f64) -> Expr {
-    Expr::parse(&format!("({s:?})*({})", e.text())).unwrap_or_else(|_| e.clone())
-}
-
 /// The world and imperfections of one episode: `world` with `values` applied.
 pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imperfections) {
     let mut w = world.clone();
@@ -125,29 +121,24 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
                     sine.amplitude = [f(sine.amplitude[0].0 * s), f(sine.amplitude[1].0 * s)];
                 }
                 if let Some(field) = &mut d.field {
-                    *field = [scaled(&field[0], s), scaled(&field[1], s)];
+                    *field = [field[0].scaled(s), field[1].scaled(s)];
                 }
             }
             r.start = [f(r.start[0].0 + jitter[0]), f(r.start[1].0 + jitter[1])];
         }
         PlantSpec::Ode(o) => {
             if actuator {
-                // Entry by entry, as expressions: g'_rc = (R_r0 g_0c + R_r1 g_1c) s_c.
+                // Entry by entry, exactly: g'_rc = (R_r0 g_0c + R_r1 g_1c) s_c.
                 let g = o.g.clone();
                 for (row, out) in o.g.iter_mut().enumerate() {
                     for (col, e) in out.iter_mut().enumerate() {
                         let (a, b) = (rot[(row, 0)] * gain[col], rot[(row, 1)] * gain[col]);
-                        let text = format!(
-                            "({a:?})*({})+({b:?})*({})",
-                            g[0][col].text(),
-                            g[1][col].text()
-                        );
-                        *e = Expr::parse(&text).unwrap_or_else(|_| e.clone());
+                        *e = Expr::combination(&[(a, &g[0][col]), (b, &g[1][col])]);
                     }
                 }
             }
             if let (Some(s), Some(wd)) = (dscale, &mut o.w) {
-                *wd = [scaled(&wd[0], s), scaled(&wd[1], s)];
+                *wd = [wd[0].scaled(s), wd[1].scaled(s)];
             }
             o.x0 = [f(o.x0[0].0 + jitter[0]), f(o.x0[1].0 + jitter[1])];
         }

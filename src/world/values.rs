@@ -20,8 +20,40 @@ pub struct Positive(pub f64);
 #[serde(transparent)]
 pub struct NonNegative(pub f64);
 
+/// `v` as an `f64` if it is exactly one: an integer past 2^53 would be silently rounded.
+pub fn exact_integer(v: i64) -> Result<f64, String> {
+    let f = v as f64;
+    if f as i128 == v as i128 {
+        Ok(f)
+    } else {
+        Err(format!(
+            "the integer {v} has no exact f64 (the nearest is {f:e}); write it as a float"
+        ))
+    }
+}
+
+/// Reads a TOML float as is and a TOML integer only when it converts exactly.
+struct ExactF64;
+
+impl serde::de::Visitor<'_> for ExactF64 {
+    type Value = f64;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a number")
+    }
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<f64, E> {
+        Ok(v)
+    }
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<f64, E> {
+        exact_integer(v).map_err(E::custom)
+    }
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<f64, E> {
+        let v = i64::try_from(v).map_err(|_| E::custom(format!("the integer {v} is too large")))?;
+        self.visit_i64(v)
+    }
+}
+
 fn finite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    let v = f64::deserialize(d)?;
+    let v = d.deserialize_f64(ExactF64)?;
     if v.is_finite() {
         Ok(v)
     } else {
