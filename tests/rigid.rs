@@ -82,6 +82,25 @@ fn zero_mass_is_rejected() {
     assert!(msg.contains("above zero"), "{msg}");
 }
 
+/// A mass of 1e-200 kg was simulated as immovable, exactly like 1e300 kg; masses outside
+/// [1e-6, 1e6] kg are refused at their line and column, with the range.
+#[test]
+fn masses_outside_their_range_are_refused_where_written() {
+    for bad in ["mass = 1e-200", "mass = 1e300", "mass = 9007199254740993"] {
+        let text = paper_rigid_text().replace("mass = 1.5", bad);
+        let (line, msg) = parse_err(&text);
+        assert_eq!(line, line_of(&text, bad), "{bad}");
+        assert!(
+            msg.contains("within [1e-6, 1e6] kg") || msg.contains("no exact f64"),
+            "{bad}: {msg}"
+        );
+    }
+    for ok in ["mass = 1e-6", "mass = 1e6", "mass = 3"] {
+        let text = paper_rigid_text().replace("mass = 1.5", ok);
+        World::parse(&text, Path::new("ok.toml")).unwrap_or_else(|e| panic!("{ok}: {e}"));
+    }
+}
+
 #[test]
 fn non_convex_body_polygon_is_rejected() {
     let bad = r#"shape = { type = "polygon", vertices = [[0.0, 0.0], [0.4, 0.0], [0.2, 0.1], [0.4, 0.4], [0.0, 0.4]] }"#;

@@ -12,7 +12,7 @@ use crate::world::expr::Expr;
 use crate::world::motion::MotionLaw;
 use crate::world::rigid::{GainMatrix, symmetric_part_min_eig};
 use crate::world::stress::{Knob, Parameter, StressSpec};
-use crate::world::values::{Finite, NonNegative, Positive};
+use crate::world::values::Num;
 use crate::world::{PlantSpec, World, assumptions};
 use nalgebra::{Matrix2, Rotation2};
 use rand::{Rng, RngCore, SeedableRng};
@@ -74,19 +74,19 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
             PlantSpec::Ode(_) => None,
         };
         match (p.knob, rigid) {
-            (Knob::Mass, Some(r)) => r.mass = Positive(v),
-            (Knob::Friction, Some(r)) => r.friction = NonNegative(v),
-            (Knob::Damping, Some(r)) => r.linear_damping = NonNegative(v),
-            (Knob::GroundCoulomb, Some(r)) => r.ground_friction.coulomb = NonNegative(v),
-            (Knob::GroundViscous, Some(r)) => r.ground_friction.viscous = NonNegative(v),
+            (Knob::Mass, Some(r)) => r.mass = Num(v),
+            (Knob::Friction, Some(r)) => r.friction = Num(v),
+            (Knob::Damping, Some(r)) => r.linear_damping = Num(v),
+            (Knob::GroundCoulomb, Some(r)) => r.ground_friction.coulomb = Num(v),
+            (Knob::GroundViscous, Some(r)) => r.ground_friction.viscous = Num(v),
             (Knob::SineOmega, Some(r)) => {
                 if let Some(s) = &mut r.disturbance.sine {
-                    s.omega = NonNegative(v);
+                    s.omega = Num(v);
                 }
             }
             (Knob::GustStrength, Some(r)) => {
                 if let Some(g) = &mut r.disturbance.gusts {
-                    g.strength = NonNegative(v);
+                    g.strength = Num(v);
                 }
             }
             (Knob::Misalignment, _) => (theta, actuator) = (v, true),
@@ -98,7 +98,7 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
             (Knob::PositionNoise, _) => imp.position_noise = v,
             (Knob::VelocityNoise, _) => imp.velocity_noise = v,
             (Knob::ControlDelay, _) => imp.control_delay = v.max(0.0) as usize,
-            (Knob::Dt, _) => w.dt = Some(Positive(v)),
+            (Knob::Dt, _) => w.dt = Some(Num(v)),
             // Rigid-only knobs on an ODE world are refused by validation.
             _ => {}
         }
@@ -106,25 +106,26 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
     // The input matrix becomes R(theta) B diag(sx, sy).
     let rot = Rotation2::new(theta).into_inner();
     let scale = Matrix2::from_diagonal(&gain.into());
-    let f = |x: f64| Finite(x);
     match &mut w.plant {
         PlantSpec::Rigid(r) => {
             if actuator {
                 let b = rot * r.actuator.gain.matrix() * scale;
-                r.actuator.gain =
-                    GainMatrix([[f(b[(0, 0)]), f(b[(0, 1)])], [f(b[(1, 0)]), f(b[(1, 1)])]]);
+                r.actuator.gain = GainMatrix([
+                    [Num(b[(0, 0)]), Num(b[(0, 1)])],
+                    [Num(b[(1, 0)]), Num(b[(1, 1)])],
+                ]);
             }
             if let Some(s) = dscale {
                 let d = &mut r.disturbance;
-                d.constant = [f(d.constant[0].0 * s), f(d.constant[1].0 * s)];
+                d.constant = [Num(d.constant[0].0 * s), Num(d.constant[1].0 * s)];
                 if let Some(sine) = &mut d.sine {
-                    sine.amplitude = [f(sine.amplitude[0].0 * s), f(sine.amplitude[1].0 * s)];
+                    sine.amplitude = [Num(sine.amplitude[0].0 * s), Num(sine.amplitude[1].0 * s)];
                 }
                 if let Some(field) = &mut d.field {
                     *field = [field[0].scaled(s), field[1].scaled(s)];
                 }
             }
-            r.start = [f(r.start[0].0 + jitter[0]), f(r.start[1].0 + jitter[1])];
+            r.start = [Num(r.start[0].0 + jitter[0]), Num(r.start[1].0 + jitter[1])];
         }
         PlantSpec::Ode(o) => {
             if actuator {
@@ -140,7 +141,7 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
             if let (Some(s), Some(wd)) = (dscale, &mut o.w) {
                 *wd = [wd[0].scaled(s), wd[1].scaled(s)];
             }
-            o.x0 = [f(o.x0[0].0 + jitter[0]), f(o.x0[1].0 + jitter[1])];
+            o.x0 = [Num(o.x0[0].0 + jitter[0]), Num(o.x0[1].0 + jitter[1])];
         }
     }
     for (o, (&s, &tau)) in w.obstacles.iter_mut().zip(speed.iter().zip(&phase)) {
@@ -155,8 +156,8 @@ fn retime(motion: &mut MotionLaw, s: f64, tau: f64) {
         MotionLaw::Static { .. } => {}
         MotionLaw::Linear { start, velocity } => {
             for i in 0..2 {
-                velocity[i] = Finite(velocity[i].0 * s);
-                start[i] = Finite(start[i].0 + velocity[i].0 * tau);
+                velocity[i] = Num(velocity[i].0 * s);
+                start[i] = Num(start[i].0 + velocity[i].0 * tau);
             }
         }
         MotionLaw::Circular {
@@ -169,7 +170,7 @@ fn retime(motion: &mut MotionLaw, s: f64, tau: f64) {
         }
         MotionLaw::Waypoints { points } => {
             for p in points {
-                p.t = Finite(p.t.0 / s - tau);
+                p.t = Num(p.t.0 / s - tau);
             }
         }
     }

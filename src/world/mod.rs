@@ -8,6 +8,7 @@
 pub mod assumptions;
 pub mod expr;
 pub mod motion;
+pub mod range;
 pub mod rigid;
 pub mod shape;
 pub mod stress;
@@ -21,7 +22,7 @@ use rigid::RigidSpec;
 use serde::{Deserialize, Serialize};
 use shape::ShapeSpec;
 use std::path::{Path, PathBuf};
-use values::{Finite, Positive, Vec2, v2};
+use values::{Angle, Coefficient, Length, Num, Speed, TurnRate, Vec2, v2};
 
 /// Errors of the world layer: reading, parsing and validating a world file.
 #[derive(Debug, thiserror::Error)]
@@ -55,10 +56,10 @@ pub struct World {
     #[serde(default)]
     pub description: String,
     /// The prescribed time `t_f`.
-    pub horizon: Positive,
+    pub horizon: Num<{ range::DURATION }>,
     /// The step `dt`: the ODE integration step, or the physics step (default 1/240 s).
     #[serde(default)]
-    pub dt: Option<Positive>,
+    pub dt: Option<Num<{ range::STEP }>>,
     /// Base seed of everything random in the world (gusts, campaign draws).
     #[serde(default)]
     pub seed: u64,
@@ -123,10 +124,10 @@ pub struct Obstacle {
     pub motion: MotionLaw,
     /// Orientation at `t = 0`, radians.
     #[serde(default)]
-    pub angle: Finite,
+    pub angle: Angle,
     /// Constant turn rate, rad/s.
     #[serde(default)]
-    pub spin: Finite,
+    pub spin: TurnRate,
 }
 
 /// Pose and twist of a rigid thing at one instant.
@@ -208,7 +209,7 @@ pub struct Target {
     /// `b_R`.
     pub center: Vec2,
     /// `r_R`.
-    pub radius: Positive,
+    pub radius: Length,
     /// What must be inside at `t_f`.
     #[serde(default)]
     pub reach: ReachMode,
@@ -219,9 +220,9 @@ pub struct Target {
 #[serde(deny_unknown_fields)]
 pub struct NominalSpec {
     /// Proportional gain, 1/s.
-    pub gain: Positive,
+    pub gain: Num<{ range::RATE }>,
     /// Saturation speed.
-    pub max_speed: Positive,
+    pub max_speed: Speed,
 }
 
 /// The second-order cascade's parameters (DESIGN §2.3).
@@ -229,15 +230,15 @@ pub struct NominalSpec {
 #[serde(deny_unknown_fields)]
 pub struct CascadeSpec {
     /// Outer gain `k1` (m/s): the velocity reference's scale.
-    pub k1: Positive,
+    pub k1: Speed,
     /// Inner gain `k2` (N): the force's scale.
-    pub k2: Positive,
+    pub k2: Num<{ range::FORCE_SCALE }>,
     /// Velocity funnel start `rho0`; must exceed `|v(0) - v_d(0)|`.
-    pub rho0: Positive,
+    pub rho0: Speed,
     /// Velocity funnel floor `rho_inf`.
-    pub rho_inf: Positive,
+    pub rho_inf: Speed,
     /// Funnel decay rate `l`, 1/s.
-    pub decay: values::NonNegative,
+    pub decay: values::Decay,
     /// Angular-rate barrier for a free-rotating body.
     #[serde(default)]
     pub angular: Option<AngularSpec>,
@@ -248,9 +249,9 @@ pub struct CascadeSpec {
 #[serde(deny_unknown_fields)]
 pub struct AngularSpec {
     /// Torque scale, N m.
-    pub gain: Positive,
+    pub gain: Num<{ range::TORQUE }>,
     /// Bound on `|w|`, rad/s.
-    pub rate_limit: Positive,
+    pub rate_limit: Num<{ range::RATE_LIMIT }>,
 }
 
 /// The controller: the CBF-QP on the zone center and the confinement law.
@@ -258,38 +259,38 @@ pub struct AngularSpec {
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     /// `r_c`, the zone radius.
-    pub zone_radius: Positive,
+    pub zone_radius: Length,
     /// First-order confinement gain `k` (eq. 10); its sign is the known sign of `g + g^T`.
     #[serde(default)]
-    pub gain: Option<Finite>,
+    pub gain: Option<Coefficient>,
     /// Second-order cascade, for force-driven plants.
     #[serde(default)]
     pub cascade: Option<CascadeSpec>,
     /// `alpha` of the avoid constraints (`gamma(h) = alpha h`). Default 2.
     #[serde(default)]
-    pub alpha_avoid: Option<Positive>,
+    pub alpha_avoid: Option<Num<{ range::RATE }>>,
     /// `alpha` of the reach constraint. Default `3 |r_r'| / r_rf`, half again the floor.
     #[serde(default)]
-    pub alpha_reach: Option<Positive>,
+    pub alpha_reach: Option<Num<{ range::RATE }>>,
     /// `r_r0`. Default `|c(0) - b_R| + r_c`.
     #[serde(default)]
-    pub reach_radius_start: Option<Positive>,
+    pub reach_radius_start: Option<Length>,
     /// `r_rf`. Default `0.9 (r_R - r_c - R_a)` (R_a only when the whole shape must reach).
     #[serde(default)]
-    pub reach_radius_end: Option<Positive>,
+    pub reach_radius_end: Option<Length>,
     /// `H`, row-major; default identity.
     #[serde(default)]
-    pub cost: Option<[[Finite; 2]; 2]>,
+    pub cost: Option<[[Coefficient; 2]; 2]>,
     /// Nominal velocity for `F`; none means `F = 0` (pure min-norm).
     #[serde(default)]
     pub nominal: Option<NominalSpec>,
     /// `p` in `1/2 p s^2`, the reach slack's cost. Default 1e6: large enough that the optimum
     /// takes slack only where the reach condition cannot be met, not as a trade against `F`.
     #[serde(default)]
-    pub slack_penalty: Option<Positive>,
+    pub slack_penalty: Option<Num<{ range::PENALTY }>>,
     /// Box `|u_c|_inf <= limit` on the zone's speed. Default none.
     #[serde(default)]
-    pub zone_speed_limit: Option<Positive>,
+    pub zone_speed_limit: Option<Speed>,
 }
 
 /// Every derived number the controller needs, fixed once per world (DESIGN §2.1 defaults).

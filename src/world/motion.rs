@@ -2,7 +2,8 @@
 //! velocity). Each law is closed-form so that the controller's `b'` and the engine's kinematic
 //! path come from the same formula.
 
-use super::values::{Finite, NonNegative, Vec2, v2};
+use super::range;
+use super::values::{Angle, Num, TurnRate, Vec2, v2};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -11,7 +12,7 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
     /// Time at which the obstacle is at `position`.
-    pub t: Finite,
+    pub t: Num<{ range::TIME }>,
     /// Where it is then.
     pub position: Vec2,
 }
@@ -23,13 +24,16 @@ pub enum MotionLaw {
     /// Fixed at `position`.
     Static { position: Vec2 },
     /// `b(t) = start + velocity t`.
-    Linear { start: Vec2, velocity: Vec2 },
+    Linear {
+        start: Vec2,
+        velocity: Vec2<{ range::VELOCITY }>,
+    },
     /// `b(t) = center + radius (cos(w t + phase), sin(w t + phase))`.
     Circular {
         center: Vec2,
-        radius: NonNegative,
-        angular_speed: Finite,
-        phase: Finite,
+        radius: Num<{ range::DISTANCE }>,
+        angular_speed: TurnRate,
+        phase: Angle,
     },
     /// Piecewise linear through timed points; held at the first before it and the last after.
     Waypoints { points: Vec<Waypoint> },
@@ -47,16 +51,16 @@ mod fields {
     #[serde(deny_unknown_fields)]
     pub struct Linear {
         pub start: Vec2,
-        pub velocity: Vec2,
+        pub velocity: Vec2<{ range::VELOCITY }>,
     }
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     pub struct Circular {
         pub center: Vec2,
-        pub radius: NonNegative,
-        pub angular_speed: Finite,
+        pub radius: Num<{ range::DISTANCE }>,
+        pub angular_speed: TurnRate,
         #[serde(default)]
-        pub phase: Finite,
+        pub phase: Angle,
     }
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
@@ -172,8 +176,8 @@ fn waypoint_state(points: &[Waypoint], t: f64) -> (Vector2<f64>, Vector2<f64>) {
 mod tests {
     use super::*;
 
-    fn p(x: f64, y: f64) -> Vec2 {
-        [Finite(x), Finite(y)]
+    fn p<const Q: usize>(x: f64, y: f64) -> Vec2<Q> {
+        [Num(x), Num(y)]
     }
 
     /// Every law's velocity is the derivative of its position (central differences).
@@ -189,22 +193,22 @@ mod tests {
             },
             MotionLaw::Circular {
                 center: p(1.0, -1.0),
-                radius: NonNegative(2.0),
-                angular_speed: Finite(0.7),
-                phase: Finite(0.3),
+                radius: Num(2.0),
+                angular_speed: Num(0.7),
+                phase: Num(0.3),
             },
             MotionLaw::Waypoints {
                 points: vec![
                     Waypoint {
-                        t: Finite(0.0),
+                        t: Num(0.0),
                         position: p(0.0, 0.0),
                     },
                     Waypoint {
-                        t: Finite(2.0),
+                        t: Num(2.0),
                         position: p(2.0, 1.0),
                     },
                     Waypoint {
-                        t: Finite(5.0),
+                        t: Num(5.0),
                         position: p(-1.0, 4.0),
                     },
                 ],
@@ -225,11 +229,11 @@ mod tests {
         let law = MotionLaw::Waypoints {
             points: vec![
                 Waypoint {
-                    t: Finite(1.0),
+                    t: Num(1.0),
                     position: p(0.0, 0.0),
                 },
                 Waypoint {
-                    t: Finite(1.0),
+                    t: Num(1.0),
                     position: p(1.0, 0.0),
                 },
             ],

@@ -3,8 +3,9 @@
 //! Everything here is unknown to the controller; only the plant and the judge read it.
 
 use super::expr::Expr;
+use super::range;
 use super::shape::ShapeSpec;
-use super::values::{Finite, NonNegative, Positive, Vec2};
+use super::values::{Angle, Coefficient, Decay, Num, Vec2};
 use nalgebra::Matrix2;
 use serde::{Deserialize, Serialize};
 
@@ -27,29 +28,29 @@ pub struct RigidSpec {
     pub start: Vec2,
     /// Initial orientation in radians.
     #[serde(default)]
-    pub angle: Finite,
+    pub angle: Angle,
     /// Initial velocity.
     #[serde(default)]
-    pub velocity: Vec2,
+    pub velocity: Vec2<{ range::VELOCITY }>,
     /// The body's true shape; a polygon is re-centred on its centroid.
     pub shape: ShapeSpec,
     /// The body's mass in kg (unknown to the controller).
-    pub mass: Positive,
+    pub mass: Num<{ range::MASS }>,
     /// Locked (default) or free rotation.
     #[serde(default)]
     pub rotation: Rotation,
     /// Rapier's linear damping, per second.
     #[serde(default)]
-    pub linear_damping: NonNegative,
+    pub linear_damping: Decay,
     /// Rapier's angular damping, per second.
     #[serde(default)]
-    pub angular_damping: NonNegative,
+    pub angular_damping: Decay,
     /// Material friction against debris and obstacles.
     #[serde(default = "half")]
-    pub friction: NonNegative,
+    pub friction: Friction,
     /// Material restitution.
     #[serde(default)]
-    pub restitution: NonNegative,
+    pub restitution: Num<{ range::RESTITUTION }>,
     /// The hidden actuator `B`.
     pub actuator: Actuator,
     /// Ground friction the plant applies each step.
@@ -63,8 +64,11 @@ pub struct RigidSpec {
     pub debris: Vec<Debris>,
 }
 
-fn half() -> NonNegative {
-    NonNegative(0.5)
+/// A friction coefficient.
+pub type Friction = Num<{ range::FRICTION }>;
+
+fn half() -> Friction {
+    Num(0.5)
 }
 
 /// The actuator: applied force `B F`, with `F` the commanded force, after an optional limit.
@@ -75,16 +79,16 @@ pub struct Actuator {
     pub gain: GainMatrix,
     /// Largest commanded force norm, in newtons.
     #[serde(default)]
-    pub force_limit: Option<Positive>,
+    pub force_limit: Option<Num<{ range::FORCE_SCALE }>>,
     /// Largest commanded torque magnitude, in newton-metres.
     #[serde(default)]
-    pub torque_limit: Option<Positive>,
+    pub torque_limit: Option<Num<{ range::TORQUE }>>,
 }
 
 /// A 2x2 input matrix whose symmetric part is positive definite, checked at parse time.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(transparent)]
-pub struct GainMatrix(pub [[Finite; 2]; 2]);
+pub struct GainMatrix(pub [[Coefficient; 2]; 2]);
 
 impl GainMatrix {
     /// As a nalgebra matrix.
@@ -104,7 +108,7 @@ pub fn symmetric_part_min_eig(m: &Matrix2<f64>) -> f64 {
 
 impl<'de> Deserialize<'de> for GainMatrix {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let g = GainMatrix(<[[Finite; 2]; 2]>::deserialize(d)?);
+        let g = GainMatrix(<[[Coefficient; 2]; 2]>::deserialize(d)?);
         let e = symmetric_part_min_eig(&g.matrix());
         if e > 0.0 {
             Ok(g)
@@ -123,10 +127,10 @@ impl<'de> Deserialize<'de> for GainMatrix {
 pub struct GroundFriction {
     /// Coulomb force magnitude in newtons (regularised below 1 mm/s so it stays continuous).
     #[serde(default)]
-    pub coulomb: NonNegative,
+    pub coulomb: Num<{ range::FORCE_SIZE }>,
     /// Viscous coefficient in N s/m.
     #[serde(default)]
-    pub viscous: NonNegative,
+    pub viscous: Num<{ range::VISCOUS }>,
 }
 
 /// External forces on the body, all unknown to the controller.
@@ -135,7 +139,7 @@ pub struct GroundFriction {
 pub struct Disturbance {
     /// A constant force in newtons.
     #[serde(default)]
-    pub constant: Vec2,
+    pub constant: Vec2<{ range::FORCE }>,
     /// `amplitude_i sin(omega t + phase_i)` per axis.
     #[serde(default)]
     pub sine: Option<Sine>,
@@ -152,12 +156,12 @@ pub struct Disturbance {
 #[serde(deny_unknown_fields)]
 pub struct Sine {
     /// Per-axis amplitude in newtons.
-    pub amplitude: Vec2,
+    pub amplitude: Vec2<{ range::FORCE }>,
     /// Angular frequency in rad/s.
-    pub omega: NonNegative,
+    pub omega: Decay,
     /// Per-axis phase in radians.
     #[serde(default)]
-    pub phase: Vec2,
+    pub phase: Vec2<{ range::ANGLE }>,
 }
 
 /// Gusts: arrivals at `rate` per second, each a constant force of random direction and of
@@ -166,11 +170,11 @@ pub struct Sine {
 #[serde(deny_unknown_fields)]
 pub struct Gusts {
     /// Largest gust force in newtons.
-    pub strength: NonNegative,
+    pub strength: Num<{ range::FORCE_SIZE }>,
     /// Mean arrivals per second.
-    pub rate: NonNegative,
+    pub rate: Decay,
     /// How long each gust blows, in seconds.
-    pub duration: Positive,
+    pub duration: Num<{ range::DURATION }>,
 }
 
 /// A loose dynamic body: not an obstacle, touching it is allowed.
@@ -183,17 +187,17 @@ pub struct Debris {
     pub position: Vec2,
     /// Its initial angle.
     #[serde(default)]
-    pub angle: Finite,
+    pub angle: Angle,
     /// Its mass.
-    pub mass: Positive,
+    pub mass: Num<{ range::MASS }>,
     /// Its material friction.
     #[serde(default = "half")]
-    pub friction: NonNegative,
+    pub friction: Friction,
     /// Linear damping (resting on the ground it should stop).
     #[serde(default = "one")]
-    pub linear_damping: NonNegative,
+    pub linear_damping: Decay,
 }
 
-fn one() -> NonNegative {
-    NonNegative(1.0)
+fn one() -> Decay {
+    Num(1.0)
 }

@@ -2,7 +2,7 @@
 //!
 //! These are the shapes the judge measures; the controller only ever sees their bounding balls.
 
-use super::values::{Finite, Positive, Vec2};
+use super::values::{Length, Num, Vec2};
 use nalgebra::Vector2;
 use parry2d_f64::math::Vector;
 use parry2d_f64::shape::{Ball, Capsule, ConvexPolygon, Cuboid, SharedShape};
@@ -13,14 +13,11 @@ use serde::{Deserialize, Serialize};
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ShapeSpec {
     /// A disc of the given radius.
-    Circle { radius: Positive },
+    Circle { radius: Length },
     /// An axis-aligned box (in its local frame) given by half-extents, as parry's `Cuboid`.
-    Box { half_extents: [Positive; 2] },
+    Box { half_extents: [Length; 2] },
     /// A segment from `(-half_length, 0)` to `(half_length, 0)` grown by `radius`.
-    Capsule {
-        half_length: Positive,
-        radius: Positive,
-    },
+    Capsule { half_length: Length, radius: Length },
     /// A convex polygon; vertices in either winding order, at least three.
     Polygon { vertices: Vertices },
 }
@@ -31,18 +28,18 @@ mod fields {
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     pub struct Circle {
-        pub radius: Positive,
+        pub radius: Length,
     }
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     pub struct Box {
-        pub half_extents: [Positive; 2],
+        pub half_extents: [Length; 2],
     }
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     pub struct Capsule {
-        pub half_length: Positive,
-        pub radius: Positive,
+        pub half_length: Length,
+        pub radius: Length,
     }
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
@@ -196,7 +193,7 @@ impl ShapeSpec {
                         vertices
                             .0
                             .iter()
-                            .map(|p| [Finite(p[0].0 - c.x), Finite(p[1].0 - c.y)])
+                            .map(|p| [Num(p[0].0 - c.x), Num(p[1].0 - c.y)])
                             .collect(),
                     ),
                 }
@@ -327,7 +324,7 @@ mod tests {
 
     fn poly(v: &[[f64; 2]]) -> ShapeSpec {
         ShapeSpec::Polygon {
-            vertices: Vertices(v.iter().map(|p| [Finite(p[0]), Finite(p[1])]).collect()),
+            vertices: Vertices(v.iter().map(|p| [Num(p[0]), Num(p[1])]).collect()),
         }
     }
 

@@ -23,6 +23,7 @@ mod dist;
 pub use dist::{Dist, NORMAL_CUT};
 
 use super::motion::MotionLaw;
+use super::range::{self, show};
 use super::{PlantSpec, World};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -135,8 +136,12 @@ pub struct Parameter {
 /// Which values a key may take at all: `(lowest, strict, highest, strict)`.
 type Domain = (f64, bool, f64, bool);
 const ANY: Domain = (f64::NEG_INFINITY, false, f64::INFINITY, false);
-const POS: Domain = (0.0, true, f64::INFINITY, false);
-const NONNEG: Domain = (0.0, false, f64::INFINITY, false);
+
+/// The domain of a quantity of [`range::TABLE`]: a drawn value is a value the file could hold.
+fn of(q: usize) -> Domain {
+    let r = range::TABLE[q];
+    (r.lo, false, r.hi, false)
+}
 
 fn in_domain(v: f64, (lo, lo_strict, hi, hi_strict): Domain) -> bool {
     let above = if lo_strict { v > lo } else { v >= lo };
@@ -152,30 +157,85 @@ impl StressSpec {
     /// `(key, distribution, domain, rigid only)` for every key, in the order of the file's schema.
     fn keys(&self, world: &World) -> Vec<(&'static str, Option<Dist>, Domain, bool)> {
         let half_pi = std::f64::consts::FRAC_PI_2;
-        let dt_max = (world.horizon.0, false);
+        let step = range::TABLE[range::STEP];
         vec![
-            ("mass", self.mass, POS, true),
-            ("friction", self.friction, NONNEG, true),
-            ("damping", self.damping, NONNEG, true),
-            ("ground_coulomb", self.ground_coulomb, NONNEG, true),
-            ("ground_viscous", self.ground_viscous, NONNEG, true),
+            ("mass", self.mass, of(range::MASS), true),
+            ("friction", self.friction, of(range::FRICTION), true),
+            ("damping", self.damping, of(range::DECAY), true),
+            (
+                "ground_coulomb",
+                self.ground_coulomb,
+                of(range::FORCE_SIZE),
+                true,
+            ),
+            (
+                "ground_viscous",
+                self.ground_viscous,
+                of(range::VISCOUS),
+                true,
+            ),
             (
                 "actuator_misalignment",
                 self.actuator_misalignment,
                 (-half_pi, true, half_pi, true),
                 false,
             ),
-            ("actuator_gain", self.actuator_gain, POS, false),
-            ("disturbance_scale", self.disturbance_scale, NONNEG, false),
-            ("sine_omega", self.sine_omega, NONNEG, true),
-            ("gust_strength", self.gust_strength, NONNEG, true),
-            ("obstacle_speed", self.obstacle_speed, POS, false),
-            ("obstacle_phase", self.obstacle_phase, ANY, false),
-            ("start_jitter", self.start_jitter, ANY, false),
-            ("position_noise", self.position_noise, NONNEG, false),
-            ("velocity_noise", self.velocity_noise, NONNEG, false),
-            ("control_delay", self.control_delay, NONNEG, false),
-            ("dt", self.dt, (0.0, true, dt_max.0, dt_max.1), false),
+            ("actuator_gain", self.actuator_gain, of(range::SCALE), false),
+            (
+                "disturbance_scale",
+                self.disturbance_scale,
+                of(range::SCALE0),
+                false,
+            ),
+            ("sine_omega", self.sine_omega, of(range::DECAY), true),
+            (
+                "gust_strength",
+                self.gust_strength,
+                of(range::FORCE_SIZE),
+                true,
+            ),
+            (
+                "obstacle_speed",
+                self.obstacle_speed,
+                of(range::SCALE),
+                false,
+            ),
+            (
+                "obstacle_phase",
+                self.obstacle_phase,
+                of(range::TIME),
+                false,
+            ),
+            (
+                "start_jitter",
+                self.start_jitter,
+                of(range::COORDINATE),
+                false,
+            ),
+            (
+                "position_noise",
+                self.position_noise,
+                of(range::SCALE0),
+                false,
+            ),
+            (
+                "velocity_noise",
+                self.velocity_noise,
+                of(range::SCALE0),
+                false,
+            ),
+            (
+                "control_delay",
+                self.control_delay,
+                of(range::SCALE0),
+                false,
+            ),
+            (
+                "dt",
+                self.dt,
+                (step.lo, false, step.hi.min(world.horizon.0), false),
+                false,
+            ),
         ]
     }
 
@@ -293,6 +353,7 @@ impl StressSpec {
             let (lo, hi) = dist.support();
             if !in_domain(lo, domain) || !in_domain(hi, domain) {
                 let (a, sa, b, sb) = domain;
+                let (lo, hi, a, b) = (show(lo), show(hi), show(a), show(b));
                 return err(format!(
                     "the range reaches [{lo}, {hi}], outside the allowed {}{a}, {b}{}",
                     if sa { "(" } else { "[" },

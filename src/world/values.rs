@@ -1,24 +1,32 @@
 //! Validated scalars for world files.
 //!
-//! Each newtype checks its value while serde parses it, so a bad number is reported by
-//! `toml` with the file position of that very value (line and column), not later in words.
+//! Each number is a [`Num`] of one quantity of [`range::TABLE`], checked while serde parses
+//! it, so a bad number is reported by `toml` with the file position of that very value (line
+//! and column), with the allowed range in words. A TOML integer is taken only when it converts
+//! to an `f64` exactly; a float is taken as written.
 
+use super::range;
 use serde::{Deserialize, Deserializer, Serialize, de::Error as _};
 
-/// A finite number: NaN and infinities are rejected where they are written.
+/// A finite number of quantity `Q` (an index into [`range::TABLE`]) within its range.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
 #[serde(transparent)]
-pub struct Finite(pub f64);
+pub struct Num<const Q: usize>(pub f64);
 
-/// A finite number strictly above zero (radii, masses, steps).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-#[serde(transparent)]
-pub struct Positive(pub f64);
-
-/// A finite number at or above zero (damping, friction, amplitudes).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
-#[serde(transparent)]
-pub struct NonNegative(pub f64);
+/// Positions and vertices.
+pub type Coordinate = Num<{ range::COORDINATE }>;
+/// Radii, half-extents, zone and target radii.
+pub type Length = Num<{ range::LENGTH }>;
+/// Angles and phases.
+pub type Angle = Num<{ range::ANGLE }>;
+/// Obstacle turn rates.
+pub type TurnRate = Num<{ range::TURN_RATE }>;
+/// Rates per second at or above zero (damping, decay).
+pub type Decay = Num<{ range::DECAY }>;
+/// Speeds above zero.
+pub type Speed = Num<{ range::SPEED }>;
+/// Matrix entries and gains with a sign.
+pub type Coefficient = Num<{ range::COEFFICIENT }>;
 
 /// `v` as an `f64` if it is exactly one: an integer past 2^53 would be silently rounded.
 pub fn exact_integer(v: i64) -> Result<f64, String> {
@@ -63,42 +71,17 @@ fn finite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     }
 }
 
-impl<'de> Deserialize<'de> for Finite {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        finite(d).map(Finite)
-    }
-}
-
-impl<'de> Deserialize<'de> for Positive {
+impl<'de, const Q: usize> Deserialize<'de> for Num<Q> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let v = finite(d)?;
-        if v > 0.0 {
-            Ok(Positive(v))
-        } else {
-            Err(D::Error::custom(format!(
-                "expected a number above zero, found {v}"
-            )))
-        }
+        range::check(Q, v).map(Num).map_err(D::Error::custom)
     }
 }
 
-impl<'de> Deserialize<'de> for NonNegative {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = finite(d)?;
-        if v >= 0.0 {
-            Ok(NonNegative(v))
-        } else {
-            Err(D::Error::custom(format!(
-                "expected a number at or above zero, found {v}"
-            )))
-        }
-    }
-}
-
-/// A point or vector in the plane, each coordinate finite.
-pub type Vec2 = [Finite; 2];
+/// A pair in the plane of quantity `Q`: a point by default.
+pub type Vec2<const Q: usize = { range::COORDINATE }> = [Num<Q>; 2];
 
 /// Converts a parsed pair into nalgebra.
-pub fn v2(p: &Vec2) -> nalgebra::Vector2<f64> {
+pub fn v2<const Q: usize>(p: &Vec2<Q>) -> nalgebra::Vector2<f64> {
     nalgebra::Vector2::new(p[0].0, p[1].0)
 }
