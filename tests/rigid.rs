@@ -196,3 +196,37 @@ fn a_numeric_force_field_is_the_field_written() {
         );
     }
 }
+
+/// paper_rigid with a regular `n`-gon body of radius 0.2 and a short horizon.
+fn with_ngon(n: usize) -> String {
+    let v: Vec<String> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            format!("[{:?}, {:?}]", 0.2 * a.cos(), 0.2 * a.sin())
+        })
+        .collect();
+    let shape = format!(
+        "shape = {{ type = \"polygon\", vertices = [{}] }}",
+        v.join(", ")
+    );
+    paper_rigid_text()
+        .replace(r#"shape = { type = "circle", radius = 0.2 }"#, &shape)
+        .replace("horizon = 10.0", "horizon = 0.05")
+}
+
+/// A 10^5-vertex body passed `vcz check` and then `vcz run` said "not convex" (parry drops
+/// nearly collinear vertices). Now the parse builds parry's polygon, so what loads runs; and
+/// the vertex count has a limit, refused at the shape's line with the count and the limit.
+#[test]
+fn what_check_passes_run_accepts_and_vertices_are_limited() {
+    let text = with_ngon(100_000);
+    let (line, msg) = parse_err(&text);
+    assert_eq!(line, line_of(&text, "type = \"polygon\""));
+    assert!(
+        msg.contains("at most 1024") && msg.contains("100000"),
+        "{msg}"
+    );
+    // (The short horizon breaks the reach schedule's assumptions; only the shape matters here.)
+    let world = World::parse(&with_ngon(1024), Path::new("ok.toml")).expect("1024 vertices load");
+    sim::run(&world, &RunOptions::default()).expect("and run");
+}

@@ -56,21 +56,21 @@ crate::world::tagged::tagged_deserialize!(ShapeSpec, "type", "a shape", {
     "polygon" => |r| fields::Polygon::deserialize(r).map(|f| ShapeSpec::Polygon { vertices: f.vertices }),
 });
 
-/// Polygon vertices, checked for convexity as they are parsed so the error has a position.
+/// Most vertices a polygon may have: enough for any hand-written shape or a fine circle, few
+/// enough that the judge's per-step polygon queries stay cheap.
+pub const MAX_VERTICES: usize = 1024;
+
+/// Polygon vertices, checked as they are parsed (so the error has a position) by building the
+/// very parry polygon the engine and the judge will use: what parses is what runs.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(transparent)]
 pub struct Vertices(pub Vec<Vec2>);
 
 impl<'de> Deserialize<'de> for Vertices {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = Vec::<Vec2>::deserialize(d)?;
-        ccw_convex(
-            &v.iter()
-                .map(|p| Vector2::new(p[0].0, p[1].0))
-                .collect::<Vec<_>>(),
-        )
-        .map_err(serde::de::Error::custom)?;
-        Ok(Vertices(v))
+        let v = Vertices(Vec::<Vec2>::deserialize(d)?);
+        parry_polygon(&v.points()).map_err(serde::de::Error::custom)?;
+        Ok(v)
     }
 }
 
@@ -90,6 +90,10 @@ pub enum ShapeProblem {
     TooFewVertices(usize),
     /// The polygon turns both ways, repeats a vertex, or winds more than once.
     NotConvex,
+    /// More than [`MAX_VERTICES`] vertices.
+    TooManyVertices(usize),
+    /// Vertex `i` (0-based) turns so little that parry would drop it, changing the shape.
+    NearlyStraight(usize),
 }
 
 impl std::fmt::Display for ShapeProblem {
@@ -102,6 +106,17 @@ impl std::fmt::Display for ShapeProblem {
                 f,
                 "the polygon is not convex (its vertices must turn one way only, without repeats)"
             ),
+            ShapeProblem::TooManyVertices(n) => write!(
+                f,
+                "a polygon has at most {MAX_VERTICES} vertices, found {n}"
+            ),
+            ShapeProblem::NearlyStraight(i) => write!(
+                f,
+                "vertex {} (counting from 1) is nearly in line with its neighbours: the edges \
+                 there must turn by more than {:.1e} rad, or the vertex be left out",
+                i + 1,
+                straight_tolerance()
+            ),
         }
     }
 }
@@ -110,7 +125,7 @@ impl ShapeSpec {
     /// Checks the shape and returns its polygon vertices in counter-clockwise order, if any.
     pub fn validate(&self) -> Result<(), ShapeProblem> {
         if let ShapeSpec::Polygon { vertices } = self {
-            ccw_convex(&vertices.points())?;
+            parry_polygon(&vertices.points())?;
         }
         Ok(())
     }
@@ -131,13 +146,7 @@ impl ShapeSpec {
                 Vector::new(half_length.0, 0.0),
                 radius.0,
             )),
-            ShapeSpec::Polygon { vertices } => {
-                let pts = ccw_convex(&vertices.points())?;
-                let pts: Vec<Vector> = pts.iter().map(|p| Vector::new(p.x, p.y)).collect();
-                SharedShape::new(
-                    ConvexPolygon::from_convex_polyline(pts).ok_or(ShapeProblem::NotConvex)?,
-                )
-            }
+            ShapeSpec::Polygon { vertices } => SharedShape::new(parry_polygon(&vertices.points())?),
         })
     }
 
@@ -236,6 +245,38 @@ fn polygon_centroid(p: &[Vector2<f64>]) -> Vector2<f64> {
         c += (p0 + p1) * p0.perp(&p1);
     }
     c / (6.0 * a)
+}
+
+/// The smallest turn parry keeps: `from_convex_polyline` drops a vertex whose edge normals
+/// have a dot product above `1 - sqrt(eps)`, an angle of about 1.7e-4 rad.
+fn straight_tolerance() -> f64 {
+    (1.0 - f64::EPSILON.sqrt()).acos()
+}
+
+/// The one polygon check: at most [`MAX_VERTICES`], strictly convex, and kept whole by parry
+/// (it drops nearly collinear vertices, which once let a polygon pass `vcz check` and then
+/// fail or change in `vcz run`).
+fn parry_polygon(p: &[Vector2<f64>]) -> Result<ConvexPolygon, ShapeProblem> {
+    if p.len() > MAX_VERTICES {
+        return Err(ShapeProblem::TooManyVertices(p.len()));
+    }
+    let ccw = ccw_convex(p)?;
+    let flipped = ccw.first() != p.first();
+    let pts: Vec<Vector> = ccw.iter().map(|q| Vector::new(q.x, q.y)).collect();
+    let poly = ConvexPolygon::from_convex_polyline(pts).ok_or(ShapeProblem::NotConvex)?;
+    if poly.points().len() == ccw.len() {
+        return Ok(poly);
+    }
+    // Name the first vertex parry dropped, in the file's order.
+    let kept = poly.points();
+    let dropped = (0..ccw.len())
+        .find(|&i| !kept.iter().any(|k| k.x == ccw[i].x && k.y == ccw[i].y))
+        .unwrap_or(0);
+    Err(ShapeProblem::NearlyStraight(if flipped {
+        ccw.len() - 1 - dropped
+    } else {
+        dropped
+    }))
 }
 
 /// Returns the vertices counter-clockwise if they form a strictly convex, simple polygon.
@@ -339,6 +380,50 @@ mod tests {
         assert_eq!(
             poly(&[[0., 0.], [1., 0.]]).validate(),
             Err(ShapeProblem::TooFewVertices(2))
+        );
+    }
+
+    fn regular(n: usize, r: f64) -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect()
+    }
+
+    /// What validates is what parry builds, vertex for vertex, up to the limit.
+    #[test]
+    fn a_valid_polygon_is_the_parry_polygon() {
+        for n in [3, 100, MAX_VERTICES] {
+            let p = poly(&regular(n, 0.2));
+            assert!(p.validate().is_ok(), "{n}");
+            let shape = p.to_parry().expect("builds");
+            let parry = shape.as_convex_polygon().expect("polygon");
+            assert_eq!(parry.points().len(), n);
+        }
+        for n in [MAX_VERTICES + 1, 100_000] {
+            assert_eq!(
+                poly(&regular(n, 0.2)).validate(),
+                Err(ShapeProblem::TooManyVertices(n))
+            );
+        }
+    }
+
+    /// A vertex parry would drop (nearly in line with its neighbours) once passed the check
+    /// and was then silently left out of the simulated shape, or failed the run.
+    #[test]
+    fn a_vertex_parry_would_drop_is_refused_and_named() {
+        let bulge = [[0., 0.], [1., 0.], [1.0 + 1e-9, 0.5], [1., 1.], [0., 1.]];
+        let cw: Vec<[f64; 2]> = bulge.iter().rev().copied().collect();
+        // Either winding names the same vertex, in the file's own order.
+        let [a, b] = [poly(&bulge).validate(), poly(&cw).validate()];
+        assert_eq!(a, Err(ShapeProblem::NearlyStraight(2)));
+        assert_eq!(b, Err(ShapeProblem::NearlyStraight(2)));
+        let msg = a.unwrap_err().to_string();
+        assert!(
+            msg.contains("nearly in line") && msg.contains("1.7e-4"),
+            "{msg}"
         );
     }
 
