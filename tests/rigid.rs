@@ -82,6 +82,25 @@ fn zero_mass_is_rejected() {
     assert!(msg.contains("above zero"), "{msg}");
 }
 
+/// A mass of 1e-200 kg was simulated as immovable, exactly like 1e300 kg; masses outside
+/// [1e-6, 1e6] kg are refused at their line and column, with the range.
+#[test]
+fn masses_outside_their_range_are_refused_where_written() {
+    for bad in ["mass = 1e-200", "mass = 1e300", "mass = 9007199254740993"] {
+        let text = paper_rigid_text().replace("mass = 1.5", bad);
+        let (line, msg) = parse_err(&text);
+        assert_eq!(line, line_of(&text, bad), "{bad}");
+        assert!(
+            msg.contains("within [1e-6, 1e6] kg") || msg.contains("no exact f64"),
+            "{bad}: {msg}"
+        );
+    }
+    for ok in ["mass = 1e-6", "mass = 1e6", "mass = 3"] {
+        let text = paper_rigid_text().replace("mass = 1.5", ok);
+        World::parse(&text, Path::new("ok.toml")).unwrap_or_else(|e| panic!("{ok}: {e}"));
+    }
+}
+
 #[test]
 fn non_convex_body_polygon_is_rejected() {
     let bad = r#"shape = { type = "polygon", vertices = [[0.0, 0.0], [0.4, 0.0], [0.2, 0.1], [0.4, 0.4], [0.0, 0.4]] }"#;
@@ -150,4 +169,64 @@ fn saturation_is_counted_and_reported() {
         "{:?}",
         s.notes
     );
+}
+
+/// paper_rigid with its force field replaced, run to its summary (or its error, in words).
+fn rigid_with_field(field: &str) -> Result<vcz::Summary, String> {
+    let text = paper_rigid_text();
+    let line = "field = [\"5*sin(x1*x2)\", \"5*cos(x1*x2)\"]";
+    assert!(text.contains(line), "paper_rigid.toml's field line moved");
+    let world = World::parse(&text.replace(line, field), Path::new("paper_rigid.toml"))
+        .map_err(|e| e.to_string())?;
+    sim::run(&world, &RunOptions::default())
+        .map(|r| r.summary)
+        .map_err(|e| e.to_string())
+}
+
+/// `field = [1e20, 0.0]` as TOML numbers once ran with no field at all and was certified.
+#[test]
+fn a_numeric_force_field_is_the_field_written() {
+    let numbers = rigid_with_field("field = [1e20, 0.0]");
+    let strings = rigid_with_field("field = [\"1e20\", \"0.0\"]");
+    assert_eq!(numbers, strings);
+    if let Ok(s) = &numbers {
+        assert!(
+            vcz::check_certified(s).is_err(),
+            "a 1e20 N field is certified"
+        );
+    }
+}
+
+/// paper_rigid with a regular `n`-gon body of radius 0.2 and a short horizon.
+fn with_ngon(n: usize) -> String {
+    let v: Vec<String> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            format!("[{:?}, {:?}]", 0.2 * a.cos(), 0.2 * a.sin())
+        })
+        .collect();
+    let shape = format!(
+        "shape = {{ type = \"polygon\", vertices = [{}] }}",
+        v.join(", ")
+    );
+    paper_rigid_text()
+        .replace(r#"shape = { type = "circle", radius = 0.2 }"#, &shape)
+        .replace("horizon = 10.0", "horizon = 0.05")
+}
+
+/// A 10^5-vertex body passed `vcz check` and then `vcz run` said "not convex" (parry drops
+/// nearly collinear vertices). Now the parse builds parry's polygon, so what loads runs; and
+/// the vertex count has a limit, refused at the shape's line with the count and the limit.
+#[test]
+fn what_check_passes_run_accepts_and_vertices_are_limited() {
+    let text = with_ngon(100_000);
+    let (line, msg) = parse_err(&text);
+    assert_eq!(line, line_of(&text, "type = \"polygon\""));
+    assert!(
+        msg.contains("at most 1024") && msg.contains("100000"),
+        "{msg}"
+    );
+    // (The short horizon breaks the reach schedule's assumptions; only the shape matters here.)
+    let world = World::parse(&with_ngon(1024), Path::new("ok.toml")).expect("1024 vertices load");
+    sim::run(&world, &RunOptions::default()).expect("and run");
 }
