@@ -3,7 +3,7 @@
 
 use nalgebra::{Rotation2, Vector2};
 use std::path::{Path, PathBuf};
-use vcz::certify::Witness;
+use vcz::certify::{ContactKind, Witness};
 use vcz::plant::{Applied, Plant, PlantError};
 use vcz::sim::{self, ControllerKind, RunOptions};
 use vcz::world::shape::ShapeSpec;
@@ -118,13 +118,15 @@ fn first_real_contact(world: &World, csv: &str, tolerance: f64) -> Option<(f64, 
         .map(|(t, j, _)| (t, j))
 }
 
-/// Both baselines really hit the obstacle in this world; the judge must say so, name it, and
-/// date it within one step of the contact found from the trace by plain geometry.
+/// Goal seeking really hits the obstacle in this world; the judge must say so, name it, and
+/// date it within one step of the contact found from the trace by plain geometry. (The
+/// CBF-on-a-model baseline is stopped by the engine short of the surface: see
+/// `speculative_contact_is_engine_only`.)
 #[test]
 fn baselines_that_collide_are_caught() {
     let world = load("tests/fixtures/judge/heavy_straight.toml");
     let dt = world.dt();
-    for kind in [ControllerKind::Nominal, ControllerKind::CbfModel] {
+    for kind in [ControllerKind::Nominal] {
         let r = traced(&world, kind);
         let csv = r.trace.as_ref().unwrap().to_csv();
         // Rapier stops a body a hair short of the surface (it leaves a gap of up to about
@@ -132,8 +134,15 @@ fn baselines_that_collide_are_caught() {
         let (t_real, j_real) =
             first_real_contact(&world, &csv, 1e-3).expect("the baseline really hits");
         let s = &r.summary;
-        assert_eq!(s.verdict, "violated", "{}", kind.name());
+        assert_eq!(
+            s.verdict,
+            "violated",
+            "{}: {:#?}",
+            kind.name(),
+            s.certificate
+        );
         let v = s.certificate.first_violation.as_ref().expect("a witness");
+        assert_eq!(v.kind, ContactKind::Touch);
         assert_eq!(v.obstacle, j_real, "{}", kind.name());
         assert!(
             (v.time - t_real).abs() <= dt + 1e-12,
@@ -209,7 +218,10 @@ fn injected_overlap_is_violated() {
     assert_eq!(r.summary.verdict, "violated");
     assert_eq!(v.obstacle, 1);
     assert_eq!(v.witness, Witness::Sample);
-    assert!((v.time - 500.0 * world.dt()).abs() < 1e-9);
+    // Seen at sample 500; the step into it started clear, so the time of first contact is the
+    // time of impact on the straight line from sample 499 (the teleport is one jump).
+    assert!((v.witness_time - 500.0 * world.dt()).abs() < 1e-9);
+    assert!(v.time > 499.0 * world.dt() && v.time <= v.witness_time);
     assert!(
         v.depth > 1.0,
         "a disc at the center of a 1.5 m disc is deep inside"
@@ -244,4 +256,123 @@ fn slow_miss_twin_of_the_tunnel_is_certified() {
     let world = World::parse(&text, Path::new("tunnel_miss.toml")).unwrap();
     let r = traced(&world, ControllerKind::Nominal);
     assert_eq!(r.summary.verdict, "certified", "{:?}", r.summary.notes);
+}
+
+/// The CBF-on-a-model baseline brakes into the obstacle, and rapier stops it micrometres
+/// short of the true surface: the engine pushed, the true shapes never met. The judge names
+/// it an engine-only contact with its positive true gap and leaves the run uncertified
+/// (inconclusive), not violated. (Old code: a `violated` "touch" at depth 0.)
+#[test]
+fn speculative_contact_is_engine_only() {
+    let world = load("tests/fixtures/judge/heavy_straight.toml");
+    let r = traced(&world, ControllerKind::CbfModel);
+    let csv = r.trace.as_ref().unwrap().to_csv();
+    let (t_real, j_real) = first_real_contact(&world, &csv, 1e-3).expect("it comes close");
+    let min_plain = recompute(&world, &csv)
+        .into_iter()
+        .map(|(_, _, d)| d)
+        .fold(f64::INFINITY, f64::min);
+    assert!(min_plain > 0.0, "never touched by plain geometry");
+    let c = &r.summary.certificate;
+    assert_eq!(r.summary.verdict, "inconclusive", "{c:#?}");
+    assert!(c.first_violation.is_none());
+    let e = c
+        .first_engine_contact
+        .as_ref()
+        .expect("the engine's contact");
+    assert_eq!(e.kind, ContactKind::EngineOnly);
+    assert_eq!(e.witness, Witness::Engine);
+    assert_eq!(e.obstacle, j_real);
+    assert!(e.gap > 0.0 && e.gap < 1e-3, "true gap {}", e.gap);
+    assert!((e.time - t_real).abs() <= world.dt() + 1e-12);
+    assert!(
+        c.reasons
+            .iter()
+            .any(|w| w.contains("engine") && w.contains("apart"))
+    );
+}
+
+/// A step that starts clear and ends in overlap is dated by the time of impact inside it,
+/// not by the late sample: a 0.1 m disc at 10 m/s reaches the still point at t = 0.045,
+/// while the samples are at 0.04 (clear by 0.05) and 0.05 (0.05 deep). (Old code: 0.05.)
+#[test]
+fn clear_to_overlap_step_is_dated_by_time_of_impact() {
+    let text = std::fs::read_to_string(path("tests/fixtures/judge/tunnel.toml")).unwrap();
+    let text = text.replace("velocity = [100.0, 0.0]", "velocity = [10.0, 0.0]");
+    let world = World::parse(&text, Path::new("tunnel_slow.toml")).unwrap();
+    let r = traced(&world, ControllerKind::Nominal);
+    let v = r
+        .summary
+        .certificate
+        .first_violation
+        .as_ref()
+        .expect("a touch");
+    assert_eq!(r.summary.verdict, "violated");
+    assert_eq!((v.kind, v.witness), (ContactKind::Touch, Witness::Sample));
+    assert!((v.witness_time - 0.05).abs() < 1e-12);
+    assert!((v.depth - 0.05).abs() < 1e-9, "{}", v.depth);
+    assert!((v.time - 0.045).abs() < 1e-6, "{}", v.time);
+}
+
+/// A waypoint obstacle that darts through the still body and back within one step, with both
+/// samples clear by 0.4, is violated by its motion law: the swept bound uses the law's speed
+/// over the step, and the time of impact follows the path's corners. At `dt = 1e-4` the
+/// samples see it (depth 0.1). (Old code: certified, swept bound 0.4.)
+#[test]
+fn out_and_back_obstacle_between_samples_is_violated() {
+    let world = load("tests/fixtures/judge/out_and_back.toml");
+    let r = traced(&world, ControllerKind::Nominal);
+    let csv = r.trace.as_ref().unwrap().to_csv();
+    assert!(recompute(&world, &csv).iter().all(|(_, _, d)| *d > 0.39));
+    let c = &r.summary.certificate;
+    assert_eq!(r.summary.verdict, "violated", "{c:#?}");
+    assert!(c.min_swept_bound < 0.0);
+    let v = c.first_violation.as_ref().expect("time of impact finds it");
+    assert_eq!(
+        (v.kind, v.witness),
+        (ContactKind::Touch, Witness::TimeOfImpact)
+    );
+    assert!((v.time - 0.0144).abs() < 1e-6, "{}", v.time);
+
+    let text = std::fs::read_to_string(path("tests/fixtures/judge/out_and_back.toml")).unwrap();
+    let fine = World::parse(
+        &text.replace("dt = 0.01", "dt = 1e-4"),
+        Path::new("fine.toml"),
+    );
+    let r = traced(&fine.unwrap(), ControllerKind::Nominal);
+    let v = r
+        .summary
+        .certificate
+        .first_violation
+        .clone()
+        .expect("samples see it");
+    assert_eq!(r.summary.verdict, "violated");
+    assert!(r.summary.certificate.min_clearance < -0.099);
+    assert!((v.time - 0.0144).abs() < 1e-4, "{}", v.time);
+}
+
+/// The engine follows a kinematic obstacle's corners inside a physics step: a disc that darts
+/// onto the resting body and back within one step pushes it. (Old code: the engine moved the
+/// obstacle from rest to rest, the body never moved.)
+#[test]
+fn engine_follows_waypoint_corners_inside_a_step() {
+    let world = load("tests/fixtures/judge/out_and_back_rigid.toml");
+    let r = traced(&world, ControllerKind::Nominal);
+    let csv = r.trace.as_ref().unwrap().to_csv();
+    let mut lines = csv.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let (ct, cx) = (col(&header, "t"), col(&header, "x1"));
+    let moved = lines
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v[ct].parse::<f64>().unwrap(), v[cx].parse::<f64>().unwrap())
+        })
+        .find(|(_, x)| x.abs() > 1e-6)
+        .map(|(t, _)| t);
+    let t = moved.expect("the dart pushed the body");
+    assert!(
+        (t - 25.0 / 240.0).abs() < 1e-9,
+        "pushed in the dart's step, seen at {t}"
+    );
+    assert_eq!(r.summary.verdict, "violated");
 }

@@ -175,6 +175,66 @@ impl RigidPlant {
     }
 }
 
+impl RigidPlant {
+    /// Moves the engine over the step `[t0, t1]` with the forces already applied (held).
+    ///
+    /// A kinematic obstacle's waypoint corner strictly inside the step (farther than
+    /// `1e-9 (t1 - t0)` from both ends) must not be cut: the engine then runs sub-steps split
+    /// at those corners, each placing the obstacles on their law at its end. Otherwise it is
+    /// one engine step of `params.dt`, exactly as before (traces stay bit-identical).
+    fn advance(&mut self, t0: f64, t1: f64) {
+        let margin = 1e-9 * (t1 - t0);
+        let mut cuts: Vec<f64> = self
+            .obstacles
+            .iter()
+            .filter(|o| o.moving)
+            .flat_map(|o| o.law.motion.knots_within(t0, t1, margin))
+            .collect();
+        if cuts.is_empty() {
+            self.engine_step(t1);
+            return;
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        cuts.push(t1);
+        let dt = self.params.dt;
+        let mut start = t0;
+        for end in cuts {
+            self.params.dt = end - start;
+            self.engine_step(end);
+            start = end;
+        }
+        self.params.dt = dt;
+    }
+
+    /// One engine step of `params.dt`, ending with the moving obstacles at their law's pose
+    /// at `t_end`.
+    fn engine_step(&mut self, t_end: f64) {
+        for o in &self.obstacles {
+            if o.moving {
+                let k = o.law.kinematics(t_end);
+                self.bodies[o.body]
+                    .set_next_kinematic_position(Pose::new(vec(k.position), k.angle));
+            }
+        }
+        self.pipeline.step(
+            Vector::ZERO,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+}
+
 fn kinematics(rb: &rapier2d_f64::prelude::RigidBody) -> Kinematics {
     Kinematics {
         position: na(rb.translation()),
@@ -263,28 +323,7 @@ impl Plant for RigidPlant {
         rb.add_torque(tau, true);
 
         let t_next = (self.k + 1) as f64 * self.dt;
-        for o in &self.obstacles {
-            if o.moving {
-                let k = o.law.kinematics(t_next);
-                self.bodies[o.body]
-                    .set_next_kinematic_position(Pose::new(vec(k.position), k.angle));
-            }
-        }
-        self.pipeline.step(
-            Vector::ZERO,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd,
-            &(),
-            &(),
-        );
+        self.advance(t, t_next);
         self.k += 1;
         let after = kinematics(&self.bodies[self.body]);
         if !(after

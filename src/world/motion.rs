@@ -150,6 +150,35 @@ impl MotionLaw {
     }
 }
 
+impl MotionLaw {
+    /// An upper bound on `|b'(t)|` over `[t0, t1]` only: the speed of every waypoint segment
+    /// the interval touches (a corner inside a step counts both sides), `|w| r` on a circle,
+    /// `|v|` on a line. Swept bounds need it because the law moves between samples too.
+    pub fn max_speed_over(&self, t0: f64, t1: f64) -> f64 {
+        match self {
+            MotionLaw::Waypoints { points } => points
+                .windows(2)
+                .filter(|w| w[0].t.0 <= t1 && w[1].t.0 >= t0)
+                .map(|w| (v2(&w[1].position) - v2(&w[0].position)).norm() / (w[1].t.0 - w[0].t.0))
+                .fold(0.0, f64::max),
+            other => other.max_speed(),
+        }
+    }
+
+    /// Waypoint times strictly inside `(t0, t1)`, farther than `margin` from both ends: the
+    /// corners a step must not cut. Empty for the smooth laws.
+    pub fn knots_within(&self, t0: f64, t1: f64, margin: f64) -> Vec<f64> {
+        match self {
+            MotionLaw::Waypoints { points } => points
+                .iter()
+                .map(|p| p.t.0)
+                .filter(|&t| t > t0 + margin && t < t1 - margin)
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
 fn waypoint_state(points: &[Waypoint], t: f64) -> (Vector2<f64>, Vector2<f64>) {
     let Some(first) = points.first() else {
         return (Vector2::zeros(), Vector2::zeros());
@@ -218,6 +247,66 @@ mod tests {
                 assert!(law.velocity(t).norm() <= law.max_speed() + 1e-12);
             }
         }
+    }
+
+    fn out_and_back() -> MotionLaw {
+        let w = |t: f64, x: f64| Waypoint {
+            t: Finite(t),
+            position: p(x, 0.0),
+        };
+        MotionLaw::Waypoints {
+            points: vec![w(1.0, 0.0), w(1.5, 2.0), w(2.0, 0.0), w(4.0, 1.0)],
+        }
+    }
+
+    /// A step that holds still at both ends but spans an excursion gets the excursion's speed.
+    #[test]
+    fn max_speed_over_sees_an_excursion_inside_a_step() {
+        let law = out_and_back();
+        // Samples at 0.9 and 2.1 both see the obstacle at rest near x = 0.
+        assert_eq!(law.velocity(0.9).norm(), 0.0);
+        assert_eq!(law.max_speed_over(0.9, 2.1), 4.0);
+        assert_eq!(law.max_speed_over(2.1, 3.0), 0.5);
+        assert_eq!(law.max_speed_over(0.0, 0.5), 0.0);
+        assert_eq!(law.max_speed_over(5.0, 6.0), 0.0);
+        // A step ending exactly on a knot counts both sides (conservative).
+        assert_eq!(law.max_speed_over(1.9, 2.0), 4.0);
+    }
+
+    /// Dense sampling never exceeds the per-interval bound, for every law.
+    #[test]
+    fn max_speed_over_bounds_the_velocity_inside() {
+        let circ = MotionLaw::Circular {
+            center: p(0.0, 0.0),
+            radius: NonNegative(2.0),
+            angular_speed: Finite(-3.0),
+            phase: Finite(0.0),
+        };
+        for law in [out_and_back(), circ] {
+            for k in 0..50 {
+                let (t0, t1) = (k as f64 * 0.1, k as f64 * 0.1 + 0.1);
+                let bound = law.max_speed_over(t0, t1);
+                for i in 0..=100 {
+                    let t = t0 + (t1 - t0) * i as f64 / 100.0;
+                    assert!(law.velocity(t).norm() <= bound + 1e-12, "{law:?} at {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn knots_within_skips_the_ends() {
+        let law = out_and_back();
+        assert_eq!(law.knots_within(0.9, 2.1, 0.0), vec![1.0, 1.5, 2.0]);
+        assert_eq!(law.knots_within(1.0, 2.0, 1e-9), vec![1.5]);
+        assert!(law.knots_within(2.0, 3.9, 0.0).is_empty());
+        assert!(
+            MotionLaw::Static {
+                position: p(0.0, 0.0)
+            }
+            .knots_within(0.0, 1.0, 0.0)
+            .is_empty()
+        );
     }
 
     #[test]

@@ -1,0 +1,277 @@
+//! The judge's per-sample work: distances, the step that just ended, and contacts.
+
+use super::swept::{self, Step, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
+use super::{CertifyError, Contact, ContactKind, TOLERANCE, Witness, signed_distance};
+use crate::world::shape::ShapeSpec;
+use crate::world::{Kinematics, Obstacle, ReachMode, World};
+use nalgebra::Vector2;
+use parry2d_f64::shape::{Ball, SharedShape};
+
+/// The smallest value seen, with when and where.
+#[derive(Clone, Copy)]
+pub(super) struct Best {
+    pub value: f64,
+    pub time: f64,
+    pub obstacle: Option<usize>,
+}
+
+impl Best {
+    fn new() -> Best {
+        Best {
+            value: f64::INFINITY,
+            time: 0.0,
+            obstacle: None,
+        }
+    }
+    fn offer(&mut self, value: f64, time: f64, obstacle: usize) {
+        if value < self.value {
+            *self = Best {
+                value,
+                time,
+                obstacle: Some(obstacle),
+            };
+        }
+    }
+}
+
+/// The last sample, kept to judge the step that follows it.
+struct Previous {
+    t: f64,
+    body: Kinematics,
+    obstacles: Vec<Kinematics>,
+    distances: Vec<f64>,
+}
+
+/// Keeps the earliest contact (the first offered on ties).
+fn earliest(slot: &mut Option<Contact>, contact: Contact) {
+    if slot.as_ref().is_none_or(|c| contact.time < c.time) {
+        *slot = Some(contact);
+    }
+}
+
+/// One obstacle as the judge knows it: true shape, reach about its reference point, and its
+/// motion law (the world's true path between samples).
+pub(super) struct Known {
+    shape: SharedShape,
+    reach: f64,
+    law: Obstacle,
+}
+
+/// One run's judge.
+pub struct Judge {
+    body: SharedShape,
+    pub(super) body_spec: Option<ShapeSpec>,
+    body_reach: f64,
+    obstacles: Vec<Known>,
+    pub(super) target: (Vector2<f64>, f64, ReachMode),
+    pub(super) horizon: f64,
+    prev: Option<Previous>,
+    distances: Vec<f64>,
+    swept: Vec<f64>,
+    /// Per obstacle, the first-contact time found in the step that just ended, if it started
+    /// clear and ended in overlap.
+    entry: Vec<Option<f64>>,
+    pub(super) clearance: Best,
+    pub(super) swept_min: Best,
+    pub(super) unproven: usize,
+    pub(super) toi_checks: usize,
+    pub(super) engine_contacts: usize,
+    pub(super) first_violation: Option<Contact>,
+    pub(super) first_engine_contact: Option<Contact>,
+    pub(super) last_body: Option<(f64, Kinematics)>,
+}
+
+impl Judge {
+    /// Builds the judge from the world's true geometry and motion laws only.
+    pub fn new(world: &World) -> Result<Judge, CertifyError> {
+        let body = match world.body_shape() {
+            Some(s) => s
+                .to_parry()
+                .map_err(|e| CertifyError::Shape(format!("body: {e}")))?,
+            None => SharedShape::new(Ball::new(0.0)),
+        };
+        let obstacles = world
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(j, o)| {
+                o.shape
+                    .to_parry()
+                    .map(|shape| Known {
+                        shape,
+                        reach: o.shape.reach_from_origin(),
+                        law: o.clone(),
+                    })
+                    .map_err(|e| CertifyError::Shape(format!("obstacle {}: {e}", o.label(j))))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = obstacles.len();
+        Ok(Judge {
+            body,
+            body_spec: world.body_shape(),
+            body_reach: world.body_radius(),
+            obstacles,
+            target: (
+                world.target_center(),
+                world.target.radius.0,
+                world.target.reach,
+            ),
+            horizon: world.horizon.0,
+            prev: None,
+            distances: vec![f64::INFINITY; n],
+            swept: vec![f64::INFINITY; n],
+            entry: vec![None; n],
+            clearance: Best::new(),
+            swept_min: Best::new(),
+            unproven: 0,
+            toi_checks: 0,
+            engine_contacts: 0,
+            first_violation: None,
+            first_engine_contact: None,
+            last_body: None,
+        })
+    }
+
+    /// Judges one sample: the body's and the obstacles' true poses and twists at `t`, and
+    /// which obstacles the engine reports a contact with (all `false` without an engine).
+    pub fn observe(
+        &mut self,
+        t: f64,
+        body: &Kinematics,
+        obstacles: &[Kinematics],
+        engine: &[bool],
+    ) {
+        for (j, (o, k)) in self.obstacles.iter().zip(obstacles).enumerate() {
+            let d = signed_distance(self.body.as_ref(), body, o.shape.as_ref(), k);
+            self.distances[j] = d;
+            self.clearance.offer(d, t, j);
+        }
+        self.entry.fill(None);
+        if let Some(prev) = self.prev.take() {
+            self.judge_step(&prev, t, body, obstacles);
+            self.prev = Some(prev);
+        }
+        self.sample_contacts(t, engine);
+        self.remember(t, body, obstacles);
+    }
+
+    /// The step that ends at `t`, per obstacle: the swept bound (the proof); between clear
+    /// samples where it is not comfortable, the time of impact (the cross-check); and for a
+    /// step that started clear and ended in overlap, the instant of first contact.
+    fn judge_step(&mut self, prev: &Previous, t: f64, body: &Kinematics, obstacles: &[Kinematics]) {
+        let h = t - prev.t;
+        let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
+        for j in 0..self.obstacles.len() {
+            let o = &self.obstacles[j];
+            let step = Step {
+                span: (prev.t, t),
+                body: (&prev.body, body),
+                obstacle: (&prev.obstacles[j], &obstacles[j]),
+            };
+            let l = body_speed
+                + obstacle_speed_bound(
+                    &o.law,
+                    step.obstacle.0,
+                    step.obstacle.1,
+                    step.span,
+                    o.reach,
+                );
+            let (d0, d1) = (prev.distances[j], self.distances[j]);
+            let bound = lipschitz_bound(d0, d1, l, h);
+            let toi = || swept::time_of_impact(self.body.as_ref(), o.shape.as_ref(), &o.law, &step);
+            let mut hit = None;
+            if d0 > 0.0 && d1 > 0.0 {
+                // Cross-check only where the bound is within a step's travel of failing.
+                if bound <= l * h {
+                    self.toi_checks += 1;
+                    hit = toi().map(|s| prev.t + s);
+                }
+                if bound <= TOLERANCE {
+                    self.unproven += 1;
+                }
+            } else if d0 > 0.0 {
+                self.toi_checks += 1;
+                self.entry[j] = Some(toi().map_or(t, |s| (prev.t + s).min(t)));
+            }
+            self.swept[j] = bound;
+            self.swept_min.offer(bound, prev.t, j);
+            if let Some(time) = hit {
+                let contact = Contact {
+                    kind: ContactKind::Touch,
+                    time,
+                    obstacle: j,
+                    gap: 0.0,
+                    depth: 0.0,
+                    witness: Witness::TimeOfImpact,
+                    witness_time: time,
+                };
+                earliest(&mut self.first_violation, contact);
+            }
+        }
+    }
+
+    /// Contacts at the sample `t`: true touches (`d <= 0`), else the engine's reports.
+    fn sample_contacts(&mut self, t: f64, engine: &[bool]) {
+        for (j, &d) in self.distances.iter().enumerate() {
+            let touch = d <= 0.0;
+            let reported = engine.get(j).copied().unwrap_or(false);
+            if !touch && !reported {
+                continue;
+            }
+            let contact = Contact {
+                kind: if touch {
+                    ContactKind::Touch
+                } else {
+                    ContactKind::EngineOnly
+                },
+                time: self.entry[j].unwrap_or(t),
+                obstacle: j,
+                gap: if d == 0.0 { 0.0 } else { d },
+                depth: if d < 0.0 { -d } else { 0.0 },
+                witness: if touch {
+                    Witness::Sample
+                } else {
+                    Witness::Engine
+                },
+                witness_time: t,
+            };
+            let slot = if touch {
+                &mut self.first_violation
+            } else {
+                &mut self.first_engine_contact
+            };
+            earliest(slot, contact);
+        }
+        self.engine_contacts += engine.iter().filter(|&&c| c).count();
+    }
+
+    fn remember(&mut self, t: f64, body: &Kinematics, obstacles: &[Kinematics]) {
+        match &mut self.prev {
+            Some(p) => {
+                p.t = t;
+                p.body = *body;
+                p.obstacles.copy_from_slice(obstacles);
+                p.distances.copy_from_slice(&self.distances);
+            }
+            None => {
+                self.prev = Some(Previous {
+                    t,
+                    body: *body,
+                    obstacles: obstacles.to_vec(),
+                    distances: self.distances.clone(),
+                })
+            }
+        }
+        self.last_body = Some((t, *body));
+    }
+
+    /// Signed distances of the last sample, one per obstacle.
+    pub fn distances(&self) -> &[f64] {
+        &self.distances
+    }
+
+    /// Swept lower bounds over the step that ended at the last sample.
+    pub fn swept_bounds(&self) -> &[f64] {
+        &self.swept
+    }
+}
