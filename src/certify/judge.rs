@@ -1,5 +1,6 @@
 //! The judge's per-sample work: distances, the step that just ended, and contacts.
 
+use super::refine::{Pair, Refined, refine};
 use super::swept::{self, Step, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
 use super::{CertifyError, Contact, ContactKind, TOLERANCE, Witness, signed_distance};
 use crate::world::shape::ShapeSpec;
@@ -156,8 +157,10 @@ impl Judge {
     }
 
     /// The step that ends at `t`, per obstacle: the swept bound (the proof); between clear
-    /// samples where it is not comfortable, the time of impact (the cross-check); and for a
-    /// step that started clear and ended in overlap, the instant of first contact.
+    /// samples where it is not comfortable, the time of impact (the cross-check), and where
+    /// either fails, bisection (a proof on shorter pieces, or an overlap found between the
+    /// samples, which a time of impact before it dates); for a step that started clear and
+    /// ended in overlap, the instant of first contact.
     fn judge_step(&mut self, prev: &Previous, t: f64, body: &Kinematics, obstacles: &[Kinematics]) {
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
@@ -180,29 +183,52 @@ impl Judge {
             let bound = lipschitz_bound(d0, d1, l, h);
             let toi = || swept::time_of_impact(self.body.as_ref(), o.shape.as_ref(), &o.law, &step);
             let mut hit = None;
+            let mut lower = bound;
             if d0 > 0.0 && d1 > 0.0 {
                 // Cross-check only where the bound is within a step's travel of failing.
-                if bound <= l * h {
+                let candidate = if bound <= l * h {
                     self.toi_checks += 1;
-                    hit = toi().map(|s| prev.t + s);
-                }
-                if bound <= TOLERANCE {
-                    self.unproven += 1;
+                    toi().map(|s| prev.t + s)
+                } else {
+                    None
+                };
+                if bound <= TOLERANCE || candidate.is_some() {
+                    let pair = Pair {
+                        body: self.body.as_ref(),
+                        obstacle: o.shape.as_ref(),
+                        law: &o.law,
+                        body_speed,
+                        reach: o.reach,
+                    };
+                    match refine(&pair, &step, d0, d1) {
+                        Refined::Proven(lb) => lower = bound.max(lb),
+                        Refined::Touch(tm) => {
+                            hit = Some(match candidate {
+                                Some(c) if c <= tm => (c, Witness::TimeOfImpact),
+                                _ => (tm, Witness::Between),
+                            })
+                        }
+                        Refined::Unproven(lb) => {
+                            lower = bound.max(lb);
+                            self.unproven += 1;
+                        }
+                    }
                 }
             } else if d0 > 0.0 {
                 self.toi_checks += 1;
                 self.entry[j] = Some(toi().map_or(t, |s| (prev.t + s).min(t)));
             }
+            let bound = lower;
             self.swept[j] = bound;
             self.swept_min.offer(bound, prev.t, j);
-            if let Some(time) = hit {
+            if let Some((time, witness)) = hit {
                 let contact = Contact {
                     kind: ContactKind::Touch,
                     time,
                     obstacle: j,
                     gap: 0.0,
                     depth: 0.0,
-                    witness: Witness::TimeOfImpact,
+                    witness,
                     witness_time: time,
                 };
                 earliest(&mut self.first_violation, contact);

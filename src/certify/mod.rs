@@ -12,6 +12,7 @@
 
 mod geometry;
 mod judge;
+mod refine;
 mod swept;
 mod verdict;
 
@@ -76,8 +77,12 @@ pub enum ContactKind {
 pub enum Witness {
     /// A sample's signed distance was `<= 0`.
     Sample,
-    /// Parry's time of impact found a contact between two clear samples.
+    /// Parry's time of impact found a contact between two clear samples (and bisection
+    /// confirmed an overlap after it).
     TimeOfImpact,
+    /// Bisection found an overlap between two clear samples (the body on its straight-line
+    /// path, the obstacle on its law) that parry's time of impact did not date.
+    Between,
     /// Rapier reported a contact while parry's sample was clear.
     Engine,
 }
@@ -114,15 +119,18 @@ pub struct Certificate {
     pub min_clearance_time: f64,
     /// To which obstacle (`null` with no obstacles).
     pub min_clearance_obstacle: Option<usize>,
-    /// Smallest Lipschitz lower bound over any step.
+    /// Smallest Lipschitz lower bound over any step (over its bisected pieces where the whole
+    /// step's bound failed).
     pub min_swept_bound: f64,
     /// When (start of the step).
     pub min_swept_time: f64,
     /// For which obstacle.
     pub min_swept_obstacle: Option<usize>,
-    /// Steps whose swept bound was not above [`TOLERANCE`] although both samples were clear.
+    /// Steps between clear samples whose swept bound was not above [`TOLERANCE`], even on
+    /// bisected pieces, and in which no overlap was found.
     pub unproven_steps: usize,
-    /// Steps checked with parry's time of impact (those without a comfortable swept bound).
+    /// Steps checked with parry's time of impact (those without a comfortable swept bound, and
+    /// those that started clear and ended in overlap).
     pub toi_checks: usize,
     /// Samples at which rapier reported a contact with an obstacle (true touch or not).
     pub engine_contacts: usize,

@@ -12,6 +12,7 @@ fn touch_reason(c: &Contact) -> String {
         }
         Witness::Sample => "at a sample",
         Witness::TimeOfImpact => "between samples (parry time of impact)",
+        Witness::Between => "between samples (found by bisection)",
         Witness::Engine => "by the engine",
     };
     format!(
@@ -62,7 +63,7 @@ impl Judge {
         }
         if self.unproven > 0 {
             reasons.push(format!(
-                "{} step(s) between clear samples could not be proven clear (swept bound {:.3e} at t = {:.4})",
+                "{} step(s) between clear samples could not be proven clear, even bisected (swept bound {:.3e} at t = {:.4})",
                 self.unproven, self.swept_min.value, self.swept_min.time
             ));
         }

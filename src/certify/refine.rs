@@ -1,0 +1,146 @@
+//! Bisection of a step whose swept bound fails: the same Lipschitz proof on shorter pieces,
+//! with exact distances at the cut points (the body on its straight-line path, the obstacle on
+//! its law). It either proves the step, finds the shapes overlapping between the samples, or
+//! gives up within a budget (the step stays unproven).
+
+use super::swept::{Step, interpolate, lipschitz_bound};
+use super::{TOLERANCE, signed_distance};
+use crate::world::{Kinematics, Obstacle};
+use parry2d_f64::shape::Shape;
+
+/// Distance evaluations allowed per step and obstacle.
+pub const BUDGET: usize = 256;
+
+/// What bisection found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Refined {
+    /// Every piece's bound is above [`TOLERANCE`]; the smallest piece bound.
+    Proven(f64),
+    /// An exact distance `<= 0` at this time between the samples.
+    Touch(f64),
+    /// The budget ran out; the smallest piece bound so far.
+    Unproven(f64),
+}
+
+/// What bisection needs to know about a step and one obstacle.
+pub struct Pair<'a> {
+    /// The body's true shape.
+    pub body: &'a dyn Shape,
+    /// The obstacle's true shape.
+    pub obstacle: &'a dyn Shape,
+    /// The obstacle's law (its path between samples).
+    pub law: &'a Obstacle,
+    /// Speed bound of any body point over the whole step.
+    pub body_speed: f64,
+    /// The obstacle's reach about its reference point.
+    pub reach: f64,
+}
+
+/// Whether the sampled obstacle pose is the law's (interior points come from the law, so the
+/// pieces only join up if the ends do).
+fn on_law(law: &Obstacle, t: f64, k: &Kinematics) -> bool {
+    let l = law.kinematics(t);
+    let scale = 1.0 + l.position.norm();
+    (l.position - k.position).norm() <= 1e-9 * scale && (l.angle - k.angle).abs() <= 1e-9
+}
+
+/// Bisects `step` (signed distances `d0`, `d1 > 0` at its ends) until every piece is proven,
+/// an overlap is found, or [`BUDGET`] runs out. Pieces are taken earliest first.
+pub fn refine(pair: &Pair, step: &Step, d0: f64, d1: f64) -> Refined {
+    let (t0, t1) = step.span;
+    let h = t1 - t0;
+    let spin = pair.law.spin.0.abs() * pair.reach;
+    let speed = |a: f64, b: f64| pair.body_speed + pair.law.motion.max_speed_over(a, b) + spin;
+    let whole = lipschitz_bound(d0, d1, speed(t0, t1), h);
+    if !on_law(pair.law, t0, step.obstacle.0) || !on_law(pair.law, t1, step.obstacle.1) {
+        return Refined::Unproven(whole);
+    }
+    let distance = |t: f64| {
+        let b = interpolate(step.body.0, step.body.1, (t - t0) / h);
+        signed_distance(pair.body, &b, pair.obstacle, &pair.law.kinematics(t))
+    };
+    let mut lowest = f64::INFINITY;
+    let mut stack = vec![(t0, t1, d0, d1)];
+    let mut spent = 0;
+    while let Some((a, b, da, db)) = stack.pop() {
+        let bound = lipschitz_bound(da, db, speed(a, b), b - a);
+        if bound > TOLERANCE {
+            lowest = lowest.min(bound);
+            continue;
+        }
+        if spent == BUDGET {
+            return Refined::Unproven(lowest.min(bound));
+        }
+        spent += 1;
+        let m = 0.5 * (a + b);
+        let dm = distance(m);
+        if dm <= 0.0 {
+            return Refined::Touch(m);
+        }
+        stack.push((m, b, dm, db));
+        stack.push((a, m, da, dm));
+    }
+    Refined::Proven(lowest)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::motion::MotionLaw;
+    use crate::world::shape::ShapeSpec;
+    use crate::world::values::{Finite, Positive};
+    use nalgebra::Vector2;
+    use parry2d_f64::shape::Ball;
+
+    fn passing(y: f64) -> Obstacle {
+        Obstacle {
+            name: None,
+            shape: ShapeSpec::Circle {
+                radius: Positive(0.1),
+            },
+            motion: MotionLaw::Linear {
+                start: [Finite(-1.0), Finite(y)],
+                velocity: [Finite(20.0), Finite(0.0)],
+            },
+            angle: Finite(0.0),
+            spin: Finite(0.0),
+        }
+    }
+
+    fn run(y: f64) -> Refined {
+        let law = passing(y);
+        let (ball, point) = (Ball::new(0.1), Ball::new(0.0));
+        let still = Kinematics::rest();
+        let (o0, o1) = (law.kinematics(0.0), law.kinematics(0.1));
+        let step = Step {
+            span: (0.0, 0.1),
+            body: (&still, &still),
+            obstacle: (&o0, &o1),
+        };
+        let pair = Pair {
+            body: &point,
+            obstacle: &ball,
+            law: &law,
+            body_speed: 0.0,
+            reach: 0.1,
+        };
+        let d = |k: &Kinematics| (k.position - Vector2::zeros()).norm() - 0.1;
+        refine(&pair, &step, d(&o0), d(&o1))
+    }
+
+    /// A disc passing 1 mm clear of a still point over a 2 m step is proven clear; one
+    /// passing through it is caught between the samples.
+    #[test]
+    fn bisection_proves_a_near_miss_and_finds_a_pass_through() {
+        match run(0.101) {
+            Refined::Proven(lb) => assert!(lb > 0.0 && lb <= 1e-3 + 1e-12, "{lb}"),
+            other => panic!("{other:?}"),
+        }
+        match run(0.05) {
+            Refined::Touch(t) => assert!((t - 0.05).abs() < 0.01, "{t}"),
+            other => panic!("{other:?}"),
+        }
+        // A graze within 1e-12 cannot be proven within the budget.
+        assert!(matches!(run(0.1 + 1e-12), Refined::Unproven(_)));
+    }
+}
