@@ -125,32 +125,21 @@ fn first_real_contact(world: &World, csv: &str, tolerance: f64) -> Option<(f64, 
 #[test]
 fn baselines_that_collide_are_caught() {
     let world = load("tests/fixtures/judge/heavy_straight.toml");
-    let dt = world.dt();
-    for kind in [ControllerKind::Nominal] {
-        let r = traced(&world, kind);
-        let csv = r.trace.as_ref().unwrap().to_csv();
-        // Rapier stops a body a hair short of the surface (it leaves a gap of up to about
-        // 1e-4 after an impact), so "real contact" is a plain distance under 1e-3.
-        let (t_real, j_real) =
-            first_real_contact(&world, &csv, 1e-3).expect("the baseline really hits");
-        let s = &r.summary;
-        assert_eq!(
-            s.verdict,
-            "violated",
-            "{}: {:#?}",
-            kind.name(),
-            s.certificate
-        );
-        let v = s.certificate.first_violation.as_ref().expect("a witness");
-        assert_eq!(v.kind, ContactKind::Touch);
-        assert_eq!(v.obstacle, j_real, "{}", kind.name());
-        assert!(
-            (v.time - t_real).abs() <= dt + 1e-12,
-            "{}: judge {} vs real {t_real}",
-            kind.name(),
-            v.time
-        );
-    }
+    let r = traced(&world, ControllerKind::Nominal);
+    let csv = r.trace.as_ref().unwrap().to_csv();
+    // Rapier stops a body a hair short of the surface (it leaves a gap of up to about 1e-4
+    // after an impact), so "real contact" is a plain distance under 1e-3.
+    let (t_real, j_real) = first_real_contact(&world, &csv, 1e-3).expect("the baseline hits");
+    let s = &r.summary;
+    assert_eq!(s.verdict, "violated", "{:#?}", s.certificate);
+    let v = s.certificate.first_violation.as_ref().expect("a witness");
+    assert_eq!(v.kind, ContactKind::Touch);
+    assert_eq!(v.obstacle, j_real);
+    assert!(
+        (v.time - t_real).abs() <= world.dt() + 1e-12,
+        "judge {} vs real {t_real}",
+        v.time
+    );
 }
 
 /// The same world under VCZ-CBF never comes near the obstacle: the twin that must stay clear.

@@ -50,6 +50,19 @@ fn earliest(slot: &mut Option<Contact>, contact: Contact) {
     }
 }
 
+/// A true touch found between two clear samples, at `time`, by `witness`.
+fn between(obstacle: usize, (time, witness): (f64, Witness)) -> Contact {
+    Contact {
+        kind: ContactKind::Touch,
+        time,
+        obstacle,
+        gap: 0.0,
+        depth: 0.0,
+        witness,
+        witness_time: time,
+    }
+}
+
 /// One obstacle as the judge knows it: true shape, reach about its reference point, and its
 /// motion law (the world's true path between samples).
 pub(super) struct Known {
@@ -164,34 +177,25 @@ impl Judge {
     fn judge_step(&mut self, prev: &Previous, t: f64, body: &Kinematics, obstacles: &[Kinematics]) {
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
-        for j in 0..self.obstacles.len() {
-            let o = &self.obstacles[j];
+        for (j, o) in self.obstacles.iter().enumerate() {
             let step = Step {
                 span: (prev.t, t),
                 body: (&prev.body, body),
                 obstacle: (&prev.obstacles[j], &obstacles[j]),
             };
-            let l = body_speed
-                + obstacle_speed_bound(
-                    &o.law,
-                    step.obstacle.0,
-                    step.obstacle.1,
-                    step.span,
-                    o.reach,
-                );
+            let (o0, o1) = step.obstacle;
+            let l = body_speed + obstacle_speed_bound(&o.law, o0, o1, step.span, o.reach);
             let (d0, d1) = (prev.distances[j], self.distances[j]);
             let bound = lipschitz_bound(d0, d1, l, h);
             let toi = || swept::time_of_impact(self.body.as_ref(), o.shape.as_ref(), &o.law, &step);
-            let mut hit = None;
             let mut lower = bound;
             if d0 > 0.0 && d1 > 0.0 {
                 // Cross-check only where the bound is within a step's travel of failing.
-                let candidate = if bound <= l * h {
+                let candidate = (bound <= l * h).then(|| {
                     self.toi_checks += 1;
                     toi().map(|s| prev.t + s)
-                } else {
-                    None
-                };
+                });
+                let candidate = candidate.flatten();
                 if bound <= TOLERANCE || candidate.is_some() {
                     let pair = Pair {
                         body: self.body.as_ref(),
@@ -203,10 +207,11 @@ impl Judge {
                     match refine(&pair, &step, d0, d1) {
                         Refined::Proven(lb) => lower = bound.max(lb),
                         Refined::Touch(tm) => {
-                            hit = Some(match candidate {
+                            let found = match candidate {
                                 Some(c) if c <= tm => (c, Witness::TimeOfImpact),
                                 _ => (tm, Witness::Between),
-                            })
+                            };
+                            earliest(&mut self.first_violation, between(j, found));
                         }
                         Refined::Unproven(lb) => {
                             lower = bound.max(lb);
@@ -218,21 +223,8 @@ impl Judge {
                 self.toi_checks += 1;
                 self.entry[j] = Some(toi().map_or(t, |s| (prev.t + s).min(t)));
             }
-            let bound = lower;
-            self.swept[j] = bound;
-            self.swept_min.offer(bound, prev.t, j);
-            if let Some((time, witness)) = hit {
-                let contact = Contact {
-                    kind: ContactKind::Touch,
-                    time,
-                    obstacle: j,
-                    gap: 0.0,
-                    depth: 0.0,
-                    witness,
-                    witness_time: time,
-                };
-                earliest(&mut self.first_violation, contact);
-            }
+            self.swept[j] = lower;
+            self.swept_min.offer(lower, prev.t, j);
         }
     }
 
