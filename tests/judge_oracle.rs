@@ -20,7 +20,7 @@ mod oracle;
 use oracle::{law, point, shape, shifted, v, vec2};
 use vcz::world::motion::{MotionLaw, Waypoint};
 use vcz::world::shape::ShapeSpec;
-use vcz::world::values::{Finite, Positive};
+use vcz::world::values::Num;
 use vcz::world::{Kinematics, Obstacle, PlantSpec, World};
 
 /// Dense samples per step (per piece between waypoint knots).
@@ -206,8 +206,8 @@ fn case(seed: u64, tally: &mut Tally) {
             name: None,
             shape: shape(&mut rng, 1.0),
             motion: law(&mut rng, dt, n),
-            angle: Finite(rng.random_range(0.0..2.0 * PI)),
-            spin: Finite(if rng.random_bool(0.5) {
+            angle: Num(rng.random_range(0.0..2.0 * PI)),
+            spin: Num(if rng.random_bool(0.5) {
                 rng.random_range(-10.0..10.0)
             } else {
                 0.0
@@ -221,9 +221,9 @@ fn case(seed: u64, tally: &mut Tally) {
         world.obstacles.push(o);
     }
     let end = script.samples[n].position;
-    world.horizon = Positive(n as f64 * dt);
+    world.horizon = Num(n as f64 * dt);
     world.target.center = vec2(end);
-    world.target.radius = Positive(1e3);
+    world.target.radius = Num(1e3);
 
     let mut judge = Judge::new(&world).expect("judge");
     let engine = vec![false; world.obstacles.len()];
@@ -302,27 +302,25 @@ fn judge_never_certifies_a_touch_the_oracle_sees_long() {
 fn oracle_sees_an_out_and_back_inside_a_step() {
     let o = Obstacle {
         name: None,
-        shape: ShapeSpec::Circle {
-            radius: Positive(0.1),
-        },
+        shape: ShapeSpec::Circle { radius: Num(0.1) },
         motion: MotionLaw::Waypoints {
             points: vec![
                 Waypoint {
-                    t: Finite(0.012),
+                    t: Num(0.012),
                     position: v(-0.5, 0.0),
                 },
                 Waypoint {
-                    t: Finite(0.015),
+                    t: Num(0.015),
                     position: v(0.0, 0.0),
                 },
                 Waypoint {
-                    t: Finite(0.018),
+                    t: Num(0.018),
                     position: v(-0.5, 0.0),
                 },
             ],
         },
-        angle: Finite(0.0),
-        spin: Finite(0.0),
+        angle: Num(0.0),
+        spin: Num(0.0),
     };
     let still = Script {
         dt: 0.01,

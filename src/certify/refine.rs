@@ -88,22 +88,20 @@ mod tests {
     use super::*;
     use crate::world::motion::MotionLaw;
     use crate::world::shape::ShapeSpec;
-    use crate::world::values::{Finite, Positive};
+    use crate::world::values::Num;
     use nalgebra::Vector2;
     use parry2d_f64::shape::Ball;
 
     fn passing(y: f64) -> Obstacle {
         Obstacle {
             name: None,
-            shape: ShapeSpec::Circle {
-                radius: Positive(0.1),
-            },
+            shape: ShapeSpec::Circle { radius: Num(0.1) },
             motion: MotionLaw::Linear {
-                start: [Finite(-1.0), Finite(y)],
-                velocity: [Finite(20.0), Finite(0.0)],
+                start: [Num(-1.0), Num(y)],
+                velocity: [Num(20.0), Num(0.0)],
             },
-            angle: Finite(0.0),
-            spin: Finite(0.0),
+            angle: Num(0.0),
+            spin: Num(0.0),
         }
     }
 

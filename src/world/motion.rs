@@ -255,7 +255,7 @@ mod tests {
 
     fn out_and_back() -> MotionLaw {
         let w = |t: f64, x: f64| Waypoint {
-            t: Finite(t),
+            t: Num(t),
             position: p(x, 0.0),
         };
         MotionLaw::Waypoints {
@@ -282,9 +282,9 @@ mod tests {
     fn max_speed_over_bounds_the_velocity_inside() {
         let circ = MotionLaw::Circular {
             center: p(0.0, 0.0),
-            radius: NonNegative(2.0),
-            angular_speed: Finite(-3.0),
-            phase: Finite(0.0),
+            radius: Num(2.0),
+            angular_speed: Num(-3.0),
+            phase: Num(0.0),
         };
         for law in [out_and_back(), circ] {
             for k in 0..50 {

@@ -6,14 +6,14 @@ use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use vcz::world::motion::{MotionLaw, Waypoint};
 use vcz::world::shape::{ShapeSpec, Vertices};
-use vcz::world::values::{Finite, NonNegative, Positive, Vec2};
+use vcz::world::values::{Num, Vec2};
 
-pub fn v(x: f64, y: f64) -> Vec2 {
-    [Finite(x), Finite(y)]
+pub fn v<const Q: usize>(x: f64, y: f64) -> Vec2<Q> {
+    [Num(x), Num(y)]
 }
 
 pub fn shape(rng: &mut ChaCha8Rng, scale: f64) -> ShapeSpec {
-    let p = |rng: &mut ChaCha8Rng| Positive(scale * rng.random_range(0.05..0.6));
+    let p = |rng: &mut ChaCha8Rng| Num(scale * rng.random_range(0.05..0.6));
     match rng.random_range(0..4) {
         0 => ShapeSpec::Circle { radius: p(rng) },
         1 => ShapeSpec::Box {
@@ -48,7 +48,7 @@ pub fn point(rng: &mut ChaCha8Rng, r: f64) -> Vector2<f64> {
     Vector2::new(rng.random_range(-r..r), rng.random_range(-r..r))
 }
 
-pub fn vec2(p: Vector2<f64>) -> Vec2 {
+pub fn vec2<const Q: usize>(p: Vector2<f64>) -> Vec2<Q> {
     v(p.x, p.y)
 }
 
@@ -66,9 +66,9 @@ pub fn law(rng: &mut ChaCha8Rng, dt: f64, n: usize) -> MotionLaw {
         },
         2 => MotionLaw::Circular {
             center: near(rng),
-            radius: NonNegative(rng.random_range(0.1..1.5)),
-            angular_speed: Finite(rng.random_range(-15.0..15.0)),
-            phase: Finite(rng.random_range(0.0..2.0 * PI)),
+            radius: Num(rng.random_range(0.1..1.5)),
+            angular_speed: Num(rng.random_range(-15.0..15.0)),
+            phase: Num(rng.random_range(0.0..2.0 * PI)),
         },
         _ => {
             let k = rng.random_range(0..n) as f64;
@@ -78,21 +78,21 @@ pub fn law(rng: &mut ChaCha8Rng, dt: f64, n: usize) -> MotionLaw {
             let apex = rest + point(rng, 1.5);
             let mut points = vec![
                 Waypoint {
-                    t: Finite((k + ts[0]) * dt),
+                    t: Num((k + ts[0]) * dt),
                     position: vec2(rest),
                 },
                 Waypoint {
-                    t: Finite((k + ts[1]) * dt + 1e-12),
+                    t: Num((k + ts[1]) * dt + 1e-12),
                     position: vec2(apex),
                 },
                 Waypoint {
-                    t: Finite((k + ts[2]) * dt + 2e-12),
+                    t: Num((k + ts[2]) * dt + 2e-12),
                     position: vec2(rest),
                 },
             ];
             if rng.random_bool(0.5) {
                 points.push(Waypoint {
-                    t: Finite((k + 1.0 + ts[2]) * dt + 3e-12),
+                    t: Num((k + 1.0 + ts[2]) * dt + 3e-12),
                     position: vec2(rest + point(rng, 0.3)),
                 });
             }
@@ -103,7 +103,7 @@ pub fn law(rng: &mut ChaCha8Rng, dt: f64, n: usize) -> MotionLaw {
 
 /// The same law moved by `d`.
 pub fn shifted(law: &MotionLaw, d: Vector2<f64>) -> MotionLaw {
-    let m = |p: &Vec2| v(p[0].0 + d.x, p[1].0 + d.y);
+    let m = |p: &Vec2| v::<{ vcz::world::range::COORDINATE }>(p[0].0 + d.x, p[1].0 + d.y);
     match law {
         MotionLaw::Static { position } => MotionLaw::Static {
             position: m(position),
