@@ -443,3 +443,77 @@ fn ode_rk4_is_exact_for_polynomial_drift() {
     }
     assert_eq!(world.steps(), 20);
 }
+
+/// A horizon that is not a multiple of `dt` ends with a shortened step: both plants must
+/// integrate just that long, so a constant rate lands exactly on `x0 + rate t_f`.
+#[test]
+fn shortened_last_step_ends_exactly_at_the_horizon() {
+    // ODE: 10 steps of 0.1 and one of 0.05; the chord velocity of each step is the drift.
+    let world = ode_world(
+        0.1,
+        1.05,
+        [1.0, 2.0],
+        ["0.5", "-1.25"],
+        "[[1.0, 0.0], [0.0, 1.0]]",
+    );
+    assert_eq!(world.steps(), 11);
+    let mut p = ode_plant(&world);
+    for _ in 0..world.steps() {
+        p.step(Vector2::zeros(), 0.0).unwrap();
+        close(
+            p.body().velocity,
+            Vector2::new(0.5, -1.25),
+            ROUND,
+            "chord velocity",
+        );
+    }
+    assert!((p.time() - 1.05).abs() < ROUND, "ends at {}", p.time());
+    close(
+        p.body().position,
+        Vector2::new(1.0 + 0.5 * 1.05, 2.0 - 1.25 * 1.05),
+        ROUND,
+        "x(t_f)",
+    );
+
+    // Rigid: 0.25 s in steps of 0.1 (two full, one of 0.05); v(t_f) = F t_f / m.
+    let text = r#"
+name = "short_last"
+horizon = 0.25
+dt = 0.1
+
+[plant]
+kind = "rigid"
+start = [0.0, 0.0]
+shape = { type = "circle", radius = 0.2 }
+mass = 2.0
+actuator = { gain = [[1.0, 0.0], [0.0, 1.0]] }
+
+[target]
+center = [50.0, 50.0]
+radius = 1.1
+
+[controller]
+zone_radius = 0.5
+
+[controller.cascade]
+k1 = 2.0
+k2 = 20.0
+rho0 = 1.0
+rho_inf = 0.3
+decay = 1.0
+"#;
+    let world = World::parse(text, Path::new("x.toml")).unwrap();
+    assert_eq!(world.steps(), 3);
+    let mut p = rigid_plant(&world);
+    let f = Vector2::new(4.0, 1.0);
+    for _ in 0..world.steps() {
+        p.step(f, 0.0).unwrap();
+    }
+    assert!((p.time() - 0.25).abs() < ROUND, "ends at {}", p.time());
+    close(
+        p.body().velocity,
+        f * (0.25 / 2.0),
+        ROUND,
+        "v(t_f) = F t_f / m",
+    );
+}
