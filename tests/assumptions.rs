@@ -318,3 +318,30 @@ fn the_binary_refuses_with_the_rule_name() {
         assert!(!text.contains(rule), "{text}");
     }
 }
+
+/// With a plain `r_c > r_R` the default `r_rf = 0.9 (r_R - r_c)` is negative and above
+/// `r_R - r_c`, so `REACH_END` fires with `ZONE_IN_TARGET` (the fixture above needs a
+/// 5e-12 sliver to break the zone rule alone).
+#[test]
+fn zone_larger_than_target_also_breaks_the_reach_end() {
+    let text = std::fs::read_to_string(fixture("zone_in_target_ok")).unwrap();
+    let bad = text
+        .replace("radius = 1.0", "radius = 0.5")
+        .replace("zone_radius = 0.5", "zone_radius = 0.6");
+    let w = World::parse(&bad, &fixture("zone_in_target_plain")).unwrap();
+    let v = assumptions::check(&w);
+    assert_eq!(
+        rules(&v),
+        [assumptions::ZONE_IN_TARGET, assumptions::REACH_END],
+        "{v:#?}"
+    );
+    let (rc, rr) = (0.6, 0.5);
+    has(
+        &v[1].message,
+        &[&format!(
+            "reach_radius_end {:.4} exceeds r_R - r_c = {:.4}",
+            0.9 * (rr - rc),
+            rr - rc
+        )],
+    );
+}
