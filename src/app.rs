@@ -165,10 +165,10 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
                     .or_else(|| x.notes.first().cloned())
                     .or_else(|| (!x.guarantee.is_intact()).then(|| x.guarantee.describe()))
                     .unwrap_or_default();
-                let guarantee = if x.guarantee.is_intact() {
-                    "intact"
-                } else {
-                    "void"
+                let guarantee = match x.guarantee.status {
+                    crate::report::summary::GuaranteeStatus::Intact => "intact",
+                    crate::report::summary::GuaranteeStatus::Void => "void",
+                    crate::report::summary::GuaranteeStatus::None => "none",
                 };
                 s.push_str(&format!(
                     "{:<28} {:<13} {:<10} {:>8} {:>11.4} {:>11.4} {:>8.4}  {}\n",
@@ -230,6 +230,23 @@ pub fn compare(world: &World) -> Result<Vec<CompareRow>, AppError> {
     .collect()
 }
 
+/// The first true touch, else the first engine-only contact with its true gap, else why the
+/// run is not certified (a missed target), in a few words.
+fn first_contact(c: &crate::Certificate) -> String {
+    if let Some(v) = &c.first_violation {
+        format!("obstacle #{} at t = {:.3}", v.obstacle, v.time)
+    } else if let Some(e) = &c.first_engine_contact {
+        format!(
+            "engine only: obstacle #{} at t = {:.3}, true gap {:.1e}",
+            e.obstacle, e.time, e.gap
+        )
+    } else if c.completed && !c.reached {
+        "none (missed the target)".into()
+    } else {
+        "none".into()
+    }
+}
+
 /// The `vcz compare` table.
 pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
     let mut s = format!(
@@ -247,13 +264,7 @@ pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
     );
     for r in rows {
         let x = &r.summary;
-        let contact = x
-            .certificate
-            .first_violation
-            .as_ref()
-            .map_or("none".to_string(), |v| {
-                format!("obstacle #{} at t = {:.3}", v.obstacle, v.time)
-            });
+        let contact = first_contact(&x.certificate);
         s.push_str(&format!(
             "{:<10} {:<13} {:<24} {:>8} {:>10.4} {:>11.4} {:>9.3}  {}\n",
             r.controller,

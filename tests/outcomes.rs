@@ -149,3 +149,24 @@ fn a_broken_assumption_is_recorded_in_the_summary() {
     let listed = json["assumptions"].as_array().expect("assumptions");
     assert!(listed.iter().any(|a| a["holds"] == false));
 }
+
+/// A baseline carries no guarantee: its runs say `none`, never `intact`, so a lucky baseline
+/// run is never certified by `check_certified`.
+#[test]
+fn baselines_carry_no_guarantee() {
+    let world = paper_with("", "");
+    for kind in [sim::ControllerKind::Nominal, sim::ControllerKind::CbfModel] {
+        let options = RunOptions {
+            controller: kind,
+            ..RunOptions::default()
+        };
+        let s = sim::run(&world, &options).expect("runs").summary;
+        assert_eq!(
+            s.guarantee.status,
+            vcz::report::summary::GuaranteeStatus::None,
+            "{}",
+            kind.name()
+        );
+        assert!(vcz::check_certified(&s).is_err(), "{}", kind.name());
+    }
+}

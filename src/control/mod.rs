@@ -101,4 +101,11 @@ pub struct Action {
 pub trait Controller {
     /// Computes the action at this sample and advances internal state over one step.
     fn act(&mut self, obs: &Observation) -> Action;
+
+    /// Whether this controller carries the VCZ method's guarantee (confinement and
+    /// prescribed-time reach under its assumptions). Baselines and user controllers make no
+    /// such promise, so their runs report the guarantee as `none`, never `intact`.
+    fn carries_guarantee(&self) -> bool {
+        false
+    }
 }

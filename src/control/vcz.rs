@@ -99,6 +99,11 @@ impl VczController {
 }
 
 impl Controller for VczController {
+    /// The confinement laws carry it; a PD tracker in their place does not.
+    fn carries_guarantee(&self) -> bool {
+        !matches!(self.config.confinement, Confinement::Pd { .. })
+    }
+
     fn act(&mut self, obs: &Observation) -> Action {
         let cfg = self.config;
         let c = self.center;

@@ -52,6 +52,8 @@ pub enum GuaranteeStatus {
     Intact,
     /// Some premise failed; see the reasons.
     Void,
+    /// The controller makes no such promise (a baseline, or a user's own controller).
+    None,
 }
 
 impl Guarantee {
@@ -65,6 +67,14 @@ impl Guarantee {
         Guarantee { status, reasons }
     }
 
+    /// For a controller that carries no guarantee: `none`, whatever happened.
+    pub fn none() -> Guarantee {
+        Guarantee {
+            status: GuaranteeStatus::None,
+            reasons: Vec::new(),
+        }
+    }
+
     /// Whether every premise held.
     pub fn is_intact(&self) -> bool {
         self.status == GuaranteeStatus::Intact
@@ -74,6 +84,8 @@ impl Guarantee {
     pub fn describe(&self) -> String {
         if self.is_intact() {
             "intact".into()
+        } else if self.status == GuaranteeStatus::None {
+            "none (no guarantee)".into()
         } else {
             let r: Vec<&str> = self.reasons.iter().map(|r| r.as_str()).collect();
             format!("void ({})", r.join(", "))

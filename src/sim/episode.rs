@@ -148,7 +148,14 @@ pub fn run_with_plant(
         tally.taken += 1;
     }
     Ok(RunResult {
-        summary: summarize(world, controller_name, seed, &judge, &tally, assessed),
+        summary: summarize(
+            world,
+            (controller_name, controller.carries_guarantee()),
+            seed,
+            &judge,
+            &tally,
+            assessed,
+        ),
         trace,
     })
 }
@@ -203,7 +210,7 @@ fn fill_row(
 /// The run's summary: the judge's certificate, the counts, the guarantee and the premises.
 fn summarize(
     world: &World,
-    controller_name: &str,
+    (controller_name, carried): (&str, bool),
     seed: u64,
     judge: &Judge,
     tally: &Tally,
@@ -233,7 +240,7 @@ fn summarize(
         max_control: tally.max_u,
         max_force: tally.max_f,
         verdict: cert.verdict,
-        guarantee: tally.guarantee(&assessed),
+        guarantee: tally.guarantee(carried, &assessed),
         assumptions: assessed,
         certificate: cert,
         notes,

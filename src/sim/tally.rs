@@ -47,8 +47,12 @@ impl Tally {
         self.saturated += a.saturated as usize;
     }
 
-    /// Why the method's promise is void, from the counts and the world's assumptions.
-    pub fn guarantee(&self, assumptions: &[Assessment]) -> Guarantee {
+    /// Why the method's promise is void, from the counts and the world's assumptions; `none`
+    /// for a controller that makes no promise.
+    pub fn guarantee(&self, carried: bool, assumptions: &[Assessment]) -> Guarantee {
+        if !carried {
+            return Guarantee::none();
+        }
         let mut r = Vec::new();
         if self.saturated > 0 {
             r.push(VoidReason::Saturation);
