@@ -187,13 +187,13 @@ fn coulomb_friction_stops_the_body_at_the_closed_form_distance() {
 }
 
 /// Friction only removes kinetic energy: once stopped, a body under Coulomb friction alone
-/// must not start moving. Fails today: the explicit, regularised Coulomb term (force
+/// must not start moving. Failed before friction was capped at `m |v| / h`: the explicit,
+/// regularised Coulomb term (force
 /// `coulomb v / 1e-3` below 1 mm/s, held over a step) has a per-step velocity factor
 /// `1 - coulomb dt / (m 1e-3)` = -14 here, so the rounding residue left at the stop grows
 /// until |v| > 1 mm/s and then settles into a two-step limit cycle whose mean velocity is
-/// not zero: the body creeps (about 1.4 mm/s here, forever). See the report of issue #17.
+/// not zero: the body crept (about 1.4 mm/s here, forever).
 #[test]
-#[ignore = "plant bug: Coulomb friction at rest chatters and creeps (issue #17 report)"]
 fn coulomb_friction_never_accelerates_a_body() {
     let (dt, m, c, v0) = (0.01, 2.0, 3.0, 1.2);
     let world = rigid_world(

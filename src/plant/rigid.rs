@@ -177,6 +177,22 @@ impl RigidPlant {
 }
 
 impl RigidPlant {
+    /// Ground friction over the coming step: Coulomb (regularised below 1 mm/s) plus viscous,
+    /// opposing `v`. Held over a step, friction alone must not reverse the velocity: a force
+    /// above `m |v| / h` would overshoot rest, and a stiff regularisation then grows the tiny
+    /// rest velocity into a creep that friction itself powers. So its size is capped there.
+    fn ground_friction(&self, v: Vector2<f64>) -> Vector2<f64> {
+        let speed = v.norm();
+        if speed == 0.0 {
+            return Vector2::zeros();
+        }
+        let size =
+            self.coulomb * (speed / speed.max(COULOMB_REGULARISATION)) + self.viscous * speed;
+        let h = self.grid.step_length(self.k);
+        let stop = self.bodies[self.body].mass() * speed / h;
+        -v * (size.min(stop) / speed)
+    }
+
     /// Moves the engine over the step `[t0, t1]` with the forces already applied (held).
     ///
     /// A kinematic obstacle's waypoint corner strictly inside the step (farther than
@@ -307,13 +323,7 @@ impl Plant for RigidPlant {
         let applied = self.actuator * f;
         let state = kinematics(&self.bodies[self.body]);
         let v = state.velocity;
-        let speed = v.norm();
-        let coulomb = if speed > 0.0 {
-            -v * (self.coulomb / speed.max(COULOMB_REGULARISATION))
-        } else {
-            Vector2::zeros()
-        };
-        let total = applied + coulomb - v * self.viscous + self.wind.force(t, state.position);
+        let total = applied + self.ground_friction(v) + self.wind.force(t, state.position);
         if !total.iter().all(|x| x.is_finite()) || !tau.is_finite() {
             return Err(PlantError::NonFinite { t });
         }
