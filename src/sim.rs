@@ -4,9 +4,11 @@
 //! state into the controller's [`Observation`], and hands the same true state to the judge.
 
 mod episode;
+pub mod limits;
 mod tally;
 
 pub use episode::run_with_plant;
+pub use limits::{LimitError, Limits};
 
 use crate::certify::CertifyError;
 use crate::control::barrier::ReachSchedule;
@@ -35,6 +37,9 @@ pub enum SimError {
     /// The judge could not be built.
     #[error(transparent)]
     Certify(#[from] CertifyError),
+    /// The run would cost more than its [`Limits`] allow (refused before it started).
+    #[error(transparent)]
+    Limit(#[from] LimitError),
 }
 
 /// How to run a world.
@@ -48,6 +53,8 @@ pub struct RunOptions {
     pub imperfections: Imperfections,
     /// The controller (default VCZ-CBF).
     pub controller: ControllerKind,
+    /// What the run may cost; checked before it starts.
+    pub limits: Limits,
 }
 
 /// Sensor noise and actuation delay between the plant and the controller. The judge always
@@ -253,6 +260,10 @@ pub fn run_with(
     controller_name: &str,
     options: &RunOptions,
 ) -> Result<RunResult, SimError> {
+    // Before the plant: a rigid plant draws its gust schedule when it is built.
+    options
+        .limits
+        .check(world, options.imperfections.control_delay)?;
     let seed = options.seed.unwrap_or(world.seed);
     let plant = plant(world, seed)?;
     run_with_plant(world, plant, controller, controller_name, options)

@@ -23,7 +23,9 @@ pub struct Wind {
 
 impl Wind {
     /// Draws the gust schedule over `[0, horizon]` from `seed` (Poisson arrivals, uniform
-    /// direction, magnitude uniform in `[0, strength]`).
+    /// direction, magnitude uniform in `[0, strength]`). The schedule is drawn whole, so its
+    /// size (`rate * horizon` gusts expected) is bounded by the caller:
+    /// [`crate::sim::Limits::check`] refuses more than [`crate::sim::limits::MAX_GUSTS`].
     pub fn new(spec: &Disturbance, horizon: f64, seed: u64) -> Wind {
         let mut gusts = Vec::new();
         if let Some(g) = &spec.gusts
@@ -63,7 +65,13 @@ impl Wind {
                 a.y * (s.omega.0 * t + p.y).sin(),
             );
         }
-        for g in &self.gusts {
+        // Gusts are drawn in order of start, all of one duration, so both `start` and `end`
+        // are sorted: the blowing ones are one slice, found by two binary searches (the same
+        // gusts added in the same order as a scan of all of them, at a cost per step that does
+        // not grow with the horizon).
+        let first = self.gusts.partition_point(|g| g.end <= t);
+        let last = self.gusts.partition_point(|g| g.start <= t);
+        for g in self.gusts.get(first..last).unwrap_or_default() {
             if t >= g.start && t < g.end {
                 f += g.force;
             }

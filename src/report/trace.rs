@@ -16,6 +16,9 @@ pub const HEAD: [&str; 11] = [
 /// Numeric columns after `qp_status`, before the per-obstacle ones.
 pub const TAIL: [&str; 8] = ["v1", "v2", "f1", "f2", "xi2", "angle", "spin", "torque"];
 
+/// The most rows [`Trace::new`] reserves before any is pushed.
+pub const INITIAL_ROWS: usize = 4096;
+
 /// A trace held in memory as a flat table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
@@ -27,16 +30,24 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// An empty trace for `obstacles` obstacles and `debris` loose bodies, with room for `rows` rows.
+    /// An empty trace for `obstacles` obstacles and `debris` loose bodies, expecting `rows`
+    /// rows. It reserves at most [`INITIAL_ROWS`] of them and grows as rows come: a run may
+    /// stop early, and a horizon must never turn into one huge allocation up front.
     pub fn new(obstacles: usize, debris: usize, rows: usize) -> Trace {
         let width = HEAD.len() + TAIL.len() + 5 * obstacles + 3 * debris;
+        let rows = rows.min(INITIAL_ROWS);
         Trace {
             obstacles,
             debris,
             width,
-            values: Vec::with_capacity(rows * width),
+            values: Vec::with_capacity(rows.saturating_mul(width)),
             status: Vec::with_capacity(rows),
         }
+    }
+
+    /// Rows reserved now (the rest grows as pushed).
+    pub fn capacity(&self) -> usize {
+        self.status.capacity()
     }
 
     /// The header names, in order.

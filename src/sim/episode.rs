@@ -54,8 +54,10 @@ impl Sensor {
 struct DelayLine(VecDeque<(Vector2<f64>, f64)>);
 
 impl DelayLine {
-    fn new(delay: usize) -> DelayLine {
-        DelayLine(std::iter::repeat_n((Vector2::zeros(), 0.0), delay).collect())
+    /// A line for a run of `steps` steps: a delay of `steps` or more passes only zeros, so
+    /// the line never needs more than `steps` slots (the same commands, bounded memory).
+    fn new(delay: usize, steps: usize) -> DelayLine {
+        DelayLine(std::iter::repeat_n((Vector2::zeros(), 0.0), delay.min(steps)).collect())
     }
 
     fn pass(&mut self, input: Vector2<f64>, torque: f64) -> (Vector2<f64>, f64) {
@@ -81,8 +83,11 @@ pub fn run_with_plant(
     controller_name: &str,
     options: &RunOptions,
 ) -> Result<RunResult, SimError> {
+    let delay_steps = options.imperfections.control_delay;
+    let steps = options.limits.check(world, delay_steps)?;
     let seed = options.seed.unwrap_or(world.seed);
     let grid = world.time_grid();
+    debug_assert_eq!(grid.steps, steps);
     let assessed = assumptions::assess(world);
     let mut judge = Judge::new(world)?;
     let view = ObstacleView::new(world);
@@ -90,7 +95,7 @@ pub fn run_with_plant(
     let n_debris = plant.debris_count();
     let mut trace = options
         .record_trace
-        .then(|| Trace::new(n_obs, n_debris, grid.steps.saturating_add(1)));
+        .then(|| Trace::new(n_obs, n_debris, steps.saturating_add(1)));
     let mut buf = Buffers {
         balls: vec![ObstacleBall::default(); n_obs],
         truth: vec![Kinematics::rest(); n_obs],
@@ -99,7 +104,7 @@ pub fn run_with_plant(
         row: vec![0.0; trace.as_ref().map_or(0, |t| t.width())],
     };
     let mut sensor = Sensor::new(seed, &options.imperfections);
-    let mut delay = DelayLine::new(options.imperfections.control_delay);
+    let mut delay = DelayLine::new(delay_steps, steps);
     let mut tally = Tally::default();
 
     for k in 0..=grid.steps {
