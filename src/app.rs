@@ -115,14 +115,22 @@ impl CertifyRow {
     }
 }
 
-/// Runs and certifies each world (in parallel; each run is independent).
-pub fn certify_all(paths: &[PathBuf]) -> Vec<CertifyRow> {
+/// Runs and certifies each world (in parallel; each run is independent) within `limits`.
+pub fn certify_all(paths: &[PathBuf], limits: sim::Limits) -> Vec<CertifyRow> {
     use rayon::prelude::*;
+    let options = RunOptions {
+        limits,
+        ..RunOptions::default()
+    };
+    let certify = |p: &PathBuf| -> Result<crate::Summary, AppError> {
+        let world = load_checked(p, false)?;
+        Ok(run_world(&world, &options)?.summary)
+    };
     paths
         .par_iter()
         .map(|p| CertifyRow {
             path: p.clone(),
-            outcome: match crate::certify_world(p) {
+            outcome: match certify(p) {
                 Ok(s) => CertifyOutcome::Summary(Box::new(s)),
                 Err(e) => CertifyOutcome::Error(e.to_string()),
             },
@@ -208,8 +216,8 @@ pub struct CompareRow {
     pub summary: crate::Summary,
 }
 
-/// Runs the world with each controller.
-pub fn compare(world: &World) -> Result<Vec<CompareRow>, AppError> {
+/// Runs the world with each controller, within `limits`.
+pub fn compare(world: &World, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
     use crate::sim::ControllerKind;
     [
         ControllerKind::Vcz,
@@ -220,6 +228,7 @@ pub fn compare(world: &World) -> Result<Vec<CompareRow>, AppError> {
     .map(|kind| {
         let options = RunOptions {
             controller: kind,
+            limits,
             ..RunOptions::default()
         };
         run_world(world, &options).map(|r| CompareRow {

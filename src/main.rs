@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use vcz::app::{self, AppError};
 use vcz::sim::{ControllerKind, RunOptions};
+use vcz::stress::cli::LimitArgs;
 
 #[derive(Parser)]
 #[command(
@@ -44,6 +45,8 @@ enum Command {
         /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace.
         #[arg(long, value_name = "I")]
         episode: Option<u64>,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml).
     Plot {
@@ -69,6 +72,8 @@ enum Command {
         /// Print the certificates as JSON.
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Run a world with vcz, cbf-model and nominal, and print reach, clearance and verdict.
     Compare {
@@ -77,6 +82,8 @@ enum Command {
         /// Print the rows as JSON.
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// Parse, validate and check the paper's assumptions; non-zero exit on any violation.
     Check {
@@ -137,15 +144,19 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             plot,
             controller,
             episode,
+            limits,
         } => {
+            let limits = limits.limits();
             if let Some(i) = episode {
-                return vcz::stress::cli::replay(&world, seed, i, out, json, unchecked, plot);
+                let show = vcz::stress::cli::ReplayShow { json, plot };
+                return vcz::stress::cli::replay(&world, seed, i, out, unchecked, show, limits);
             }
             let w = app::load_checked(&world, unchecked)?;
             let options = RunOptions {
                 record_trace: true,
                 seed,
                 controller: controller.into(),
+                limits,
                 ..RunOptions::default()
             };
             let result = app::run_world(&w, &options)?;
@@ -178,8 +189,12 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Stress(a) => Ok(vcz::stress::cli::stress(a)),
         Command::Merge(a) => Ok(vcz::stress::cli::merge(a)),
         Command::Falsify(a) => Ok(vcz::stress::cli::falsify(a)),
-        Command::Certify { worlds, json } => {
-            let rows = app::certify_all(&worlds);
+        Command::Certify {
+            worlds,
+            json,
+            limits,
+        } => {
+            let rows = app::certify_all(&worlds, limits.limits());
             if json {
                 println!("{}", app::certify_json(&rows));
             } else {
@@ -192,9 +207,13 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 ExitCode::FAILURE
             })
         }
-        Command::Compare { world, json } => {
+        Command::Compare {
+            world,
+            json,
+            limits,
+        } => {
             let w = app::load_checked(&world, false)?;
-            let rows = app::compare(&w)?;
+            let rows = app::compare(&w, limits.limits())?;
             if json {
                 println!(
                     "{}",

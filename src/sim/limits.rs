@@ -73,6 +73,11 @@ fn num(x: f64) -> String {
     }
 }
 
+/// `x <= max`, false for NaN: a count that is not a number is never within a limit.
+fn within(x: f64, max: f64) -> bool {
+    x <= max
+}
+
 impl Limits {
     /// The number of steps of `horizon / dt` when it is within the limit (checked in floats
     /// first: the quotient may be infinite or beyond `usize`).
@@ -85,7 +90,7 @@ impl Limits {
             max: self.max_steps,
         };
         // `+ 1`: a count within rounding of the limit is decided by the grid's own count.
-        if !(steps <= self.max_steps as f64 + 1.0) {
+        if !within(steps, self.max_steps as f64 + 1.0) {
             return Err(refuse());
         }
         let n = crate::world::time::TimeGrid::new(horizon, dt).steps;
@@ -97,7 +102,7 @@ impl Limits {
 
     /// A delay line of `delay` steps within the limit.
     pub fn delay(&self, delay: f64) -> Result<(), LimitError> {
-        if !(delay <= self.max_steps as f64) {
+        if !within(delay, self.max_steps as f64) {
             return Err(LimitError::Delay {
                 delay,
                 max: self.max_steps,
@@ -117,7 +122,7 @@ impl Limits {
         {
             let (rate, horizon) = (g.rate.0, world.horizon.0);
             let expected = rate * horizon;
-            if !(expected <= MAX_GUSTS) {
+            if !within(expected, MAX_GUSTS) {
                 return Err(LimitError::Gusts {
                     rate,
                     horizon,

@@ -9,6 +9,7 @@ use super::sample::{self, Outcome};
 use super::stats::{self, Row, Stats};
 use super::{Campaign, Shard, StressError};
 use crate::report::write_atomic;
+use crate::sim::Limits;
 use crate::world::World;
 use crate::world::stress::Parameter;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -44,6 +45,8 @@ pub struct Options {
     pub world_file: String,
     /// The base world skipped its assumption check.
     pub unchecked: bool,
+    /// What each episode may cost; the campaign's worst case is checked before it starts.
+    pub limits: Limits,
 }
 
 /// `campaign.json`.
@@ -141,15 +144,39 @@ pub fn progress_bar(len: u64, show: bool) -> ProgressBar {
     bar
 }
 
-/// A thread pool of `jobs` workers (all cores when `None`).
+/// The most episodes one campaign may plan (a small row of each stays in memory).
+pub const MAX_RUNS: u64 = 10_000_000;
+
+/// The most worker threads `--jobs` may ask for (each has a 32 MiB stack).
+pub const MAX_JOBS: usize = 256;
+
+/// A thread pool of `jobs` workers (all cores when `None`); `jobs` must be in `1..=MAX_JOBS`.
 pub fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, StressError> {
+    if let Some(n) = jobs
+        && !(1..=MAX_JOBS).contains(&n)
+    {
+        return Err(StressError::Usage(format!(
+            "--jobs {n} is outside 1..={MAX_JOBS}"
+        )));
+    }
     // A world holds its expressions inline (exmex's `FlatEx`, ~20 KB each), so copying and
     // parsing one needs more than rayon's default 2 MiB stack.
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .stack_size(32 << 20)
         .build()
-        .map_err(|e| StressError::Usage(format!("cannot start {jobs:?} worker threads: {e}")))
+        .map_err(|e| {
+            let n = jobs.map_or("all-core".to_string(), |n| n.to_string());
+            StressError::Usage(format!("cannot start {n} worker threads: {e}"))
+        })
+}
+
+/// Refuses a campaign of `world` whose worst episode would pass `limits`.
+pub fn preflight(world: &World, limits: Limits) -> Result<(), StressError> {
+    sample::preflight(world, limits).map_err(|source| StressError::Limit {
+        path: world.source.clone(),
+        source,
+    })
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> StressError + '_ {
@@ -165,6 +192,14 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         .stress
         .as_ref()
         .ok_or_else(|| StressError::NoStress(world.source.clone()))?;
+    if !(1..=MAX_RUNS).contains(&opts.runs) {
+        return Err(StressError::Usage(format!(
+            "--runs {} is outside 1..={MAX_RUNS}",
+            opts.runs
+        )));
+    }
+    preflight(world, opts.limits)?;
+    let jobs = pool(opts.jobs)?;
     let params = spec.parameters(world);
     let campaign = identity(
         world,
@@ -183,7 +218,6 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let error: Mutex<Option<StressError>> = Mutex::new(None);
     let started = Instant::now();
     let shard = opts.shard;
-    let jobs = pool(opts.jobs)?;
     let workers = jobs.current_num_threads();
     jobs.install(|| {
         (0..opts.runs)
@@ -193,7 +227,9 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
                 if stop.load(Ordering::SeqCst) {
                     return;
                 }
-                let Some(o) = sample::run_episode(world, opts.seed, i, opts.keep_traces) else {
+                let Some(o) =
+                    sample::run_episode(world, opts.seed, i, opts.keep_traces, opts.limits)
+                else {
                     return;
                 };
                 let text = line(&params, i, &o);

@@ -3,6 +3,7 @@
 use super::{StressError, campaign, falsify, merge, sample};
 use crate::app::{self, AppError};
 use crate::report::write_atomic;
+use crate::sim::{Limits, limits};
 use crate::world::World;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -45,19 +46,43 @@ fn load(world: &Path, unchecked: bool) -> Result<World, StressError> {
     Ok(w)
 }
 
+/// `--max-steps`, shared by every command that runs a world.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct LimitArgs {
+    /// Refuse, before starting, any run of more than N steps (horizon / dt) or with a delay
+    /// of more than N steps (1..=1000000000).
+    #[arg(long, value_name = "N", default_value_t = limits::DEFAULT_MAX_STEPS,
+          value_parser = clap::value_parser!(u64).range(1..=limits::MAX_STEPS_CEILING))]
+    pub max_steps: u64,
+}
+
+impl LimitArgs {
+    /// The library's limits.
+    pub fn limits(&self) -> Limits {
+        Limits {
+            max_steps: self.max_steps,
+        }
+    }
+}
+
+/// `--jobs`: 1..=256 worker threads.
+fn jobs_arg() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::new().range(1..=campaign::MAX_JOBS as u64)
+}
+
 /// `vcz stress`.
 #[derive(Debug, clap::Args)]
 pub struct StressArgs {
     /// The world file (with a [stress] table).
     pub world: PathBuf,
-    /// Episodes 0..N (default: stress.runs, else 100).
-    #[arg(long)]
+    /// Episodes 0..N, N in 1..=10000000 (default: stress.runs, else 100).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=campaign::MAX_RUNS))]
     pub runs: Option<u64>,
     /// Campaign seed S (default: the world's seed).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1..=256 (default: all cores).
+    #[arg(long, value_parser = jobs_arg())]
     pub jobs: Option<usize>,
     /// Output folder (default out/WORLD/stress, or out/WORLD/stress-K-of-N for a shard).
     #[arg(long)]
@@ -77,6 +102,8 @@ pub struct StressArgs {
     /// Also draw the campaign figures (clearance histogram, success rate, clearance scatter).
     #[arg(long)]
     pub plot: bool,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// Runs `vcz stress`.
@@ -104,6 +131,7 @@ pub fn stress(a: StressArgs) -> ExitCode {
             keep_traces: a.keep_traces,
             world_file: a.world.display().to_string(),
             unchecked: a.unchecked,
+            limits: a.limits.limits(),
         };
         install_ctrlc();
         let report = campaign::run(&w, &opts, &STOP)?;
@@ -154,20 +182,23 @@ pub fn merge(a: MergeArgs) -> ExitCode {
 pub struct FalsifyArgs {
     /// The world file (with a [stress] table).
     pub world: PathBuf,
-    /// Evaluations per method (CEM and random search each).
-    #[arg(long, default_value_t = 200)]
+    /// Evaluations per method (CEM and random search each), 1..=1000000.
+    #[arg(long, default_value_t = 200,
+          value_parser = clap::value_parser!(u64).range(1..=falsify::MAX_BUDGET))]
     pub budget: u64,
     /// Campaign seed S (default: the world's seed).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1..=256 (default: all cores).
+    #[arg(long, value_parser = jobs_arg())]
     pub jobs: Option<usize>,
     /// Output folder (default out/WORLD/falsify).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// CEM population per generation (default budget/5, within 4..=64).
-    #[arg(long)]
+    /// CEM population per generation, 1..=budget (default budget/5 within 4..=64, at most
+    /// the budget).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new()
+          .range(1..=falsify::MAX_BUDGET))]
     pub population: Option<usize>,
     /// Count only sampled worlds that meet the method's assumptions as counterexamples.
     #[arg(long)]
@@ -178,6 +209,8 @@ pub struct FalsifyArgs {
     /// Run even if the base world violates the method's assumptions.
     #[arg(long)]
     pub unchecked: bool,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// Runs `vcz falsify`.
@@ -197,6 +230,7 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
             unchecked: a.unchecked,
             population: a.population,
             admissible_only: a.admissible_only,
+            limits: a.limits.limits(),
         };
         install_ctrlc();
         let report = falsify::run(&w, &opts, &STOP)?;
@@ -213,6 +247,15 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
     })())
 }
 
+/// How `vcz run --episode` shows a replayed episode.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ReplayShow {
+    /// Print the summary JSON.
+    pub json: bool,
+    /// Also draw the figures.
+    pub plot: bool,
+}
+
 /// `vcz run WORLD --seed S --episode i`: replays campaign episode `i` with its trace, into
 /// `out` (default out/WORLD/episode-I). `world.toml` there is the sampled world, and
 /// `episode.json` holds the drawn values and the imperfections.
@@ -221,13 +264,14 @@ pub fn replay(
     seed: Option<u64>,
     episode: u64,
     out: Option<PathBuf>,
-    json: bool,
     unchecked: bool,
-    plot: bool,
+    show: ReplayShow,
+    limits: Limits,
 ) -> Result<ExitCode, AppError> {
+    let ReplayShow { json, plot } = show;
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
-    let Some(o) = sample::run_episode(&w, seed, episode, true) else {
+    let Some(o) = sample::run_episode(&w, seed, episode, true, limits) else {
         eprintln!(
             "error: {}: the world has no [stress] table, so it has no episodes",
             world.display()

@@ -52,6 +52,34 @@ pub struct Options {
     pub population: Option<usize>,
     /// Rank sampled worlds that violate an assumption below every admissible one.
     pub admissible_only: bool,
+    /// What each evaluation may cost; the ranges' worst case is checked before the search.
+    pub limits: crate::sim::Limits,
+}
+
+/// The most evaluations per method `--budget` may ask for (each is kept in memory).
+pub const MAX_BUDGET: u64 = 1_000_000;
+
+/// The budget and CEM population of `opts`, refused (never adjusted) outside
+/// `1..=MAX_BUDGET` and `1..=budget`; the default population is `budget / 5` within `4..=64`,
+/// and never more than the budget.
+pub fn sizes(opts: &Options) -> Result<(u64, usize), StressError> {
+    let budget = opts.budget;
+    if !(1..=MAX_BUDGET).contains(&budget) {
+        return Err(StressError::Usage(format!(
+            "--budget {budget} is outside 1..={MAX_BUDGET}"
+        )));
+    }
+    let pop = match opts.population {
+        Some(p) if p == 0 || p as u64 > budget => {
+            return Err(StressError::Usage(format!(
+                "--population {p} is outside 1..={budget} (at most the budget)"
+            )));
+        }
+        Some(p) => p,
+        // `budget <= MAX_BUDGET`, so the cast is exact.
+        None => ((budget / 5) as usize).clamp(4, 64).min(budget as usize),
+    };
+    Ok((budget, pop))
 }
 
 /// The worst case a method found.
@@ -123,21 +151,10 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         .stress
         .as_ref()
         .ok_or_else(|| StressError::NoStress(world.source.clone()))?;
+    let (budget, pop) = sizes(opts)?;
+    campaign::preflight(world, opts.limits)?;
     let params = spec.parameters(world);
-    let campaign = campaign::identity(
-        world,
-        &opts.world_file,
-        opts.seed,
-        opts.budget,
-        opts.unchecked,
-    );
-    let budget = opts.budget.max(1);
-    let pop = opts
-        .population
-        .unwrap_or((budget / 5) as usize)
-        .clamp(4, 64)
-        .min(budget as usize)
-        .max(1);
+    let campaign = campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
     let elite = pop.div_ceil(5).max(2).min(pop);
     let path = opts.out.join("evaluations.jsonl");
     std::fs::create_dir_all(&opts.out).map_err(|source| StressError::Io {
@@ -171,6 +188,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
                         sample::run_seed(opts.seed, k),
                         k,
                         false,
+                        opts.limits,
                     );
                     let text = line(&params, k, &o);
                     let mut v: serde_json::Value = serde_json::from_str(&text).ok()?;

@@ -53,6 +53,12 @@ pub enum StressError {
     /// A bad argument.
     #[error("{0}")]
     Usage(String),
+    /// The campaign's worst case costs more than the limits allow (refused before it started).
+    #[error("{path}: {source}")]
+    Limit {
+        path: PathBuf,
+        source: crate::sim::LimitError,
+    },
 }
 
 /// One shard of a campaign: the episodes `i` with `i mod count == index`.

@@ -7,7 +7,7 @@
 //! and a parallel campaign all see the same episode, and a search over the unit cube
 //! ([`super::falsify`]) is a search over the campaign's ranges.
 
-use crate::sim::{self, Imperfections, RunOptions, RunResult, SimError};
+use crate::sim::{self, Imperfections, LimitError, Limits, RunOptions, RunResult, SimError};
 use crate::world::expr::Expr;
 use crate::world::motion::MotionLaw;
 use crate::world::rigid::GainMatrix;
@@ -215,12 +215,14 @@ pub fn run_point(
     seed: u64,
     index: u64,
     record_trace: bool,
+    limits: Limits,
 ) -> Outcome {
     let (w, imperfections) = apply(world, params, &values);
     let options = RunOptions {
         record_trace,
         seed: Some(seed),
         imperfections,
+        limits,
         ..RunOptions::default()
     };
     let result = sim::run(&w, &options).map(|mut r| {
@@ -248,10 +250,52 @@ pub fn run_point(
 }
 
 /// Runs episode `index` of the campaign `(world, seed)`.
-pub fn run_episode(world: &World, seed: u64, index: u64, record_trace: bool) -> Option<Outcome> {
+pub fn run_episode(
+    world: &World,
+    seed: u64,
+    index: u64,
+    record_trace: bool,
+    limits: Limits,
+) -> Option<Outcome> {
     let spec = world.stress.as_ref()?;
     let params = spec.parameters(world);
     let (run, units) = draw(&params, seed, index);
     let values = values(spec, &params, &units);
-    Some(run_point(world, &params, values, run, index, record_trace))
+    Some(run_point(
+        world,
+        &params,
+        values,
+        run,
+        index,
+        record_trace,
+        limits,
+    ))
+}
+
+/// Checks the campaign's worst case against `limits` before any episode runs: the smallest
+/// `dt` its range (or pin) can draw and the longest `control_delay`. A campaign whose
+/// episodes could each exceed a limit is refused whole, rather than run episode by episode.
+pub fn preflight(world: &World, limits: Limits) -> Result<(), LimitError> {
+    let Some(spec) = world.stress.as_ref() else {
+        return limits.check(world, 0).map(|_| ());
+    };
+    let extreme = |knob: Knob, high: bool| {
+        spec.parameters(world)
+            .into_iter()
+            .find(|p| p.knob == knob)
+            .map(|p| match spec.pin.get(&p.name) {
+                Some(&v) => v,
+                None if high => p.dist.support().1,
+                None => p.dist.support().0,
+            })
+    };
+    if let Some(delay) = extreme(Knob::ControlDelay, true) {
+        limits.delay(delay)?;
+    }
+    let mut w = world.clone();
+    w.stress = None;
+    if let Some(dt) = extreme(Knob::Dt, false) {
+        w.dt = Some(Positive(dt));
+    }
+    limits.check(&w, 0).map(|_| ())
 }
