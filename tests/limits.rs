@@ -237,9 +237,7 @@ fn the_library_refuses_bad_counts_with_plain_messages() {
     assert!(falsify::sizes(&opts(10, Some(11))).is_err());
     assert_eq!(falsify::sizes(&opts(10, Some(7))).ok(), Some((10, 7)));
     assert_eq!(falsify::sizes(&opts(200, None)).ok(), Some((200, 40)));
-    let e = vcz::stress::campaign::pool(Some(1000))
-        .err()
-        .expect("1000 jobs refused");
+    let e = vcz::stress::campaign::pool(Some(1000)).expect_err("1000 jobs refused");
     let msg = e.to_string();
     assert!(msg.contains("1000") && !msg.contains("Some("), "{msg}");
 }
