@@ -123,6 +123,14 @@ fn rigid_worlds_with_long_horizons_or_dense_gusts_are_refused() {
     let rate = "gusts = { strength = 12.0, rate = 1e20, duration = 0.4 }";
     let w = world("rate", "gusts.toml", &[("gusts", rate)]);
     refused("rate", &["run", s(&w)], &["rate 1e20", "limit of 1000000"]);
+    // Calm in the base world, but the campaign draws a strength for every episode.
+    let calm = "gusts = { strength = 0.0, rate = 1e20, duration = 0.4 }";
+    let w = world("calm", "gusts.toml", &[("gusts", calm)]);
+    refused(
+        "calm",
+        &["stress", s(&w), "--runs", "2", "--quiet"],
+        &["rate 1e20", "limit of 1000000"],
+    );
 }
 
 #[test]

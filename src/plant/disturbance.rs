@@ -90,3 +90,38 @@ impl Wind {
             .fold(0.0, f64::max)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::rigid::Gusts;
+    use crate::world::values::{NonNegative, Positive};
+
+    #[test]
+    fn the_blowing_slice_adds_the_same_gusts_as_a_scan_of_all() {
+        let spec = Disturbance {
+            gusts: Some(Gusts {
+                strength: NonNegative(5.0),
+                rate: NonNegative(40.0),
+                duration: Positive(0.3),
+            }),
+            ..Disturbance::default()
+        };
+        let wind = Wind::new(&spec, 10.0, 7);
+        assert!(wind.gusts.len() > 300, "{}", wind.gusts.len());
+        for k in 0..=2400 {
+            // Also every gust's own start and end, where the window's edges are decided.
+            let t = k as f64 / 240.0;
+            let edges = wind.gusts.iter().take(50).flat_map(|g| [g.start, g.end]);
+            for t in std::iter::once(t).chain(edges) {
+                let mut scan = Vector2::zeros();
+                for g in &wind.gusts {
+                    if t >= g.start && t < g.end {
+                        scan += g.force;
+                    }
+                }
+                assert_eq!(wind.force(t, Vector2::zeros()), scan, "t = {t}");
+            }
+        }
+    }
+}

@@ -118,8 +118,8 @@ impl Limits {
         self.delay(delay as f64)?;
         if let PlantSpec::Rigid(r) = &world.plant
             && let Some(g) = &r.disturbance.gusts
-            && g.strength.0 > 0.0
         {
+            // Whatever the strength: a campaign may draw a stronger one for every episode.
             let (rate, horizon) = (g.rate.0, world.horizon.0);
             let expected = rate * horizon;
             if !within(expected, MAX_GUSTS) {

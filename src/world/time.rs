@@ -23,7 +23,8 @@ pub struct TimeGrid {
 
 impl TimeGrid {
     /// The grid of `[0, horizon]` with step `dt` (both finite and positive, as the world file
-    /// guarantees). The step count saturates at `usize::MAX`; limits are the caller's.
+    /// guarantees). The step count saturates at `usize::MAX`; limits are the caller's: a run
+    /// checks [`crate::sim::Limits`] first, so that it never sees a saturated count.
     pub fn new(horizon: f64, dt: f64) -> TimeGrid {
         let n = horizon / dt;
         let whole = n.round();
