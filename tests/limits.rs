@@ -182,6 +182,13 @@ fn search_and_campaign_counts_are_refused_outside_their_ranges() {
     ] {
         refused(name, &args, &[needle]);
     }
+    // A count from the world file is held to the same range as the flag.
+    let w = world("runs", "gusts.toml", &[("runs", "runs = 100000000000")]);
+    refused(
+        "runs",
+        &["stress", s(&w), "--quiet"],
+        &["100000000000 episodes", "1..=10000000"],
+    );
 }
 
 #[test]

@@ -194,7 +194,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         .ok_or_else(|| StressError::NoStress(world.source.clone()))?;
     if !(1..=MAX_RUNS).contains(&opts.runs) {
         return Err(StressError::Usage(format!(
-            "--runs {} is outside 1..={MAX_RUNS}",
+            "{} episodes (--runs or stress.runs) is outside 1..={MAX_RUNS}",
             opts.runs
         )));
     }
