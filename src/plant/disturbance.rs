@@ -23,7 +23,9 @@ pub struct Wind {
 
 impl Wind {
     /// Draws the gust schedule over `[0, horizon]` from `seed` (Poisson arrivals, uniform
-    /// direction, magnitude uniform in `[0, strength]`).
+    /// direction, magnitude uniform in `[0, strength]`). The schedule is drawn whole, so its
+    /// size (`rate * horizon` gusts expected) is bounded by the caller:
+    /// [`crate::sim::Limits::check`] refuses more than [`crate::sim::limits::MAX_GUSTS`].
     pub fn new(spec: &Disturbance, horizon: f64, seed: u64) -> Wind {
         let mut gusts = Vec::new();
         if let Some(g) = &spec.gusts
@@ -63,7 +65,13 @@ impl Wind {
                 a.y * (s.omega.0 * t + p.y).sin(),
             );
         }
-        for g in &self.gusts {
+        // Gusts are drawn in order of start, all of one duration, so both `start` and `end`
+        // are sorted: the blowing ones are one slice, found by two binary searches (the same
+        // gusts added in the same order as a scan of all of them, at a cost per step that does
+        // not grow with the horizon).
+        let first = self.gusts.partition_point(|g| g.end <= t);
+        let last = self.gusts.partition_point(|g| g.start <= t);
+        for g in self.gusts.get(first..last).unwrap_or_default() {
             if t >= g.start && t < g.end {
                 f += g.force;
             }
@@ -80,5 +88,40 @@ impl Wind {
             .iter()
             .map(|g| g.force.norm())
             .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::rigid::Gusts;
+    use crate::world::values::{NonNegative, Positive};
+
+    #[test]
+    fn the_blowing_slice_adds_the_same_gusts_as_a_scan_of_all() {
+        let spec = Disturbance {
+            gusts: Some(Gusts {
+                strength: NonNegative(5.0),
+                rate: NonNegative(40.0),
+                duration: Positive(0.3),
+            }),
+            ..Disturbance::default()
+        };
+        let wind = Wind::new(&spec, 10.0, 7);
+        assert!(wind.gusts.len() > 300, "{}", wind.gusts.len());
+        for k in 0..=2400 {
+            // Also every gust's own start and end, where the window's edges are decided.
+            let t = k as f64 / 240.0;
+            let edges = wind.gusts.iter().take(50).flat_map(|g| [g.start, g.end]);
+            for t in std::iter::once(t).chain(edges) {
+                let mut scan = Vector2::zeros();
+                for g in &wind.gusts {
+                    if t >= g.start && t < g.end {
+                        scan += g.force;
+                    }
+                }
+                assert_eq!(wind.force(t, Vector2::zeros()), scan, "t = {t}");
+            }
+        }
     }
 }
