@@ -85,21 +85,44 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("a UTF-8 path")
 }
 
+/// Horizons and steps inside their ranges can still ask for more steps than the limit: the
+/// run is refused before it starts. Past their ranges they are refused where written.
 #[test]
 fn huge_horizons_and_tiny_steps_are_refused_before_the_run() {
-    for (name, edit, steps) in [
-        ("h6", ("horizon", "horizon = 1e6"), "1e9 steps"),
-        ("h16", ("horizon", "horizon = 1e16"), "1e19 steps"),
-        ("h308", ("horizon", "horizon = 1e308"), "inf steps"),
-        ("dt9", ("dt", "dt = 1e-9"), "1e10 steps"),
-        ("dt320", ("dt", "dt = 1e-320"), "inf steps"),
+    for (name, edits, needles) in [
+        (
+            "h6",
+            vec![("horizon", "horizon = 1e6")],
+            vec!["1e9 steps", "limit of 10000000", "--max-steps"],
+        ),
+        (
+            "h6dt6",
+            vec![("horizon", "horizon = 1e6"), ("dt", "dt = 1e-6")],
+            vec!["1e12 steps", "limit of 10000000", "--max-steps"],
+        ),
+        (
+            "h16",
+            vec![("horizon", "horizon = 1e16")],
+            vec!["within [1e-6, 1e6] s, found 1e16"],
+        ),
+        (
+            "h308",
+            vec![("horizon", "horizon = 1e308")],
+            vec!["within [1e-6, 1e6] s, found 1e308"],
+        ),
+        (
+            "dt9",
+            vec![("dt", "dt = 1e-9")],
+            vec!["within [1e-6, 1] s, found 1e-9"],
+        ),
+        (
+            "dt320",
+            vec![("dt", "dt = 1e-320")],
+            vec!["within [1e-6, 1] s"],
+        ),
     ] {
-        let w = world(name, "paper.toml", &[edit]);
-        refused(
-            name,
-            &["run", s(&w)],
-            &[steps, "limit of 10000000", "--max-steps"],
-        );
+        let w = world(name, "paper.toml", &edits);
+        refused(name, &["run", s(&w)], &needles);
     }
 }
 
@@ -118,38 +141,59 @@ fn max_steps_is_the_limit_and_has_a_range() {
 
 #[test]
 fn rigid_worlds_with_long_horizons_or_dense_gusts_are_refused() {
+    let w = world("g6", "gusts.toml", &[("horizon", "horizon = 1e6")]);
+    refused("g6", &["run", s(&w)], &["240000000 steps", "--max-steps"]);
     let w = world("g9", "gusts.toml", &[("horizon", "horizon = 1e9")]);
-    refused("g9", &["run", s(&w)], &["2.4e11 steps", "--max-steps"]);
-    let rate = "gusts = { strength = 12.0, rate = 1e20, duration = 0.4 }";
+    refused("g9", &["run", s(&w)], &["within [1e-6, 1e6] s, found 1e9"]);
+    let rate = "gusts = { strength = 12.0, rate = 1e6, duration = 0.4 }";
     let w = world("rate", "gusts.toml", &[("gusts", rate)]);
-    refused("rate", &["run", s(&w)], &["rate 1e20", "limit of 1000000"]);
+    refused(
+        "rate",
+        &["run", s(&w)],
+        &["rate 1000000 per s", "limit of 1000000"],
+    );
     // Calm in the base world, but the campaign draws a strength for every episode.
-    let calm = "gusts = { strength = 0.0, rate = 1e20, duration = 0.4 }";
+    let calm = "gusts = { strength = 0.0, rate = 1e6, duration = 0.4 }";
     let w = world("calm", "gusts.toml", &[("gusts", calm)]);
     refused(
         "calm",
         &["stress", s(&w), "--runs", "2", "--quiet"],
-        &["rate 1e20", "limit of 1000000"],
+        &["rate 1000000 per s", "limit of 1000000"],
     );
 }
 
 #[test]
 fn campaigns_whose_ranges_pass_a_limit_are_refused_whole() {
-    for (name, line, needle) in [
-        ("d15", "control_delay = [0, 1e15]", "control_delay of 1e15"),
+    for (name, line, needle, past_a_limit) in [
+        (
+            "d15",
+            "control_delay = [0, 1e15]",
+            "reaches [0, 1e15], outside the allowed [0, 1e6]",
+            false,
+        ),
         (
             "dmax",
             "control_delay = 9223372036854775807",
-            "control_delay of 9.2",
+            "outside the allowed [0, 1e6]",
+            false,
         ),
-        ("sdt", "dt = [1e-320, 0.01]", "dt 1e-320 s is inf steps"),
+        (
+            "sdt",
+            "dt = [1e-320, 0.01]",
+            "reaches [1e-320, 0.01], outside the allowed [1e-6, 1]",
+            false,
+        ),
+        ("sdt6", "dt = [1e-6, 0.01]", "is 12000000", true),
     ] {
         let w = world(name, "gusts.toml", &[("control_delay", line)]);
-        refused(
-            name,
-            &["stress", s(&w), "--runs", "2", "--quiet"],
-            &[needle, "--max-steps"],
-        );
+        // A range the schema refuses is an error at its line; one it allows but that would
+        // pass a work limit names the limit and how to raise it.
+        let needles: &[&str] = if past_a_limit {
+            &[needle, "--max-steps"]
+        } else {
+            &[needle]
+        };
+        refused(name, &["stress", s(&w), "--runs", "2", "--quiet"], needles);
         refused(
             &format!("{name}-f"),
             &["falsify", s(&w), "--budget", "2", "--quiet"],

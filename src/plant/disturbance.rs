@@ -95,15 +95,15 @@ impl Wind {
 mod tests {
     use super::*;
     use crate::world::rigid::Gusts;
-    use crate::world::values::{NonNegative, Positive};
+    use crate::world::values::Num;
 
     #[test]
     fn the_blowing_slice_adds_the_same_gusts_as_a_scan_of_all() {
         let spec = Disturbance {
             gusts: Some(Gusts {
-                strength: NonNegative(5.0),
-                rate: NonNegative(40.0),
-                duration: Positive(0.3),
+                strength: Num(5.0),
+                rate: Num(40.0),
+                duration: Num(0.3),
             }),
             ..Disturbance::default()
         };

@@ -287,7 +287,7 @@ pub fn preflight(world: &World, limits: Limits) -> Result<(), LimitError> {
     let mut w = world.clone();
     w.stress = None;
     if let Some(dt) = extreme(Knob::Dt, false) {
-        w.dt = Some(Positive(dt));
+        w.dt = Some(Num(dt));
     }
     limits.check(&w, 0).map(|_| ())
 }
