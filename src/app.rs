@@ -178,8 +178,8 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
                     crate::report::summary::GuaranteeStatus::Void => "void",
                     crate::report::summary::GuaranteeStatus::None => "none",
                 };
-                s.push_str(&format!(
-                    "{:<28} {:<13} {:<10} {:>8} {:>11.4} {:>11.4} {:>8.4}  {}\n",
+                let line = format!(
+                    "{:<28} {:<13} {:<10} {:>8} {:>11.4} {:>11.4} {:>8.4}  {}",
                     name,
                     x.verdict,
                     guarantee,
@@ -188,7 +188,9 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
                     c.min_swept_bound,
                     x.max_zone_error.max(x.max_velocity_error),
                     why
-                ));
+                );
+                s.push_str(line.trim_end());
+                s.push('\n');
             }
             CertifyOutcome::Error(e) => {
                 s.push_str(&format!(
