@@ -105,37 +105,48 @@ pub fn assess(world: &World) -> Vec<Assessment> {
 /// How many instants in `[0, t_f]` the time-sampled checks look at, at most.
 const MAX_SAMPLES: usize = 20_000;
 
-/// Checks every assumption; an empty list means the world is admissible.
-pub fn check(world: &World) -> Vec<Violation> {
-    let mut out = Vec::new();
-    let s = world.schedule();
-    let rc = s.zone_radius;
-    let ra = s.body_radius;
-    let tf = world.horizon.0;
-    let bo = world.target_center();
-    let rr = world.target.radius.0;
-    let x0 = world.start();
-    let grown: Vec<f64> = world
-        .obstacles
-        .iter()
-        .map(|o| o.shape.bounding_ball().1 + ra)
-        .collect();
+/// The numbers every check reads, derived once per world.
+#[derive(Clone)]
+struct Premises<'a> {
+    world: &'a World,
+    s: super::Schedule,
+    rc: f64,
+    ra: f64,
+    tf: f64,
+    bo: Vector2<f64>,
+    rr: f64,
+    x0: Vector2<f64>,
+    /// Each obstacle's local bounding ball (computed once: a polygon's is a Welzl pass).
+    local: Vec<(Vector2<f64>, f64)>,
+    /// Each bounding radius grown by the body's, `r_j + R_a`.
+    grown: Vec<f64>,
+}
 
-    // Assumption 2.2: the zone fits between any two obstacles, sampled over [0, t_f].
-    let n = world.steps().min(MAX_SAMPLES);
-    for i in 0..world.obstacles.len() {
-        for j in i + 1..world.obstacles.len() {
-            let need = 2.0 * rc + grown[i] + grown[j];
-            let mut worst = (f64::INFINITY, 0.0);
-            for k in 0..=n {
-                let t = tf * k as f64 / n as f64;
-                let d = (world.obstacles[i].ball(t).0 - world.obstacles[j].ball(t).0).norm();
-                if d < worst.0 {
-                    worst = (d, t);
+impl Premises<'_> {
+    /// Obstacle `j`'s bounding-ball center at `t`.
+    fn ball(&self, j: usize, t: f64) -> Vector2<f64> {
+        self.world.obstacles[j].ball_from(self.local[j], t).0
+    }
+
+    /// Assumption 2.2: the zone fits between any two obstacles, sampled over `[0, t_f]`.
+    fn separation(&self, out: &mut Vec<Violation>) {
+        let Premises { world, rc, tf, .. } = *self;
+        let grown = &self.grown;
+        // Assumption 2.2: the zone fits between any two obstacles, sampled over [0, t_f].
+        let n = world.steps().min(MAX_SAMPLES);
+        for i in 0..world.obstacles.len() {
+            for j in i + 1..world.obstacles.len() {
+                let need = 2.0 * rc + grown[i] + grown[j];
+                let mut worst = (f64::INFINITY, 0.0);
+                for k in 0..=n {
+                    let t = tf * k as f64 / n as f64;
+                    let d = (self.ball(i, t) - self.ball(j, t)).norm();
+                    if d < worst.0 {
+                        worst = (d, t);
+                    }
                 }
-            }
-            if worst.0 < need {
-                out.push(Violation {
+                if worst.0 < need {
+                    out.push(Violation {
                     rule: SEPARATION,
                     message: format!(
                         "obstacles {} and {} come within {:.4} of each other at t = {:.3}, \
@@ -147,15 +158,22 @@ pub fn check(world: &World) -> Vec<Violation> {
                         need
                     ),
                 });
+                }
             }
         }
     }
 
-    // Assumption 2.3: the target is free of obstacles at t_f.
-    for (j, o) in world.obstacles.iter().enumerate() {
-        let d = (o.ball(tf).0 - bo).norm();
-        if d < grown[j] + rr {
-            out.push(Violation {
+    /// Assumption 2.3: the target is free of obstacles at `t_f`.
+    fn free_target(&self, out: &mut Vec<Violation>) {
+        let Premises {
+            world, tf, bo, rr, ..
+        } = *self;
+        let grown = &self.grown;
+        // Assumption 2.3: the target is free of obstacles at t_f.
+        for (j, o) in world.obstacles.iter().enumerate() {
+            let d = (self.ball(j, tf) - bo).norm();
+            if d < grown[j] + rr {
+                out.push(Violation {
                 rule: FREE_TARGET,
                 message: format!(
                     "obstacle {} overlaps the target at t_f = {tf}: its bounding ball is {:.4} from \
@@ -165,30 +183,41 @@ pub fn check(world: &World) -> Vec<Violation> {
                     grown[j] + rr
                 ),
             });
+            }
         }
     }
 
-    // The zone must fit inside the target.
-    let need_rc = if world.target.reach == ReachMode::Shape {
-        rc + ra
-    } else {
-        rc
-    };
-    if need_rc >= rr {
-        out.push(Violation {
-            rule: ZONE_IN_TARGET,
-            message: format!(
-                "the zone radius{} {need_rc:.4} is not smaller than the target radius {rr:.4}",
-                if world.target.reach == ReachMode::Shape {
-                    " plus the body radius"
-                } else {
-                    ""
-                }
-            ),
-        });
-    }
-    if s.reach_end > rr - need_rc + 1e-12 {
-        out.push(Violation {
+    /// The zone fits inside the target, and so does the end of the reach schedule.
+    fn target_fit(&self, out: &mut Vec<Violation>) {
+        let Premises {
+            world,
+            s,
+            rc,
+            ra,
+            rr,
+            ..
+        } = *self;
+        // The zone must fit inside the target.
+        let need_rc = if world.target.reach == ReachMode::Shape {
+            rc + ra
+        } else {
+            rc
+        };
+        if need_rc >= rr {
+            out.push(Violation {
+                rule: ZONE_IN_TARGET,
+                message: format!(
+                    "the zone radius{} {need_rc:.4} is not smaller than the target radius {rr:.4}",
+                    if world.target.reach == ReachMode::Shape {
+                        " plus the body radius"
+                    } else {
+                        ""
+                    }
+                ),
+            });
+        }
+        if s.reach_end > rr - need_rc + 1e-12 {
+            out.push(Violation {
             rule: REACH_END,
             message: format!(
                 "reach_radius_end {:.4} exceeds r_R - r_c{} = {:.4}, so the zone could end outside the target",
@@ -197,13 +226,20 @@ pub fn check(world: &World) -> Vec<Violation> {
                 rr - need_rc
             ),
         });
+        }
     }
 
-    // x(0) in C(0) (c(0) = x(0) by construction) and C(0) clear of every obstacle.
-    for (j, o) in world.obstacles.iter().enumerate() {
-        let d = (x0 - o.ball(0.0).0).norm();
-        if d < grown[j] + rc {
-            out.push(Violation {
+    /// `x(0)` in `C(0)` (`c(0) = x(0)` by construction) and `C(0)` clear of every obstacle.
+    fn initial_zone(&self, out: &mut Vec<Violation>) {
+        let Premises {
+            world, rc, ra, x0, ..
+        } = *self;
+        let grown = &self.grown;
+        // x(0) in C(0) (c(0) = x(0) by construction) and C(0) clear of every obstacle.
+        for (j, o) in world.obstacles.iter().enumerate() {
+            let d = (x0 - self.ball(j, 0.0)).norm();
+            if d < grown[j] + rc {
+                out.push(Violation {
                 rule: INITIAL_ZONE,
                 message: format!(
                     "the initial zone around x(0) = ({:.3}, {:.3}) overlaps obstacle {}: center distance {:.4} < {:.4} \
@@ -216,26 +252,29 @@ pub fn check(world: &World) -> Vec<Violation> {
                     if ra > 0.0 { " plus the body radius" } else { "" }
                 ),
             });
+            }
         }
     }
-    out.extend(body_overlaps(world));
 
-    // r_r0 >= |c(0) - b_R|.
-    let d0 = (x0 - bo).norm();
-    if s.reach_start < d0 {
-        out.push(Violation {
+    /// The reach schedule starts around `c(0)` and stays feasible near the target.
+    fn reach_schedule(&self, out: &mut Vec<Violation>) {
+        let Premises { s, tf, bo, x0, .. } = *self;
+        // r_r0 >= |c(0) - b_R|.
+        let d0 = (x0 - bo).norm();
+        if s.reach_start < d0 {
+            out.push(Violation {
             rule: REACH_START,
             message: format!(
                 "reach_radius_start {:.4} is smaller than the initial distance to the target {:.4}",
                 s.reach_start, d0
             ),
         });
-    }
+        }
 
-    // alpha_reach >= 2 |r_r'| / r_rf keeps the QP feasible near the target.
-    let need_alpha = 2.0 * ((s.reach_start - s.reach_end) / tf).abs() / s.reach_end;
-    if s.alpha_reach < need_alpha {
-        out.push(Violation {
+        // alpha_reach >= 2 |r_r'| / r_rf keeps the QP feasible near the target.
+        let need_alpha = 2.0 * ((s.reach_start - s.reach_end) / tf).abs() / s.reach_end;
+        if s.alpha_reach < need_alpha {
+            out.push(Violation {
             rule: REACH_FEASIBLE,
             message: format!(
                 "alpha_reach = {:.4} is below 2 |r_r'| / r_rf = {:.4}: near the target the reach \
@@ -243,16 +282,20 @@ pub fn check(world: &World) -> Vec<Violation> {
                 s.alpha_reach, need_alpha
             ),
         });
+        }
     }
 
-    match &world.plant {
-        PlantSpec::Ode(o) => {
-            // Assumption 1: the symmetric part of g has the sign of k (checked at x(0), t = 0).
-            let g = Matrix2::from_fn(|r, c| o.g[r][c].eval(0.0, x0.x, x0.y));
-            let k = world.controller.gain.map_or(0.0, |k| k.0);
-            let e = symmetric_part_min_eig(&(g * k.signum()));
-            if e <= 0.0 || e.is_nan() {
-                out.push(Violation {
+    /// Assumption 1 (the sign of the input gain), and a rigid body's initial velocity funnel.
+    fn plant_sign(&self, out: &mut Vec<Violation>) {
+        let Premises { world, x0, .. } = *self;
+        match &world.plant {
+            PlantSpec::Ode(o) => {
+                // Assumption 1: the symmetric part of g has the sign of k (checked at x(0), t = 0).
+                let g = Matrix2::from_fn(|r, c| o.g[r][c].eval(0.0, x0.x, x0.y));
+                let k = world.controller.gain.map_or(0.0, |k| k.0);
+                let e = symmetric_part_min_eig(&(g * k.signum()));
+                if e <= 0.0 || e.is_nan() {
+                    out.push(Violation {
                     rule: SIGN_G,
                     message: format!(
                         "at x(0), (g + g^T)/2 is not {} definite (smallest eigenvalue of sign(k) g_s is {e:.4}), \
@@ -260,33 +303,64 @@ pub fn check(world: &World) -> Vec<Violation> {
                         if k > 0.0 { "positive" } else { "negative" }
                     ),
                 });
+                }
             }
-        }
-        PlantSpec::Rigid(r) => {
-            let e = symmetric_part_min_eig(&r.actuator.gain.matrix());
-            if e.is_nan() || e <= 0.0 {
-                out.push(Violation {
+            PlantSpec::Rigid(r) => {
+                let e = symmetric_part_min_eig(&r.actuator.gain.matrix());
+                if e.is_nan() || e <= 0.0 {
+                    out.push(Violation {
                     rule: SIGN_B,
                     message: format!(
                         "the actuator's symmetric part (B + B^T)/2 has smallest eigenvalue {e:.4}, \
                          so a force along the command can push against it"
                     ),
                 });
-            }
-            if let Some(c) = &world.controller.cascade {
-                let v0 = Vector2::new(r.velocity[0].0, r.velocity[1].0).norm();
-                if v0 >= c.rho0.0 {
-                    out.push(Violation {
-                        rule: INITIAL_VELOCITY,
-                        message: format!(
-                            "|v(0) - v_d(0)| = {v0:.4} is not below rho0 = {:.4}",
-                            c.rho0.0
-                        ),
-                    });
+                }
+                if let Some(c) = &world.controller.cascade {
+                    let v0 = Vector2::new(r.velocity[0].0, r.velocity[1].0).norm();
+                    if v0 >= c.rho0.0 {
+                        out.push(Violation {
+                            rule: INITIAL_VELOCITY,
+                            message: format!(
+                                "|v(0) - v_d(0)| = {v0:.4} is not below rho0 = {:.4}",
+                                c.rho0.0
+                            ),
+                        });
+                    }
                 }
             }
         }
     }
+}
+
+/// Checks every assumption; an empty list means the world is admissible.
+pub fn check(world: &World) -> Vec<Violation> {
+    let s = world.schedule();
+    let local: Vec<(Vector2<f64>, f64)> = world
+        .obstacles
+        .iter()
+        .map(|o| o.shape.bounding_ball())
+        .collect();
+    let p = Premises {
+        world,
+        s,
+        rc: s.zone_radius,
+        ra: s.body_radius,
+        tf: world.horizon.0,
+        bo: world.target_center(),
+        rr: world.target.radius.0,
+        x0: world.start(),
+        grown: local.iter().map(|b| b.1 + s.body_radius).collect(),
+        local,
+    };
+    let mut out = Vec::new();
+    p.separation(&mut out);
+    p.free_target(&mut out);
+    p.target_fit(&mut out);
+    p.initial_zone(&mut out);
+    out.extend(body_overlaps(world));
+    p.reach_schedule(&mut out);
+    p.plant_sign(&mut out);
     out
 }
 
