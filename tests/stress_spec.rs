@@ -102,18 +102,34 @@ fn every_knob_changes_what_it_names() {
         !names.iter().any(|n| n.ends_with(".static")),
         "static obstacles are not retimed"
     );
-    // A value for each parameter, inside its range.
+    // A value for each parameter, inside its range, each at its own quantile: paired knobs
+    // (the two gains, the two start offsets, the two noises) then get different values, so a
+    // swap between them is caught.
+    let n = params.len() as f64;
     let values: Vec<f64> = params
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
             if p.knob == Knob::ControlDelay {
                 1.0
             } else {
-                p.dist.quantile(0.3)
+                p.dist.quantile(0.1 + 0.8 * (i as f64 + 1.0) / (n + 1.0))
             }
         })
         .collect();
     let get = |k: Knob| values[params.iter().position(|p| p.knob == k).unwrap()];
+    for (a, b) in [
+        (Knob::Gain(0), Knob::Gain(1)),
+        (Knob::Start(0), Knob::Start(1)),
+        (Knob::PositionNoise, Knob::VelocityNoise),
+        (Knob::GroundCoulomb, Knob::GroundViscous),
+    ] {
+        assert_ne!(
+            get(a),
+            get(b),
+            "{a:?} and {b:?} must differ to catch a swap"
+        );
+    }
     let (v, imp) = big_stack({
         let (w, params, values) = (w.clone(), params.clone(), values.clone());
         move || sample::apply(&w, &params, &values)

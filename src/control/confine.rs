@@ -165,11 +165,22 @@ mod tests {
         assert!(prev < 1e-9);
     }
 
+    /// Against forms independent of the code's: the log ratio itself (not `atanh`) away from
+    /// 0, and the Taylor series to one more term than the code keeps near 0, on both sides of
+    /// the switch at 1e-4.
     #[test]
     fn beta_series_matches_closed_form() {
-        for &x in &[1e-5, 9e-5, 1.1e-4, 0.01, 0.5, 0.99] {
-            let closed = zeta(x) / x;
-            assert!((beta(x) - closed).abs() < 1e-10 * closed, "{x}");
+        let by_logs = |x: f64| ((1.0 + x) / (1.0 - x)).ln() / x;
+        for &x in &[1.1e-4, 0.01, 0.5, 0.99, -0.3] {
+            assert!((beta(x) - by_logs(x)).abs() < 1e-9 * by_logs(x), "{x}");
+            assert!((zeta(x) - x * by_logs(x)).abs() < 1e-12, "{x}");
+        }
+        let taylor = |x: f64| {
+            let x2 = x * x;
+            2.0 + x2 * (2.0 / 3.0 + x2 * (2.0 / 5.0 + x2 * 2.0 / 7.0))
+        };
+        for &x in &[1e-7, 1e-5, 5e-5, 9.9e-5, -9e-5, 1.01e-4, 3e-4] {
+            assert!((beta(x) - taylor(x)).abs() < 1e-12, "{x}");
         }
         assert_eq!(beta(0.0), 2.0);
     }

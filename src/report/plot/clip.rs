@@ -162,7 +162,24 @@ mod tests {
         };
         let pieces = clip_polyline(&[(-1.0, 0.5), (2.0, 0.5)], &r);
         assert_eq!(pieces, vec![vec![(0.0, 0.5), (1.0, 0.5)]]);
+        // A square larger than the box clips to the box itself: every vertex on a corner
+        // (the unclipped input has the same vertex count, so check where they are).
         let sq = clip_polygon(&[(-1.0, -1.0), (2.0, -1.0), (2.0, 2.0), (-1.0, 2.0)], &r);
         assert_eq!(sq.len(), 4);
+        for corner in [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)] {
+            assert!(sq.contains(&corner), "{corner:?} missing from {sq:?}");
+        }
+        // A triangle cut by the right edge: its apex outside is replaced by two points on it.
+        let tri = clip_polygon(&[(0.2, 0.2), (1.5, 0.5), (0.2, 0.8)], &r);
+        assert_eq!(tri.len(), 4, "{tri:?}");
+        assert!(
+            tri.iter()
+                .all(|&(x, y)| (0.0..=1.0).contains(&x) && (0.0..=1.0).contains(&y))
+        );
+        assert_eq!(
+            tri.iter().filter(|p| (p.0 - 1.0).abs() < 1e-12).count(),
+            2,
+            "{tri:?}"
+        );
     }
 }
