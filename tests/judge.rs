@@ -142,9 +142,11 @@ fn baselines_that_collide_are_caught() {
     );
 }
 
-/// The same world under VCZ-CBF never comes near the obstacle: the twin that must stay clear.
+/// One world, two controllers: on `paper_rigid` goal seeking collides and VCZ-CBF keeps clear.
+/// (VCZ-CBF cannot twin `heavy_straight` itself: its gains, tuned for 1 kg, lose confinement
+/// on that 10 kg body before it moves, so the pair is drawn on a world both can run.)
 #[test]
-fn vcz_twin_of_the_collision_world_keeps_clear() {
+fn one_world_nominal_collides_and_vcz_keeps_clear() {
     let world = load("worlds/paper_rigid.toml");
     let vcz = traced(&world, ControllerKind::Vcz).summary;
     let nominal = traced(&world, ControllerKind::Nominal).summary;
@@ -237,9 +239,24 @@ fn tunnelling_obstacle_is_not_certified() {
     assert!((v.time - 0.0045).abs() < 1e-4, "{}", v.time);
 }
 
-/// The clean twin of the tunnel: the same bullet a metre off the body's line is certified.
+/// The slow twin of the tunnel: the same bullet on the same line at 1 m/s instead of 100 m/s
+/// is 0.45 m away at t = 0 and 0.4 m at t_f = 0.05: never touched, and certified.
 #[test]
-fn slow_miss_twin_of_the_tunnel_is_certified() {
+fn slow_twin_of_the_tunnel_is_certified() {
+    let text = std::fs::read_to_string(path("tests/fixtures/judge/tunnel.toml")).unwrap();
+    let slow = text.replace("velocity = [100.0, 0.0]", "velocity = [1.0, 0.0]");
+    assert_ne!(slow, text, "the fixture's speed was found");
+    let world = World::parse(&slow, Path::new("tunnel_slow.toml")).unwrap();
+    let r = traced(&world, ControllerKind::Nominal);
+    assert_eq!(r.summary.verdict, "certified", "{:?}", r.summary.notes);
+    let expected = 0.55 - 1.0 * 0.05 - 0.1;
+    assert!((r.summary.min_clearance - expected).abs() < 1e-9);
+}
+
+/// The offset twin of the tunnel: the same bullet at the same speed a metre off the body's
+/// line is certified.
+#[test]
+fn offset_miss_twin_of_the_tunnel_is_certified() {
     let text = std::fs::read_to_string(path("tests/fixtures/judge/tunnel.toml")).unwrap();
     let text = text.replace("start = [-0.55, 0.0]", "start = [-0.55, 1.0]");
     let world = World::parse(&text, Path::new("tunnel_miss.toml")).unwrap();
