@@ -12,7 +12,9 @@
 //! ignored. A control page that does load an image, a `fetch` and a WebSocket proves that
 //! this detector sees page requests with the installed chromium.
 //!
-//! Without chromium the test fails when `CI` is set, and otherwise prints a loud skip.
+//! Without chromium the test fails when `CI` is set, and is otherwise reported as ignored
+//! (libtest-mimic's ignored state), never as passed. `tests/replay_page.rs` checks the page
+//! without a browser.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -32,23 +34,35 @@ fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
-/// The chromium binary, or `None` (after failing under CI or printing a skip).
+/// The chromium binary, if installed.
 fn chromium() -> Option<PathBuf> {
     let candidates = [
         std::env::var_os("VCZ_CHROMIUM").map(PathBuf::from),
         Some(PathBuf::from("/usr/bin/chromium")),
         Some(PathBuf::from("/usr/bin/chromium-browser")),
     ];
-    if let Some(p) = candidates.into_iter().flatten().find(|p| p.is_file()) {
-        return Some(p);
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("chromium is not installed, and CI is set: .ci/run must install Debian's chromium");
-    }
-    eprintln!(
-        "\n*** SKIPPED replay_browser: chromium not found (apt-get install -y chromium) ***\n"
-    );
-    None
+    candidates.into_iter().flatten().find(|p| p.is_file())
+}
+
+fn main() {
+    let args = libtest_mimic::Arguments::from_args();
+    let chrome = chromium();
+    let name = "replay_page_renders_animates_and_stays_offline";
+    let trial = match chrome {
+        Some(chrome) => libtest_mimic::Trial::test(name, move || {
+            replay_page_renders_animates_and_stays_offline(&chrome);
+            Ok(())
+        }),
+        // Under CI a missing browser is a failure: .ci/run installs it.
+        None if std::env::var_os("CI").is_some() => {
+            libtest_mimic::Trial::test(name, || {
+                Err("chromium is not installed, and CI is set: .ci/run must install Debian's chromium".into())
+            })
+        }
+        // Elsewhere it is skipped, and says so: `ignored`, not `ok`.
+        None => libtest_mimic::Trial::test(name, || Ok(())).with_ignored_flag(true),
+    };
+    libtest_mimic::run(&args, vec![trial]).exit();
 }
 
 fn vcz(args: &[&str]) {
@@ -207,11 +221,7 @@ fn file_url(p: &Path) -> String {
     )
 }
 
-#[test]
-fn replay_page_renders_animates_and_stays_offline() {
-    let Some(chrome) = chromium() else {
-        return;
-    };
+fn replay_page_renders_animates_and_stays_offline(chrome: &Path) {
     let work = temp_dir("browser");
     let run = work.join("run");
     vcz(&[
@@ -232,7 +242,7 @@ fn replay_page_renders_animates_and_stays_offline() {
          <script>fetch('https://127.0.0.1:9/f').catch(function(){});</script></body></html>",
     )
     .expect("write probe");
-    let (_, probe_net) = screenshot(&chrome, &work, "probe", &file_url(&probe));
+    let (_, probe_net) = screenshot(chrome, &work, "probe", &file_url(&probe));
     let seen = page_requests(&probe_net);
     assert!(
         seen.iter().any(|u| u.contains("probe.png")) && seen.iter().any(|u| u.ends_with("/f")),
@@ -242,7 +252,7 @@ fn replay_page_renders_animates_and_stays_offline() {
     let url = file_url(&page);
     let mut blobs = Vec::new();
     for (tag, t) in [("early", "0"), ("late", "6")] {
-        let (shot, net) = screenshot(&chrome, &work, tag, &format!("{url}#t={t}"));
+        let (shot, net) = screenshot(chrome, &work, tag, &format!("{url}#t={t}"));
         let img = decode(&shot);
         assert!(
             img.w >= 800 && img.h >= 600,

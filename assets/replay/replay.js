@@ -283,7 +283,7 @@
 
   document.getElementById("title").textContent = "replay: " + D.world;
   document.getElementById("subtitle").textContent =
-    "verdict " + D.verdict + ", min clearance " + num(D.minClearance, 4) + " m, t_f = " + D.horizon + " s";
+    "verdict " + D.verdict + ", guarantee " + D.guarantee + ", min clearance " + num(D.minClearance, 4) + " m, t_f = " + D.horizon + " s";
   slider.max = String(N - 1);
   legend();
   layout();

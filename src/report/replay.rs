@@ -166,6 +166,12 @@ fn payload(run: &RunData) -> Value {
     json!({
         "world": world.name,
         "verdict": run.summary_str("verdict").unwrap_or_else(|| "unknown".into()),
+        "guarantee": run
+            .summary
+            .as_ref()
+            .and_then(|v| v.pointer("/guarantee/status"))
+            .and_then(Value::as_str)
+            .unwrap_or("unknown"),
         "minClearance": run.summary.as_ref().and_then(|v| v.get("min_clearance")).cloned(),
         "horizon": world.horizon.0,
         "rc": s.zone_radius,
