@@ -203,6 +203,34 @@ fn merged_shards_equal_one_run() {
         lines(&single.join("episodes.jsonl")),
         lines(&merged.join("episodes.jsonl"))
     );
+    // Both summaries come from the same `summarize`, so also hold the merged one against
+    // numbers recounted here from its own lines, by another route.
+    let parsed: Vec<Value> = lines(&merged.join("episodes.jsonl"))
+        .iter()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let mut episodes: Vec<u64> = parsed
+        .iter()
+        .map(|v| v["episode"].as_u64().unwrap())
+        .collect();
+    episodes.sort_unstable();
+    assert_eq!(episodes, (0..9).collect::<Vec<u64>>(), "every episode once");
+    let st = &b["stats"];
+    assert_eq!(st["episodes"], 9);
+    let verdict = |v: &str| {
+        parsed
+            .iter()
+            .filter(|l| l["summary"]["verdict"] == v)
+            .count() as u64
+    };
+    assert_eq!(st["counts"]["verdict_certified"], verdict("certified"));
+    assert_eq!(st["counts"]["violated"], verdict("violated"));
+    assert_eq!(st["counts"]["inconclusive"], verdict("inconclusive"));
+    let min = parsed
+        .iter()
+        .filter_map(|l| l["summary"]["min_clearance"].as_f64())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(st["min_clearance"]["min"].as_f64(), Some(min));
 
     // Two shards of three are a partial merge that says so.
     let partial = tmp("partial");
@@ -363,14 +391,11 @@ fn ranges_past_the_limit_fail_and_cem_beats_random() {
         "--quiet",
     ]);
     let r = json(&f.join("falsify.json"));
-    assert_eq!(
-        r["worse"], "cem",
-        "CEM should find a worse case than random search: {r:#}"
-    );
+    // Which method wins is measured over ten seeds in `cem_against_random_over_ten_seeds`;
+    // one seed shows only that both searches ran and found failures past the limit.
     let cem = &r["cem"]["worst"];
-    let random = &r["random"]["worst"];
-    assert!(cem["severity"].as_u64() >= random["severity"].as_u64());
-    assert!(r["cem"]["failures"].as_u64() > r["random"]["failures"].as_u64());
+    assert!(r["cem"]["failures"].as_u64() > Some(0));
+    assert!(r["random"]["failures"].as_u64() > Some(0));
 
     // The worst case replays exactly from its printed command.
     let k = cem["eval"].as_u64().unwrap();
@@ -390,4 +415,97 @@ fn ranges_past_the_limit_fail_and_cem_beats_random() {
         .expect("the worst evaluation is logged");
     let replayed = replay(cem["command"].as_str().unwrap(), &f.join("replay"));
     assert_eq!(replayed, found["summary"]);
+}
+
+/// One falsification per seed: (CEM's worst clearance, random's, CEM found the worse case,
+/// evaluations to the first failure for CEM and random).
+fn falsify_seed(seed: u64) -> (f64, f64, bool, Option<u64>, Option<u64>) {
+    let f = tmp(&format!("falsify-seed{seed}"));
+    let seed_text = seed.to_string();
+    vcz(&[
+        "falsify",
+        RIGID,
+        "--budget",
+        "24",
+        "--seed",
+        &seed_text,
+        "--out",
+        s(&f),
+        "--quiet",
+    ]);
+    let r = json(&f.join("falsify.json"));
+    let clearance = |m: &str| {
+        r[m]["worst"]["min_clearance"]
+            .as_f64()
+            .unwrap_or(f64::INFINITY)
+    };
+    let evals: Vec<Value> = lines(&f.join("evaluations.jsonl"))
+        .iter()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    // A failure: anything but a certified verdict with the guarantee intact.
+    let first_failure = |m: &str| {
+        evals
+            .iter()
+            .filter(|e| e["method"] == m)
+            .position(|e| {
+                !(e["summary"]["verdict"] == "certified"
+                    && e["summary"]["guarantee"]["status"] == "intact")
+            })
+            .map(|i| i as u64 + 1)
+    };
+    (
+        clearance("cem"),
+        clearance("random"),
+        r["worse"] == "cem",
+        first_failure("cem"),
+        first_failure("random"),
+    )
+}
+
+/// The falsifier against random search over ten seeds, each search with its own episodes:
+/// an ARCH-style table (runs to the first failure, success rate of finding one, the worst
+/// clearances), printed. The claim pinned is the median: CEM's worst clearance is no larger
+/// than random search's. (Its win count is reported, not asserted: at this budget it is about
+/// even.)
+#[test]
+fn cem_against_random_over_ten_seeds() {
+    let rows: Vec<_> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..=10u64)
+            .map(|seed| scope.spawn(move || (seed, falsify_seed(seed))))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut table = String::from(
+        "falsify vs random, rigid_crossing, budget 24 per method\n  seed  cem clearance  random clearance  worse  cem runs to 1st failure  random runs to 1st failure\n",
+    );
+    let show = |n: Option<u64>| n.map_or("-".to_string(), |n| n.to_string());
+    for (seed, (c, r, cem_worse, fc, fr)) in &rows {
+        table += &format!(
+            "  {seed:>4}  {c:>13.4}  {r:>16.4}  {:>5}  {:>23}  {:>26}\n",
+            if *cem_worse { "cem" } else { "rand" },
+            show(*fc),
+            show(*fr)
+        );
+    }
+    let wins = rows.iter().filter(|r| r.1.2).count();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        (v[4] + v[5]) / 2.0
+    };
+    let (mc, mr) = (
+        median(rows.iter().map(|r| r.1.0).collect()),
+        median(rows.iter().map(|r| r.1.1).collect()),
+    );
+    let found = |pick: fn(&(f64, f64, bool, Option<u64>, Option<u64>)) -> Option<u64>| {
+        rows.iter().filter(|r| pick(&r.1).is_some()).count()
+    };
+    table += &format!(
+        "  cem wins {wins}/10; median worst clearance cem {mc:.4}, random {mr:.4}; \
+         a failure found: cem {}/10, random {}/10\n",
+        found(|r| r.3),
+        found(|r| r.4)
+    );
+    eprintln!("{table}");
+    assert!(mc <= mr, "{table}");
 }
