@@ -331,7 +331,7 @@ fn ctrl_c_keeps_whole_lines_and_a_summary() {
 }
 
 #[test]
-fn ranges_past_the_limit_fail_and_cem_beats_random() {
+fn ranges_past_the_limit_fail_and_the_worst_replays() {
     let dir = tmp("past-limit");
     vcz(&[
         "stress",
