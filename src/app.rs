@@ -1,6 +1,10 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
-use crate::report::{ReportError, write_atomic};
+pub mod results;
+
+pub use results::{Origin, default_out, run_id, summary_json, write_results};
+
+use crate::report::ReportError;
 use crate::sim::{self, RunOptions, RunResult, SimError};
 use crate::world::assumptions::{self, Violation};
 use crate::world::{World, WorldError};
@@ -24,6 +28,38 @@ pub enum AppError {
     /// Results could not be written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// Input that cannot be used (a world name that cannot name its folder, a world without
+    /// episodes to replay).
+    #[error("{path}: {message}")]
+    Input { path: PathBuf, message: String },
+}
+
+/// The exit codes `run`, `compare`, `stress`, `falsify` and `certify` share (README,
+/// Commands): a CI job reads the job's claim from the code alone.
+pub mod exit {
+    /// The job's claim holds (certified; a campaign or search without a failure).
+    pub const HOLDS: u8 = 0;
+    /// It does not (not certified, violated, a campaign with a failure, a counterexample).
+    pub const FAILS: u8 = 1;
+    /// Bad input or usage: nothing was judged.
+    pub const BAD_INPUT: u8 = 2;
+    /// Stopped by Ctrl-C before the job finished.
+    pub const INTERRUPTED: u8 = 130;
+}
+
+/// `0` when the claim holds, else `1`.
+pub fn claim(holds: bool) -> std::process::ExitCode {
+    std::process::ExitCode::from(if holds { exit::HOLDS } else { exit::FAILS })
+}
+
+/// Reads the world file's bytes (they enter the run id and the result folder).
+pub fn world_bytes(world: &World) -> Result<Vec<u8>, AppError> {
+    std::fs::read(&world.source).map_err(|source| {
+        AppError::World(WorldError::Io {
+            path: world.source.clone(),
+            source,
+        })
+    })
 }
 
 fn list(v: &[Violation]) -> String {
@@ -54,30 +90,6 @@ pub fn run_world(world: &World, options: &RunOptions) -> Result<RunResult, AppEr
         path: world.source.clone(),
         source,
     })
-}
-
-/// The default output folder `out/<world name>/`.
-pub fn default_out(world: &World) -> PathBuf {
-    PathBuf::from("out").join(&world.name)
-}
-
-/// Writes `trace.csv` (if any), `summary.json` and a copy of the world file (`world.toml`, so
-/// that `vcz plot DIR` and `vcz replay DIR` need nothing else) into `dir`, each whole or not at all.
-pub fn write_results(dir: &Path, world: &World, result: &RunResult) -> Result<(), AppError> {
-    if let Ok(text) = std::fs::read(&world.source) {
-        write_atomic(&dir.join("world.toml"), &text)?;
-    }
-    if let Some(trace) = &result.trace {
-        write_atomic(&dir.join("trace.csv"), trace.to_csv().as_bytes())?;
-    }
-    write_atomic(&dir.join("summary.json"), summary_json(result).as_bytes())?;
-    Ok(())
-}
-
-/// The summary as pretty JSON.
-pub fn summary_json(result: &RunResult) -> String {
-    serde_json::to_string_pretty(&result.summary)
-        .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
 /// `vcz check`: every violation of every world, in words; `Ok(true)` when all are admissible.

@@ -52,6 +52,12 @@ pub fn check_certified(summary: &Summary) -> Result<(), String> {
     if !summary.guarantee.is_intact() {
         why.push(format!("the guarantee is {}", summary.guarantee.describe()));
     }
+    if let Some(e) = &summary.plant_error {
+        why.push(format!(
+            "the plant failed at step {} (t = {:.4}): {}",
+            e.step, e.time, e.message
+        ));
+    }
     if why.is_empty() {
         return Ok(());
     }

@@ -42,9 +42,14 @@ enum Command {
         /// Which controller drives the body.
         #[arg(long, value_enum, default_value_t = ControllerArg::Vcz)]
         controller: ControllerArg,
-        /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace.
-        #[arg(long, value_name = "I")]
+        /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace,
+        /// into out/<name>/stress-episode-I/.
+        #[arg(long, value_name = "I", conflicts_with = "eval")]
         episode: Option<u64>,
+        /// Replay evaluation K of `vcz falsify` (as its printed command gives it), into
+        /// out/<name>/falsify-eval-K/.
+        #[arg(long, value_name = "K")]
+        eval: Option<u64>,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -128,7 +133,7 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(app::exit::BAD_INPUT)
         }
     }
 }
@@ -144,12 +149,20 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             plot,
             controller,
             episode,
+            eval,
             limits,
         } => {
             let limits = limits.limits();
-            if let Some(i) = episode {
-                let show = vcz::stress::cli::ReplayShow { json, plot };
-                return vcz::stress::cli::replay(&world, seed, i, out, unchecked, show, limits);
+            let origin = match (episode, eval) {
+                (Some(i), _) => Some(app::Origin::StressEpisode(i)),
+                (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
+                (None, None) => None,
+            };
+            if let Some(origin) = origin {
+                let show = vcz::stress::replay::ReplayShow { json, plot };
+                return vcz::stress::replay::replay(
+                    &world, seed, origin, out, unchecked, show, limits,
+                );
             }
             let w = app::load_checked(&world, unchecked)?;
             let options = RunOptions {
@@ -159,9 +172,14 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 limits,
                 ..RunOptions::default()
             };
-            let result = app::run_world(&w, &options)?;
-            let dir = out.unwrap_or_else(|| app::default_out(&w));
-            app::write_results(&dir, &w, &result)?;
+            let mut result = app::run_world(&w, &options)?;
+            let dir = match out {
+                Some(d) => d,
+                None => app::default_out(&w)?,
+            };
+            let bytes = app::world_bytes(&w)?;
+            let id = app::run_id(&bytes, result.summary.seed, app::Origin::Run, &options);
+            app::write_results(&dir, &bytes, &mut result, &id, &[])?;
             if plot {
                 for f in vcz::report::plot::plot_dir(&dir)? {
                     println!("  wrote {}", f.display());
@@ -171,9 +189,12 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 println!("{}", app::summary_json(&result));
             } else {
                 print!("{}", result.summary.to_text());
-                println!("  wrote {}/trace.csv and summary.json", dir.display());
+                println!(
+                    "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
+                    dir.display()
+                );
             }
-            Ok(ExitCode::SUCCESS)
+            Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
         }
         Command::Plot { dir } => {
             for f in vcz::report::plot::plot_dir(&dir)? {
@@ -200,12 +221,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             } else {
                 print!("{}", app::certify_table(&rows));
             }
-            let all = rows.iter().all(|r| r.certified());
-            Ok(if all {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::FAILURE
-            })
+            Ok(app::claim(rows.iter().all(|r| r.certified())))
         }
         Command::Compare {
             world,
@@ -222,7 +238,13 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             } else {
                 print!("{}", app::compare_table(&w, &rows));
             }
-            Ok(ExitCode::SUCCESS)
+            // The claim under test is the method's: the vcz row is certified.
+            let vcz = rows
+                .iter()
+                .find(|r| r.controller == ControllerKind::Vcz.name());
+            Ok(app::claim(
+                vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
+            ))
         }
         Command::Check { worlds } => {
             let mut bad = false;

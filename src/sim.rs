@@ -69,6 +69,31 @@ pub struct Imperfections {
     pub control_delay: usize,
 }
 
+impl Imperfections {
+    /// The imperfections a world file states (`[imperfections]`), none if it states none.
+    pub fn of(world: &World) -> Imperfections {
+        world
+            .imperfections
+            .map_or_else(Imperfections::default, |i| Imperfections {
+                position_noise: i.position_noise.0,
+                velocity_noise: i.velocity_noise.0,
+                // Past `usize` is past any limit, and refused by it.
+                control_delay: usize::try_from(i.control_delay).unwrap_or(usize::MAX),
+            })
+    }
+}
+
+impl RunOptions {
+    /// The run's imperfections: these options' if they set any, else the world file's.
+    pub fn imperfections_for(&self, world: &World) -> Imperfections {
+        if self.imperfections == Imperfections::default() {
+            Imperfections::of(world)
+        } else {
+            self.imperfections
+        }
+    }
+}
+
 /// The result of one run.
 pub struct RunResult {
     /// The summary.
@@ -263,7 +288,7 @@ pub fn run_with(
     // Before the plant: a rigid plant draws its gust schedule when it is built.
     options
         .limits
-        .check(world, options.imperfections.control_delay)?;
+        .check(world, options.imperfections_for(world).control_delay)?;
     let seed = options.seed.unwrap_or(world.seed);
     let plant = plant(world, seed)?;
     run_with_plant(world, plant, controller, controller_name, options)

@@ -2,6 +2,7 @@
 
 pub mod plot;
 pub mod replay;
+pub mod set;
 pub mod summary;
 pub mod trace;
 

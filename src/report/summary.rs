@@ -145,6 +145,25 @@ pub struct Summary {
     pub certificate: Certificate,
     /// Everything that weakens the result, in words.
     pub notes: Vec<String>,
+    /// The plant failed at a step: the run stopped there, its trace ends there, and it is
+    /// never certified. Absent when the plant never failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plant_error: Option<PlantFailure>,
+    /// The run id every file of the result folder carries (see `manifest.json`); absent in
+    /// campaign lines, which are not result folders.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub run_id: Option<String>,
+}
+
+/// What failed in the plant, and when: kept so a failed run can still be diagnosed.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PlantFailure {
+    /// The step that failed (the trace's last row is the sample it started from).
+    pub step: usize,
+    /// Its start time.
+    pub time: f64,
+    /// The plant's error, in words.
+    pub message: String,
 }
 
 impl Summary {
@@ -181,6 +200,12 @@ impl Summary {
         }
         for n in &self.notes {
             s.push_str(&format!("  note: {n}\n"));
+        }
+        if let Some(e) = &self.plant_error {
+            s.push_str(&format!(
+                "  plant error     at step {} (t = {:.4}): {}\n",
+                e.step, e.time, e.message
+            ));
         }
         s
     }

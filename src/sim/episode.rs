@@ -4,9 +4,10 @@
 use super::tally::Tally;
 use super::{Imperfections, ObstacleView, RunOptions, RunResult, SimError};
 use crate::certify::Judge;
+use crate::certify::Verdict;
 use crate::control::{Action, Controller, Observation, ObstacleBall};
 use crate::plant::{Applied, Plant};
-use crate::report::summary::Summary;
+use crate::report::summary::{PlantFailure, Summary};
 use crate::report::trace::Trace;
 use crate::world::{Kinematics, World, assumptions};
 use nalgebra::Vector2;
@@ -83,7 +84,8 @@ pub fn run_with_plant(
     controller_name: &str,
     options: &RunOptions,
 ) -> Result<RunResult, SimError> {
-    let delay_steps = options.imperfections.control_delay;
+    let imperfections = options.imperfections_for(world);
+    let delay_steps = imperfections.control_delay;
     let steps = options.limits.check(world, delay_steps)?;
     let seed = options.seed.unwrap_or(world.seed);
     let grid = world.time_grid();
@@ -103,9 +105,10 @@ pub fn run_with_plant(
         debris: vec![Kinematics::rest(); n_debris],
         row: vec![0.0; trace.as_ref().map_or(0, |t| t.width())],
     };
-    let mut sensor = Sensor::new(seed, &options.imperfections);
+    let mut sensor = Sensor::new(seed, &imperfections);
     let mut delay = DelayLine::new(delay_steps, steps);
     let mut tally = Tally::default();
+    let mut plant_error = None;
 
     for k in 0..=grid.steps {
         let t = grid.time(k);
@@ -133,13 +136,14 @@ pub fn run_with_plant(
             let (input, torque) = delay.pass(action.input, action.torque);
             Some(plant.step(input, torque))
         };
-        let applied = match applied {
-            Some(Err(e)) => return Err(e.into()),
+        // A plant error ends the run here, keeping the trace up to this sample as evidence.
+        let (applied, failed) = match applied {
+            Some(Err(e)) => (None, Some(e)),
             Some(Ok(a)) => {
                 tally.applied(&a);
-                Some(a)
+                (Some(a), None)
             }
-            None => None,
+            None => (None, None),
         };
         // Record.
         if let Some(tr) = trace.as_mut() {
@@ -147,22 +151,31 @@ pub fn run_with_plant(
             fill_row(&mut buf, t, &body, &action, applied.as_ref(), &judge);
             tr.push(&buf.row, action.qp_status);
         }
+        if let Some(e) = failed {
+            plant_error = Some(PlantFailure {
+                step: k,
+                time: t,
+                message: e.to_string(),
+            });
+            break;
+        }
         if last {
             break;
         }
         tally.taken += 1;
     }
-    Ok(RunResult {
-        summary: summarize(
-            world,
-            (controller_name, controller.carries_guarantee()),
-            seed,
-            &judge,
-            &tally,
-            assessed,
-        ),
-        trace,
-    })
+    let mut summary = summarize(
+        world,
+        (controller_name, controller.carries_guarantee()),
+        seed,
+        &judge,
+        &tally,
+        assessed,
+    );
+    if let Some(e) = plant_error {
+        fail_summary(&mut summary, e);
+    }
+    Ok(RunResult { summary, trace })
 }
 
 /// Writes one trace row in the column order of [`crate::report::trace`].
@@ -212,6 +225,19 @@ fn fill_row(
     }
 }
 
+/// Marks a run the plant stopped: never certified, and it says what failed and when.
+fn fail_summary(summary: &mut Summary, e: PlantFailure) {
+    if summary.verdict == Verdict::Certified {
+        summary.verdict = Verdict::Inconclusive;
+        summary.certificate.verdict = Verdict::Inconclusive;
+    }
+    summary.notes.push(format!(
+        "the plant failed at step {} (t = {:.4}): {}; the run stopped there",
+        e.step, e.time, e.message
+    ));
+    summary.plant_error = Some(e);
+}
+
 /// The run's summary: the judge's certificate, the counts, the guarantee and the premises.
 fn summarize(
     world: &World,
@@ -249,5 +275,7 @@ fn summarize(
         assumptions: assessed,
         certificate: cert,
         notes,
+        plant_error: None,
+        run_id: None,
     }
 }

@@ -68,6 +68,14 @@ pub struct Report {
     pub run: serde_json::Value,
 }
 
+impl Report {
+    /// Admissible episodes that were not certified: a campaign's claim holds when none is.
+    pub fn failures(&self) -> u64 {
+        let r = &self.stats.admissible_success;
+        r.of.saturating_sub(r.count)
+    }
+}
+
 /// The campaign identity of `world` under `opts`.
 pub fn identity(
     world: &World,
@@ -86,6 +94,7 @@ pub fn identity(
         unchecked,
         parameters: spec.parameters(world).into_iter().map(|p| p.name).collect(),
         ranges: serde_json::to_value(&spec).unwrap_or(serde_json::Value::Null),
+        world_hash: crate::report::set::hash_hex(&std::fs::read(&world.source).unwrap_or_default()),
     }
 }
 
@@ -109,6 +118,11 @@ pub fn line(params: &[Parameter], index: u64, o: &Outcome) -> String {
         .map(|(p, &v)| (p.name.clone(), number(v)))
         .collect();
     let (summary, error) = match &o.result {
+        // A plant error stays an error in the campaign; `run --episode` keeps its evidence.
+        Ok(r) if r.summary.plant_error.is_some() => (
+            serde_json::Value::Null,
+            serde_json::Value::String(r.summary.notes.last().cloned().unwrap_or_default()),
+        ),
         Ok(r) => (
             serde_json::to_value(&r.summary).unwrap_or_default(),
             serde_json::Value::Null,

@@ -1,8 +1,7 @@
 //! The `stress`, `merge` and `falsify` subcommands and `run --episode`, for the binary.
 
-use super::{StressError, campaign, falsify, merge, sample};
-use crate::app::{self, AppError};
-use crate::report::write_atomic;
+use super::{StressError, campaign, falsify, merge};
+use crate::app;
 use crate::sim::{Limits, limits};
 use crate::world::World;
 use std::io::IsTerminal;
@@ -34,7 +33,7 @@ fn show_progress(quiet: bool) -> bool {
 fn finish(r: Result<ExitCode, StressError>) -> ExitCode {
     r.unwrap_or_else(|e| {
         eprintln!("error: {e}");
-        ExitCode::from(2)
+        ExitCode::from(app::exit::BAD_INPUT)
     })
 }
 
@@ -114,13 +113,16 @@ pub fn stress(a: StressArgs) -> ExitCode {
             .runs
             .or(w.stress.as_ref().and_then(|s| s.runs))
             .unwrap_or(100);
-        let out = a.out.unwrap_or_else(|| {
-            let base = app::default_out(&w);
-            match a.shard {
-                Some(s) => base.join(format!("stress-{}-of-{}", s.index, s.count)),
-                None => base.join("stress"),
+        let out = match a.out {
+            Some(d) => d,
+            None => {
+                let base = app::default_out(&w)?;
+                match a.shard {
+                    Some(s) => base.join(format!("stress-{}-of-{}", s.index, s.count)),
+                    None => base.join("stress"),
+                }
             }
-        });
+        };
         let opts = campaign::Options {
             runs,
             seed: a.seed.unwrap_or(w.seed),
@@ -143,9 +145,9 @@ pub fn stress(a: StressArgs) -> ExitCode {
             }
         }
         Ok(if report.interrupted {
-            ExitCode::from(130)
+            ExitCode::from(app::exit::INTERRUPTED)
         } else {
-            ExitCode::SUCCESS
+            app::claim(report.failures() == 0)
         })
     })())
 }
@@ -160,6 +162,10 @@ pub struct MergeArgs {
     /// the first folder).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Merge even if the folders do not cover every episode of the campaign (the merged
+    /// summary is then marked partial: `interrupted` with `finished < planned`).
+    #[arg(long)]
+    pub partial: bool,
 }
 
 /// Runs `vcz merge`.
@@ -170,10 +176,10 @@ pub fn merge(a: MergeArgs) -> ExitCode {
                 .parent()
                 .map_or_else(|| PathBuf::from("merged"), |p| p.join("merged"))
         });
-        let report = merge::merge(&a.dirs, &out)?;
+        let report = merge::merge(&a.dirs, &out, a.partial)?;
         print!("{}", report.to_table());
         println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
-        Ok(ExitCode::SUCCESS)
+        Ok(app::claim(report.failures() == 0))
     })())
 }
 
@@ -217,9 +223,10 @@ pub struct FalsifyArgs {
 pub fn falsify(a: FalsifyArgs) -> ExitCode {
     finish((|| {
         let w = load(&a.world, a.unchecked)?;
-        let out = a
-            .out
-            .unwrap_or_else(|| app::default_out(&w).join("falsify"));
+        let out = match a.out {
+            Some(d) => d,
+            None => app::default_out(&w)?.join("falsify"),
+        };
         let opts = falsify::Options {
             budget: a.budget,
             seed: a.seed.unwrap_or(w.seed),
@@ -240,94 +247,9 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
             out.display()
         );
         Ok(if STOP.load(Ordering::SeqCst) {
-            ExitCode::from(130)
+            ExitCode::from(app::exit::INTERRUPTED)
         } else {
-            ExitCode::SUCCESS
+            app::claim(report.random.failures == 0 && report.cem.failures == 0)
         })
     })())
-}
-
-/// How `vcz run --episode` shows a replayed episode.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ReplayShow {
-    /// Print the summary JSON.
-    pub json: bool,
-    /// Also draw the figures.
-    pub plot: bool,
-}
-
-/// `vcz run WORLD --seed S --episode i`: replays campaign episode `i` with its trace, into
-/// `out` (default out/WORLD/episode-I). `world.toml` there is the sampled world, and
-/// `episode.json` holds the drawn values and the imperfections.
-pub fn replay(
-    world: &Path,
-    seed: Option<u64>,
-    episode: u64,
-    out: Option<PathBuf>,
-    unchecked: bool,
-    show: ReplayShow,
-    limits: Limits,
-) -> Result<ExitCode, AppError> {
-    let ReplayShow { json, plot } = show;
-    let w = app::load_checked(world, unchecked)?;
-    let seed = seed.unwrap_or(w.seed);
-    let Some(o) = sample::run_episode(&w, seed, episode, true, limits) else {
-        eprintln!(
-            "error: {}: the world has no [stress] table, so it has no episodes",
-            world.display()
-        );
-        return Ok(ExitCode::from(2));
-    };
-    let result = o.result.map_err(|source| AppError::Sim {
-        path: world.to_path_buf(),
-        source,
-    })?;
-    let dir = out.unwrap_or_else(|| app::default_out(&w).join(format!("episode-{episode}")));
-    app::write_results(&dir, &o.world, &result)?;
-    if let Ok(text) = toml::to_string(&o.world) {
-        write_atomic(&dir.join("world.toml"), text.as_bytes())?;
-    }
-    let params = w
-        .stress
-        .as_ref()
-        .map(|s| s.parameters(&w))
-        .unwrap_or_default();
-    let drawn: serde_json::Map<String, serde_json::Value> = params
-        .iter()
-        .zip(&o.values)
-        .map(|(p, &v)| (p.name.clone(), v.into()))
-        .collect();
-    let info = serde_json::json!({
-        "campaign_seed": seed,
-        "episode": episode,
-        "run_seed": o.seed,
-        "params": drawn,
-        "inadmissible": o.inadmissible,
-    });
-    write_atomic(&dir.join("episode.json"), format!("{info:#}\n").as_bytes())?;
-    if plot {
-        for f in crate::report::plot::plot_dir(&dir)? {
-            println!("  wrote {}", f.display());
-        }
-    }
-    if json {
-        println!("{}", app::summary_json(&result));
-    } else {
-        println!(
-            "episode {episode} of campaign seed {seed} (run seed {})",
-            o.seed
-        );
-        for (p, v) in params.iter().zip(&o.values) {
-            println!("  {:<28} {v}", p.name);
-        }
-        for v in &o.inadmissible {
-            println!("  inadmissible: {v}");
-        }
-        print!("{}", result.summary.to_text());
-        println!(
-            "  wrote {}/trace.csv, summary.json, world.toml and episode.json",
-            dir.display()
-        );
-    }
-    Ok(ExitCode::SUCCESS)
 }

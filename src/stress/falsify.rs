@@ -17,7 +17,7 @@
 use super::campaign::{self, line, pool, progress_bar};
 use super::sample::{self, run_point};
 use super::stats::{self, Row};
-use super::{Campaign, StressError, replay_command};
+use super::{Campaign, StressError, eval_command as replay_command};
 use crate::report::write_atomic;
 use crate::world::World;
 use rand::SeedableRng;

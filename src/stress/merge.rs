@@ -1,7 +1,8 @@
 //! `vcz merge DIR...`: shard outputs into the summary one run would have given.
 //!
 //! Every folder must hold `campaign.json` and `episodes.jsonl` of the same campaign (same
-//! world, seed, runs and ranges). Lines are read one at a time; an episode found in two
+//! world file bytes, seed, runs and ranges, one shard count), every line an episode below
+//! `runs` and inside its folder's shard, and together every episode, unless `--partial`. Lines are read one at a time; an episode found in two
 //! folders must have the same line in both. The merged folder holds every line once (in no
 //! particular order, as a parallel run writes them) and a `campaign.json` whose `stats` are
 //! computed exactly as a single run's.
@@ -52,7 +53,8 @@ fn header(dir: &Path) -> Result<(Campaign, Vec<Shard>), StressError> {
 }
 
 /// Merges `dirs` and writes `out/episodes.jsonl` and `out/campaign.json`.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
+/// Unless `partial`, the folders must cover every episode `0..runs` between them.
+pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Report, StressError> {
     let Some(first) = dirs.first() else {
         return Err(StressError::Usage("merge needs at least one folder".into()));
     };
@@ -69,11 +71,17 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
                 &campaign.ranges,
                 &campaign.parameters,
             );
-        if !same {
+        if !same || c.world_hash != campaign.world_hash {
             return Err(bad(format!(
-                "{} is another campaign than {} (world, seed, runs or ranges differ)",
+                "{} is another campaign than {} (world file, seed, runs or ranges differ)",
                 d.display(),
                 first.display()
+            )));
+        }
+        if let Some(s) = shards.iter().find(|s| s.count != shards[0].count) {
+            return Err(bad(format!(
+                "{}: shard {s} mixes shard counts",
+                d.display()
             )));
         }
         match (&mut cover, shards.is_empty()) {
@@ -91,6 +99,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
     let mut seen: BTreeMap<u64, u64> = BTreeMap::new();
     let mut rows = Vec::new();
     for d in dirs {
+        let (_, shards) = header(d)?;
         let path = d.join("episodes.jsonl");
         let file = std::fs::File::open(&path).map_err(io(&path))?;
         for (n, l) in std::io::BufReader::new(file).lines().enumerate() {
@@ -100,6 +109,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
             }
             let at = |m: String| bad(format!("{}:{}: {m}", path.display(), n + 1));
             let row = Row::parse(&l).map_err(at)?;
+            if row.episode >= campaign.runs {
+                return Err(at(format!(
+                    "episode {} is past the campaign's {} runs",
+                    row.episode, campaign.runs
+                )));
+            }
+            if !shards.is_empty() && !shards.iter().any(|s| s.contains(row.episode)) {
+                return Err(at(format!(
+                    "episode {} is not in the folder's shard(s) {}",
+                    row.episode,
+                    shards
+                        .iter()
+                        .map(Shard::to_string)
+                        .collect::<Vec<_>>()
+                        .join("+")
+                )));
+            }
             let mut h = std::collections::hash_map::DefaultHasher::new();
             l.hash(&mut h);
             match seen.insert(row.episode, h.finish()) {
@@ -121,6 +147,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
         .map_err(|e| io(&tmp)(e.into_error()))?
         .sync_all()
         .map_err(io(&tmp))?;
+    let finished = rows.len() as u64;
+    if finished < campaign.runs && !partial {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(bad(format!(
+            "the folders hold {finished} of the campaign's {} episodes (a shard is missing \
+             or was interrupted); add the missing shards, or pass --partial to merge them anyway",
+            campaign.runs
+        )));
+    }
     std::fs::rename(&tmp, &merged).map_err(io(&merged))?;
     let runs = campaign.runs;
     let (shard, planned) = match cover.as_mut() {
@@ -136,7 +171,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Report, StressError> {
             (if all { None } else { Some(label) }, n)
         }
     };
-    let finished = rows.len() as u64;
     let report = Report {
         shard,
         planned,

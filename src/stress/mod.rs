@@ -20,6 +20,7 @@ pub mod campaign;
 pub mod cli;
 pub mod falsify;
 pub mod merge;
+pub mod replay;
 pub mod sample;
 pub mod stats;
 pub mod table;
@@ -118,6 +119,9 @@ pub struct Campaign {
     pub parameters: Vec<String>,
     /// The `[stress]` table the ranges came from.
     pub ranges: serde_json::Value,
+    /// FNV-1a 64 of the world file's bytes: two worlds of one name are two campaigns.
+    #[serde(default)]
+    pub world_hash: String,
 }
 
 /// Quotes a path or word for a POSIX shell when it needs it.
@@ -141,8 +145,18 @@ impl Campaign {
 
 /// `vcz run WORLD --seed S --episode i [--unchecked]`.
 pub fn replay_command(world_file: &str, seed: u64, i: u64, unchecked: bool) -> String {
+    point_command("episode", world_file, seed, i, unchecked)
+}
+
+/// `vcz run WORLD --seed S --eval k [--unchecked]`: a falsify evaluation, replayed into a
+/// folder apart from the stress episodes.
+pub fn eval_command(world_file: &str, seed: u64, k: u64, unchecked: bool) -> String {
+    point_command("eval", world_file, seed, k, unchecked)
+}
+
+fn point_command(flag: &str, world_file: &str, seed: u64, i: u64, unchecked: bool) -> String {
     format!(
-        "vcz run {} --seed {seed} --episode {i}{}",
+        "vcz run {} --seed {seed} --{flag} {i}{}",
         shell_word(world_file),
         if unchecked { " --unchecked" } else { "" }
     )

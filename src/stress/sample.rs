@@ -13,7 +13,7 @@ use crate::world::motion::MotionLaw;
 use crate::world::rigid::GainMatrix;
 use crate::world::stress::{Knob, Parameter, StressSpec};
 use crate::world::values::Num;
-use crate::world::{PlantSpec, World, assumptions};
+use crate::world::{ImperfectionSpec, PlantSpec, World, assumptions};
 use nalgebra::{Matrix2, Rotation2};
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -61,7 +61,8 @@ fn delay_quantile(p: &Parameter, u: f64) -> f64 {
 pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imperfections) {
     let mut w = world.clone();
     w.stress = None;
-    let mut imp = Imperfections::default();
+    // The base world's own imperfections, unless a draw replaces them.
+    let mut imp = Imperfections::of(world);
     let (mut theta, mut gain) = (0.0, [1.0, 1.0]);
     let mut actuator = false;
     let mut jitter = [0.0, 0.0];
@@ -209,7 +210,14 @@ pub fn run_point(
     record_trace: bool,
     limits: Limits,
 ) -> Outcome {
-    let (w, imperfections) = apply(world, params, &values);
+    let (mut w, imperfections) = apply(world, params, &values);
+    // The sampled world states its seed and imperfections, so it reproduces the episode alone.
+    w.seed = seed;
+    w.imperfections = Some(ImperfectionSpec {
+        position_noise: Num(imperfections.position_noise),
+        velocity_noise: Num(imperfections.velocity_noise),
+        control_delay: imperfections.control_delay as u64,
+    });
     let options = RunOptions {
         record_trace,
         seed: Some(seed),

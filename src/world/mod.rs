@@ -51,7 +51,8 @@ pub enum WorldError {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct World {
-    /// Short name; also the default output folder `out/<name>/`.
+    /// Short name; also the default output folder `out/<name>/`, so only `[A-Za-z0-9._-]`.
+    #[serde(deserialize_with = "safe_name")]
     pub name: String,
     /// What the world stresses, in words.
     #[serde(default)]
@@ -76,9 +77,63 @@ pub struct World {
     /// Ranges of a randomized stress campaign (`vcz stress`, `vcz falsify`).
     #[serde(default)]
     pub stress: Option<stress::StressSpec>,
+    /// Imperfect sensing and actuation (`[imperfections]`): an episode folder's `world.toml`
+    /// carries its episode's draws here, so that `vcz run` on it alone reproduces the episode.
+    #[serde(default)]
+    pub imperfections: Option<ImperfectionSpec>,
     /// Where the world was read from.
     #[serde(skip)]
     pub source: PathBuf,
+}
+
+/// `[imperfections]`: sensor noise and actuation delay between the plant and the controller.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ImperfectionSpec {
+    /// Standard deviation of the measured position's noise, m.
+    #[serde(default)]
+    pub position_noise: Num<{ range::SCALE0 }>,
+    /// Standard deviation of the measured velocity's noise, m/s.
+    #[serde(default)]
+    pub velocity_noise: Num<{ range::SCALE0 }>,
+    /// The plant receives the command of this many steps earlier (bounded by `--max-steps`).
+    #[serde(default)]
+    pub control_delay: u64,
+}
+
+/// The longest world name (it becomes a folder name).
+pub const MAX_NAME_LEN: usize = 100;
+
+/// Why `name` cannot be a folder name under `out/`, if it cannot: names are refused, never
+/// rewritten, so two worlds never map to one folder and the name on screen is the folder's.
+pub fn name_problem(name: &str) -> Option<String> {
+    let ok = |c: char| c.is_ascii_alphanumeric() || "._-".contains(c);
+    if name.is_empty() || name == "." || name == ".." {
+        Some(format!(
+            "`{name}` is not a usable world name: it names the output folder out/<name>/"
+        ))
+    } else if name.len() > MAX_NAME_LEN {
+        Some(format!(
+            "a world name has at most {MAX_NAME_LEN} characters, found {}",
+            name.len()
+        ))
+    } else if let Some(c) = name.chars().find(|&c| !ok(c)) {
+        Some(format!(
+            "a world name may hold only letters, digits, `.`, `_` and `-` (it names the output \
+             folder out/<name>/); found {c:?} in `{name}`"
+        ))
+    } else {
+        None
+    }
+}
+
+/// Deserializes a world name that is safe as one path component (see [`name_problem`]).
+fn safe_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<String, D::Error> {
+    let name = String::deserialize(d)?;
+    match name_problem(&name) {
+        Some(m) => Err(serde::de::Error::custom(m)),
+        None => Ok(name),
+    }
 }
 
 /// The plant, by kind.

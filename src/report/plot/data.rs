@@ -3,7 +3,7 @@
 //! Columns are found by header name, never by position, so traces with more or fewer
 //! per-obstacle or debris columns (rigid-body worlds) read the same way.
 
-use crate::report::ReportError;
+use crate::report::{ReportError, set};
 use crate::world::shape::ShapeSpec;
 use crate::world::{PlantSpec, World};
 use std::path::{Path, PathBuf};
@@ -157,9 +157,39 @@ fn read(path: &Path) -> Result<String, ReportError> {
     })
 }
 
+/// `dir/summary.json`, checked to be of run `run_id` and of a trace with `rows` rows.
+fn whole_summary(dir: &Path, run_id: &str, rows: usize) -> Result<serde_json::Value, ReportError> {
+    let path = dir.join("summary.json");
+    let bad = |message: String| ReportError::Read {
+        path: path.clone(),
+        message,
+    };
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&path)?).map_err(|e| bad(format!("not JSON: {e}")))?;
+    let stamp = summary.get("run_id").and_then(|v| v.as_str());
+    if stamp != Some(run_id) {
+        return Err(bad(format!(
+            "is of run {}, the folder's manifest of run {run_id}: the folder mixes runs; rerun",
+            stamp.unwrap_or("(none)")
+        )));
+    }
+    let steps = summary.get("steps").and_then(serde_json::Value::as_u64);
+    if steps.and_then(|s| s.checked_add(1)) != Some(rows as u64) {
+        return Err(bad(format!(
+            "says {} steps, so {} trace rows, but trace.csv has {rows}: the trace is cut; rerun",
+            steps.map_or("no".into(), |s| s.to_string()),
+            steps.map_or("some".into(), |s| (s + 1).to_string()),
+        )));
+    }
+    Ok(summary)
+}
+
 impl RunData {
-    /// Reads `dir/trace.csv`, `dir/world.toml` and (if present) `dir/summary.json`.
+    /// Reads `dir/trace.csv`, `dir/world.toml` and `dir/summary.json`, refusing a folder
+    /// that is not one whole set: a file that is not the one its `manifest.json` lists, a
+    /// summary of another run, or a trace with other than `steps + 1` rows.
     pub fn load(dir: &Path) -> Result<RunData, ReportError> {
+        let manifest = set::verify(dir, &["trace.csv", "world.toml", "summary.json"])?;
         let trace_path = dir.join("trace.csv");
         let table = Table::parse(&read(&trace_path)?).map_err(|message| ReportError::Read {
             path: trace_path.clone(),
@@ -170,9 +200,7 @@ impl RunData {
             path: world_path.clone(),
             message: e.to_string(),
         })?;
-        let summary = std::fs::read_to_string(dir.join("summary.json"))
-            .ok()
-            .and_then(|s| serde_json::from_str(&s).ok());
+        let summary = whole_summary(dir, &manifest.run_id, table.rows())?;
         let bad = |message: String| ReportError::Read {
             path: trace_path.clone(),
             message,
@@ -231,7 +259,7 @@ impl RunData {
         Ok(RunData {
             dir: dir.to_path_buf(),
             world,
-            summary,
+            summary: Some(summary),
             table,
             t,
             obstacles,

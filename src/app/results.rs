@@ -1,0 +1,75 @@
+//! A run's result folder: one run id over its inputs, written as one set, read back only whole.
+
+use super::AppError;
+use crate::report::set::{self, Fnv};
+use crate::sim::{RunOptions, RunResult};
+use crate::world::{World, name_problem};
+use std::path::{Path, PathBuf};
+
+/// What produced a result folder, for its run id.
+#[derive(Clone, Copy, Debug)]
+pub enum Origin {
+    /// `vcz run WORLD`.
+    Run,
+    /// `vcz run WORLD --episode I`: stress episode I.
+    StressEpisode(u64),
+    /// `vcz run WORLD --eval K`: falsify evaluation K.
+    FalsifyEval(u64),
+}
+
+/// The run id: FNV-1a 64 over the world file's bytes, the seed, the episode and the options,
+/// so that files from two different runs never carry the same stamp.
+pub fn run_id(world_bytes: &[u8], seed: u64, origin: Origin, options: &RunOptions) -> String {
+    let mut h = Fnv::default();
+    h.part(b"vcz-run-1")
+        .part(world_bytes)
+        .part(&seed.to_le_bytes())
+        .part(format!("{origin:?}").as_bytes())
+        .part(options.controller.name().as_bytes())
+        .part(format!("{:?}", options.controller).as_bytes())
+        .part(format!("{:?}", options.imperfections).as_bytes())
+        .part(&options.limits.max_steps.to_le_bytes())
+        .part(&[u8::from(options.record_trace)]);
+    h.hex()
+}
+
+/// The default output folder `out/<world name>/`; the name was checked when the world was
+/// read, and is checked again here for worlds built in code.
+pub fn default_out(world: &World) -> Result<PathBuf, AppError> {
+    match name_problem(&world.name) {
+        Some(message) => Err(AppError::Input {
+            path: world.source.clone(),
+            message,
+        }),
+        None => Ok(PathBuf::from("out").join(&world.name)),
+    }
+}
+
+/// The summary as pretty JSON.
+pub fn summary_json(result: &RunResult) -> String {
+    serde_json::to_string_pretty(&result.summary)
+        .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
+
+/// Stamps `result` with `run_id` and writes `trace.csv` (if any), `summary.json`, the world
+/// (`world_toml`, so `vcz plot DIR` and `vcz replay DIR` need nothing else) and `extra` into
+/// `dir` as one set with its `manifest.json`, replacing an older result folder there.
+pub fn write_results(
+    dir: &Path,
+    world_toml: &[u8],
+    result: &mut RunResult,
+    run_id: &str,
+    extra: &[(&str, &[u8])],
+) -> Result<(), AppError> {
+    result.summary.run_id = Some(run_id.to_string());
+    let trace = result.trace.as_ref().map(|t| t.to_csv());
+    let summary = summary_json(result);
+    let mut files: Vec<(&str, &[u8])> = vec![("world.toml", world_toml)];
+    if let Some(t) = &trace {
+        files.push(("trace.csv", t.as_bytes()));
+    }
+    files.push(("summary.json", summary.as_bytes()));
+    files.extend_from_slice(extra);
+    set::write_set(dir, run_id, &files)?;
+    Ok(())
+}
