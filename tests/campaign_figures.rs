@@ -37,8 +37,9 @@ fn stress_plot_writes_campaign_figures_deterministically() {
         .output()
         .expect("vcz runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
+    // Exit 1 is a finished campaign with a failed episode (the README's exit-code table).
     assert!(
-        out.status.success(),
+        matches!(out.status.code(), Some(0 | 1)),
         "{stdout}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );

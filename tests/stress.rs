@@ -18,8 +18,9 @@ fn vcz(args: &[&str]) -> Output {
         .current_dir(root())
         .output()
         .expect("vcz runs");
+    // 0: the claim holds, 1: it does not (a campaign with a failure); both finished the job.
     assert!(
-        out.status.success(),
+        matches!(out.status.code(), Some(0 | 1)),
         "vcz {args:?} failed: {}\n{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
@@ -58,7 +59,10 @@ fn replay(command: &str, out: &Path) -> Value {
     let mut args = words[1..].to_vec();
     args.extend(["--out", s(out)]);
     vcz(&args);
-    json(&out.join("summary.json"))
+    // The result folder's stamp is not part of the episode's outcome.
+    let mut summary = json(&out.join("summary.json"));
+    summary.as_object_mut().map(|m| m.remove("run_id"));
+    summary
 }
 
 fn episode_summary(lines: &[String], episode: u64) -> Value {
@@ -204,9 +208,17 @@ fn merged_shards_equal_one_run() {
         lines(&merged.join("episodes.jsonl"))
     );
 
-    // Two shards of three are a partial merge that says so.
+    // Two shards of three are a partial merge that says so (and is refused without --partial;
+    // see tests/results.rs).
     let partial = tmp("partial");
-    vcz(&["merge", "--out", s(&partial), s(&dirs[0]), s(&dirs[2])]);
+    vcz(&[
+        "merge",
+        "--partial",
+        "--out",
+        s(&partial),
+        s(&dirs[0]),
+        s(&dirs[2]),
+    ]);
     let p = json(&partial.join("campaign.json"));
     assert_eq!(p["shard"], "0/3+2/3");
     assert_eq!(p["planned"], 6);

@@ -112,7 +112,7 @@ fn owner_alive(name: &str) -> bool {
     if cfg!(target_os = "linux") {
         Path::new(&format!("/proc/{pid}")).exists()
     } else {
-        // Without a process table to ask, assume a writer of the last hour may be alive.
+        // Without a process table to ask, assume the writer may be alive: never remove.
         true
     }
 }
@@ -258,7 +258,10 @@ pub fn verify(dir: &Path, required: &[&str]) -> Result<Manifest, ReportError> {
     let text = std::fs::read_to_string(&path).map_err(|e| {
         bad(
             &path,
-            format!("cannot read ({e}): not a whole result set; rerun the run that made it"),
+            format!(
+                "cannot read ({e}): not a whole result set (trace.csv, summary.json, \
+                 world.toml and manifest.json of one run); rerun the run that made it"
+            ),
         )
     })?;
     let manifest: Manifest =

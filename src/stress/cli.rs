@@ -163,7 +163,7 @@ pub struct MergeArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Merge even if the folders do not cover every episode of the campaign (the merged
-    /// summary is then marked partial: `interrupted` with `finished < planned`).
+    /// summary then names the shards it covers, and `interrupted` if one stopped early).
     #[arg(long)]
     pub partial: bool,
 }

@@ -1,0 +1,501 @@
+//! Result folders that do not lie, paths from data, exit codes and a plant error's evidence
+//! (issue #11), through the binary.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const PAPER: &str = "worlds/paper.toml";
+const RIGID: &str = "worlds/paper_rigid.toml";
+const CROSSING: &str = "tests/fixtures/stress/crossing.toml";
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh scratch folder for one test.
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vcz-results-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch");
+    d
+}
+
+fn vcz_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("vcz runs")
+}
+
+fn vcz(args: &[&str]) -> Output {
+    vcz_in(root(), args)
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exited")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+fn json(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).expect("readable")).expect("json")
+}
+
+/// Runs `world` into `dir` and checks it ran to a verdict.
+fn run_into(world: &str, dir: &Path) {
+    let o = vcz(&["run", world, "--out", s(dir)]);
+    assert!([0, 1].contains(&code(&o)), "{}", stderr(&o));
+}
+
+#[test]
+fn two_runs_at_once_into_one_folder_leave_one_whole_set() {
+    let base = tmp("race");
+    let dir = base.join("shared");
+    for round in 0..3 {
+        let spawn = |w: &str| {
+            Command::new(env!("CARGO_BIN_EXE_vcz"))
+                .args(["run", w, "--out", s(&dir)])
+                .current_dir(root())
+                .output()
+        };
+        let (a, b) = std::thread::scope(|sc| {
+            let a = sc.spawn(|| spawn(PAPER));
+            let b = sc.spawn(|| spawn(CROSSING));
+            (a.join().unwrap(), b.join().unwrap())
+        });
+        for o in [a.expect("ran"), b.expect("ran")] {
+            assert!([0, 1].contains(&code(&o)), "round {round}: {}", stderr(&o));
+        }
+        // Whichever won, the folder is one run: its summary, world and manifest agree.
+        let summary = json(&dir.join("summary.json"));
+        let manifest = json(&dir.join("manifest.json"));
+        assert_eq!(summary["run_id"], manifest["run_id"], "round {round}");
+        let world = std::fs::read_to_string(dir.join("world.toml")).expect("world");
+        let name = summary["world"].as_str().unwrap();
+        assert!(
+            world.contains(&format!("name = \"{name}\"")),
+            "round {round}"
+        );
+        let o = vcz(&["replay", s(&dir)]);
+        assert_eq!(code(&o), 0, "round {round}: {}", stderr(&o));
+        let left: Vec<_> = std::fs::read_dir(&base)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .filter(|n| n.to_string_lossy().contains(".tmp-"))
+            .collect();
+        assert!(left.is_empty(), "round {round}: temporaries left: {left:?}");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn a_killed_runs_temporaries_are_cleaned_by_the_next_run() {
+    let base = tmp("stale");
+    let dir = base.join("run");
+    run_into(PAPER, &dir);
+    // What a killed run leaves: a folder being built, and an old-style hidden temporary file.
+    let dead = base.join("run.tmp-0123456789abcdef-999999999");
+    std::fs::create_dir_all(&dead).unwrap();
+    std::fs::write(dead.join("trace.csv"), "t,x1\n0,0\n").unwrap();
+    let hidden = dir.join(".trace.csv.tmp-999999999");
+    std::fs::write(&hidden, "partial").unwrap();
+    // A temporary of a writer still alive (this test process) is left alone.
+    let live = base.join(format!("run.tmp-0123456789abcdef-{}", std::process::id()));
+    std::fs::create_dir_all(&live).unwrap();
+    run_into(PAPER, &dir);
+    assert!(!dead.exists(), "a dead run's folder is left");
+    assert!(!hidden.exists(), "a dead run's temporary file is left");
+    assert!(live.exists(), "a live writer's folder was removed");
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn a_folder_that_is_not_a_result_set_is_not_replaced() {
+    let base = tmp("user");
+    let dir = base.join("mine");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("notes.txt"), "keep me").unwrap();
+    let o = vcz(&["run", PAPER, "--out", s(&dir)]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(dir.join("notes.txt").exists());
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn replacing_a_run_keeps_the_folders_inside_it() {
+    let base = tmp("nested");
+    let dir = base.join("w");
+    run_into(PAPER, &dir);
+    std::fs::create_dir_all(dir.join("stress")).unwrap();
+    std::fs::write(dir.join("stress/campaign.json"), "{}").unwrap();
+    std::fs::write(dir.join("trajectory.png"), "old figure").unwrap();
+    run_into(PAPER, &dir);
+    assert!(
+        dir.join("stress/campaign.json").exists(),
+        "a campaign inside was lost"
+    );
+    assert!(
+        !dir.join("trajectory.png").exists(),
+        "an old run's figure survived"
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn plot_and_replay_refuse_a_mixed_set() {
+    let base = tmp("mixed");
+    let (a, b) = (base.join("a"), base.join("b"));
+    run_into(PAPER, &a);
+    run_into(CROSSING, &b);
+    std::fs::copy(b.join("world.toml"), a.join("world.toml")).unwrap();
+    for cmd in ["plot", "replay"] {
+        let o = vcz(&[cmd, s(&a)]);
+        assert_eq!(code(&o), 2, "{cmd} accepted another run's world");
+        assert!(stderr(&o).contains("world.toml"), "{cmd}: {}", stderr(&o));
+    }
+    // Another run's summary under this run's manifest.
+    run_into(PAPER, &a);
+    std::fs::copy(b.join("summary.json"), a.join("summary.json")).unwrap();
+    let o = vcz(&["replay", s(&a)]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("summary.json"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// Cuts `trace.csv` at a line boundary, leaving `keep` lines.
+fn cut_trace(dir: &Path, keep: usize) -> String {
+    let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let cut: String = text.lines().take(keep).map(|l| format!("{l}\n")).collect();
+    std::fs::write(dir.join("trace.csv"), &cut).unwrap();
+    cut
+}
+
+#[test]
+fn plot_and_replay_refuse_a_cut_trace() {
+    let base = tmp("cut");
+    let dir = base.join("a");
+    run_into(PAPER, &dir);
+    let cut = cut_trace(&dir, 50);
+    for cmd in ["plot", "replay"] {
+        let o = vcz(&[cmd, s(&dir)]);
+        assert_eq!(code(&o), 2, "{cmd} accepted a cut trace");
+        assert!(stderr(&o).contains("trace.csv"), "{}", stderr(&o));
+    }
+    // Even with a manifest that agrees with the cut file, the row count gives it away.
+    let mut m = json(&dir.join("manifest.json"));
+    for f in m["files"].as_array_mut().unwrap() {
+        if f["name"] == "trace.csv" {
+            f["bytes"] = cut.len().into();
+            f["fnv1a64"] = fnv(cut.as_bytes()).into();
+        }
+    }
+    std::fs::write(dir.join("manifest.json"), m.to_string()).unwrap();
+    let o = vcz(&["replay", s(&dir)]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("rows"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+fn fnv(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+fn shard(world: &Path, k: &str, out: &Path) {
+    let o = vcz(&[
+        "stress",
+        s(world),
+        "--runs",
+        "6",
+        "--shard",
+        k,
+        "--quiet",
+        "--out",
+        s(out),
+    ]);
+    assert!([0, 1].contains(&code(&o)), "{}", stderr(&o));
+}
+
+#[test]
+fn merge_refuses_foreign_stray_and_missing_shards() {
+    let base = tmp("merge");
+    let world = root().join(CROSSING);
+    // The same name, another world: one more word in its description.
+    let other = base.join("crossing.toml");
+    let text = std::fs::read_to_string(&world).unwrap();
+    std::fs::write(
+        &other,
+        text.replace("Stress fixture:", "Stress fixture, edited:"),
+    )
+    .unwrap();
+    let (a, b, c) = (base.join("a"), base.join("b"), base.join("c"));
+    shard(&world, "0/2", &a);
+    shard(&world, "1/2", &b);
+    shard(&other, "1/2", &c);
+    let merge = |dirs: &[&Path], extra: &[&str]| {
+        let mut args = vec!["merge"];
+        args.extend(dirs.iter().map(|d| s(d)));
+        let out = base.join("merged");
+        args.extend(["--out", s(&out)]);
+        args.extend(extra);
+        vcz(&args)
+    };
+    let o = merge(&[&a, &b], &[]);
+    assert!([0, 1].contains(&code(&o)), "a whole set: {}", stderr(&o));
+    let o = merge(&[&a, &c], &[]);
+    assert_eq!(code(&o), 2, "merged another world's shard");
+    assert!(stderr(&o).contains("another campaign"), "{}", stderr(&o));
+    let o = merge(&[&a], &[]);
+    assert_eq!(code(&o), 2, "merged an incomplete set");
+    assert!(stderr(&o).contains("--partial"), "{}", stderr(&o));
+    let o = merge(&[&a], &["--partial"]);
+    assert!([0, 1].contains(&code(&o)), "--partial: {}", stderr(&o));
+    let merged = json(&base.join("merged/campaign.json"));
+    // Marked as covering only its shard.
+    assert_eq!(merged["shard"], "0/2", "{merged}");
+    assert_eq!(merged["finished"], 3, "{merged}");
+    // An episode past `runs`, and one outside the folder's shard.
+    let lines = std::fs::read_to_string(b.join("episodes.jsonl")).unwrap();
+    for (from, to, why) in [
+        ("\"episode\":1,", "\"episode\":21,", "past"),
+        ("\"episode\":1,", "\"episode\":2,", "not in"),
+    ] {
+        assert!(lines.contains(from));
+        std::fs::write(b.join("episodes.jsonl"), lines.replacen(from, to, 1)).unwrap();
+        let o = merge(&[&a, &b], &["--partial"]);
+        assert_eq!(code(&o), 2, "merged a stray episode");
+        assert!(stderr(&o).contains(why), "{}", stderr(&o));
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn world_names_that_are_not_one_folder_are_refused_where_written() {
+    let base = tmp("names");
+    let text = std::fs::read_to_string(root().join(PAPER)).unwrap();
+    let line = text.lines().position(|l| l.starts_with("name =")).unwrap() + 1;
+    for bad in ["../../escape", "/tmp/abs", "", ".", "..", "a b", "dir/name"] {
+        let path = base.join("bad.toml");
+        let edited: String = text
+            .lines()
+            .map(|l| {
+                if l.starts_with("name =") {
+                    format!("name = {bad:?}")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        std::fs::write(&path, edited).unwrap();
+        let o = vcz_in(&base, &["run", s(&path)]);
+        assert_eq!(code(&o), 2, "{bad:?} was accepted");
+        let err = stderr(&o);
+        assert!(err.contains(&format!("bad.toml:{line}:")), "{bad:?}: {err}");
+        assert!(err.contains("world name"), "{bad:?}: {err}");
+        assert!(!base.join("out").exists(), "{bad:?} wrote results");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn exit_codes_follow_the_table() {
+    let base = tmp("codes");
+    let out = |n: &str| base.join(n).to_string_lossy().into_owned();
+    let cases: Vec<(Vec<String>, i32)> = vec![
+        (
+            vec!["run".into(), PAPER.into(), "--out".into(), out("r0")],
+            0,
+        ),
+        (
+            vec![
+                "run".into(),
+                RIGID.into(),
+                "--controller".into(),
+                "nominal".into(),
+                "--out".into(),
+                out("r1"),
+            ],
+            1,
+        ),
+        (vec!["run".into(), "no/such/world.toml".into()], 2),
+        (vec!["compare".into(), PAPER.into()], 0),
+        (vec!["compare".into(), "no/such/world.toml".into()], 2),
+        (vec!["certify".into(), PAPER.into()], 0),
+        (
+            vec!["certify".into(), PAPER.into(), "no/such/world.toml".into()],
+            1,
+        ),
+        (
+            vec![
+                "stress".into(),
+                CROSSING.into(),
+                "--runs".into(),
+                "3".into(),
+                "--quiet".into(),
+                "--out".into(),
+                out("s0"),
+            ],
+            0,
+        ),
+        (
+            vec![
+                "stress".into(),
+                CROSSING.into(),
+                "--runs".into(),
+                "40".into(),
+                "--quiet".into(),
+                "--out".into(),
+                out("s1"),
+            ],
+            1,
+        ),
+        (
+            vec![
+                "stress".into(),
+                CROSSING.into(),
+                "--runs".into(),
+                "0".into(),
+                "--out".into(),
+                out("s1"),
+            ],
+            2,
+        ),
+        (
+            vec![
+                "falsify".into(),
+                CROSSING.into(),
+                "--budget".into(),
+                "2".into(),
+                "--population".into(),
+                "2".into(),
+                "--quiet".into(),
+                "--out".into(),
+                out("f0"),
+            ],
+            0,
+        ),
+        (
+            vec![
+                "falsify".into(),
+                CROSSING.into(),
+                "--budget".into(),
+                "20".into(),
+                "--quiet".into(),
+                "--out".into(),
+                out("f1"),
+            ],
+            1,
+        ),
+        (
+            vec![
+                "falsify".into(),
+                CROSSING.into(),
+                "--budget".into(),
+                "0".into(),
+            ],
+            2,
+        ),
+    ];
+    let mut campaign = None;
+    for (args, want) in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = vcz(&args);
+        assert_eq!(code(&o), *want, "vcz {args:?}: {}", stderr(&o));
+        if args.contains(&"40") {
+            campaign = Some(std::fs::read(base.join("s1/campaign.json")).unwrap());
+        }
+    }
+    // `--runs 0` was refused before it replaced the campaign there.
+    assert_eq!(
+        Some(std::fs::read(base.join("s1/campaign.json")).unwrap()),
+        campaign
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn a_plant_error_keeps_its_trace_and_says_what_failed() {
+    let base = tmp("plant");
+    let world = base.join("plantfail.toml");
+    let text = std::fs::read_to_string(root().join(CROSSING)).unwrap();
+    // The drift turns NaN past t = 1 (a square root of a negative number), nothing before.
+    let text = text.replace("f = [0.0, 0.0]", "f = [\"0*sqrt(1-t)\", \"0\"]");
+    std::fs::write(&world, text).unwrap();
+    let dir = base.join("run");
+    let o = vcz(&["run", s(&world), "--unchecked", "--out", s(&dir)]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    let summary = json(&dir.join("summary.json"));
+    let e = &summary["plant_error"];
+    assert_eq!(e["step"], 100, "{summary}");
+    assert!(
+        e["message"].as_str().unwrap().contains("non-finite"),
+        "{summary}"
+    );
+    assert_ne!(summary["verdict"], "certified");
+    let rows = std::fs::read_to_string(dir.join("trace.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows as u64, summary["steps"].as_u64().unwrap() + 1);
+    let o = vcz(&["plot", s(&dir)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn episode_folders_reproduce_their_episode_and_kinds_do_not_share() {
+    let base = tmp("episode");
+    std::fs::copy(root().join(CROSSING), base.join("crossing.toml")).unwrap();
+    for flag in ["--episode", "--eval"] {
+        let o = vcz_in(&base, &["run", "crossing.toml", "--seed", "3", flag, "2"]);
+        assert!([0, 1].contains(&code(&o)), "{}", stderr(&o));
+    }
+    let (ep, ev) = (
+        base.join("out/crossing/stress-episode-2"),
+        base.join("out/crossing/falsify-eval-2"),
+    );
+    assert!(ep.join("episode.json").is_file() && ev.join("episode.json").is_file());
+    assert_ne!(
+        json(&ep.join("manifest.json"))["run_id"],
+        json(&ev.join("manifest.json"))["run_id"]
+    );
+    // The folder's world file alone gives the same trace.
+    let again = base.join("again");
+    let o = vcz_in(
+        &base,
+        &[
+            "run",
+            s(&ep.join("world.toml")),
+            "--unchecked",
+            "--out",
+            s(&again),
+        ],
+    );
+    assert!([0, 1].contains(&code(&o)), "{}", stderr(&o));
+    let read = |p: PathBuf| std::fs::read(p).unwrap();
+    assert!(
+        read(again.join("trace.csv")) == read(ep.join("trace.csv")),
+        "not reproduced"
+    );
+    assert!(
+        std::fs::read_to_string(ep.join("world.toml"))
+            .unwrap()
+            .contains("[imperfections]")
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}
