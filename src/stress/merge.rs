@@ -96,6 +96,57 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Report, Stre
     let tmp = out.join(format!(".episodes.jsonl.merge-{}", std::process::id()));
     std::fs::create_dir_all(out).map_err(io(out))?;
     let mut sink = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
+    let rows = copy_lines(dirs, &campaign, &mut sink, &tmp)?;
+    sink.into_inner()
+        .map_err(|e| io(&tmp)(e.into_error()))?
+        .sync_all()
+        .map_err(io(&tmp))?;
+    let finished = rows.len() as u64;
+    if finished < campaign.runs && !partial {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(bad(format!(
+            "the folders hold {finished} of the campaign's {} episodes (a shard is missing \
+             or was interrupted); add the missing shards, or pass --partial to merge them anyway",
+            campaign.runs
+        )));
+    }
+    std::fs::rename(&tmp, &merged).map_err(io(&merged))?;
+    let runs = campaign.runs;
+    let (shard, planned) = match cover.as_mut() {
+        None => (None, runs),
+        Some(v) => {
+            v.sort_by_key(|s| (s.count, s.index));
+            v.dedup();
+            let n = (0..runs)
+                .filter(|&i| v.iter().any(|s| s.contains(i)))
+                .count() as u64;
+            let all = n == runs;
+            let label = v.iter().map(Shard::to_string).collect::<Vec<_>>().join("+");
+            (if all { None } else { Some(label) }, n)
+        }
+    };
+    let report = Report {
+        shard,
+        planned,
+        finished,
+        interrupted: finished < planned,
+        stats: stats::summarize(rows, |i| campaign.command(i)),
+        run: serde_json::json!({ "merged_from": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>() }),
+        campaign,
+    };
+    let json = serde_json::to_string_pretty(&report).unwrap_or_default();
+    write_atomic(&out.join("campaign.json"), json.as_bytes())?;
+    Ok(report)
+}
+
+/// Copies every folder's lines into `sink` once, checking each episode against the campaign
+/// and its folder's shards, and that an episode found twice is the same line; returns the rows.
+fn copy_lines(
+    dirs: &[PathBuf],
+    campaign: &Campaign,
+    sink: &mut impl Write,
+    tmp: &Path,
+) -> Result<Vec<Row>, StressError> {
     let mut seen: BTreeMap<u64, u64> = BTreeMap::new();
     let mut rows = Vec::new();
     for d in dirs {
@@ -137,50 +188,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Report, Stre
                 }
                 Some(_) => {}
                 None => {
-                    writeln!(sink, "{l}").map_err(io(&tmp))?;
+                    writeln!(sink, "{l}").map_err(io(tmp))?;
                     rows.push(row);
                 }
             }
         }
     }
-    sink.into_inner()
-        .map_err(|e| io(&tmp)(e.into_error()))?
-        .sync_all()
-        .map_err(io(&tmp))?;
-    let finished = rows.len() as u64;
-    if finished < campaign.runs && !partial {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(bad(format!(
-            "the folders hold {finished} of the campaign's {} episodes (a shard is missing \
-             or was interrupted); add the missing shards, or pass --partial to merge them anyway",
-            campaign.runs
-        )));
-    }
-    std::fs::rename(&tmp, &merged).map_err(io(&merged))?;
-    let runs = campaign.runs;
-    let (shard, planned) = match cover.as_mut() {
-        None => (None, runs),
-        Some(v) => {
-            v.sort_by_key(|s| (s.count, s.index));
-            v.dedup();
-            let n = (0..runs)
-                .filter(|&i| v.iter().any(|s| s.contains(i)))
-                .count() as u64;
-            let all = n == runs;
-            let label = v.iter().map(Shard::to_string).collect::<Vec<_>>().join("+");
-            (if all { None } else { Some(label) }, n)
-        }
-    };
-    let report = Report {
-        shard,
-        planned,
-        finished,
-        interrupted: finished < planned,
-        stats: stats::summarize(rows, |i| campaign.command(i)),
-        run: serde_json::json!({ "merged_from": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>() }),
-        campaign,
-    };
-    let json = serde_json::to_string_pretty(&report).unwrap_or_default();
-    write_atomic(&out.join("campaign.json"), json.as_bytes())?;
-    Ok(report)
+    Ok(rows)
 }

@@ -8,6 +8,7 @@
 pub mod assumptions;
 pub mod expr;
 pub mod motion;
+pub mod name;
 pub mod range;
 pub mod rigid;
 pub mod shape;
@@ -19,6 +20,8 @@ pub mod values;
 use expr::Expr;
 use motion::MotionLaw;
 use nalgebra::{Rotation2, Vector2};
+use name::safe_name;
+pub use name::{MAX_NAME_LEN, name_problem};
 use rigid::RigidSpec;
 use serde::{Deserialize, Serialize};
 use shape::ShapeSpec;
@@ -99,41 +102,6 @@ pub struct ImperfectionSpec {
     /// The plant receives the command of this many steps earlier (bounded by `--max-steps`).
     #[serde(default)]
     pub control_delay: u64,
-}
-
-/// The longest world name (it becomes a folder name).
-pub const MAX_NAME_LEN: usize = 100;
-
-/// Why `name` cannot be a folder name under `out/`, if it cannot: names are refused, never
-/// rewritten, so two worlds never map to one folder and the name on screen is the folder's.
-pub fn name_problem(name: &str) -> Option<String> {
-    let ok = |c: char| c.is_ascii_alphanumeric() || "._-".contains(c);
-    if name.is_empty() || name == "." || name == ".." {
-        Some(format!(
-            "`{name}` is not a usable world name: it names the output folder out/<name>/"
-        ))
-    } else if name.len() > MAX_NAME_LEN {
-        Some(format!(
-            "a world name has at most {MAX_NAME_LEN} characters, found {}",
-            name.len()
-        ))
-    } else if let Some(c) = name.chars().find(|&c| !ok(c)) {
-        Some(format!(
-            "a world name may hold only letters, digits, `.`, `_` and `-` (it names the output \
-             folder out/<name>/); found {c:?} in `{name}`"
-        ))
-    } else {
-        None
-    }
-}
-
-/// Deserializes a world name that is safe as one path component (see [`name_problem`]).
-fn safe_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<String, D::Error> {
-    let name = String::deserialize(d)?;
-    match name_problem(&name) {
-        Some(m) => Err(serde::de::Error::custom(m)),
-        None => Ok(name),
-    }
 }
 
 /// The plant, by kind.
