@@ -8,6 +8,7 @@
 pub mod assumptions;
 pub mod expr;
 pub mod motion;
+pub mod name;
 pub mod range;
 pub mod rigid;
 pub mod shape;
@@ -19,6 +20,8 @@ pub mod values;
 use expr::Expr;
 use motion::MotionLaw;
 use nalgebra::{Rotation2, Vector2};
+use name::safe_name;
+pub use name::{MAX_NAME_LEN, name_problem};
 use rigid::RigidSpec;
 use serde::{Deserialize, Serialize};
 use shape::ShapeSpec;
@@ -51,7 +54,8 @@ pub enum WorldError {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct World {
-    /// Short name; also the default output folder `out/<name>/`.
+    /// Short name; also the default output folder `out/<name>/`, so only `[A-Za-z0-9._-]`.
+    #[serde(deserialize_with = "safe_name")]
     pub name: String,
     /// What the world stresses, in words.
     #[serde(default)]
@@ -76,9 +80,28 @@ pub struct World {
     /// Ranges of a randomized stress campaign (`vcz stress`, `vcz falsify`).
     #[serde(default)]
     pub stress: Option<stress::StressSpec>,
+    /// Imperfect sensing and actuation (`[imperfections]`): an episode folder's `world.toml`
+    /// carries its episode's draws here, so that `vcz run` on it alone reproduces the episode.
+    #[serde(default)]
+    pub imperfections: Option<ImperfectionSpec>,
     /// Where the world was read from.
     #[serde(skip)]
     pub source: PathBuf,
+}
+
+/// `[imperfections]`: sensor noise and actuation delay between the plant and the controller.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ImperfectionSpec {
+    /// Standard deviation of the measured position's noise, m.
+    #[serde(default)]
+    pub position_noise: Num<{ range::SCALE0 }>,
+    /// Standard deviation of the measured velocity's noise, m/s.
+    #[serde(default)]
+    pub velocity_noise: Num<{ range::SCALE0 }>,
+    /// The plant receives the command of this many steps earlier (bounded by `--max-steps`).
+    #[serde(default)]
+    pub control_delay: u64,
 }
 
 /// The plant, by kind.
