@@ -1,8 +1,9 @@
 //! Every world under `worlds/` is run and certified, each as its own test named after its
 //! file: adding a world file adds a collision-certified test, with no Rust code.
 //!
-//! A world passes when the judge certifies it (no contact, every step proven, target reached
-//! by `t_f`), the QP never failed and confinement held.
+//! A world passes when both facts hold (`vcz::check_certified`): the judge certifies it (no
+//! contact, every step proven, target reached at `t_f`), and the method's guarantee is intact
+//! (no saturation, slack, QP fallback, lost confinement or broken assumption).
 
 use libtest_mimic::{Arguments, Failed, Trial};
 use std::path::PathBuf;
