@@ -94,7 +94,7 @@ fn samples(w: &World) -> Vec<(f64, Kinematics, Vec<Kinematics>)> {
     let header = trace.header();
     let numeric: Vec<&String> = header
         .iter()
-        .filter(|h| h.as_str() != "qp_status")
+        .filter(|h| !matches!(h.as_str(), "qp_status" | "qp_path"))
         .collect();
     let at = |name: &str| {
         numeric

@@ -14,7 +14,7 @@ use crate::certify::CertifyError;
 use crate::control::barrier::ReachSchedule;
 use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
 use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
-use crate::control::qp::{QpConfig, QpError};
+use crate::control::qp::{QpConfig, QpError, QpSolver};
 use crate::control::vcz::{Confinement, VczConfig, VczController};
 use crate::control::{Controller, ObstacleBall};
 use crate::plant::ode::OdePlant;
@@ -55,6 +55,8 @@ pub struct RunOptions {
     pub controller: ControllerKind,
     /// What the run may cost; checked before it starts.
     pub limits: Limits,
+    /// Which QP solvers the VCZ controller may use (default: exact path, then clarabel).
+    pub qp_solver: QpSolver,
 }
 
 /// Sensor noise and actuation delay between the plant and the controller. The judge always
@@ -110,6 +112,15 @@ impl ControllerKind {
 
 /// Builds the controller of the given kind from the world's controller section only.
 pub fn controller(world: &World, kind: ControllerKind) -> Result<Box<dyn Controller>, QpError> {
+    controller_with_solver(world, kind, QpSolver::Auto)
+}
+
+/// [`controller`], with the VCZ QP's solvers chosen.
+pub fn controller_with_solver(
+    world: &World,
+    kind: ControllerKind,
+    solver: QpSolver,
+) -> Result<Box<dyn Controller>, QpError> {
     let c = &world.controller;
     let nominal = c
         .nominal
@@ -129,23 +140,28 @@ pub fn controller(world: &World, kind: ControllerKind) -> Result<Box<dyn Control
         alpha: world.schedule().alpha_avoid,
     };
     Ok(match kind {
-        ControllerKind::Vcz => Box::new(vcz_controller(world)?),
+        ControllerKind::Vcz => Box::new(vcz_controller_with(world, None, solver)?),
         ControllerKind::Nominal => Box::new(NominalController::new(base)),
         ControllerKind::CbfModel => Box::new(ModelCbfController::new(base, world.obstacles.len())?),
         ControllerKind::Pd { kp, kd } => Box::new(vcz_controller_with(
             world,
             Some(Confinement::Pd { kp, kd }),
+            solver,
         )?),
     })
 }
 
 /// Builds the VCZ-CBF controller from the world's controller section (never from the plant).
 pub fn vcz_controller(world: &World) -> Result<VczController, QpError> {
-    vcz_controller_with(world, None)
+    vcz_controller_with(world, None, QpSolver::Auto)
 }
 
 /// The VCZ-CBF controller, with its confinement law optionally replaced.
-fn vcz_controller_with(world: &World, law: Option<Confinement>) -> Result<VczController, QpError> {
+pub fn vcz_controller_with(
+    world: &World,
+    law: Option<Confinement>,
+    solver: QpSolver,
+) -> Result<VczController, QpError> {
     let s = world.schedule();
     let c = &world.controller;
     let confinement = match (law, &c.gain, &c.cascade) {
@@ -193,6 +209,7 @@ fn vcz_controller_with(world: &World, law: Option<Confinement>) -> Result<VczCon
         cost,
         slack_penalty: c.slack_penalty.map_or(1e6, |p| p.0),
         speed_limit: c.zone_speed_limit.map(|p| p.0),
+        solver,
     };
     VczController::new(config, qp, world.obstacles.len(), world.start())
 }
@@ -249,7 +266,7 @@ impl ObstacleView {
 
 /// Runs a world with its VCZ controller (or `options.controller`).
 pub fn run(world: &World, options: &RunOptions) -> Result<RunResult, SimError> {
-    let mut c = controller(world, options.controller)?;
+    let mut c = controller_with_solver(world, options.controller, options.qp_solver)?;
     run_with(world, c.as_mut(), options.controller.name(), options)
 }
 

@@ -22,7 +22,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vcz::control::QpStatus;
 use vcz::control::barrier;
-use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolution, SLACK_TOLERANCE};
+use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolution, QpSolver, SLACK_TOLERANCE};
+
+/// Both ways of solving: clarabel alone, and the exact path with clarabel behind it.
+const SOLVERS: [QpSolver; 2] = [QpSolver::Clarabel, QpSolver::Auto];
 
 /// clarabel's stopping tolerances as `src/control/qp.rs` sets them (`tol_gap_abs`,
 /// `tol_gap_rel`, `tol_feas`), and its defaults for the reduced ("almost solved") ones.
@@ -43,11 +46,12 @@ struct Problem {
 }
 
 impl Problem {
-    fn config(&self) -> QpConfig {
+    fn config(&self, solver: QpSolver) -> QpConfig {
         QpConfig {
             cost: self.cost,
             slack_penalty: self.slack_penalty,
             speed_limit: self.speed_limit,
+            solver,
         }
     }
 
@@ -430,7 +434,7 @@ struct Batch {
 }
 
 /// Draws solver configurations and reuses each solver for `per_solver` planted problems.
-fn run_planted(seed: u64, problems: usize, per_solver: usize) -> Batch {
+fn run_planted(seed: u64, problems: usize, per_solver: usize, solver: QpSolver) -> Batch {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut batch = Batch::default();
     let mut done = 0;
@@ -438,7 +442,7 @@ fn run_planted(seed: u64, problems: usize, per_solver: usize) -> Batch {
         let n = rng.random_range(1..=10);
         let config = random_config(&mut rng);
         let mut p = planted_problem(&mut rng, n, config);
-        let mut qp = CbfQp::new(n, p.config()).expect("solver builds");
+        let mut qp = CbfQp::new(n, p.config(solver)).expect("solver builds");
         for i in 0..per_solver {
             if i > 0 {
                 p = planted_problem(&mut rng, n, config);
@@ -500,18 +504,20 @@ fn brute_force_solves_a_hand_problem() {
 #[test]
 fn matches_brute_force_on_planted_problems() {
     // 600 problems, 3 per reused solver, 1-10 obstacles, half with a speed limit.
-    let batch = run_planted(0x5eed_0001, 600, 3);
-    eprintln!(
-        "planted: {} solved, max |u - u*| = {:.3e}, refused {:?}",
-        batch.errors.len(),
-        batch.errors.iter().cloned().fold(0.0, f64::max),
-        batch.refused
-    );
-    assert!(
-        batch.refused.is_empty(),
-        "feasible problems refused: {:?}",
-        batch.refused
-    );
+    for solver in SOLVERS {
+        let batch = run_planted(0x5eed_0001, 600, 3, solver);
+        eprintln!(
+            "planted ({solver:?}): {} solved, max |u - u*| = {:.3e}, refused {:?}",
+            batch.errors.len(),
+            batch.errors.iter().cloned().fold(0.0, f64::max),
+            batch.refused
+        );
+        assert!(
+            batch.refused.is_empty(),
+            "feasible problems refused: {:?}",
+            batch.refused
+        );
+    }
 }
 
 #[test]
@@ -519,7 +525,7 @@ fn typical_error_is_small() {
     // The guarantee above is loose; away from degeneracy an interior-point method ends far
     // closer, with an error of about the tolerance times the problem's scale (1e-8 x a few).
     // The median must be well below the guarantee's typical 1e-4.
-    let batch = run_planted(0x5eed_0002, 200, 4);
+    let batch = run_planted(0x5eed_0002, 200, 4, QpSolver::Clarabel);
     let mut errors = batch.errors;
     errors.sort_by(f64::total_cmp);
     let median = errors[errors.len() / 2];
@@ -533,13 +539,19 @@ fn typical_error_is_small() {
 #[test]
 fn matches_brute_force_near_the_target() {
     // The loop's own regime where the slack is used, on one reused solver per size.
+    for solver in SOLVERS {
+        near_target_batch(solver);
+    }
+}
+
+fn near_target_batch(solver: QpSolver) {
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0004);
     let mut solvers: Vec<Option<CbfQp>> = (0..=4).map(|_| None).collect();
     let (mut refused, mut with_slack) = (Vec::new(), 0);
     for i in 0..400 {
         let p = near_target_problem(&mut rng);
         let qp = solvers[p.avoid.len()]
-            .get_or_insert_with(|| CbfQp::new(p.avoid.len(), p.config()).expect("solver"));
+            .get_or_insert_with(|| CbfQp::new(p.avoid.len(), p.config(solver)).expect("solver"));
         let exact = brute_force(&p).expect("avoid rows at a few metres are feasible");
         let sol = qp.solve(&p.avoid, &p.reach, p.nominal, Vector2::zeros());
         if sol.status.is_failure() {
@@ -549,7 +561,7 @@ fn matches_brute_force_near_the_target() {
         assert_matches(&p, &sol, &exact, &format!("near-target problem {i}"));
         with_slack += (exact.s > 1e-3) as usize;
     }
-    eprintln!("near target: {with_slack} with slack, refused {refused:?}");
+    eprintln!("near target ({solver:?}): {with_slack} with slack, refused {refused:?}");
     assert!(
         with_slack >= 100,
         "only {with_slack} problems used the slack"
@@ -562,7 +574,13 @@ fn matches_brute_force_near_the_target() {
 /// QP would use the fallback and void the run's certificate, so none is allowed.
 #[test]
 fn feasible_problems_are_never_refused() {
-    let batch = run_planted(0x5eed_0005, 3000, 3);
+    for solver in SOLVERS {
+        never_refused(solver);
+    }
+}
+
+fn never_refused(solver: QpSolver) {
+    let batch = run_planted(0x5eed_0005, 3000, 3, solver);
     assert!(
         batch.refused.is_empty(),
         "planted problems refused: {:?}",
@@ -572,7 +590,7 @@ fn feasible_problems_are_never_refused() {
     let mut refused = Vec::new();
     for i in 0..3000 {
         let p = near_target_problem(&mut rng);
-        let mut qp = CbfQp::new(p.avoid.len(), p.config()).expect("solver");
+        let mut qp = CbfQp::new(p.avoid.len(), p.config(solver)).expect("solver");
         let sol = qp.solve(&p.avoid, &p.reach, p.nominal, Vector2::zeros());
         if sol.status.is_failure() {
             refused.push((i, sol.status, p));
@@ -586,6 +604,12 @@ fn feasible_problems_are_never_refused() {
 
 #[test]
 fn feasible_and_infeasible_random_problems_are_told_apart() {
+    for solver in SOLVERS {
+        told_apart(solver);
+    }
+}
+
+fn told_apart(solver: QpSolver) {
     // Random half-planes without a planted point. A problem counts as clearly feasible when
     // it stays feasible with every avoid row tightened by 1e-4 |a_j|, and as clearly
     // infeasible when it stays infeasible with every row relaxed by as much; the thin band in
@@ -597,7 +621,7 @@ fn feasible_and_infeasible_random_problems_are_told_apart() {
         let n = rng.random_range(1..=10);
         let config = random_config(&mut rng);
         let p = wild_problem(&mut rng, n, config);
-        let mut qp = CbfQp::new(n, p.config()).expect("solver builds");
+        let mut qp = CbfQp::new(n, p.config(solver)).expect("solver builds");
         let fallback = Vector2::new(rng.random_range(-9.0..9.0), rng.random_range(-9.0..9.0));
         let sol = qp.solve(&p.avoid, &p.reach, p.nominal, fallback);
         if brute_force(&p.shifted(-1e-4)).is_some() {
@@ -636,11 +660,15 @@ fn feasible_and_infeasible_random_problems_are_told_apart() {
 
 #[test]
 fn contradictory_avoid_rows_give_infeasible_and_the_solver_recovers() {
-    for speed_limit in [None, Some(3.0)] {
+    for (speed_limit, solver) in [None, Some(3.0)]
+        .into_iter()
+        .flat_map(|m| SOLVERS.map(|s| (m, s)))
+    {
         let config = QpConfig {
             cost: Matrix2::new(2.0, 0.3, 0.3, 1.0),
             slack_penalty: 1e4,
             speed_limit,
+            solver,
         };
         let mut qp = CbfQp::new(2, config).expect("solver builds");
         let reach = Constraint {
@@ -700,6 +728,7 @@ fn avoid_rows_beyond_the_speed_limit_are_infeasible() {
         cost: Matrix2::identity(),
         slack_penalty: 100.0,
         speed_limit: Some(1.0),
+        solver: QpSolver::Auto,
     };
     let mut qp = CbfQp::new(1, config).expect("solver builds");
     let row = [Constraint {

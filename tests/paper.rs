@@ -4,7 +4,7 @@
 use nalgebra::Vector2;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use vcz::control::QpStatus;
+use vcz::control::{QpPath, QpStatus};
 use vcz::report::trace::Trace;
 use vcz::sim::{self, RunOptions, RunResult};
 use vcz::world::World;
@@ -35,13 +35,13 @@ fn col(trace: &Trace, name: &str) -> usize {
         .iter()
         .position(|h| h == name)
         .unwrap_or_else(|| panic!("no column {name}"));
-    // Numeric rows skip the `qp_status` column.
-    let status = header
+    // Numeric rows skip the text columns `qp_status` and `qp_path`.
+    let text: Vec<usize> = ["qp_status", "qp_path"]
         .iter()
-        .position(|h| h == "qp_status")
-        .expect("qp_status");
-    assert_ne!(i, status, "{name} is the status column");
-    if i > status { i - 1 } else { i }
+        .map(|t| header.iter().position(|h| h == t).expect("text column"))
+        .collect();
+    assert!(!text.contains(&i), "{name} is a text column");
+    i - text.iter().filter(|&&c| c < i).count()
 }
 
 #[test]
@@ -102,6 +102,14 @@ fn paper_world_meets_the_done_criteria() {
     for i in 0..trace.len() {
         assert_eq!(trace.status(i), QpStatus::Solved, "row {i}");
     }
+    // Every sample's QP was answered by a named path, and the summary counts them.
+    let count = |p: QpPath| (0..trace.len()).filter(|&i| trace.path(i) == p).count();
+    let paths = &s.qp_paths;
+    assert_eq!(count(QpPath::None), 0);
+    assert_eq!(count(QpPath::Unconstrained), paths.unconstrained);
+    assert_eq!(count(QpPath::Exact), paths.exact);
+    assert_eq!(count(QpPath::Clarabel), paths.clarabel);
+    assert!(paths.exact > 0, "{paths:?}");
 }
 
 #[test]

@@ -5,7 +5,7 @@
 //!   without friction for force-driven plants, `x' = u` for first-order ones — and no zone.
 //!   It is what a model-based CBF does when the model is wrong.
 
-use super::qp::{CbfQp, Constraint, QpConfig, QpError};
+use super::qp::{CbfQp, Constraint, QpConfig, QpError, QpSolver};
 use super::vcz::nominal_velocity;
 use super::{Action, Controller, Observation, QpStatus};
 use nalgebra::{Matrix2, Vector2};
@@ -92,6 +92,7 @@ impl ModelCbfController {
                     cost: Matrix2::identity(),
                     slack_penalty: 1e6,
                     speed_limit: None,
+                    solver: QpSolver::Auto,
                 },
             )?,
             rows: vec![Constraint::default(); obstacles],
@@ -136,6 +137,7 @@ impl Controller for ModelCbfController {
             input: sol.input,
             zone_center: obs.position,
             qp_status: sol.status,
+            qp_path: sol.path,
             ..Action::default()
         }
     }

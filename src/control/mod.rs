@@ -7,6 +7,7 @@
 pub mod barrier;
 pub mod baseline;
 pub mod confine;
+pub mod exact;
 pub mod qp;
 pub mod vcz;
 
@@ -74,6 +75,33 @@ impl QpStatus {
     }
 }
 
+/// Which path answered a sample's CBF-QP.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum QpPath {
+    /// `(u_nom, 0)`, the cost's own minimum, met every row: it is the optimum.
+    Unconstrained,
+    /// The exact active-set enumeration ([`exact`]).
+    Exact,
+    /// clarabel's interior-point method.
+    Clarabel,
+    /// No solver ran (no QP in this controller, or non-finite data).
+    #[default]
+    None,
+}
+
+impl QpPath {
+    /// The name written to traces.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            QpPath::Unconstrained => "unconstrained",
+            QpPath::Exact => "exact",
+            QpPath::Clarabel => "clarabel",
+            QpPath::None => "none",
+        }
+    }
+}
+
 /// What a controller outputs at one sample, plus what it wants recorded.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Action {
@@ -93,6 +121,8 @@ pub struct Action {
     pub slack: f64,
     /// The QP's status.
     pub qp_status: QpStatus,
+    /// Which path solved the QP.
+    pub qp_path: QpPath,
     /// A barrier reached 1 at this sample: the law is undefined, the run must stop.
     pub confinement_lost: bool,
 }

@@ -9,15 +9,20 @@
 //! In clarabel's form `A x + z = b, z >= 0` each row is `-(row) x <= rhs`. The constraint matrix
 //! keeps a fixed dense pattern so that `update_A` writes in place; rows are scaled to unit norm,
 //! which changes no feasible set but keeps the interior-point method well conditioned.
+//!
+//! Under [`QpSolver::Auto`] a sample whose unconstrained minimum is infeasible goes first to the
+//! exact active-set path ([`super::exact`]); clarabel gets what it cannot decide (degenerate
+//! sets, infeasibility, more than [`MAX_ROWS`] rows). [`QpSolution::path`] says who answered.
 
-use super::QpStatus;
 use super::barrier::Barrier;
+use super::exact::{ExactQp, MAX_ROWS};
+use super::{QpPath, QpStatus};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
     SolverStatus,
 };
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::{Matrix2, Vector2, Vector3};
 
 /// Errors of the QP layer: only construction can fail; solves report a [`QpStatus`].
 #[derive(Debug, thiserror::Error)]
@@ -36,6 +41,18 @@ pub struct QpConfig {
     pub slack_penalty: f64,
     /// Optional box on each component of `u_c`.
     pub speed_limit: Option<f64>,
+    /// Which solvers may answer.
+    pub solver: QpSolver,
+}
+
+/// Which solvers the QP may use (the answer is the same optimum either way, to tolerance).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum QpSolver {
+    /// The exact active-set path first, clarabel for what it cannot decide.
+    #[default]
+    Auto,
+    /// clarabel for every constrained sample (the referee, and the old behaviour).
+    Clarabel,
 }
 
 /// One affine constraint `coef . u + offset >= 0` on the QP's input.
@@ -76,10 +93,26 @@ pub struct QpSolution {
     pub slack: f64,
     /// How the solve ended.
     pub status: QpStatus,
+    /// Which path answered.
+    pub path: QpPath,
+}
+
+/// One sample's QP data, as [`CbfQp::solve`] received it (see [`CbfQp::capture`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CapturedQp {
+    /// The avoid rows.
+    pub avoid: Vec<Constraint>,
+    /// The reach row.
+    pub reach: Constraint,
+    /// `u_nom`.
+    pub nominal: Vector2<f64>,
 }
 
 /// Relative size below which a reach shortfall is solver residue, not slack.
 pub const SLACK_TOLERANCE: f64 = 1e-6;
+
+/// Rows the exact path takes on (see [`super::exact`]).
+pub const EXACT_ROW_BUDGET: usize = MAX_ROWS;
 
 /// A CBF-QP solver sized for a fixed number of obstacles, reused every sample.
 pub struct CbfQp {
@@ -94,6 +127,8 @@ pub struct CbfQp {
     iterations: u64,
     rescues: usize,
     p: CscMatrix<f64>,
+    exact: Option<ExactQp>,
+    captured: Option<Vec<CapturedQp>>,
 }
 
 impl CbfQp {
@@ -130,6 +165,11 @@ impl CbfQp {
             iterations: 0,
             rescues: 0,
             p,
+            exact: match config.solver {
+                QpSolver::Auto => ExactQp::new(config.cost, config.slack_penalty),
+                QpSolver::Clarabel => None,
+            },
+            captured: None,
         };
         if !qp.solver.is_data_update_allowed() {
             return Err(QpError::Setup(
@@ -217,6 +257,26 @@ impl CbfQp {
         self.b[i] = rhs * s;
     }
 
+    /// Keeps a copy of every problem solved from now on (`true`), or stops (`false`). For
+    /// referees that replay a run's QPs; it allocates per sample, so runs leave it off.
+    pub fn capture(&mut self, on: bool) {
+        self.captured = on.then(Vec::new);
+    }
+
+    /// The problems captured so far (emptying the store).
+    pub fn take_captured(&mut self) -> Vec<CapturedQp> {
+        self.captured
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
+    }
+
+    /// Sum of the exact path's KKT multipliers at its last answer (unit rows): the size of
+    /// the dual, which bounds how far a solver's residue can move the cost.
+    pub fn exact_multiplier_sum(&self) -> f64 {
+        self.exact.as_ref().map_or(0.0, ExactQp::multiplier_sum)
+    }
+
     /// Solves for `u` given this sample's hard constraints, the soft reach constraint and the
     /// nominal input (`F = -H u_nom`). On infeasibility or failure the solution carries
     /// `fallback` and says so in its status.
@@ -228,6 +288,55 @@ impl CbfQp {
         fallback: Vector2<f64>,
     ) -> QpSolution {
         debug_assert_eq!(avoid.len(), self.obstacles);
+        if let Some(store) = self.captured.as_mut() {
+            store.push(CapturedQp {
+                avoid: avoid.to_vec(),
+                reach: *reach,
+                nominal,
+            });
+        }
+        let fail = |status, path| QpSolution {
+            input: fallback,
+            slack: 0.0,
+            status,
+            path,
+        };
+        if !self.load(avoid, reach, nominal) {
+            return fail(QpStatus::Failed, QpPath::None);
+        }
+        // The objective's unconstrained minimum is (u_nom, 0). When it meets every constraint it
+        // is the QP's exact solution, and no solver has anything to add.
+        if self.satisfied_by([nominal.x, nominal.y, 0.0]) {
+            self.fast_path += 1;
+            return QpSolution {
+                input: nominal,
+                slack: 0.0,
+                status: QpStatus::Solved,
+                path: QpPath::Unconstrained,
+            };
+        }
+        if let Some(exact) = self.exact.as_mut() {
+            let x0 = Vector3::new(nominal.x, nominal.y, 0.0);
+            if let Ok(x) = exact.solve(&self.a, &self.b, self.rows, x0) {
+                let input = Vector2::new(x.x, x.y);
+                return self.finish(input, QpStatus::Solved, QpPath::Exact, reach);
+            }
+        }
+        let (status, x) = self.solve_clarabel();
+        let status = match status {
+            SolverStatus::Solved => QpStatus::Solved,
+            SolverStatus::AlmostSolved => QpStatus::Inaccurate,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return fail(QpStatus::Infeasible, QpPath::Clarabel);
+            }
+            _ => return fail(QpStatus::Failed, QpPath::Clarabel),
+        };
+        self.finish(Vector2::new(x[0], x[1]), status, QpPath::Clarabel, reach)
+    }
+
+    /// Writes the sample's rows and cost into the solver's data; `false` when any is not finite
+    /// (or clarabel refuses the update).
+    fn load(&mut self, avoid: &[Constraint], reach: &Constraint, nominal: Vector2<f64>) -> bool {
         for (j, c) in avoid.iter().enumerate() {
             self.set_row(j, [-c.coef.x, -c.coef.y, 0.0], c.offset);
         }
@@ -239,36 +348,24 @@ impl CbfQp {
         let f = -(self.config.cost * nominal);
         self.q[0] = f.x;
         self.q[1] = f.y;
-        let updated = self
-            .solver
-            .update_q(&self.q)
-            .and_then(|_| self.solver.update_A(&self.a))
-            .and_then(|_| self.solver.update_b(&self.b));
-        let fail = |status| QpSolution {
-            input: fallback,
-            slack: 0.0,
-            status,
-        };
-        if updated.is_err()
-            || self
-                .b
-                .iter()
-                .chain(&self.a)
-                .chain(&self.q)
-                .any(|v| !v.is_finite())
-        {
-            return fail(QpStatus::Failed);
-        }
-        // The objective's unconstrained minimum is (u_nom, 0). When it meets every constraint it
-        // is the QP's exact solution, and the interior-point method has nothing to add.
-        if self.satisfied_by([nominal.x, nominal.y, 0.0]) {
-            self.fast_path += 1;
-            return QpSolution {
-                input: nominal,
-                slack: 0.0,
-                status: QpStatus::Solved,
-            };
-        }
+        let finite = self
+            .b
+            .iter()
+            .chain(&self.a)
+            .chain(&self.q)
+            .all(|v| v.is_finite());
+        finite
+            && self
+                .solver
+                .update_q(&self.q)
+                .and_then(|_| self.solver.update_A(&self.a))
+                .and_then(|_| self.solver.update_b(&self.b))
+                .is_ok()
+    }
+
+    /// clarabel on the loaded data, with the fresh equilibrated retry when the reused solver
+    /// stalls.
+    fn solve_clarabel(&mut self) -> (SolverStatus, [f64; 3]) {
         self.solver.solve();
         self.iterations += u64::from(self.solver.info.iterations);
         let sol = &self.solver.solution;
@@ -288,17 +385,18 @@ impl CbfQp {
                 (status, x) = (st, sol);
             }
         }
-        let status = match status {
-            SolverStatus::Solved => QpStatus::Solved,
-            SolverStatus::AlmostSolved => QpStatus::Inaccurate,
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return fail(QpStatus::Infeasible);
-            }
-            _ => return fail(QpStatus::Failed),
-        };
-        let input = Vector2::new(x[0], x[1]);
-        // Report how far the returned input falls short of the un-relaxed reach condition,
-        // ignoring interior-point residue at the solver's tolerance.
+        (status, x)
+    }
+
+    /// The answer with its reported slack: how far `input` falls short of the un-relaxed
+    /// reach condition, ignoring residue at the solver's tolerance.
+    fn finish(
+        &self,
+        input: Vector2<f64>,
+        status: QpStatus,
+        path: QpPath,
+        reach: &Constraint,
+    ) -> QpSolution {
         let shortfall = -(reach.coef.dot(&input) + reach.offset);
         let slack = if shortfall > SLACK_TOLERANCE * (1.0 + reach.coef.norm() + reach.offset.abs())
         {
@@ -310,6 +408,7 @@ impl CbfQp {
             input,
             slack,
             status,
+            path,
         }
     }
 }

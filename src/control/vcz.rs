@@ -92,6 +92,11 @@ impl VczController {
         &self.qp
     }
 
+    /// The QP solver, mutably (to capture its problems).
+    pub fn qp_mut(&mut self) -> &mut CbfQp {
+        &mut self.qp
+    }
+
     /// The zone center now.
     pub fn center(&self) -> Vector2<f64> {
         self.center
@@ -131,6 +136,7 @@ impl Controller for VczController {
             zone_velocity: sol.input,
             slack: sol.slack,
             qp_status: sol.status,
+            qp_path: sol.path,
             ..Action::default()
         };
         let e1 = obs.position - c;

@@ -93,6 +93,18 @@ impl Guarantee {
     }
 }
 
+/// How many samples each QP path answered (samples without a QP are in none).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct QpPaths {
+    /// The cost's unconstrained minimum was feasible.
+    pub unconstrained: usize,
+    /// The exact active-set path.
+    pub exact: usize,
+    /// clarabel (everything the exact path could not decide, or every sample under
+    /// `QpSolver::Clarabel`).
+    pub clarabel: usize,
+}
+
 /// What one run did, in numbers a user checks first.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Summary {
@@ -128,6 +140,8 @@ pub struct Summary {
     pub qp_failures: usize,
     /// Samples that used reach slack (the prescribed-time promise is void for this run).
     pub slack_steps: usize,
+    /// Which path solved each sample's QP.
+    pub qp_paths: QpPaths,
     /// Samples where the force limit cut the command (the guarantee was void there).
     pub saturated_steps: usize,
     /// Largest commanded input norm `|u|` (or `|F|`).
@@ -152,7 +166,7 @@ impl Summary {
     pub fn to_text(&self) -> String {
         let c = &self.certificate;
         let mut s = format!(
-            "world {} ({} controller, seed {})\n  verdict         {}\n  guarantee       {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n",
+            "world {} ({} controller, seed {})\n  verdict         {}\n  guarantee       {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n  qp paths        {} unconstrained, {} exact, {} clarabel\n",
             self.world,
             self.controller,
             self.seed,
@@ -175,6 +189,9 @@ impl Summary {
             self.qp_failures,
             self.slack_steps,
             self.saturated_steps,
+            self.qp_paths.unconstrained,
+            self.qp_paths.exact,
+            self.qp_paths.clarabel,
         );
         for a in self.assumptions.iter().filter(|a| !a.holds) {
             s.push_str(&format!("  assumption broken: {}: {}\n", a.rule, a.result));

@@ -1,19 +1,19 @@
 //! The per-step trace: one row per sample from `t = 0` to `t = t_f` inclusive.
 //!
-//! Columns: `t,x1,x2,c1,c2,u1,u2,uc1,uc2,xi,slack,qp_status,v1,v2,f1,f2,xi2,angle,spin,torque`,
+//! Columns: `t,x1,x2,c1,c2,u1,u2,uc1,uc2,xi,slack,qp_status,qp_path,v1,v2,f1,f2,xi2,angle,spin,torque`,
 //! then every obstacle's pose `o<j>_x,o<j>_y,o<j>_angle`, every debris body's pose
 //! `p<k>_x,p<k>_y,p<k>_angle`, then the judge's signed distance `d<j>` and swept bound `s<j>`
 //! per obstacle (`s<j>` bounds the step that ends at the row; the first row's is `inf`). Floats are written in Rust's shortest
 //! round-trip form, so re-reading gives the same bits.
 
-use crate::control::QpStatus;
+use crate::control::{QpPath, QpStatus};
 use std::fmt::Write;
 
 /// Numeric columns before `qp_status`.
 pub const HEAD: [&str; 11] = [
     "t", "x1", "x2", "c1", "c2", "u1", "u2", "uc1", "uc2", "xi", "slack",
 ];
-/// Numeric columns after `qp_status`, before the per-obstacle ones.
+/// Numeric columns after `qp_status` and `qp_path`, before the per-obstacle ones.
 pub const TAIL: [&str; 8] = ["v1", "v2", "f1", "f2", "xi2", "angle", "spin", "torque"];
 
 /// The most rows [`Trace::new`] reserves before any is pushed.
@@ -27,6 +27,7 @@ pub struct Trace {
     width: usize,
     values: Vec<f64>,
     status: Vec<QpStatus>,
+    paths: Vec<QpPath>,
 }
 
 impl Trace {
@@ -42,6 +43,7 @@ impl Trace {
             width,
             values: Vec::with_capacity(rows.saturating_mul(width)),
             status: Vec::with_capacity(rows),
+            paths: Vec::with_capacity(rows),
         }
     }
 
@@ -54,6 +56,7 @@ impl Trace {
     pub fn header(&self) -> Vec<String> {
         let mut h: Vec<String> = HEAD.iter().map(|s| s.to_string()).collect();
         h.push("qp_status".into());
+        h.push("qp_path".into());
         h.extend(TAIL.iter().map(|s| s.to_string()));
         for j in 0..self.obstacles {
             h.extend([format!("o{j}_x"), format!("o{j}_y"), format!("o{j}_angle")]);
@@ -67,11 +70,12 @@ impl Trace {
     }
 
     /// Appends a row: `numeric` holds every numeric column in header order (without
-    /// `qp_status`); its length must be the trace's width.
-    pub fn push(&mut self, numeric: &[f64], status: QpStatus) {
+    /// `qp_status` and `qp_path`); its length must be the trace's width.
+    pub fn push(&mut self, numeric: &[f64], status: QpStatus, path: QpPath) {
         debug_assert_eq!(numeric.len(), self.width);
         self.values.extend_from_slice(numeric);
         self.status.push(status);
+        self.paths.push(path);
     }
 
     /// Number of numeric columns in a row.
@@ -99,6 +103,11 @@ impl Trace {
         self.status[i]
     }
 
+    /// Row `i`'s QP path.
+    pub fn path(&self, i: usize) -> QpPath {
+        self.paths[i]
+    }
+
     /// The CSV text.
     pub fn to_csv(&self) -> String {
         let mut out = String::with_capacity(self.values.len() * 12);
@@ -109,6 +118,8 @@ impl Trace {
             for (c, v) in row.iter().enumerate() {
                 if c == HEAD.len() {
                     out.push_str(self.status[i].as_str());
+                    out.push(',');
+                    out.push_str(self.paths[i].as_str());
                     out.push(',');
                 }
                 let _ = write!(out, "{v}");

@@ -145,7 +145,7 @@ pub fn run_with_plant(
         if let Some(tr) = trace.as_mut() {
             plant.debris(&mut buf.debris);
             fill_row(&mut buf, t, &body, &action, applied.as_ref(), &judge);
-            tr.push(&buf.row, action.qp_status);
+            tr.push(&buf.row, action.qp_status, action.qp_path);
         }
         if last {
             break;
@@ -241,6 +241,7 @@ fn summarize(
         confinement_lost: tally.lost_at.is_some(),
         qp_failures: tally.qp_failures,
         slack_steps: tally.slack_steps,
+        qp_paths: tally.qp_paths,
         saturated_steps: tally.saturated,
         max_control: tally.max_u,
         max_force: tally.max_f,

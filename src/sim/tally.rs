@@ -1,9 +1,9 @@
 //! What a run counts as it goes (barrier peaks, QP failures, slack, saturation), and what the
 //! counts mean at the end: the notes in words and the method's [`Guarantee`].
 
-use crate::control::Action;
+use crate::control::{Action, QpPath};
 use crate::plant::Applied;
-use crate::report::summary::{Guarantee, VoidReason};
+use crate::report::summary::{Guarantee, QpPaths, VoidReason};
 use crate::world::assumptions::Assessment;
 
 /// The running counts of one run.
@@ -16,6 +16,7 @@ pub(crate) struct Tally {
     pub qp_failures: usize,
     pub first_qp_failure: Option<f64>,
     pub slack_steps: usize,
+    pub qp_paths: QpPaths,
     pub saturated: usize,
     pub lost_at: Option<f64>,
     /// Steps the plant took.
@@ -30,6 +31,12 @@ impl Tally {
         if a.qp_status.is_failure() {
             self.qp_failures += 1;
             self.first_qp_failure.get_or_insert(t);
+        }
+        match a.qp_path {
+            QpPath::Unconstrained => self.qp_paths.unconstrained += 1,
+            QpPath::Exact => self.qp_paths.exact += 1,
+            QpPath::Clarabel => self.qp_paths.clarabel += 1,
+            QpPath::None => {}
         }
         if a.slack > 0.0 {
             self.slack_steps += 1;

@@ -8,7 +8,7 @@ use crate::world::shape::ShapeSpec;
 use crate::world::{PlantSpec, World};
 use std::path::{Path, PathBuf};
 
-/// The trace as columns. Text columns (`qp_status`) are kept apart from the numeric ones.
+/// The trace as columns. Text columns (`qp_status`, `qp_path`) are kept apart from the numeric ones.
 #[derive(Clone, Debug, Default)]
 pub struct Table {
     names: Vec<String>,
@@ -17,7 +17,7 @@ pub struct Table {
 }
 
 /// Columns that hold words, not numbers.
-const TEXT_COLUMNS: [&str; 1] = ["qp_status"];
+const TEXT_COLUMNS: [&str; 2] = ["qp_status", "qp_path"];
 
 impl Table {
     /// Parses CSV text with a header row. `inf`, `-inf` and `NaN` are read as such; an

@@ -1,0 +1,236 @@
+//! The exact path of the CBF-QP (paper eq. 9): enumeration of active sets on `x = (u1, u2, s)`.
+//!
+//! The cost `1/2 x^T Q x + c^T x` with `Q = diag(H, p)` SPD is strictly convex, so the optimum
+//! is unique, and (three variables, Caratheodory) it meets the KKT conditions with multipliers
+//! on a linearly independent active set `A` of at most three rows. With every row written
+//! `g . x + g0 >= 0` (unit `|g|`, as clarabel sees them), `x0 = -Q^-1 c = (u_nom, 0)` and
+//! `r = G x0 + g0` (each row's value at `x0`), stationarity `Q x + c = G_A^T lambda` and
+//! activity `G_A x + g0_A = 0` give
+//!
+//! ```text
+//! (G_A Q^-1 G_A^T) lambda = -r_A,        x = x0 + Q^-1 G_A^T lambda.
+//! ```
+//!
+//! A candidate with `lambda >= 0` whose other rows hold is that optimum. Sets are tried by size
+//! (1, 2, then 3 rows), and a set none of whose rows is violated at `x0` is skipped: for it
+//! `lambda^T S lambda = -lambda^T r_A <= 0` forces `lambda = 0`, i.e. `x = x0`, which the caller
+//! has already found infeasible. Nothing allocates: rows live in fixed arrays of [`MAX_ROWS`].
+
+use nalgebra::{Matrix2, Matrix3, Vector3};
+
+/// The most rows (avoid, reach, slack and box rows together) the exact path takes on; past it
+/// the enumeration's `O(m^4)` worst case loses to the interior-point method.
+pub const MAX_ROWS: usize = 16;
+
+/// Acceptance tolerance, relative to each row's scale.
+///
+/// A row value `g . x + g0` (unit `g`) computed in floating point carries a rounding error of
+/// a few `u (|g0| + |x|)`, `u = 1.1e-16`, plus what the 3x3 solve leaves in `x`. Accepting a
+/// violation up to `1e-11 (|g0| + |x|)` absorbs that while staying 100 times inside the 1e-9
+/// the issue asks of every row. Active rows must vanish to the same tolerance, and a multiplier
+/// may be negative by `1e-11 sum |lambda|`: the accepted `x` is then the exact optimum of a
+/// problem whose offsets and cost gradient moved by that much, whatever the set's conditioning.
+const ACCEPT: f64 = 1e-11;
+
+/// A set whose normalised Gram determinant (`det S / prod S_aa`, 1 for orthogonal rows in the
+/// `Q^-1` metric, 0 for dependent ones) is below this is degenerate and skipped: its solve
+/// would amplify rounding by about the inverse. A smaller independent set carries the same
+/// optimum when the rows are duplicates; when none does, the caller hands the problem on.
+const SINGULAR: f64 = 1e-12;
+
+/// Why the exact path did not answer (the caller then asks clarabel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Undecided {
+    /// More than [`MAX_ROWS`] rows.
+    TooManyRows,
+    /// No candidate passed: the problem is infeasible, or its optimum sits only on degenerate
+    /// (near-parallel or dependent) sets.
+    NoCandidate,
+}
+
+/// Scratch for the enumeration, sized once.
+#[derive(Clone, Debug)]
+pub struct ExactQp {
+    q_inv: Matrix3<f64>,
+    m: usize,
+    g: [Vector3<f64>; MAX_ROWS],
+    g0: [f64; MAX_ROWS],
+    v: [Vector3<f64>; MAX_ROWS],
+    r: [f64; MAX_ROWS],
+    gram: [[f64; MAX_ROWS]; MAX_ROWS],
+    x0: Vector3<f64>,
+    multipliers: f64,
+}
+
+impl ExactQp {
+    /// For the cost `diag(H, p)`; `None` unless it is positive definite.
+    pub fn new(cost: Matrix2<f64>, slack_penalty: f64) -> Option<ExactQp> {
+        let h_inv = cost.try_inverse()?;
+        let pd = cost[(0, 0)] > 0.0 && cost.determinant() > 0.0 && slack_penalty > 0.0;
+        if !pd || !h_inv.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let mut q_inv = Matrix3::zeros();
+        q_inv.fixed_view_mut::<2, 2>(0, 0).copy_from(&h_inv);
+        q_inv[(2, 2)] = 1.0 / slack_penalty;
+        Some(ExactQp {
+            q_inv,
+            m: 0,
+            g: [Vector3::zeros(); MAX_ROWS],
+            g0: [0.0; MAX_ROWS],
+            v: [Vector3::zeros(); MAX_ROWS],
+            r: [0.0; MAX_ROWS],
+            gram: [[0.0; MAX_ROWS]; MAX_ROWS],
+            x0: Vector3::zeros(),
+            multipliers: 0.0,
+        })
+    }
+
+    /// Sum of the KKT multipliers of the last answer (unit rows).
+    pub fn multiplier_sum(&self) -> f64 {
+        self.multipliers
+    }
+
+    /// The optimum of `min 1/2 (x - x0)^T Q (x - x0)` over the `rows` rows held column-major
+    /// in clarabel's form `a x <= b` (row `i` is `-a_i . x + b_i >= 0`).
+    pub fn solve(
+        &mut self,
+        a: &[f64],
+        b: &[f64],
+        rows: usize,
+        x0: Vector3<f64>,
+    ) -> Result<Vector3<f64>, Undecided> {
+        if rows > MAX_ROWS {
+            return Err(Undecided::TooManyRows);
+        }
+        self.load(a, b, rows, x0);
+        self.enumerate().ok_or(Undecided::NoCandidate)
+    }
+
+    /// Step 1: rows, `v_i = Q^-1 g_i`, values at `x0` and the Gram matrix `g_i . Q^-1 g_j`.
+    fn load(&mut self, a: &[f64], b: &[f64], rows: usize, x0: Vector3<f64>) {
+        self.m = rows;
+        self.x0 = x0;
+        for i in 0..rows {
+            let g = -Vector3::new(a[i], a[rows + i], a[2 * rows + i]);
+            self.g[i] = g;
+            self.g0[i] = b[i];
+            self.v[i] = self.q_inv * g;
+            self.r[i] = g.dot(&x0) + b[i];
+        }
+        for i in 0..rows {
+            for j in i..rows {
+                let s = self.g[i].dot(&self.v[j]);
+                self.gram[i][j] = s;
+                self.gram[j][i] = s;
+            }
+        }
+    }
+
+    /// Step 2: candidate sets by size; the first that passes [`ExactQp::accept`] wins.
+    fn enumerate(&mut self) -> Option<Vector3<f64>> {
+        let m = self.m;
+        let violated = |r: &[f64; MAX_ROWS], i: usize| r[i] < 0.0;
+        for a in 0..m {
+            if !violated(&self.r, a) {
+                continue;
+            }
+            let s = self.gram[a][a];
+            if s > 0.0 {
+                let lambda = [-self.r[a] / s, 0.0, 0.0];
+                if let Some(x) = self.accept(&[a], &lambda) {
+                    return Some(x);
+                }
+            }
+        }
+        for a in 0..m {
+            for b in a + 1..m {
+                if !(violated(&self.r, a) || violated(&self.r, b)) {
+                    continue;
+                }
+                if let Some(x) = self.pair(a, b) {
+                    return Some(x);
+                }
+            }
+        }
+        for a in 0..m {
+            for b in a + 1..m {
+                for c in b + 1..m {
+                    if !(violated(&self.r, a) || violated(&self.r, b) || violated(&self.r, c)) {
+                        continue;
+                    }
+                    if let Some(x) = self.triple([a, b, c]) {
+                        return Some(x);
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// A two-row set by Cramer's rule.
+    fn pair(&mut self, a: usize, b: usize) -> Option<Vector3<f64>> {
+        let (saa, sbb, sab) = (self.gram[a][a], self.gram[b][b], self.gram[a][b]);
+        let det = saa * sbb - sab * sab;
+        if !(det > SINGULAR * saa * sbb) {
+            return None;
+        }
+        let (ra, rb) = (-self.r[a], -self.r[b]);
+        let lambda = [
+            (sbb * ra - sab * rb) / det,
+            (saa * rb - sab * ra) / det,
+            0.0,
+        ];
+        self.accept(&[a, b], &lambda)
+    }
+
+    /// A three-row set by the closed-form inverse.
+    fn triple(&mut self, set: [usize; 3]) -> Option<Vector3<f64>> {
+        let s = Matrix3::from_fn(|i, j| self.gram[set[i]][set[j]]);
+        let scale = s[(0, 0)] * s[(1, 1)] * s[(2, 2)];
+        if !(s.determinant() > SINGULAR * scale) {
+            return None;
+        }
+        let inv = s.try_inverse()?;
+        let rhs = -Vector3::new(self.r[set[0]], self.r[set[1]], self.r[set[2]]);
+        let l = inv * rhs;
+        self.accept(&set, &[l.x, l.y, l.z])
+    }
+
+    /// Step 3: the KKT test of one candidate, to [`ACCEPT`]: multipliers nonnegative, every row
+    /// held, the set's own rows active. Returns `x` and records the multipliers.
+    fn accept(&mut self, set: &[usize], lambda: &[f64; 3]) -> Option<Vector3<f64>> {
+        let total: f64 = lambda.iter().map(|l| l.abs()).sum();
+        if lambda[..set.len()].iter().any(|&l| l < -ACCEPT * total) {
+            return None;
+        }
+        // Cheap screen on the Gram matrix first (the value of row j at x), then the direct
+        // check on the computed x, which is what the answer is judged by.
+        let mut x = self.x0;
+        for (&i, &l) in set.iter().zip(lambda) {
+            x += self.v[i] * l;
+        }
+        let xn = x.norm();
+        for j in 0..self.m {
+            let tol = ACCEPT * (self.g0[j].abs() + xn);
+            let est: f64 = self.r[j]
+                + set
+                    .iter()
+                    .zip(lambda)
+                    .map(|(&i, &l)| l * self.gram[j][i])
+                    .sum::<f64>();
+            if est < -tol * 10.0 {
+                return None;
+            }
+        }
+        for j in 0..self.m {
+            let value = self.g[j].dot(&x) + self.g0[j];
+            let tol = ACCEPT * (self.g0[j].abs() + xn);
+            if value < -tol || (set.contains(&j) && value > tol) {
+                return None;
+            }
+        }
+        self.multipliers = lambda.iter().map(|l| l.max(0.0)).sum();
+        Some(x)
+    }
+}
