@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 use vcz::control::barrier::{self, ReachSchedule};
-use vcz::control::qp::{CbfQp, Constraint, QpConfig};
+use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver};
 use vcz::sim::{self, RunOptions};
 use vcz::world::World;
 
@@ -66,33 +66,41 @@ fn needs_solve(d: &QpData) -> bool {
         .any(|c| c.coef.dot(&d.nominal) + c.offset < 0.0)
 }
 
-/// `cbf_qp/N`: one solve on a reused solver; each iteration gets a different problem (drawn
-/// from a pool so that drawing is not timed), and every problem in the pool has its nominal
-/// velocity outside the feasible set, so each is a real solve.
+/// `cbf_qp/N` (auto path: exact first, clarabel behind it) and `cbf_qp_clarabel/N` (clarabel
+/// alone): one solve on a reused solver; each iteration gets a different problem (drawn from a
+/// pool so that drawing is not timed), and every problem in the pool has its nominal velocity
+/// outside the feasible set, so each is a real solve. Past 14 obstacles the auto path hands
+/// every problem to clarabel (row budget), so 64 and 256 measure that hand-off.
 fn cbf_qp(c: &mut Criterion) {
-    let mut group = c.benchmark_group("cbf_qp");
-    for n in [2usize, 10] {
-        let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
-        let pool: Vec<QpData> = std::iter::repeat_with(|| qp_data(&mut rng, n))
-            .filter(needs_solve)
-            .take(1024)
-            .collect();
-        let config = QpConfig {
-            cost: Matrix2::identity(),
-            slack_penalty: 1e4,
-            speed_limit: None,
-        };
-        let mut qp = CbfQp::new(n, config).expect("solver builds");
-        let mut i = 0usize;
-        group.bench_function(n.to_string(), |b| {
-            b.iter(|| {
-                let d = &pool[i % pool.len()];
-                i += 1;
-                black_box(qp.solve(&d.avoid, &d.reach, d.nominal, Vector2::zeros()))
-            })
-        });
+    for (group_name, solver) in [
+        ("cbf_qp", QpSolver::Auto),
+        ("cbf_qp_clarabel", QpSolver::Clarabel),
+    ] {
+        let mut group = c.benchmark_group(group_name);
+        for n in [2usize, 10, 64, 256] {
+            let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+            let pool: Vec<QpData> = std::iter::repeat_with(|| qp_data(&mut rng, n))
+                .filter(needs_solve)
+                .take(if n > 10 { 128 } else { 1024 })
+                .collect();
+            let config = QpConfig {
+                cost: Matrix2::identity(),
+                slack_penalty: 1e4,
+                speed_limit: None,
+                solver,
+            };
+            let mut qp = CbfQp::new(n, config).expect("solver builds");
+            let mut i = 0usize;
+            group.bench_function(n.to_string(), |b| {
+                b.iter(|| {
+                    let d = &pool[i % pool.len()];
+                    i += 1;
+                    black_box(qp.solve(&d.avoid, &d.reach, d.nominal, Vector2::zeros()))
+                })
+            });
+        }
+        group.finish();
     }
-    group.finish();
 }
 
 /// The paper world as written (dt = 1 ms, t_f = 10 s: 10 000 steps).

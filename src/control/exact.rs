@@ -24,10 +24,10 @@ pub const MAX_ROWS: usize = 16;
 
 /// Acceptance tolerance, relative to each row's scale.
 ///
-/// A row value `g . x + g0` (unit `g`) computed in floating point carries a rounding error of
-/// a few `u (|g0| + |x|)`, `u = 1.1e-16`, plus what the 3x3 solve leaves in `x`. Accepting a
-/// violation up to `1e-11 (|g0| + |x|)` absorbs that while staying 100 times inside the 1e-9
-/// the issue asks of every row. Active rows must vanish to the same tolerance, and a multiplier
+/// A row value `g . x + g0` (unit `g`, `x = x0 + (x - x0)`) computed in floating point carries
+/// a rounding error of a few `u (|g0| + |x| + |x0|)`, `u = 1.1e-16`, plus what the refined 3x3
+/// solve leaves in `x`. Accepting a violation up to `1e-11 (|g0| + |x| + |x0|)` absorbs that
+/// while staying 100 times inside the 1e-9 the referee asks of every row. Active rows must vanish to the same tolerance, and a multiplier
 /// may be negative by `1e-11 sum |lambda|`: the accepted `x` is then the exact optimum of a
 /// problem whose offsets and cost gradient moved by that much, whatever the set's conditioning.
 const ACCEPT: f64 = 1e-11;
@@ -130,25 +130,19 @@ impl ExactQp {
     /// Step 2: candidate sets by size; the first that passes [`ExactQp::accept`] wins.
     fn enumerate(&mut self) -> Option<Vector3<f64>> {
         let m = self.m;
-        let violated = |r: &[f64; MAX_ROWS], i: usize| r[i] < 0.0;
+        let v = |r: &[f64; MAX_ROWS], i: usize| r[i] < 0.0;
         for a in 0..m {
-            if !violated(&self.r, a) {
-                continue;
-            }
-            let s = self.gram[a][a];
-            if s > 0.0 {
-                let lambda = [-self.r[a] / s, 0.0, 0.0];
-                if let Some(x) = self.accept(&[a], &lambda) {
-                    return Some(x);
-                }
+            if v(&self.r, a)
+                && let Some(x) = self.candidate(&[a])
+            {
+                return Some(x);
             }
         }
         for a in 0..m {
             for b in a + 1..m {
-                if !(violated(&self.r, a) || violated(&self.r, b)) {
-                    continue;
-                }
-                if let Some(x) = self.pair(a, b) {
+                if (v(&self.r, a) || v(&self.r, b))
+                    && let Some(x) = self.candidate(&[a, b])
+                {
                     return Some(x);
                 }
             }
@@ -156,10 +150,9 @@ impl ExactQp {
         for a in 0..m {
             for b in a + 1..m {
                 for c in b + 1..m {
-                    if !(violated(&self.r, a) || violated(&self.r, b) || violated(&self.r, c)) {
-                        continue;
-                    }
-                    if let Some(x) = self.triple([a, b, c]) {
+                    if (v(&self.r, a) || v(&self.r, b) || v(&self.r, c))
+                        && let Some(x) = self.candidate(&[a, b, c])
+                    {
                         return Some(x);
                     }
                 }
@@ -168,33 +161,66 @@ impl ExactQp {
         None
     }
 
-    /// A two-row set by Cramer's rule.
-    fn pair(&mut self, a: usize, b: usize) -> Option<Vector3<f64>> {
-        let (saa, sbb, sab) = (self.gram[a][a], self.gram[b][b], self.gram[a][b]);
-        let det = saa * sbb - sab * sab;
-        if !(det > SINGULAR * saa * sbb) {
-            return None;
+    /// Solves `S_A y = rhs` for a set of 1 to 3 rows in closed form; `None` when the set is
+    /// degenerate (normalised Gram determinant below [`SINGULAR`]).
+    fn solve_set(&self, set: &[usize], rhs: &[f64; 3]) -> Option<[f64; 3]> {
+        let g = |i: usize, j: usize| self.gram[set[i]][set[j]];
+        match set.len() {
+            1 => (g(0, 0) > 0.0).then(|| [rhs[0] / g(0, 0), 0.0, 0.0]),
+            2 => {
+                let (saa, sbb, sab) = (g(0, 0), g(1, 1), g(0, 1));
+                let det = saa * sbb - sab * sab;
+                (det > SINGULAR * saa * sbb).then(|| {
+                    [
+                        (sbb * rhs[0] - sab * rhs[1]) / det,
+                        (saa * rhs[1] - sab * rhs[0]) / det,
+                        0.0,
+                    ]
+                })
+            }
+            _ => {
+                let s = Matrix3::from_fn(g);
+                let scale = s[(0, 0)] * s[(1, 1)] * s[(2, 2)];
+                // Written so that a NaN determinant also counts as degenerate.
+                if s.determinant().partial_cmp(&(SINGULAR * scale))
+                    != Some(std::cmp::Ordering::Greater)
+                {
+                    return None;
+                }
+                let y = s.try_inverse()? * Vector3::new(rhs[0], rhs[1], rhs[2]);
+                Some([y.x, y.y, y.z])
+            }
         }
-        let (ra, rb) = (-self.r[a], -self.r[b]);
-        let lambda = [
-            (sbb * ra - sab * rb) / det,
-            (saa * rb - sab * ra) / det,
-            0.0,
-        ];
-        self.accept(&[a, b], &lambda)
     }
 
-    /// A three-row set by the closed-form inverse.
-    fn triple(&mut self, set: [usize; 3]) -> Option<Vector3<f64>> {
-        let s = Matrix3::from_fn(|i, j| self.gram[set[i]][set[j]]);
-        let scale = s[(0, 0)] * s[(1, 1)] * s[(2, 2)];
-        if !(s.determinant() > SINGULAR * scale) {
-            return None;
+    /// `x = x0 + sum lambda_a v_a`.
+    fn point(&self, set: &[usize], lambda: &[f64; 3]) -> Vector3<f64> {
+        let mut x = self.x0;
+        for (&i, &l) in set.iter().zip(lambda) {
+            x += self.v[i] * l;
         }
-        let inv = s.try_inverse()?;
-        let rhs = -Vector3::new(self.r[set[0]], self.r[set[1]], self.r[set[2]]);
-        let l = inv * rhs;
-        self.accept(&set, &[l.x, l.y, l.z])
+        x
+    }
+
+    /// One candidate set: multipliers from `S_A lambda = -r_A`, one step of iterative
+    /// refinement on the set's own residual (an ill-conditioned `S_A` leaves about
+    /// `u cond(S_A) |x - x0|` in it, above [`ACCEPT`] at large scales), then the KKT test.
+    fn candidate(&mut self, set: &[usize]) -> Option<Vector3<f64>> {
+        let mut rhs = [0.0; 3];
+        for (k, &i) in set.iter().enumerate() {
+            rhs[k] = -self.r[i];
+        }
+        let mut lambda = self.solve_set(set, &rhs)?;
+        let x = self.point(set, &lambda);
+        for (k, &i) in set.iter().enumerate() {
+            rhs[k] = -(self.g[i].dot(&x) + self.g0[i]);
+        }
+        if let Some(d) = self.solve_set(set, &rhs) {
+            for (l, d) in lambda.iter_mut().zip(d) {
+                *l += d;
+            }
+        }
+        self.accept(set, &lambda)
     }
 
     /// Step 3: the KKT test of one candidate, to [`ACCEPT`]: multipliers nonnegative, every row
@@ -206,13 +232,11 @@ impl ExactQp {
         }
         // Cheap screen on the Gram matrix first (the value of row j at x), then the direct
         // check on the computed x, which is what the answer is judged by.
-        let mut x = self.x0;
-        for (&i, &l) in set.iter().zip(lambda) {
-            x += self.v[i] * l;
-        }
-        let xn = x.norm();
+        let x = self.point(set, lambda);
+        let xn = x.norm() + self.x0.norm();
         for j in 0..self.m {
             let tol = ACCEPT * (self.g0[j].abs() + xn);
+            // The screen is ten times looser than the test: it only saves the direct check.
             let est: f64 = self.r[j]
                 + set
                     .iter()
