@@ -79,7 +79,7 @@ fn rows_hold(p: &Problem, u: Vector2<f64>) -> Result<(), String> {
     for (j, c) in p.qp.avoid.iter().enumerate() {
         let n = c.coef.norm();
         let v = (c.coef.dot(&u) + c.offset) / n;
-        if !(v >= -1e-9 * (c.offset.abs() / n + scale)) {
+        if v.is_nan() || v < -1e-9 * (c.offset.abs() / n + scale) {
             return Err(format!("avoid row {j} violated by {v:e}"));
         }
     }

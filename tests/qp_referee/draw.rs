@@ -105,7 +105,6 @@ fn reach(rng: &mut ChaCha8Rng, u0: Vector2<f64>) -> Constraint {
 
 /// Planted rows plus a strip `0 <= a . (u - u0) <= w |a|` of width `w = +-delta`,
 /// `delta` in [1e-5, 1e-2] (feasible) or [1e-3, 1e-2] (infeasible): a known margin.
-
 fn strip(
     rng: &mut ChaCha8Rng,
     config: &QpConfig,
