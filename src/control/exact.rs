@@ -24,10 +24,13 @@ pub const MAX_ROWS: usize = 16;
 
 /// Acceptance tolerance, relative to each row's scale.
 ///
-/// A row value `g . x + g0` (unit `g`, `x = x0 + (x - x0)`) computed in floating point carries
-/// a rounding error of a few `u (|g0| + |x| + |x0|)`, `u = 1.1e-16`, plus what the refined 3x3
-/// solve leaves in `x`. Accepting a violation up to `1e-11 (|g0| + |x| + |x0|)` absorbs that
-/// while staying 100 times inside the 1e-9 the referee asks of every row. Active rows must vanish to the same tolerance, and a multiplier
+/// A row value `g . x + g0` (unit `g`, `x = x0 + sum lambda_a v_a`) computed in floating point
+/// carries a rounding error of a few `u (|g0| + |x| + |x0|)`, `u = 1.1e-16`, plus `u` per term
+/// of the sum, `u sum |lambda_a| |v_a|` (a sustained slack at `p = 1e4` makes that 1e6 times
+/// `|x|`; one step of refinement applied to `x` in place removes most of it along the active
+/// rows). Accepting a violation up to `1e-11 (|g0| + |x| + |x0|) + 8 u sum |lambda_a| |v_a|`
+/// absorbs the rounding; the referee (`tests/qp_referee.rs`) checks independently that every answer
+/// meets its rows to 1e-9 relative to `|offset| + |u| + |u_nom|`. Active rows must vanish to the same tolerance, and a multiplier
 /// may be negative by `1e-11 sum |lambda|`: the accepted `x` is then the exact optimum of a
 /// problem whose offsets and cost gradient moved by that much, whatever the set's conditioning.
 const ACCEPT: f64 = 1e-11;
@@ -211,29 +214,42 @@ impl ExactQp {
             rhs[k] = -self.r[i];
         }
         let mut lambda = self.solve_set(set, &rhs)?;
-        let x = self.point(set, &lambda);
+        let mut x = self.point(set, &lambda);
         for (k, &i) in set.iter().enumerate() {
             rhs[k] = -(self.g[i].dot(&x) + self.g0[i]);
         }
+        // The correction is applied to x in place: recomputing x from x0 would bring back the
+        // cancellation of the large terms `lambda_a v_a` that it removes.
         if let Some(d) = self.solve_set(set, &rhs) {
-            for (l, d) in lambda.iter_mut().zip(d) {
+            for ((l, d), &i) in lambda.iter_mut().zip(d).zip(set) {
                 *l += d;
+                x += self.v[i] * d;
             }
         }
-        self.accept(set, &lambda)
+        self.accept(set, &lambda, x)
     }
 
     /// Step 3: the KKT test of one candidate, to [`ACCEPT`]: multipliers nonnegative, every row
     /// held, the set's own rows active. Returns `x` and records the multipliers.
-    fn accept(&mut self, set: &[usize], lambda: &[f64; 3]) -> Option<Vector3<f64>> {
+    fn accept(
+        &mut self,
+        set: &[usize],
+        lambda: &[f64; 3],
+        x: Vector3<f64>,
+    ) -> Option<Vector3<f64>> {
         let total: f64 = lambda.iter().map(|l| l.abs()).sum();
         if lambda[..set.len()].iter().any(|&l| l < -ACCEPT * total) {
             return None;
         }
         // Cheap screen on the Gram matrix first (the value of row j at x), then the direct
         // check on the computed x, which is what the answer is judged by.
-        let x = self.point(set, lambda);
-        let xn = x.norm() + self.x0.norm();
+        // Rounding of the sum `x0 + sum lambda_a v_a` (8 u per term), below ACCEPT's margin.
+        let sum: f64 = set
+            .iter()
+            .zip(lambda)
+            .map(|(&i, l)| l.abs() * self.v[i].norm())
+            .sum();
+        let xn = x.norm() + self.x0.norm() + 8.0 * f64::EPSILON / ACCEPT * sum;
         for j in 0..self.m {
             let tol = ACCEPT * (self.g0[j].abs() + xn);
             // The screen is ten times looser than the test: it only saves the direct check.
