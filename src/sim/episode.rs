@@ -149,7 +149,7 @@ pub fn run_with_plant(
         if let Some(tr) = trace.as_mut() {
             plant.debris(&mut buf.debris);
             fill_row(&mut buf, t, &body, &action, applied.as_ref(), &judge);
-            tr.push(&buf.row, action.qp_status);
+            tr.push(&buf.row, action.qp_status, action.qp_path);
         }
         if let Some(e) = failed {
             plant_error = Some(PlantFailure {
@@ -267,6 +267,7 @@ fn summarize(
         confinement_lost: tally.lost_at.is_some(),
         qp_failures: tally.qp_failures,
         slack_steps: tally.slack_steps,
+        qp_paths: tally.qp_paths,
         saturated_steps: tally.saturated,
         max_control: tally.max_u,
         max_force: tally.max_f,
