@@ -401,18 +401,29 @@ fn box_and_capsule_reach_is_half_diagonal_and_half_length_plus_radius() {
         (bar_capsule, capsule_reach, d_capsule),
         (bar_box, box_reach, d_box),
     ];
+    // The same turn with the samples reporting no spin: the chord's turn rate,
+    // `(0.32 - 0.3) / 0.01 = 2`, carries the term alone.
+    let unspun = [
+        (0.0, pose(0.0, 0.0, th0, (0.0, 0.0), 0.0)),
+        (h, pose(0.0, 0.0, th1, (0.0, 0.0), 0.0)),
+    ];
     for (shape, reach, d) in cases {
         let wld = world(Some(shape.clone()), disc(), h);
         close(wld.body_radius(), reach, 1e-15, "world body radius");
-        let r = judge(&wld, &samples);
-        close(r.distances[0][0], d(th0), 1e-9, "d0");
-        close(r.distances[1][0], d(th1), 1e-9, "d1");
-        close(
-            r.swept[0][0],
-            (d(th0) + d(th1) - w * reach * h) / 2.0,
-            1e-9,
-            &format!("{shape:?}: bound with R_A = {reach}"),
-        );
+        for s in [&samples, &unspun] {
+            let r = judge(&wld, s);
+            close(r.distances[0][0], d(th0), 1e-9, "d0");
+            close(r.distances[1][0], d(th1), 1e-9, "d1");
+            close(
+                r.swept[0][0],
+                (d(th0) + d(th1) - w * reach * h) / 2.0,
+                1e-9,
+                &format!(
+                    "{shape:?}: bound with R_A = {reach}, sampled spin {}",
+                    s[0].1.spin
+                ),
+            );
+        }
     }
 }
 
@@ -947,28 +958,22 @@ fn each_pair(mut check: impl FnMut(&str, &Laid, &Laid, &dyn Fn(f64, f64, f64) ->
     }
 }
 
-/// Pairs whose penetration depth parry computes exactly (a disc or point against anything,
-/// by projection; box against box and capsule against capsule, by their own closed forms);
-/// the rest go through GJK/EPA, checked to 1e-6 (EPA stops on a relative tolerance).
-fn analytic(b: &Laid, o: &Laid) -> bool {
-    matches!(b.name, "point" | "circle")
-        || o.name == "circle"
-        || (b.name == o.name && matches!(b.name, "box" | "capsule"))
-}
-
 /// A true touch at a sample. The body approaches face on along the x axis, from 0.05 clear to
 /// 0.01 deep in 10 ms (6 m/s): the extreme points of both shapes are on the x axis, so the
 /// sampled gap is the x gap, `-0.01` at the second sample (for a shallow overlap between blunt
 /// shapes, the x axis is the shortest way out). Verdict violated, witness `sample` at 0.01,
 /// depth 0.01, and the first contact dated by the time of impact inside the step:
-/// `t_c = 0.05 / 6`.
+/// `t_c = 0.05 / 6`. Every pair here is analytic (face, vertex or pole on the x axis against a
+/// face or pole), and the depth is checked to 1e-9 for all twenty: parry's answer for these
+/// (projection, SAT on the polygons' and boxes' faces, segment closest points for capsules)
+/// is the x overlap to rounding (4e-16 at worst when this test was written).
 #[test]
 fn every_shape_pair_touches_at_a_sample() {
     each_pair(|what, b, o, run| {
         let x = -(b.right + o.right);
         let r = run(x - 0.05, x + 0.01, 0.0);
         close(r.distances[0][0], 0.05, 1e-9, &format!("{what}: d0"));
-        let tol = if analytic(b, o) { 1e-9 } else { 1e-6 };
+        let tol = 1e-9;
         close(r.distances[1][0], -0.01, tol, &format!("{what}: d1"));
         let c = &r.cert;
         assert_eq!(c.verdict, Verdict::Violated, "{what}: {c:#?}");
