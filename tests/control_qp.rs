@@ -431,6 +431,8 @@ struct Batch {
     errors: Vec<f64>,
     /// Feasible problems the solver reported as failed or infeasible (a fallback was used).
     refused: Vec<(usize, QpStatus)>,
+    /// Solved problems clarabel only called "almost solved" (checked at its reduced tolerances).
+    inaccurate: usize,
 }
 
 /// Draws solver configurations and reuses each solver for `per_solver` planted problems.
@@ -459,6 +461,7 @@ fn run_planted(seed: u64, problems: usize, per_solver: usize, solver: QpSolver) 
             } else {
                 let err = assert_matches(&p, &sol, &exact, &format!("problem {done}"));
                 batch.errors.push(err);
+                batch.inaccurate += (sol.status == QpStatus::Inaccurate) as usize;
             }
             done += 1;
         }
@@ -507,10 +510,19 @@ fn matches_brute_force_on_planted_problems() {
     for solver in SOLVERS {
         let batch = run_planted(0x5eed_0001, 600, 3, solver);
         eprintln!(
-            "planted ({solver:?}): {} solved, max |u - u*| = {:.3e}, refused {:?}",
+            "planted ({solver:?}): {} solved ({} only almost solved), max |u - u*| = {:.3e}, refused {:?}",
             batch.errors.len(),
+            batch.inaccurate,
             batch.errors.iter().cloned().fold(0.0, f64::max),
             batch.refused
+        );
+        // An "almost solved" answer meets only the reduced tolerances: counted, and capped at
+        // 1 % of the problems, so a solver that stops early everywhere cannot pass.
+        assert!(
+            batch.inaccurate * 100 <= batch.errors.len(),
+            "{} of {} only almost solved",
+            batch.inaccurate,
+            batch.errors.len()
         );
         assert!(
             batch.refused.is_empty(),
