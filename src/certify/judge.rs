@@ -204,7 +204,7 @@ impl Judge {
                         body_speed,
                         reach: o.reach,
                     };
-                    match refine(&pair, &step, d0, d1) {
+                    match refine(&pair, &step, (d0, d1), candidate) {
                         Refined::Proven(lb) => lower = bound.max(lb),
                         Refined::Touch(tm) => {
                             let found = match candidate {

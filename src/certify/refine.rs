@@ -46,7 +46,11 @@ fn on_law(law: &Obstacle, t: f64, k: &Kinematics) -> bool {
 
 /// Bisects `step` (signed distances `d0`, `d1 > 0` at its ends) until every piece is proven,
 /// an overlap is found, or [`BUDGET`] runs out. Pieces are taken earliest first.
-pub fn refine(pair: &Pair, step: &Step, d0: f64, d1: f64) -> Refined {
+///
+/// `hint` is a time of impact inside the step, if one was found: the exact distance is first
+/// probed just after it, since a first contact that falls on a cut point (distance exactly 0
+/// there) would otherwise leave its half-pieces with a bound of 0 at every depth.
+pub fn refine(pair: &Pair, step: &Step, (d0, d1): (f64, f64), hint: Option<f64>) -> Refined {
     let (t0, t1) = step.span;
     let h = t1 - t0;
     let spin = pair.law.spin.0.abs() * pair.reach;
@@ -59,6 +63,15 @@ pub fn refine(pair: &Pair, step: &Step, d0: f64, d1: f64) -> Refined {
         let b = interpolate(step.body.0, step.body.1, (t - t0) / h);
         signed_distance(pair.body, &b, pair.obstacle, &pair.law.kinematics(t))
     };
+    if let Some(c) = hint {
+        let probes = [0.0, 1e-9, 1e-7, 1e-5].map(|f| c + f * h);
+        if let Some(&t) = probes
+            .iter()
+            .find(|&&t| t > t0 && t < t1 && distance(t) <= 0.0)
+        {
+            return Refined::Touch(t);
+        }
+    }
     let mut lowest = f64::INFINITY;
     let mut stack = vec![(t0, t1, d0, d1)];
     let mut spent = 0;
@@ -123,7 +136,55 @@ mod tests {
             reach: 0.1,
         };
         let d = |k: &Kinematics| (k.position - Vector2::zeros()).norm() - 0.1;
-        refine(&pair, &step, d(&o0), d(&o1))
+        refine(&pair, &step, (d(&o0), d(&o1)), None)
+    }
+
+    /// A box whose front face reaches a still point exactly at the step's midpoint (x from
+    /// -0.4 at 60 m/s, half-width 0.1: contact at t = 0.3 / 60 = 0.005 of a 0.01 s step).
+    /// Bisection alone sees distance 0 at its first cut and cannot prove or refute the halves;
+    /// the time-of-impact hint, probed just after, finds the overlap.
+    #[test]
+    fn a_contact_on_a_cut_point_is_found_from_the_hint() {
+        use parry2d_f64::shape::Cuboid;
+        let law = Obstacle {
+            name: None,
+            shape: ShapeSpec::Box {
+                half_extents: [Num(0.1), Num(0.1)],
+            },
+            motion: MotionLaw::Linear {
+                start: [Num(-0.4), Num(0.0)],
+                velocity: [Num(60.0), Num(0.0)],
+            },
+            angle: Num(0.0),
+            spin: Num(0.0),
+        };
+        let (cube, point) = (
+            Cuboid::new(parry2d_f64::math::Vector::new(0.1, 0.1)),
+            Ball::new(0.0),
+        );
+        let still = Kinematics::rest();
+        let (o0, o1) = (law.kinematics(0.0), law.kinematics(0.01));
+        let step = Step {
+            span: (0.0, 0.01),
+            body: (&still, &still),
+            obstacle: (&o0, &o1),
+        };
+        let pair = Pair {
+            body: &point,
+            obstacle: &cube,
+            law: &law,
+            body_speed: 0.0,
+            reach: 0.1 * std::f64::consts::SQRT_2,
+        };
+        let ends = (0.3, 0.1);
+        assert!(matches!(
+            refine(&pair, &step, ends, None),
+            Refined::Unproven(_)
+        ));
+        match refine(&pair, &step, ends, Some(0.005)) {
+            Refined::Touch(t) => assert!((t - 0.005).abs() < 1e-6, "{t}"),
+            other => panic!("{other:?}"),
+        }
     }
 
     /// A disc passing 1 mm clear of a still point over a 2 m step is proven clear; one
