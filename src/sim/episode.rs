@@ -76,6 +76,35 @@ struct Buffers {
     row: Vec<f64>,
 }
 
+impl Buffers {
+    fn new(obstacles: usize, debris: usize, row: usize) -> Buffers {
+        Buffers {
+            balls: vec![ObstacleBall::default(); obstacles],
+            truth: vec![Kinematics::rest(); obstacles],
+            touching: vec![false; obstacles],
+            debris: vec![Kinematics::rest(); debris],
+            row: vec![0.0; row],
+        }
+    }
+
+    /// Reads the plant's truth at `t`, hands it to the judge, and fills the controller's
+    /// obstacle balls; returns the body's true state.
+    fn sense(
+        &mut self,
+        plant: &dyn Plant,
+        judge: &mut Judge,
+        (world, view): (&World, &ObstacleView),
+        t: f64,
+    ) -> Kinematics {
+        let body = plant.body();
+        plant.obstacles(&mut self.truth);
+        plant.engine_contacts(&mut self.touching);
+        judge.observe(t, &body, &self.truth, &self.touching);
+        view.observe(world, t, &mut self.balls);
+        body
+    }
+}
+
 /// Runs a world on a given plant (for fault injection: a test can wrap the real plant).
 pub fn run_with_plant(
     world: &World,
@@ -98,13 +127,7 @@ pub fn run_with_plant(
     let mut trace = options
         .record_trace
         .then(|| Trace::new(n_obs, n_debris, steps.saturating_add(1)));
-    let mut buf = Buffers {
-        balls: vec![ObstacleBall::default(); n_obs],
-        truth: vec![Kinematics::rest(); n_obs],
-        touching: vec![false; n_obs],
-        debris: vec![Kinematics::rest(); n_debris],
-        row: vec![0.0; trace.as_ref().map_or(0, |t| t.width())],
-    };
+    let mut buf = Buffers::new(n_obs, n_debris, trace.as_ref().map_or(0, |t| t.width()));
     let mut sensor = Sensor::new(seed, &imperfections);
     let mut delay = DelayLine::new(delay_steps, steps);
     let mut tally = Tally::default();
@@ -113,11 +136,7 @@ pub fn run_with_plant(
     for k in 0..=grid.steps {
         let t = grid.time(k);
         // Sense: the truth for the judge, a measurement and the obstacle balls for the controller.
-        let body = plant.body();
-        plant.obstacles(&mut buf.truth);
-        plant.engine_contacts(&mut buf.touching);
-        judge.observe(t, &body, &buf.truth, &buf.touching);
-        view.observe(world, t, &mut buf.balls);
+        let body = buf.sense(plant.as_ref(), &mut judge, (world, &view), t);
         let (position, velocity) = sensor.measure(&body);
         // Act.
         let action = controller.act(&Observation {
@@ -130,20 +149,10 @@ pub fn run_with_plant(
         tally.action(t, &action);
         // Actuate, unless this is the last sample or the law is undefined from here on.
         let last = k == grid.steps || action.confinement_lost;
-        let applied = if last {
-            None
+        let (applied, failed) = if last {
+            (None, None)
         } else {
-            let (input, torque) = delay.pass(action.input, action.torque);
-            Some(plant.step(input, torque))
-        };
-        // A plant error ends the run here, keeping the trace up to this sample as evidence.
-        let (applied, failed) = match applied {
-            Some(Err(e)) => (None, Some(e)),
-            Some(Ok(a)) => {
-                tally.applied(&a);
-                (Some(a), None)
-            }
-            None => (None, None),
+            actuate(plant.as_mut(), &mut delay, &mut tally, &action)
         };
         // Record.
         if let Some(tr) = trace.as_mut() {
@@ -176,6 +185,24 @@ pub fn run_with_plant(
         fail_summary(&mut summary, e);
     }
     Ok(RunResult { summary, trace })
+}
+
+/// Holds the (delayed) command over one step. A plant error ends the run at this sample,
+/// keeping the trace up to it as evidence, so it is handed back rather than raised.
+fn actuate(
+    plant: &mut dyn Plant,
+    delay: &mut DelayLine,
+    tally: &mut Tally,
+    action: &Action,
+) -> (Option<Applied>, Option<crate::plant::PlantError>) {
+    let (input, torque) = delay.pass(action.input, action.torque);
+    match plant.step(input, torque) {
+        Ok(a) => {
+            tally.applied(&a);
+            (Some(a), None)
+        }
+        Err(e) => (None, Some(e)),
+    }
 }
 
 /// Writes one trace row in the column order of [`crate::report::trace`].
