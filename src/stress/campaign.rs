@@ -1,10 +1,15 @@
 //! `vcz stress`: a campaign's episodes in parallel, each line streamed to `episodes.jsonl`.
 //!
-//! Each rayon task draws its episode, builds its own controller (clarabel's solver is not
-//! `Send`), runs it without a trace, and appends one whole line under a lock. Only a small
-//! [`Row`] per episode stays in memory. A raised stop flag (Ctrl-C) lets running episodes
-//! finish and starts no new one; the summary then covers the finished episodes.
+//! Worker threads claim the shard's episodes by position (an atomic counter, so no work grows
+//! with `--runs`), each builds its own controller (clarabel's solver is not `Send`), runs it
+//! without a trace and sends its line to the calling thread, the only writer, which appends
+//! whole lines. Only a small [`Row`] per episode stays in memory. A raised stop flag (Ctrl-C,
+//! SIGTERM) starts no new episode; lines that arrive within [`GRACE`] are kept, later ones
+//! are abandoned (their threads finish on their own and write nothing), and the summary covers
+//! the lines written. `campaign.json` is written before the first line (marked `interrupted`)
+//! and again at the end; [`super::folder`] resumes a folder or refuses to mix two campaigns.
 
+use super::folder::{self, Start};
 use super::sample::{self, Outcome};
 use super::stats::{self, Row, Stats};
 use super::{Campaign, Shard, StressError};
@@ -13,13 +18,15 @@ use crate::sim::Limits;
 use crate::world::World;
 use crate::world::stress::Parameter;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::time::Instant;
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+/// How long a stopped campaign waits for its running episodes before it abandons them.
+pub const GRACE: Duration = Duration::from_millis(500);
 
 /// Held while a line is written, so that a forced exit (second Ctrl-C) never cuts one.
 pub static WRITING: Mutex<()> = Mutex::new(());
@@ -47,6 +54,8 @@ pub struct Options {
     pub unchecked: bool,
     /// What each episode may cost; the campaign's worst case is checked before it starts.
     pub limits: Limits,
+    /// What to do with a folder that already holds results.
+    pub start: Start,
 }
 
 /// `campaign.json`.
@@ -164,15 +173,18 @@ pub const MAX_RUNS: u64 = 10_000_000;
 /// The most worker threads `--jobs` may ask for (each has a 32 MiB stack).
 pub const MAX_JOBS: usize = 256;
 
+fn check_jobs(jobs: Option<usize>) -> Result<(), StressError> {
+    match jobs {
+        Some(n) if !(1..=MAX_JOBS).contains(&n) => Err(StressError::Usage(format!(
+            "--jobs {n} is outside 1..={MAX_JOBS}"
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// A thread pool of `jobs` workers (all cores when `None`); `jobs` must be in `1..=MAX_JOBS`.
 pub fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, StressError> {
-    if let Some(n) = jobs
-        && !(1..=MAX_JOBS).contains(&n)
-    {
-        return Err(StressError::Usage(format!(
-            "--jobs {n} is outside 1..={MAX_JOBS}"
-        )));
-    }
+    check_jobs(jobs)?;
     // A world holds its expressions inline (exmex's `FlatEx`, ~20 KB each), so copying and
     // parsing one needs more than rayon's default 2 MiB stack.
     rayon::ThreadPoolBuilder::new()
@@ -201,6 +213,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> StressError + '_ {
 }
 
 /// Runs the campaign of `world` (which must have a `[stress]` table); `stop` ends it early.
+/// After a stop, threads still running an abandoned episode finish it and write nothing.
 pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
     let spec = world
         .stress
@@ -213,8 +226,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         )));
     }
     preflight(world, opts.limits)?;
-    let jobs = pool(opts.jobs)?;
-    let params = spec.parameters(world);
+    check_jobs(opts.jobs)?;
     let campaign = identity(
         world,
         &opts.world_file,
@@ -222,84 +234,164 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         opts.runs,
         opts.unchecked,
     );
-    std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
-    let path = opts.out.join("episodes.jsonl");
-    let file = std::fs::File::create(&path).map_err(io(&path))?;
     let planned = planned(opts.runs, opts.shard);
-    let bar = progress_bar(planned, opts.progress);
-    let rows = Mutex::new(Vec::new());
-    let failed = AtomicU64::new(0);
-    let error: Mutex<Option<StressError>> = Mutex::new(None);
-    let started = Instant::now();
-    let shard = opts.shard;
-    let workers = jobs.current_num_threads();
-    jobs.install(|| {
-        (0..opts.runs)
-            .into_par_iter()
-            .filter(|&i| shard.is_none_or(|s| s.contains(i)))
-            .for_each(|i| {
-                if stop.load(Ordering::SeqCst) {
-                    return;
-                }
-                let Some(o) =
-                    sample::run_episode(world, opts.seed, i, opts.keep_traces, opts.limits)
-                else {
-                    return;
-                };
-                let text = line(&params, i, &o);
-                let row = Row::parse(&text).expect("an episode line reads back");
-                let mut written = Ok(());
-                if let (true, Ok(r)) = (opts.keep_traces, &o.result)
-                    && let Some(t) = &r.trace
-                {
-                    let p = opts.out.join("traces").join(format!("episode-{i}.csv"));
-                    written = write_atomic(&p, t.to_csv().as_bytes()).map_err(StressError::from);
-                }
-                if written.is_ok() {
-                    let _guard = WRITING.lock().unwrap_or_else(|e| e.into_inner());
-                    written = (&file)
-                        .write_all(format!("{text}\n").as_bytes())
-                        .map_err(io(&path));
-                }
-                if let Err(e) = written {
-                    stop.store(true, Ordering::SeqCst);
-                    error
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .get_or_insert(e);
-                    return;
-                }
-                if !row.success() {
-                    let n = failed.fetch_add(1, Ordering::Relaxed) + 1;
-                    bar.set_message(n.to_string());
-                }
-                rows.lock().unwrap_or_else(|e| e.into_inner()).push(row);
-                bar.inc(1);
-            });
-    });
-    bar.finish_and_clear();
-    if let Some(e) = error.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        return Err(e);
-    }
-    file.sync_all().map_err(io(&path))?;
-    let rows = rows.into_inner().unwrap_or_else(|e| e.into_inner());
-    let elapsed = started.elapsed().as_secs_f64();
-    let finished = rows.len() as u64;
-    let stats = stats::summarize(rows, |i| campaign.command(i));
-    let report = Report {
-        shard: shard.map(|s| s.to_string()),
+    let prior = folder::prepare(&opts.out, &campaign, opts.shard, planned, opts.start)?;
+    let resumed = prior.rows.len() as u64;
+    let mut report = Report {
+        shard: opts.shard.map(|s| s.to_string()),
         planned,
-        finished,
-        interrupted: finished < planned,
-        stats,
-        run: serde_json::json!({
-            "jobs": workers,
-            "elapsed_s": elapsed,
-            "episodes_per_s": if elapsed > 0.0 { finished as f64 / elapsed } else { 0.0 },
-        }),
+        finished: resumed,
+        interrupted: true,
+        stats: stats::summarize(prior.rows.clone(), |i| campaign.command(i)),
+        run: serde_json::json!({ "resumed": resumed }),
         campaign,
     };
-    let text = serde_json::to_string_pretty(&report).unwrap_or_default();
-    write_atomic(&opts.out.join("campaign.json"), text.as_bytes())?;
+    // The folder names its campaign before any line is written.
+    write_report(&opts.out, &report)?;
+    let path = opts.out.join(folder::EPISODES);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(io(&path))?;
+    let started = Instant::now();
+    let work = Arc::new(Work {
+        world: world.clone(),
+        params: spec.parameters(world),
+        opts: opts.clone(),
+        planned,
+        done: prior.done,
+        next: AtomicU64::new(0),
+        quit: AtomicBool::new(false),
+    });
+    let (rows, workers) = drive(&work, prior.rows, &file, &path, stop)?;
+    file.sync_all().map_err(io(&path))?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let finished = rows.len() as u64;
+    let fresh = finished - resumed;
+    report.finished = finished;
+    report.interrupted = finished < planned;
+    report.stats = stats::summarize(rows, |i| report.campaign.command(i));
+    report.run = serde_json::json!({
+        "jobs": workers,
+        "resumed": resumed,
+        "elapsed_s": elapsed,
+        "episodes_per_s": if elapsed > 0.0 { fresh as f64 / elapsed } else { 0.0 },
+    });
+    write_report(&opts.out, &report)?;
     Ok(report)
+}
+
+fn write_report(out: &Path, report: &Report) -> Result<(), StressError> {
+    let text = serde_json::to_string_pretty(report).unwrap_or_default();
+    write_atomic(&out.join(folder::SUMMARY), text.as_bytes())?;
+    Ok(())
+}
+
+/// What the worker threads share.
+struct Work {
+    world: World,
+    params: Vec<Parameter>,
+    opts: Options,
+    planned: u64,
+    done: Vec<bool>,
+    next: AtomicU64,
+    quit: AtomicBool,
+}
+
+type Done = Result<String, StressError>;
+
+/// Claims episodes until none is left or `quit`, sending each line (its trace written first).
+fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
+    let o = &w.opts;
+    while !w.quit.load(Ordering::SeqCst) {
+        let k = w.next.fetch_add(1, Ordering::SeqCst);
+        if k >= w.planned {
+            return;
+        }
+        if w.done[k as usize] {
+            continue;
+        }
+        let i = folder::episode_at(k, o.shard);
+        let Some(out) = sample::run_episode(&w.world, o.seed, i, o.keep_traces, o.limits) else {
+            return;
+        };
+        let mut sent = Ok(line(&w.params, i, &out));
+        if let (true, Ok(r)) = (o.keep_traces, &out.result)
+            && let Some(t) = &r.trace
+            && !w.quit.load(Ordering::SeqCst)
+        {
+            let p = o.out.join("traces").join(format!("episode-{i}.csv"));
+            if let Err(e) = write_atomic(&p, t.to_csv().as_bytes()) {
+                sent = Err(e.into());
+            }
+        }
+        if tx.send(sent).is_err() {
+            return;
+        }
+    }
+}
+
+/// Starts the workers and writes the lines they send; returns every row and the worker count.
+fn drive(
+    work: &Arc<Work>,
+    mut rows: Vec<Row>,
+    file: &std::fs::File,
+    path: &Path,
+    stop: &AtomicBool,
+) -> Result<(Vec<Row>, usize), StressError> {
+    let left = work.planned - rows.len() as u64;
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let workers = work.opts.jobs.unwrap_or(all).min(left.max(1) as usize);
+    let (tx, rx) = mpsc::channel::<Done>();
+    for _ in 0..workers {
+        let (w, tx) = (Arc::clone(work), tx.clone());
+        // A world holds its expressions inline (exmex's `FlatEx`, ~20 KB each): a big stack.
+        std::thread::Builder::new()
+            .stack_size(32 << 20)
+            .spawn(move || worker(&w, &tx))
+            .map_err(|e| StressError::Usage(format!("cannot start a worker thread: {e}")))?;
+    }
+    drop(tx);
+    let bar = progress_bar(work.planned, work.opts.progress);
+    bar.set_position(rows.len() as u64);
+    let mut failed = rows.iter().filter(|r| !r.success()).count() as u64;
+    bar.set_message(failed.to_string());
+    let mut stopped: Option<Instant> = None;
+    let result = loop {
+        if stopped.is_none() && stop.load(Ordering::SeqCst) {
+            stopped = Some(Instant::now());
+            work.quit.store(true, Ordering::SeqCst);
+        }
+        if stopped.is_some_and(|t| t.elapsed() >= GRACE) {
+            break Ok(());
+        }
+        let text = match rx.recv_timeout(Duration::from_millis(20)) {
+            Ok(Ok(text)) => text,
+            Ok(Err(e)) => break Err(e),
+            Err(mpsc::RecvTimeoutError::Timeout) => continue,
+            Err(mpsc::RecvTimeoutError::Disconnected) => break Ok(()),
+        };
+        let row = Row::parse(&text).map_err(|e| StressError::Merge(format!("{text}: {e}")));
+        let row = match row {
+            Ok(r) => r,
+            Err(e) => break Err(e),
+        };
+        let written = {
+            let _guard = WRITING.lock().unwrap_or_else(|e| e.into_inner());
+            (&*file).write_all(format!("{text}\n").as_bytes())
+        };
+        if let Err(e) = written {
+            break Err(io(path)(e));
+        }
+        if !row.success() {
+            failed += 1;
+            bar.set_message(failed.to_string());
+        }
+        rows.push(row);
+        bar.inc(1);
+    };
+    work.quit.store(true, Ordering::SeqCst);
+    bar.finish_and_clear();
+    result.map(|()| (rows, workers))
 }

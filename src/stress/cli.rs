@@ -21,7 +21,10 @@ fn install_ctrlc() {
                 let _guard = campaign::WRITING.lock();
                 std::process::exit(130);
             }
-            eprintln!("\nstopping: letting the running episodes finish (Ctrl-C again to quit now)");
+            eprintln!(
+                "\nstopping within a second: running episodes finish or are abandoned \
+                 (again to quit now; `--resume` completes the campaign)"
+            );
         });
     });
 }
@@ -101,6 +104,12 @@ pub struct StressArgs {
     /// Also draw the campaign figures (clearance histogram, success rate, clearance scatter).
     #[arg(long)]
     pub plot: bool,
+    /// Complete the interrupted campaign in the output folder (same world, seed, runs, shard).
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+    /// Replace whatever campaign the output folder holds (its lines, summary, traces, figures).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
@@ -134,6 +143,11 @@ pub fn stress(a: StressArgs) -> ExitCode {
             world_file: a.world.display().to_string(),
             unchecked: a.unchecked,
             limits: a.limits.limits(),
+            start: match (a.resume, a.force) {
+                (true, _) => super::folder::Start::Resume,
+                (false, true) => super::folder::Start::Force,
+                (false, false) => super::folder::Start::Fresh,
+            },
         };
         install_ctrlc();
         let report = campaign::run(&w, &opts, &STOP)?;

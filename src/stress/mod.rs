@@ -6,6 +6,8 @@
 //!   how a drawn point changes the world and the sensing.
 //! - [`campaign`]: `vcz stress`: episodes in parallel (rayon), streamed to `episodes.jsonl`,
 //!   summarized in `campaign.json`; sharding (`--shard K/N`) and clean Ctrl-C.
+//! - [`folder`]: a campaign's folder, refused, replaced whole (`--force`) or resumed
+//!   (`--resume`).
 //! - [`stats`]: the summary, computed from the lines alone.
 //! - [`merge`]: `vcz merge`: shards into the summary one run would have given.
 //! - [`falsify`]: `vcz falsify`: the cross-entropy method against random search.
@@ -19,6 +21,7 @@
 pub mod campaign;
 pub mod cli;
 pub mod falsify;
+pub mod folder;
 pub mod merge;
 pub mod replay;
 pub mod sample;
