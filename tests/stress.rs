@@ -429,9 +429,12 @@ fn ranges_past_the_limit_fail_and_the_worst_replays() {
     assert_eq!(replayed, found["summary"]);
 }
 
-/// One falsification per seed: (CEM's worst clearance, random's, CEM found the worse case,
-/// evaluations to the first failure for CEM and random).
-fn falsify_seed(seed: u64) -> (f64, f64, bool, Option<u64>, Option<u64>) {
+/// CEM's worst clearance, random's, CEM found the worse case, evaluations to the first
+/// failure for CEM and random.
+type SeedResult = (f64, f64, bool, Option<u64>, Option<u64>);
+
+/// One falsification per seed.
+fn falsify_seed(seed: u64) -> SeedResult {
     let f = tmp(&format!("falsify-seed{seed}"));
     let seed_text = seed.to_string();
     vcz(&[
@@ -509,9 +512,8 @@ fn cem_against_random_over_ten_seeds() {
         median(rows.iter().map(|r| r.1.0).collect()),
         median(rows.iter().map(|r| r.1.1).collect()),
     );
-    let found = |pick: fn(&(f64, f64, bool, Option<u64>, Option<u64>)) -> Option<u64>| {
-        rows.iter().filter(|r| pick(&r.1).is_some()).count()
-    };
+    let found =
+        |pick: fn(&SeedResult) -> Option<u64>| rows.iter().filter(|r| pick(&r.1).is_some()).count();
     table += &format!(
         "  cem wins {wins}/10; median worst clearance cem {mc:.4}, random {mr:.4}; \
          a failure found: cem {}/10, random {}/10\n",
