@@ -120,6 +120,13 @@ fn sigterm_stops_within_a_second_and_resume_completes_the_campaign() {
     assert_eq!(part["finished"], n, "the partial summary counts the lines");
     assert_eq!(part["stats"]["episodes"], n);
     assert!(line_set(&cut).is_subset(&line_set(&whole)));
+    // A torn last line (a write cut by SIGKILL) is dropped, not counted.
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(cut.join("episodes.jsonl"))
+        .unwrap();
+    std::io::Write::write_all(&mut f, b"{\"episode\": 2999, \"se").unwrap();
+    drop(f);
     finished(&args("3000", "5", &cut, &["--resume"]));
     assert_eq!(summary(&cut)["run"]["resumed"], n);
     assert_eq!(line_set(&cut), line_set(&whole));
