@@ -1,0 +1,172 @@
+//! The world fuzz harness (issue #11): every world in `worlds/` and every fixture under
+//! `tests/fixtures/` is mutated (numbers to extremes, deleted lines, duplicated tables, swapped
+//! types), and each mutant goes through `World::parse`, `assumptions::check` and a bounded
+//! `sim::run`, in-process. No mutant may panic, take more than a few seconds, or hold more
+//! than a bounded amount of heap. Deterministic: ChaCha from fixed seeds.
+
+mod fuzz;
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use vcz::sim::{LimitError, Limits, RunOptions, SimError};
+use vcz::world::{World, assumptions};
+
+#[global_allocator]
+static ALLOC: fuzz::alloc::Counting = fuzz::alloc::Counting;
+
+/// The most steps a mutant's run may take (a longer horizon is cut to this many steps).
+const STEPS: u64 = 200;
+/// The longest one mutant may take (parse, check and run).
+const PATIENCE: Duration = Duration::from_secs(3);
+/// The most heap one mutant may hold at once, above what was live before it.
+const HEAP: usize = 256 << 20;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tomls(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            tomls(&p, out);
+        } else if p.extension().is_some_and(|x| x == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+/// Every world and fixture, as (name relative to the crate, text), in a fixed order.
+fn corpus() -> Vec<(String, String)> {
+    let mut paths = Vec::new();
+    tomls(&root().join("worlds"), &mut paths);
+    tomls(&root().join("tests/fixtures"), &mut paths);
+    paths.sort();
+    assert!(paths.len() >= 40, "the corpus is every world and fixture");
+    paths
+        .iter()
+        .map(|p| {
+            let name = p.strip_prefix(root()).unwrap_or(p).display().to_string();
+            (name, std::fs::read_to_string(p).expect("a corpus file"))
+        })
+        .collect()
+}
+
+/// What one mutant did, when it did not go wrong.
+#[derive(Debug, Default, Clone, Copy)]
+struct Outcome {
+    parsed: bool,
+    ran: bool,
+}
+
+/// Parse, check, and a run bounded to [`STEPS`] steps (the horizon cut when it is longer).
+fn exercise(text: &str) -> Outcome {
+    let Ok(mut world) = World::parse(text, Path::new("fuzz.toml")) else {
+        return Outcome::default();
+    };
+    let _ = assumptions::check(&world);
+    let options = RunOptions {
+        record_trace: true,
+        limits: Limits { max_steps: STEPS },
+        ..RunOptions::default()
+    };
+    let mut r = vz_run(&world, &options);
+    if let Err(SimError::Limit(LimitError::Steps { .. })) = r {
+        let dt = world.dt();
+        world.horizon.0 = dt * (STEPS as f64 / 2.0);
+        r = vz_run(&world, &options);
+    }
+    Outcome {
+        parsed: true,
+        ran: r.is_ok(),
+    }
+}
+
+fn vz_run(world: &World, options: &RunOptions) -> Result<(), SimError> {
+    vcz::sim::run(world, options).map(|_| ())
+}
+
+fn message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic".into())
+}
+
+/// One mutant, guarded: `Err` says what went wrong (a panic, too slow, too much heap).
+fn guarded(name: &str, text: &str) -> Result<Outcome, String> {
+    let base = fuzz::alloc::start(name);
+    let t0 = Instant::now();
+    let r = catch_unwind(AssertUnwindSafe(|| exercise(text)));
+    let (took, heap) = (t0.elapsed(), fuzz::alloc::peak_since(base));
+    match r {
+        Err(p) => Err(format!("{name}: panicked: {}", message(p.as_ref()))),
+        Ok(_) if took > PATIENCE => Err(format!("{name}: took {took:?}")),
+        Ok(_) if heap > HEAP => Err(format!("{name}: held {} MiB", heap >> 20)),
+        Ok(o) => Ok(o),
+    }
+}
+
+/// Runs `count` mutants from `seed`; fails listing every mutant that went wrong, with its text.
+fn campaign(seed: u64, count: usize, within: Duration) {
+    std::panic::set_hook(Box::new(|_| {}));
+    let corpus = corpus();
+    let t0 = Instant::now();
+    let mutants = fuzz::mutants(&corpus, seed, count);
+    assert_eq!(mutants.len(), count);
+    let (mut parsed, mut ran, mut bad) = (0, 0, Vec::new());
+    for m in &mutants {
+        match guarded(&m.name, &m.text) {
+            Ok(o) => {
+                parsed += usize::from(o.parsed);
+                ran += usize::from(o.ran);
+            }
+            Err(e) => bad.push(format!("{e}\n----\n{}----", m.text)),
+        }
+    }
+    let _ = std::panic::take_hook();
+    let took = t0.elapsed();
+    eprintln!(
+        "{count} mutants: {parsed} parsed, {ran} ran, {} failed, {took:?}",
+        bad.len()
+    );
+    assert!(
+        bad.is_empty(),
+        "{} mutants failed:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
+    // A harness whose mutants all fail to parse, or never run, tests nothing.
+    assert!(
+        parsed * 20 >= count && ran * 40 >= count,
+        "{parsed} parsed, {ran} ran"
+    );
+    assert!(took < within, "{count} mutants took {took:?}");
+}
+
+#[test]
+fn two_thousand_mutants_neither_panic_nor_hang_nor_hoard() {
+    campaign(11, 2_000, Duration::from_secs(60));
+}
+
+#[test]
+#[ignore = "about 25 times the default suite's fuzzing"]
+fn fifty_thousand_mutants_neither_panic_nor_hang_nor_hoard() {
+    campaign(0x5eed_0011, 50_000, Duration::from_secs(1800));
+}
+
+/// The guard itself can fail: a panic, and a hoard of heap, are both reported.
+#[test]
+fn the_guard_reports_a_panic() {
+    std::panic::set_hook(Box::new(|_| {}));
+    let r = catch_unwind(|| panic!("boom")).map_err(|p| message(p.as_ref()));
+    let _ = std::panic::take_hook();
+    assert_eq!(r, Err("boom".to_string()));
+    let base = fuzz::alloc::start("hoard");
+    let v = vec![1u8; HEAP + 1];
+    assert!(fuzz::alloc::peak_since(base) > HEAP && v[HEAP] == 1);
+}
