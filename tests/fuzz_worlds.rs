@@ -149,12 +149,12 @@ fn campaign(seed: u64, count: usize, within: Duration) {
 }
 
 #[test]
-fn two_thousand_mutants_neither_panic_nor_hang_nor_hoard() {
-    campaign(11, 2_000, Duration::from_secs(60));
+fn five_thousand_mutants_neither_panic_nor_hang_nor_hoard() {
+    campaign(11, 5_000, Duration::from_secs(60));
 }
 
 #[test]
-#[ignore = "about 25 times the default suite's fuzzing"]
+#[ignore = "ten times the default suite's fuzzing"]
 fn fifty_thousand_mutants_neither_panic_nor_hang_nor_hoard() {
     campaign(0x5eed_0011, 50_000, Duration::from_secs(1800));
 }

@@ -10,6 +10,9 @@ use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::shape::Ball;
 use serde::Serialize;
 
+mod separation;
+pub use separation::separation_violations;
+
 /// One violated assumption, said in words.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Violation {
@@ -126,41 +129,6 @@ impl Premises<'_> {
     /// Obstacle `j`'s bounding-ball center at `t`.
     fn ball(&self, j: usize, t: f64) -> Vector2<f64> {
         self.world.obstacles[j].ball_from(self.local[j], t).0
-    }
-
-    /// Assumption 2.2: the zone fits between any two obstacles, sampled over `[0, t_f]`.
-    fn separation(&self, out: &mut Vec<Violation>) {
-        let Premises { world, rc, tf, .. } = *self;
-        let grown = &self.grown;
-        // Assumption 2.2: the zone fits between any two obstacles, sampled over [0, t_f].
-        let n = world.steps().min(MAX_SAMPLES);
-        for i in 0..world.obstacles.len() {
-            for j in i + 1..world.obstacles.len() {
-                let need = 2.0 * rc + grown[i] + grown[j];
-                let mut worst = (f64::INFINITY, 0.0);
-                for k in 0..=n {
-                    let t = tf * k as f64 / n as f64;
-                    let d = (self.ball(i, t) - self.ball(j, t)).norm();
-                    if d < worst.0 {
-                        worst = (d, t);
-                    }
-                }
-                if worst.0 < need {
-                    out.push(Violation {
-                    rule: SEPARATION,
-                    message: format!(
-                        "obstacles {} and {} come within {:.4} of each other at t = {:.3}, \
-                         but the zone needs {:.4} (2 r_c + both bounding radii) to pass between them",
-                        world.obstacles[i].label(i),
-                        world.obstacles[j].label(j),
-                        worst.0,
-                        worst.1,
-                        need
-                    ),
-                });
-                }
-            }
-        }
     }
 
     /// Assumption 2.3: the target is free of obstacles at `t_f`.
@@ -333,15 +301,15 @@ impl Premises<'_> {
     }
 }
 
-/// Checks every assumption; an empty list means the world is admissible.
-pub fn check(world: &World) -> Vec<Violation> {
+/// The numbers every check reads, derived once.
+fn premises(world: &World) -> Premises<'_> {
     let s = world.schedule();
     let local: Vec<(Vector2<f64>, f64)> = world
         .obstacles
         .iter()
         .map(|o| o.shape.bounding_ball())
         .collect();
-    let p = Premises {
+    Premises {
         world,
         s,
         rc: s.zone_radius,
@@ -352,9 +320,14 @@ pub fn check(world: &World) -> Vec<Violation> {
         x0: world.start(),
         grown: local.iter().map(|b| b.1 + s.body_radius).collect(),
         local,
-    };
+    }
+}
+
+/// Checks every assumption; an empty list means the world is admissible.
+pub fn check(world: &World) -> Vec<Violation> {
+    let p = premises(world);
     let mut out = Vec::new();
-    p.separation(&mut out);
+    p.separation(true, &mut out);
     p.free_target(&mut out);
     p.target_fit(&mut out);
     p.initial_zone(&mut out);

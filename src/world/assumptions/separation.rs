@@ -1,0 +1,139 @@
+//! Assumption 2.2 (obstacle separation), with a broad phase: each obstacle's bounding-ball
+//! center stays, over `[0, t_f]`, inside a box known from its motion law (a point, a
+//! segment's box, a circle's box, the waypoints' hull box) grown by the local ball's offset.
+//! Only pairs whose boxes, grown by `r_c + r_j + R_a` each, touch (sort and sweep on x) are
+//! sampled; every other pair is farther apart than the zone needs at every instant, so the
+//! violations are exactly those of sampling every pair.
+
+use super::{MAX_SAMPLES, Premises, SEPARATION, Violation};
+use crate::world::World;
+use crate::world::motion::MotionLaw;
+use crate::world::values::v2;
+use nalgebra::Vector2;
+
+/// `[min x, min y, max x, max y]`.
+type Aabb = [f64; 4];
+
+/// A box around obstacle `j`'s bounding-ball center over `[0, t_f]`, grown by `pad`;
+/// `None` when any bound is not finite (such an obstacle is paired with every other).
+fn reach_box(p: &Premises, j: usize, pad: f64) -> Option<Aabb> {
+    let o = &p.world.obstacles[j];
+    let (lo, hi) = match &o.motion {
+        MotionLaw::Static { position } => (v2(position), v2(position)),
+        MotionLaw::Linear { start, velocity } => {
+            let (a, b) = (v2(start), v2(start) + v2(velocity) * p.tf);
+            (a.inf(&b), a.sup(&b))
+        }
+        MotionLaw::Circular { center, radius, .. } => {
+            let r = Vector2::repeat(radius.0.abs());
+            (v2(center) - r, v2(center) + r)
+        }
+        MotionLaw::Waypoints { points } => {
+            let mut it = points.iter().map(|w| v2(&w.position));
+            let first = it.next()?;
+            it.fold((first, first), |(lo, hi), q| (lo.inf(&q), hi.sup(&q)))
+        }
+    };
+    // The local ball's center turns with the obstacle, at most its own norm from the law's.
+    let scale = lo.abs().max().max(hi.abs().max());
+    let grow = p.local[j].0.norm() + pad + 1e-9 * (1.0 + scale + pad);
+    let b = [lo.x - grow, lo.y - grow, hi.x + grow, hi.y + grow];
+    b.iter().all(|x| x.is_finite()).then_some(b)
+}
+
+/// The pairs `(i, j)`, `i < j`, whose grown boxes touch, in lexicographic order.
+fn candidates(p: &Premises) -> Vec<(usize, usize)> {
+    let n = p.world.obstacles.len();
+    let (mut boxed, mut wild) = (Vec::new(), Vec::new());
+    for j in 0..n {
+        match reach_box(p, j, p.rc + p.grown[j]) {
+            Some(b) => boxed.push((j, b)),
+            None => wild.push(j),
+        }
+    }
+    boxed.sort_by(|a, b| a.1[0].total_cmp(&b.1[0]));
+    let mut pairs = Vec::new();
+    for (k, (i, a)) in boxed.iter().enumerate() {
+        for (j, b) in &boxed[k + 1..] {
+            if b[0] > a[2] {
+                break;
+            }
+            if b[1] <= a[3] && a[1] <= b[3] {
+                pairs.push(((*i).min(*j), (*i).max(*j)));
+            }
+        }
+    }
+    for &w in &wild {
+        pairs.extend((0..n).filter(|&j| j != w).map(|j| (w.min(j), w.max(j))));
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs
+}
+
+impl Premises<'_> {
+    /// Assumption 2.2: the zone fits between any two obstacles, sampled over `[0, t_f]`;
+    /// `pruned` samples only the broad phase's candidates.
+    pub(super) fn separation(&self, pruned: bool, out: &mut Vec<Violation>) {
+        let n = self.world.obstacles.len();
+        let pairs = if pruned {
+            candidates(self)
+        } else {
+            (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                .collect()
+        };
+        for (i, j) in pairs {
+            self.pair(i, j, out);
+        }
+    }
+
+    /// Both obstacles fixed and not turning: one distance for every instant.
+    fn still(&self, j: usize) -> bool {
+        let o = &self.world.obstacles[j];
+        matches!(o.motion, MotionLaw::Static { .. }) && o.spin.0 == 0.0
+    }
+
+    /// The closest approach of obstacles `i` and `j` over the samples, against the need.
+    fn pair(&self, i: usize, j: usize, out: &mut Vec<Violation>) {
+        let Premises { world, rc, tf, .. } = *self;
+        let steps = world.steps().min(MAX_SAMPLES);
+        let need = 2.0 * rc + self.grown[i] + self.grown[j];
+        let mut worst = (f64::INFINITY, 0.0);
+        // The same numbers at every instant: the first sample is the first minimum.
+        let last = if self.still(i) && self.still(j) {
+            0
+        } else {
+            steps
+        };
+        for k in 0..=last {
+            let t = tf * k as f64 / steps as f64;
+            let d = (self.ball(i, t) - self.ball(j, t)).norm();
+            if d < worst.0 {
+                worst = (d, t);
+            }
+        }
+        if worst.0 < need {
+            out.push(Violation {
+                rule: SEPARATION,
+                message: format!(
+                    "obstacles {} and {} come within {:.4} of each other at t = {:.3}, \
+                     but the zone needs {:.4} (2 r_c + both bounding radii) to pass between them",
+                    world.obstacles[i].label(i),
+                    world.obstacles[j].label(j),
+                    worst.0,
+                    worst.1,
+                    need
+                ),
+            });
+        }
+    }
+}
+
+/// Assumption 2.2's violations alone, as [`super::check`] reports them; `pruned = false`
+/// samples every pair (the reference the broad phase is tested against).
+pub fn separation_violations(world: &World, pruned: bool) -> Vec<Violation> {
+    let mut out = Vec::new();
+    super::premises(world).separation(pruned, &mut out);
+    out
+}
