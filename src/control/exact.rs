@@ -63,6 +63,9 @@ pub struct ExactQp {
     gram: [[f64; MAX_ROWS]; MAX_ROWS],
     x0: Vector3<f64>,
     multipliers: f64,
+    scale: f64,
+    active: [usize; 3],
+    n_active: usize,
 }
 
 impl ExactQp {
@@ -86,12 +89,27 @@ impl ExactQp {
             gram: [[0.0; MAX_ROWS]; MAX_ROWS],
             x0: Vector3::zeros(),
             multipliers: 0.0,
+            scale: 0.0,
+            active: [0; 3],
+            n_active: 0,
         })
     }
 
     /// Sum of the KKT multipliers of the last answer (unit rows).
     pub fn multiplier_sum(&self) -> f64 {
         self.multipliers
+    }
+
+    /// The rows (indices into the last call's rows) the last answer's KKT set made active.
+    pub fn active(&self) -> &[usize] {
+        &self.active[..self.n_active]
+    }
+
+    /// Whether the row `g . x + g0 >= 0` (unit `g`) holds at the last answer `x` to the same
+    /// tolerance [`ExactQp::solve`] held its own rows to ([`ACCEPT`]): a dropped row checked
+    /// with it is as met as a row the enumeration saw.
+    pub fn meets(&self, g: Vector3<f64>, g0: f64, x: &Vector3<f64>) -> bool {
+        g.dot(x) + g0 >= -ACCEPT * (g0.abs() + self.scale)
     }
 
     /// The optimum of `min 1/2 (x - x0)^T Q (x - x0)` over the `rows` rows held column-major
@@ -271,6 +289,9 @@ impl ExactQp {
             }
         }
         self.multipliers = lambda.iter().map(|l| l.max(0.0)).sum();
+        self.scale = xn;
+        self.n_active = set.len();
+        self.active[..set.len()].copy_from_slice(set);
         Some(x)
     }
 }

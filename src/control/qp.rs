@@ -12,9 +12,9 @@
 //!
 //! Under [`QpSolver::Auto`] a sample whose unconstrained minimum is infeasible goes first to the
 //! exact active-set path ([`super::exact`]); clarabel gets what it cannot decide (degenerate
-//! sets, infeasibility, more than [`MAX_ROWS`] rows). [`QpSolution::path`] says who answered.
+//! sets, infeasibility). Past [`MAX_ROWS`] rows the exact path works on a screened subset and
+//! checks the rest ([`screen`]). [`QpSolution::path`] says who answered.
 
-use super::barrier::Barrier;
 use super::exact::{ExactQp, MAX_ROWS};
 use super::{QpPath, QpStatus};
 use clarabel::algebra::CscMatrix;
@@ -22,94 +22,13 @@ use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
     SolverStatus,
 };
-use nalgebra::{Matrix2, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 
-/// Errors of the QP layer: only construction can fail; solves report a [`QpStatus`].
-#[derive(Debug, thiserror::Error)]
-pub enum QpError {
-    /// Clarabel refused the problem data.
-    #[error("the CBF-QP could not be set up: {0}")]
-    Setup(String),
-}
-
-/// The QP's fixed parts for one run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QpConfig {
-    /// `H` (symmetric positive definite).
-    pub cost: Matrix2<f64>,
-    /// `p`, the slack's quadratic cost.
-    pub slack_penalty: f64,
-    /// Optional box on each component of `u_c`.
-    pub speed_limit: Option<f64>,
-    /// Which solvers may answer.
-    pub solver: QpSolver,
-}
-
-/// Which solvers the QP may use (the answer is the same optimum either way, to tolerance).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum QpSolver {
-    /// The exact active-set path first, clarabel for what it cannot decide.
-    #[default]
-    Auto,
-    /// clarabel for every constrained sample (the referee, and the old behaviour).
-    Clarabel,
-}
-
-/// One affine constraint `coef . u + offset >= 0` on the QP's input.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Constraint {
-    /// Coefficient of `u`.
-    pub coef: Vector2<f64>,
-    /// Everything else.
-    pub offset: f64,
-}
-
-impl Constraint {
-    /// The CBF condition `dh/dc u + dh/dt + alpha h >= 0` for single-integrator virtual
-    /// dynamics (paper eq. 9 with `f_c = 0`, `g_c = I`).
-    pub fn cbf(h: &Barrier, alpha: f64) -> Constraint {
-        Constraint {
-            coef: h.gradient,
-            offset: h.time_derivative + alpha * h.value,
-        }
-    }
-
-    /// A constraint every input meets (for controllers without a reach barrier).
-    pub fn vacuous() -> Constraint {
-        Constraint {
-            coef: Vector2::zeros(),
-            offset: 1.0,
-        }
-    }
-}
-
-/// The solution of one sample's QP.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QpSolution {
-    /// `u_c` (from the QP, or the caller's fallback when the status is a failure).
-    pub input: Vector2<f64>,
-    /// Reach slack actually used: how far `u_c` falls short of the un-relaxed reach condition
-    /// (0 when the shortfall is within [`SLACK_TOLERANCE`], the solver's residue).
-    pub slack: f64,
-    /// How the solve ended.
-    pub status: QpStatus,
-    /// Which path answered.
-    pub path: QpPath,
-}
-
-/// One sample's QP data, as [`CbfQp::solve`] received it (see [`CbfQp::capture`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct CapturedQp {
-    /// The avoid rows.
-    pub avoid: Vec<Constraint>,
-    /// The reach row.
-    pub reach: Constraint,
-    /// `u_nom`.
-    pub nominal: Vector2<f64>,
-}
-
-/// Relative size below which a reach shortfall is solver residue, not slack.
-pub const SLACK_TOLERANCE: f64 = 1e-6;
+mod screen;
+mod types;
+use screen::Screen;
+pub use screen::{ROUNDS as SCREEN_ROUNDS, START as SCREEN_START, ScreenStats};
+pub use types::{CapturedQp, Constraint, QpConfig, QpError, QpSolution, QpSolver, SLACK_TOLERANCE};
 
 /// Rows the exact path takes on (see [`super::exact`]).
 pub const EXACT_ROW_BUDGET: usize = MAX_ROWS;
@@ -128,6 +47,7 @@ pub struct CbfQp {
     rescues: usize,
     p: CscMatrix<f64>,
     exact: Option<ExactQp>,
+    screen: Option<Screen>,
     captured: Option<Vec<CapturedQp>>,
 }
 
@@ -169,6 +89,8 @@ impl CbfQp {
                 QpSolver::Auto => ExactQp::new(config.cost, config.slack_penalty),
                 QpSolver::Clarabel => None,
             },
+            screen: (config.solver == QpSolver::Auto && rows > MAX_ROWS)
+                .then(|| Screen::new(obstacles)),
             captured: None,
         };
         if !qp.solver.is_data_update_allowed() {
@@ -231,6 +153,13 @@ impl CbfQp {
     /// Interior-point iterations taken by clarabel, summed over every solve so far.
     pub fn iterations(&self) -> u64 {
         self.iterations
+    }
+
+    /// What screening did so far (zero unless the auto path has more than [`MAX_ROWS`] rows).
+    pub fn screen_stats(&self) -> ScreenStats {
+        self.screen
+            .as_ref()
+            .map_or_else(ScreenStats::default, Screen::stats)
     }
 
     /// Samples answered by the unconstrained minimum without calling clarabel.
@@ -317,7 +246,18 @@ impl CbfQp {
         }
         if let Some(exact) = self.exact.as_mut() {
             let x0 = Vector3::new(nominal.x, nominal.y, 0.0);
-            if let Ok(x) = exact.solve(&self.a, &self.b, self.rows, x0) {
+            let data = (&self.a[..], &self.b[..], self.rows);
+            let answer = match self.screen.as_mut() {
+                None => exact.solve(data.0, data.1, self.rows, x0).ok(),
+                Some(screen) => {
+                    let x = screen.solve(exact, data, self.obstacles, self.config.speed_limit, x0);
+                    if x.is_none() {
+                        screen.handed_on(self.rows);
+                    }
+                    x
+                }
+            };
+            if let Some(x) = answer {
                 let input = Vector2::new(x.x, x.y);
                 return self.finish(input, QpStatus::Solved, QpPath::Exact, reach);
             }
@@ -334,8 +274,7 @@ impl CbfQp {
         self.finish(Vector2::new(x[0], x[1]), status, QpPath::Clarabel, reach)
     }
 
-    /// Writes the sample's rows and cost into the solver's data; `false` when any is not finite
-    /// (or clarabel refuses the update).
+    /// Writes the sample's rows and cost into the solver's data; `false` when any is not finite.
     fn load(&mut self, avoid: &[Constraint], reach: &Constraint, nominal: Vector2<f64>) -> bool {
         for (j, c) in avoid.iter().enumerate() {
             self.set_row(j, [-c.coef.x, -c.coef.y, 0.0], c.offset);
@@ -355,17 +294,20 @@ impl CbfQp {
             .chain(&self.q)
             .all(|v| v.is_finite());
         finite
-            && self
-                .solver
-                .update_q(&self.q)
-                .and_then(|_| self.solver.update_A(&self.a))
-                .and_then(|_| self.solver.update_b(&self.b))
-                .is_ok()
     }
 
     /// clarabel on the loaded data, with the fresh equilibrated retry when the reused solver
     /// stalls.
     fn solve_clarabel(&mut self) -> (SolverStatus, [f64; 3]) {
+        // clarabel's copy of the data is refreshed only here, when it is asked.
+        let updated = self
+            .solver
+            .update_q(&self.q)
+            .and_then(|_| self.solver.update_A(&self.a))
+            .and_then(|_| self.solver.update_b(&self.b));
+        if updated.is_err() {
+            return (SolverStatus::NumericalError, [0.0; 3]);
+        }
         self.solver.solve();
         self.iterations += u64::from(self.solver.info.iterations);
         let sol = &self.solver.solution;

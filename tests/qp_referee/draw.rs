@@ -190,8 +190,8 @@ fn scale(rng: &mut ChaCha8Rng, p: &mut Problem, sigma: f64, rows_too: bool) {
     p.qp.nominal *= sigma;
 }
 
-/// One group of problems of one kind on one configuration.
-fn group(rng: &mut ChaCha8Rng, out: &mut Vec<Problem>) {
+/// One group of problems of one kind on one configuration; `rows` fixes the avoid rows.
+fn group(rng: &mut ChaCha8Rng, out: &mut Vec<Problem>, rows: Option<usize>) {
     let kind = rng.random_range(0..10);
     let penalty = match kind {
         7 => 1e4,
@@ -204,6 +204,7 @@ fn group(rng: &mut ChaCha8Rng, out: &mut Vec<Problem>) {
     } else {
         rng.random_range(7..=14)
     };
+    let n = rows.unwrap_or(n);
     let (sigma, rows_too) = match rng.random_range(0..10) {
         0 | 1 => (log_uniform(rng, -6.0, 6.0), rng.random_bool(0.5)),
         2 => (1.0, true),
@@ -271,7 +272,17 @@ fn group(rng: &mut ChaCha8Rng, out: &mut Vec<Problem>) {
 pub fn suite(rng: &mut ChaCha8Rng, n: usize) -> Vec<Problem> {
     let mut out = Vec::with_capacity(n + GROUP);
     while out.len() < n {
-        group(rng, &mut out);
+        group(rng, &mut out, None);
+    }
+    out
+}
+
+/// The same categories with `rows` avoid rows each: past the exact path's row budget, so the
+/// auto path screens them.
+pub fn suite_rows(rng: &mut ChaCha8Rng, n: usize, rows: usize) -> Vec<Problem> {
+    let mut out = Vec::with_capacity(n + GROUP);
+    while out.len() < n {
+        group(rng, &mut out, Some(rows));
     }
     out
 }
