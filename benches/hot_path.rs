@@ -12,6 +12,7 @@ use std::path::Path;
 use std::time::Duration;
 use vcz::control::barrier::{self, ReachSchedule};
 use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver};
+use vcz::control::{Controller, Observation, ObstacleBall};
 use vcz::sim::{self, RunOptions};
 use vcz::world::World;
 
@@ -69,8 +70,8 @@ fn needs_solve(d: &QpData) -> bool {
 /// `cbf_qp/N` (auto path: exact first, clarabel behind it) and `cbf_qp_clarabel/N` (clarabel
 /// alone): one solve on a reused solver; each iteration gets a different problem (drawn from a
 /// pool so that drawing is not timed), and every problem in the pool has its nominal velocity
-/// outside the feasible set, so each is a real solve. Past 14 obstacles the auto path hands
-/// every problem to clarabel (row budget), so 64 and 256 measure that hand-off.
+/// outside the feasible set, so each is a real solve. Past 14 obstacles the auto path screens
+/// (exact path on a working set, every dropped row checked), so 64 and 256 measure that.
 fn cbf_qp(c: &mut Criterion) {
     for (group_name, solver) in [
         ("cbf_qp", QpSolver::Auto),
@@ -98,40 +99,109 @@ fn cbf_qp(c: &mut Criterion) {
                     black_box(qp.solve(&d.avoid, &d.reach, d.nominal, Vector2::zeros()))
                 })
             });
+            if n > 14 && solver == QpSolver::Auto {
+                eprintln!("{group_name}/{n}: {:?}", qp.screen_stats());
+            }
         }
         group.finish();
     }
 }
 
-/// The paper world as written (dt = 1 ms, t_f = 10 s: 10 000 steps).
-fn paper_world() -> World {
-    let world = World::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper.toml"))
-        .expect("paper world loads");
+fn world(name: &str) -> World {
+    World::load(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("worlds")
+            .join(name),
+    )
+    .expect("world loads")
+}
+
+/// The paths a run-level bench is measured on, with the suffix of its clarabel-only name.
+const PATHS: [(&str, QpSolver); 2] = [("", QpSolver::Auto), ("_clarabel", QpSolver::Clarabel)];
+
+/// `episode_paper` (auto) and `episode_paper_clarabel`: the whole paper run as written
+/// (dt = 1 ms, 10 000 steps), without a trace.
+fn episode_paper(c: &mut Criterion) {
+    let world = world("paper.toml");
     assert_eq!(
         world.steps(),
         10_000,
-        "the bench is defined at dt = 1 ms, 10 000 steps"
+        "the bench is defined at 10 000 steps"
     );
-    world
+    episodes(c, "episode_paper", &world);
 }
 
-/// `episode_paper`: the whole paper run, without a trace.
-fn episode_paper(c: &mut Criterion) {
-    let world = paper_world();
+/// `episode_rigid` (auto) and `episode_rigid_clarabel`: the whole `paper_rigid` run (2400
+/// rapier steps), judge included, without a trace.
+fn episode_rigid(c: &mut Criterion) {
+    episodes(c, "episode_rigid", &world("paper_rigid.toml"));
+}
+
+fn episodes(c: &mut Criterion, name: &str, world: &World) {
+    for (suffix, qp_solver) in PATHS {
+        let options = RunOptions {
+            record_trace: false,
+            qp_solver,
+            ..RunOptions::default()
+        };
+        tuned(
+            c,
+            |c| c.sample_size(10).measurement_time(Duration::from_secs(5)),
+            |c| {
+                c.bench_function(&format!("{name}{suffix}"), |b| {
+                    b.iter(|| black_box(sim::run(world, &options).expect("run")))
+                });
+            },
+        );
+    }
+}
+
+/// `control_step/many` (auto) and `control_step_clarabel/many`: one `VczController::act` on
+/// `worlds/debris_field.toml` (150 obstacles), replaying the observations of its own run in
+/// order, so that the controller's state follows the run's (a fresh controller at each wrap).
+fn control_step(c: &mut Criterion) {
+    let world = world("debris_field.toml");
     let options = RunOptions {
-        record_trace: false,
+        record_trace: true,
         ..RunOptions::default()
     };
-    // A run takes about a second: 10 samples of one run each.
-    tuned(
-        c,
-        |c| c.sample_size(10).measurement_time(Duration::from_secs(10)),
-        |c| {
-            c.bench_function("episode_paper", |b| {
-                b.iter(|| black_box(sim::run(&world, &options).expect("run")))
-            });
-        },
-    );
+    let trace = sim::run(&world, &options)
+        .expect("run")
+        .trace
+        .expect("trace");
+    let view = sim::ObstacleView::new(&world);
+    let samples: Vec<(f64, Vector2<f64>, Vec<ObstacleBall>)> = (0..trace.len())
+        .map(|i| {
+            let r = trace.row(i);
+            let mut balls = vec![ObstacleBall::default(); world.obstacles.len()];
+            view.observe(&world, r[0], &mut balls);
+            (r[0], Vector2::new(r[1], r[2]), balls)
+        })
+        .collect();
+    for (suffix, solver) in PATHS {
+        let mut group = c.benchmark_group(format!("control_step{suffix}"));
+        let build = || sim::vcz_controller_with(&world, None, solver).expect("controller");
+        let mut ctrl = build();
+        let mut i = 0usize;
+        group.bench_function("many", |b| {
+            b.iter(|| {
+                if i == samples.len() {
+                    (ctrl, i) = (build(), 0);
+                }
+                let (t, position, balls) = &samples[i];
+                i += 1;
+                let obs = Observation {
+                    t: *t,
+                    position: *position,
+                    velocity: Vector2::zeros(),
+                    spin: 0.0,
+                    obstacles: balls,
+                };
+                black_box(ctrl.act(&obs))
+            })
+        });
+        group.finish();
+    }
 }
 
 /// The settings every bench gets unless it says otherwise. No plots: criterion's plotters
@@ -163,6 +233,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = hot_path;
     config = config();
-    targets = cbf_qp, episode_paper
+    targets = cbf_qp, control_step, episode_paper, episode_rigid
 }
 criterion_main!(hot_path);
