@@ -14,9 +14,7 @@ use nalgebra::{Matrix2, Vector2};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
-use vcz::control::qp::{
-    CapturedQp, CbfQp, Constraint, QpConfig, QpSolution, QpSolver, ScreenStats,
-};
+use vcz::control::qp::{CapturedQp, CbfQp, Constraint, QpConfig, QpSolution, QpSolver};
 use vcz::control::{QpPath, QpStatus};
 use vcz::sim::{self, RunOptions};
 use vcz::world::World;
@@ -308,6 +306,8 @@ fn referee_parallel(problems: &[Problem]) -> Counts {
 
 #[path = "qp_referee/draw.rs"]
 mod draw;
+#[path = "qp_referee/screened.rs"]
+mod screened;
 
 fn report(what: &str, counts: &Counts) {
     eprintln!(
@@ -354,58 +354,6 @@ fn exact_path_agrees_with_clarabel_on_100k_random_problems() {
 fn exact_path_agrees_with_clarabel_on_a_million_random_problems() {
     let c = random_suite(0x7e7e_0002, 1_000_000);
     assert!(c.referee_failed <= c.exact / 1000, "{c:?}");
-}
-
-/// [`referee`] on `n` problems with `rows` avoid rows, printing what screening kept.
-fn screened_suite(seed: u64, n: usize, rows: usize) -> Counts {
-    let problems = draw::suite_rows(&mut ChaCha8Rng::seed_from_u64(seed), n, rows);
-    let mut counts = Counts::default();
-    let mut stats = ScreenStats::default();
-    for p in &problems {
-        let build = |solver| CbfQp::new(rows, QpConfig { solver, ..p.config }).expect("solver");
-        let (mut auto, mut reference) = (build(QpSolver::Auto), build(QpSolver::Clarabel));
-        judge(p, &mut auto, &mut reference, &mut counts);
-        let s = auto.screen_stats();
-        stats.samples += s.samples;
-        stats.rows += s.rows;
-        stats.kept += s.kept;
-        stats.max_kept = stats.max_kept.max(s.max_kept);
-        stats.handed_on += s.handed_on;
-        stats.rounds += s.rounds;
-        stats.box_dropped += s.box_dropped;
-    }
-    eprintln!(
-        "screened, {rows} avoid rows: {} screened samples kept {:.1} rows on average (max {}), \
-         {} exact solves, {} box-dropped rows, {} handed to clarabel; screening rate {:.3}",
-        stats.samples,
-        stats.mean_kept(),
-        stats.max_kept,
-        stats.rounds,
-        stats.box_dropped,
-        stats.handed_on,
-        stats.rate()
-    );
-    report(&format!("screened suite, {rows} avoid rows"), &counts);
-    assert!(
-        stats.samples > n / 4 && stats.handed_on < stats.samples,
-        "{stats:?}"
-    );
-    counts
-}
-
-#[test]
-fn screened_exact_path_agrees_with_clarabel_on_64_and_256_rows() {
-    let (a, b) = std::thread::scope(|s| {
-        let a = s.spawn(|| screened_suite(0x5c7e_0064, 2_000, 64));
-        (
-            a.join().expect("thread"),
-            screened_suite(0x5c7e_0256, 600, 256),
-        )
-    });
-    for c in [a, b] {
-        assert!(c.exact > c.total() / 4, "{c:?}");
-        assert!(c.infeasible_agreed > 0, "{c:?}");
-    }
 }
 
 /// Every QP a world's run solved, captured from its controller.

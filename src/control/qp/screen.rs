@@ -49,9 +49,12 @@ impl ScreenStats {
         self.kept as f64 / self.samples.max(1) as f64
     }
 
-    /// Share of rows the answering solver did not see.
+    /// Share of rows the answering solver did not see (0 before any screened sample).
     pub fn rate(&self) -> f64 {
-        1.0 - self.kept as f64 / self.rows.max(1) as f64
+        if self.rows == 0 {
+            return 0.0;
+        }
+        1.0 - self.kept as f64 / self.rows as f64
     }
 }
 
