@@ -102,7 +102,7 @@ fn the_page_embeds_every_frame_and_nothing_external() {
         .collect();
     let stride = rows.div_ceil(MAX_FRAMES).max(1);
     let mut expected: Vec<f64> = trace_t.iter().copied().step_by(stride).collect();
-    if (rows - 1) % stride != 0 {
+    if !(rows - 1).is_multiple_of(stride) {
         expected.push(trace_t[rows - 1]);
     }
     assert!(expected.len() <= MAX_FRAMES);

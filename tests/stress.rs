@@ -509,9 +509,9 @@ fn cem_against_random_over_ten_seeds() {
         median(rows.iter().map(|r| r.1.0).collect()),
         median(rows.iter().map(|r| r.1.1).collect()),
     );
-    let found = |pick: fn(&(f64, f64, bool, Option<u64>, Option<u64>)) -> Option<u64>| {
-        rows.iter().filter(|r| pick(&r.1).is_some()).count()
-    };
+    type Row = (f64, f64, bool, Option<u64>, Option<u64>);
+    let found =
+        |pick: fn(&Row) -> Option<u64>| rows.iter().filter(|r| pick(&r.1).is_some()).count();
     table += &format!(
         "  cem wins {wins}/10; median worst clearance cem {mc:.4}, random {mr:.4}; \
          a failure found: cem {}/10, random {}/10\n",

@@ -287,13 +287,11 @@ impl CbfQp {
         let f = -(self.config.cost * nominal);
         self.q[0] = f.x;
         self.q[1] = f.y;
-        let finite = self
-            .b
+        self.b
             .iter()
             .chain(&self.a)
             .chain(&self.q)
-            .all(|v| v.is_finite());
-        finite
+            .all(|v| v.is_finite())
     }
 
     /// clarabel on the loaded data, with the fresh equilibrated retry when the reused solver
