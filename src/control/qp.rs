@@ -25,9 +25,11 @@ use clarabel::solver::{
 use nalgebra::{Vector2, Vector3};
 
 mod screen;
+mod small;
 mod types;
 use screen::Screen;
 pub use screen::{ROUNDS as SCREEN_ROUNDS, START as SCREEN_START, ScreenStats};
+use small::SmallClarabel;
 pub use types::{CapturedQp, Constraint, QpConfig, QpError, QpSolution, QpSolver, SLACK_TOLERANCE};
 
 /// Rows the exact path takes on (see [`super::exact`]).
@@ -47,7 +49,7 @@ pub struct CbfQp {
     rescues: usize,
     p: CscMatrix<f64>,
     exact: Option<ExactQp>,
-    screen: Option<Screen>,
+    screen: Option<(Screen, SmallClarabel)>,
     captured: Option<Vec<CapturedQp>>,
 }
 
@@ -89,10 +91,12 @@ impl CbfQp {
                 QpSolver::Auto => ExactQp::new(config.cost, config.slack_penalty),
                 QpSolver::Clarabel => None,
             },
-            screen: (config.solver == QpSolver::Auto && rows > MAX_ROWS)
-                .then(|| Screen::new(obstacles)),
+            screen: None,
             captured: None,
         };
+        if config.solver == QpSolver::Auto && rows > MAX_ROWS {
+            qp.screen = Some((Screen::new(obstacles), SmallClarabel::new(&qp.p)?));
+        }
         if !qp.solver.is_data_update_allowed() {
             return Err(QpError::Setup(
                 "clarabel does not allow data updates".into(),
@@ -159,7 +163,7 @@ impl CbfQp {
     pub fn screen_stats(&self) -> ScreenStats {
         self.screen
             .as_ref()
-            .map_or_else(ScreenStats::default, Screen::stats)
+            .map_or_else(ScreenStats::default, |(s, _)| s.stats())
     }
 
     /// Samples answered by the unconstrained minimum without calling clarabel.
@@ -249,12 +253,20 @@ impl CbfQp {
             let data = (&self.a[..], &self.b[..], self.rows);
             let answer = match self.screen.as_mut() {
                 None => exact.solve(data.0, data.1, self.rows, x0).ok(),
-                Some(screen) => {
-                    let x = screen.solve(exact, data, self.obstacles, self.config.speed_limit, x0);
-                    if x.is_none() {
-                        screen.handed_on(self.rows);
+                Some((screen, small)) => {
+                    let limit = self.config.speed_limit;
+                    match screen.solve(exact, data, self.obstacles, limit, x0) {
+                        Ok(x) => Some(x),
+                        Err(undecided) => {
+                            let (a, b, n) = screen.working();
+                            if undecided && small.infeasible(a, b, n, &self.q) {
+                                screen.infeasible_subset();
+                                return fail(QpStatus::Infeasible, QpPath::Clarabel);
+                            }
+                            screen.handed_on(self.rows);
+                            None
+                        }
                     }
-                    x
                 }
             };
             if let Some(x) = answer {

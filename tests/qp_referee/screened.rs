@@ -24,17 +24,20 @@ fn screened_suite(seed: u64, n: usize, rows: usize) -> Counts {
         stats.kept += s.kept;
         stats.max_kept = stats.max_kept.max(s.max_kept);
         stats.handed_on += s.handed_on;
+        stats.infeasible_subsets += s.infeasible_subsets;
         stats.rounds += s.rounds;
         stats.box_dropped += s.box_dropped;
     }
     eprintln!(
         "screened, {rows} avoid rows: {} screened samples kept {:.1} rows on average (max {}), \
-         {} exact solves, {} box-dropped rows, {} handed to clarabel; screening rate {:.3}",
+         {} exact solves, {} box-dropped rows, {} proved infeasible on the working set, {} handed to clarabel; \
+         screening rate {:.3}",
         stats.samples,
         stats.mean_kept(),
         stats.max_kept,
         stats.rounds,
         stats.box_dropped,
+        stats.infeasible_subsets,
         stats.handed_on,
         stats.rate()
     );

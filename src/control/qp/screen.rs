@@ -41,6 +41,8 @@ pub struct ScreenStats {
     pub rounds: u64,
     /// Samples handed to clarabel on all rows.
     pub handed_on: usize,
+    /// Samples proved infeasible on the working set alone ([`super::small`]).
+    pub infeasible_subsets: usize,
 }
 
 impl ScreenStats {
@@ -98,8 +100,9 @@ impl Screen {
         self.stats
     }
 
-    /// `P`'s optimum for the `rows` rows in `a`, `b` (avoid rows first, then the fixed rows),
-    /// or `None` when it must go to clarabel whole.
+    /// `P`'s optimum for the `rows` rows in `a`, `b` (avoid rows first, then the fixed rows);
+    /// `Err(true)` when the exact path could not decide the working set (left packed, see
+    /// [`Screen::working`]), `Err(false)` when the rounds ran out.
     pub fn solve(
         &mut self,
         exact: &mut ExactQp,
@@ -107,14 +110,16 @@ impl Screen {
         obstacles: usize,
         speed_limit: Option<f64>,
         x0: Vector3<f64>,
-    ) -> Option<Vector3<f64>> {
+    ) -> Result<Vector3<f64>, bool> {
         self.stats.samples += 1;
         self.stats.rows += rows as u64;
         self.start(a, b, rows, obstacles, speed_limit, x0);
         for _ in 0..ROUNDS {
             self.stats.rounds += 1;
             self.pack(a, b, rows);
-            let x = exact.solve(&self.a, &self.b, self.n, x0).ok()?;
+            let x = exact
+                .solve(&self.a, &self.b, self.n, x0)
+                .map_err(|_| true)?;
             if self.add_violated(exact, (a, b, rows), obstacles, &x) {
                 self.n_last = 0;
                 for &k in exact.active() {
@@ -125,10 +130,23 @@ impl Screen {
                 }
                 self.stats.kept += self.n as u64;
                 self.stats.max_kept = self.stats.max_kept.max(self.n);
-                return Some(x);
+                return Ok(x);
             }
         }
-        None
+        Err(false)
+    }
+
+    /// The working set as last packed: column-major `a`, `b` and its row count.
+    pub fn working(&self) -> (&[f64], &[f64], usize) {
+        (&self.a[..3 * self.n], &self.b[..self.n], self.n)
+    }
+
+    /// Counts a sample whose working set clarabel proved infeasible (so is the whole problem).
+    pub fn infeasible_subset(&mut self) {
+        self.stats.infeasible_subsets += 1;
+        self.stats.kept += self.n as u64;
+        self.stats.max_kept = self.stats.max_kept.max(self.n);
+        self.n_last = 0;
     }
 
     /// Counts a sample handed to clarabel on all `rows` rows (after [`Screen::solve`] said so).
