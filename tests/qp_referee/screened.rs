@@ -46,6 +46,7 @@ fn screened_suite(seed: u64, n: usize, rows: usize) -> Counts {
         stats.samples > n / 4 && stats.handed_on < stats.samples,
         "{stats:?}"
     );
+    assert!(stats.infeasible_subsets > 0, "{stats:?}");
     counts
 }
 
