@@ -1,0 +1,126 @@
+//! No allocation per control step: the whole VCZ step on the 150-obstacle world (screened
+//! working set, dropped-row check), counted by a global allocator after one warm-up pass; and
+//! on an infeasible screened problem, nothing beyond what clarabel's own infeasible exit
+//! allocates.
+
+use nalgebra::Vector2;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use vcz::control::{Controller, Observation, ObstacleBall};
+use vcz::sim;
+use vcz::world::World;
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn the_screened_control_step_does_not_allocate() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/debris_field.toml");
+    let world = World::load(&path).expect("world loads");
+    let options = sim::RunOptions {
+        record_trace: true,
+        ..sim::RunOptions::default()
+    };
+    let trace = sim::run(&world, &options)
+        .expect("run")
+        .trace
+        .expect("trace");
+    let view = sim::ObstacleView::new(&world);
+    let mut balls = vec![ObstacleBall::default(); world.obstacles.len()];
+    let mut ctrl = sim::vcz_controller(&world).expect("controller");
+    let mut counted = 0;
+    for i in 0..trace.len() {
+        let r = trace.row(i);
+        view.observe(&world, r[0], &mut balls);
+        let obs = Observation {
+            t: r[0],
+            position: Vector2::new(r[1], r[2]),
+            velocity: Vector2::zeros(),
+            spin: 0.0,
+            obstacles: &balls,
+        };
+        let before = ALLOCS.load(Ordering::Relaxed);
+        std::hint::black_box(ctrl.act(&obs));
+        if i > 0 {
+            counted += ALLOCS.load(Ordering::Relaxed) - before;
+        }
+    }
+    let s = ctrl.qp().screen_stats();
+    assert!(s.samples > 1000, "the screened path must run: {s:?}");
+    assert_eq!(
+        counted,
+        0,
+        "allocations in {} control steps",
+        trace.len() - 1
+    );
+}
+
+#[test]
+fn a_screened_infeasible_problem_allocates_no_more_than_clarabel_alone() {
+    use vcz::control::QpStatus;
+    use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver};
+    // u_x >= 5 and u_x <= -5 among 62 rows that hold with a wide margin.
+    let row = |x: f64, y: f64, offset: f64| Constraint {
+        coef: Vector2::new(x, y),
+        offset,
+    };
+    let mut avoid = vec![row(1.0, 0.3, 100.0); 64];
+    avoid[17] = row(1.0, 0.0, -5.0);
+    avoid[40] = row(-1.0, 0.0, -5.0);
+    let config = QpConfig {
+        cost: nalgebra::Matrix2::identity(),
+        slack_penalty: 1e4,
+        speed_limit: None,
+        solver: QpSolver::Auto,
+    };
+    let mut qp = CbfQp::new(64, config).expect("solver");
+    let reach = Constraint::vacuous();
+    let solve = |qp: &mut CbfQp| qp.solve(&avoid, &reach, Vector2::zeros(), Vector2::zeros());
+    assert_eq!(solve(&mut qp).status, QpStatus::Infeasible);
+    let before = ALLOCS.load(Ordering::Relaxed);
+    let again = solve(&mut qp);
+    let counted = ALLOCS.load(Ordering::Relaxed) - before;
+    assert_eq!(again.status, QpStatus::Infeasible);
+    assert_eq!(
+        qp.screen_stats().infeasible_subsets,
+        2,
+        "{:?}",
+        qp.screen_stats()
+    );
+    // clarabel's own infeasible exit allocates (1 or 2 per solve, seen also on the
+    // clarabel-only path): the screened path must add nothing to it.
+    let mut whole = CbfQp::new(
+        64,
+        QpConfig {
+            solver: QpSolver::Clarabel,
+            ..config
+        },
+    )
+    .expect("solver");
+    solve(&mut whole);
+    let mark = ALLOCS.load(Ordering::Relaxed);
+    assert_eq!(solve(&mut whole).status, QpStatus::Infeasible);
+    let reference = ALLOCS.load(Ordering::Relaxed) - mark;
+    assert!(
+        counted <= reference.max(2),
+        "screened {counted}, clarabel alone {reference}"
+    );
+    // The counter itself sees an allocation (or the test above proves nothing).
+    let v = std::hint::black_box(vec![1u8; 10]);
+    assert!(ALLOCS.load(Ordering::Relaxed) > before + counted, "{v:?}");
+}
