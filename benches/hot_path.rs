@@ -204,6 +204,50 @@ fn control_step(c: &mut Criterion) {
     }
 }
 
+/// `stress_throughput/{auto,clarabel}/jobs{1,2}`: a fixed 100-episode campaign of
+/// `worlds/gusts.toml` (seed 1), each episode drawn, applied and run exactly as `vcz stress`
+/// does (`stress::sample`), on a pool of 1 or 2 threads. Episodes per second = 100 / time.
+fn stress_throughput(c: &mut Criterion) {
+    use rayon::prelude::*;
+    use vcz::stress::sample;
+    let world = world("gusts.toml");
+    let spec = world
+        .stress
+        .clone()
+        .expect("gusts.toml has a [stress] table");
+    let params = spec.parameters(&world);
+    let mut group = c.benchmark_group("stress_throughput");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(10));
+    for (path, qp_solver) in [("auto", QpSolver::Auto), ("clarabel", QpSolver::Clarabel)] {
+        for jobs in [1usize, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(jobs)
+                .build()
+                .expect("a pool");
+            let episode = |i: u64| {
+                let (run, units) = sample::draw(&params, 1, i);
+                let values = sample::values(&spec, &params, &units);
+                let (w, imperfections) = sample::apply(&world, &params, &values);
+                let options = RunOptions {
+                    seed: Some(run),
+                    imperfections,
+                    qp_solver,
+                    ..RunOptions::default()
+                };
+                sim::run(&w, &options).map(|r| r.summary.min_clearance).ok()
+            };
+            group.bench_function(format!("{path}/jobs{jobs}"), |b| {
+                b.iter(|| {
+                    pool.install(|| black_box((0..100u64).into_par_iter().map(episode).count()))
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 /// The settings every bench gets unless it says otherwise. No plots: criterion's plotters
 /// backend panics on a machine without system fonts (FontUnavailable).
 fn defaults(c: Criterion) -> Criterion {
@@ -233,6 +277,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = hot_path;
     config = config();
-    targets = cbf_qp, control_step, episode_paper, episode_rigid
+    targets = cbf_qp, control_step, episode_paper, episode_rigid, stress_throughput
 }
 criterion_main!(hot_path);

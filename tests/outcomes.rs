@@ -170,3 +170,45 @@ fn baselines_carry_no_guarantee() {
         assert!(vcz::check_certified(&s).is_err(), "{}", kind.name());
     }
 }
+
+/// Screening is recorded per sample (`qp_rows` in the trace) and summed up in the summary:
+/// with 150 discs the answering solver keeps a few rows; with the paper's two obstacles, all
+/// four (two avoid rows, the reach row and `s >= 0`), since nothing is screened under 16 rows.
+#[test]
+fn rows_kept_by_the_qp_are_recorded() {
+    let world = World::load(root().join("worlds/debris_field.toml")).expect("loads");
+    let r = run(&world, true);
+    let trace = r.trace.expect("trace");
+    let header = trace.header();
+    let numeric: Vec<&String> = header
+        .iter()
+        .filter(|h| *h != "qp_status" && *h != "qp_path")
+        .collect();
+    let col = numeric
+        .iter()
+        .position(|h| *h == "qp_rows")
+        .expect("a qp_rows column");
+    let solved: Vec<f64> = (0..trace.len())
+        .filter(|&i| {
+            matches!(
+                trace.path(i),
+                vcz::control::QpPath::Exact | vcz::control::QpPath::Clarabel
+            )
+        })
+        .map(|i| trace.row(i)[col])
+        .collect();
+    let q = r.summary.qp_rows;
+    assert_eq!(q.samples, solved.len());
+    assert_eq!(q.max as f64, solved.iter().cloned().fold(0.0, f64::max));
+    let mean = solved.iter().sum::<f64>() / solved.len() as f64;
+    assert!((q.mean.expect("a mean") - mean).abs() < 1e-9);
+    let offered = world.obstacles.len() + 1;
+    assert!(
+        q.max <= 16 && mean < offered as f64 / 4.0,
+        "{q:?} of {offered}"
+    );
+
+    let paper = run(&paper_with("", ""), false).summary.qp_rows;
+    assert!(paper.samples > 0);
+    assert_eq!((paper.max, paper.mean), (4, Some(4.0)), "{paper:?}");
+}

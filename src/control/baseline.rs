@@ -138,6 +138,7 @@ impl Controller for ModelCbfController {
             zone_center: obs.position,
             qp_status: sol.status,
             qp_path: sol.path,
+            qp_rows: sol.rows,
             ..Action::default()
         }
     }

@@ -123,6 +123,8 @@ pub struct Action {
     pub qp_status: QpStatus,
     /// Which path solved the QP.
     pub qp_path: QpPath,
+    /// Rows the QP's answering solver saw (0 without a solve; see `QpSolution::rows`).
+    pub qp_rows: usize,
     /// A barrier reached 1 at this sample: the law is undefined, the run must stop.
     pub confinement_lost: bool,
 }

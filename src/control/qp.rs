@@ -228,14 +228,16 @@ impl CbfQp {
                 nominal,
             });
         }
-        let fail = |status, path| QpSolution {
+        let all = self.rows;
+        let fail = |status, path, rows| QpSolution {
             input: fallback,
             slack: 0.0,
             status,
             path,
+            rows,
         };
         if !self.load(avoid, reach, nominal) {
-            return fail(QpStatus::Failed, QpPath::None);
+            return fail(QpStatus::Failed, QpPath::None, 0);
         }
         // The objective's unconstrained minimum is (u_nom, 0). When it meets every constraint it
         // is the QP's exact solution, and no solver has anything to add.
@@ -246,22 +248,26 @@ impl CbfQp {
                 slack: 0.0,
                 status: QpStatus::Solved,
                 path: QpPath::Unconstrained,
+                rows: 0,
             };
         }
         if let Some(exact) = self.exact.as_mut() {
             let x0 = Vector3::new(nominal.x, nominal.y, 0.0);
             let data = (&self.a[..], &self.b[..], self.rows);
             let answer = match self.screen.as_mut() {
-                None => exact.solve(data.0, data.1, self.rows, x0).ok(),
+                None => exact
+                    .solve(data.0, data.1, self.rows, x0)
+                    .ok()
+                    .map(|x| (x, all)),
                 Some((screen, small)) => {
                     let limit = self.config.speed_limit;
                     match screen.solve(exact, data, self.obstacles, limit, x0) {
-                        Ok(x) => Some(x),
+                        Ok(x) => Some((x, screen.working().2)),
                         Err(undecided) => {
                             let (a, b, n) = screen.working();
                             if undecided && small.infeasible(a, b, n, &self.q) {
                                 screen.infeasible_subset();
-                                return fail(QpStatus::Infeasible, QpPath::Clarabel);
+                                return fail(QpStatus::Infeasible, QpPath::Clarabel, n);
                             }
                             screen.handed_on(self.rows);
                             None
@@ -269,9 +275,9 @@ impl CbfQp {
                     }
                 }
             };
-            if let Some(x) = answer {
+            if let Some((x, rows)) = answer {
                 let input = Vector2::new(x.x, x.y);
-                return self.finish(input, QpStatus::Solved, QpPath::Exact, reach);
+                return self.finish(input, (QpStatus::Solved, QpPath::Exact, rows), reach);
             }
         }
         let (status, x) = self.solve_clarabel();
@@ -279,11 +285,15 @@ impl CbfQp {
             SolverStatus::Solved => QpStatus::Solved,
             SolverStatus::AlmostSolved => QpStatus::Inaccurate,
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return fail(QpStatus::Infeasible, QpPath::Clarabel);
+                return fail(QpStatus::Infeasible, QpPath::Clarabel, all);
             }
-            _ => return fail(QpStatus::Failed, QpPath::Clarabel),
+            _ => return fail(QpStatus::Failed, QpPath::Clarabel, all),
         };
-        self.finish(Vector2::new(x[0], x[1]), status, QpPath::Clarabel, reach)
+        self.finish(
+            Vector2::new(x[0], x[1]),
+            (status, QpPath::Clarabel, all),
+            reach,
+        )
     }
 
     /// Writes the sample's rows and cost into the solver's data; `false` when any is not finite.
@@ -345,8 +355,7 @@ impl CbfQp {
     fn finish(
         &self,
         input: Vector2<f64>,
-        status: QpStatus,
-        path: QpPath,
+        (status, path, rows): (QpStatus, QpPath, usize),
         reach: &Constraint,
     ) -> QpSolution {
         let shortfall = -(reach.coef.dot(&input) + reach.offset);
@@ -361,6 +370,7 @@ impl CbfQp {
             slack,
             status,
             path,
+            rows,
         }
     }
 }

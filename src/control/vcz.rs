@@ -137,6 +137,7 @@ impl Controller for VczController {
             slack: sol.slack,
             qp_status: sol.status,
             qp_path: sol.path,
+            qp_rows: sol.rows,
             ..Action::default()
         };
         let e1 = obs.position - c;

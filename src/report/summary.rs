@@ -105,6 +105,18 @@ pub struct QpPaths {
     pub clarabel: usize,
 }
 
+/// How many QP rows the answering solver saw, over the samples a solver answered (exact or
+/// clarabel): screening's effect (issue #12). The per-sample count is the trace's `qp_rows`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct QpRows {
+    /// Samples a solver answered.
+    pub samples: usize,
+    /// Mean rows kept per such sample (`null` with none).
+    pub mean: Option<f64>,
+    /// Most rows kept at one sample.
+    pub max: usize,
+}
+
 /// What one run did, in numbers a user checks first.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Summary {
@@ -142,6 +154,8 @@ pub struct Summary {
     pub slack_steps: usize,
     /// Which path solved each sample's QP.
     pub qp_paths: QpPaths,
+    /// Rows the answering solver kept (see [`QpRows`]).
+    pub qp_rows: QpRows,
     /// Samples where the force limit cut the command (the guarantee was void there).
     pub saturated_steps: usize,
     /// Largest commanded input norm `|u|` (or `|F|`).
@@ -185,7 +199,7 @@ impl Summary {
     pub fn to_text(&self) -> String {
         let c = &self.certificate;
         let mut s = format!(
-            "world {} ({} controller, seed {})\n  verdict         {}\n  guarantee       {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n  qp paths        {} unconstrained, {} exact, {} clarabel\n",
+            "world {} ({} controller, seed {})\n  verdict         {}\n  guarantee       {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n  qp paths        {} unconstrained, {} exact, {} clarabel{}\n",
             self.world,
             self.controller,
             self.seed,
@@ -211,6 +225,10 @@ impl Summary {
             self.qp_paths.unconstrained,
             self.qp_paths.exact,
             self.qp_paths.clarabel,
+            self.qp_rows.mean.map_or(String::new(), |m| format!(
+                "; rows kept {m:.1} on average, {} at most",
+                self.qp_rows.max
+            )),
         );
         for a in self.assumptions.iter().filter(|a| !a.holds) {
             s.push_str(&format!("  assumption broken: {}: {}\n", a.rule, a.result));

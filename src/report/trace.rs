@@ -1,6 +1,6 @@
 //! The per-step trace: one row per sample from `t = 0` to `t = t_f` inclusive.
 //!
-//! Columns: `t,x1,x2,c1,c2,u1,u2,uc1,uc2,xi,slack,qp_status,qp_path,v1,v2,f1,f2,xi2,angle,spin,torque`,
+//! Columns: `t,x1,x2,c1,c2,u1,u2,uc1,uc2,xi,slack,qp_status,qp_path,v1,v2,f1,f2,xi2,angle,spin,torque,qp_rows`,
 //! then every obstacle's pose `o<j>_x,o<j>_y,o<j>_angle`, every debris body's pose
 //! `p<k>_x,p<k>_y,p<k>_angle`, then the judge's signed distance `d<j>` and swept bound `s<j>`
 //! per obstacle (`s<j>` bounds the step that ends at the row; the first row's is `inf`). Floats are written in Rust's shortest
@@ -14,7 +14,9 @@ pub const HEAD: [&str; 11] = [
     "t", "x1", "x2", "c1", "c2", "u1", "u2", "uc1", "uc2", "xi", "slack",
 ];
 /// Numeric columns after `qp_status` and `qp_path`, before the per-obstacle ones.
-pub const TAIL: [&str; 8] = ["v1", "v2", "f1", "f2", "xi2", "angle", "spin", "torque"];
+pub const TAIL: [&str; 9] = [
+    "v1", "v2", "f1", "f2", "xi2", "angle", "spin", "torque", "qp_rows",
+];
 
 /// The most rows [`Trace::new`] reserves before any is pushed.
 pub const INITIAL_ROWS: usize = 4096;

@@ -240,6 +240,7 @@ fn fill_row(
         body.angle,
         body.spin,
         action.torque,
+        action.qp_rows as f64,
     ];
     let poses = buf.truth.iter().chain(&buf.debris);
     let values = head
@@ -295,6 +296,7 @@ fn summarize(
         qp_failures: tally.qp_failures,
         slack_steps: tally.slack_steps,
         qp_paths: tally.qp_paths,
+        qp_rows: tally.rows_kept(),
         saturated_steps: tally.saturated,
         max_control: tally.max_u,
         max_force: tally.max_f,

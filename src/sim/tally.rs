@@ -17,6 +17,8 @@ pub(crate) struct Tally {
     pub first_qp_failure: Option<f64>,
     pub slack_steps: usize,
     pub qp_paths: QpPaths,
+    /// Rows kept, summed over samples a solver answered, and the most at one sample.
+    pub qp_rows: (usize, u64, usize),
     pub saturated: usize,
     pub lost_at: Option<f64>,
     /// Steps the plant took.
@@ -38,6 +40,12 @@ impl Tally {
             QpPath::Clarabel => self.qp_paths.clarabel += 1,
             QpPath::None => {}
         }
+        if matches!(a.qp_path, QpPath::Exact | QpPath::Clarabel) {
+            let (n, total, most) = &mut self.qp_rows;
+            *n += 1;
+            *total += a.qp_rows as u64;
+            *most = (*most).max(a.qp_rows);
+        }
         if a.slack > 0.0 {
             self.slack_steps += 1;
         }
@@ -52,6 +60,16 @@ impl Tally {
     pub fn applied(&mut self, a: &Applied) {
         self.max_f = self.max_f.max(a.force.norm());
         self.saturated += a.saturated as usize;
+    }
+
+    /// Rows kept by the answering solver, as the summary reports them.
+    pub fn rows_kept(&self) -> crate::report::summary::QpRows {
+        let (samples, total, max) = self.qp_rows;
+        crate::report::summary::QpRows {
+            samples,
+            mean: (samples > 0).then(|| total as f64 / samples as f64),
+            max,
+        }
     }
 
     /// Why the method's promise is void, from the counts and the world's assumptions; `none`

@@ -75,6 +75,9 @@ pub struct QpSolution {
     pub status: QpStatus,
     /// Which path answered.
     pub path: QpPath,
+    /// Rows the answering solver saw: 0 for the unconstrained minimum, the working set when
+    /// screening answered, every row otherwise (issue #12: how much screening kept).
+    pub rows: usize,
 }
 
 /// One sample's QP data, as [`CbfQp::solve`] received it (see [`CbfQp::capture`]).
