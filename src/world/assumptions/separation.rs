@@ -83,9 +83,50 @@ impl Premises<'_> {
                 .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
                 .collect()
         };
-        for (i, j) in pairs {
-            self.pair(i, j, out);
+        let worst = self.closest_approaches(&pairs);
+        for (&(i, j), &(d, t)) in pairs.iter().zip(&worst) {
+            self.report(i, j, (d, t), out);
         }
+    }
+
+    /// Each pair's closest approach `(distance, when)` over the samples. Instants are the
+    /// outer loop, so each obstacle's law is evaluated once per instant, not once per pair.
+    fn closest_approaches(&self, pairs: &[(usize, usize)]) -> Vec<(f64, f64)> {
+        let Premises { world, tf, .. } = *self;
+        let n = world.obstacles.len();
+        let steps = world.steps().min(MAX_SAMPLES);
+        // A pair of still obstacles has the same distance at every instant: the first sample.
+        let moving: Vec<bool> = pairs
+            .iter()
+            .map(|&(i, j)| !(self.still(i) && self.still(j)))
+            .collect();
+        let (mut first, mut later) = (vec![false; n], vec![false; n]);
+        for (&(i, j), &m) in pairs.iter().zip(&moving) {
+            first[i] = true;
+            first[j] = true;
+            later[i] |= m;
+            later[j] |= m;
+        }
+        let mut centers = vec![nalgebra::Vector2::zeros(); n];
+        let mut worst = vec![(f64::INFINITY, 0.0); pairs.len()];
+        let last = if moving.iter().any(|&m| m) { steps } else { 0 };
+        for k in 0..=last {
+            let t = tf * k as f64 / steps as f64;
+            let needed = if k == 0 { &first } else { &later };
+            for (j, c) in centers.iter_mut().enumerate().filter(|(j, _)| needed[*j]) {
+                *c = self.ball(j, t);
+            }
+            for ((&(i, j), w), &m) in pairs.iter().zip(&mut worst).zip(&moving) {
+                if k > 0 && !m {
+                    continue;
+                }
+                let d = (centers[i] - centers[j]).norm();
+                if d < w.0 {
+                    *w = (d, t);
+                }
+            }
+        }
+        worst
     }
 
     /// Both obstacles fixed and not turning: one distance for every instant.
@@ -94,25 +135,10 @@ impl Premises<'_> {
         matches!(o.motion, MotionLaw::Static { .. }) && o.spin.0 == 0.0
     }
 
-    /// The closest approach of obstacles `i` and `j` over the samples, against the need.
-    fn pair(&self, i: usize, j: usize, out: &mut Vec<Violation>) {
-        let Premises { world, rc, tf, .. } = *self;
-        let steps = world.steps().min(MAX_SAMPLES);
+    /// Obstacles `i` and `j`'s closest approach against the need: a violation if closer.
+    fn report(&self, i: usize, j: usize, worst: (f64, f64), out: &mut Vec<Violation>) {
+        let Premises { world, rc, .. } = *self;
         let need = 2.0 * rc + self.grown[i] + self.grown[j];
-        let mut worst = (f64::INFINITY, 0.0);
-        // The same numbers at every instant: the first sample is the first minimum.
-        let last = if self.still(i) && self.still(j) {
-            0
-        } else {
-            steps
-        };
-        for k in 0..=last {
-            let t = tf * k as f64 / steps as f64;
-            let d = (self.ball(i, t) - self.ball(j, t)).norm();
-            if d < worst.0 {
-                worst = (d, t);
-            }
-        }
         if worst.0 < need {
             out.push(Violation {
                 rule: SEPARATION,
