@@ -212,3 +212,12 @@ fn rows_kept_by_the_qp_are_recorded() {
     assert!(paper.samples > 0);
     assert_eq!((paper.max, paper.mean), (4, Some(4.0)), "{paper:?}");
 }
+
+/// The verdict prints as its name and honours width, as the tables rely on.
+#[test]
+fn verdicts_print_as_their_names() {
+    assert_eq!(format!("{}", Verdict::Certified), "certified");
+    assert_eq!(format!("{:<13}|", Verdict::Violated), "violated     |");
+    assert_eq!(format!("{}", Verdict::Inconclusive), "inconclusive");
+    assert!(Verdict::Certified == "certified" && Verdict::Violated != "certified");
+}
