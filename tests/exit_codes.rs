@@ -1,53 +1,15 @@
 //! Paths from data, the shared exit codes and a plant error's evidence (issue #11), through
 //! the binary. Result folders are in tests/results.rs.
 
-use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod support {
+    pub mod cli;
+}
+
+use support::cli::{code, json, root, s, stderr, tmp, vcz, vcz_in};
 
 const PAPER: &str = "worlds/paper.toml";
 const RIGID: &str = "worlds/paper_rigid.toml";
 const CROSSING: &str = "tests/fixtures/stress/crossing.toml";
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A fresh scratch folder for one test.
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-results-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch");
-    d
-}
-
-fn vcz_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("vcz runs")
-}
-
-fn vcz(args: &[&str]) -> Output {
-    vcz_in(root(), args)
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exited")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-fn json(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).expect("readable")).expect("json")
-}
 
 #[test]
 fn world_names_that_are_not_one_folder_are_refused_where_written() {

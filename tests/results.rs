@@ -2,52 +2,17 @@
 //! stale temporaries cleaned, mixed or cut sets refused, merge checks, episode folders.
 //! Names, exit codes and plant errors are in tests/exit_codes.rs.
 
-use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
+
+mod support {
+    pub mod cli;
+}
+
+use support::cli::{code, json, root, s, stderr, tmp, vcz, vcz_in};
 
 const PAPER: &str = "worlds/paper.toml";
 const CROSSING: &str = "tests/fixtures/stress/crossing.toml";
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A fresh scratch folder for one test.
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-results-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch");
-    d
-}
-
-fn vcz_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("vcz runs")
-}
-
-fn vcz(args: &[&str]) -> Output {
-    vcz_in(root(), args)
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exited")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-fn json(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).expect("readable")).expect("json")
-}
 
 /// Runs `world` into `dir` and checks it ran to a verdict.
 fn run_into(world: &str, dir: &Path) {
