@@ -160,9 +160,11 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             };
             if let Some(origin) = origin {
                 let show = vcz::stress::replay::ReplayShow { json, plot };
-                return vcz::stress::replay::replay(
+                let (code, report) = vcz::stress::replay::replay(
                     &world, seed, origin, out, unchecked, show, limits,
-                );
+                )?;
+                print!("{report}");
+                return Ok(code);
             }
             let w = app::load_checked(&world, unchecked)?;
             let options = RunOptions {

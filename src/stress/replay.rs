@@ -4,6 +4,7 @@
 use super::sample;
 use crate::app::{self, AppError, Origin};
 use crate::sim::{Limits, RunOptions};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -44,7 +45,7 @@ pub fn replay(
     unchecked: bool,
     show: ReplayShow,
     limits: Limits,
-) -> Result<ExitCode, AppError> {
+) -> Result<(ExitCode, String), AppError> {
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);
@@ -94,26 +95,34 @@ pub fn replay(
     })?;
     let extra: [(&str, &[u8]); 1] = [("episode.json", info.as_bytes())];
     app::write_results(&dir, sampled.as_bytes(), &mut result, &id, &extra)?;
+    // What the CLI prints; the library only composes it.
+    let mut report = String::new();
     if show.plot {
         for f in crate::report::plot::plot_dir(&dir)? {
-            println!("  wrote {}", f.display());
+            let _ = writeln!(report, "  wrote {}", f.display());
         }
     }
     if show.json {
-        println!("{}", app::summary_json(&result));
+        let _ = writeln!(report, "{}", app::summary_json(&result));
     } else {
-        println!("episode {i} of campaign seed {seed} (run seed {})", o.seed);
+        let _ = writeln!(
+            report,
+            "episode {i} of campaign seed {seed} (run seed {})",
+            o.seed
+        );
         for (p, v) in params.iter().zip(&o.values) {
-            println!("  {:<28} {v}", p.name);
+            let _ = writeln!(report, "  {:<28} {v}", p.name);
         }
         for v in &o.inadmissible {
-            println!("  inadmissible: {v}");
+            let _ = writeln!(report, "  inadmissible: {v}");
         }
-        print!("{}", result.summary.to_text());
-        println!(
+        report.push_str(&result.summary.to_text());
+        let _ = writeln!(
+            report,
             "  wrote {}/trace.csv, summary.json, world.toml, episode.json and manifest.json",
             dir.display()
         );
     }
-    Ok(app::claim(crate::check_certified(&result.summary).is_ok()))
+    let claim = app::claim(crate::check_certified(&result.summary).is_ok());
+    Ok((claim, report))
 }
