@@ -2,7 +2,7 @@
 
 pub mod results;
 
-pub use results::{Origin, default_out, run_id, summary_json, write_results};
+pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
 
 use crate::report::ReportError;
 use crate::sim::{self, RunOptions, RunResult, SimError};
@@ -90,6 +90,30 @@ pub fn run_world(world: &World, options: &RunOptions) -> Result<RunResult, AppEr
         path: world.source.clone(),
         source,
     })
+}
+
+/// Runs a loaded world, streaming its rows into `sink`.
+pub fn run_world_into(
+    world: &World,
+    options: &RunOptions,
+    sink: &mut dyn crate::report::trace::TraceSink,
+) -> Result<crate::Summary, AppError> {
+    sim::run_into(world, options, sink).map_err(|source| AppError::Sim {
+        path: world.source.clone(),
+        source,
+    })
+}
+
+/// Refuses a run past its limits before anything is written (the run checks again).
+pub fn preflight(world: &World, options: &RunOptions) -> Result<(), AppError> {
+    let delay = options.imperfections_for(world).control_delay;
+    match options.limits.check(world, delay) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(AppError::Sim {
+            path: world.source.clone(),
+            source: e.into(),
+        }),
+    }
 }
 
 /// `vcz check`: every violation of every world, in words; `Ok(true)` when all are admissible.

@@ -174,14 +174,18 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 limits,
                 ..RunOptions::default()
             };
-            let mut result = app::run_world(&w, &options)?;
             let dir = match out {
                 Some(d) => d,
                 None => app::default_out(&w)?,
             };
             let bytes = app::world_bytes(&w)?;
-            let id = app::run_id(&bytes, result.summary.seed, app::Origin::Run, &options);
-            app::write_results(&dir, &bytes, &mut result, &id, &[])?;
+            let seed = options.seed.unwrap_or(w.seed);
+            let id = app::run_id(&bytes, seed, app::Origin::Run, &options);
+            app::preflight(&w, &options)?;
+            let run = |sink: &mut dyn vcz::report::trace::TraceSink| {
+                app::run_world_into(&w, &options, sink)
+            };
+            let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new())?;
             if plot {
                 for f in vcz::report::plot::plot_dir(&dir)? {
                     println!("  wrote {}", f.display());

@@ -1,7 +1,9 @@
 //! A run's result folder: one run id over its inputs, written as one set, read back only whole.
 
 use super::AppError;
-use crate::report::set::{self, Fnv};
+use crate::report::set::{self, Fnv, SetWriter};
+use crate::report::summary::Summary;
+use crate::report::trace::{CsvTrace, TraceSink};
 use crate::sim::{RunOptions, RunResult};
 use crate::world::{World, name_problem};
 use std::path::{Path, PathBuf};
@@ -72,4 +74,39 @@ pub fn write_results(
     files.extend_from_slice(extra);
     set::write_set(dir, run_id, &files)?;
     Ok(())
+}
+
+/// Extra files of a set, made from the run's summary (an episode's `episode.json`).
+pub type Extra = Vec<(&'static str, Vec<u8>)>;
+
+/// Runs into the result folder `dir` as one set, streaming `trace.csv` row by row into the
+/// set's temporary folder (hashed and counted as it is written, so memory stays flat in the
+/// horizon), then `summary.json` (stamped `run_id`) and `extra(summary)`, and renames the set
+/// into place. Files are listed as [`write_results`] lists them: `world.toml`, `trace.csv`,
+/// `summary.json`, extras. A failed run leaves no set and no temporary folder; a plant error
+/// is a finished run whose trace ends at the failing step.
+pub fn run_to_set(
+    dir: &Path,
+    world_toml: &[u8],
+    run_id: &str,
+    run: impl FnOnce(&mut dyn TraceSink) -> Result<Summary, AppError>,
+    extra: impl FnOnce(&Summary) -> Extra,
+) -> Result<RunResult, AppError> {
+    let mut set = SetWriter::begin(dir, run_id)?;
+    set.file("world.toml", world_toml)?;
+    let mut csv = CsvTrace::new(set.stream("trace.csv")?, dir.join("trace.csv"));
+    let mut summary = run(&mut csv)?;
+    set.add(csv.finish()?)?;
+    summary.run_id = Some(run_id.to_string());
+    let mut result = RunResult {
+        summary,
+        trace: None,
+    };
+    set.file("summary.json", summary_json(&result).as_bytes())?;
+    for (name, bytes) in extra(&result.summary) {
+        set.file(name, &bytes)?;
+    }
+    set.finish()?;
+    result.summary.run_id = Some(run_id.to_string());
+    Ok(result)
 }

@@ -6,8 +6,12 @@
 //! per obstacle (`s<j>` bounds the step that ends at the row; the first row's is `inf`). Floats are written in Rust's shortest
 //! round-trip form, so re-reading gives the same bits.
 
+use super::ReportError;
 use crate::control::{QpPath, QpStatus};
-use std::fmt::Write;
+use crate::world::Kinematics;
+use nalgebra::Vector2;
+use std::fmt::Write as _;
+use std::path::PathBuf;
 
 /// Numeric columns before `qp_status`.
 pub const HEAD: [&str; 11] = [
@@ -21,37 +25,101 @@ pub const TAIL: [&str; 9] = [
 /// The most rows [`Trace::new`] reserves before any is pushed.
 pub const INITIAL_ROWS: usize = 4096;
 
-/// A trace held in memory as a flat table.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Trace {
-    obstacles: usize,
-    debris: usize,
-    width: usize,
-    values: Vec<f64>,
-    status: Vec<QpStatus>,
-    paths: Vec<QpPath>,
+/// One sample of a run, by name: the loop fills the fields and only this module knows the
+/// column order they are written in.
+#[derive(Clone, Copy, Debug)]
+pub struct TraceRow<'a> {
+    /// Sample time `t`.
+    pub t: f64,
+    /// The body's true position `x`.
+    pub position: Vector2<f64>,
+    /// The zone centre `c`.
+    pub zone_center: Vector2<f64>,
+    /// The command `u` (NaN once confinement is lost).
+    pub input: Vector2<f64>,
+    /// The zone's velocity `u_c` (the QP's answer).
+    pub zone_velocity: Vector2<f64>,
+    /// The confinement barrier `xi`.
+    pub xi1: f64,
+    /// The reach slack.
+    pub slack: f64,
+    /// How the QP ended.
+    pub qp_status: QpStatus,
+    /// Which solver answered.
+    pub qp_path: QpPath,
+    /// The body's true velocity.
+    pub velocity: Vector2<f64>,
+    /// The force the actuator applied over the step that starts here (NaN at the last sample).
+    pub force: Vector2<f64>,
+    /// The velocity barrier `xi2`.
+    pub xi2: f64,
+    /// The body's true angle.
+    pub angle: f64,
+    /// The body's true spin.
+    pub spin: f64,
+    /// The commanded torque.
+    pub torque: f64,
+    /// Rows the QP kept.
+    pub qp_rows: usize,
+    /// Every obstacle's true pose.
+    pub obstacles: &'a [Kinematics],
+    /// Every debris body's true pose.
+    pub debris: &'a [Kinematics],
+    /// The judge's signed distance to each obstacle.
+    pub distances: &'a [f64],
+    /// The judge's swept bound per obstacle over the step that ends here.
+    pub swept: &'a [f64],
 }
 
-impl Trace {
-    /// An empty trace for `obstacles` obstacles and `debris` loose bodies, expecting `rows`
-    /// rows. It reserves at most [`INITIAL_ROWS`] of them and grows as rows come: a run may
-    /// stop early, and a horizon must never turn into one huge allocation up front.
-    pub fn new(obstacles: usize, debris: usize, rows: usize) -> Trace {
-        let width = HEAD.len() + TAIL.len() + 5 * obstacles + 3 * debris;
-        let rows = rows.min(INITIAL_ROWS);
-        Trace {
-            obstacles,
-            debris,
-            width,
-            values: Vec::with_capacity(rows.saturating_mul(width)),
-            status: Vec::with_capacity(rows),
-            paths: Vec::with_capacity(rows),
-        }
+impl TraceRow<'_> {
+    /// Appends the numeric columns in header order (without `qp_status` and `qp_path`).
+    pub fn extend_numeric(&self, out: &mut Vec<f64>) {
+        let head = [
+            self.t,
+            self.position.x,
+            self.position.y,
+            self.zone_center.x,
+            self.zone_center.y,
+            self.input.x,
+            self.input.y,
+            self.zone_velocity.x,
+            self.zone_velocity.y,
+            self.xi1,
+            self.slack,
+        ];
+        let tail = [
+            self.velocity.x,
+            self.velocity.y,
+            self.force.x,
+            self.force.y,
+            self.xi2,
+            self.angle,
+            self.spin,
+            self.torque,
+            self.qp_rows as f64,
+        ];
+        out.extend(head);
+        out.extend(tail);
+        let poses = self.obstacles.iter().chain(self.debris);
+        out.extend(poses.flat_map(|p| [p.position.x, p.position.y, p.angle]));
+        out.extend_from_slice(self.distances);
+        out.extend_from_slice(self.swept);
     }
+}
 
-    /// Rows reserved now (the rest grows as pushed).
-    pub fn capacity(&self) -> usize {
-        self.status.capacity()
+/// The shape of a run's trace: how many obstacles and loose bodies it poses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Layout {
+    /// Obstacles (poses, `d<j>` and `s<j>`).
+    pub obstacles: usize,
+    /// Debris bodies (poses).
+    pub debris: usize,
+}
+
+impl Layout {
+    /// Number of numeric columns in a row.
+    pub fn width(&self) -> usize {
+        HEAD.len() + TAIL.len() + 5 * self.obstacles + 3 * self.debris
     }
 
     /// The header names, in order.
@@ -69,6 +137,154 @@ impl Trace {
         h.extend((0..self.obstacles).map(|j| format!("d{j}")));
         h.extend((0..self.obstacles).map(|j| format!("s{j}")));
         h
+    }
+}
+
+/// Where a run's rows go as they are made: held in memory ([`Trace`]) or streamed as CSV
+/// ([`CsvTrace`]), so a long horizon never needs memory in proportion to it.
+pub trait TraceSink {
+    /// Called once, before the first row, when the plant's shape is known; `rows` is the
+    /// most rows the run can give (a hint, never an allocation size).
+    fn begin(&mut self, layout: Layout, rows: usize) -> Result<(), ReportError>;
+    /// Takes one row.
+    fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError>;
+}
+
+/// Appends one CSV line: the numeric values with `qp_status` and `qp_path` after the
+/// [`HEAD`] columns, in Rust's shortest round-trip float form.
+fn write_line(out: &mut String, numeric: &[f64], status: QpStatus, path: QpPath) {
+    for (c, v) in numeric.iter().enumerate() {
+        if c == HEAD.len() {
+            out.push_str(status.as_str());
+            out.push(',');
+            out.push_str(path.as_str());
+            out.push(',');
+        }
+        let _ = write!(out, "{v}");
+        if c + 1 < numeric.len() {
+            out.push(',');
+        }
+    }
+    out.push('\n');
+}
+
+/// The header line.
+fn write_header(out: &mut String, layout: &Layout) {
+    out.push_str(&layout.header().join(","));
+    out.push('\n');
+}
+
+/// A trace streamed as CSV to any writer, one line per row: it holds one row, never the run.
+/// The bytes are those of [`Trace::to_csv`] for the same rows.
+pub struct CsvTrace<W: std::io::Write> {
+    out: W,
+    label: PathBuf,
+    line: String,
+    values: Vec<f64>,
+    rows: usize,
+}
+
+impl<W: std::io::Write> CsvTrace<W> {
+    /// A CSV trace into `out`; `label` names it in errors.
+    pub fn new(out: W, label: impl Into<PathBuf>) -> CsvTrace<W> {
+        CsvTrace {
+            out,
+            label: label.into(),
+            line: String::new(),
+            values: Vec::new(),
+            rows: 0,
+        }
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Rows held in memory: none (the sink keeps only the line it is writing).
+    pub fn retained_rows(&self) -> usize {
+        0
+    }
+
+    fn emit(&mut self) -> Result<(), ReportError> {
+        let r = self.out.write_all(self.line.as_bytes());
+        self.line.clear();
+        r.map_err(|source| ReportError::Io {
+            path: self.label.clone(),
+            source,
+        })
+    }
+
+    /// Flushes and hands back the writer.
+    pub fn finish(mut self) -> Result<W, ReportError> {
+        self.out.flush().map_err(|source| ReportError::Io {
+            path: self.label.clone(),
+            source,
+        })?;
+        Ok(self.out)
+    }
+}
+
+impl<W: std::io::Write> TraceSink for CsvTrace<W> {
+    fn begin(&mut self, layout: Layout, _rows: usize) -> Result<(), ReportError> {
+        self.values = Vec::with_capacity(layout.width());
+        write_header(&mut self.line, &layout);
+        self.emit()
+    }
+
+    fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError> {
+        self.values.clear();
+        row.extend_numeric(&mut self.values);
+        write_line(&mut self.line, &self.values, row.qp_status, row.qp_path);
+        self.rows += 1;
+        self.emit()
+    }
+}
+
+/// A trace held in memory as a flat table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    obstacles: usize,
+    debris: usize,
+    width: usize,
+    values: Vec<f64>,
+    status: Vec<QpStatus>,
+    paths: Vec<QpPath>,
+}
+
+impl Trace {
+    /// An empty trace for `obstacles` obstacles and `debris` loose bodies, expecting `rows`
+    /// rows. It reserves at most [`INITIAL_ROWS`] of them and grows as rows come: a run may
+    /// stop early, and a horizon must never turn into one huge allocation up front.
+    pub fn new(obstacles: usize, debris: usize, rows: usize) -> Trace {
+        let width = Layout { obstacles, debris }.width();
+        let rows = rows.min(INITIAL_ROWS);
+        Trace {
+            obstacles,
+            debris,
+            width,
+            values: Vec::with_capacity(rows.saturating_mul(width)),
+            status: Vec::with_capacity(rows),
+            paths: Vec::with_capacity(rows),
+        }
+    }
+
+    /// Rows reserved now (the rest grows as pushed).
+    pub fn capacity(&self) -> usize {
+        self.status.capacity()
+    }
+
+    /// The trace's shape.
+    pub fn layout(&self) -> Layout {
+        Layout {
+            obstacles: self.obstacles,
+            debris: self.debris,
+        }
+    }
+
+    /// The header names, in order.
+    pub fn header(&self) -> Vec<String> {
+        self.layout().header()
     }
 
     /// Appends a row: `numeric` holds every numeric column in header order (without
@@ -113,24 +329,26 @@ impl Trace {
     /// The CSV text.
     pub fn to_csv(&self) -> String {
         let mut out = String::with_capacity(self.values.len() * 12);
-        out.push_str(&self.header().join(","));
-        out.push('\n');
+        write_header(&mut out, &self.layout());
         for i in 0..self.len() {
-            let row = self.row(i);
-            for (c, v) in row.iter().enumerate() {
-                if c == HEAD.len() {
-                    out.push_str(self.status[i].as_str());
-                    out.push(',');
-                    out.push_str(self.paths[i].as_str());
-                    out.push(',');
-                }
-                let _ = write!(out, "{v}");
-                if c + 1 < row.len() {
-                    out.push(',');
-                }
-            }
-            out.push('\n');
+            write_line(&mut out, self.row(i), self.status[i], self.paths[i]);
         }
         out
+    }
+}
+
+impl TraceSink for Trace {
+    /// Starts over with `layout`'s columns.
+    fn begin(&mut self, layout: Layout, rows: usize) -> Result<(), ReportError> {
+        *self = Trace::new(layout.obstacles, layout.debris, rows);
+        Ok(())
+    }
+
+    fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError> {
+        row.extend_numeric(&mut self.values);
+        debug_assert_eq!(self.values.len(), (self.len() + 1) * self.width);
+        self.status.push(row.qp_status);
+        self.paths.push(row.qp_path);
+        Ok(())
     }
 }

@@ -13,7 +13,8 @@ use super::folder::{self, Start};
 use super::sample::{self, Outcome};
 use super::stats::{self, Row, Stats};
 use super::{Campaign, Shard, StressError};
-use crate::report::write_atomic;
+use crate::report::trace::{CsvTrace, TraceSink};
+use crate::report::{AtomicFile, write_atomic};
 use crate::sim::Limits;
 use crate::world::World;
 use crate::world::stress::Parameter;
@@ -313,18 +314,28 @@ fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
             continue;
         }
         let i = folder::episode_at(k, o.shard);
-        let Some(out) = sample::run_episode(&w.world, o.seed, i, o.keep_traces, o.limits) else {
+        // A kept trace streams into a hidden file beside its place, renamed in when whole.
+        let path = o.out.join("traces").join(format!("episode-{i}.csv"));
+        let mut csv = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
+            Ok(f) => f.map(|f| CsvTrace::new(f, path.clone())),
+            Err(e) => {
+                if tx.send(Err(e.into())).is_err() {
+                    return;
+                }
+                continue;
+            }
+        };
+        let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
+        let Some(out) = sample::run_episode(&w.world, o.seed, i, sink, o.limits) else {
             return;
         };
         let mut sent = Ok(line(&w.params, i, &out));
-        if let (true, Ok(r)) = (o.keep_traces, &out.result)
-            && let Some(t) = &r.trace
+        if let Some(c) = csv
+            && out.result.is_ok()
             && !w.quit.load(Ordering::SeqCst)
+            && let Err(e) = c.finish().and_then(AtomicFile::commit)
         {
-            let p = o.out.join("traces").join(format!("episode-{i}.csv"));
-            if let Err(e) = write_atomic(&p, t.to_csv().as_bytes()) {
-                sent = Err(e.into());
-            }
+            sent = Err(e.into());
         }
         if tx.send(sent).is_err() {
             return;

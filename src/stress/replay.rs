@@ -3,7 +3,8 @@
 
 use super::sample;
 use crate::app::{self, AppError, Origin};
-use crate::sim::{Limits, RunOptions};
+use crate::report::trace::TraceSink;
+use crate::sim::{self, Limits, RunOptions};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -49,52 +50,57 @@ pub fn replay(
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);
-    let Some(o) = sample::run_episode(&w, seed, i, true, limits) else {
+    let Some((params, run_seed, values)) = sample::episode_point(&w, seed, i) else {
         return Err(AppError::Input {
             path: world.to_path_buf(),
             message: "the world has no [stress] table, so it has no episodes".into(),
         });
     };
-    let mut result = o.result.map_err(|source| AppError::Sim {
-        path: world.to_path_buf(),
-        source,
-    })?;
+    let (sampled, run_options) = sample::prepare(&w, &params, &values, run_seed, limits);
     let dir = match out {
         Some(d) => d,
         None => default_dir(&app::default_out(&w)?, origin),
     };
-    let params = w
-        .stress
-        .as_ref()
-        .map(|s| s.parameters(&w))
-        .unwrap_or_default();
-    let drawn: serde_json::Map<String, serde_json::Value> = params
-        .iter()
-        .zip(&o.values)
-        .map(|(p, &v)| (p.name.clone(), v.into()))
-        .collect();
     let options = RunOptions {
         record_trace: true,
         limits,
         ..RunOptions::default()
     };
     let id = app::run_id(&app::world_bytes(&w)?, seed, origin, &options);
-    let info = serde_json::json!({
-        "run_id": id,
-        "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
-        "campaign_seed": seed,
-        "episode": i,
-        "run_seed": o.seed,
-        "params": drawn,
-        "inadmissible": o.inadmissible,
-    });
-    let info = format!("{info:#}\n");
-    let sampled = toml::to_string(&o.world).map_err(|e| AppError::Input {
+    let sampled_toml = toml::to_string(&sampled).map_err(|e| AppError::Input {
         path: world.to_path_buf(),
         message: format!("cannot write the sampled world: {e}"),
     })?;
-    let extra: [(&str, &[u8]); 1] = [("episode.json", info.as_bytes())];
-    app::write_results(&dir, sampled.as_bytes(), &mut result, &id, &extra)?;
+    app::preflight(&sampled, &run_options)?;
+    let run = |sink: &mut dyn TraceSink| {
+        let mut summary =
+            sim::run_into(&sampled, &run_options, sink).map_err(|source| AppError::Sim {
+                path: world.to_path_buf(),
+                source,
+            })?;
+        summary.episode = Some(i);
+        Ok(summary)
+    };
+    let drawn: serde_json::Map<String, serde_json::Value> = params
+        .iter()
+        .zip(&values)
+        .map(|(p, &v)| (p.name.clone(), v.into()))
+        .collect();
+    let mut inadmissible = Vec::new();
+    let extra = |summary: &crate::Summary| -> app::Extra {
+        inadmissible = sample::inadmissible_of(summary);
+        let info = serde_json::json!({
+            "run_id": id,
+            "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
+            "campaign_seed": seed,
+            "episode": i,
+            "run_seed": run_seed,
+            "params": drawn,
+            "inadmissible": inadmissible,
+        });
+        vec![("episode.json", format!("{info:#}\n").into_bytes())]
+    };
+    let result = app::run_to_set(&dir, sampled_toml.as_bytes(), &id, run, extra)?;
     // What the CLI prints; the library only composes it.
     let mut report = String::new();
     if show.plot {
@@ -107,13 +113,12 @@ pub fn replay(
     } else {
         let _ = writeln!(
             report,
-            "episode {i} of campaign seed {seed} (run seed {})",
-            o.seed
+            "episode {i} of campaign seed {seed} (run seed {run_seed})",
         );
-        for (p, v) in params.iter().zip(&o.values) {
+        for (p, v) in params.iter().zip(&values) {
             let _ = writeln!(report, "  {:<28} {v}", p.name);
         }
-        for v in &o.inadmissible {
+        for v in &inadmissible {
             let _ = writeln!(report, "  inadmissible: {v}");
         }
         report.push_str(&result.summary.to_text());

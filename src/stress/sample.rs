@@ -7,6 +7,7 @@
 //! and a parallel campaign all see the same episode, and a search over the unit cube
 //! ([`super::falsify`]) is a search over the campaign's ranges.
 
+use crate::report::trace::TraceSink;
 use crate::sim::{self, Imperfections, LimitError, Limits, RunOptions, RunResult, SimError};
 use crate::world::expr::Expr;
 use crate::world::motion::MotionLaw;
@@ -200,18 +201,16 @@ pub struct Outcome {
     pub world: World,
 }
 
-/// Runs `world` at `values` with run seed `seed`, labelled as episode `index`.
-pub fn run_point(
+/// A point ready to run: `world` at `values`, stating its run seed and imperfections so that
+/// it reproduces the point alone, and the options that run it.
+pub fn prepare(
     world: &World,
     params: &[Parameter],
-    values: Vec<f64>,
+    values: &[f64],
     seed: u64,
-    index: u64,
-    record_trace: bool,
     limits: Limits,
-) -> Outcome {
-    let (mut w, imperfections) = apply(world, params, &values);
-    // The sampled world states its seed and imperfections, so it reproduces the episode alone.
+) -> (World, RunOptions) {
+    let (mut w, imperfections) = apply(world, params, values);
     w.seed = seed;
     w.imperfections = Some(ImperfectionSpec {
         position_noise: Num(imperfections.position_noise),
@@ -219,25 +218,50 @@ pub fn run_point(
         control_delay: imperfections.control_delay as u64,
     });
     let options = RunOptions {
-        record_trace,
         seed: Some(seed),
         imperfections,
         limits,
         ..RunOptions::default()
     };
-    let result = sim::run(&w, &options).map(|mut r| {
+    (w, options)
+}
+
+/// The violated assumptions a finished run assessed, as a campaign line states them.
+pub fn inadmissible_of(summary: &crate::Summary) -> Vec<String> {
+    summary
+        .assumptions
+        .iter()
+        .filter(|a| !a.holds)
+        .map(|a| format!("{}: {}", a.rule, a.result))
+        .collect()
+}
+
+/// Runs `world` at `values` with run seed `seed`, labelled as episode `index`; its rows go to
+/// `trace` when given (streamed: the outcome's result then holds no trace).
+pub fn run_point(
+    world: &World,
+    params: &[Parameter],
+    values: Vec<f64>,
+    seed: u64,
+    index: u64,
+    trace: Option<&mut dyn TraceSink>,
+    limits: Limits,
+) -> Outcome {
+    let (w, options) = prepare(world, params, &values, seed, limits);
+    let ran = match trace {
+        Some(sink) => sim::run_into(&w, &options, sink).map(|summary| RunResult {
+            summary,
+            trace: None,
+        }),
+        None => sim::run(&w, &options),
+    };
+    let result = ran.map(|mut r| {
         r.summary.episode = Some(index);
         r
     });
     // The run assessed the assumptions already; only a run that failed needs them again.
     let inadmissible = match &result {
-        Ok(r) => r
-            .summary
-            .assumptions
-            .iter()
-            .filter(|a| !a.holds)
-            .map(|a| format!("{}: {}", a.rule, a.result))
-            .collect(),
+        Ok(r) => inadmissible_of(&r.summary),
         Err(_) => inadmissible(&w),
     };
     Outcome {
@@ -249,27 +273,30 @@ pub fn run_point(
     }
 }
 
-/// Runs episode `index` of the campaign `(world, seed)`.
-pub fn run_episode(
+/// Episode `index` of the campaign `(world, seed)`: its parameters, run seed and values
+/// (`None` for a world without `[stress]`).
+pub fn episode_point(
     world: &World,
     seed: u64,
     index: u64,
-    record_trace: bool,
-    limits: Limits,
-) -> Option<Outcome> {
+) -> Option<(Vec<Parameter>, u64, Vec<f64>)> {
     let spec = world.stress.as_ref()?;
     let params = spec.parameters(world);
     let (run, units) = draw(&params, seed, index);
     let values = values(spec, &params, &units);
-    Some(run_point(
-        world,
-        &params,
-        values,
-        run,
-        index,
-        record_trace,
-        limits,
-    ))
+    Some((params, run, values))
+}
+
+/// Runs episode `index` of the campaign `(world, seed)`, its rows into `trace` when given.
+pub fn run_episode(
+    world: &World,
+    seed: u64,
+    index: u64,
+    trace: Option<&mut dyn TraceSink>,
+    limits: Limits,
+) -> Option<Outcome> {
+    let (params, run, values) = episode_point(world, seed, index)?;
+    Some(run_point(world, &params, values, run, index, trace, limits))
 }
 
 /// Checks the campaign's worst case against `limits` before any episode runs: the smallest

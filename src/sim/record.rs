@@ -1,9 +1,13 @@
-//! What a run counts as it goes (barrier peaks, QP failures, slack, saturation), and what the
-//! counts mean at the end: the notes in words and the method's [`Guarantee`].
+//! The run's record (in the manner of a solver's `info`): what a run counts as it goes
+//! (barrier peaks, QP failures, slack, saturation), what the counts mean at the end (the notes
+//! in words and the method's [`Guarantee`]), the [`Summary`] they make with the judge's
+//! certificate, and the one verdict override: a plant that failed is never certified.
 
+use crate::certify::{Judge, Verdict};
 use crate::control::{Action, QpPath};
 use crate::plant::Applied;
-use crate::report::summary::{Guarantee, QpPaths, VoidReason};
+use crate::report::summary::{Guarantee, PlantFailure, QpPaths, Summary, VoidReason};
+use crate::world::World;
 use crate::world::assumptions::Assessment;
 
 /// The running counts of one run.
@@ -137,5 +141,62 @@ impl Tally {
             ));
         }
         notes
+    }
+}
+
+/// Marks a run the plant stopped: never certified, and it says what failed and when.
+pub(crate) fn fail_summary(summary: &mut Summary, e: PlantFailure) {
+    if summary.verdict == Verdict::Certified {
+        summary.verdict = Verdict::Inconclusive;
+        summary.certificate.verdict = Verdict::Inconclusive;
+    }
+    summary.notes.push(format!(
+        "the plant failed at step {} (t = {:.4}): {}; the run stopped there",
+        e.step, e.time, e.message
+    ));
+    summary.plant_error = Some(e);
+}
+
+/// The run's summary: the judge's certificate, the counts, the guarantee and the premises.
+pub(crate) fn summarize(
+    world: &World,
+    (controller_name, carried): (&str, bool),
+    seed: u64,
+    judge: &Judge,
+    tally: &Tally,
+    assessed: Vec<Assessment>,
+) -> Summary {
+    let cert = judge.finish();
+    let mut notes = cert.reasons.clone();
+    notes.extend(tally.notes(&assessed));
+    Summary {
+        world: world.name.clone(),
+        controller: controller_name.to_string(),
+        seed,
+        episode: None,
+        steps: tally.taken,
+        horizon: world.horizon.0,
+        reached: cert.reached,
+        final_distance: cert.final_distance,
+        target_radius: world.target.radius.0,
+        min_clearance: cert.min_clearance,
+        min_clearance_time: cert.min_clearance_time,
+        max_zone_error: tally.max_xi1,
+        max_velocity_error: tally.max_xi2,
+        confinement_lost: tally.lost_at.is_some(),
+        qp_failures: tally.qp_failures,
+        slack_steps: tally.slack_steps,
+        qp_paths: tally.qp_paths,
+        qp_rows: tally.rows_kept(),
+        saturated_steps: tally.saturated,
+        max_control: tally.max_u,
+        max_force: tally.max_f,
+        verdict: cert.verdict,
+        guarantee: tally.guarantee(carried, &assessed),
+        assumptions: assessed,
+        certificate: cert,
+        notes,
+        plant_error: None,
+        run_id: None,
     }
 }

@@ -1,0 +1,186 @@
+//! The loop: observe -> QP -> zone -> confine -> plant step -> judge -> trace (DESIGN §3).
+//!
+//! This is the only place that sees both sides of the two walls: it turns the plant's true
+//! state into the controller's [`Observation`](crate::control::Observation), and hands the
+//! same true state to the judge. Its stages, one file each:
+//!
+//! - [`assemble`]: world -> controller, QP and plant (every default named once);
+//! - [`sensing`]: the controller's view (obstacle balls, noise) and the actuation delay;
+//! - `episode`: one sample at a time, observe -> act -> apply -> judge -> record;
+//! - `record`: the counts, the notes, the guarantee and the summary;
+//! - [`limits`]: what a run may cost, checked before it starts.
+
+pub mod assemble;
+mod episode;
+pub mod limits;
+mod record;
+pub mod sensing;
+
+pub use assemble::{
+    controller, controller_with_solver, plant, vcz_controller, vcz_controller_with,
+};
+pub use episode::run_with_plant;
+pub use limits::{LimitError, Limits};
+pub use sensing::{ObstacleView, observe_obstacles};
+
+use crate::certify::CertifyError;
+use crate::control::Controller;
+use crate::control::qp::{QpError, QpSolver};
+use crate::plant::PlantError;
+use crate::report::ReportError;
+use crate::report::summary::Summary;
+use crate::report::trace::{Trace, TraceSink};
+use crate::world::World;
+
+/// Errors of a run that stop it before it starts or in the middle.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The QP could not be set up.
+    #[error(transparent)]
+    Qp(#[from] QpError),
+    /// The plant failed.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// The judge could not be built.
+    #[error(transparent)]
+    Certify(#[from] CertifyError),
+    /// The run would cost more than its [`Limits`] allow (refused before it started).
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    /// The trace could not be written as it was made.
+    #[error(transparent)]
+    Trace(#[from] ReportError),
+}
+
+/// How to run a world.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Keep the per-step trace (campaigns leave it off).
+    pub record_trace: bool,
+    /// Seed override (default: the world's own `seed`).
+    pub seed: Option<u64>,
+    /// Imperfect sensing and actuation (stress campaigns).
+    pub imperfections: Imperfections,
+    /// The controller (default VCZ-CBF).
+    pub controller: ControllerKind,
+    /// What the run may cost; checked before it starts.
+    pub limits: Limits,
+    /// Which QP solvers the VCZ controller may use (default: exact path, then clarabel).
+    pub qp_solver: QpSolver,
+}
+
+/// Sensor noise and actuation delay between the plant and the controller. The judge always
+/// sees the truth.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Imperfections {
+    /// Standard deviation of Gaussian noise on each measured position coordinate.
+    pub position_noise: f64,
+    /// Standard deviation of Gaussian noise on each measured velocity coordinate.
+    pub velocity_noise: f64,
+    /// The plant receives the command computed this many steps earlier (zero before).
+    pub control_delay: usize,
+}
+
+impl Imperfections {
+    /// The imperfections a world file states (`[imperfections]`), none if it states none.
+    pub fn of(world: &World) -> Imperfections {
+        world
+            .imperfections
+            .map_or_else(Imperfections::default, |i| Imperfections {
+                position_noise: i.position_noise.0,
+                velocity_noise: i.velocity_noise.0,
+                // Past `usize` is past any limit, and refused by it.
+                control_delay: usize::try_from(i.control_delay).unwrap_or(usize::MAX),
+            })
+    }
+}
+
+impl RunOptions {
+    /// The run's imperfections: these options' if they set any, else the world file's.
+    pub fn imperfections_for(&self, world: &World) -> Imperfections {
+        if self.imperfections == Imperfections::default() {
+            Imperfections::of(world)
+        } else {
+            self.imperfections
+        }
+    }
+}
+
+/// The result of one run.
+pub struct RunResult {
+    /// The summary.
+    pub summary: Summary,
+    /// The trace, if recorded.
+    pub trace: Option<Trace>,
+}
+
+/// Which controller drives a run.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum ControllerKind {
+    /// VCZ-CBF: the method under test.
+    #[default]
+    Vcz,
+    /// Goal seeking, no barrier.
+    Nominal,
+    /// A CBF-QP on an assumed model (unit-mass double integrator, or `x' = u`), no zone.
+    CbfModel,
+    /// The VCZ's QP with the cascade replaced by a PD tracker of `c`.
+    Pd {
+        /// Stiffness.
+        kp: f64,
+        /// Damping.
+        kd: f64,
+    },
+}
+
+impl ControllerKind {
+    /// The name used in summaries and on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerKind::Vcz => "vcz",
+            ControllerKind::Nominal => "nominal",
+            ControllerKind::CbfModel => "cbf-model",
+            ControllerKind::Pd { .. } => "pd",
+        }
+    }
+}
+
+/// Runs a world with its VCZ controller (or `options.controller`).
+pub fn run(world: &World, options: &RunOptions) -> Result<RunResult, SimError> {
+    let mut c = controller_with_solver(world, options.controller, options.qp_solver)?;
+    run_with(world, c.as_mut(), options.controller.name(), options)
+}
+
+/// Runs a world with any controller.
+pub fn run_with(
+    world: &World,
+    controller: &mut dyn Controller,
+    controller_name: &str,
+    options: &RunOptions,
+) -> Result<RunResult, SimError> {
+    // Before the plant: a rigid plant draws its gust schedule when it is built.
+    options
+        .limits
+        .check(world, options.imperfections_for(world).control_delay)?;
+    let seed = options.seed.unwrap_or(world.seed);
+    let plant = plant(world, seed)?;
+    run_with_plant(world, plant, controller, controller_name, options)
+}
+
+/// Runs a world with its VCZ controller (or `options.controller`), handing every row to
+/// `sink` as it is made (whatever `options.record_trace` says): a streamed trace keeps the
+/// run's memory flat in the horizon. Returns the summary; the rows are the sink's.
+pub fn run_into(
+    world: &World,
+    options: &RunOptions,
+    sink: &mut dyn TraceSink,
+) -> Result<Summary, SimError> {
+    let mut c = controller_with_solver(world, options.controller, options.qp_solver)?;
+    options
+        .limits
+        .check(world, options.imperfections_for(world).control_delay)?;
+    let seed = options.seed.unwrap_or(world.seed);
+    let plant = plant(world, seed)?;
+    let name = options.controller.name();
+    episode::run_episode(world, plant, c.as_mut(), name, options, Some(sink))
+}

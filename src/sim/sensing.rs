@@ -1,0 +1,102 @@
+//! Sensing and actuation between the plant and the controller: the controller's view of the
+//! obstacles (bounding balls grown by `R_a`, Assumption 2.1), measurement noise and the
+//! actuation delay. The judge never passes through here: it sees the truth.
+
+use super::Imperfections;
+use crate::control::ObstacleBall;
+use crate::world::{Kinematics, World};
+use nalgebra::Vector2;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::Distribution;
+use std::collections::VecDeque;
+
+/// Measurement noise between the true state and the controller (the judge sees the truth).
+pub(crate) struct Sensor {
+    rng: ChaCha8Rng,
+    position_noise: f64,
+    velocity_noise: f64,
+}
+
+impl Sensor {
+    pub(crate) fn new(seed: u64, imp: &Imperfections) -> Sensor {
+        Sensor {
+            // Its own stream, so that adding noise does not shift the plant's draws.
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6e6f_6973_6500_0000),
+            position_noise: imp.position_noise,
+            velocity_noise: imp.velocity_noise,
+        }
+    }
+
+    fn draw(&mut self, sigma: f64) -> f64 {
+        if sigma > 0.0 {
+            let z: f64 = rand_distr::StandardNormal.sample(&mut self.rng);
+            sigma * z
+        } else {
+            0.0
+        }
+    }
+
+    /// Measured position and velocity (four draws per sample, in a fixed order).
+    pub(crate) fn measure(&mut self, body: &Kinematics) -> (Vector2<f64>, Vector2<f64>) {
+        let (p, v) = (self.position_noise, self.velocity_noise);
+        let pn = Vector2::new(self.draw(p), self.draw(p));
+        let vn = Vector2::new(self.draw(v), self.draw(v));
+        (body.position + pn, body.velocity + vn)
+    }
+}
+
+/// The actuation delay line: the plant receives the command of `delay` samples earlier.
+pub(crate) struct DelayLine(VecDeque<(Vector2<f64>, f64)>);
+
+impl DelayLine {
+    /// A line for a run of `steps` steps: a delay of `steps` or more passes only zeros, so
+    /// the line never needs more than `steps` slots (the same commands, bounded memory).
+    pub(crate) fn new(delay: usize, steps: usize) -> DelayLine {
+        DelayLine(std::iter::repeat_n((Vector2::zeros(), 0.0), delay.min(steps)).collect())
+    }
+
+    /// Takes this sample's command and gives the one the plant receives.
+    pub(crate) fn pass(&mut self, input: Vector2<f64>, torque: f64) -> (Vector2<f64>, f64) {
+        self.0.push_back((input, torque));
+        self.0.pop_front().unwrap_or((input, torque))
+    }
+}
+
+/// The controller's view of the obstacles at `t`: bounding balls grown by `R_a` (Assumption 2.1).
+pub fn observe_obstacles(world: &World, t: f64, out: &mut [ObstacleBall]) {
+    ObstacleView::new(world).observe(world, t, out)
+}
+
+/// The fixed part of the controller's view: each obstacle's local bounding ball and the body's
+/// radius, computed once per run (a polygon's minimal circle is not per-step work).
+pub struct ObstacleView {
+    local_balls: Vec<(Vector2<f64>, f64)>,
+    body_radius: f64,
+}
+
+impl ObstacleView {
+    /// Precomputes the view of `world`.
+    pub fn new(world: &World) -> ObstacleView {
+        ObstacleView {
+            local_balls: world
+                .obstacles
+                .iter()
+                .map(|o| o.shape.bounding_ball())
+                .collect(),
+            body_radius: world.body_radius(),
+        }
+    }
+
+    /// The balls at `t`, grown by `R_a`.
+    pub fn observe(&self, world: &World, t: f64, out: &mut [ObstacleBall]) {
+        for ((o, local), slot) in world.obstacles.iter().zip(&self.local_balls).zip(out) {
+            let (center, velocity, r) = o.ball_from(*local, t);
+            *slot = ObstacleBall {
+                center,
+                velocity,
+                radius: r + self.body_radius,
+            };
+        }
+    }
+}
