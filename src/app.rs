@@ -1,5 +1,6 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
+pub mod json;
 pub mod results;
 
 pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
@@ -174,9 +175,21 @@ pub fn certify_all(paths: &[PathBuf], limits: sim::Limits) -> Vec<CertifyRow> {
         .collect()
 }
 
-/// The certificates as JSON.
+/// `certify`'s claim: every world is certified.
+pub fn certify_holds(rows: &[CertifyRow]) -> bool {
+    rows.iter().all(|r| r.certified())
+}
+
+/// `vcz certify --json`: the claim, the counts and every world's certificate.
 pub fn certify_json(rows: &[CertifyRow]) -> String {
-    serde_json::to_string_pretty(rows).unwrap_or_default()
+    let code = json::claim_code(certify_holds(rows));
+    let fields = serde_json::json!({
+        "worlds": rows.len(),
+        "certified": rows.iter().filter(|r| r.certified()).count(),
+        "errors": rows.iter().filter(|r| matches!(r.outcome, CertifyOutcome::Error(_))).count(),
+        "rows": rows,
+    });
+    json::object("certify", code, fields)
 }
 
 /// The `vcz certify` table.
@@ -275,6 +288,27 @@ pub fn compare(world: &World, limits: sim::Limits) -> Result<Vec<CompareRow>, Ap
         })
     })
     .collect()
+}
+
+/// `compare`'s claim is the method's: the `vcz` row is certified.
+pub fn compare_holds(rows: &[CompareRow]) -> bool {
+    rows.iter()
+        .find(|r| r.controller == sim::ControllerKind::Vcz.name())
+        .is_some_and(|r| crate::check_certified(&r.summary).is_ok())
+}
+
+/// `vcz compare --json`: the claim, the `vcz` row's verdict and guarantee, and every row.
+pub fn compare_json(rows: &[CompareRow]) -> String {
+    let code = json::claim_code(compare_holds(rows));
+    let vcz = rows
+        .iter()
+        .find(|r| r.controller == sim::ControllerKind::Vcz.name());
+    let fields = serde_json::json!({
+        "verdict": vcz.map(|r| r.summary.verdict),
+        "guarantee": vcz.map(|r| &r.summary.guarantee),
+        "rows": rows,
+    });
+    json::object("compare", code, fields)
 }
 
 /// The first true touch, else the first engine-only contact with its true gap, else why the

@@ -128,12 +128,53 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
+    let json = cli.command.json();
     match dispatch(cli.command) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
+            if let Some(command) = json {
+                println!("{}", app::json::error(command, &e.to_string()));
+            }
             ExitCode::from(app::exit::BAD_INPUT)
+        }
+    }
+}
+
+/// A command line clap refuses: its message on stderr and, under `--json`, the same fact as
+/// one JSON object on stdout (exit 2). Help and version print as usual.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion)
+        || matches!(
+            e.kind(),
+            ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+        )
+    {
+        e.exit();
+    }
+    let args: Vec<String> = std::env::args().collect();
+    let _ = e.print();
+    if args.iter().any(|a| a == "--json") {
+        let command = args.get(1).map_or("vcz", String::as_str);
+        let message = e.kind().to_string();
+        println!("{}", app::json::error(command, &message));
+    }
+    ExitCode::from(app::exit::BAD_INPUT)
+}
+
+impl Command {
+    /// The command's name when it was asked for `--json` (its errors then print as JSON).
+    fn json(&self) -> Option<&'static str> {
+        match self {
+            Command::Run { json: true, .. } => Some("run"),
+            Command::Compare { json: true, .. } => Some("compare"),
+            Command::Certify { json: true, .. } => Some("certify"),
+            _ => None,
         }
     }
 }
@@ -186,14 +227,19 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 app::run_world_into(&w, &options, sink)
             };
             let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new())?;
-            if plot {
-                for f in vcz::report::plot::plot_dir(&dir)? {
+            let figures = if plot {
+                vcz::report::plot::plot_dir(&dir)?
+            } else {
+                Vec::new()
+            };
+            if json {
+                let (code, text) = app::json::run(&result.summary, &dir, &figures);
+                println!("{text}");
+                return Ok(ExitCode::from(code));
+            } else {
+                for f in &figures {
                     println!("  wrote {}", f.display());
                 }
-            }
-            if json {
-                println!("{}", app::summary_json(&result));
-            } else {
                 print!("{}", result.summary.to_text());
                 println!(
                     "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
@@ -227,7 +273,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             } else {
                 print!("{}", app::certify_table(&rows));
             }
-            Ok(app::claim(rows.iter().all(|r| r.certified())))
+            Ok(app::claim(app::certify_holds(&rows)))
         }
         Command::Compare {
             world,
@@ -237,20 +283,11 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             let w = app::load_checked(&world, false)?;
             let rows = app::compare(&w, limits.limits())?;
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&rows).unwrap_or_default()
-                );
+                println!("{}", app::compare_json(&rows));
             } else {
                 print!("{}", app::compare_table(&w, &rows));
             }
-            // The claim under test is the method's: the vcz row is certified.
-            let vcz = rows
-                .iter()
-                .find(|r| r.controller == ControllerKind::Vcz.name());
-            Ok(app::claim(
-                vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
-            ))
+            Ok(app::claim(app::compare_holds(&rows)))
         }
         Command::Check { worlds } => {
             let mut bad = false;

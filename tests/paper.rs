@@ -299,10 +299,10 @@ fn vcz_run_writes_trace_and_summary() {
     assert_eq!(summary["steps"], 10_000);
     assert_eq!(summary["target_radius"], 1.1);
     assert!(summary["min_clearance"].as_f64().expect("number") > 0.0);
-    // --json prints the same summary on stdout.
+    // --json prints the same summary on stdout, inside the run's one object.
     let printed: serde_json::Value =
-        serde_json::from_slice(&out.stdout).expect("stdout is the summary JSON");
-    assert_eq!(printed, summary);
+        serde_json::from_slice(&out.stdout).expect("stdout is one JSON object");
+    assert_eq!(printed["summary"], summary);
 
     // The written trace is the in-process trace, byte for byte (determinism across processes).
     let csv = std::fs::read_to_string(dir.join("trace.csv")).expect("trace.csv");

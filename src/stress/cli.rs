@@ -33,11 +33,24 @@ fn show_progress(quiet: bool) -> bool {
     !quiet && std::io::stdout().is_terminal()
 }
 
-fn finish(r: Result<ExitCode, StressError>) -> ExitCode {
+/// The exit code, or the error's message (and, under `--json`, its JSON object) and code 2.
+fn finish(r: Result<ExitCode, StressError>, json: Option<&str>) -> ExitCode {
     r.unwrap_or_else(|e| {
         eprintln!("error: {e}");
+        if let Some(command) = json {
+            println!("{}", app::json::error(command, &e.to_string()));
+        }
         ExitCode::from(app::exit::BAD_INPUT)
     })
+}
+
+/// A campaign's or search's exit code: interrupted, else its claim.
+fn code_of(interrupted: bool, holds: bool) -> u8 {
+    if interrupted {
+        app::exit::INTERRUPTED
+    } else {
+        app::json::claim_code(holds)
+    }
 }
 
 fn load(world: &Path, unchecked: bool) -> Result<World, StressError> {
@@ -110,60 +123,83 @@ pub struct StressArgs {
     /// Replace whatever campaign the output folder holds (its lines, summary, traces, figures).
     #[arg(long)]
     pub force: bool,
+    /// Print one JSON object (claim, exit code, counts, output folder) instead of the table.
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
 
 /// Runs `vcz stress`.
 pub fn stress(a: StressArgs) -> ExitCode {
-    finish((|| {
-        let w = load(&a.world, a.unchecked)?;
-        let runs = a
-            .runs
-            .or(w.stress.as_ref().and_then(|s| s.runs))
-            .unwrap_or(100);
-        let out = match a.out {
-            Some(d) => d,
-            None => {
-                let base = app::default_out(&w)?;
-                match a.shard {
-                    Some(s) => base.join(format!("stress-{}-of-{}", s.index, s.count)),
-                    None => base.join("stress"),
+    let json = a.json.then_some("stress");
+    finish(
+        (|| {
+            let w = load(&a.world, a.unchecked)?;
+            let runs = a
+                .runs
+                .or(w.stress.as_ref().and_then(|s| s.runs))
+                .unwrap_or(100);
+            let out = match a.out {
+                Some(d) => d,
+                None => {
+                    let base = app::default_out(&w)?;
+                    match a.shard {
+                        Some(s) => base.join(format!("stress-{}-of-{}", s.index, s.count)),
+                        None => base.join("stress"),
+                    }
+                }
+            };
+            let opts = campaign::Options {
+                runs,
+                seed: a.seed.unwrap_or(w.seed),
+                jobs: a.jobs,
+                shard: a.shard,
+                out: out.clone(),
+                progress: show_progress(a.quiet),
+                keep_traces: a.keep_traces,
+                world_file: a.world.display().to_string(),
+                unchecked: a.unchecked,
+                limits: a.limits.limits(),
+                start: match (a.resume, a.force) {
+                    (true, _) => super::folder::Start::Resume,
+                    (false, true) => super::folder::Start::Force,
+                    (false, false) => super::folder::Start::Fresh,
+                },
+            };
+            install_ctrlc();
+            let report = campaign::run(&w, &opts, &STOP)?;
+            let figures = if a.plot {
+                crate::report::plot::plot_campaign(&out)?
+            } else {
+                Vec::new()
+            };
+            let code = code_of(report.interrupted, report.failures() == 0);
+            if a.json {
+                let r = &report.stats.admissible_success;
+                let fields = serde_json::json!({
+                    "out": out,
+                    "figures": figures,
+                    "planned": report.planned,
+                    "finished": report.finished,
+                    "interrupted": report.interrupted,
+                    "admissible": r.of,
+                    "admissible_certified": r.count,
+                    "failures": report.failures(),
+                    "campaign": report,
+                });
+                println!("{}", app::json::object("stress", code, fields));
+            } else {
+                print!("{}", report.to_table());
+                println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
+                for f in &figures {
+                    println!("  wrote {}", f.display());
                 }
             }
-        };
-        let opts = campaign::Options {
-            runs,
-            seed: a.seed.unwrap_or(w.seed),
-            jobs: a.jobs,
-            shard: a.shard,
-            out: out.clone(),
-            progress: show_progress(a.quiet),
-            keep_traces: a.keep_traces,
-            world_file: a.world.display().to_string(),
-            unchecked: a.unchecked,
-            limits: a.limits.limits(),
-            start: match (a.resume, a.force) {
-                (true, _) => super::folder::Start::Resume,
-                (false, true) => super::folder::Start::Force,
-                (false, false) => super::folder::Start::Fresh,
-            },
-        };
-        install_ctrlc();
-        let report = campaign::run(&w, &opts, &STOP)?;
-        print!("{}", report.to_table());
-        println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
-        if a.plot {
-            for f in crate::report::plot::plot_campaign(&out)? {
-                println!("  wrote {}", f.display());
-            }
-        }
-        Ok(if report.interrupted {
-            ExitCode::from(app::exit::INTERRUPTED)
-        } else {
-            app::claim(report.failures() == 0)
-        })
-    })())
+            Ok(ExitCode::from(code))
+        })(),
+        json,
+    )
 }
 
 /// `vcz merge`.
@@ -184,17 +220,20 @@ pub struct MergeArgs {
 
 /// Runs `vcz merge`.
 pub fn merge(a: MergeArgs) -> ExitCode {
-    finish((|| {
-        let out = a.out.unwrap_or_else(|| {
-            a.dirs[0]
-                .parent()
-                .map_or_else(|| PathBuf::from("merged"), |p| p.join("merged"))
-        });
-        let report = merge::merge(&a.dirs, &out, a.partial)?;
-        print!("{}", report.to_table());
-        println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
-        Ok(app::claim(report.failures() == 0))
-    })())
+    finish(
+        (|| {
+            let out = a.out.unwrap_or_else(|| {
+                a.dirs[0]
+                    .parent()
+                    .map_or_else(|| PathBuf::from("merged"), |p| p.join("merged"))
+            });
+            let report = merge::merge(&a.dirs, &out, a.partial)?;
+            print!("{}", report.to_table());
+            println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
+            Ok(app::claim(report.failures() == 0))
+        })(),
+        None,
+    )
 }
 
 /// `vcz falsify`.
@@ -229,41 +268,58 @@ pub struct FalsifyArgs {
     /// Run even if the base world violates the method's assumptions.
     #[arg(long)]
     pub unchecked: bool,
+    /// Print one JSON object (claim, exit code, counts, output folder) instead of the table.
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
 
 /// Runs `vcz falsify`.
 pub fn falsify(a: FalsifyArgs) -> ExitCode {
-    finish((|| {
-        let w = load(&a.world, a.unchecked)?;
-        let out = match a.out {
-            Some(d) => d,
-            None => app::default_out(&w)?.join("falsify"),
-        };
-        let opts = falsify::Options {
-            budget: a.budget,
-            seed: a.seed.unwrap_or(w.seed),
-            jobs: a.jobs,
-            out: out.clone(),
-            progress: show_progress(a.quiet),
-            world_file: a.world.display().to_string(),
-            unchecked: a.unchecked,
-            population: a.population,
-            admissible_only: a.admissible_only,
-            limits: a.limits.limits(),
-        };
-        install_ctrlc();
-        let report = falsify::run(&w, &opts, &STOP)?;
-        print!("{}", report.to_table());
-        println!(
-            "  wrote {}/falsify.json and evaluations.jsonl",
-            out.display()
-        );
-        Ok(if STOP.load(Ordering::SeqCst) {
-            ExitCode::from(app::exit::INTERRUPTED)
-        } else {
-            app::claim(report.random.failures == 0 && report.cem.failures == 0)
-        })
-    })())
+    let json = a.json.then_some("falsify");
+    finish(
+        (|| {
+            let w = load(&a.world, a.unchecked)?;
+            let out = match a.out {
+                Some(d) => d,
+                None => app::default_out(&w)?.join("falsify"),
+            };
+            let opts = falsify::Options {
+                budget: a.budget,
+                seed: a.seed.unwrap_or(w.seed),
+                jobs: a.jobs,
+                out: out.clone(),
+                progress: show_progress(a.quiet),
+                world_file: a.world.display().to_string(),
+                unchecked: a.unchecked,
+                population: a.population,
+                admissible_only: a.admissible_only,
+                limits: a.limits.limits(),
+            };
+            install_ctrlc();
+            let report = falsify::run(&w, &opts, &STOP)?;
+            let holds = report.random.failures == 0 && report.cem.failures == 0;
+            let code = code_of(STOP.load(Ordering::SeqCst), holds);
+            if a.json {
+                let fields = serde_json::json!({
+                    "out": out,
+                    "evaluations": report.random.evaluations + report.cem.evaluations,
+                    "failures": report.random.failures + report.cem.failures,
+                    "random": { "evaluations": report.random.evaluations, "failures": report.random.failures },
+                    "cem": { "evaluations": report.cem.evaluations, "failures": report.cem.failures },
+                    "falsify": report,
+                });
+                println!("{}", app::json::object("falsify", code, fields));
+            } else {
+                print!("{}", report.to_table());
+                println!(
+                    "  wrote {}/falsify.json and evaluations.jsonl",
+                    out.display()
+                );
+            }
+            Ok(ExitCode::from(code))
+        })(),
+        json,
+    )
 }

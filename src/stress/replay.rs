@@ -2,7 +2,7 @@
 //! into a folder of its own kind (`stress-episode-I/` or `falsify-eval-K/`).
 
 use super::sample;
-use crate::app::{self, AppError, Origin};
+use crate::app::{self, AppError, Origin, json};
 use crate::report::trace::TraceSink;
 use crate::sim::{self, Limits, RunOptions};
 use std::fmt::Write as _;
@@ -87,9 +87,10 @@ pub fn replay(
         .map(|(p, &v)| (p.name.clone(), v.into()))
         .collect();
     let mut inadmissible = Vec::new();
+    let mut info = Vec::new();
     let extra = |summary: &crate::Summary| -> app::Extra {
         inadmissible = sample::inadmissible_of(summary);
-        let info = serde_json::json!({
+        let episode = serde_json::json!({
             "run_id": id,
             "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
             "campaign_seed": seed,
@@ -98,19 +99,26 @@ pub fn replay(
             "params": drawn,
             "inadmissible": inadmissible,
         });
-        vec![("episode.json", format!("{info:#}\n").into_bytes())]
+        info = format!("{episode:#}\n").into_bytes();
+        vec![("episode.json", info.clone())]
     };
     let result = app::run_to_set(&dir, sampled_toml.as_bytes(), &id, run, extra)?;
     // What the CLI prints; the library only composes it.
     let mut report = String::new();
-    if show.plot {
-        for f in crate::report::plot::plot_dir(&dir)? {
+    let figures = if show.plot {
+        crate::report::plot::plot_dir(&dir)?
+    } else {
+        Vec::new()
+    };
+    if show.json {
+        let code = json::claim_code(crate::check_certified(&result.summary).is_ok());
+        let mut fields = json::run_fields(&result.summary, &dir, &figures);
+        fields["episode"] = serde_json::from_slice(&info).unwrap_or_default();
+        let _ = writeln!(report, "{}", json::object("run", code, fields));
+    } else {
+        for f in &figures {
             let _ = writeln!(report, "  wrote {}", f.display());
         }
-    }
-    if show.json {
-        let _ = writeln!(report, "{}", app::summary_json(&result));
-    } else {
         let _ = writeln!(
             report,
             "episode {i} of campaign seed {seed} (run seed {run_seed})",
