@@ -21,38 +21,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run one world; write DIR/trace.csv and DIR/summary.json.
-    Run {
-        /// The world file.
-        world: PathBuf,
-        /// Output folder (default out/<world name>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print the summary JSON instead of the readable summary.
-        #[arg(long)]
-        json: bool,
-        /// Seed override.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Run even if the world violates the method's assumptions.
-        #[arg(long)]
-        unchecked: bool,
-        /// Also draw the figures (PNG and SVG) next to the trace.
-        #[arg(long)]
-        plot: bool,
-        /// Which controller drives the body.
-        #[arg(long, value_enum, default_value_t = ControllerArg::Vcz)]
-        controller: ControllerArg,
-        /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace,
-        /// into out/<name>/stress-episode-I/.
-        #[arg(long, value_name = "I", conflicts_with = "eval")]
-        episode: Option<u64>,
-        /// Replay evaluation K of `vcz falsify` (as its printed command gives it), into
-        /// out/<name>/falsify-eval-K/.
-        #[arg(long, value_name = "K")]
-        eval: Option<u64>,
-        #[command(flatten)]
-        limits: LimitArgs,
-    },
+    Run(RunArgs),
     /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml).
     Plot {
         /// A run's output folder.
@@ -96,6 +65,41 @@ enum Command {
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
     },
+}
+
+/// `vcz run`.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The world file.
+    world: PathBuf,
+    /// Output folder (default out/<world name>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the summary JSON instead of the readable summary.
+    #[arg(long)]
+    json: bool,
+    /// Seed override.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Run even if the world violates the method's assumptions.
+    #[arg(long)]
+    unchecked: bool,
+    /// Also draw the figures (PNG and SVG) next to the trace.
+    #[arg(long)]
+    plot: bool,
+    /// Which controller drives the body.
+    #[arg(long, value_enum, default_value_t = ControllerArg::Vcz)]
+    controller: ControllerArg,
+    /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace,
+    /// into out/<name>/stress-episode-I/.
+    #[arg(long, value_name = "I", conflicts_with = "eval")]
+    episode: Option<u64>,
+    /// Replay evaluation K of `vcz falsify` (as its printed command gives it), into
+    /// out/<name>/falsify-eval-K/.
+    #[arg(long, value_name = "K")]
+    eval: Option<u64>,
+    #[command(flatten)]
+    limits: LimitArgs,
 }
 
 /// `--controller` values.
@@ -171,7 +175,7 @@ impl Command {
     /// The command's name when it was asked for `--json` (its errors then print as JSON).
     fn json(&self) -> Option<&'static str> {
         match self {
-            Command::Run { json: true, .. } => Some("run"),
+            Command::Run(a) if a.json => Some("run"),
             Command::Compare { json: true, .. } => Some("compare"),
             Command::Certify { json: true, .. } => Some("certify"),
             _ => None,
@@ -179,75 +183,77 @@ impl Command {
     }
 }
 
+/// `vcz run`: one world (or one campaign point) into its result set.
+fn run(a: RunArgs) -> Result<ExitCode, AppError> {
+    let RunArgs {
+        world,
+        out,
+        json,
+        seed,
+        unchecked,
+        plot,
+        controller,
+        episode,
+        eval,
+        limits,
+    } = a;
+    let limits = limits.limits();
+    let origin = match (episode, eval) {
+        (Some(i), _) => Some(app::Origin::StressEpisode(i)),
+        (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
+        (None, None) => None,
+    };
+    if let Some(origin) = origin {
+        let show = vcz::stress::replay::ReplayShow { json, plot };
+        let (code, report) =
+            vcz::stress::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
+        print!("{report}");
+        return Ok(code);
+    }
+    let w = app::load_checked(&world, unchecked)?;
+    let options = RunOptions {
+        record_trace: true,
+        seed,
+        controller: controller.into(),
+        limits,
+        ..RunOptions::default()
+    };
+    let dir = match out {
+        Some(d) => d,
+        None => app::default_out(&w)?,
+    };
+    let bytes = app::world_bytes(&w)?;
+    let seed = options.seed.unwrap_or(w.seed);
+    let id = app::run_id(&bytes, seed, app::Origin::Run, &options);
+    app::preflight(&w, &options)?;
+    let run =
+        |sink: &mut dyn vcz::report::trace::TraceSink| app::run_world_into(&w, &options, sink);
+    let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new())?;
+    let figures = if plot {
+        vcz::report::plot::plot_dir(&dir)?
+    } else {
+        Vec::new()
+    };
+    if json {
+        let (code, text) = app::json::run(&result.summary, &dir, &figures);
+        println!("{text}");
+        return Ok(ExitCode::from(code));
+    } else {
+        for f in &figures {
+            println!("  wrote {}", f.display());
+        }
+        print!("{}", result.summary.to_text());
+        println!(
+            "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
+            dir.display()
+        );
+    }
+    Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
+}
+
 fn dispatch(command: Command) -> Result<ExitCode, AppError> {
     match command {
-        Command::Run {
-            world,
-            out,
-            json,
-            seed,
-            unchecked,
-            plot,
-            controller,
-            episode,
-            eval,
-            limits,
-        } => {
-            let limits = limits.limits();
-            let origin = match (episode, eval) {
-                (Some(i), _) => Some(app::Origin::StressEpisode(i)),
-                (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
-                (None, None) => None,
-            };
-            if let Some(origin) = origin {
-                let show = vcz::stress::replay::ReplayShow { json, plot };
-                let (code, report) = vcz::stress::replay::replay(
-                    &world, seed, origin, out, unchecked, show, limits,
-                )?;
-                print!("{report}");
-                return Ok(code);
-            }
-            let w = app::load_checked(&world, unchecked)?;
-            let options = RunOptions {
-                record_trace: true,
-                seed,
-                controller: controller.into(),
-                limits,
-                ..RunOptions::default()
-            };
-            let dir = match out {
-                Some(d) => d,
-                None => app::default_out(&w)?,
-            };
-            let bytes = app::world_bytes(&w)?;
-            let seed = options.seed.unwrap_or(w.seed);
-            let id = app::run_id(&bytes, seed, app::Origin::Run, &options);
-            app::preflight(&w, &options)?;
-            let run = |sink: &mut dyn vcz::report::trace::TraceSink| {
-                app::run_world_into(&w, &options, sink)
-            };
-            let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new())?;
-            let figures = if plot {
-                vcz::report::plot::plot_dir(&dir)?
-            } else {
-                Vec::new()
-            };
-            if json {
-                let (code, text) = app::json::run(&result.summary, &dir, &figures);
-                println!("{text}");
-                return Ok(ExitCode::from(code));
-            } else {
-                for f in &figures {
-                    println!("  wrote {}", f.display());
-                }
-                print!("{}", result.summary.to_text());
-                println!(
-                    "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
-                    dir.display()
-                );
-            }
-            Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
-        }
+        Command::Run(a) => run(a),
         Command::Plot { dir } => {
             for f in vcz::report::plot::plot_dir(&dir)? {
                 println!("wrote {}", f.display());

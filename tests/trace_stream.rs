@@ -40,7 +40,7 @@ static GLOBAL: Peak = Peak;
 static TURN: Mutex<()> = Mutex::new(());
 
 fn paper(horizon: f64) -> World {
-    let mut w = World::load(&root().join("worlds/paper.toml")).expect("paper world");
+    let mut w = World::load(root().join("worlds/paper.toml")).expect("paper world");
     w.horizon = Num(horizon);
     w
 }
@@ -151,7 +151,7 @@ fn the_streamed_csv_is_the_in_memory_csv_for_every_world() {
 #[test]
 fn an_in_memory_sink_takes_the_same_rows_as_sim_run() {
     let _turn = TURN.lock().unwrap_or_else(|e| e.into_inner());
-    let world = World::load(&root().join("worlds/debris.toml")).expect("world");
+    let world = World::load(root().join("worlds/debris.toml")).expect("world");
     let mut t = Trace::new(0, 0, 0);
     sim::run_into(&world, &RunOptions::default(), &mut t as &mut dyn TraceSink).expect("run");
     assert!(t.layout().debris > 0, "debris world without debris columns");

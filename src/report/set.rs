@@ -4,6 +4,10 @@
 //! whole set, the new whole set, or (for an instant, while a set is replaced) none; never one
 //! run's world beside another run's trace.
 
+mod writer;
+
+pub use writer::{SetWriter, Stream};
+
 use super::ReportError;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -177,150 +181,6 @@ pub fn write_set(dir: &Path, run_id: &str, files: &[(&str, &[u8])]) -> Result<()
         set.file(n, bytes)?;
     }
     set.finish()
-}
-
-/// A set being built under its temporary name `NAME.tmp-RUNID-PID` beside its target: files
-/// are added whole ([`SetWriter::file`]) or streamed ([`SetWriter::stream`]), then
-/// [`SetWriter::finish`] writes the manifest and renames the folder into place. Dropped
-/// unfinished (an error, a failed run), it removes its temporary folder; a killed process
-/// leaves it to the next run's [`clean_stale`].
-pub struct SetWriter {
-    dir: PathBuf,
-    parent: PathBuf,
-    name: String,
-    tmp: PathBuf,
-    manifest: Manifest,
-    placed: bool,
-}
-
-impl SetWriter {
-    /// Cleans what killed runs left, refuses a folder that is not a run's results, and
-    /// creates the fresh temporary folder.
-    pub fn begin(dir: &Path, run_id: &str) -> Result<SetWriter, ReportError> {
-        let (parent, name) = split(dir)?;
-        std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-        clean_stale(dir)?;
-        if dir.exists() && !(dir.is_dir() && replaceable(dir)) {
-            return Err(bad(
-                dir,
-                "exists and holds files that are not a run's results; refusing to replace it \
-                 (choose another --out)",
-            ));
-        }
-        let pid = std::process::id();
-        let tmp = parent.join(format!("{name}.tmp-{run_id}-{pid}"));
-        let _ = std::fs::remove_dir_all(&tmp);
-        std::fs::create_dir(&tmp).map_err(io(&tmp))?;
-        Ok(SetWriter {
-            dir: dir.to_path_buf(),
-            parent,
-            name,
-            tmp,
-            manifest: Manifest {
-                run_id: run_id.to_string(),
-                files: Vec::new(),
-            },
-            placed: false,
-        })
-    }
-
-    /// The temporary folder the set is built in.
-    pub fn tmp_dir(&self) -> &Path {
-        &self.tmp
-    }
-
-    /// Adds a whole file.
-    pub fn file(&mut self, name: &str, bytes: &[u8]) -> Result<(), ReportError> {
-        write_file(&self.tmp.join(name), bytes)?;
-        self.manifest.files.push(Entry {
-            name: name.to_string(),
-            bytes: bytes.len() as u64,
-            fnv1a64: hash_hex(bytes),
-        });
-        Ok(())
-    }
-
-    /// Opens a file to be written piece by piece; hand it back with [`SetWriter::add`].
-    pub fn stream(&self, name: &str) -> Result<Stream, ReportError> {
-        let path = self.tmp.join(name);
-        let file = std::fs::File::create(&path).map_err(io(&path))?;
-        Ok(Stream {
-            name: name.to_string(),
-            path,
-            out: std::io::BufWriter::with_capacity(1 << 16, file),
-            hash: Fnv::default(),
-            bytes: 0,
-        })
-    }
-
-    /// Closes a streamed file (flushed and synced) and lists it with its length and hash.
-    pub fn add(&mut self, stream: Stream) -> Result<(), ReportError> {
-        let Stream {
-            name,
-            path,
-            out,
-            hash,
-            bytes,
-        } = stream;
-        let file = out.into_inner().map_err(|e| ReportError::Io {
-            path: path.clone(),
-            source: e.into_error(),
-        })?;
-        file.sync_all().map_err(io(&path))?;
-        self.manifest.files.push(Entry {
-            name,
-            bytes,
-            fnv1a64: hash.hex(),
-        });
-        Ok(())
-    }
-
-    /// Writes the manifest and renames the set into place, replacing an older one.
-    pub fn finish(mut self) -> Result<(), ReportError> {
-        let text = serde_json::to_string_pretty(&self.manifest).unwrap_or_default();
-        write_file(&self.tmp.join(MANIFEST), format!("{text}\n").as_bytes())?;
-        place(&self.dir, &self.tmp, &self.parent, &self.name)?;
-        self.placed = true;
-        Ok(())
-    }
-}
-
-impl Drop for SetWriter {
-    fn drop(&mut self) {
-        if !self.placed {
-            let _ = std::fs::remove_dir_all(&self.tmp);
-        }
-    }
-}
-
-/// A file of a set being written: it counts and hashes (FNV-1a 64) the bytes as they pass,
-/// so the manifest needs no second read of a file that may be gigabytes long.
-pub struct Stream {
-    name: String,
-    path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
-    hash: Fnv,
-    bytes: u64,
-}
-
-impl Stream {
-    /// The file's path (in the temporary folder).
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-}
-
-impl Write for Stream {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.out.write(buf)?;
-        self.hash.write(&buf[..n]);
-        self.bytes += n as u64;
-        Ok(n)
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.out.flush()
-    }
 }
 
 /// Moves the old folder aside (keeping its sub-folders), renames `tmp` in and deletes the old.

@@ -81,61 +81,84 @@ pub fn replay(
         summary.episode = Some(i);
         Ok(summary)
     };
-    let drawn: serde_json::Map<String, serde_json::Value> = params
-        .iter()
-        .zip(&values)
-        .map(|(p, &v)| (p.name.clone(), v.into()))
-        .collect();
+    let mut episode = serde_json::json!({
+        "run_id": id,
+        "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
+        "campaign_seed": seed,
+        "episode": i,
+        "run_seed": run_seed,
+        "params": params
+            .iter()
+            .zip(&values)
+            .map(|(p, &v)| (p.name.clone(), v.into()))
+            .collect::<serde_json::Map<String, serde_json::Value>>(),
+        "inadmissible": [],
+    });
     let mut inadmissible = Vec::new();
-    let mut info = Vec::new();
     let extra = |summary: &crate::Summary| -> app::Extra {
         inadmissible = sample::inadmissible_of(summary);
-        let episode = serde_json::json!({
-            "run_id": id,
-            "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
-            "campaign_seed": seed,
-            "episode": i,
-            "run_seed": run_seed,
-            "params": drawn,
-            "inadmissible": inadmissible,
-        });
-        info = format!("{episode:#}\n").into_bytes();
-        vec![("episode.json", info.clone())]
+        episode["inadmissible"] = inadmissible.clone().into();
+        vec![("episode.json", format!("{episode:#}\n").into_bytes())]
     };
     let result = app::run_to_set(&dir, sampled_toml.as_bytes(), &id, run, extra)?;
     // What the CLI prints; the library only composes it.
-    let mut report = String::new();
     let figures = if show.plot {
         crate::report::plot::plot_dir(&dir)?
     } else {
         Vec::new()
     };
-    if show.json {
+    let report = if show.json {
         let code = json::claim_code(crate::check_certified(&result.summary).is_ok());
         let mut fields = json::run_fields(&result.summary, &dir, &figures);
-        fields["episode"] = serde_json::from_slice(&info).unwrap_or_default();
-        let _ = writeln!(report, "{}", json::object("run", code, fields));
+        fields["episode"] = episode;
+        format!("{}\n", json::object("run", code, fields))
     } else {
-        for f in &figures {
-            let _ = writeln!(report, "  wrote {}", f.display());
-        }
-        let _ = writeln!(
-            report,
-            "episode {i} of campaign seed {seed} (run seed {run_seed})",
-        );
-        for (p, v) in params.iter().zip(&values) {
-            let _ = writeln!(report, "  {:<28} {v}", p.name);
-        }
-        for v in &inadmissible {
-            let _ = writeln!(report, "  inadmissible: {v}");
-        }
-        report.push_str(&result.summary.to_text());
-        let _ = writeln!(
-            report,
-            "  wrote {}/trace.csv, summary.json, world.toml, episode.json and manifest.json",
-            dir.display()
-        );
-    }
+        let drawn = Drawn {
+            params: &params,
+            values: &values,
+            inadmissible: &inadmissible,
+        };
+        text(&result.summary, &dir, &figures, &episode, drawn)
+    };
     let claim = app::claim(crate::check_certified(&result.summary).is_ok());
     Ok((claim, report))
+}
+
+/// What a replayed point drew.
+struct Drawn<'a> {
+    params: &'a [crate::world::stress::Parameter],
+    values: &'a [f64],
+    inadmissible: &'a [String],
+}
+
+/// The replay's text: figures, the point, the summary and what was written.
+fn text(
+    summary: &crate::Summary,
+    dir: &Path,
+    figures: &[PathBuf],
+    episode: &serde_json::Value,
+    drawn: Drawn<'_>,
+) -> String {
+    let mut report = String::new();
+    for f in figures {
+        let _ = writeln!(report, "  wrote {}", f.display());
+    }
+    let _ = writeln!(
+        report,
+        "episode {} of campaign seed {} (run seed {})",
+        episode["episode"], episode["campaign_seed"], episode["run_seed"]
+    );
+    for (p, v) in drawn.params.iter().zip(drawn.values) {
+        let _ = writeln!(report, "  {:<28} {v}", p.name);
+    }
+    for v in drawn.inadmissible {
+        let _ = writeln!(report, "  inadmissible: {v}");
+    }
+    report.push_str(&summary.to_text());
+    let _ = writeln!(
+        report,
+        "  wrote {}/trace.csv, summary.json, world.toml, episode.json and manifest.json",
+        dir.display()
+    );
+    report
 }
