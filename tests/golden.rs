@@ -1,5 +1,5 @@
 //! Refactors keep results bit for bit: every world's trace and summary, and one small stress
-//! campaign, hash to the values recorded in `tests/golden/hashes.txt`.
+//! campaign, hash to the values recorded in `tests/fixtures/golden_hashes.txt`.
 //!
 //! The hashes are FNV-1a 64 of the bytes `vcz run` writes (`trace.csv`, `summary.json` without
 //! its run id) and of a campaign's `episodes.jsonl` and `campaign.json`. A change that means to
@@ -23,7 +23,7 @@ mod support {
 }
 use support::cli;
 
-const GOLDEN: &str = "tests/golden/hashes.txt";
+const GOLDEN: &str = "tests/fixtures/golden_hashes.txt";
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -99,8 +99,8 @@ fn record(world: &Path) -> Record {
         record_trace: true,
         ..vcz::sim::RunOptions::default()
     };
-    let result = vcz::sim::run(&loaded, &options)
-        .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
+    let result =
+        vcz::sim::run(&loaded, &options).unwrap_or_else(|e| panic!("{}: {e}", world.display()));
     let trace = result.trace.as_ref().expect("trace recorded").to_csv();
     let mut summary = serde_json::to_value(&result.summary).expect("summary serialises");
     if let Some(m) = summary.as_object_mut() {
@@ -161,12 +161,20 @@ fn campaign() -> (String, String) {
         .lines()
         .map(str::to_string)
         .collect();
-    // `episodes.jsonl` is a set (its order follows completion); `campaign.json` names the
-    // folder, which is this test's scratch path.
+    // `episodes.jsonl` is a set: its order follows completion.
     episodes.sort();
-    let campaign = String::from_utf8_lossy(&read("campaign.json")).replace(cli::s(&dir), "OUT");
+    // `campaign.json`'s `run` block is the wall clock and the job count, not a result.
+    let mut campaign: serde_json::Value =
+        serde_json::from_slice(&read("campaign.json")).expect("campaign.json is JSON");
+    if let Some(m) = campaign.as_object_mut() {
+        m.remove("run");
+    }
+    let campaign = serde_json::to_string_pretty(&campaign).expect("json");
     let _ = std::fs::remove_dir_all(&out);
-    (fnv(episodes.join("\n").as_bytes()), fnv(campaign.as_bytes()))
+    (
+        fnv(episodes.join("\n").as_bytes()),
+        fnv(campaign.as_bytes()),
+    )
 }
 
 struct Golden {
@@ -242,14 +250,20 @@ fn every_world_and_a_campaign_keep_their_results_bit_for_bit() {
         };
         if exact {
             if g.trace != r.trace {
-                problems.push(format!("{name}: trace.csv changed ({} -> {})", g.trace, r.trace));
+                problems.push(format!(
+                    "{name}: trace.csv changed ({} -> {})",
+                    g.trace, r.trace
+                ));
             }
             if g.summary != r.summary {
-                problems.push(format!("{name}: summary changed ({} -> {})", g.summary, r.summary));
+                problems.push(format!(
+                    "{name}: summary changed ({} -> {})",
+                    g.summary, r.summary
+                ));
             }
         }
-        let close = (g.min_clearance - r.min_clearance).abs()
-            <= 1e-6 * g.min_clearance.abs().max(1.0);
+        let close =
+            (g.min_clearance - r.min_clearance).abs() <= 1e-6 * g.min_clearance.abs().max(1.0);
         if g.verdict != r.verdict || g.steps != r.steps || g.reached != r.reached || !close {
             problems.push(format!("{name}: {:?} -> {:?}", g, r));
         }
@@ -266,7 +280,11 @@ fn every_world_and_a_campaign_keep_their_results_bit_for_bit() {
     assert!(
         problems.is_empty(),
         "results changed{}:\n  {}\n(if intended: VCZ_BLESS=1 cargo test --release --test golden)",
-        if exact { "" } else { " (other platform: facts only)" },
+        if exact {
+            ""
+        } else {
+            " (other platform: facts only)"
+        },
         problems.join("\n  ")
     );
 }
