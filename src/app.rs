@@ -92,11 +92,27 @@ pub fn run_world(world: &World, options: &RunOptions) -> Result<RunResult, AppEr
     })
 }
 
-/// `vcz check`: every violation of every world, in words; `Ok(true)` when all are admissible.
-pub fn check(paths: &[PathBuf]) -> Vec<(PathBuf, Result<Vec<Violation>, WorldError>)> {
+/// What `vcz check` finds in one world: the violated assumptions (the method does not apply)
+/// and the pre-flight warnings (it applies, but the run is predicted to fail).
+#[derive(Clone, Debug)]
+pub struct CheckReport {
+    /// Violated assumptions.
+    pub violations: Vec<Violation>,
+    /// Pre-flight warnings, with their numbers.
+    pub warnings: Vec<crate::world::preflight::Warning>,
+}
+
+/// `vcz check`: every violation and warning of every world, in words.
+pub fn check(paths: &[PathBuf]) -> Vec<(PathBuf, Result<CheckReport, WorldError>)> {
     paths
         .iter()
-        .map(|p| (p.clone(), World::load(p).map(|w| assumptions::check(&w))))
+        .map(|p| {
+            let report = World::load(p).map(|w| CheckReport {
+                violations: assumptions::check(&w),
+                warnings: crate::world::preflight::warnings(&w),
+            });
+            (p.clone(), report)
+        })
         .collect()
 }
 

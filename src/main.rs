@@ -90,11 +90,35 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
+    /// Tabulate the pre-flight warnings against run outcomes, over world files and sampled
+    /// campaign episodes (the README's warning-versus-outcome table).
+    Calibrate {
+        /// World files, each run once as it is written.
+        worlds: Vec<PathBuf>,
+        /// Worlds with a `[stress]` table whose episodes are sampled too.
+        #[arg(long)]
+        campaign: Vec<PathBuf>,
+        /// Episodes per campaign world.
+        #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        runs: u64,
+        /// Campaign seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Also list each case that failed without a warning.
+        #[arg(long)]
+        gaps: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
     /// Parse, validate and check the paper's assumptions; non-zero exit on any violation.
     Check {
         /// World files.
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
+        /// Treat pre-flight warnings (force budget, gain window, sampling margin, rate) as
+        /// errors.
+        #[arg(long)]
+        strict: bool,
     },
 }
 
@@ -248,15 +272,66 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
             ))
         }
-        Command::Check { worlds } => {
+        Command::Calibrate {
+            worlds,
+            campaign,
+            runs,
+            seed,
+            gaps,
+            limits,
+        } => {
+            use vcz::stress::calibrate;
+            let limits = limits.limits();
+            let mut cases = Vec::new();
+            let mut skipped = 0;
+            for p in &worlds {
+                // A file that does not load or violates an assumption predicts nothing.
+                match vcz::World::load(p)
+                    .ok()
+                    .and_then(|w| calibrate::world_case(&w, limits))
+                {
+                    Some(c) => cases.push(c),
+                    None => skipped += 1,
+                }
+            }
+            for p in &campaign {
+                let w = vcz::World::load(p)?;
+                cases.extend(calibrate::campaign_cases(&w, seed, runs, limits));
+            }
+            let rows = calibrate::tabulate(&cases);
+            print!("{}", calibrate::markdown(&rows, cases.len()));
+            if skipped > 0 {
+                println!(
+                    "  ({skipped} world file(s) left out: they do not load, violate an assumption or cannot run)"
+                );
+            }
+            if gaps {
+                for c in cases.iter().filter(|c| !c.success && c.warned.is_empty()) {
+                    println!("  failed without a warning: {}", c.label);
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Check { worlds, strict } => {
             let mut bad = false;
             for (path, res) in app::check(&worlds) {
                 match res {
-                    Ok(v) if v.is_empty() => println!("{}: ok", path.display()),
-                    Ok(v) => {
-                        bad = true;
-                        println!("{}: {} violation(s)", path.display(), v.len());
-                        for x in v {
+                    Ok(r) => {
+                        let n = r.violations.len();
+                        let w = r.warnings.len();
+                        bad |= n > 0 || (strict && w > 0);
+                        match (n, w) {
+                            (0, 0) => println!("{}: ok", path.display()),
+                            (0, w) => println!("{}: ok, {w} warning(s)", path.display()),
+                            (n, 0) => println!("{}: {n} violation(s)", path.display()),
+                            (n, w) => {
+                                println!("{}: {n} violation(s), {w} warning(s)", path.display())
+                            }
+                        }
+                        for x in r.violations {
+                            println!("  - {x}");
+                        }
+                        for x in r.warnings {
                             println!("  - {x}");
                         }
                     }

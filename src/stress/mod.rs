@@ -18,6 +18,7 @@
 //! lists the violated assumptions; the summary gives the success rate over all episodes and
 //! over the admissible ones. The base world itself must pass `vcz check` unless `--unchecked`.
 
+pub mod calibrate;
 pub mod campaign;
 pub mod cli;
 pub mod falsify;

@@ -11,7 +11,7 @@ use parry2d_f64::shape::Ball;
 use serde::Serialize;
 
 mod separation;
-pub use separation::separation_violations;
+pub use separation::{TightPair, separation_violations, tight_pairs};
 
 /// One violated assumption, said in words.
 #[derive(Clone, Debug, PartialEq)]

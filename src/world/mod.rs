@@ -9,6 +9,7 @@ pub mod assumptions;
 pub mod expr;
 pub mod motion;
 pub mod name;
+pub mod preflight;
 pub mod range;
 pub mod rigid;
 pub mod shape;

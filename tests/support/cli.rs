@@ -47,3 +47,14 @@ pub fn s(p: &Path) -> &str {
 pub fn json(p: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(p).expect("readable")).expect("json")
 }
+
+/// Every world file under `worlds/`, sorted.
+pub fn worlds() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("worlds"))
+        .expect("worlds/ exists")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+}

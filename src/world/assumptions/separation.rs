@@ -41,12 +41,14 @@ fn reach_box(p: &Premises, j: usize, pad: f64) -> Option<Aabb> {
     b.iter().all(|x| x.is_finite()).then_some(b)
 }
 
-/// The pairs `(i, j)`, `i < j`, whose grown boxes touch, in lexicographic order.
-fn candidates(p: &Premises) -> Vec<(usize, usize)> {
+/// The pairs `(i, j)`, `i < j`, whose boxes, grown by `r_c + r_j + R_a + extra[j]`, touch, in
+/// lexicographic order (`extra` is empty for Assumption 2.2 itself).
+fn candidates(p: &Premises, extra: &[f64]) -> Vec<(usize, usize)> {
     let n = p.world.obstacles.len();
     let (mut boxed, mut wild) = (Vec::new(), Vec::new());
     for j in 0..n {
-        match reach_box(p, j, p.rc + p.grown[j]) {
+        let more = extra.get(j).copied().unwrap_or(0.0);
+        match reach_box(p, j, p.rc + p.grown[j] + more) {
             Some(b) => boxed.push((j, b)),
             None => wild.push(j),
         }
@@ -77,7 +79,7 @@ impl Premises<'_> {
     pub(super) fn separation(&self, pruned: bool, out: &mut Vec<Violation>) {
         let n = self.world.obstacles.len();
         let pairs = if pruned {
-            candidates(self)
+            candidates(self, &[])
         } else {
             (0..n)
                 .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
@@ -154,6 +156,45 @@ impl Premises<'_> {
             });
         }
     }
+}
+
+/// A pair that passes Assumption 2.2 but not once the controller's sampling inflation is
+/// counted (`vcz check`'s sampling-margin warning).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TightPair {
+    /// The two obstacles, `i < j`.
+    pub pair: (usize, usize),
+    /// Their bounding balls' closest center distance, and when.
+    pub distance: f64,
+    /// When it happens.
+    pub time: f64,
+    /// What Assumption 2.2 needs: `2 r_c` plus both grown radii.
+    pub need: f64,
+    /// What the controller needs: `need` plus both balls' sampling inflation.
+    pub need_sampled: f64,
+}
+
+/// The pairs that meet Assumption 2.2 but come closer than it plus `extra[i] + extra[j]`
+/// (each ball's growth by the controller between samples), with the same broad phase.
+pub fn tight_pairs(world: &World, extra: &[f64]) -> Vec<TightPair> {
+    let p = super::premises(world);
+    let pairs = candidates(&p, extra);
+    let worst = p.closest_approaches(&pairs);
+    pairs
+        .iter()
+        .zip(&worst)
+        .filter_map(|(&(i, j), &(d, t))| {
+            let need = 2.0 * p.rc + p.grown[i] + p.grown[j];
+            let sampled = need + extra.get(i).unwrap_or(&0.0) + extra.get(j).unwrap_or(&0.0);
+            (d >= need && d < sampled).then_some(TightPair {
+                pair: (i, j),
+                distance: d,
+                time: t,
+                need,
+                need_sampled: sampled,
+            })
+        })
+        .collect()
 }
 
 /// Assumption 2.2's violations alone, as [`super::check`] reports them; `pruned = false`

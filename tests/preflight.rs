@@ -1,0 +1,181 @@
+//! The pre-flight warnings (`vcz check`) predict failures before the run, and the README's
+//! example world is certified as printed.
+//!
+//! Each warning has a twin: the same world with the stated remedy, which is silent and runs.
+
+use std::path::Path;
+use vcz::World;
+use vcz::world::preflight::{self, FORCE_BUDGET, GAIN_WINDOW, SAMPLING_MARGIN};
+
+mod support {
+    pub mod cli;
+}
+use support::cli;
+
+/// The README's "Writing a world" TOML block, as printed.
+fn readme_world() -> String {
+    let readme = std::fs::read_to_string(cli::root().join("README.md")).expect("README.md");
+    let from = readme
+        .find("## Writing a world")
+        .expect("README has a \"Writing a world\" section");
+    let rest = &readme[from..];
+    let start = rest.find("```toml\n").expect("a toml block") + "```toml\n".len();
+    let len = rest[start..].find("```").expect("the block ends");
+    rest[start..start + len].to_string()
+}
+
+fn parse(text: &str) -> World {
+    World::parse(text, Path::new("test.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn rules(w: &World) -> Vec<&'static str> {
+    preflight::warnings(w).into_iter().map(|w| w.rule).collect()
+}
+
+fn certified(w: &World) -> bool {
+    let r = vcz::sim::run(w, &vcz::sim::RunOptions::default()).expect("runs");
+    vcz::check_certified(&r.summary).is_ok()
+}
+
+fn replace(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "`{from}` not in the world");
+    text.replace(from, to)
+}
+
+#[test]
+fn the_readme_world_is_admissible_silent_and_certified() {
+    let w = parse(&readme_world());
+    assert_eq!(vcz::world::assumptions::check(&w), vec![]);
+    assert_eq!(preflight::warnings(&w), vec![]);
+    let r = vcz::sim::run(&w, &vcz::sim::RunOptions::default()).expect("runs");
+    vcz::check_certified(&r.summary).unwrap_or_else(|e| panic!("README world: {e}"));
+}
+
+#[test]
+fn a_weak_actuator_is_warned_and_fails() {
+    let text = replace(&readme_world(), "force_limit = 80.0", "force_limit = 30.0");
+    let w = parse(&text);
+    assert!(vcz::world::assumptions::check(&w).is_empty());
+    assert_eq!(rules(&w), vec![FORCE_BUDGET]);
+    let message = preflight::warnings(&w)[0].message.clone();
+    assert!(message.contains("raise force_limit"), "{message}");
+    assert!(
+        !certified(&w),
+        "the warning predicted a failure that did not come"
+    );
+}
+
+#[test]
+fn a_narrow_zone_is_warned_and_fails() {
+    let text = replace(&readme_world(), "zone_radius = 0.3 ", "zone_radius = 0.1 ");
+    let w = parse(&text);
+    assert!(vcz::world::assumptions::check(&w).is_empty());
+    assert!(rules(&w).contains(&FORCE_BUDGET), "{:?}", rules(&w));
+    assert!(!certified(&w));
+}
+
+/// A rigid world with two static discs at `x = 6` whose balls leave `excess` more than the
+/// zone needs (Assumption 2.2 holds with any `excess >= 0`).
+fn gap_world(excess: f64) -> World {
+    let base = readme_world();
+    let cut = base.find("[[obstacles]]").expect("obstacles");
+    let end = base.find("[target]").expect("target");
+    // r_c = 0.3, R_a = 0.2, discs of 0.5: the centres must be 2 (0.3 + 0.2 + 0.5) apart.
+    let y = 1.0 + excess / 2.0;
+    let discs = format!(
+        "[[obstacles]]\nname = \"upper\"\nshape = {{ type = \"circle\", radius = 0.5 }}\n\
+         motion = {{ type = \"static\", position = [6.0, {y}] }}\n\n\
+         [[obstacles]]\nname = \"lower\"\nshape = {{ type = \"circle\", radius = 0.5 }}\n\
+         motion = {{ type = \"static\", position = [6.0, {}] }}\n\n",
+        -y
+    );
+    parse(&format!("{}{discs}{}", &base[..cut], &base[end..]))
+}
+
+#[test]
+fn a_gap_that_fits_only_without_the_sampling_inflation_is_warned() {
+    let tight = gap_world(0.001);
+    assert!(vcz::world::assumptions::check(&tight).is_empty());
+    let w = preflight::warnings(&tight);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].rule, SAMPLING_MARGIN);
+    assert!(w[0].message.contains("upper") && w[0].message.contains("lower"));
+    // The controller grows each ball by (1.5 m/s) (1 ms) / 2: 1.5 mm in all, so 2 mm is enough.
+    assert_eq!(preflight::warnings(&gap_world(0.002)), vec![]);
+}
+
+/// `worlds/misaligned.toml` with the actuator rotated by `deg` degrees (equal gains), at `dt`.
+fn rotated(deg: f64, dt: Option<f64>) -> World {
+    let text = std::fs::read_to_string(cli::root().join("worlds/misaligned.toml")).expect("world");
+    let start = text.find("actuator = {").expect("actuator line");
+    let end = start + text[start..].find('\n').expect("line end");
+    let a = deg.to_radians();
+    let gain = format!(
+        "actuator = {{ gain = [[{}, {}], [{}, {}]] }}",
+        a.cos(),
+        -a.sin(),
+        a.sin(),
+        a.cos()
+    );
+    let mut out = format!("{}{gain}{}", &text[..start], &text[end..]);
+    if let Some(dt) = dt {
+        out = replace(
+            &out,
+            "horizon = 12.0\n",
+            &format!("horizon = 12.0\ndt = {dt}\n"),
+        );
+    }
+    parse(&out)
+}
+
+#[test]
+fn a_misaligned_actuator_needs_the_rate_and_the_check_says_so() {
+    let slow = rotated(80.0, None);
+    assert!(vcz::world::assumptions::check(&slow).is_empty());
+    assert_eq!(rules(&slow), vec![GAIN_WINDOW]);
+    assert!(!certified(&slow), "predicted to fail at 240 Hz");
+    let fast = rotated(80.0, Some(0.001));
+    assert_eq!(preflight::warnings(&fast), vec![]);
+    assert!(certified(&fast), "predicted to hold at 1 ms");
+}
+
+#[test]
+fn the_rotation_narrows_the_window_by_its_cosine() {
+    let r = |deg: f64| {
+        let a: f64 = deg.to_radians();
+        preflight::reach(&nalgebra::Matrix2::new(a.cos(), -a.sin(), a.sin(), a.cos()))
+    };
+    assert!((r(0.0) - 1.0).abs() < 1e-12);
+    assert!((r(60.0) - 0.5).abs() < 1e-12);
+    assert!(r(95.0) <= 0.0);
+}
+
+#[test]
+fn every_world_is_silent_or_explains_its_warning() {
+    for p in cli::worlds() {
+        let w = World::load(&p).expect("world loads");
+        let warnings = preflight::warnings(&w);
+        assert!(
+            warnings.is_empty() || w.description.contains("warns"),
+            "{}: warnings its description does not explain: {warnings:?}",
+            p.display()
+        );
+    }
+}
+
+#[test]
+fn strict_check_refuses_warnings_and_plain_check_does_not() {
+    let dir = cli::tmp("preflight-strict");
+    let path = dir.join("weak.toml");
+    let text = replace(&readme_world(), "force_limit = 80.0", "force_limit = 30.0");
+    std::fs::write(&path, text).expect("scratch world");
+    let plain = cli::vcz(&["check", cli::s(&path)]);
+    assert_eq!(cli::code(&plain), 0, "{}", cli::stderr(&plain));
+    let out = String::from_utf8_lossy(&plain.stdout).into_owned();
+    assert!(out.contains("warning: force budget"), "{out}");
+    let strict = cli::vcz(&["check", "--strict", cli::s(&path)]);
+    assert_eq!(cli::code(&strict), 1);
+    let ok = cli::vcz(&["check", "--strict", "worlds/paper.toml"]);
+    assert_eq!(cli::code(&ok), 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
