@@ -189,8 +189,10 @@ fn usage_error(e: clap::Error) -> ExitCode {
     let _ = e.print();
     if args.iter().any(|a| a == "--json") {
         let command = args.get(1).map_or("vcz", String::as_str);
-        let message = e.kind().to_string();
-        println!("{}", app::json::error(command, &message));
+        let rendered = e.render().to_string();
+        let first = rendered.lines().next().unwrap_or_default();
+        let message = first.strip_prefix("error: ").unwrap_or(first);
+        println!("{}", app::json::error(command, message));
     }
     ExitCode::from(app::exit::BAD_INPUT)
 }

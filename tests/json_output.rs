@@ -137,7 +137,10 @@ fn stress_and_falsify_json_carry_their_counts() {
     // Refused by the argument parser: still one object, exit 2.
     let (c, v) = json_of(&["stress", CROSSING, "--runs", "0"]);
     assert_eq!(c, 2);
-    assert!(v["error"].is_string());
+    assert!(
+        v["error"].as_str().is_some_and(|e| e.contains("--runs")),
+        "{v}"
+    );
 
     let out = base.join("f1");
     let args = [
