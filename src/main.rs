@@ -90,6 +90,36 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
+    /// Search the confinement gains for the largest certified fraction of the world's
+    /// campaign; write the tuned world to a new file and print before and after.
+    Tune {
+        /// The world file (its `[stress]` ranges, or the world as written if it has none).
+        world: PathBuf,
+        /// Where to write the tuned world (default WORLD with `.tuned.toml`); never the
+        /// world file itself, and never over an existing file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Candidates scored, the original included.
+        #[arg(long, default_value_t = 48, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        budget: u64,
+        /// Episodes per candidate, on the tuning seed.
+        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        runs: u64,
+        /// The tuning seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The evaluation seed (must differ from --seed).
+        #[arg(long, default_value_t = 2)]
+        eval_seed: u64,
+        /// Episodes of each evaluation (before and after), on the evaluation seed.
+        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        eval_runs: u64,
+        /// Skip the assumption check of the world as written.
+        #[arg(long)]
+        unchecked: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
     /// Tabulate the pre-flight warnings against run outcomes, over world files and sampled
     /// campaign episodes (the README's warning-versus-outcome table).
     Calibrate {
@@ -272,6 +302,29 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
             ))
         }
+        Command::Tune {
+            world,
+            out,
+            budget,
+            runs,
+            seed,
+            eval_seed,
+            eval_runs,
+            unchecked,
+            limits,
+        } => tune(TuneArgs {
+            world,
+            out,
+            opts: vcz::stress::tune::Options {
+                budget: usize::try_from(budget).unwrap_or(usize::MAX),
+                runs,
+                seed,
+                eval_seed,
+                eval_runs,
+                limits: limits.limits(),
+            },
+            unchecked,
+        }),
         Command::Calibrate {
             worlds,
             campaign,
@@ -348,4 +401,87 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             })
         }
     }
+}
+
+struct TuneArgs {
+    world: PathBuf,
+    out: Option<PathBuf>,
+    opts: vcz::stress::tune::Options,
+    unchecked: bool,
+}
+
+/// `vcz tune`: the search, the tuned world written beside the original, and the rates.
+fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let w = app::load_checked(&a.world, a.unchecked)?;
+    let out = a
+        .out
+        .unwrap_or_else(|| a.world.with_extension("tuned.toml"));
+    let input = |message: String| AppError::Input {
+        path: out.clone(),
+        message,
+    };
+    if out.exists() {
+        return Err(input(
+            "exists; tune never writes over a file (choose another --out)".into(),
+        ));
+    }
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
+    let text = toml::to_string(&r.world).map_err(|e| input(e.to_string()))?;
+    let header = format!(
+        "# Tuned by `vcz tune {}` (seed {}, {} candidates x {} episodes); evaluated on seed {}.\n",
+        a.world.display(),
+        a.opts.seed,
+        r.candidates,
+        a.opts.runs,
+        a.opts.eval_seed
+    );
+    std::fs::write(&out, format!("{header}{text}")).map_err(|e| input(e.to_string()))?;
+    let show = |g: &vcz::stress::tune::Gains| {
+        g.names
+            .iter()
+            .zip(&g.values)
+            .map(|(n, v)| format!("{n} = {v:.4}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let rate = |r: &vcz::stress::stats::Rate| match (r.rate, r.wilson95) {
+        (Some(p), Some([lo, hi])) => format!(
+            "{} of {} admissible ({:.1} %, Wilson 95 % [{:.1}, {:.1}])",
+            r.count,
+            r.of,
+            100.0 * p,
+            100.0 * lo,
+            100.0 * hi
+        ),
+        _ => "no admissible episode".into(),
+    };
+    println!("original  {}", show(&r.original));
+    println!("tuned     {}", show(&r.tuned));
+    println!(
+        "tuning seed {}:   before {}",
+        a.opts.seed,
+        rate(&r.original_tuning)
+    );
+    println!("                  after  {}", rate(&r.tuned_tuning));
+    println!(
+        "evaluation seed {}: before {}",
+        a.opts.eval_seed,
+        rate(&r.before)
+    );
+    println!("                  after  {}", rate(&r.after));
+    println!(
+        "{} candidates, {} episodes in all{}",
+        r.candidates,
+        r.episodes,
+        if r.interrupted { " (interrupted)" } else { "" }
+    );
+    println!("  wrote {}", out.display());
+    Ok(if r.interrupted {
+        ExitCode::from(app::exit::INTERRUPTED)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

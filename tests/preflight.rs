@@ -132,7 +132,15 @@ fn rotated(deg: f64, dt: Option<f64>) -> World {
 fn a_misaligned_actuator_needs_the_rate_and_the_check_says_so() {
     let slow = rotated(80.0, None);
     assert!(vcz::world::assumptions::check(&slow).is_empty());
-    assert_eq!(rules(&slow), vec![GAIN_WINDOW]);
+    assert!(
+        !rules(&slow).is_empty(),
+        "no warning at 80 degrees and 240 Hz"
+    );
+    assert!(
+        rules(&slow).iter().all(|r| *r == GAIN_WINDOW),
+        "{:?}",
+        rules(&slow)
+    );
     assert!(!certified(&slow), "predicted to fail at 240 Hz");
     let fast = rotated(80.0, Some(0.001));
     assert_eq!(preflight::warnings(&fast), vec![]);

@@ -28,6 +28,7 @@ pub mod replay;
 pub mod sample;
 pub mod stats;
 pub mod table;
+pub mod tune;
 
 use crate::app::AppError;
 use crate::report::ReportError;

@@ -219,7 +219,8 @@ pub struct Rate {
 }
 
 impl Rate {
-    fn new(count: u64, of: u64) -> Rate {
+    /// `count` of `of`, with its Wilson interval (none for `of = 0`).
+    pub fn new(count: u64, of: u64) -> Rate {
         if of == 0 {
             return Rate {
                 count,

@@ -291,25 +291,38 @@ fn rigid(world: &World, r: &RigidSpec, cbar: f64, h: f64, out: &mut Vec<Warning>
         (xi1 + sense.position / rc).min(1.0),
         out,
     );
-    // Inner barrier: rho = rho_inf, g = B/m; D = worst disturbance per unit mass plus the
-    // funnel's own shrinking rate (theory §2; the zone's acceleration is left out: its worst
-    // case, through 1/(1 - xi1²), is far above what runs show).
+    // Inner barrier, g = B/m, twice (theory §2 bounds v_d's rate through 1/(1 - xi1²), far
+    // above what runs show, so the check splits it):
+    // - at the start, in the wide funnel rho0: the disturbance, the funnel's shrinking rate
+    //   and the rate 2 k1 ū / r_c at which v_d moves while the body catches the zone;
+    // - steady, in the narrow funnel rho_inf: the disturbance and the shrinking rate.
+    let zone_pull = 2.0 * k1 * start_speed / rc;
     let d2 = delta / m + l * (rho0 - rho_inf);
-    let xi2 = if b_min > 0.0 {
-        (d2 / (2.0 * b_min * k2)).tanh()
-    } else {
-        1.0
+    let predict = |d: f64| {
+        if b_min > 0.0 {
+            (d / (2.0 * b_min * k2)).tanh()
+        } else {
+            1.0
+        }
     };
     // Sensing noise moves e2 directly (velocity) and through v_d's slope 2 k1 / r_c (position).
-    let noise2 = (2.0 * k1 / rc * sense.position + sense.velocity) / rho_inf;
-    let inner = SampledLoop {
+    let noise = 2.0 * k1 / rc * sense.position + sense.velocity;
+    let inner = |rho: f64| SampledLoop {
         h,
         delay: sense.delay,
         k: k2,
-        rho: rho_inf,
+        rho,
         reach: reach(&(gain / m)),
     };
-    window("inner (xi2, k2)", inner, (xi2 + noise2).min(1.0), out);
+    let start = (predict(d2 + zone_pull) + noise / rho0).min(1.0);
+    window(
+        "inner at the start (xi2, k2, rho0)",
+        inner(rho0),
+        start,
+        out,
+    );
+    let steady = (predict(d2) + noise / rho_inf).min(1.0);
+    window("inner (xi2, k2, rho_inf)", inner(rho_inf), steady, out);
     // Rate: the inner window is empty when h D2 > 0.9 rho_inf b_min / g_max (theory §3).
     if b_min > 0.0 && d2 > 0.0 {
         let h_max = RATE_FACTOR * rho_inf * b_min / (g_max * d2);

@@ -1,0 +1,260 @@
+//! `vcz tune`: search the confinement gains for the largest certified fraction of a campaign.
+//!
+//! Every candidate is scored on the same episodes (the tuning seed's `0..runs`: common random
+//! numbers, so two candidates differ by their gains alone), as the fraction of admissible
+//! episodes that are certified with the guarantee intact. The search is the cross-entropy
+//! method in log-gain space (as in [`super::falsify`], here maximising). The winner and the
+//! original are then evaluated on a different seed, so the rate printed is not fitted to its
+//! own test.
+
+use super::StressError;
+use super::stats::Rate;
+use crate::sim::Limits;
+use crate::world::values::Num;
+use crate::world::{PlantSpec, World};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How to tune.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Candidates scored, the original included (at least 1).
+    pub budget: usize,
+    /// Episodes per candidate on the tuning seed.
+    pub runs: u64,
+    /// The tuning seed.
+    pub seed: u64,
+    /// The evaluation seed (must differ from `seed`).
+    pub eval_seed: u64,
+    /// Episodes of each evaluation.
+    pub eval_runs: u64,
+    /// Per-episode limits.
+    pub limits: Limits,
+}
+
+/// The gains the search moves: the cascade's five, or the first-order law's one.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Gains {
+    /// Names, in the world file's terms.
+    pub names: Vec<&'static str>,
+    /// Values, in order.
+    pub values: Vec<f64>,
+}
+
+/// What `vcz tune` found.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Report {
+    /// The original gains.
+    pub original: Gains,
+    /// The best gains found.
+    pub tuned: Gains,
+    /// The original's rate on the tuning seed.
+    pub original_tuning: Rate,
+    /// The winner's rate on the tuning seed.
+    pub tuned_tuning: Rate,
+    /// The original's rate on the evaluation seed.
+    pub before: Rate,
+    /// The winner's rate on the evaluation seed.
+    pub after: Rate,
+    /// Candidates scored.
+    pub candidates: usize,
+    /// Episodes run in all (search and both evaluations).
+    pub episodes: u64,
+    /// Stopped by Ctrl-C before the budget was spent.
+    pub interrupted: bool,
+    /// The tuned world, as TOML.
+    #[serde(skip)]
+    pub world: World,
+}
+
+/// Each gain's search range (log-uniform): wide, but inside the world file's ranges.
+fn range(name: &str) -> (f64, f64) {
+    match name {
+        "k1" => (0.3, 10.0),
+        "k2" => (2.0, 200.0),
+        "rho0" => (0.3, 5.0),
+        "rho_inf" => (0.05, 2.0),
+        "decay" => (0.1, 5.0),
+        _ => (0.1, 100.0),
+    }
+}
+
+/// The gains a world states.
+pub fn gains_of(world: &World) -> Result<Gains, StressError> {
+    let c = &world.controller;
+    match (&world.plant, &c.cascade, c.gain) {
+        (PlantSpec::Rigid(_), Some(cas), _) => Ok(Gains {
+            names: vec!["k1", "k2", "rho0", "rho_inf", "decay"],
+            values: vec![cas.k1.0, cas.k2.0, cas.rho0.0, cas.rho_inf.0, cas.decay.0],
+        }),
+        (PlantSpec::Ode(_), _, Some(k)) => Ok(Gains {
+            names: vec!["gain"],
+            values: vec![k.0],
+        }),
+        _ => Err(StressError::Usage(
+            "the world states no confinement gains to tune".into(),
+        )),
+    }
+}
+
+/// `world` with `gains` in place of its own; `None` when they break a rule of the world file
+/// (e.g. `rho_inf > rho0`).
+pub fn with_gains(world: &World, gains: &Gains) -> Option<World> {
+    let mut w = world.clone();
+    let v = &gains.values;
+    match (&mut w.controller.cascade, v.as_slice()) {
+        (Some(cas), [k1, k2, rho0, rho_inf, decay]) => {
+            if rho_inf > rho0 {
+                return None;
+            }
+            cas.k1 = Num(*k1);
+            cas.k2 = Num(*k2);
+            cas.rho0 = Num(*rho0);
+            cas.rho_inf = Num(*rho_inf);
+            cas.decay = Num(*decay);
+        }
+        (None, [k]) => {
+            let sign = w.controller.gain.map_or(1.0, |g| g.0.signum());
+            w.controller.gain = Some(Num(sign * k.abs()));
+        }
+        _ => return None,
+    }
+    Some(w)
+}
+
+/// The certified fraction (guarantee intact) over the admissible episodes `0..runs` of
+/// `world`'s campaign at `seed`; a world without `[stress]` is run as written, seeded per
+/// episode.
+pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicBool) -> Rate {
+    let outcomes: Vec<Option<bool>> = (0..runs)
+        .into_par_iter()
+        .map(|i| {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
+            let o = match world.stress {
+                Some(_) => super::sample::run_episode(world, seed, i, false, limits)?,
+                None => {
+                    let options = crate::sim::RunOptions {
+                        seed: Some(super::sample::run_seed(seed, i)),
+                        limits,
+                        ..crate::sim::RunOptions::default()
+                    };
+                    let r = crate::sim::run(world, &options);
+                    return Some(r.is_ok_and(|r| crate::check_certified(&r.summary).is_ok()));
+                }
+            };
+            if !o.inadmissible.is_empty() {
+                return None;
+            }
+            let ok = o
+                .result
+                .as_ref()
+                .is_ok_and(|r| crate::check_certified(&r.summary).is_ok());
+            Some(ok)
+        })
+        .collect();
+    let of = outcomes.iter().flatten().count() as u64;
+    let count = outcomes.iter().flatten().filter(|ok| **ok).count() as u64;
+    Rate::new(count, of)
+}
+
+fn sample(rng: &mut ChaCha8Rng, mean: &[f64], sd: &[f64], names: &[&'static str]) -> Gains {
+    let values = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let (lo, hi) = range(n);
+            let z: f64 = rand_distr::Distribution::sample(&rand_distr::StandardNormal, rng);
+            (mean[i] + sd[i] * z).clamp(lo.ln(), hi.ln()).exp()
+        })
+        .collect();
+    Gains {
+        names: names.to_vec(),
+        values,
+    }
+}
+
+/// Runs the search and both evaluations.
+pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
+    if opts.seed == opts.eval_seed {
+        return Err(StressError::Usage(
+            "the evaluation seed must differ from the tuning seed, or the rate is fitted to \
+             its own test"
+                .into(),
+        ));
+    }
+    let original = gains_of(world)?;
+    let names = original.names.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7475_6e65);
+    let mut mean: Vec<f64> = original.values.iter().map(|v| v.abs().ln()).collect();
+    let mut sd = vec![0.7; names.len()];
+    let original_tuning = score(world, opts.seed, opts.runs, opts.limits, stop);
+    let key = |r: &Rate| r.rate.unwrap_or(0.0);
+    let mut best = (original.clone(), original_tuning.clone());
+    let mut scored = 1;
+    let mut episodes = opts.runs;
+    let population = 12.min(opts.budget.saturating_sub(1)).max(1);
+    while scored < opts.budget && !stop.load(Ordering::Relaxed) {
+        let n = population.min(opts.budget - scored);
+        let mut generation: Vec<(Gains, Rate)> = Vec::with_capacity(n);
+        for _ in 0..n {
+            let g = sample(&mut rng, &mean, &sd, &names);
+            let Some(w) = with_gains(world, &g) else {
+                continue;
+            };
+            let r = score(&w, opts.seed, opts.runs, opts.limits, stop);
+            episodes += opts.runs;
+            if key(&r) > key(&best.1) {
+                best = (g.clone(), r.clone());
+            }
+            generation.push((g, r));
+        }
+        scored += n;
+        // Refit to the best quarter (the cross-entropy update), keeping some spread.
+        generation.sort_by(|a, b| key(&b.1).total_cmp(&key(&a.1)));
+        let elite: Vec<&Gains> = generation
+            .iter()
+            .take((n / 4).max(1))
+            .map(|e| &e.0)
+            .collect();
+        if !elite.is_empty() {
+            for i in 0..names.len() {
+                let logs: Vec<f64> = elite.iter().map(|g| g.values[i].ln()).collect();
+                let m = logs.iter().sum::<f64>() / logs.len() as f64;
+                let var = logs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / logs.len() as f64;
+                mean[i] = m;
+                sd[i] = var.sqrt().max(0.1);
+            }
+        }
+        // Keep drawing near the best so far as well as the elite's mean.
+        if rng.random_bool(0.5) {
+            mean = best.0.values.iter().map(|v| v.ln()).collect();
+        }
+    }
+    let interrupted = stop.load(Ordering::Relaxed);
+    let tuned_world = with_gains(world, &best.0).unwrap_or_else(|| world.clone());
+    let before = score(world, opts.eval_seed, opts.eval_runs, opts.limits, stop);
+    let after = score(
+        &tuned_world,
+        opts.eval_seed,
+        opts.eval_runs,
+        opts.limits,
+        stop,
+    );
+    episodes += 2 * opts.eval_runs;
+    Ok(Report {
+        original,
+        tuned: best.0,
+        original_tuning,
+        tuned_tuning: best.1,
+        before,
+        after,
+        candidates: scored,
+        episodes,
+        interrupted,
+        world: tuned_world,
+    })
+}
