@@ -78,7 +78,7 @@ pub fn campaign_cases(world: &World, seed: u64, runs: u64, limits: Limits) -> Ve
     (0..runs)
         .into_par_iter()
         .filter_map(|i| {
-            let o = super::sample::run_episode(world, seed, i, None, limits)?;
+            let o = super::sample::run_episode(world, seed, i, false, limits)?;
             if !o.inadmissible.is_empty() {
                 return None;
             }

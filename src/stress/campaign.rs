@@ -326,7 +326,7 @@ fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
             }
         };
         let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
-        let Some(out) = sample::run_episode(&w.world, o.seed, i, sink, o.limits) else {
+        let Some(out) = sample::run_episode_into(&w.world, o.seed, i, sink, o.limits) else {
             return;
         };
         let mut sent = Ok(line(&w.params, i, &out));

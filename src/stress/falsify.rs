@@ -187,7 +187,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
                         values,
                         sample::run_seed(opts.seed, k),
                         k,
-                        None,
+                        false,
                         opts.limits,
                     );
                     let text = line(&params, k, &o);

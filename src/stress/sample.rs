@@ -7,7 +7,7 @@
 //! and a parallel campaign all see the same episode, and a search over the unit cube
 //! ([`super::falsify`]) is a search over the campaign's ranges.
 
-use crate::report::trace::TraceSink;
+use crate::report::trace::{Trace, TraceSink};
 use crate::sim::{self, Imperfections, LimitError, Limits, RunOptions, RunResult, SimError};
 use crate::world::expr::Expr;
 use crate::world::motion::MotionLaw;
@@ -236,9 +236,31 @@ pub fn inadmissible_of(summary: &crate::Summary) -> Vec<String> {
         .collect()
 }
 
-/// Runs `world` at `values` with run seed `seed`, labelled as episode `index`; its rows go to
-/// `trace` when given (streamed: the outcome's result then holds no trace).
+/// Runs `world` at `values` with run seed `seed`, labelled as episode `index`, its trace held
+/// in memory if `record_trace`.
 pub fn run_point(
+    world: &World,
+    params: &[Parameter],
+    values: Vec<f64>,
+    seed: u64,
+    index: u64,
+    record_trace: bool,
+    limits: Limits,
+) -> Outcome {
+    let mut trace = Trace::new(0, 0, 0);
+    let sink = record_trace.then_some(&mut trace as &mut dyn TraceSink);
+    let mut o = run_point_into(world, params, values, seed, index, sink, limits);
+    if let Ok(r) = o.result.as_mut()
+        && record_trace
+    {
+        r.trace = Some(trace);
+    }
+    o
+}
+
+/// [`run_point`], its rows streamed to `trace` when given (the outcome's result then holds no
+/// trace: the rows are the sink's).
+pub fn run_point_into(
     world: &World,
     params: &[Parameter],
     values: Vec<f64>,
@@ -287,8 +309,29 @@ pub fn episode_point(
     Some((params, run, values))
 }
 
-/// Runs episode `index` of the campaign `(world, seed)`, its rows into `trace` when given.
+/// Runs episode `index` of the campaign `(world, seed)`, its trace held in memory if
+/// `record_trace`.
 pub fn run_episode(
+    world: &World,
+    seed: u64,
+    index: u64,
+    record_trace: bool,
+    limits: Limits,
+) -> Option<Outcome> {
+    let (params, run, values) = episode_point(world, seed, index)?;
+    Some(run_point(
+        world,
+        &params,
+        values,
+        run,
+        index,
+        record_trace,
+        limits,
+    ))
+}
+
+/// [`run_episode`], its rows streamed to `trace` when given.
+pub fn run_episode_into(
     world: &World,
     seed: u64,
     index: u64,
@@ -296,7 +339,9 @@ pub fn run_episode(
     limits: Limits,
 ) -> Option<Outcome> {
     let (params, run, values) = episode_point(world, seed, index)?;
-    Some(run_point(world, &params, values, run, index, trace, limits))
+    Some(run_point_into(
+        world, &params, values, run, index, trace, limits,
+    ))
 }
 
 /// Checks the campaign's worst case against `limits` before any episode runs: the smallest
