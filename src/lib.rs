@@ -15,6 +15,8 @@
 //! - [`certify`]: the judge. It reads true shapes and engine poses, never the controller.
 //! - [`sim`]: the loop that joins them.
 //! - [`report`]: `trace.csv` and `summary.json`.
+//! - [`testbed`]: [`Testbed`], your own controller run, certified, compared, stressed and
+//!   falsified like the built-in ones.
 
 pub mod app;
 pub mod certify;
@@ -23,10 +25,13 @@ pub mod plant;
 pub mod report;
 pub mod sim;
 pub mod stress;
+pub mod testbed;
 pub mod world;
 
 pub use certify::{Certificate, Verdict};
 pub use report::summary::Summary;
+pub use sim::ControllerFactory;
+pub use testbed::Testbed;
 pub use world::World;
 
 /// Runs the world file at `path` with its VCZ-CBF controller (after checking the method's

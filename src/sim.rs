@@ -40,6 +40,14 @@ pub enum SimError {
     /// The run would cost more than its [`Limits`] allow (refused before it started).
     #[error(transparent)]
     Limit(#[from] LimitError),
+    /// A user's [`ControllerFactory`] could not build its controller for this world.
+    #[error("controller `{name}` could not be built: {message}")]
+    Controller {
+        /// The factory's name.
+        name: String,
+        /// Its reason.
+        message: String,
+    },
 }
 
 /// How to run a world.
@@ -57,6 +65,59 @@ pub struct RunOptions {
     pub limits: Limits,
     /// Which QP solvers the VCZ controller may use (default: exact path, then clarabel).
     pub qp_solver: QpSolver,
+    /// A user's controller; when set it drives the run instead of `controller`.
+    pub factory: Option<ControllerFactory>,
+}
+
+/// What builds a user's controller from the world it will drive.
+pub type MakeController =
+    dyn Fn(&World) -> Result<Box<dyn Controller>, String> + Send + Sync + 'static;
+
+/// A user's controller, built afresh for every run (campaign episodes run on several threads,
+/// and a controller may keep state), under a name that summaries and campaigns carry.
+///
+/// The closure gets the [`World`] so that it can read the target and the `[controller]`
+/// section, as the built-in controllers do. It must not read `world.plant` or the obstacles'
+/// true shapes: the testbed cannot stop it, but a controller that does is no longer tested on
+/// an unknown system (the wall of `src/control/`).
+#[derive(Clone)]
+pub struct ControllerFactory {
+    name: String,
+    make: std::sync::Arc<MakeController>,
+}
+
+impl ControllerFactory {
+    /// A factory named `name` (it appears as the summary's `controller`).
+    pub fn new(
+        name: impl Into<String>,
+        make: impl Fn(&World) -> Result<Box<dyn Controller>, String> + Send + Sync + 'static,
+    ) -> ControllerFactory {
+        ControllerFactory {
+            name: name.into(),
+            make: std::sync::Arc::new(make),
+        }
+    }
+
+    /// The name summaries carry.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// A fresh controller for `world`.
+    pub fn build(&self, world: &World) -> Result<Box<dyn Controller>, SimError> {
+        (self.make)(world).map_err(|message| SimError::Controller {
+            name: self.name.clone(),
+            message,
+        })
+    }
+}
+
+impl std::fmt::Debug for ControllerFactory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ControllerFactory")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
+    }
 }
 
 /// Sensor noise and actuation delay between the plant and the controller. The judge always
@@ -289,8 +350,12 @@ impl ObstacleView {
     }
 }
 
-/// Runs a world with its VCZ controller (or `options.controller`).
+/// Runs a world with its VCZ controller (or `options.controller`, or `options.factory`'s).
 pub fn run(world: &World, options: &RunOptions) -> Result<RunResult, SimError> {
+    if let Some(f) = &options.factory {
+        let mut c = f.build(world)?;
+        return run_with(world, c.as_mut(), f.name(), options);
+    }
     let mut c = controller_with_solver(world, options.controller, options.qp_solver)?;
     run_with(world, c.as_mut(), options.controller.name(), options)
 }

@@ -283,6 +283,7 @@ fn the_library_refuses_bad_counts_with_plain_messages() {
         population,
         admissible_only: false,
         limits: Limits::default(),
+        controller: None,
     };
     assert!(
         falsify::sizes(&opts(0, None)).is_err(),

@@ -30,6 +30,10 @@ pub fn run_id(world_bytes: &[u8], seed: u64, origin: Origin, options: &RunOption
         .part(format!("{:?}", options.imperfections).as_bytes())
         .part(&options.limits.max_steps.to_le_bytes())
         .part(&[u8::from(options.record_trace)]);
+    // Only a user's controller adds a part, so built-in run ids are as they were.
+    if let Some(f) = &options.factory {
+        h.part(b"factory").part(f.name().as_bytes());
+    }
     h.hex()
 }
 

@@ -56,6 +56,8 @@ pub struct Options {
     pub limits: Limits,
     /// What to do with a folder that already holds results.
     pub start: Start,
+    /// A user's controller instead of VCZ-CBF (see [`crate::testbed::Testbed`]).
+    pub controller: Option<crate::sim::ControllerFactory>,
 }
 
 /// `campaign.json`.
@@ -104,6 +106,7 @@ pub fn identity(
         parameters: spec.parameters(world).into_iter().map(|p| p.name).collect(),
         ranges: serde_json::to_value(&spec).unwrap_or(serde_json::Value::Null),
         world_hash: crate::report::set::hash_hex(&std::fs::read(&world.source).unwrap_or_default()),
+        controller: None,
     }
 }
 
@@ -227,13 +230,14 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     }
     preflight(world, opts.limits)?;
     check_jobs(opts.jobs)?;
-    let campaign = identity(
+    let mut campaign = identity(
         world,
         &opts.world_file,
         opts.seed,
         opts.runs,
         opts.unchecked,
     );
+    campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
     let planned = planned(opts.runs, opts.shard);
     let prior = folder::prepare(&opts.out, &campaign, opts.shard, planned, opts.start)?;
     let resumed = prior.rows.len() as u64;
@@ -257,6 +261,11 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let started = Instant::now();
     let work = Arc::new(Work {
         world: world.clone(),
+        base: crate::sim::RunOptions {
+            limits: opts.limits,
+            factory: opts.controller.clone(),
+            ..crate::sim::RunOptions::default()
+        },
         params: spec.parameters(world),
         opts: opts.clone(),
         planned,
@@ -291,6 +300,8 @@ fn write_report(out: &Path, report: &Report) -> Result<(), StressError> {
 /// What the worker threads share.
 struct Work {
     world: World,
+    /// Limits and controller, shared by every episode.
+    base: crate::sim::RunOptions,
     params: Vec<Parameter>,
     opts: Options,
     planned: u64,
@@ -313,7 +324,7 @@ fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
             continue;
         }
         let i = folder::episode_at(k, o.shard);
-        let Some(out) = sample::run_episode(&w.world, o.seed, i, o.keep_traces, o.limits) else {
+        let Some(out) = sample::run_episode(&w.world, o.seed, i, o.keep_traces, &w.base) else {
             return;
         };
         let mut sent = Ok(line(&w.params, i, &out));

@@ -148,6 +148,7 @@ pub fn stress(a: StressArgs) -> ExitCode {
                 (false, true) => super::folder::Start::Force,
                 (false, false) => super::folder::Start::Fresh,
             },
+            controller: None,
         };
         install_ctrlc();
         let report = campaign::run(&w, &opts, &STOP)?;
@@ -252,6 +253,7 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
             population: a.population,
             admissible_only: a.admissible_only,
             limits: a.limits.limits(),
+            controller: None,
         };
         install_ctrlc();
         let report = falsify::run(&w, &opts, &STOP)?;

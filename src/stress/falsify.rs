@@ -54,6 +54,8 @@ pub struct Options {
     pub admissible_only: bool,
     /// What each evaluation may cost; the ranges' worst case is checked before the search.
     pub limits: crate::sim::Limits,
+    /// A user's controller instead of VCZ-CBF (see [`crate::testbed::Testbed`]).
+    pub controller: Option<crate::sim::ControllerFactory>,
 }
 
 /// The most evaluations per method `--budget` may ask for (each is kept in memory).
@@ -154,7 +156,9 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let (budget, pop) = sizes(opts)?;
     campaign::preflight(world, opts.limits)?;
     let params = spec.parameters(world);
-    let campaign = campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
+    let mut campaign =
+        campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
+    campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
     let elite = pop.div_ceil(5).max(2).min(pop);
     let path = opts.out.join("evaluations.jsonl");
     std::fs::create_dir_all(&opts.out).map_err(|source| StressError::Io {
@@ -170,6 +174,11 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let bar = progress_bar(2 * budget - pop as u64, opts.progress);
     let jobs = pool(opts.jobs)?;
     let order = rank(opts.admissible_only);
+    let base = crate::sim::RunOptions {
+        limits: opts.limits,
+        factory: opts.controller.clone(),
+        ..crate::sim::RunOptions::default()
+    };
 
     // Evaluates points `(k, units)` in parallel, logging each under `method`.
     let evaluate = |method: &str, points: Vec<(u64, Vec<f64>)>| -> Vec<Eval> {
@@ -188,7 +197,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
                         sample::run_seed(opts.seed, k),
                         k,
                         false,
-                        opts.limits,
+                        &base,
                     );
                     let text = line(&params, k, &o);
                     let mut v: serde_json::Value = serde_json::from_str(&text).ok()?;

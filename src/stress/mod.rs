@@ -125,6 +125,10 @@ pub struct Campaign {
     /// FNV-1a 64 of the world file's bytes: two worlds of one name are two campaigns.
     #[serde(default)]
     pub world_hash: String,
+    /// A user's controller (its factory's name); absent for VCZ-CBF, so a built-in
+    /// campaign's `campaign.json` is unchanged and `vcz merge` never mixes two controllers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<String>,
 }
 
 /// Quotes a path or word for a POSIX shell when it needs it.
@@ -142,7 +146,15 @@ pub fn shell_word(s: &str) -> String {
 impl Campaign {
     /// The command that replays episode `i` with its trace.
     pub fn command(&self, i: u64) -> String {
-        replay_command(&self.world_file, self.seed, i, self.unchecked)
+        match &self.controller {
+            // `vcz run` knows only the built-in controllers: a user's replays in code.
+            Some(name) => format!(
+                "Testbed::episode({}, {i}) with controller {name} on {}",
+                self.seed,
+                shell_word(&self.world_file)
+            ),
+            None => replay_command(&self.world_file, self.seed, i, self.unchecked),
+        }
     }
 }
 

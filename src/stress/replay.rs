@@ -49,7 +49,11 @@ pub fn replay(
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);
-    let Some(o) = sample::run_episode(&w, seed, i, true, limits) else {
+    let base = RunOptions {
+        limits,
+        ..RunOptions::default()
+    };
+    let Some(o) = sample::run_episode(&w, seed, i, true, &base) else {
         return Err(AppError::Input {
             path: world.to_path_buf(),
             message: "the world has no [stress] table, so it has no episodes".into(),

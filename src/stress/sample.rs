@@ -200,7 +200,8 @@ pub struct Outcome {
     pub world: World,
 }
 
-/// Runs `world` at `values` with run seed `seed`, labelled as episode `index`.
+/// Runs `world` at `values` with run seed `seed`, labelled as episode `index`. `base` gives
+/// what every point of a campaign shares: its limits and its controller (a user's factory).
 pub fn run_point(
     world: &World,
     params: &[Parameter],
@@ -208,7 +209,7 @@ pub fn run_point(
     seed: u64,
     index: u64,
     record_trace: bool,
-    limits: Limits,
+    base: &RunOptions,
 ) -> Outcome {
     let (mut w, imperfections) = apply(world, params, &values);
     // The sampled world states its seed and imperfections, so it reproduces the episode alone.
@@ -222,8 +223,7 @@ pub fn run_point(
         record_trace,
         seed: Some(seed),
         imperfections,
-        limits,
-        ..RunOptions::default()
+        ..base.clone()
     };
     let result = sim::run(&w, &options).map(|mut r| {
         r.summary.episode = Some(index);
@@ -249,13 +249,13 @@ pub fn run_point(
     }
 }
 
-/// Runs episode `index` of the campaign `(world, seed)`.
+/// Runs episode `index` of the campaign `(world, seed)` (limits and controller from `base`).
 pub fn run_episode(
     world: &World,
     seed: u64,
     index: u64,
     record_trace: bool,
-    limits: Limits,
+    base: &RunOptions,
 ) -> Option<Outcome> {
     let spec = world.stress.as_ref()?;
     let params = spec.parameters(world);
@@ -268,7 +268,7 @@ pub fn run_episode(
         run,
         index,
         record_trace,
-        limits,
+        base,
     ))
 }
 

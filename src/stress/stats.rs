@@ -104,7 +104,10 @@ impl Row {
                 slack: s.slack_steps > 0,
                 saturated: s.saturated_steps > 0,
                 inadmissible,
-                guarantee_intact: s.guarantee.is_some_and(|g| g.status == "intact"),
+                // A controller that promises nothing (a user's, `none`) has broken nothing.
+                guarantee_intact: s
+                    .guarantee
+                    .is_some_and(|g| g.status == "intact" || g.status == "none"),
                 clearance: s.min_clearance,
                 xi1: s.max_zone_error.unwrap_or(f64::NAN),
                 xi2: s.max_velocity_error.unwrap_or(f64::NAN),

@@ -93,11 +93,14 @@ impl Report {
     pub fn to_table(&self) -> String {
         let c = &self.campaign;
         let mut s = format!(
-            "campaign {} on world {} (seed {}, {} runs{}{})\n  parameters        {}\n",
+            "campaign {} on world {} (seed {}, {} runs{}{}{})\n  parameters        {}\n",
             c.name,
             c.world,
             c.seed,
             c.runs,
+            c.controller
+                .as_ref()
+                .map_or(String::new(), |n| format!(", controller {n}")),
             self.shard
                 .as_ref()
                 .map_or(String::new(), |k| format!(", shard {k}")),

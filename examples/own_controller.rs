@@ -1,0 +1,55 @@
+//! Your own controller on the testbed: a sampling CBF filter (`examples/support/sampler.rs`),
+//! certified on a world, compared with the built-in controllers, then stressed over the
+//! world's `[stress]` ranges, all through `vcz::Testbed`.
+//!
+//! `cargo run --release --example own_controller [-- WORLD RUNS]` (default `worlds/gusts.toml`,
+//! 20 episodes; the campaign lands in `out/<world>/stress-sampler/`).
+
+#[path = "support/sampler.rs"]
+mod sampler;
+
+use vcz::Testbed;
+use vcz::testbed::check_judged;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let world = args.next().unwrap_or_else(|| "worlds/gusts.toml".into());
+    let runs = args.next().map_or(Ok(20), |r| r.parse())?;
+    print!("{}", run(&world, runs)?);
+    Ok(())
+}
+
+/// Everything the example prints (the test calls this too).
+fn run(world: &str, runs: u64) -> Result<String, Box<dyn std::error::Error>> {
+    let bed = Testbed::load(world, sampler::factory(sampler::TUNING))?;
+    let mut out = String::new();
+    let summary = bed.certify()?;
+    out.push_str(&format!(
+        "certify {world}: verdict {}, reached {}, min clearance {:.4}\n",
+        summary.verdict, summary.reached, summary.min_clearance
+    ));
+    out.push_str(&match check_judged(&summary) {
+        Ok(()) => "  collision-certified by the judge\n".to_string(),
+        Err(why) => format!("  {why}\n"),
+    });
+    out.push_str(&vcz::app::compare_table(bed.world(), &bed.compare()?));
+    let dir = vcz::app::default_out(bed.world())?.join("stress-sampler");
+    let report = bed.stress(&bed.campaign(runs, 1, &dir))?;
+    out.push_str(&report.to_table());
+    out.push_str(&format!(
+        "  wrote {}/episodes.jsonl and campaign.json\n",
+        dir.display()
+    ));
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_example_runs_and_prints_its_campaign() {
+        let text = super::run("worlds/gusts.toml", 4).expect("the example runs");
+        assert!(text.contains("certify worlds/gusts.toml"), "{text}");
+        assert!(text.contains("sampler"), "{text}");
+        assert!(text.contains("episodes"), "{text}");
+    }
+}

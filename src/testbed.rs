@@ -1,0 +1,252 @@
+//! [`Testbed`]: your own controller on a world, with the judge, outputs and seeding of the CLI.
+//!
+//! Implement [`Controller`](crate::control::Controller), wrap a constructor in a
+//! [`ControllerFactory`], and the testbed runs, certifies, compares, stresses and falsifies it
+//! exactly as `vcz run`, `certify`, `compare`, `stress` and `falsify` do the built-in
+//! controllers: the same plant, the same [`Observation`](crate::control::Observation) (time,
+//! measured position, velocity and turn rate, one grown bounding ball per obstacle; never the
+//! plant, its parameters, the true shapes or the disturbance), the same judge, the same
+//! `summary.json`, `episodes.jsonl` and `campaign.json`, and the same seeds, so episode `i` of
+//! your campaign meets the very world and gusts episode `i` of VCZ-CBF's does.
+//!
+//! A user's controller carries no guarantee of the method (its summaries say `guarantee:
+//! none`), so it is judged on the geometry alone: [`check_judged`].
+//!
+//! ```no_run
+//! use vcz::control::{Action, Controller, Observation};
+//! use vcz::testbed::{Testbed, check_judged};
+//! use vcz::ControllerFactory;
+//!
+//! struct StandStill;
+//! impl Controller for StandStill {
+//!     fn act(&mut self, obs: &Observation) -> Action {
+//!         Action { zone_center: obs.position, ..Action::default() }
+//!     }
+//! }
+//! let still = ControllerFactory::new("stand-still", |_| Ok(Box::new(StandStill)));
+//! let bed = Testbed::load("worlds/paper.toml", still).unwrap();
+//! let summary = bed.certify().unwrap();
+//! assert!(check_judged(&summary).is_err(), "standing still never reaches the target");
+//! ```
+
+use crate::Verdict;
+use crate::app::{self, AppError, CompareRow};
+use crate::report::summary::{GuaranteeStatus, Summary};
+use crate::sim::{self, ControllerFactory, Limits, RunOptions, RunResult, SimError};
+use crate::stress::sample::{self, Outcome};
+use crate::stress::{StressError, campaign, falsify, folder::Start};
+use crate::world::World;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// One world and one user's controller: the stable entry point for library users.
+#[derive(Clone, Debug)]
+pub struct Testbed {
+    world: World,
+    factory: ControllerFactory,
+    limits: Limits,
+    world_file: String,
+}
+
+/// Never raised: a library campaign runs to its end (the CLI wires Ctrl-C instead).
+static NEVER: AtomicBool = AtomicBool::new(false);
+
+impl Testbed {
+    /// A testbed on a world already in memory (built in code or loaded), driven by `factory`.
+    pub fn new(world: World, factory: ControllerFactory) -> Testbed {
+        let world_file = world.source.display().to_string();
+        Testbed {
+            world,
+            factory,
+            limits: Limits::default(),
+            world_file,
+        }
+    }
+
+    /// Loads the world file at `path`, refusing it if it breaks the method's assumptions (as
+    /// `vcz run` does); `factory` builds the controller for each run.
+    pub fn load(path: impl AsRef<Path>, factory: ControllerFactory) -> Result<Testbed, AppError> {
+        let world = app::load_checked(path.as_ref(), false)?;
+        Ok(Testbed::new(world, factory))
+    }
+
+    /// The same testbed under other limits (the CLI's `--max-steps`).
+    pub fn with_limits(mut self, limits: Limits) -> Testbed {
+        self.limits = limits;
+        self
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The controller's factory.
+    pub fn factory(&self) -> &ControllerFactory {
+        &self.factory
+    }
+
+    /// The options every run of this testbed uses: its limits and its controller.
+    pub fn options(&self, record_trace: bool, seed: Option<u64>) -> RunOptions {
+        RunOptions {
+            record_trace,
+            seed,
+            limits: self.limits,
+            factory: Some(self.factory.clone()),
+            ..RunOptions::default()
+        }
+    }
+
+    /// One run with its trace (`vcz run`); `seed` overrides the world's.
+    pub fn run(&self, seed: Option<u64>) -> Result<RunResult, SimError> {
+        sim::run(&self.world, &self.options(true, seed))
+    }
+
+    /// Writes `result` into `dir` as `vcz run` does (`trace.csv`, `summary.json`,
+    /// `world.toml`, `manifest.json`), so `vcz plot DIR` and `vcz replay DIR` read it.
+    pub fn write(&self, dir: &Path, result: &mut RunResult) -> Result<(), AppError> {
+        let bytes = match app::world_bytes(&self.world) {
+            Ok(b) => b,
+            // A world built in code has no file: its TOML form stands for it.
+            Err(e) => toml::to_string(&self.world).map_err(|_| e)?.into_bytes(),
+        };
+        let options = self.options(result.trace.is_some(), Some(result.summary.seed));
+        let id = app::run_id(&bytes, result.summary.seed, app::Origin::Run, &options);
+        app::write_results(dir, &bytes, result, &id, &[])
+    }
+
+    /// Runs without a trace and returns the judge's summary (one row of `vcz certify`); pass
+    /// it to [`check_judged`].
+    pub fn certify(&self) -> Result<Summary, SimError> {
+        Ok(sim::run(&self.world, &self.options(false, None))?.summary)
+    }
+
+    /// `vcz compare` with this controller added: its row first, then `vcz`, `cbf-model` and
+    /// `nominal`, all on the same world and seed; [`app::compare_table`] prints them.
+    pub fn compare(&self) -> Result<Vec<CompareRow>, AppError> {
+        let mine =
+            sim::run(&self.world, &self.options(false, None)).map_err(|source| AppError::Sim {
+                path: self.world.source.clone(),
+                source,
+            })?;
+        let mut rows = vec![CompareRow {
+            controller: self.factory.name().to_string(),
+            summary: mine.summary,
+        }];
+        rows.extend(app::compare(&self.world, self.limits)?);
+        Ok(rows)
+    }
+
+    /// Campaign options for `runs` episodes of seed `seed` into `out` (replacing what is
+    /// there), on all cores; change any field before [`Testbed::stress`].
+    pub fn campaign(&self, runs: u64, seed: u64, out: impl Into<PathBuf>) -> campaign::Options {
+        campaign::Options {
+            runs,
+            seed,
+            jobs: None,
+            shard: None,
+            out: out.into(),
+            progress: false,
+            keep_traces: false,
+            world_file: self.world_file.clone(),
+            unchecked: false,
+            limits: self.limits,
+            start: Start::Force,
+            controller: Some(self.factory.clone()),
+        }
+    }
+
+    /// `vcz stress` with this controller: the world's `[stress]` ranges, the same episodes,
+    /// `episodes.jsonl` and `campaign.json` (which names the controller).
+    pub fn stress(&self, opts: &campaign::Options) -> Result<campaign::Report, StressError> {
+        let mut opts = opts.clone();
+        opts.controller = Some(self.factory.clone());
+        campaign::run(&self.world, &opts, &NEVER)
+    }
+
+    /// Search options for `budget` evaluations per method of seed `seed` into `out`.
+    pub fn search(&self, budget: u64, seed: u64, out: impl Into<PathBuf>) -> falsify::Options {
+        falsify::Options {
+            budget,
+            seed,
+            jobs: None,
+            out: out.into(),
+            progress: false,
+            world_file: self.world_file.clone(),
+            unchecked: false,
+            population: None,
+            admissible_only: false,
+            limits: self.limits,
+            controller: Some(self.factory.clone()),
+        }
+    }
+
+    /// `vcz falsify` with this controller: CEM against random search over the ranges.
+    pub fn falsify(&self, opts: &falsify::Options) -> Result<falsify::Report, StressError> {
+        let mut opts = opts.clone();
+        opts.controller = Some(self.factory.clone());
+        falsify::run(&self.world, &opts, &NEVER)
+    }
+
+    /// Episode `i` of the campaign of seed `seed`, with its trace: what `vcz run --episode`
+    /// replays for a built-in controller. `None` if the world has no `[stress]` table.
+    pub fn episode(&self, seed: u64, i: u64) -> Option<Outcome> {
+        sample::run_episode(&self.world, seed, i, true, &self.options(true, None))
+    }
+}
+
+/// `Ok` when the judge certified the run on the geometry alone (no contact, proven between
+/// samples, target reached on time), the plant did not fail, and no promise the controller
+/// made was broken (`guarantee` not `void`). Otherwise every reason, in words, with the notes.
+///
+/// This is [`crate::check_certified`] without the method's own guarantee, which a user's
+/// controller does not carry.
+pub fn check_judged(summary: &Summary) -> Result<(), String> {
+    let mut why = Vec::new();
+    if summary.verdict != Verdict::Certified {
+        why.push(format!("verdict is {}", summary.verdict));
+        if let Some(v) = &summary.certificate.first_violation {
+            why.push(format!(
+                "first violation: obstacle #{} at t = {:.4}, depth {:.3e}",
+                v.obstacle, v.time, v.depth
+            ));
+        }
+    }
+    if summary.guarantee.status == GuaranteeStatus::Void {
+        why.push(format!("the guarantee is {}", summary.guarantee.describe()));
+    }
+    if let Some(e) = &summary.plant_error {
+        why.push(format!(
+            "the plant failed at t = {:.4}: {}",
+            e.time, e.message
+        ));
+    }
+    if why.is_empty() {
+        return Ok(());
+    }
+    why.extend(summary.notes.iter().cloned());
+    Err(format!(
+        "world {} ({}) is not certified:\n  - {}",
+        summary.world,
+        summary.controller,
+        why.join("\n  - ")
+    ))
+}
+
+/// Every `*.toml` in `dir`, sorted: the worlds of a folder, for [`Testbed`]s over each.
+pub fn worlds_in(dir: impl AsRef<Path>) -> Result<Vec<PathBuf>, StressError> {
+    let dir = dir.as_ref();
+    let io = |source| StressError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let p = entry.map_err(io)?.path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            out.push(p);
+        }
+    }
+    out.sort();
+    Ok(out)
+}
