@@ -129,13 +129,24 @@ impl CertifyRow {
 
 /// Runs and certifies each world (in parallel; each run is independent) within `limits`.
 pub fn certify_all(paths: &[PathBuf], limits: sim::Limits) -> Vec<CertifyRow> {
+    certify_all_with(paths, limits, false)
+}
+
+/// [`certify_all`], with the assumption check skipped when `unchecked` (`certify
+/// --unchecked`): a world that breaks an assumption then runs, and its summary's
+/// `assumptions` and void guarantee say which premise failed.
+pub fn certify_all_with(
+    paths: &[PathBuf],
+    limits: sim::Limits,
+    unchecked: bool,
+) -> Vec<CertifyRow> {
     use rayon::prelude::*;
     let options = RunOptions {
         limits,
         ..RunOptions::default()
     };
     let certify = |p: &PathBuf| -> Result<crate::Summary, AppError> {
-        let world = load_checked(p, false)?;
+        let world = load_checked(p, unchecked)?;
         Ok(run_world(&world, &options)?.summary)
     };
     paths

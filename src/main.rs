@@ -77,6 +77,14 @@ enum Command {
         /// Print the certificates as JSON.
         #[arg(long)]
         json: bool,
+        /// Also write a JUnit XML report: one testcase per world, a failure with its first
+        /// violation and notes.
+        #[arg(long, value_name = "FILE")]
+        junit: Option<PathBuf>,
+        /// Run worlds that violate the method's assumptions (they are not certified: their
+        /// guarantee is void).
+        #[arg(long)]
+        unchecked: bool,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -87,6 +95,9 @@ enum Command {
         /// Print the rows as JSON.
         #[arg(long)]
         json: bool,
+        /// Run even if the world violates the method's assumptions.
+        #[arg(long)]
+        unchecked: bool,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -215,9 +226,14 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Certify {
             worlds,
             json,
+            junit,
+            unchecked,
             limits,
         } => {
-            let rows = app::certify_all(&worlds, limits.limits());
+            let rows = app::certify_all_with(&worlds, limits.limits(), unchecked);
+            if let Some(file) = &junit {
+                vcz::report::write_atomic(file, vcz::report::junit::certify(&rows).as_bytes())?;
+            }
             if json {
                 println!("{}", app::certify_json(&rows));
             } else {
@@ -228,9 +244,10 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Compare {
             world,
             json,
+            unchecked,
             limits,
         } => {
-            let w = app::load_checked(&world, false)?;
+            let w = app::load_checked(&world, unchecked)?;
             let rows = app::compare(&w, limits.limits())?;
             if json {
                 println!(

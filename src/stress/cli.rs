@@ -110,6 +110,10 @@ pub struct StressArgs {
     /// Replace whatever campaign the output folder holds (its lines, summary, traces, figures).
     #[arg(long)]
     pub force: bool,
+    /// Also write a JUnit XML report: one testcase per failing episode, with its replay
+    /// command (one passing testcase when none failed).
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
@@ -154,6 +158,13 @@ pub fn stress(a: StressArgs) -> ExitCode {
         let report = campaign::run(&w, &opts, &STOP)?;
         print!("{}", report.to_table());
         println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
+        if let Some(file) = &a.junit {
+            let path = out.join(super::folder::EPISODES);
+            let lines = std::fs::read_to_string(&path)
+                .map_err(|source| StressError::Io { path, source })?;
+            let xml = crate::report::junit::stress(&report, &lines);
+            crate::report::write_atomic(file, xml.as_bytes())?;
+        }
         if a.plot {
             for f in crate::report::plot::plot_campaign(&out)? {
                 println!("  wrote {}", f.display());
