@@ -53,9 +53,10 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
-    /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml).
+    /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml), or
+    /// of a finished campaign (a folder with campaign.json and episodes.jsonl).
     Plot {
-        /// A run's output folder.
+        /// A run's or a campaign's output folder.
         dir: PathBuf,
     },
     /// Write DIR/replay.html, a self-contained animated replay of a finished run.
@@ -210,7 +211,12 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
         }
         Command::Plot { dir } => {
-            for f in vcz::report::plot::plot_dir(&dir)? {
+            let files = if dir.join("campaign.json").is_file() {
+                vcz::report::plot::plot_campaign(&dir)?
+            } else {
+                vcz::report::plot::plot_dir(&dir)?
+            };
+            for f in files {
                 println!("wrote {}", f.display());
             }
             Ok(ExitCode::SUCCESS)

@@ -1,6 +1,7 @@
 //! `vcz stress --plot`: a small campaign writes its three figures as real PNG and SVG, the
 //! scatter names one of the campaign's sampled parameters, and re-plotting the same folder with
-//! the library's `plot_campaign` gives the same SVG bytes.
+//! the library's `plot_campaign`, or `vcz plot DIR` after the figures are deleted, gives the
+//! same SVG bytes.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -96,6 +97,35 @@ fn stress_plot_writes_campaign_figures_deterministically() {
     for (name, before) in FIGURES.iter().zip(&first) {
         let after = std::fs::read_to_string(dir.join(format!("{name}.svg"))).expect("svg");
         assert!(after == *before, "{name}.svg differs when drawn twice");
+    }
+    // `vcz plot CAMPAIGN_DIR` redraws a finished campaign's figures, deleted or not.
+    for name in FIGURES {
+        std::fs::remove_file(dir.join(format!("{name}.svg"))).expect("remove");
+        std::fs::remove_file(dir.join(format!("{name}.png"))).expect("remove");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .arg("plot")
+        .arg(&dir)
+        .output()
+        .expect("vcz runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for (name, before) in FIGURES.iter().zip(&first) {
+        let svg = dir.join(format!("{name}.svg"));
+        assert!(
+            stdout.contains(&format!("wrote {}", svg.display())),
+            "{stdout}"
+        );
+        assert!(dir.join(format!("{name}.png")).is_file(), "{name}.png");
+        let after = std::fs::read_to_string(&svg).expect("svg");
+        assert!(
+            after == *before,
+            "{name}.svg differs when redrawn by vcz plot"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
