@@ -75,10 +75,14 @@ pub fn world_case(world: &World, limits: Limits) -> Option<Case> {
 /// Episodes `0..runs` of `world`'s campaign at `seed`, each an admissible case (inadmissible
 /// episodes are left out, as in the campaign's admissible rate).
 pub fn campaign_cases(world: &World, seed: u64, runs: u64, limits: Limits) -> Vec<Case> {
+    let base = crate::sim::RunOptions {
+        limits,
+        ..crate::sim::RunOptions::default()
+    };
     (0..runs)
         .into_par_iter()
         .filter_map(|i| {
-            let o = super::sample::run_episode(world, seed, i, false, limits)?;
+            let o = super::sample::run_episode(world, seed, i, false, &base)?;
             if !o.inadmissible.is_empty() {
                 return None;
             }
