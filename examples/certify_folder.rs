@@ -46,6 +46,7 @@ fn certify(dir: &str) -> Result<(String, bool), Box<dyn std::error::Error>> {
             Err(why) => why
                 .lines()
                 .skip(1)
+                .take(2)
                 .map(str::trim)
                 .collect::<Vec<_>>()
                 .join(" "),

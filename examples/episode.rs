@@ -13,7 +13,12 @@ fn main() {
         Some("clarabel") => QpSolver::Clarabel,
         _ => QpSolver::Auto,
     };
-    let world = World::load(&path).expect("world loads");
+    println!("{}", report(&path, solver));
+}
+
+/// The line `main` prints (the test calls it too).
+fn report(path: &str, solver: QpSolver) -> String {
+    let world = World::load(path).expect("world loads");
     let mut ctrl = sim::vcz_controller_with(&world, None, solver).expect("controller");
     let options = RunOptions {
         record_trace: false,
@@ -22,7 +27,7 @@ fn main() {
     };
     let run = sim::run_with(&world, &mut ctrl, "vcz", &options).expect("run");
     let s = ctrl.qp().screen_stats();
-    println!(
+    format!(
         "{path} ({solver:?}): {:?}; screened {} samples, {:.1} of {} rows kept on average \
          (max {}), {} box-dropped rows, {} exact solves, {} handed to clarabel, rate {:.3}",
         run.summary.qp_paths,
@@ -34,5 +39,15 @@ fn main() {
         s.rounds,
         s.handed_on,
         s.rate()
-    );
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_example_reports_the_paper_worlds_qp_paths() {
+        let line = super::report("worlds/paper.toml", vcz::control::qp::QpSolver::Auto);
+        assert!(line.starts_with("worlds/paper.toml (Auto): "), "{line}");
+        assert!(line.contains("handed to clarabel"), "{line}");
+    }
 }

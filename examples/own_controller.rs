@@ -8,6 +8,7 @@
 #[path = "support/sampler.rs"]
 mod sampler;
 
+use std::path::Path;
 use vcz::Testbed;
 use vcz::testbed::check_judged;
 
@@ -15,12 +16,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let world = args.next().unwrap_or_else(|| "worlds/gusts.toml".into());
     let runs = args.next().map_or(Ok(20), |r| r.parse())?;
-    print!("{}", run(&world, runs)?);
+    let bed = Testbed::load(&world, sampler::factory(sampler::TUNING))?;
+    let dir = vcz::app::default_out(bed.world())?.join("stress-sampler");
+    print!("{}", run(&world, runs, &dir)?);
     Ok(())
 }
 
 /// Everything the example prints (the test calls this too).
-fn run(world: &str, runs: u64) -> Result<String, Box<dyn std::error::Error>> {
+fn run(world: &str, runs: u64, dir: &Path) -> Result<String, Box<dyn std::error::Error>> {
     let bed = Testbed::load(world, sampler::factory(sampler::TUNING))?;
     let mut out = String::new();
     let summary = bed.certify()?;
@@ -33,8 +36,7 @@ fn run(world: &str, runs: u64) -> Result<String, Box<dyn std::error::Error>> {
         Err(why) => format!("  {why}\n"),
     });
     out.push_str(&vcz::app::compare_table(bed.world(), &bed.compare()?));
-    let dir = vcz::app::default_out(bed.world())?.join("stress-sampler");
-    let report = bed.stress(&bed.campaign(runs, 1, &dir))?;
+    let report = bed.stress(&bed.campaign(runs, 1, dir))?;
     out.push_str(&report.to_table());
     out.push_str(&format!(
         "  wrote {}/episodes.jsonl and campaign.json\n",
@@ -47,7 +49,9 @@ fn run(world: &str, runs: u64) -> Result<String, Box<dyn std::error::Error>> {
 mod tests {
     #[test]
     fn the_example_runs_and_prints_its_campaign() {
-        let text = super::run("worlds/gusts.toml", 4).expect("the example runs");
+        let dir = std::env::temp_dir().join(format!("vcz-own-controller-{}", std::process::id()));
+        let text = super::run("worlds/gusts.toml", 4, &dir).expect("the example runs");
+        let _ = std::fs::remove_dir_all(&dir);
         assert!(text.contains("certify worlds/gusts.toml"), "{text}");
         assert!(text.contains("sampler"), "{text}");
         assert!(text.contains("episodes"), "{text}");

@@ -108,9 +108,10 @@ fn assert_same(out: &Path, recipe: &str) {
 #[test]
 fn gnu_parallel_shards_merge_to_one_run() {
     if Command::new("parallel").arg("--version").output().is_err() {
-        eprintln!(
-            "SKIPPED: GNU parallel is not installed (apt-get install parallel; .ci/run installs it)"
-        );
+        let why = "GNU parallel is not installed (apt-get install parallel; .ci/run installs it)";
+        // Under CI, where .ci/run installs it, its absence is a failure.
+        assert!(std::env::var_os("CI").is_none(), "{why}");
+        eprintln!("SKIPPED: {why}");
         return;
     }
     let out = tmp("parallel");

@@ -26,13 +26,18 @@ fn valid(file: &Path) -> Option<(bool, String)> {
     ))
 }
 
+/// Without `xmllint`, a local run skips the schema check with a clear message; under CI
+/// (`CI` set, where `.ci/run` installs it) its absence is a failure.
+fn skip(what: &str) {
+    let why = "xmllint is not installed (apt-get install libxml2-utils; .ci/run installs it)";
+    assert!(std::env::var_os("CI").is_none(), "{what}: {why}");
+    eprintln!("SKIPPED {what}: {why}");
+}
+
 fn assert_valid(file: &Path) {
     match valid(file) {
         Some((ok, why)) => assert!(ok, "{} does not validate: {why}", file.display()),
-        None => eprintln!(
-            "SKIPPED schema check: xmllint is not installed (apt-get install libxml2-utils; \
-             .ci/run installs it)"
-        ),
+        None => skip("schema check"),
     }
 }
 
@@ -155,8 +160,7 @@ fn a_stress_campaign_writes_one_testcase_per_failing_episode_with_its_replay() {
 #[test]
 fn the_schema_check_can_fail() {
     let Some(_) = valid(&root().join("tests/fixtures/junit.xsd")) else {
-        eprintln!("SKIPPED: xmllint is not installed (.ci/run installs libxml2-utils)");
-        return;
+        return skip("the schema's negative twin");
     };
     let dir = tmp("junit-bad");
     let bad = dir.join("bad.xml");
