@@ -169,8 +169,7 @@ fn accepted(base: &toml::Value, at: &[PathStep]) -> Option<BTreeSet<String>> {
     t.insert("zz_probe".into(), toml::Value::Integer(1));
     let text = toml::to_string(&v).expect("toml");
     let e = vcz::World::parse(&text, Path::new("probe.toml"))
-        .err()
-        .expect("an unknown key is refused")
+        .expect_err("an unknown key is refused")
         .to_string();
     let list = &e[e.find("expected")?..];
     Some(

@@ -109,7 +109,7 @@ fn compare_puts_the_users_row_first_then_the_built_ins() {
 fn a_factory_that_fails_is_an_error_not_a_panic() {
     let f = ControllerFactory::new("broken", |_: &World| Err("no gains for this world".into()));
     let bed = Testbed::load("worlds/paper.toml", f).expect("loads");
-    let e = bed.certify().err().expect("refused");
+    let e = bed.certify().expect_err("refused");
     assert!(
         e.to_string().contains("broken") && e.to_string().contains("no gains"),
         "{e}"

@@ -62,9 +62,9 @@ fn document(suite: &str, cases: &[Case]) -> String {
     let _ = writeln!(s, "<testsuites name=\"{name}\" {head}>");
     let _ = writeln!(s, "  <testsuite name=\"{name}\" {head} skipped=\"0\">");
     for c in cases {
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "    <testcase name=\"{}\" classname=\"{}\">\n",
+            "    <testcase name=\"{}\" classname=\"{}\">",
             escape(&c.name),
             escape(&c.classname)
         );
