@@ -139,3 +139,31 @@ fn strip(v: &mut serde_json::Value, key: &str) {
         _ => {}
     }
 }
+
+#[test]
+fn a_factory_falsify_searches_with_the_users_controller() {
+    let bed =
+        Testbed::load("tests/fixtures/stress/rigid_crossing.toml", wrapped_vcz()).expect("loads");
+    let dir = std::env::temp_dir().join(format!("vcz-testbed-falsify-{}", std::process::id()));
+    let mut opts = bed.search(6, 2, &dir);
+    opts.jobs = Some(2);
+    let report = bed.falsify(&opts).expect("search");
+    assert_eq!(report.campaign.controller.as_deref(), Some("wrapped"));
+    assert_eq!(report.random.evaluations, 6);
+    let lines = std::fs::read_to_string(dir.join("evaluations.jsonl")).expect("lines");
+    assert!(lines.contains("\"controller\":\"wrapped\""), "{lines}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_users_run_folder_is_what_vcz_plot_reads() {
+    let bed = Testbed::load("worlds/paper.toml", wrapped_vcz()).expect("loads");
+    let mut run = bed.run(None).expect("runs");
+    let dir = std::env::temp_dir().join(format!("vcz-testbed-write-{}", std::process::id()));
+    bed.write(&dir, &mut run).expect("written");
+    let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
+    assert!(summary.contains("\"controller\": \"wrapped\""), "{summary}");
+    let figures = vcz::report::plot::plot_dir(&dir).expect("the folder is one whole set");
+    assert!(!figures.is_empty());
+    let _ = std::fs::remove_dir_all(dir);
+}
