@@ -22,9 +22,10 @@ struct Cli {
 enum Command {
     /// Run one world; write DIR/trace.csv and DIR/summary.json.
     Run(RunArgs),
-    /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml).
+    /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml), or
+    /// of a finished campaign (a folder with campaign.json and episodes.jsonl).
     Plot {
-        /// A run's output folder.
+        /// A run's or a campaign's output folder.
         dir: PathBuf,
     },
     /// Write DIR/replay.html, a self-contained animated replay of a finished run.
@@ -46,6 +47,14 @@ enum Command {
         /// Print the certificates as JSON.
         #[arg(long)]
         json: bool,
+        /// Also write a JUnit XML report: one testcase per world, a failure with its first
+        /// violation and notes.
+        #[arg(long, value_name = "FILE")]
+        junit: Option<PathBuf>,
+        /// Run worlds that violate the method's assumptions (they are not certified: their
+        /// guarantee is void).
+        #[arg(long)]
+        unchecked: bool,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -56,6 +65,9 @@ enum Command {
         /// Print the rows as JSON.
         #[arg(long)]
         json: bool,
+        /// Run even if the world violates the method's assumptions.
+        #[arg(long)]
+        unchecked: bool,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -311,7 +323,12 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
     match command {
         Command::Run(a) => run(a),
         Command::Plot { dir } => {
-            for f in vcz::report::plot::plot_dir(&dir)? {
+            let files = if dir.join("campaign.json").is_file() {
+                vcz::report::plot::plot_campaign(&dir)?
+            } else {
+                vcz::report::plot::plot_dir(&dir)?
+            };
+            for f in files {
                 println!("wrote {}", f.display());
             }
             Ok(ExitCode::SUCCESS)
@@ -327,9 +344,14 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Certify {
             worlds,
             json,
+            junit,
+            unchecked,
             limits,
         } => {
-            let rows = app::certify_all(&worlds, limits.limits());
+            let rows = app::certify_all_with(&worlds, limits.limits(), unchecked);
+            if let Some(file) = &junit {
+                vcz::report::write_atomic(file, vcz::report::junit::certify(&rows).as_bytes())?;
+            }
             if json {
                 println!("{}", app::certify_json(&rows));
             } else {
@@ -340,9 +362,10 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Compare {
             world,
             json,
+            unchecked,
             limits,
         } => {
-            let w = app::load_checked(&world, false)?;
+            let w = app::load_checked(&world, unchecked)?;
             let rows = app::compare(&w, limits.limits())?;
             if json {
                 println!("{}", app::compare_json(&rows));

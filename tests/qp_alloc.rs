@@ -28,8 +28,16 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: the tests take turns, or one counts the other's allocations.
+static TURN: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn turn() -> std::sync::MutexGuard<'static, ()> {
+    TURN.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 #[test]
 fn the_screened_control_step_does_not_allocate() {
+    let _turn = turn();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/debris_field.toml");
     let world = World::load(&path).expect("world loads");
     let options = sim::RunOptions {
@@ -72,6 +80,7 @@ fn the_screened_control_step_does_not_allocate() {
 
 #[test]
 fn a_screened_infeasible_problem_allocates_no_more_than_clarabel_alone() {
+    let _turn = turn();
     use vcz::control::QpStatus;
     use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver};
     // u_x >= 5 and u_x <= -5 among 62 rows that hold with a wide margin.

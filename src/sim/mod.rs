@@ -12,6 +12,7 @@
 
 pub mod assemble;
 mod episode;
+mod factory;
 pub mod limits;
 mod record;
 pub mod sensing;
@@ -20,6 +21,7 @@ pub use assemble::{
     controller, controller_with_solver, plant, vcz_controller, vcz_controller_with,
 };
 pub use episode::run_with_plant;
+pub use factory::{ControllerFactory, MakeController};
 pub use limits::{LimitError, Limits};
 pub use sensing::{ObstacleView, observe_obstacles};
 
@@ -47,6 +49,14 @@ pub enum SimError {
     /// The run would cost more than its [`Limits`] allow (refused before it started).
     #[error(transparent)]
     Limit(#[from] LimitError),
+    /// A user's [`ControllerFactory`] could not build its controller for this world.
+    #[error("controller `{name}` could not be built: {message}")]
+    Controller {
+        /// The factory's name.
+        name: String,
+        /// Its reason.
+        message: String,
+    },
     /// The trace could not be written as it was made.
     #[error(transparent)]
     Trace(#[from] ReportError),
@@ -67,6 +77,8 @@ pub struct RunOptions {
     pub limits: Limits,
     /// Which QP solvers the VCZ controller may use (default: exact path, then clarabel).
     pub qp_solver: QpSolver,
+    /// A user's controller; when set it drives the run instead of `controller`.
+    pub factory: Option<ControllerFactory>,
 }
 
 /// Sensor noise and actuation delay between the plant and the controller. The judge always
@@ -145,10 +157,22 @@ impl ControllerKind {
     }
 }
 
-/// Runs a world with its VCZ controller (or `options.controller`).
+/// The run's controller and its name: `options.factory`'s, else the built-in
+/// `options.controller`.
+fn chosen(world: &World, options: &RunOptions) -> Result<(Box<dyn Controller>, String), SimError> {
+    match &options.factory {
+        Some(f) => Ok((f.build(world)?, f.name().to_string())),
+        None => Ok((
+            controller_with_solver(world, options.controller, options.qp_solver)?,
+            options.controller.name().to_string(),
+        )),
+    }
+}
+
+/// Runs a world with its VCZ controller (or `options.controller`, or `options.factory`'s).
 pub fn run(world: &World, options: &RunOptions) -> Result<RunResult, SimError> {
-    let mut c = controller_with_solver(world, options.controller, options.qp_solver)?;
-    run_with(world, c.as_mut(), options.controller.name(), options)
+    let (mut c, name) = chosen(world, options)?;
+    run_with(world, c.as_mut(), &name, options)
 }
 
 /// Runs a world with any controller.
@@ -175,12 +199,11 @@ pub fn run_into(
     options: &RunOptions,
     sink: &mut dyn TraceSink,
 ) -> Result<Summary, SimError> {
-    let mut c = controller_with_solver(world, options.controller, options.qp_solver)?;
+    let (mut c, name) = chosen(world, options)?;
     options
         .limits
         .check(world, options.imperfections_for(world).control_delay)?;
     let seed = options.seed.unwrap_or(world.seed);
     let plant = plant(world, seed)?;
-    let name = options.controller.name();
-    episode::run_episode(world, plant, c.as_mut(), name, options, Some(sink))
+    episode::run_episode(world, plant, c.as_mut(), &name, options, Some(sink))
 }

@@ -126,6 +126,10 @@ pub struct StressArgs {
     /// Print one JSON object (claim, exit code, counts, output folder) instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also write a JUnit XML report: one testcase per failing episode, with its replay
+    /// command (one passing testcase when none failed).
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
@@ -166,9 +170,17 @@ pub fn stress(a: StressArgs) -> ExitCode {
                     (false, true) => super::folder::Start::Force,
                     (false, false) => super::folder::Start::Fresh,
                 },
+                controller: None,
             };
             install_ctrlc();
             let report = campaign::run(&w, &opts, &STOP)?;
+            if let Some(file) = &a.junit {
+                let path = out.join(super::folder::EPISODES);
+                let lines = std::fs::read_to_string(&path)
+                    .map_err(|source| StressError::Io { path, source })?;
+                let xml = crate::report::junit::stress(&report, &lines);
+                crate::report::write_atomic(file, xml.as_bytes())?;
+            }
             let figures = if a.plot {
                 crate::report::plot::plot_campaign(&out)?
             } else {
@@ -296,6 +308,7 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
                 population: a.population,
                 admissible_only: a.admissible_only,
                 limits: a.limits.limits(),
+                controller: None,
             };
             install_ctrlc();
             let report = falsify::run(&w, &opts, &STOP)?;

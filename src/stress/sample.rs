@@ -208,7 +208,7 @@ pub fn prepare(
     params: &[Parameter],
     values: &[f64],
     seed: u64,
-    limits: Limits,
+    base: &RunOptions,
 ) -> (World, RunOptions) {
     let (mut w, imperfections) = apply(world, params, values);
     w.seed = seed;
@@ -218,10 +218,10 @@ pub fn prepare(
         control_delay: imperfections.control_delay as u64,
     });
     let options = RunOptions {
+        record_trace: false,
         seed: Some(seed),
         imperfections,
-        limits,
-        ..RunOptions::default()
+        ..base.clone()
     };
     (w, options)
 }
@@ -245,11 +245,11 @@ pub fn run_point(
     seed: u64,
     index: u64,
     record_trace: bool,
-    limits: Limits,
+    base: &RunOptions,
 ) -> Outcome {
     let mut trace = Trace::new(0, 0, 0);
     let sink = record_trace.then_some(&mut trace as &mut dyn TraceSink);
-    let mut o = run_point_into(world, params, values, seed, index, sink, limits);
+    let mut o = run_point_into(world, params, values, seed, index, sink, base);
     if let Ok(r) = o.result.as_mut()
         && record_trace
     {
@@ -267,9 +267,9 @@ pub fn run_point_into(
     seed: u64,
     index: u64,
     trace: Option<&mut dyn TraceSink>,
-    limits: Limits,
+    base: &RunOptions,
 ) -> Outcome {
-    let (w, options) = prepare(world, params, &values, seed, limits);
+    let (w, options) = prepare(world, params, &values, seed, base);
     let ran = match trace {
         Some(sink) => sim::run_into(&w, &options, sink).map(|summary| RunResult {
             summary,
@@ -316,7 +316,7 @@ pub fn run_episode(
     seed: u64,
     index: u64,
     record_trace: bool,
-    limits: Limits,
+    base: &RunOptions,
 ) -> Option<Outcome> {
     let (params, run, values) = episode_point(world, seed, index)?;
     Some(run_point(
@@ -326,7 +326,7 @@ pub fn run_episode(
         run,
         index,
         record_trace,
-        limits,
+        base,
     ))
 }
 
@@ -336,11 +336,11 @@ pub fn run_episode_into(
     seed: u64,
     index: u64,
     trace: Option<&mut dyn TraceSink>,
-    limits: Limits,
+    base: &RunOptions,
 ) -> Option<Outcome> {
     let (params, run, values) = episode_point(world, seed, index)?;
     Some(run_point_into(
-        world, &params, values, run, index, trace, limits,
+        world, &params, values, run, index, trace, base,
     ))
 }
 
