@@ -58,6 +58,7 @@ fn controller_episode_rigid(c: &mut Criterion) {
                     velocity: body.velocity,
                     spin: body.spin,
                     obstacles: &balls,
+                    poses: &[],
                 };
                 last = ctrl.act(&obs).input.x;
             }

@@ -196,6 +196,7 @@ fn control_step(c: &mut Criterion) {
                     velocity: Vector2::zeros(),
                     spin: 0.0,
                     obstacles: balls,
+                    poses: &[],
                 };
                 black_box(ctrl.act(&obs))
             })

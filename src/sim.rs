@@ -5,6 +5,7 @@
 
 mod episode;
 pub mod limits;
+pub mod shapes;
 mod tally;
 
 pub use episode::run_with_plant;
@@ -15,14 +16,14 @@ use crate::control::barrier::ReachSchedule;
 use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
 use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
 use crate::control::qp::{QpConfig, QpError, QpSolver};
-use crate::control::vcz::{Confinement, VczConfig, VczController};
+use crate::control::vcz::{Confinement, ShapeModel, VczConfig, VczController};
 use crate::control::{Controller, ObstacleBall};
 use crate::plant::ode::OdePlant;
 use crate::plant::rigid::RigidPlant;
 use crate::plant::{Plant, PlantError};
 use crate::report::summary::Summary;
 use crate::report::trace::Trace;
-use crate::world::{PlantSpec, World};
+use crate::world::{ObstacleModel, PlantSpec, World};
 use nalgebra::{Matrix2, Vector2};
 
 /// Errors of a run that stop it before it starts or in the middle.
@@ -236,7 +237,16 @@ pub fn vcz_controller_with(
         speed_limit: c.zone_speed_limit.map(|p| p.0),
         solver,
     };
-    VczController::new(config, qp, world.obstacles.len(), world.start())
+    match c.obstacles {
+        ObstacleModel::Ball => VczController::new(config, qp, world.obstacles.len(), world.start()),
+        ObstacleModel::Shape => {
+            let model = ShapeModel {
+                parts: shapes::controller_parts(world),
+                body_radius: s.body_radius,
+            };
+            VczController::with_shapes(config, qp, model, world.start())
+        }
+    }
 }
 
 /// Builds the plant the world describes.

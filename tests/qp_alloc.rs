@@ -53,6 +53,7 @@ fn the_screened_control_step_does_not_allocate() {
             velocity: Vector2::zeros(),
             spin: 0.0,
             obstacles: &balls,
+            poses: &[],
         };
         let before = ALLOCS.load(Ordering::Relaxed);
         std::hint::black_box(ctrl.act(&obs));

@@ -56,25 +56,18 @@
   const sx = (x) => ox + scale * x;
   const sy = (y) => oy - scale * y;
 
-  // ---- shapes: the world's true shapes in their local frames ----
+  // ---- shapes: the world's true shapes in their local frames, as outlines ----
   function shapePath(s, x, y, a) {
     ctx.save();
     ctx.translate(sx(x), sy(y));
     ctx.rotate(-a);
     ctx.scale(scale, -scale);
     ctx.beginPath();
-    if (s.type === "circle") {
-      ctx.arc(0, 0, s.r, 0, 2 * Math.PI);
-    } else if (s.type === "box") {
-      ctx.rect(-s.hx, -s.hy, 2 * s.hx, 2 * s.hy);
-    } else if (s.type === "capsule") {
-      ctx.arc(s.hl, 0, s.r, -Math.PI / 2, Math.PI / 2);
-      ctx.arc(-s.hl, 0, s.r, Math.PI / 2, 3 * Math.PI / 2);
+    // One closed outline per convex part, drawn by the world's shape module.
+    s.parts.forEach((part) => {
+      part.forEach((p, i) => (i ? ctx.lineTo(p[0], p[1]) : ctx.moveTo(p[0], p[1])));
       ctx.closePath();
-    } else if (s.type === "polygon") {
-      s.v.forEach((p, i) => (i ? ctx.lineTo(p[0], p[1]) : ctx.moveTo(p[0], p[1])));
-      ctx.closePath();
-    }
+    });
     ctx.restore();
   }
 

@@ -52,5 +52,12 @@ pub fn farthest_distance(shape: Option<&ShapeSpec>, k: &Kinematics, point: Vecto
             .iter()
             .map(|p| at(Vector2::new(p[0].0, p[1].0)))
             .fold(0.0, f64::max),
+        Some(s @ (ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. })) => {
+            let local = rot.inverse() * (point - k.position);
+            s.convex_parts()
+                .iter()
+                .map(|p| p.farthest_from(local))
+                .fold(0.0, f64::max)
+        }
     }
 }

@@ -1,5 +1,6 @@
 //! Avoid and reach barriers with their gradients and time derivatives (paper eqs. 6-7).
 
+use super::shape::{Convex, ObstaclePose};
 use nalgebra::Vector2;
 
 /// A time-varying barrier `h(c, t)` evaluated at one point: the value, `dh/dc` and `dh/dt`.
@@ -27,6 +28,22 @@ pub fn avoid(
         value: d.norm_squared() - r * r,
         gradient: 2.0 * d,
         time_derivative: -2.0 * d.dot(&b_dot),
+    }
+}
+
+/// Avoid barrier of the `shape` model: `h_j = d(c, O_j(t)) - margin`, with `margin` the zone
+/// radius, the body's bounding radius and the sampling inflation (crate docs, "The shape
+/// barrier"). The gradient is the unit normal `n` at the closest point `p*`, and
+/// `dh/dt = -n . (b' + w x (p* - b))`: how fast the obstacle's surface point under the zone
+/// moves toward it.
+pub fn avoid_shape(c: Vector2<f64>, shape: &Convex, pose: &ObstaclePose, margin: f64) -> Barrier {
+    let near = shape.nearest_at(pose, c);
+    let arm = near.point - pose.position;
+    let surface = pose.velocity + Vector2::new(-arm.y, arm.x) * pose.spin;
+    Barrier {
+        value: near.distance - margin,
+        gradient: near.normal,
+        time_derivative: -near.normal.dot(&surface),
     }
 }
 

@@ -1,14 +1,16 @@
 //! The method, as math only: barriers, the CBF-QP, the virtual zone and the confinement laws.
 //!
 //! Nothing here reads the engine or the world's true shapes. The controller is given an
-//! [`Observation`] — time, measured position and velocity, and one ball per obstacle — and
-//! returns an [`Action`]. That wall is what makes the judge's verdict mean something.
+//! [`Observation`] — time, measured position and velocity, one ball per obstacle and, for the
+//! `shape` model, each obstacle's pose — and returns an [`Action`]. The convex parts the
+//! `shape` model measures are the controller's own types ([`shape`]), handed over once. That wall is what makes the judge's verdict mean something.
 
 pub mod barrier;
 pub mod baseline;
 pub mod confine;
 pub mod exact;
 pub mod qp;
+pub mod shape;
 pub mod vcz;
 
 use nalgebra::Vector2;
@@ -38,6 +40,9 @@ pub struct Observation<'a> {
     pub spin: f64,
     /// One ball per obstacle, in world order.
     pub obstacles: &'a [ObstacleBall],
+    /// One pose per obstacle, in world order, from its motion law: what the `shape` model
+    /// places its convex parts with (empty when no controller reads it).
+    pub poses: &'a [shape::ObstaclePose],
 }
 
 /// How the CBF-QP ended, in our own terms (clarabel's statuses mapped, none hidden).

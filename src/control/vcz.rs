@@ -4,6 +4,7 @@
 use super::barrier::{self, ReachSchedule};
 use super::confine::{AngularBarrier, Cascade, FirstOrder};
 use super::qp::{CbfQp, Constraint, QpConfig, QpError};
+use super::shape::Part;
 use super::{Action, Controller, Observation};
 use nalgebra::Vector2;
 
@@ -61,6 +62,15 @@ pub fn nominal_velocity(
     }
 }
 
+/// The `shape` obstacle model: one avoid row per convex part (crate docs, "The shape barrier").
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShapeModel {
+    /// Every obstacle's convex parts, in world order.
+    pub parts: Vec<Part>,
+    /// `R_a`, the body's bounding radius about its reference point.
+    pub body_radius: f64,
+}
+
 /// The VCZ-CBF controller for one run.
 pub struct VczController {
     config: VczConfig,
@@ -68,6 +78,7 @@ pub struct VczController {
     center: Vector2<f64>,
     last_feasible: Vector2<f64>,
     avoid: Vec<Constraint>,
+    shapes: Option<ShapeModel>,
 }
 
 impl VczController {
@@ -84,7 +95,49 @@ impl VczController {
             center: start,
             last_feasible: Vector2::zeros(),
             avoid: vec![Constraint::default(); obstacles],
+            shapes: None,
         })
+    }
+
+    /// The controller of the `shape` model: its avoid rows are `model`'s parts, placed by
+    /// [`super::Observation::poses`], instead of the obstacles' balls.
+    pub fn with_shapes(
+        config: VczConfig,
+        qp: QpConfig,
+        model: ShapeModel,
+        start: Vector2<f64>,
+    ) -> Result<Self, QpError> {
+        let mut c = VczController::new(config, qp, model.parts.len(), start)?;
+        c.shapes = Some(model);
+        Ok(c)
+    }
+
+    /// Fills the avoid rows at zone centre `c` (paper eq. 6, or its shape analogue), each
+    /// grown by how far the zone and the obstacle can close in over half a step.
+    fn fill_avoid(&mut self, obs: &Observation, c: Vector2<f64>) {
+        let cfg = self.config;
+        let speed = self.last_feasible.norm();
+        match &self.shapes {
+            None => {
+                for (slot, o) in self.avoid.iter_mut().zip(obs.obstacles) {
+                    let grow = (speed + o.velocity.norm()) * cfg.period / 2.0;
+                    let h =
+                        barrier::avoid(c, o.center, o.velocity, o.radius + grow, cfg.zone_radius);
+                    *slot = Constraint::cbf(&h, cfg.alpha_avoid);
+                }
+            }
+            Some(model) => {
+                for (slot, part) in self.avoid.iter_mut().zip(&model.parts) {
+                    let Some(pose) = obs.poses.get(part.obstacle) else {
+                        continue;
+                    };
+                    let closing = speed + pose.velocity.norm() + pose.spin.abs() * part.reach;
+                    let margin = cfg.zone_radius + model.body_radius + closing * cfg.period / 2.0;
+                    let h = barrier::avoid_shape(c, &part.shape, pose, margin);
+                    *slot = Constraint::cbf(&h, cfg.alpha_avoid);
+                }
+            }
+        }
     }
 
     /// The QP solver (for its counters).
@@ -112,12 +165,7 @@ impl Controller for VczController {
     fn act(&mut self, obs: &Observation) -> Action {
         let cfg = self.config;
         let c = self.center;
-        let speed = self.last_feasible.norm();
-        for (slot, o) in self.avoid.iter_mut().zip(obs.obstacles) {
-            let grow = (speed + o.velocity.norm()) * cfg.period / 2.0;
-            let h = barrier::avoid(c, o.center, o.velocity, o.radius + grow, cfg.zone_radius);
-            *slot = Constraint::cbf(&h, cfg.alpha_avoid);
-        }
+        self.fill_avoid(obs, c);
         let reach = Constraint::cbf(
             &barrier::reach(c, obs.t, cfg.target, &cfg.reach),
             cfg.alpha_reach,

@@ -83,22 +83,15 @@ fn r(v: f64) -> Value {
     }
 }
 
-/// A shape in the page's terms (local frame).
+/// A shape in the page's terms (local frame): the outline of each convex part, from the
+/// world's shape module (the page draws no shape type of its own).
 fn shape_json(s: &ShapeSpec) -> Value {
-    match s {
-        ShapeSpec::Circle { radius } => json!({"type": "circle", "r": radius.0}),
-        ShapeSpec::Box { half_extents } => {
-            json!({"type": "box", "hx": half_extents[0].0, "hy": half_extents[1].0})
-        }
-        ShapeSpec::Capsule {
-            half_length,
-            radius,
-        } => json!({"type": "capsule", "hl": half_length.0, "r": radius.0}),
-        ShapeSpec::Polygon { vertices } => json!({
-            "type": "polygon",
-            "v": vertices.0.iter().map(|p| [p[0].0, p[1].0]).collect::<Vec<_>>(),
-        }),
-    }
+    let parts: Vec<Vec<[Value; 2]>> = s
+        .outlines()
+        .into_iter()
+        .map(|o| o.into_iter().map(|p| [r(p.x), r(p.y)]).collect())
+        .collect();
+    json!({ "parts": parts })
 }
 
 /// The rows kept: evenly spaced, with the last one.

@@ -5,6 +5,7 @@ use super::tally::Tally;
 use super::{Imperfections, ObstacleView, RunOptions, RunResult, SimError};
 use crate::certify::Judge;
 use crate::certify::Verdict;
+use crate::control::shape::ObstaclePose;
 use crate::control::{Action, Controller, Observation, ObstacleBall};
 use crate::plant::{Applied, Plant};
 use crate::report::summary::{PlantFailure, Summary};
@@ -70,6 +71,7 @@ impl DelayLine {
 /// The per-sample buffers: the engine's truth, the controller's view, and a trace row.
 struct Buffers {
     balls: Vec<ObstacleBall>,
+    poses: Vec<ObstaclePose>,
     truth: Vec<Kinematics>,
     touching: Vec<bool>,
     debris: Vec<Kinematics>,
@@ -80,6 +82,7 @@ impl Buffers {
     fn new(obstacles: usize, debris: usize, row: usize) -> Buffers {
         Buffers {
             balls: vec![ObstacleBall::default(); obstacles],
+            poses: vec![ObstaclePose::default(); obstacles],
             truth: vec![Kinematics::rest(); obstacles],
             touching: vec![false; obstacles],
             debris: vec![Kinematics::rest(); debris],
@@ -101,6 +104,7 @@ impl Buffers {
         plant.engine_contacts(&mut self.touching);
         judge.observe(t, &body, &self.truth, &self.touching);
         view.observe(world, t, &mut self.balls);
+        super::shapes::observe_poses(world, t, &mut self.poses);
         body
     }
 }
@@ -145,6 +149,7 @@ pub fn run_with_plant(
             velocity,
             spin: body.spin,
             obstacles: &buf.balls,
+            poses: &buf.poses,
         });
         tally.action(t, &action);
         // Actuate, unless this is the last sample or the law is undefined from here on.

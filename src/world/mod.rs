@@ -315,6 +315,32 @@ pub struct ControllerSpec {
     /// Box `|u_c|_inf <= limit` on the zone's speed. Default none.
     #[serde(default)]
     pub zone_speed_limit: Option<Speed>,
+    /// How the controller knows the obstacles: bounding balls (the paper's Assumption 2.1)
+    /// or their true convex parts. Default `ball`.
+    #[serde(default)]
+    pub obstacles: ObstacleModel,
+}
+
+/// `controller.obstacles`: what the avoid barriers are written on.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ObstacleModel {
+    /// One ball per obstacle, grown by the body's radius (paper eq. 6, Assumption 2.1).
+    #[default]
+    Ball,
+    /// One row per convex part, on the distance to the true shape (crate docs, "The shape
+    /// barrier").
+    Shape,
+}
+
+impl ObstacleModel {
+    /// The name written in world files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObstacleModel::Ball => "ball",
+            ObstacleModel::Shape => "shape",
+        }
+    }
 }
 
 /// Every derived number the controller needs, fixed once per world (DESIGN §2.1 defaults).
@@ -378,6 +404,13 @@ impl World {
             o.motion
                 .validate()
                 .map_err(|m| at("[[obstacles]]", format!("obstacle {}: {m}", o.label(j))))?;
+        }
+        if let PlantSpec::Rigid(r) = &self.plant {
+            let convex = std::iter::once(&r.shape).chain(r.debris.iter().map(|d| &d.shape));
+            if convex.into_iter().any(|s| !s.is_convex()) {
+                let problem = shape::ShapeProblem::NotConvexBody;
+                return Err(at("[plant", problem.to_string()));
+            }
         }
         let c = &self.controller;
         match &self.plant {

@@ -3,7 +3,7 @@
 use super::DrawResult;
 use super::clip::{clip_polygon, clip_polyline, dashes};
 use super::data::Mover;
-use super::geom::{self, P, Rect, closed, outline};
+use super::geom::{self, P, Rect, closed, outlines};
 use super::style;
 use plotters::prelude::*;
 
@@ -119,8 +119,9 @@ where
     CT: CoordTranslate<From = P>,
 {
     if !o.moves() {
-        let poly = outline(&o.shape, o.x[0], o.y[0], o.angle[0]);
-        shape(chart, view, &poly, color, 0.35, 2)?;
+        for poly in outlines(&o.shape, o.x[0], o.y[0], o.angle[0]) {
+            shape(chart, view, &poly, color, 0.35, 2)?;
+        }
         return label(
             chart,
             view,
@@ -148,9 +149,10 @@ where
             }
         }
         last = Some(i);
-        let poly = outline(&o.shape, o.x[i], o.y[i], o.angle[i]);
         let fill = 0.08 + 0.25 * (k + 1) as f64 / n as f64;
-        shape(chart, view, &poly, color, fill, 1)?;
+        for poly in outlines(&o.shape, o.x[i], o.y[i], o.angle[i]) {
+            shape(chart, view, &poly, color, fill, 1)?;
+        }
         let at = (o.x[i], o.y[i]);
         chart.draw_series(std::iter::once(
             EmptyElement::at(at) + Rectangle::new([(-3, -3), (3, 3)], color.filled()),

@@ -2,7 +2,7 @@
 //! and tick and marker times. Pure functions on `f64` pairs (clipping is in `clip`).
 
 use crate::world::shape::ShapeSpec;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 /// A point in data coordinates.
 pub type P = (f64, f64);
@@ -86,38 +86,13 @@ pub fn circle(c: P, r: f64, n: usize) -> Vec<P> {
         .collect()
 }
 
-/// The outline of a true shape at pose `(x, y, angle)`, as a closed polygon (last vertex not
-/// repeated).
-pub fn outline(shape: &ShapeSpec, x: f64, y: f64, angle: f64) -> Vec<P> {
-    let local: Vec<P> = match shape {
-        ShapeSpec::Circle { radius } => circle((0.0, 0.0), radius.0, 96),
-        ShapeSpec::Box { half_extents } => {
-            let (a, b) = (half_extents[0].0, half_extents[1].0);
-            vec![(-a, -b), (a, -b), (a, b), (-a, b)]
-        }
-        ShapeSpec::Capsule {
-            half_length,
-            radius,
-        } => {
-            let (l, r) = (half_length.0, radius.0);
-            let n = 24;
-            let mut v = Vec::with_capacity(2 * n + 2);
-            for i in 0..=n {
-                let a = -PI / 2.0 + PI * i as f64 / n as f64;
-                v.push((l + r * a.cos(), r * a.sin()));
-            }
-            for i in 0..=n {
-                let a = PI / 2.0 + PI * i as f64 / n as f64;
-                v.push((-l + r * a.cos(), r * a.sin()));
-            }
-            v
-        }
-        ShapeSpec::Polygon { vertices } => vertices.0.iter().map(|p| (p[0].0, p[1].0)).collect(),
-    };
-    let (s, c) = angle.sin_cos();
-    local
+/// The outlines of a true shape at pose `(x, y, angle)`, one closed polygon per convex part
+/// (last vertex not repeated), drawn by the world's shape module.
+pub fn outlines(shape: &ShapeSpec, x: f64, y: f64, angle: f64) -> Vec<Vec<P>> {
+    shape
+        .outlines_at(nalgebra::Vector2::new(x, y), angle)
         .into_iter()
-        .map(|(a, b)| (x + c * a - s * b, y + s * a + c * b))
+        .map(|o| o.into_iter().map(|p| (p.x, p.y)).collect())
         .collect()
 }
 

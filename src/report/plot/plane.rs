@@ -9,7 +9,7 @@
 
 use super::data::RunData;
 use super::draw::{Marks, label, mover, path, shape, style_of, view_unit};
-use super::geom::{self, P, Rect, circle, closed, outline};
+use super::geom::{self, P, Rect, circle, closed, outlines};
 use super::panel::run_notes;
 use super::style::{self, Entry, Key};
 use super::{DrawResult, Figure};
@@ -51,7 +51,7 @@ fn bounds(run: &RunData, m: &Marks) -> Rect {
     r.add((b.x + rr, b.y + rr));
     for o in run.obstacles.iter().chain(&run.debris) {
         for &i in &m.rows {
-            for p in outline(&o.shape, o.x[i], o.y[i], o.angle[i]) {
+            for p in outlines(&o.shape, o.x[i], o.y[i], o.angle[i]).concat() {
                 r.add(p);
             }
         }
@@ -185,15 +185,8 @@ impl Figure for Trajectory<'_> {
         )?;
         let body = run.world.body_shape();
         for (&i, &t) in m.rows.iter().zip(&m.times) {
-            if let Some(s) = &body {
-                shape(
-                    &mut chart,
-                    &view,
-                    &outline(s, x[i], y[i], a[i]),
-                    style::BODY,
-                    0.3,
-                    1,
-                )?;
+            for poly in body.iter().flat_map(|s| outlines(s, x[i], y[i], a[i])) {
+                shape(&mut chart, &view, &poly, style::BODY, 0.3, 1)?;
             }
             if x[i].is_finite() && y[i].is_finite() {
                 chart.draw_series(std::iter::once(

@@ -1,12 +1,25 @@
 //! True shapes of bodies and obstacles, as the world file declares them.
 //!
-//! These are the shapes the judge measures; the controller only ever sees their bounding balls.
+//! These are the shapes the judge measures. The controller sees their bounding balls (the
+//! `ball` model) or, in its own types, their convex parts (the `shape` model). This folder owns
+//! every fact about a shape: parsing and checks, measures, convex parts and outlines, so a new
+//! shape is a change here only.
 
-use super::values::{Length, Num, Vec2};
+mod outline;
+mod parts;
+mod polygon;
+
+use super::values::{Angle, Length, Num, Vec2};
 use nalgebra::Vector2;
-use parry2d_f64::math::Vector;
-use parry2d_f64::shape::{Ball, Capsule, ConvexPolygon, Cuboid, SharedShape};
+use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::shape::{Ball, Capsule, Cuboid, SharedShape};
+use polygon::{
+    min_enclosing_circle, parry_polygon, polygon_centroid, signed_area, straight_tolerance,
+};
 use serde::{Deserialize, Serialize};
+
+pub use outline::OUTLINE_SUBDIVISIONS;
+pub use parts::LocalPart;
 
 /// A shape in its local frame (the reference point is the local origin).
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -20,6 +33,28 @@ pub enum ShapeSpec {
     Capsule { half_length: Length, radius: Length },
     /// A convex polygon; vertices in either winding order, at least three.
     Polygon { vertices: Vertices },
+    /// A polyline of `points` drawn with `thickness`: one box per segment, each lengthened by
+    /// half the thickness at an inner joint so that corners close. Not convex: obstacles only.
+    Wall {
+        points: Vec<Vec2>,
+        thickness: Length,
+    },
+    /// A union of convex parts, each placed in the obstacle's frame. Obstacles only.
+    Compound { parts: Vec<CompoundPart> },
+}
+
+/// One part of a [`ShapeSpec::Compound`]: a convex shape at a pose in the obstacle's frame.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CompoundPart {
+    /// A convex shape (circle, box, capsule or polygon).
+    pub shape: ShapeSpec,
+    /// Where its own origin sits in the obstacle's frame.
+    #[serde(default)]
+    pub offset: Vec2,
+    /// How it is turned in the obstacle's frame, radians.
+    #[serde(default)]
+    pub angle: Angle,
 }
 
 mod fields {
@@ -46,6 +81,23 @@ mod fields {
     pub struct Polygon {
         pub vertices: Vertices,
     }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Wall {
+        pub points: Vec<Vec2>,
+        pub thickness: Length,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Compound {
+        pub parts: Vec<CompoundPart>,
+    }
+}
+
+/// A parsed shape, checked before it is handed on (so the error keeps the table's position).
+fn checked<E: serde::de::Error>(s: ShapeSpec) -> Result<ShapeSpec, E> {
+    s.validate().map_err(E::custom)?;
+    Ok(s)
 }
 
 crate::world::tagged::tagged_deserialize!(ShapeSpec, "type", "a shape", {
@@ -54,6 +106,10 @@ crate::world::tagged::tagged_deserialize!(ShapeSpec, "type", "a shape", {
     "capsule" => |r| fields::Capsule::deserialize(r)
         .map(|f| ShapeSpec::Capsule { half_length: f.half_length, radius: f.radius }),
     "polygon" => |r| fields::Polygon::deserialize(r).map(|f| ShapeSpec::Polygon { vertices: f.vertices }),
+    "wall" => |r| fields::Wall::deserialize(r)
+        .and_then(|f| checked(ShapeSpec::Wall { points: f.points, thickness: f.thickness })),
+    "compound" => |r| fields::Compound::deserialize(r)
+        .and_then(|f| checked(ShapeSpec::Compound { parts: f.parts })),
 });
 
 /// Most vertices a polygon may have: enough for any hand-written shape or a fine circle, few
@@ -75,7 +131,8 @@ impl<'de> Deserialize<'de> for Vertices {
 }
 
 impl Vertices {
-    fn points(&self) -> Vec<Vector2<f64>> {
+    /// The vertices as written.
+    pub fn points(&self) -> Vec<Vector2<f64>> {
         self.0
             .iter()
             .map(|p| Vector2::new(p[0].0, p[1].0))
@@ -94,6 +151,16 @@ pub enum ShapeProblem {
     TooManyVertices(usize),
     /// Vertex `i` (0-based) turns so little that parry would drop it, changing the shape.
     NearlyStraight(usize),
+    /// A wall with fewer than two points.
+    WallTooShort(usize),
+    /// A wall's segment `i` (0-based) has no length.
+    WallSegmentEmpty(usize),
+    /// A compound with no parts.
+    EmptyCompound,
+    /// A compound's part `i` (0-based) is itself a wall or a compound.
+    NestedPart(usize),
+    /// A wall or compound where only a convex shape may be (a body or a debris piece).
+    NotConvexBody,
 }
 
 impl std::fmt::Display for ShapeProblem {
@@ -117,6 +184,27 @@ impl std::fmt::Display for ShapeProblem {
                 i + 1,
                 straight_tolerance()
             ),
+            ShapeProblem::WallTooShort(n) => {
+                write!(f, "a wall needs at least 2 points, found {n}")
+            }
+            ShapeProblem::WallSegmentEmpty(i) => write!(
+                f,
+                "wall points {} and {} (counting from 1) coincide: every segment needs a length",
+                i + 1,
+                i + 2
+            ),
+            ShapeProblem::EmptyCompound => write!(f, "a compound needs at least one part"),
+            ShapeProblem::NestedPart(i) => write!(
+                f,
+                "compound part {} (counting from 1) is a wall or a compound; parts are convex \
+                 (circle, box, capsule, polygon)",
+                i + 1
+            ),
+            ShapeProblem::NotConvexBody => write!(
+                f,
+                "a body or debris shape is convex (circle, box, capsule, polygon); walls and \
+                 compounds are for obstacles"
+            ),
         }
     }
 }
@@ -124,10 +212,30 @@ impl std::fmt::Display for ShapeProblem {
 impl ShapeSpec {
     /// Checks the shape and returns its polygon vertices in counter-clockwise order, if any.
     pub fn validate(&self) -> Result<(), ShapeProblem> {
-        if let ShapeSpec::Polygon { vertices } = self {
-            parry_polygon(&vertices.points())?;
+        match self {
+            ShapeSpec::Polygon { vertices } => {
+                parry_polygon(&vertices.points())?;
+            }
+            ShapeSpec::Wall { points, .. } => parts::check_wall(points)?,
+            ShapeSpec::Compound { parts } => {
+                if parts.is_empty() {
+                    return Err(ShapeProblem::EmptyCompound);
+                }
+                for (i, p) in parts.iter().enumerate() {
+                    if !p.shape.is_convex() {
+                        return Err(ShapeProblem::NestedPart(i));
+                    }
+                    p.shape.validate()?;
+                }
+            }
+            _ => {}
         }
         Ok(())
+    }
+
+    /// Whether this is one convex piece (not a wall or a compound).
+    pub fn is_convex(&self) -> bool {
+        !matches!(self, ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. })
     }
 
     /// The parry shape, for the engine and the judge. Call after [`ShapeSpec::validate`].
@@ -147,6 +255,17 @@ impl ShapeSpec {
                 radius.0,
             )),
             ShapeSpec::Polygon { vertices } => SharedShape::new(parry_polygon(&vertices.points())?),
+            ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. } => {
+                let mut pieces = Vec::new();
+                for p in self.convex_parts() {
+                    let pose = Pose::new(Vector::new(p.offset.x, p.offset.y), p.angle);
+                    pieces.push((pose, p.shape.to_parry()?));
+                }
+                if pieces.is_empty() {
+                    return Err(ShapeProblem::EmptyCompound);
+                }
+                SharedShape::compound(pieces)
+            }
         })
     }
 
@@ -166,6 +285,9 @@ impl ShapeSpec {
                 let pts = vertices.points();
                 min_enclosing_circle(&pts)
             }
+            ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. } => {
+                parts::union_ball(&self.convex_parts())
+            }
         }
     }
 
@@ -176,6 +298,11 @@ impl ShapeSpec {
                 .0
                 .iter()
                 .map(|p| p[0].0.hypot(p[1].0))
+                .fold(0.0, f64::max),
+            ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. } => self
+                .convex_parts()
+                .iter()
+                .map(|p| p.farthest_from(Vector2::zeros()))
                 .fold(0.0, f64::max),
             _ => self.bounding_ball().1,
         }
@@ -224,139 +351,12 @@ impl ShapeSpec {
                 let pts = vertices.points();
                 signed_area(&pts).abs()
             }
-        }
-    }
-}
-
-fn signed_area(p: &[Vector2<f64>]) -> f64 {
-    let n = p.len();
-    (0..n).map(|i| p[i].perp(&p[(i + 1) % n])).sum::<f64>() / 2.0
-}
-
-fn polygon_centroid(p: &[Vector2<f64>]) -> Vector2<f64> {
-    let n = p.len();
-    let a = signed_area(p);
-    if n < 3 || a.abs() < 1e-300 {
-        return p.iter().sum::<Vector2<f64>>() / (n.max(1) as f64);
-    }
-    let mut c = Vector2::zeros();
-    for i in 0..n {
-        let (p0, p1) = (p[i], p[(i + 1) % n]);
-        c += (p0 + p1) * p0.perp(&p1);
-    }
-    c / (6.0 * a)
-}
-
-/// The smallest turn parry keeps: `from_convex_polyline` drops a vertex whose edge normals
-/// have a dot product above `1 - sqrt(eps)`, an angle of about 1.7e-4 rad.
-fn straight_tolerance() -> f64 {
-    (1.0 - f64::EPSILON.sqrt()).acos()
-}
-
-/// The one polygon check: at most [`MAX_VERTICES`], strictly convex, and kept whole by parry
-/// (it drops nearly collinear vertices, which once let a polygon pass `vcz check` and then
-/// fail or change in `vcz run`).
-fn parry_polygon(p: &[Vector2<f64>]) -> Result<ConvexPolygon, ShapeProblem> {
-    if p.len() > MAX_VERTICES {
-        return Err(ShapeProblem::TooManyVertices(p.len()));
-    }
-    let ccw = ccw_convex(p)?;
-    let flipped = ccw.first() != p.first();
-    let pts: Vec<Vector> = ccw.iter().map(|q| Vector::new(q.x, q.y)).collect();
-    let poly = ConvexPolygon::from_convex_polyline(pts).ok_or(ShapeProblem::NotConvex)?;
-    if poly.points().len() == ccw.len() {
-        return Ok(poly);
-    }
-    // Name the first vertex parry dropped, in the file's order.
-    let kept = poly.points();
-    let dropped = (0..ccw.len())
-        .find(|&i| !kept.iter().any(|k| k.x == ccw[i].x && k.y == ccw[i].y))
-        .unwrap_or(0);
-    Err(ShapeProblem::NearlyStraight(if flipped {
-        ccw.len() - 1 - dropped
-    } else {
-        dropped
-    }))
-}
-
-/// Returns the vertices counter-clockwise if they form a strictly convex, simple polygon.
-fn ccw_convex(p: &[Vector2<f64>]) -> Result<Vec<Vector2<f64>>, ShapeProblem> {
-    let n = p.len();
-    if n < 3 {
-        return Err(ShapeProblem::TooFewVertices(n));
-    }
-    let area = signed_area(p);
-    if area.abs() < 1e-12 {
-        return Err(ShapeProblem::NotConvex);
-    }
-    let sign = area.signum();
-    let mut turning = 0.0;
-    for i in 0..n {
-        let a = p[(i + 1) % n] - p[i];
-        let b = p[(i + 2) % n] - p[(i + 1) % n];
-        if a.norm() < 1e-12 || a.perp(&b) * sign <= 0.0 {
-            return Err(ShapeProblem::NotConvex);
-        }
-        turning += a.perp(&b).atan2(a.dot(&b));
-    }
-    // A star winds twice while turning one way at every vertex.
-    if (turning.abs() - std::f64::consts::TAU).abs() > 1e-6 {
-        return Err(ShapeProblem::NotConvex);
-    }
-    let mut v = p.to_vec();
-    if sign < 0.0 {
-        v.reverse();
-    }
-    Ok(v)
-}
-
-/// Smallest circle enclosing a point set (Welzl's idea, iterative; fine for a few vertices).
-fn min_enclosing_circle(p: &[Vector2<f64>]) -> (Vector2<f64>, f64) {
-    let inside =
-        |c: &Vector2<f64>, r: f64, q: &Vector2<f64>| (q - c).norm() <= r * (1.0 + 1e-12) + 1e-12;
-    let mut c = p[0];
-    let mut r = 0.0;
-    for i in 1..p.len() {
-        if inside(&c, r, &p[i]) {
-            continue;
-        }
-        c = p[i];
-        r = 0.0;
-        for j in 0..i {
-            if inside(&c, r, &p[j]) {
-                continue;
-            }
-            c = (p[i] + p[j]) / 2.0;
-            r = (p[i] - c).norm();
-            for k in 0..j {
-                if inside(&c, r, &p[k]) {
-                    continue;
-                }
-                (c, r) = circumcircle(p[i], p[j], p[k]);
+            // Overlaps counted twice; only convex shapes (bodies, debris) need a true area.
+            ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. } => {
+                self.convex_parts().iter().map(|p| p.shape.area()).sum()
             }
         }
     }
-    // Grow by a hair so that rounding never puts a vertex outside.
-    (c, r * (1.0 + 1e-12) + 1e-12)
-}
-
-fn circumcircle(a: Vector2<f64>, b: Vector2<f64>, c: Vector2<f64>) -> (Vector2<f64>, f64) {
-    let (ab, ac) = (b - a, c - a);
-    let d = 2.0 * ab.perp(&ac);
-    if d.abs() < 1e-300 {
-        // Collinear: the circle on the farthest pair.
-        let pairs = [(a, b), (a, c), (b, c)];
-        let (p, q) = pairs
-            .into_iter()
-            .max_by(|x, y| (x.0 - x.1).norm().total_cmp(&(y.0 - y.1).norm()))
-            .unwrap_or((a, b));
-        let m = (p + q) / 2.0;
-        return (m, (p - m).norm());
-    }
-    let ux = (ac.y * ab.norm_squared() - ab.y * ac.norm_squared()) / d;
-    let uy = (ab.x * ac.norm_squared() - ac.x * ab.norm_squared()) / d;
-    let u = Vector2::new(ux, uy);
-    (a + u, u.norm())
 }
 
 #[cfg(test)]
