@@ -1,15 +1,17 @@
 //! Pre-flight checks of the paper's assumptions, in words (`vcz check`).
 //!
-//! These use the controller's view (bounding balls grown by the body radius) because the
-//! assumptions are about what the QP will see; the body-overlap check uses the true shapes.
+//! These use the controller's view because the assumptions are about what the QP will see:
+//! bounding balls grown by the body radius for the `ball` model, the true shapes for the
+//! `shape` model ([`joined`]); the body-overlap check uses the true shapes.
 
 use super::rigid::symmetric_part_min_eig;
-use super::{PlantSpec, ReachMode, World};
+use super::{ObstacleModel, PlantSpec, ReachMode, World};
 use nalgebra::{Matrix2, Vector2};
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::shape::Ball;
 use serde::Serialize;
 
+mod joined;
 mod separation;
 pub use separation::separation_violations;
 
@@ -327,10 +329,19 @@ fn premises(world: &World) -> Premises<'_> {
 pub fn check(world: &World) -> Vec<Violation> {
     let p = premises(world);
     let mut out = Vec::new();
-    p.separation(true, &mut out);
-    p.free_target(&mut out);
-    p.target_fit(&mut out);
-    p.initial_zone(&mut out);
+    if world.controller.obstacles == ObstacleModel::Shape {
+        p.joined(&mut out);
+    } else {
+        p.separation(true, &mut out);
+    }
+    if world.controller.obstacles == ObstacleModel::Shape {
+        p.shapes_clear(&mut out);
+        p.target_fit(&mut out);
+    } else {
+        p.free_target(&mut out);
+        p.target_fit(&mut out);
+        p.initial_zone(&mut out);
+    }
     out.extend(body_overlaps(world));
     p.reach_schedule(&mut out);
     p.plant_sign(&mut out);

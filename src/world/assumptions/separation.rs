@@ -42,7 +42,7 @@ fn reach_box(p: &Premises, j: usize, pad: f64) -> Option<Aabb> {
 }
 
 /// The pairs `(i, j)`, `i < j`, whose grown boxes touch, in lexicographic order.
-fn candidates(p: &Premises) -> Vec<(usize, usize)> {
+pub(super) fn candidates(p: &Premises) -> Vec<(usize, usize)> {
     let n = p.world.obstacles.len();
     let (mut boxed, mut wild) = (Vec::new(), Vec::new());
     for j in 0..n {
@@ -130,7 +130,7 @@ impl Premises<'_> {
     }
 
     /// Both obstacles fixed and not turning: one distance for every instant.
-    fn still(&self, j: usize) -> bool {
+    pub(super) fn still(&self, j: usize) -> bool {
         let o = &self.world.obstacles[j];
         matches!(o.motion, MotionLaw::Static { .. }) && o.spin.0 == 0.0
     }
