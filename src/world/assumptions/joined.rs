@@ -7,11 +7,11 @@
 //! infeasible there, so it is refused with its place and the remedy. The pairs sampled are the
 //! broad phase's candidates (as for balls); each obstacle's parry shape is built once.
 
-use super::{FREE_TARGET, INITIAL_ZONE, MAX_SAMPLES, Premises, SEPARATION, Violation};
 use super::separation::candidates;
+use super::{FREE_TARGET, INITIAL_ZONE, MAX_SAMPLES, Premises, SEPARATION, Violation};
 use nalgebra::Vector2;
 use parry2d_f64::math::{Pose, Vector};
-use parry2d_f64::query::{self, PointQuery as _};
+use parry2d_f64::query;
 use parry2d_f64::shape::SharedShape;
 
 /// A gap found between two obstacles: how wide, when, and where (midpoint of the gap).
@@ -45,7 +45,11 @@ impl Premises<'_> {
             let (Some(a), Some(b)) = (&shapes[i], &shapes[j]) else {
                 continue;
             };
-            let last = if self.still(i) && self.still(j) { 0 } else { steps };
+            let last = if self.still(i) && self.still(j) {
+                0
+            } else {
+                steps
+            };
             let mut worst: Option<Gap> = None;
             for k in 0..=last {
                 let t = self.tf * k as f64 / steps as f64;
@@ -53,7 +57,8 @@ impl Premises<'_> {
                 let Ok(Some(c)) = query::contact(&pa, a.as_ref(), &pb, b.as_ref(), need) else {
                     continue;
                 };
-                if c.dist > 0.0 && c.dist < need && worst.as_ref().is_none_or(|w| c.dist < w.width) {
+                if c.dist > 0.0 && c.dist < need && worst.as_ref().is_none_or(|w| c.dist < w.width)
+                {
                     let mid = (c.point1 + c.point2) / 2.0;
                     worst = Some(Gap {
                         width: c.dist,
