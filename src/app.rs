@@ -1,5 +1,6 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
+pub mod models;
 pub mod results;
 
 pub use results::{Origin, default_out, run_id, summary_json, write_results};

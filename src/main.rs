@@ -87,6 +87,10 @@ enum Command {
         /// Print the rows as JSON.
         #[arg(long)]
         json: bool,
+        /// Instead, run the VCZ controller with each of these obstacle models (e.g.
+        /// `ball,shape`) through the same judge; the world's assumptions are checked per model.
+        #[arg(long, value_enum, value_delimiter = ',')]
+        obstacles: Vec<ObstaclesArg>,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -96,6 +100,24 @@ enum Command {
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
     },
+}
+
+/// `--obstacles` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum ObstaclesArg {
+    /// Bounding balls (the paper's Assumption 2.1).
+    Ball,
+    /// True convex parts.
+    Shape,
+}
+
+impl From<ObstaclesArg> for vcz::world::ObstacleModel {
+    fn from(o: ObstaclesArg) -> Self {
+        match o {
+            ObstaclesArg::Ball => vcz::world::ObstacleModel::Ball,
+            ObstaclesArg::Shape => vcz::world::ObstacleModel::Shape,
+        }
+    }
 }
 
 /// `--controller` values.
@@ -228,6 +250,30 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Compare {
             world,
             json,
+            obstacles,
+            limits,
+        } if !obstacles.is_empty() => {
+            let w = app::load_checked(&world, true)?;
+            let models: Vec<_> = obstacles.into_iter().map(Into::into).collect();
+            let rows = app::models::compare_models(&w, &models, limits.limits())?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&rows).unwrap_or_default()
+                );
+            } else {
+                print!("{}", app::models::models_table(&w, &rows));
+            }
+            // The claim: every model the world's assumptions admit is certified.
+            Ok(app::claim(rows.iter().all(|r| {
+                vcz::check_certified(&r.summary).is_ok() || !r.summary.guarantee.is_intact()
+                    && r.summary.assumptions.iter().any(|a| !a.holds)
+            })))
+        }
+        Command::Compare {
+            world,
+            json,
+            obstacles: _,
             limits,
         } => {
             let w = app::load_checked(&world, false)?;
