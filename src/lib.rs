@@ -15,6 +15,30 @@
 //! - [`certify`]: the judge. It reads true shapes and engine poses, never the controller.
 //! - [`sim`]: the loop that joins them.
 //! - [`report`]: `trace.csv` and `summary.json`.
+//!
+//! ## The shape barrier
+//!
+//! Under `controller.obstacles = "shape"` each convex part `O_j` of an obstacle (a circle, box,
+//! capsule or convex polygon; a wall or compound gives one part per piece) is one avoid row in
+//! place of eq. 6:
+//!
+//! ```text
+//! h_j(c, t)   = d(c, O_j(t)) - (r_c + R_a + (|u_c| + |b_j'| + |w_j| rho_j) h / 2)
+//! dh_j/dc     = n                          (unit normal at the closest point p*)
+//! dh_j/dt     = -n . (b_j' + w_j x (p* - b_j))
+//! ```
+//!
+//! `d` is the signed distance from the zone centre to the part at its pose from the motion law
+//! (negative inside), `b_j` the obstacle's reference point, which moves at `b_j'` and turns at
+//! `w_j`, and `R_a` the body's bounding radius (the body's shape is not used). The last term of
+//! the margin is the sampling inflation of the ball model, `(|u_c| + |b'|) h / 2`, with the
+//! speed of the part's farthest point (`rho_j` from `b_j`) in place of the centre's: how far the
+//! zone and the part can close in over half a controller period. Outside a convex set `d` is
+//! differentiable with gradient `n = (c - p*) / d`; as the part moves rigidly, the surface point
+//! under the zone moves at `b_j' + w_j x (p* - b_j)`, and only its normal component changes
+//! `d` to first order. `h_j >= 0` keeps the zone, and so the body inside it, `R_a` clear of the
+//! true part, which the judge (parry) then measures. The geometry is the controller's own
+//! ([`control::shape`]), tested against parry in `tests/control_shapes.rs`.
 
 pub mod app;
 pub mod certify;

@@ -266,8 +266,9 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             }
             // The claim: every model the world's assumptions admit is certified.
             Ok(app::claim(rows.iter().all(|r| {
-                vcz::check_certified(&r.summary).is_ok() || !r.summary.guarantee.is_intact()
-                    && r.summary.assumptions.iter().any(|a| !a.holds)
+                vcz::check_certified(&r.summary).is_ok()
+                    || !r.summary.guarantee.is_intact()
+                        && r.summary.assumptions.iter().any(|a| !a.holds)
             })))
         }
         Command::Compare {

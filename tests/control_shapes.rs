@@ -6,7 +6,6 @@
 
 use nalgebra::{UnitComplex, Vector2};
 use parry2d_f64::math::{Pose, Vector};
-use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::{Ball, Capsule, ConvexPolygon, Cuboid, SharedShape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
