@@ -13,7 +13,7 @@ use serde::Serialize;
 
 mod joined;
 mod separation;
-pub use separation::separation_violations;
+pub use separation::{TightPair, separation_violations, tight_pairs};
 
 /// One violated assumption, said in words.
 #[derive(Clone, Debug, PartialEq)]

@@ -41,7 +41,7 @@ impl Premises<'_> {
         let need = 2.0 * (self.rc + self.ra);
         let shapes = self.parry_shapes();
         let steps = self.world.steps().min(MAX_SAMPLES);
-        for (i, j) in candidates(self) {
+        for (i, j) in candidates(self, &[]) {
             let (Some(a), Some(b)) = (&shapes[i], &shapes[j]) else {
                 continue;
             };
