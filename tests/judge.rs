@@ -51,6 +51,15 @@ fn plain_distance(p: Vector2<f64>, r: f64, shape: &ShapeSpec, at: Vector2<f64>, 
             let inside = dx.max(dy).min(0.0);
             outside + inside - r
         }
+        // A wall or compound: its nearest part (each a circle or box here).
+        ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. } => shape
+            .convex_parts()
+            .iter()
+            .map(|part| {
+                let at = at + Rotation2::new(angle) * part.offset;
+                plain_distance(p, r, &part.shape, at, angle + part.angle)
+            })
+            .fold(f64::INFINITY, f64::min),
         other => panic!("plain geometry covers circles and boxes only, not {other:?}"),
     }
 }
