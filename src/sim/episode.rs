@@ -104,7 +104,10 @@ impl Buffers {
         plant.engine_contacts(&mut self.touching);
         judge.observe(t, &body, &self.truth, &self.touching);
         view.observe(world, t, &mut self.balls);
-        super::shapes::observe_poses(world, t, &mut self.poses);
+        // Only the `shape` model reads poses; the ball model's loop costs what it did.
+        if world.controller.obstacles == crate::world::ObstacleModel::Shape {
+            super::shapes::observe_poses(world, t, &mut self.poses);
+        }
         body
     }
 }
