@@ -84,7 +84,7 @@ mod tests {
 
     #[test]
     fn a_folder_of_worlds_the_sampler_handles_is_certified() {
-        let dir = folder("ok", &["paper", "corridor", "gusts"]);
+        let dir = folder("ok", &["paper", "orbits", "gusts"]);
         let (text, all) = super::certify(dir.to_str().expect("utf-8")).expect("the folder runs");
         assert!(all, "{text}");
         assert!(text.contains("3 of 3 worlds collision-certified"), "{text}");

@@ -1,6 +1,7 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
 pub mod json;
+pub mod models;
 pub mod results;
 
 pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};

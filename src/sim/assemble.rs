@@ -6,11 +6,11 @@ use crate::control::barrier::ReachSchedule;
 use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
 use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
 use crate::control::qp::{QpConfig, QpError, QpSolver};
-use crate::control::vcz::{Confinement, VczConfig, VczController};
+use crate::control::vcz::{Confinement, ShapeModel, VczConfig, VczController};
 use crate::plant::ode::OdePlant;
 use crate::plant::rigid::RigidPlant;
 use crate::plant::{Plant, PlantError};
-use crate::world::{PlantSpec, World};
+use crate::world::{ObstacleModel, PlantSpec, World};
 use nalgebra::Matrix2;
 
 use super::ControllerKind;
@@ -144,7 +144,16 @@ pub fn vcz_controller_with(
         speed_limit: c.zone_speed_limit.map(|p| p.0),
         solver,
     };
-    VczController::new(config, qp, world.obstacles.len(), world.start())
+    match c.obstacles {
+        ObstacleModel::Ball => VczController::new(config, qp, world.obstacles.len(), world.start()),
+        ObstacleModel::Shape => {
+            let model = ShapeModel {
+                parts: super::shapes::controller_parts(world),
+                body_radius: s.body_radius,
+            };
+            VczController::with_shapes(config, qp, model, world.start())
+        }
+    }
 }
 
 /// Builds the plant the world describes.

@@ -6,6 +6,7 @@ use super::record::{Tally, fail_summary, summarize};
 use super::sensing::{DelayLine, ObstacleView, Sensor};
 use super::{RunOptions, RunResult, SimError};
 use crate::certify::Judge;
+use crate::control::shape::ObstaclePose;
 use crate::control::{Action, Controller, Observation, ObstacleBall};
 use crate::plant::{Applied, Plant, PlantError};
 use crate::report::summary::{PlantFailure, Summary};
@@ -16,6 +17,7 @@ use nalgebra::Vector2;
 /// The per-sample buffers: the engine's truth and the controller's view.
 struct Buffers {
     balls: Vec<ObstacleBall>,
+    poses: Vec<ObstaclePose>,
     truth: Vec<Kinematics>,
     touching: Vec<bool>,
     debris: Vec<Kinematics>,
@@ -25,6 +27,7 @@ impl Buffers {
     fn new(obstacles: usize, debris: usize) -> Buffers {
         Buffers {
             balls: vec![ObstacleBall::default(); obstacles],
+            poses: vec![ObstaclePose::default(); obstacles],
             truth: vec![Kinematics::rest(); obstacles],
             touching: vec![false; obstacles],
             debris: vec![Kinematics::rest(); debris],
@@ -65,6 +68,10 @@ impl Episode<'_, '_> {
         self.judge
             .observe(t, &body, &self.buf.truth, &self.buf.touching);
         self.view.observe(self.world, t, &mut self.buf.balls);
+        // Only the `shape` model reads poses; the ball model's loop costs what it did.
+        if self.world.controller.obstacles == crate::world::ObstacleModel::Shape {
+            super::shapes::observe_poses(self.world, t, &mut self.buf.poses);
+        }
         body
     }
 
@@ -138,6 +145,7 @@ impl Episode<'_, '_> {
             velocity,
             spin: body.spin,
             obstacles: &self.buf.balls,
+            poses: &self.buf.poses,
         });
         self.tally.action(t, &action);
         // Actuate, unless this is the last sample or the law is undefined from here on.

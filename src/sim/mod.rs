@@ -16,6 +16,7 @@ mod factory;
 pub mod limits;
 mod record;
 pub mod sensing;
+pub mod shapes;
 
 pub use assemble::{
     controller, controller_with_solver, plant, vcz_controller, vcz_controller_with,

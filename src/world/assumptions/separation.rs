@@ -43,7 +43,7 @@ fn reach_box(p: &Premises, j: usize, pad: f64) -> Option<Aabb> {
 
 /// The pairs `(i, j)`, `i < j`, whose boxes, grown by `r_c + r_j + R_a + extra[j]`, touch, in
 /// lexicographic order (`extra` is empty for Assumption 2.2 itself).
-fn candidates(p: &Premises, extra: &[f64]) -> Vec<(usize, usize)> {
+pub(super) fn candidates(p: &Premises, extra: &[f64]) -> Vec<(usize, usize)> {
     let n = p.world.obstacles.len();
     let (mut boxed, mut wild) = (Vec::new(), Vec::new());
     for j in 0..n {
@@ -132,7 +132,7 @@ impl Premises<'_> {
     }
 
     /// Both obstacles fixed and not turning: one distance for every instant.
-    fn still(&self, j: usize) -> bool {
+    pub(super) fn still(&self, j: usize) -> bool {
         let o = &self.world.obstacles[j];
         matches!(o.motion, MotionLaw::Static { .. }) && o.spin.0 == 0.0
     }
