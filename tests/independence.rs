@@ -1,15 +1,35 @@
-//! The judge's wall (DESIGN §3): nothing under `src/certify/` may name the controller's module
-//! (or the loop that joins both sides). If this fails, a certificate could be trusting the
-//! controller's own geometry.
+//! The two walls (DESIGN §3), as source scans:
+//! - nothing under `src/certify/` may name the controller's module (or the loop that joins
+//!   both sides). If this fails, a certificate could be trusting the controller's own geometry;
+//! - nothing under `src/control/` may name the engine (rapier, parry, glam), the plant, the
+//!   judge, the loop or the world (whose true shapes it must not see). If this fails, the
+//!   controller could be reading what the paper says it cannot know.
 
 use std::path::{Path, PathBuf};
 
-/// Lines of `text` that refer to the `control` module or to `sim` (which sees it).
-fn forbidden_references(text: &str) -> Vec<String> {
+/// What the judge must not name: the controller's module, and `sim` (which sees it).
+const JUDGE_FORBIDS: &[&str] = &["control", "sim"];
+
+/// What the controller must not name: the engine crates, the plant, the judge, the loop, and
+/// the world (its true shapes live there; the controller gets an `Observation`).
+const CONTROL_FORBIDS: &[&str] = &[
+    "rapier2d_f64",
+    "parry2d_f64",
+    "rapier",
+    "parry",
+    "glam",
+    "plant",
+    "certify",
+    "sim",
+    "world",
+];
+
+/// Lines of `text` that use one of `words` as a module path (`word::`, `word;`, `{.., word}`).
+fn forbidden_references(text: &str, words: &[&str]) -> Vec<String> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let code = line.split("//").next().unwrap_or("");
-        for word in ["control", "sim"] {
+        for &word in words {
             let mut rest = code;
             while let Some(p) = rest.find(word) {
                 let before = rest[..p].chars().last();
@@ -33,7 +53,7 @@ fn forbidden_references(text: &str) -> Vec<String> {
 fn rust_files(dir: &Path) -> Vec<PathBuf> {
     let mut v = Vec::new();
     for e in std::fs::read_dir(dir)
-        .expect("src/certify exists")
+        .unwrap_or_else(|e| panic!("{} unreadable: {e}", dir.display()))
         .flatten()
     {
         let p = e.path();
@@ -46,25 +66,39 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
-#[test]
-fn certify_never_names_the_controller() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/certify");
+/// Every line under `src/<folder>` that names one of `words`.
+fn scan(folder: &str, words: &[&str]) -> Vec<String> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("src")
+        .join(folder);
     let files = rust_files(&dir);
-    assert!(
-        files.len() >= 2,
-        "expected the judge's sources under {}",
-        dir.display()
-    );
+    assert!(files.len() >= 2, "expected sources under {}", dir.display());
     let mut bad = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(&f).expect("readable");
-        for r in forbidden_references(&text) {
+        for r in forbidden_references(&text, words) {
             bad.push(format!("{}: {r}", f.display()));
         }
     }
+    bad
+}
+
+#[test]
+fn certify_never_names_the_controller() {
+    let bad = scan("certify", JUDGE_FORBIDS);
     assert!(
         bad.is_empty(),
         "the judge names the controller:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn control_never_names_the_engine_plant_judge_or_world() {
+    let bad = scan("control", CONTROL_FORBIDS);
+    assert!(
+        bad.is_empty(),
+        "the controller names what it must not see:\n{}",
         bad.join("\n")
     );
 }
@@ -79,7 +113,10 @@ fn scanner_catches_controller_imports() {
         "use super::super::control;",
         "use crate::sim::run;",
     ] {
-        assert!(!forbidden_references(src).is_empty(), "missed: {src}");
+        assert!(
+            !forbidden_references(src, JUDGE_FORBIDS).is_empty(),
+            "missed: {src}"
+        );
     }
     for ok in [
         "//! It never reads the controller.",
@@ -87,6 +124,40 @@ fn scanner_catches_controller_imports() {
         "let controlled = 1;",
         "fn simulate() {}",
     ] {
-        assert!(forbidden_references(ok).is_empty(), "false alarm: {ok}");
+        assert!(
+            forbidden_references(ok, JUDGE_FORBIDS).is_empty(),
+            "false alarm: {ok}"
+        );
+    }
+}
+
+/// The controller's scanner catches the engine, the plant, the judge and the world.
+#[test]
+fn scanner_catches_engine_imports() {
+    for src in [
+        "use rapier2d_f64::prelude::*;",
+        "use parry2d_f64::shape::Ball;",
+        "let p = glam::DVec2::ZERO;",
+        "use crate::plant::Plant;",
+        "use crate::{certify, control};",
+        "use crate::world::shape::ShapeSpec;",
+        "    let s = super::super::world::World::load(p);",
+        "use crate::sim::run;",
+    ] {
+        assert!(
+            !forbidden_references(src, CONTROL_FORBIDS).is_empty(),
+            "missed: {src}"
+        );
+    }
+    for ok in [
+        "//! never reads the engine (rapier, parry) or the world's true shapes",
+        "let planted = 1;",
+        "let worldly = Vector2::zeros();",
+        "fn similar() {}",
+    ] {
+        assert!(
+            forbidden_references(ok, CONTROL_FORBIDS).is_empty(),
+            "false alarm: {ok}"
+        );
     }
 }
