@@ -34,7 +34,7 @@ pub use world::World;
 ///
 /// ```no_run
 /// let summary = vcz::certify_world("worlds/paper.toml").unwrap();
-/// assert_eq!(summary.verdict, "certified");
+/// assert_eq!(summary.verdict, vcz::Verdict::Certified);
 /// ```
 pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::AppError> {
     let world = app::load_checked(path.as_ref(), false)?;

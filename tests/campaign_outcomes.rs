@@ -23,7 +23,7 @@ fn line(
         "[]"
     };
     let violation = if verdict == "violated" {
-        r#"{"time": 1.0, "obstacle": 0, "depth": 0.1, "witness": "sample"}"#
+        r#"{"kind": "touch", "time": 1.0, "obstacle": 0, "gap": -0.1, "depth": 0.1, "witness": "sample", "witness_time": 1.0}"#
     } else {
         "null"
     };

@@ -99,7 +99,7 @@ fn certified_clearance_matches_plain_geometry() {
             .min_by(|a, b| a.2.total_cmp(&b.2))
             .unwrap();
         let s = &result.summary;
-        assert_eq!(s.verdict, "certified", "{rel}");
+        assert_eq!(s.verdict, vcz::Verdict::Certified, "{rel}");
         assert!(
             (s.min_clearance - d).abs() <= 1e-9,
             "{rel}: judge {} vs plain {d}",
@@ -131,7 +131,7 @@ fn baselines_that_collide_are_caught() {
     // after an impact), so "real contact" is a plain distance under 1e-3.
     let (t_real, j_real) = first_real_contact(&world, &csv, 1e-3).expect("the baseline hits");
     let s = &r.summary;
-    assert_eq!(s.verdict, "violated", "{:#?}", s.certificate);
+    assert_eq!(s.verdict, vcz::Verdict::Violated, "{:#?}", s.certificate);
     let v = s.certificate.first_violation.as_ref().expect("a witness");
     assert_eq!(v.kind, ContactKind::Touch);
     assert_eq!(v.obstacle, j_real);
@@ -150,9 +150,9 @@ fn one_world_nominal_collides_and_vcz_keeps_clear() {
     let world = load("worlds/paper_rigid.toml");
     let vcz = traced(&world, ControllerKind::Vcz).summary;
     let nominal = traced(&world, ControllerKind::Nominal).summary;
-    assert_eq!(vcz.verdict, "certified");
+    assert_eq!(vcz.verdict, vcz::Verdict::Certified);
     assert!(vcz.certificate.first_violation.is_none());
-    assert_eq!(nominal.verdict, "violated");
+    assert_eq!(nominal.verdict, vcz::Verdict::Violated);
     assert!(nominal.certificate.first_violation.is_some());
 }
 
@@ -206,7 +206,7 @@ fn injected_overlap_is_violated() {
         .first_violation
         .as_ref()
         .expect("overlap caught");
-    assert_eq!(r.summary.verdict, "violated");
+    assert_eq!(r.summary.verdict, vcz::Verdict::Violated);
     assert_eq!(v.obstacle, 1);
     assert_eq!(v.witness, Witness::Sample);
     // Seen at sample 500; the step into it started clear, so the time of first contact is the
@@ -228,7 +228,7 @@ fn tunnelling_obstacle_is_not_certified() {
     // Every sample is clear: the hit happens only between samples.
     assert!(recompute(&world, &trace).iter().all(|(_, _, d)| *d > 0.3));
     let c = &r.summary.certificate;
-    assert_ne!(r.summary.verdict, "certified");
+    assert_ne!(r.summary.verdict, vcz::Verdict::Certified);
     assert!(c.min_swept_bound < 0.0);
     // Parry's time of impact pins it: the disc reaches the point at t = 0.0045 s.
     let v = c
@@ -248,7 +248,12 @@ fn slow_twin_of_the_tunnel_is_certified() {
     assert_ne!(slow, text, "the fixture's speed was found");
     let world = World::parse(&slow, Path::new("tunnel_slow.toml")).unwrap();
     let r = traced(&world, ControllerKind::Nominal);
-    assert_eq!(r.summary.verdict, "certified", "{:?}", r.summary.notes);
+    assert_eq!(
+        r.summary.verdict,
+        vcz::Verdict::Certified,
+        "{:?}",
+        r.summary.notes
+    );
     let expected = 0.55 - 1.0 * 0.05 - 0.1;
     assert!((r.summary.min_clearance - expected).abs() < 1e-9);
 }
@@ -261,7 +266,12 @@ fn offset_miss_twin_of_the_tunnel_is_certified() {
     let text = text.replace("start = [-0.55, 0.0]", "start = [-0.55, 1.0]");
     let world = World::parse(&text, Path::new("tunnel_miss.toml")).unwrap();
     let r = traced(&world, ControllerKind::Nominal);
-    assert_eq!(r.summary.verdict, "certified", "{:?}", r.summary.notes);
+    assert_eq!(
+        r.summary.verdict,
+        vcz::Verdict::Certified,
+        "{:?}",
+        r.summary.notes
+    );
 }
 
 /// The CBF-on-a-model baseline brakes into the obstacle, and rapier stops it micrometres
@@ -280,7 +290,7 @@ fn speculative_contact_is_engine_only() {
         .fold(f64::INFINITY, f64::min);
     assert!(min_plain > 0.0, "never touched by plain geometry");
     let c = &r.summary.certificate;
-    assert_eq!(r.summary.verdict, "inconclusive", "{c:#?}");
+    assert_eq!(r.summary.verdict, vcz::Verdict::Inconclusive, "{c:#?}");
     assert!(c.first_violation.is_none());
     let e = c
         .first_engine_contact
@@ -313,7 +323,7 @@ fn clear_to_overlap_step_is_dated_by_time_of_impact() {
         .first_violation
         .as_ref()
         .expect("a touch");
-    assert_eq!(r.summary.verdict, "violated");
+    assert_eq!(r.summary.verdict, vcz::Verdict::Violated);
     assert_eq!((v.kind, v.witness), (ContactKind::Touch, Witness::Sample));
     assert!((v.witness_time - 0.05).abs() < 1e-12);
     assert!((v.depth - 0.05).abs() < 1e-9, "{}", v.depth);
@@ -331,7 +341,7 @@ fn out_and_back_obstacle_between_samples_is_violated() {
     let csv = r.trace.as_ref().unwrap().to_csv();
     assert!(recompute(&world, &csv).iter().all(|(_, _, d)| *d > 0.39));
     let c = &r.summary.certificate;
-    assert_eq!(r.summary.verdict, "violated", "{c:#?}");
+    assert_eq!(r.summary.verdict, vcz::Verdict::Violated, "{c:#?}");
     assert!(c.min_swept_bound < 0.0);
     let v = c.first_violation.as_ref().expect("time of impact finds it");
     assert_eq!(
@@ -352,7 +362,7 @@ fn out_and_back_obstacle_between_samples_is_violated() {
         .first_violation
         .clone()
         .expect("samples see it");
-    assert_eq!(r.summary.verdict, "violated");
+    assert_eq!(r.summary.verdict, vcz::Verdict::Violated);
     assert!(r.summary.certificate.min_clearance < -0.099);
     assert!((v.time - 0.0144).abs() < 1e-4, "{}", v.time);
 }
@@ -380,5 +390,5 @@ fn engine_follows_waypoint_corners_inside_a_step() {
         (t - 25.0 / 240.0).abs() < 1e-9,
         "pushed in the dart's step, seen at {t}"
     );
-    assert_eq!(r.summary.verdict, "violated");
+    assert_eq!(r.summary.verdict, vcz::Verdict::Violated);
 }

@@ -40,7 +40,7 @@ fn a_horizon_off_the_step_grid_ends_at_t_f_and_is_certified() {
     let world = paper_with("horizon = 10.0", "horizon = 10.0004");
     let r = run(&world, true);
     let s = &r.summary;
-    assert_eq!(s.verdict, "certified", "{:?}", s.notes);
+    assert_eq!(s.verdict, vcz::Verdict::Certified, "{:?}", s.notes);
     assert!(s.certificate.completed);
     assert_eq!(s.steps, 10_001);
     let trace = r.trace.expect("trace");
@@ -123,7 +123,7 @@ fn broken(s: &Summary) -> Vec<&str> {
     s.assumptions
         .iter()
         .filter(|a| !a.holds)
-        .map(|a| a.rule)
+        .map(|a| a.rule.as_ref())
         .collect()
 }
 
@@ -219,5 +219,4 @@ fn verdicts_print_as_their_names() {
     assert_eq!(format!("{}", Verdict::Certified), "certified");
     assert_eq!(format!("{:<13}|", Verdict::Violated), "violated     |");
     assert_eq!(format!("{}", Verdict::Inconclusive), "inconclusive");
-    assert!(Verdict::Certified == "certified" && Verdict::Violated != "certified");
 }

@@ -61,7 +61,7 @@ fn paper_world_meets_the_done_criteria() {
     assert!(s.max_zone_error < 1.0, "max xi {}", s.max_zone_error);
     assert!(!s.confinement_lost);
     assert_eq!(s.qp_failures, 0, "{:?}", s.notes);
-    assert_eq!(s.verdict, "certified", "{:?}", s.notes);
+    assert_eq!(s.verdict, vcz::Verdict::Certified, "{:?}", s.notes);
     assert_eq!(s.horizon, 10.0);
     assert_eq!(s.steps, world.steps());
     assert_eq!(s.steps, 10_000);

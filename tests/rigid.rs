@@ -42,7 +42,7 @@ fn pd_tracker_twin_does_visibly_worse() {
         pd.final_distance,
         pd.verdict
     );
-    assert_eq!(cascade.verdict, "certified");
+    assert_eq!(cascade.verdict, vcz::Verdict::Certified);
     assert!(cascade.max_zone_error < 0.6);
     // Out of the zone: the VCZ's guarantee is gone for the PD body.
     assert!(pd.max_zone_error > 1.0, "pd max xi1 {}", pd.max_zone_error);

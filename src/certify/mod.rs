@@ -20,7 +20,18 @@ pub use geometry::{farthest_distance, signed_distance};
 pub use judge::Judge;
 pub use swept::{interpolate, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
 
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// Reads a JSON number that may have been written as `null` (serde_json writes a non-finite
+/// `f64` so) back as NaN: summaries carry infinite clearances and NaN distances.
+pub(crate) fn f64_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// A number absent from an older file: unknown.
+pub(crate) fn nan() -> f64 {
+    f64::NAN
+}
 
 /// Errors of the judge: a shape it cannot measure.
 #[derive(Debug, thiserror::Error)]
@@ -34,7 +45,7 @@ pub enum CertifyError {
 pub const TOLERANCE: f64 = 1e-9;
 
 /// The judge's verdict.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
     /// Every step's swept bound is clear, and the target was reached at `t_f`.
@@ -65,15 +76,8 @@ impl std::fmt::Display for Verdict {
     }
 }
 
-/// So that `summary.verdict == "certified"` reads as it says.
-impl PartialEq<&str> for Verdict {
-    fn eq(&self, other: &&str) -> bool {
-        self.as_str() == *other
-    }
-}
-
 /// What a contact is: the true shapes met, or only the engine said so.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ContactKind {
     /// The true shapes met: a sample's signed distance was `<= 0`, or parry's time of impact
@@ -85,7 +89,7 @@ pub enum ContactKind {
 }
 
 /// How a contact was found.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Witness {
     /// A sample's signed distance was `<= 0`.
@@ -101,41 +105,76 @@ pub enum Witness {
 }
 
 /// One contact: what it was, when, with which obstacle, and the true gap.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Contact {
     /// A true touch or an engine-only contact.
     pub kind: ContactKind,
     /// When: the first instant of contact. For a step that started clear and ended in
     /// overlap, parry's time of impact within the step; otherwise the witness's time.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub time: f64,
     /// Which obstacle (world order).
     pub obstacle: usize,
     /// The true signed distance at the witness: minus the depth for a touch at a sample, 0
     /// for a touch by time of impact, the (positive) gap for an engine-only contact.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub gap: f64,
     /// Penetration depth, `max(-gap, 0)`.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub depth: f64,
     /// How it was found.
     pub witness: Witness,
     /// When the witness was seen (the sample's time, or the time of impact).
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub witness_time: f64,
 }
 
 /// The judge's answer for one run, with its witness.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// Read leniently (every field may be absent): a campaign line written by an older version
+/// keeps only what its summary needed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Certificate {
     /// The verdict.
     pub verdict: Verdict,
     /// Smallest sampled signed distance to any obstacle.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub min_clearance: f64,
     /// When it happened.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub min_clearance_time: f64,
     /// To which obstacle (`null` with no obstacles).
     pub min_clearance_obstacle: Option<usize>,
     /// Smallest Lipschitz lower bound over any step (over its bisected pieces where the whole
     /// step's bound failed).
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub min_swept_bound: f64,
     /// When (start of the step).
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub min_swept_time: f64,
     /// For which obstacle.
     pub min_swept_obstacle: Option<usize>,
@@ -156,7 +195,35 @@ pub struct Certificate {
     /// Whether the target held the body (reference point or whole shape) at `t_f`.
     pub reached: bool,
     /// `|x(t_f) - b_R|`.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub final_distance: f64,
     /// Why the verdict is not `certified`, in words.
     pub reasons: Vec<String>,
+}
+
+impl Default for Certificate {
+    /// Nothing proven: what an absent certificate reads as.
+    fn default() -> Certificate {
+        Certificate {
+            verdict: Verdict::Inconclusive,
+            min_clearance: f64::NAN,
+            min_clearance_time: f64::NAN,
+            min_clearance_obstacle: None,
+            min_swept_bound: f64::NAN,
+            min_swept_time: f64::NAN,
+            min_swept_obstacle: None,
+            unproven_steps: 0,
+            toi_checks: 0,
+            engine_contacts: 0,
+            first_violation: None,
+            first_engine_contact: None,
+            completed: false,
+            reached: false,
+            final_distance: f64::NAN,
+            reasons: Vec::new(),
+        }
+    }
 }

@@ -163,16 +163,12 @@ fn payload(run: &RunData) -> Value {
         }
     };
     let tc = world.target_center();
+    let summary = run.summary.as_ref();
     json!({
         "world": world.name,
-        "verdict": run.summary_str("verdict").unwrap_or_else(|| "unknown".into()),
-        "guarantee": run
-            .summary
-            .as_ref()
-            .and_then(|v| v.pointer("/guarantee/status"))
-            .and_then(Value::as_str)
-            .unwrap_or("unknown"),
-        "minClearance": run.summary.as_ref().and_then(|v| v.get("min_clearance")).cloned(),
+        "verdict": summary.map_or("unknown", |s| s.verdict.as_str()),
+        "guarantee": summary.map_or("unknown", |s| s.guarantee.status.as_str()),
+        "minClearance": summary.map(|s| s.min_clearance),
         "horizon": world.horizon.0,
         "rc": s.zone_radius,
         "reach": {"start": s.reach_start, "end": s.reach_end},

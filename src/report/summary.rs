@@ -2,11 +2,11 @@
 
 use crate::certify::{Certificate, Verdict};
 use crate::world::assumptions::Assessment;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Why the method's own promise (confinement, prescribed-time reach) did not hold for a run.
 /// These are facts about the controller's premises, separate from the judge's geometry.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VoidReason {
     /// The force or torque limit cut a command: the confinement law's input was not applied.
@@ -36,7 +36,7 @@ impl VoidReason {
 }
 
 /// Whether the method's guarantee held over the whole run: `intact`, or `void` with reasons.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Guarantee {
     /// `intact` or `void`.
     pub status: GuaranteeStatus,
@@ -45,7 +45,7 @@ pub struct Guarantee {
 }
 
 /// The two states of a [`Guarantee`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GuaranteeStatus {
     /// Every premise of the method held at every sample.
@@ -54,6 +54,17 @@ pub enum GuaranteeStatus {
     Void,
     /// The controller makes no such promise (a baseline, or a user's own controller).
     None,
+}
+
+impl GuaranteeStatus {
+    /// The name used in JSON (`intact`, `void`, `none`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GuaranteeStatus::Intact => "intact",
+            GuaranteeStatus::Void => "void",
+            GuaranteeStatus::None => "none",
+        }
+    }
 }
 
 impl Guarantee {
@@ -65,6 +76,14 @@ impl Guarantee {
             GuaranteeStatus::Void
         };
         Guarantee { status, reasons }
+    }
+
+    /// What a summary without a guarantee reads as: void, with no reason known.
+    pub fn unknown() -> Guarantee {
+        Guarantee {
+            status: GuaranteeStatus::Void,
+            reasons: Vec::new(),
+        }
     }
 
     /// For a controller that carries no guarantee: `none`, whatever happened.
@@ -94,7 +113,7 @@ impl Guarantee {
 }
 
 /// How many samples each QP path answered (samples without a QP are in none).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct QpPaths {
     /// The cost's unconstrained minimum was feasible.
     pub unconstrained: usize,
@@ -107,7 +126,7 @@ pub struct QpPaths {
 
 /// How many QP rows the answering solver saw, over the samples a solver answered (exact or
 /// clarabel): screening's effect (issue #12). The per-sample count is the trace's `qp_rows`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct QpRows {
     /// Samples a solver answered.
     pub samples: usize,
@@ -117,34 +136,69 @@ pub struct QpRows {
     pub max: usize,
 }
 
-/// What one run did, in numbers a user checks first.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+/// What one run did, in numbers a user checks first. Every reader of `summary.json` and of
+/// campaign lines reads it back as this type; fields an older file may lack are defaulted
+/// (numbers to NaN, the guarantee to void, counts and lists to empty).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
     /// World name.
+    #[serde(default)]
     pub world: String,
     /// Which controller drove it (`vcz`, `nominal`, `cbf-model`).
+    #[serde(default)]
     pub controller: String,
     /// The world seed used.
+    #[serde(default)]
     pub seed: u64,
     /// Campaign episode index, if this run is one.
+    #[serde(default)]
     pub episode: Option<u64>,
     /// Steps taken (the trace has one more row).
+    #[serde(default)]
     pub steps: usize,
     /// `t_f`.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub horizon: f64,
     /// Reached the target by `t_f` (the judge's reach test).
     pub reached: bool,
     /// `|x(t_f) - b_R|`.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub final_distance: f64,
     /// `r_R`.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub target_radius: f64,
     /// Smallest distance from the body's true shape to any obstacle's (the certificate's).
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub min_clearance: f64,
     /// When.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub min_clearance_time: f64,
     /// Largest `xi1 = |x - c| / r_c` seen (0 for baselines without a zone).
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub max_zone_error: f64,
     /// Largest `xi2 = |v - v_d| / rho` seen.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub max_velocity_error: f64,
     /// A sample reached `xi >= 1`; the run stopped there.
     pub confinement_lost: bool,
@@ -153,42 +207,60 @@ pub struct Summary {
     /// Samples that used reach slack (the prescribed-time promise is void for this run).
     pub slack_steps: usize,
     /// Which path solved each sample's QP.
+    #[serde(default)]
     pub qp_paths: QpPaths,
     /// Rows the answering solver kept (see [`QpRows`]).
+    #[serde(default)]
     pub qp_rows: QpRows,
     /// Samples where the force limit cut the command (the guarantee was void there).
     pub saturated_steps: usize,
     /// Largest commanded input norm `|u|` (or `|F|`).
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub max_control: f64,
     /// Largest applied force norm (`|g u|` for the ODE plant, `|B F|` for a rigid body).
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub max_force: f64,
     /// The judge's verdict on the geometry alone: `certified`, `violated` or `inconclusive`.
     pub verdict: Verdict,
     /// Whether the method's own promise held (no saturation, slack, QP fallback, lost
     /// confinement or broken assumption). A run is certified only with both.
+    /// Absent in files written before the guarantee existed: read as void (not a success).
+    #[serde(default = "Guarantee::unknown")]
     pub guarantee: Guarantee,
     /// Each of the method's assumptions checked on this world, and its result in words.
+    #[serde(default)]
     pub assumptions: Vec<Assessment>,
     /// The judge's certificate.
     pub certificate: Certificate,
     /// Everything that weakens the result, in words.
+    #[serde(default)]
     pub notes: Vec<String>,
     /// The plant failed at a step: the run stopped there, its trace ends there, and it is
     /// never certified. Absent when the plant never failed.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plant_error: Option<PlantFailure>,
     /// The run id every file of the result folder carries (see `manifest.json`); absent in
     /// campaign lines, which are not result folders.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub run_id: Option<String>,
 }
 
 /// What failed in the plant, and when: kept so a failed run can still be diagnosed.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct PlantFailure {
     /// The step that failed (the trace's last row is the sample it started from).
     pub step: usize,
     /// Its start time.
+    #[serde(
+        default = "crate::certify::nan",
+        deserialize_with = "crate::certify::f64_or_nan"
+    )]
     pub time: f64,
     /// The plant's error, in words.
     pub message: String,

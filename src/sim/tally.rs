@@ -128,7 +128,7 @@ impl Tally {
         }
         let broken: Vec<&Assessment> = assumptions.iter().filter(|a| !a.holds).collect();
         if !broken.is_empty() {
-            let names: Vec<&str> = broken.iter().map(|a| a.rule).collect();
+            let names: Vec<&str> = broken.iter().map(|a| a.rule.as_ref()).collect();
             notes.push(format!(
                 "the world breaks {} of the method's assumptions ({}), so its premise did not hold \
                  (see `assumptions`)",

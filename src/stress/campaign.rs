@@ -13,6 +13,7 @@ use super::folder::{self, Start};
 use super::sample::{self, Outcome};
 use super::stats::{self, Row, Stats};
 use super::{Campaign, Shard, StressError};
+use crate::report::summary::Summary;
 use crate::report::write_atomic;
 use crate::sim::Limits;
 use crate::world::World;
@@ -119,8 +120,23 @@ fn number(v: f64) -> serde_json::Value {
     serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
 
-/// One `episodes.jsonl` line (without its newline).
-pub fn line(params: &[Parameter], index: u64, o: &Outcome) -> String {
+/// The summary an episode's line carries: none when it could not run, nor when its plant
+/// failed (a plant error stays an error in the campaign; `run --episode` keeps its evidence).
+fn kept_summary(o: &Outcome) -> Option<&Summary> {
+    o.result
+        .as_ref()
+        .ok()
+        .map(|r| &r.summary)
+        .filter(|s| s.plant_error.is_none())
+}
+
+/// The summary row of episode `index`: what [`Row::parse`] reads back from its [`line`].
+pub fn row(index: u64, o: &Outcome) -> Row {
+    Row::of(index, o.seed, !o.inadmissible.is_empty(), kept_summary(o))
+}
+
+/// One `episodes.jsonl` line (without its newline), as a JSON value: keys sorted.
+pub fn line_value(params: &[Parameter], index: u64, o: &Outcome) -> serde_json::Value {
     let values: serde_json::Map<String, serde_json::Value> = params
         .iter()
         .zip(&o.values)
@@ -149,7 +165,11 @@ pub fn line(params: &[Parameter], index: u64, o: &Outcome) -> String {
         "error": error,
         "summary": summary,
     })
-    .to_string()
+}
+
+/// One `episodes.jsonl` line (without its newline).
+pub fn line(params: &[Parameter], index: u64, o: &Outcome) -> String {
+    line_value(params, index, o).to_string()
 }
 
 /// A progress bar on stdout, or a hidden one.
@@ -299,7 +319,8 @@ struct Work {
     quit: AtomicBool,
 }
 
-type Done = Result<String, StressError>;
+/// A finished episode: its line, and the row the summary keeps of it.
+type Done = Result<(String, Row), StressError>;
 
 /// Claims episodes until none is left or `quit`, sending each line (its trace written first).
 fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
@@ -316,7 +337,7 @@ fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
         let Some(out) = sample::run_episode(&w.world, o.seed, i, o.keep_traces, o.limits) else {
             return;
         };
-        let mut sent = Ok(line(&w.params, i, &out));
+        let mut sent = Ok((line(&w.params, i, &out), row(i, &out)));
         if let (true, Ok(r)) = (o.keep_traces, &out.result)
             && let Some(t) = &r.trace
             && !w.quit.load(Ordering::SeqCst)
@@ -366,16 +387,11 @@ fn drive(
         if stopped.is_some_and(|t| t.elapsed() >= GRACE) {
             break Ok(());
         }
-        let text = match rx.recv_timeout(Duration::from_millis(20)) {
-            Ok(Ok(text)) => text,
+        let (text, row) = match rx.recv_timeout(Duration::from_millis(20)) {
+            Ok(Ok(done)) => done,
             Ok(Err(e)) => break Err(e),
             Err(mpsc::RecvTimeoutError::Timeout) => continue,
             Err(mpsc::RecvTimeoutError::Disconnected) => break Ok(()),
-        };
-        let row = Row::parse(&text).map_err(|e| StressError::Merge(format!("{text}: {e}")));
-        let row = match row {
-            Ok(r) => r,
-            Err(e) => break Err(e),
         };
         let written = {
             let _guard = WRITING.lock().unwrap_or_else(|e| e.into_inner());

@@ -14,7 +14,7 @@
 //! second nalgebra, rand 0.8 and statrs, and has no box bounds; CEM needs thirty lines and
 //! handles the cube and the integer delay by clipping and quantiles.
 
-use super::campaign::{self, line, pool, progress_bar};
+use super::campaign::{self, pool, progress_bar};
 use super::sample::{self, run_point};
 use super::stats::{self, Row};
 use super::{Campaign, StressError, eval_command as replay_command};
@@ -190,15 +190,14 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
                         false,
                         opts.limits,
                     );
-                    let text = line(&params, k, &o);
-                    let mut v: serde_json::Value = serde_json::from_str(&text).ok()?;
+                    let mut v = campaign::line_value(&params, k, &o);
                     v["method"] = method.into();
                     if let Ok(mut f) = file.lock() {
                         let _guard = campaign::WRITING.lock().unwrap_or_else(|e| e.into_inner());
                         let _ = writeln!(f, "{v}");
                     }
                     bar.inc(1);
-                    let row = Row::parse(&text).ok()?;
+                    let row = campaign::row(k, &o);
                     Some(Eval {
                         k,
                         units,
@@ -278,7 +277,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
             worst: best.map(|e| Found {
                 eval: e.k,
                 seed: e.row.seed,
-                verdict: e.row.verdict.clone(),
+                verdict: e.row.verdict_name().into(),
                 severity: e.row.severity(),
                 min_clearance: e.row.clearance,
                 max_xi1: e.row.xi1,

@@ -5,6 +5,8 @@
 //! a merge of its shards give the same summary bit for bit. Each episode keeps one small
 //! [`Row`] in memory, never its summary or trace.
 
+use crate::certify::Verdict;
+use crate::report::summary::Summary;
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
 
@@ -14,6 +16,7 @@ pub const WORST: usize = 5;
 /// z for a two-sided 95% interval.
 const Z95: f64 = 1.959_963_984_540_054;
 
+/// One `episodes.jsonl` line as the reader needs it: the run's own [`Summary`] type.
 #[derive(Deserialize)]
 struct LineIn {
     episode: u64,
@@ -21,36 +24,7 @@ struct LineIn {
     #[serde(default)]
     inadmissible: Vec<String>,
     #[serde(default)]
-    error: Option<String>,
-    #[serde(default)]
-    summary: Option<SummaryIn>,
-}
-
-#[derive(Deserialize)]
-struct SummaryIn {
-    verdict: String,
-    reached: bool,
-    min_clearance: Option<f64>,
-    max_zone_error: Option<f64>,
-    max_velocity_error: Option<f64>,
-    confinement_lost: bool,
-    qp_failures: u64,
-    slack_steps: u64,
-    saturated_steps: u64,
-    certificate: CertificateIn,
-    /// Absent in files written before the guarantee existed: read as void (not a success).
-    #[serde(default)]
-    guarantee: Option<GuaranteeIn>,
-}
-
-#[derive(Deserialize)]
-struct GuaranteeIn {
-    status: String,
-}
-
-#[derive(Deserialize)]
-struct CertificateIn {
-    first_violation: Option<serde_json::Value>,
+    summary: Option<Summary>,
 }
 
 /// What the summary keeps of one episode.
@@ -60,8 +34,8 @@ pub struct Row {
     pub episode: u64,
     /// Run seed.
     pub seed: u64,
-    /// `certified`, `violated`, `inconclusive`, or `error`.
-    pub verdict: String,
+    /// The judge's verdict; `None` when the episode could not run.
+    pub verdict: Option<Verdict>,
     /// Reached the target by `t_f`.
     pub reached: bool,
     /// A sample touched an obstacle.
@@ -91,12 +65,21 @@ impl Row {
     /// Reads one `episodes.jsonl` line.
     pub fn parse(line: &str) -> Result<Row, String> {
         let l: LineIn = serde_json::from_str(line).map_err(|e| e.to_string())?;
-        let inadmissible = !l.inadmissible.is_empty();
-        Ok(match (l.summary, l.error) {
-            (Some(s), _) => Row {
-                episode: l.episode,
-                seed: l.seed,
-                verdict: s.verdict,
+        Ok(Row::of(
+            l.episode,
+            l.seed,
+            !l.inadmissible.is_empty(),
+            l.summary.as_ref(),
+        ))
+    }
+
+    /// The row of episode `episode` from its run's summary (`None`: it could not run).
+    pub fn of(episode: u64, seed: u64, inadmissible: bool, summary: Option<&Summary>) -> Row {
+        match summary {
+            Some(s) => Row {
+                episode,
+                seed,
+                verdict: Some(s.verdict),
                 reached: s.reached,
                 collided: s.certificate.first_violation.is_some(),
                 confinement_lost: s.confinement_lost,
@@ -104,15 +87,15 @@ impl Row {
                 slack: s.slack_steps > 0,
                 saturated: s.saturated_steps > 0,
                 inadmissible,
-                guarantee_intact: s.guarantee.is_some_and(|g| g.status == "intact"),
-                clearance: s.min_clearance,
-                xi1: s.max_zone_error.unwrap_or(f64::NAN),
-                xi2: s.max_velocity_error.unwrap_or(f64::NAN),
+                guarantee_intact: s.guarantee.is_intact(),
+                clearance: Some(s.min_clearance).filter(|c| !c.is_nan()),
+                xi1: s.max_zone_error,
+                xi2: s.max_velocity_error,
             },
-            (None, _) => Row {
-                episode: l.episode,
-                seed: l.seed,
-                verdict: "error".into(),
+            None => Row {
+                episode,
+                seed,
+                verdict: None,
                 reached: false,
                 collided: false,
                 confinement_lost: false,
@@ -125,7 +108,7 @@ impl Row {
                 xi1: f64::NAN,
                 xi2: f64::NAN,
             },
-        })
+        }
     }
 
     /// Certified: clear, proven between samples, on time, the method's promise intact, and
@@ -136,14 +119,19 @@ impl Row {
 
     /// The one class this episode falls in (the classes split the campaign).
     pub fn outcome(&self) -> Outcome {
-        match self.verdict.as_str() {
-            "error" => Outcome::Error,
+        match self.verdict {
+            None => Outcome::Error,
             _ if self.inadmissible => Outcome::Inadmissible,
-            "violated" => Outcome::Violated,
-            "inconclusive" => Outcome::Inconclusive,
+            Some(Verdict::Violated) => Outcome::Violated,
+            Some(Verdict::Inconclusive) => Outcome::Inconclusive,
             _ if !self.guarantee_intact => Outcome::CertifiedVoid,
-            _ => Outcome::Certified,
+            Some(Verdict::Certified) => Outcome::Certified,
         }
+    }
+
+    /// The verdict's name, `error` for an episode that could not run (tables and JSON).
+    pub fn verdict_name(&self) -> &'static str {
+        self.verdict.map_or("error", Verdict::as_str)
     }
 
     /// How bad the outcome is: 4 touched an obstacle, 3 lost confinement or could not run,
@@ -151,7 +139,7 @@ impl Row {
     pub fn severity(&self) -> u8 {
         if self.collided {
             4
-        } else if self.confinement_lost || self.verdict == "error" {
+        } else if self.confinement_lost || self.verdict.is_none() {
             3
         } else if !self.reached {
             2
@@ -374,17 +362,17 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
             Outcome::Error => split.error += 1,
         }
         c.certified += r.success() as u64;
-        c.verdict_certified += (r.verdict == "certified") as u64;
+        c.verdict_certified += (r.verdict == Some(Verdict::Certified)) as u64;
         c.guarantee_void += (!r.guarantee_intact) as u64;
-        c.violated += (r.verdict == "violated") as u64;
-        c.inconclusive += (r.verdict == "inconclusive") as u64;
+        c.violated += (r.verdict == Some(Verdict::Violated)) as u64;
+        c.inconclusive += (r.verdict == Some(Verdict::Inconclusive)) as u64;
         c.collided += r.collided as u64;
         c.missed_deadline += (!r.reached) as u64;
         c.confinement_lost += r.confinement_lost as u64;
         c.qp_failed += r.qp_failed as u64;
         c.slack_used += r.slack as u64;
         c.saturated += r.saturated as u64;
-        c.errors += (r.verdict == "error") as u64;
+        c.errors += r.verdict.is_none() as u64;
         c.inadmissible += r.inadmissible as u64;
     }
     let mut clear: Vec<f64> = rows
@@ -417,7 +405,7 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
             .map(|r| Worst {
                 episode: r.episode,
                 seed: r.seed,
-                verdict: r.verdict.clone(),
+                verdict: r.verdict_name().into(),
                 outcome: r.outcome(),
                 reached: r.reached,
                 collided: r.collided,

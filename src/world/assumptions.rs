@@ -8,7 +8,8 @@ use super::{PlantSpec, ReachMode, World};
 use nalgebra::{Matrix2, Vector2};
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::shape::Ball;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 mod separation;
 pub use separation::separation_violations;
@@ -71,10 +72,10 @@ pub fn rules(world: &World) -> Vec<&'static str> {
 }
 
 /// One assumption's result on one world, in words (`summary.json`'s `assumptions`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Assessment {
-    /// Which assumption or rule.
-    pub rule: &'static str,
+    /// Which assumption or rule (a name of the table; owned when read back from a file).
+    pub rule: Cow<'static, str>,
     /// Whether it holds.
     pub holds: bool,
     /// `holds`, or what is wrong, with the numbers.
@@ -93,7 +94,7 @@ pub fn assess(world: &World) -> Vec<Assessment> {
                 .map(|v| v.message.as_str())
                 .collect();
             Assessment {
-                rule,
+                rule: Cow::Borrowed(rule),
                 holds: broken.is_empty(),
                 result: if broken.is_empty() {
                     "holds".into()

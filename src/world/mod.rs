@@ -12,6 +12,7 @@ pub mod name;
 pub mod range;
 pub mod rigid;
 pub mod shape;
+pub mod span;
 pub mod stress;
 pub(crate) mod tagged;
 pub mod time;
@@ -362,11 +363,8 @@ impl World {
     }
 
     fn validate(&self, text: &str) -> Result<(), WorldError> {
-        let at = |needle: &str, message: String| {
-            let (line, column) = text
-                .find(needle)
-                .map(|i| line_col(text, i))
-                .unwrap_or((1, 1));
+        let at = |path: &[&str], message: String| {
+            let (line, column) = line_col(text, span::offset(text, path));
             WorldError::Parse {
                 path: self.source.clone(),
                 line,
@@ -375,9 +373,11 @@ impl World {
             }
         };
         for (j, o) in self.obstacles.iter().enumerate() {
-            o.motion
-                .validate()
-                .map_err(|m| at("[[obstacles]]", format!("obstacle {}: {m}", o.label(j))))?;
+            o.motion.validate().map_err(|m| {
+                let j_text = j.to_string();
+                let msg = format!("obstacle {}: {m}", o.label(j));
+                at(&["obstacles", &j_text, "motion"], msg)
+            })?;
         }
         let c = &self.controller;
         match &self.plant {
@@ -385,19 +385,22 @@ impl World {
                 match c.gain {
                     None => {
                         return Err(at(
-                            "[controller]",
+                            &["controller"],
                             "an `ode` plant needs `controller.gain` (the confinement gain k of eq. 10)"
                                 .into(),
                         ));
                     }
                     Some(k) if k.0 == 0.0 => {
-                        return Err(at("gain", "`controller.gain` must not be zero".into()));
+                        return Err(at(
+                            &["controller", "gain"],
+                            "`controller.gain` must not be zero".into(),
+                        ));
                     }
                     _ => {}
                 }
                 if c.cascade.is_some() {
                     return Err(at(
-                        "cascade",
+                        &["controller", "cascade"],
                         "`controller.cascade` is for `rigid` plants; an `ode` plant uses `controller.gain`"
                             .into(),
                     ));
@@ -406,20 +409,20 @@ impl World {
             PlantSpec::Rigid(r) => {
                 let Some(cas) = &c.cascade else {
                     return Err(at(
-                        "[controller]",
+                        &["controller"],
                         "a `rigid` plant needs `[controller.cascade]` (k1, k2, rho0, rho_inf, decay)"
                             .into(),
                     ));
                 };
                 if cas.rho_inf.0 > cas.rho0.0 {
                     return Err(at(
-                        "rho_inf",
+                        &["controller", "cascade", "rho_inf"],
                         "`rho_inf` must not exceed `rho0`: the velocity funnel shrinks".into(),
                     ));
                 }
                 if r.rotation == rigid::Rotation::Free && cas.angular.is_none() {
                     return Err(at(
-                        "rotation",
+                        &["plant", "rotation"],
                         "a body with `rotation = \"free\"` needs `[controller.cascade.angular]` \
                          (gain, rate_limit) for its angular-rate barrier"
                             .into(),
@@ -427,7 +430,7 @@ impl World {
                 }
                 if c.gain.is_some() {
                     return Err(at(
-                        "gain",
+                        &["controller", "gain"],
                         "`controller.gain` is for `ode` plants; a `rigid` plant uses `[controller.cascade]`"
                             .into(),
                     ));
@@ -438,14 +441,14 @@ impl World {
             let m = nalgebra::Matrix2::new(h[0][0].0, h[0][1].0, h[1][0].0, h[1][1].0);
             if (m - m.transpose()).norm() > 1e-12 || rigid::symmetric_part_min_eig(&m) <= 0.0 {
                 return Err(at(
-                    "cost",
+                    &["controller", "cost"],
                     "`controller.cost` (H) must be symmetric positive definite".into(),
                 ));
             }
         }
         if let Some(s) = &self.stress {
-            s.validate(self, text)
-                .map_err(|(needle, m)| at(&needle, m))?;
+            s.validate(self)
+                .map_err(|(key, m)| at(&["stress", key.as_str()], m))?;
         }
         Ok(())
     }

@@ -331,22 +331,18 @@ impl StressSpec {
     }
 
     /// Cross-field rules: each range inside its key's domain, keys that fit the plant, pins
-    /// that name a drawn parameter. An error is `(needle, message)`: `needle` is text of the
-    /// file to point at (the key's own line where it can be found).
-    pub fn validate(&self, world: &World, text: &str) -> Result<(), (String, String)> {
+    /// that name a drawn parameter. An error is `(key, message)`: the `[stress]` key to point at.
+    pub fn validate(&self, world: &World) -> Result<(), (String, String)> {
         let rigid = match &world.plant {
             PlantSpec::Rigid(r) => Some(r),
             PlantSpec::Ode(_) => None,
         };
         if self.runs == Some(0) {
-            return Err((
-                needle(text, "runs"),
-                "`stress.runs` must be at least 1".into(),
-            ));
+            return Err(("runs".into(), "`stress.runs` must be at least 1".into()));
         }
         for (key, dist, domain, rigid_only) in self.keys(world) {
             let Some(dist) = dist else { continue };
-            let err = |m: String| Err((needle(text, key), format!("stress.{key}: {m}")));
+            let err = |m: String| Err((key.to_string(), format!("stress.{key}: {m}")));
             if rigid_only && rigid.is_none() {
                 return err("applies to `rigid` plants only".into());
             }
@@ -397,7 +393,7 @@ impl StressSpec {
             let Some(p) = params.iter().find(|p| &p.name == name) else {
                 let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
                 return Err((
-                    needle(text, "pin"),
+                    "pin".into(),
                     format!(
                         "stress.pin: `{name}` is not a drawn parameter of this campaign (drawn: {})",
                         names.join(", ")
@@ -412,7 +408,7 @@ impl StressSpec {
                 .map_or(ANY, |k| k.2);
             if !in_domain(v, domain) || (key == "control_delay" && v.fract() != 0.0) {
                 return Err((
-                    needle(text, "pin"),
+                    "pin".into(),
                     format!(
                         "stress.pin: `{}` = {v} is not a value that key can take",
                         p.name
@@ -422,26 +418,4 @@ impl StressSpec {
         }
         Ok(())
     }
-}
-
-/// The line of `key` inside the `[stress]` table when it is unique in the file, else the header.
-fn needle(text: &str, key: &str) -> String {
-    let header = "[stress]";
-    let Some(start) = text.find(header) else {
-        return "stress".into();
-    };
-    let mut offset = start;
-    for line in text[start..].split_inclusive('\n') {
-        let trimmed = line.trim();
-        if offset > start && trimmed.starts_with('[') && !trimmed.starts_with("[stress") {
-            break;
-        }
-        let at = offset + (line.len() - line.trim_start().len());
-        let rest = trimmed.strip_prefix(key).map(str::trim_start);
-        if rest.is_some_and(|r| r.starts_with('=')) && text.find(trimmed) == Some(at) {
-            return trimmed.to_string();
-        }
-        offset += line.len();
-    }
-    header.into()
 }

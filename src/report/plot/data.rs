@@ -3,6 +3,7 @@
 //! Columns are found by header name, never by position, so traces with more or fewer
 //! per-obstacle or debris columns (rigid-body worlds) read the same way.
 
+use crate::report::summary::Summary;
 use crate::report::{ReportError, set};
 use crate::world::shape::ShapeSpec;
 use crate::world::{PlantSpec, World};
@@ -139,7 +140,7 @@ pub struct RunData {
     /// The world, from the folder's `world.toml`.
     pub world: World,
     /// `summary.json`, if present.
-    pub summary: Option<serde_json::Value>,
+    pub summary: Option<Summary>,
     /// The trace.
     pub table: Table,
     /// Sample times.
@@ -158,27 +159,26 @@ fn read(path: &Path) -> Result<String, ReportError> {
 }
 
 /// `dir/summary.json`, checked to be of run `run_id` and of a trace with `rows` rows.
-fn whole_summary(dir: &Path, run_id: &str, rows: usize) -> Result<serde_json::Value, ReportError> {
+fn whole_summary(dir: &Path, run_id: &str, rows: usize) -> Result<Summary, ReportError> {
     let path = dir.join("summary.json");
     let bad = |message: String| ReportError::Read {
         path: path.clone(),
         message,
     };
-    let summary: serde_json::Value =
-        serde_json::from_str(&read(&path)?).map_err(|e| bad(format!("not JSON: {e}")))?;
-    let stamp = summary.get("run_id").and_then(|v| v.as_str());
+    let summary: Summary =
+        serde_json::from_str(&read(&path)?).map_err(|e| bad(format!("not a run summary: {e}")))?;
+    let stamp = summary.run_id.as_deref();
     if stamp != Some(run_id) {
         return Err(bad(format!(
             "is of run {}, the folder's manifest of run {run_id}: the folder mixes runs; rerun",
             stamp.unwrap_or("(none)")
         )));
     }
-    let steps = summary.get("steps").and_then(serde_json::Value::as_u64);
-    if steps.and_then(|s| s.checked_add(1)) != Some(rows as u64) {
+    if summary.steps.checked_add(1) != Some(rows) {
         return Err(bad(format!(
             "says {} steps, so {} trace rows, but trace.csv has {rows}: the trace is cut; rerun",
-            steps.map_or("no".into(), |s| s.to_string()),
-            steps.map_or("some".into(), |s| (s + 1).to_string()),
+            summary.steps,
+            summary.steps.saturating_add(1),
         )));
     }
     Ok(summary)
@@ -296,15 +296,6 @@ impl RunData {
     /// Whether the plant is force-driven (rigid) rather than the paper's first-order system.
     pub fn is_rigid(&self) -> bool {
         matches!(self.world.plant, PlantSpec::Rigid(_))
-    }
-
-    /// A summary field as a string, if present.
-    pub fn summary_str(&self, key: &str) -> Option<String> {
-        self.summary
-            .as_ref()?
-            .get(key)?
-            .as_str()
-            .map(str::to_string)
     }
 
     /// The row index at or just before time `t`.

@@ -228,7 +228,7 @@ where
 /// The run's identity and verdict, as plain legend rows.
 pub fn run_notes(run: &RunData) -> Vec<Entry> {
     let mut v = vec![Entry::new(Key::Note, format!("world: {}", run.world.name))];
-    if let Some(verdict) = run.summary_str("verdict") {
+    if let Some(verdict) = run.summary.as_ref().map(|s| s.verdict) {
         v.push(Entry::new(Key::Note, format!("verdict: {verdict}")));
     }
     let t_last = run.t.last().copied().unwrap_or(0.0);

@@ -275,11 +275,9 @@ impl Figure for Trajectory<'_> {
             ),
         ));
         entries.extend(run_notes(run));
-        if let Some(c) = run
-            .summary
-            .as_ref()
-            .and_then(|s| s.get("min_clearance"))
-            .and_then(|v| v.as_f64())
+        if let Some(c) = (run.summary.as_ref())
+            .map(|s| s.min_clearance)
+            .filter(|c| c.is_finite())
         {
             entries.push(Entry::new(Key::Note, format!("min clearance: {c:.4} m")));
         }

@@ -5,6 +5,7 @@ use super::super::geom::{finite_range, nice_step, padded};
 use super::super::style::{self, Entry, Key};
 use super::super::{DrawResult, Figure};
 use super::{CampaignData, Row, wilson};
+use crate::certify::Verdict;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
@@ -12,19 +13,19 @@ use plotters::prelude::*;
 pub(super) const LEGEND_W: u32 = 340;
 pub(super) const SIZE: (u32, u32) = (1100, 560);
 /// The verdicts with a clearance, with their colors (shared by every campaign figure).
-const VERDICTS: [(&str, RGBColor); 3] = [
-    ("certified", style::TARGET),
-    ("inconclusive", RGBColor(235, 150, 20)),
-    ("violated", style::LIMIT),
+const VERDICTS: [(Verdict, RGBColor); 3] = [
+    (Verdict::Certified, style::TARGET),
+    (Verdict::Inconclusive, RGBColor(235, 150, 20)),
+    (Verdict::Violated, style::LIMIT),
 ];
 
 /// An outcome counted in the success-rate figure: label, color, test.
 type Kind = (&'static str, RGBColor, fn(&Row) -> bool);
 
-pub(super) fn verdict_color(v: &str) -> RGBColor {
+pub(super) fn verdict_color(v: Option<Verdict>) -> RGBColor {
     VERDICTS
         .iter()
-        .find(|c| c.0 == v)
+        .find(|c| Some(c.0) == v)
         .map_or(style::DEBRIS, |c| c.1)
 }
 
@@ -49,7 +50,12 @@ pub(super) fn with_legend<DB: DrawingBackend>(
 }
 
 pub(super) fn verdict_entries(d: &CampaignData) -> Vec<Entry> {
-    let count = |v: &str| d.episodes.iter().filter(|e| e.row.verdict == v).count();
+    let count = |v: Verdict| {
+        d.episodes
+            .iter()
+            .filter(|e| e.row.verdict == Some(v))
+            .count()
+    };
     VERDICTS
         .iter()
         .map(|&(v, c)| Entry::new(Key::Fill(c), format!("{v}: {}", count(v))))
@@ -73,8 +79,8 @@ impl Figure for Histogram<'_> {
         DB::ErrorType: 'static,
     {
         let d = self.0;
-        let shown: Vec<(f64, &str)> = (d.episodes.iter())
-            .filter_map(|e| Some((e.clearance()?, e.row.verdict.as_str())))
+        let shown: Vec<(f64, Option<Verdict>)> = (d.episodes.iter())
+            .filter_map(|e| Some((e.clearance()?, e.row.verdict)))
             .collect();
         let (lo, hi) = finite_range(shown.iter().map(|s| &s.0)).unwrap_or((0.0, 1.0));
         let bins = ((shown.len() as f64).sqrt().ceil()).clamp(5.0, 40.0);
@@ -84,7 +90,7 @@ impl Figure for Histogram<'_> {
         let mut counts = vec![[0usize; 3]; nb];
         for &(c, v) in &shown {
             let b = (((c - start) / w).floor() as usize).min(nb - 1);
-            if let Some(k) = VERDICTS.iter().position(|x| x.0 == v) {
+            if let Some(k) = VERDICTS.iter().position(|x| Some(x.0) == v) {
                 counts[b][k] += 1;
             }
         }
@@ -226,11 +232,13 @@ impl Figure for SuccessRate<'_> {
             ("certified, guarantee void", style::SECOND, |r| {
                 r.outcome() == crate::stress::stats::Outcome::CertifiedVoid
             }),
-            ("violated", VERDICTS[2].1, |r| r.verdict == "violated"),
-            ("inconclusive", VERDICTS[1].1, |r| {
-                r.verdict == "inconclusive"
+            ("violated", VERDICTS[2].1, |r| {
+                r.verdict == Some(Verdict::Violated)
             }),
-            ("could not run", style::DEBRIS, |r| r.verdict == "error"),
+            ("inconclusive", VERDICTS[1].1, |r| {
+                r.verdict == Some(Verdict::Inconclusive)
+            }),
+            ("could not run", style::DEBRIS, |r| r.verdict.is_none()),
             ("collided", style::LIMIT, |r| r.collided),
             ("missed deadline", style::ZONE, |r| !r.reached),
             ("confinement lost", style::ZONE, |r| r.confinement_lost),

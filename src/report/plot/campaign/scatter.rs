@@ -120,7 +120,7 @@ impl Figure for Scatter<'_> {
             style::LIMIT.stroke_width(2),
         ))?;
         for &(px, py, e) in &pts {
-            let c = verdict_color(&e.row.verdict);
+            let c = verdict_color(e.row.verdict);
             let s = if e.row.inadmissible {
                 c.stroke_width(2)
             } else {
