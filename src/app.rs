@@ -1,5 +1,6 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
+pub mod replay;
 pub mod results;
 
 pub use results::{Origin, default_out, run_id, summary_json, write_results};
@@ -28,28 +29,13 @@ pub enum AppError {
     /// Results could not be written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// A campaign, merge or search failed.
+    #[error(transparent)]
+    Stress(#[from] crate::stress::StressError),
     /// Input that cannot be used (a world name that cannot name its folder, a world without
     /// episodes to replay).
     #[error("{path}: {message}")]
     Input { path: PathBuf, message: String },
-}
-
-/// The exit codes `run`, `compare`, `stress`, `falsify` and `certify` share (README,
-/// Commands): a CI job reads the job's claim from the code alone.
-pub mod exit {
-    /// The job's claim holds (certified; a campaign or search without a failure).
-    pub const HOLDS: u8 = 0;
-    /// It does not (not certified, violated, a campaign with a failure, a counterexample).
-    pub const FAILS: u8 = 1;
-    /// Bad input or usage: nothing was judged.
-    pub const BAD_INPUT: u8 = 2;
-    /// Stopped by Ctrl-C before the job finished.
-    pub const INTERRUPTED: u8 = 130;
-}
-
-/// `0` when the claim holds, else `1`.
-pub fn claim(holds: bool) -> std::process::ExitCode {
-    std::process::ExitCode::from(if holds { exit::HOLDS } else { exit::FAILS })
 }
 
 /// Reads the world file's bytes (they enter the run id and the result folder).

@@ -22,6 +22,7 @@ pub mod control;
 pub mod plant;
 pub mod report;
 pub mod sim;
+pub mod stats;
 pub mod stress;
 pub mod world;
 

@@ -5,7 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use vcz::app::{self, AppError};
 use vcz::sim::{ControllerKind, RunOptions};
-use vcz::stress::cli::LimitArgs;
+
+mod cli;
+
+use cli::stress::LimitArgs;
 
 #[derive(Parser)]
 #[command(
@@ -64,11 +67,11 @@ enum Command {
         dir: PathBuf,
     },
     /// Run a randomized stress campaign: DIR/episodes.jsonl and DIR/campaign.json.
-    Stress(vcz::stress::cli::StressArgs),
+    Stress(cli::stress::StressArgs),
     /// Merge the outputs of a campaign's shards into the summary of one run.
-    Merge(vcz::stress::cli::MergeArgs),
+    Merge(cli::stress::MergeArgs),
     /// Search a campaign's ranges for the worst case (cross-entropy method vs random search).
-    Falsify(vcz::stress::cli::FalsifyArgs),
+    Falsify(cli::stress::FalsifyArgs),
     /// Run and certify each world with the independent judge; exit 0 only if all are certified.
     Certify {
         /// World files.
@@ -133,7 +136,7 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(app::exit::BAD_INPUT)
+            ExitCode::from(cli::exit::BAD_INPUT)
         }
     }
 }
@@ -159,12 +162,11 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 (None, None) => None,
             };
             if let Some(origin) = origin {
-                let show = vcz::stress::replay::ReplayShow { json, plot };
-                let (code, report) = vcz::stress::replay::replay(
-                    &world, seed, origin, out, unchecked, show, limits,
-                )?;
+                let show = app::replay::ReplayShow { json, plot };
+                let (holds, report) =
+                    app::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
                 print!("{report}");
-                return Ok(code);
+                return Ok(cli::claim(holds));
             }
             let w = app::load_checked(&world, unchecked)?;
             let options = RunOptions {
@@ -196,7 +198,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                     dir.display()
                 );
             }
-            Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
+            Ok(cli::claim(vcz::check_certified(&result.summary).is_ok()))
         }
         Command::Plot { dir } => {
             for f in vcz::report::plot::plot_dir(&dir)? {
@@ -209,9 +211,9 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             println!("wrote {}", f.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Stress(a) => Ok(vcz::stress::cli::stress(a)),
-        Command::Merge(a) => Ok(vcz::stress::cli::merge(a)),
-        Command::Falsify(a) => Ok(vcz::stress::cli::falsify(a)),
+        Command::Stress(a) => cli::stress::stress(a),
+        Command::Merge(a) => cli::stress::merge(a),
+        Command::Falsify(a) => cli::stress::falsify(a),
         Command::Certify {
             worlds,
             json,
@@ -223,7 +225,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             } else {
                 print!("{}", app::certify_table(&rows));
             }
-            Ok(app::claim(rows.iter().all(|r| r.certified())))
+            Ok(cli::claim(rows.iter().all(|r| r.certified())))
         }
         Command::Compare {
             world,
@@ -244,7 +246,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             let vcz = rows
                 .iter()
                 .find(|r| r.controller == ControllerKind::Vcz.name());
-            Ok(app::claim(
+            Ok(cli::claim(
                 vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
             ))
         }

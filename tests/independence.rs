@@ -161,3 +161,74 @@ fn scanner_catches_engine_imports() {
         );
     }
 }
+
+/// What only the command line may do: print, exit, or catch Ctrl-C.
+const CLI_ONLY: &[&str] = &[
+    "println!",
+    "print!(",
+    "eprint!(",
+    "eprintln!",
+    "dbg!(",
+    "process::exit",
+    "ctrlc::",
+];
+
+/// Lines of `text` (comments aside) that print, exit or install a signal handler.
+fn cli_only_uses(text: &str) -> Vec<String> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| {
+            let code = l.split("//").next().unwrap_or("");
+            CLI_ONLY.iter().any(|w| code.contains(w))
+        })
+        .map(|(i, l)| format!("line {}: {}", i + 1, l.trim()))
+        .collect()
+}
+
+/// The library never prints nor exits (it returns values and errors): everything under
+/// `src/` but the binary's `main.rs` and `cli/`.
+#[test]
+fn the_library_neither_prints_nor_exits() {
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src");
+    let files: Vec<PathBuf> = rust_files(&src)
+        .into_iter()
+        .filter(|f| {
+            let rel = f.strip_prefix(&src).expect("under src");
+            rel != Path::new("main.rs") && !rel.starts_with("cli")
+        })
+        .collect();
+    assert!(files.len() > 20, "expected the library's sources");
+    let mut bad = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("readable");
+        for r in cli_only_uses(&text) {
+            bad.push(format!("{}: {r}", f.display()));
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "the library prints or exits:\n{}",
+        bad.join("\n")
+    );
+}
+
+/// The scanner catches each form, and not `writeln!` into a string or a comment.
+#[test]
+fn scanner_catches_printing() {
+    for src in [
+        "    println!(\"{x}\");",
+        "eprintln!(\"error\");",
+        "print!(\"{}\", t);",
+        "std::process::exit(2);",
+        "let _ = ctrlc::set_handler(|| {});",
+    ] {
+        assert!(!cli_only_uses(src).is_empty(), "missed: {src}");
+    }
+    for ok in [
+        "let _ = writeln!(report, \"x\");",
+        "/// the binary does println!",
+        "let printed = 1;",
+    ] {
+        assert!(cli_only_uses(ok).is_empty(), "false alarm: {ok}");
+    }
+}

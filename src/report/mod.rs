@@ -1,5 +1,6 @@
 //! Outputs of a run: the trace CSV and the summary JSON, written whole or not at all.
 
+pub mod episode;
 pub mod plot;
 pub mod replay;
 pub mod set;

@@ -11,7 +11,7 @@
 //! - [`stats`]: the summary, computed from the lines alone.
 //! - [`merge`]: `vcz merge`: shards into the summary one run would have given.
 //! - [`falsify`]: `vcz falsify`: the cross-entropy method against random search.
-//! - [`table`]: the printed tables; [`cli`]: the subcommands.
+//! - [`table`]: the tables the binary prints (its subcommands live in the binary's `cli`).
 //!
 //! A sampled world may leave the method's assumptions (an obstacle moved onto the start, a
 //! misaligned actuator past 90 degrees). Such an episode is still run and counted, and its line
@@ -19,16 +19,13 @@
 //! over the admissible ones. The base world itself must pass `vcz check` unless `--unchecked`.
 
 pub mod campaign;
-pub mod cli;
 pub mod falsify;
 pub mod folder;
 pub mod merge;
-pub mod replay;
 pub mod sample;
 pub mod stats;
 pub mod table;
 
-use crate::app::AppError;
 use crate::report::ReportError;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -36,9 +33,6 @@ use std::path::PathBuf;
 /// Errors of campaigns, merges and searches.
 #[derive(Debug, thiserror::Error)]
 pub enum StressError {
-    /// The world could not be loaded or checked.
-    #[error(transparent)]
-    App(#[from] AppError),
     /// The world has no `[stress]` table.
     #[error("{0}: the world has no [stress] table: a campaign needs ranges to draw from")]
     NoStress(PathBuf),

@@ -6,183 +6,13 @@
 //! [`Row`] in memory, never its summary or trace.
 
 use crate::certify::Verdict;
-use crate::report::summary::Summary;
-use serde::{Deserialize, Serialize};
+pub use crate::report::episode::{Outcome, Row};
+use crate::stats;
+use serde::Serialize;
 use std::cmp::Ordering;
 
 /// How many worst episodes the summary lists.
 pub const WORST: usize = 5;
-
-/// z for a two-sided 95% interval.
-const Z95: f64 = 1.959_963_984_540_054;
-
-/// One `episodes.jsonl` line as the reader needs it: the run's own [`Summary`] type.
-#[derive(Deserialize)]
-struct LineIn {
-    episode: u64,
-    seed: u64,
-    #[serde(default)]
-    inadmissible: Vec<String>,
-    #[serde(default)]
-    summary: Option<Summary>,
-}
-
-/// What the summary keeps of one episode.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Row {
-    /// Episode index.
-    pub episode: u64,
-    /// Run seed.
-    pub seed: u64,
-    /// The judge's verdict; `None` when the episode could not run.
-    pub verdict: Option<Verdict>,
-    /// Reached the target by `t_f`.
-    pub reached: bool,
-    /// A sample touched an obstacle.
-    pub collided: bool,
-    /// A barrier reached 1.
-    pub confinement_lost: bool,
-    /// Some QP failed.
-    pub qp_failed: bool,
-    /// Reach slack was used.
-    pub slack: bool,
-    /// The force limit cut a command.
-    pub saturated: bool,
-    /// The sampled world violates an assumption.
-    pub inadmissible: bool,
-    /// The method's guarantee held over the whole run (no saturation, slack, QP fallback,
-    /// lost confinement or broken assumption).
-    pub guarantee_intact: bool,
-    /// Minimum clearance (`None` without obstacles or without a run).
-    pub clearance: Option<f64>,
-    /// Largest `xi1`.
-    pub xi1: f64,
-    /// Largest `xi2`.
-    pub xi2: f64,
-}
-
-impl Row {
-    /// Reads one `episodes.jsonl` line.
-    pub fn parse(line: &str) -> Result<Row, String> {
-        let l: LineIn = serde_json::from_str(line).map_err(|e| e.to_string())?;
-        Ok(Row::of(
-            l.episode,
-            l.seed,
-            !l.inadmissible.is_empty(),
-            l.summary.as_ref(),
-        ))
-    }
-
-    /// The row of episode `episode` from its run's summary (`None`: it could not run).
-    pub fn of(episode: u64, seed: u64, inadmissible: bool, summary: Option<&Summary>) -> Row {
-        match summary {
-            Some(s) => Row {
-                episode,
-                seed,
-                verdict: Some(s.verdict),
-                reached: s.reached,
-                collided: s.certificate.first_violation.is_some(),
-                confinement_lost: s.confinement_lost,
-                qp_failed: s.qp_failures > 0,
-                slack: s.slack_steps > 0,
-                saturated: s.saturated_steps > 0,
-                inadmissible,
-                guarantee_intact: s.guarantee.is_intact(),
-                clearance: Some(s.min_clearance).filter(|c| !c.is_nan()),
-                xi1: s.max_zone_error,
-                xi2: s.max_velocity_error,
-            },
-            None => Row {
-                episode,
-                seed,
-                verdict: None,
-                reached: false,
-                collided: false,
-                confinement_lost: false,
-                qp_failed: false,
-                slack: false,
-                saturated: false,
-                inadmissible,
-                guarantee_intact: false,
-                clearance: None,
-                xi1: f64::NAN,
-                xi2: f64::NAN,
-            },
-        }
-    }
-
-    /// Certified: clear, proven between samples, on time, the method's promise intact, and
-    /// the sampled world within the method's assumptions.
-    pub fn success(&self) -> bool {
-        self.outcome() == Outcome::Certified
-    }
-
-    /// The one class this episode falls in (the classes split the campaign).
-    pub fn outcome(&self) -> Outcome {
-        match self.verdict {
-            None => Outcome::Error,
-            _ if self.inadmissible => Outcome::Inadmissible,
-            Some(Verdict::Violated) => Outcome::Violated,
-            Some(Verdict::Inconclusive) => Outcome::Inconclusive,
-            _ if !self.guarantee_intact => Outcome::CertifiedVoid,
-            Some(Verdict::Certified) => Outcome::Certified,
-        }
-    }
-
-    /// The verdict's name, `error` for an episode that could not run (tables and JSON).
-    pub fn verdict_name(&self) -> &'static str {
-        self.verdict.map_or("error", Verdict::as_str)
-    }
-
-    /// How bad the outcome is: 4 touched an obstacle, 3 lost confinement or could not run,
-    /// 2 missed the deadline, 1 otherwise not certified, 0 certified.
-    pub fn severity(&self) -> u8 {
-        if self.collided {
-            4
-        } else if self.confinement_lost || self.verdict.is_none() {
-            3
-        } else if !self.reached {
-            2
-        } else if !self.success() {
-            1
-        } else {
-            0
-        }
-    }
-}
-
-/// The classes that split a campaign; every episode is in exactly one.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// No contact, proven between samples, on time, guarantee intact, admissible world.
-    Certified,
-    /// No contact and on time, but saturation, slack, a QP fallback or lost confinement
-    /// voided the method's guarantee: not a success.
-    CertifiedVoid,
-    /// The sampled world broke one of the method's assumptions (whatever the run did).
-    Inadmissible,
-    /// A contact, or the target missed at `t_f`.
-    Violated,
-    /// Nothing seen to touch, but not proven.
-    Inconclusive,
-    /// The run could not be carried out.
-    Error,
-}
-
-impl Outcome {
-    /// The name used in tables (`certified-void`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Outcome::Certified => "certified",
-            Outcome::CertifiedVoid => "certified-void",
-            Outcome::Inadmissible => "inadmissible",
-            Outcome::Violated => "violated",
-            Outcome::Inconclusive => "inconclusive",
-            Outcome::Error => "error",
-        }
-    }
-}
 
 /// Worse first: higher severity, then smaller clearance, then lower index.
 pub fn worse(a: &Row, b: &Row) -> Ordering {
@@ -216,15 +46,12 @@ impl Rate {
                 wilson95: None,
             };
         }
-        let (n, p) = (of as f64, count as f64 / of as f64);
-        let z2 = Z95 * Z95;
-        let center = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
-        let half = Z95 / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+        let w = stats::wilson(count, of);
         Rate {
             count,
             of,
-            rate: Some(p),
-            wilson95: Some([(center - half).max(0.0), (center + half).min(1.0)]),
+            rate: w.map(|w| w.0),
+            wilson95: w.map(|(_, lo, hi)| [lo, hi]),
         }
     }
 }
@@ -324,14 +151,6 @@ pub struct Stats {
     pub worst: Vec<Worst>,
 }
 
-fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
-    if sorted.is_empty() {
-        return None;
-    }
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
-    Some(sorted[rank.clamp(1, sorted.len()) - 1])
-}
-
 fn extreme(rows: &[Row], f: impl Fn(&Row) -> f64) -> Extreme {
     let best = rows
         .iter()
@@ -394,9 +213,9 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
         ),
         min_clearance: Quantiles {
             min: clear.first().copied(),
-            p1: percentile(&clear, 1.0),
-            p5: percentile(&clear, 5.0),
-            p50: percentile(&clear, 50.0),
+            p1: stats::percentile(&clear, 1.0),
+            p5: stats::percentile(&clear, 5.0),
+            p50: stats::percentile(&clear, 50.0),
         },
         max_xi1: extreme(&rows, |r| r.xi1),
         max_xi2: extreme(&rows, |r| r.xi2),
@@ -455,13 +274,5 @@ mod tests {
             "{a} {b}"
         );
         assert_eq!(Rate::new(0, 0).rate, None);
-    }
-
-    #[test]
-    fn nearest_rank_percentiles() {
-        let v: Vec<f64> = (1..=200).map(f64::from).collect();
-        assert_eq!(percentile(&v, 1.0), Some(2.0));
-        assert_eq!(percentile(&v, 50.0), Some(100.0));
-        assert_eq!(percentile(&[3.0], 5.0), Some(3.0));
     }
 }

@@ -15,7 +15,7 @@
 use super::render;
 use super::style::{Entry, Key};
 use crate::report::ReportError;
-use crate::stress::stats::Row;
+use crate::report::episode::Row;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -25,8 +25,6 @@ mod scatter;
 pub use figures::{Histogram, SuccessRate};
 pub use scatter::Scatter;
 
-/// z for a two-sided 95% interval.
-const Z95: f64 = 1.959_963_984_540_054;
 struct Episode {
     row: Row,
     params: BTreeMap<String, f64>,
@@ -124,51 +122,6 @@ impl CampaignData {
     }
 }
 
-/// Average ranks (ties share their mean rank), 1-based.
-fn ranks(v: &[f64]) -> Vec<f64> {
-    let mut idx: Vec<usize> = (0..v.len()).collect();
-    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-    let mut r = vec![0.0; v.len()];
-    let mut i = 0;
-    while i < idx.len() {
-        let mut j = i;
-        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
-            j += 1;
-        }
-        for &k in &idx[i..=j] {
-            r[k] = (i + j) as f64 / 2.0 + 1.0;
-        }
-        i = j + 1;
-    }
-    r
-}
-
-fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
-    let n = x.len() as f64;
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for (a, b) in x.iter().zip(y) {
-        sxy += (a - mx) * (b - my);
-        sxx += (a - mx) * (a - mx);
-        syy += (b - my) * (b - my);
-    }
-    (x.len() >= 3 && sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
-}
-
-/// Spearman's rank correlation of `x` and `y` (`None` under 3 points or for a constant).
-pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
-    pearson(&ranks(x), &ranks(y))
-}
-
-/// `k / n` with its Wilson 95% interval.
-pub fn wilson(k: u64, n: u64) -> Option<(f64, f64, f64)> {
-    let (nf, p) = (n as f64, k as f64 / n as f64);
-    let z2 = Z95 * Z95;
-    let center = (p + z2 / (2.0 * nf)) / (1.0 + z2 / nf);
-    let half = Z95 / (1.0 + z2 / nf) * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt();
-    (n > 0).then_some((p, (center - half).max(0.0), (center + half).min(1.0)))
-}
-
 /// Draws the campaign figures of `dir` (a `vcz stress` output folder) and returns the files.
 pub fn plot_campaign(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let data = CampaignData::load(dir)?;
@@ -181,20 +134,6 @@ pub fn plot_campaign(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn spearman_and_wilson() {
-        let x = [1.0, 2.0, 3.0, 4.0];
-        assert_eq!(spearman(&x, &[10.0, 20.0, 30.0, 400.0]), Some(1.0));
-        assert_eq!(
-            spearman(&x, &[4.0, 3.0, 3.0, 1.0]).map(|r| r < -0.9),
-            Some(true)
-        );
-        assert_eq!(spearman(&x, &[1.0; 4]), None);
-        let (p, a, b) = wilson(12, 12).unwrap();
-        assert!(p == 1.0 && (a - 0.7575).abs() < 1e-3 && b == 1.0);
-        assert!(wilson(0, 0).is_none());
-    }
 
     #[test]
     fn skips_errors_null_clearance_and_torn_lines() {

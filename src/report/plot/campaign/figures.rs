@@ -4,8 +4,9 @@
 use super::super::geom::{finite_range, nice_step, padded};
 use super::super::style::{self, Entry, Key};
 use super::super::{DrawResult, Figure};
-use super::{CampaignData, Row, wilson};
+use super::{CampaignData, Row};
 use crate::certify::Verdict;
+use crate::stats::wilson;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
@@ -230,7 +231,7 @@ impl Figure for SuccessRate<'_> {
         }
         let kinds: [Kind; 11] = [
             ("certified, guarantee void", style::SECOND, |r| {
-                r.outcome() == crate::stress::stats::Outcome::CertifiedVoid
+                r.outcome() == crate::report::episode::Outcome::CertifiedVoid
             }),
             ("violated", VERDICTS[2].1, |r| {
                 r.verdict == Some(Verdict::Violated)

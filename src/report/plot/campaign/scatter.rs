@@ -4,7 +4,8 @@ use super::super::geom::{finite_range, padded};
 use super::super::style::{self, Entry, Key};
 use super::super::{DrawResult, Figure};
 use super::figures::{SIZE, verdict_color, verdict_entries, with_legend};
-use super::{CampaignData, Episode, spearman};
+use super::{CampaignData, Episode};
+use crate::stats::spearman;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

@@ -1,12 +1,11 @@
 //! `vcz run WORLD --episode I` and `--eval K`: one campaign point replayed with its trace,
 //! into a folder of its own kind (`stress-episode-I/` or `falsify-eval-K/`).
 
-use super::sample;
 use crate::app::{self, AppError, Origin};
 use crate::sim::{Limits, RunOptions};
+use crate::stress::sample;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 /// How a replayed point is shown.
 #[derive(Clone, Copy, Debug, Default)]
@@ -36,7 +35,8 @@ fn index(origin: Origin) -> u64 {
 /// Replays point `origin` of the campaign `(world, seed)` with its trace, into `out`
 /// (default [`default_dir`] under out/WORLD). `world.toml` there is the sampled world with
 /// its run seed and `[imperfections]`: `vcz run` on it alone gives the same trace.
-/// `episode.json` holds the campaign seed, the index and the drawn values.
+/// `episode.json` holds the campaign seed, the index and the drawn values. Returns whether
+/// the replayed run is certified (the job's claim) and the report to print.
 pub fn replay(
     world: &Path,
     seed: Option<u64>,
@@ -45,7 +45,7 @@ pub fn replay(
     unchecked: bool,
     show: ReplayShow,
     limits: Limits,
-) -> Result<(ExitCode, String), AppError> {
+) -> Result<(bool, String), AppError> {
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);
@@ -123,6 +123,6 @@ pub fn replay(
             dir.display()
         );
     }
-    let claim = app::claim(crate::check_certified(&result.summary).is_ok());
-    Ok((claim, report))
+    let holds = crate::check_certified(&result.summary).is_ok();
+    Ok((holds, report))
 }

@@ -1,14 +1,17 @@
-//! The `stress`, `merge` and `falsify` subcommands and `run --episode`, for the binary.
+//! The `stress`, `merge` and `falsify` subcommands: arguments, Ctrl-C, printing and exit codes.
+//! The binary's own (the library neither prints nor exits).
 
-use super::{StressError, campaign, falsify, merge};
-use crate::app;
-use crate::sim::{Limits, limits};
-use crate::world::World;
+use super::claim;
+use super::exit::INTERRUPTED;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Once;
 use std::sync::atomic::{AtomicBool, Ordering};
+use vcz::app::{self, AppError};
+use vcz::sim::{Limits, limits};
+use vcz::stress::{StressError, campaign, falsify, merge};
+use vcz::world::World;
 
 /// Raised by the first Ctrl-C; a second one exits at once (between lines).
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -19,7 +22,7 @@ fn install_ctrlc() {
         let _ = ctrlc::set_handler(|| {
             if STOP.swap(true, Ordering::SeqCst) {
                 let _guard = campaign::WRITING.lock();
-                std::process::exit(130);
+                std::process::exit(i32::from(INTERRUPTED));
             }
             eprintln!(
                 "\nstopping within a second: running episodes finish or are abandoned \
@@ -33,17 +36,10 @@ fn show_progress(quiet: bool) -> bool {
     !quiet && std::io::stdout().is_terminal()
 }
 
-fn finish(r: Result<ExitCode, StressError>) -> ExitCode {
-    r.unwrap_or_else(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(app::exit::BAD_INPUT)
-    })
-}
-
-fn load(world: &Path, unchecked: bool) -> Result<World, StressError> {
+fn load(world: &Path, unchecked: bool) -> Result<World, AppError> {
     let w = app::load_checked(world, unchecked)?;
     if w.stress.is_none() {
-        return Err(StressError::NoStress(world.to_path_buf()));
+        return Err(StressError::NoStress(world.to_path_buf()).into());
     }
     Ok(w)
 }
@@ -91,7 +87,7 @@ pub struct StressArgs {
     pub out: Option<PathBuf>,
     /// Run only the episodes i with i mod N == K.
     #[arg(long, value_name = "K/N")]
-    pub shard: Option<super::Shard>,
+    pub shard: Option<vcz::stress::Shard>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -115,8 +111,8 @@ pub struct StressArgs {
 }
 
 /// Runs `vcz stress`.
-pub fn stress(a: StressArgs) -> ExitCode {
-    finish((|| {
+pub fn stress(a: StressArgs) -> Result<ExitCode, AppError> {
+    {
         let w = load(&a.world, a.unchecked)?;
         let runs = a
             .runs
@@ -144,9 +140,9 @@ pub fn stress(a: StressArgs) -> ExitCode {
             unchecked: a.unchecked,
             limits: a.limits.limits(),
             start: match (a.resume, a.force) {
-                (true, _) => super::folder::Start::Resume,
-                (false, true) => super::folder::Start::Force,
-                (false, false) => super::folder::Start::Fresh,
+                (true, _) => vcz::stress::folder::Start::Resume,
+                (false, true) => vcz::stress::folder::Start::Force,
+                (false, false) => vcz::stress::folder::Start::Fresh,
             },
         };
         install_ctrlc();
@@ -154,16 +150,16 @@ pub fn stress(a: StressArgs) -> ExitCode {
         print!("{}", report.to_table());
         println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
         if a.plot {
-            for f in crate::report::plot::plot_campaign(&out)? {
+            for f in vcz::report::plot::plot_campaign(&out)? {
                 println!("  wrote {}", f.display());
             }
         }
         Ok(if report.interrupted {
-            ExitCode::from(app::exit::INTERRUPTED)
+            ExitCode::from(INTERRUPTED)
         } else {
-            app::claim(report.failures() == 0)
+            claim(report.failures() == 0)
         })
-    })())
+    }
 }
 
 /// `vcz merge`.
@@ -183,8 +179,8 @@ pub struct MergeArgs {
 }
 
 /// Runs `vcz merge`.
-pub fn merge(a: MergeArgs) -> ExitCode {
-    finish((|| {
+pub fn merge(a: MergeArgs) -> Result<ExitCode, AppError> {
+    {
         let out = a.out.unwrap_or_else(|| {
             a.dirs[0]
                 .parent()
@@ -193,8 +189,8 @@ pub fn merge(a: MergeArgs) -> ExitCode {
         let report = merge::merge(&a.dirs, &out, a.partial)?;
         print!("{}", report.to_table());
         println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
-        Ok(app::claim(report.failures() == 0))
-    })())
+        Ok(claim(report.failures() == 0))
+    }
 }
 
 /// `vcz falsify`.
@@ -234,8 +230,8 @@ pub struct FalsifyArgs {
 }
 
 /// Runs `vcz falsify`.
-pub fn falsify(a: FalsifyArgs) -> ExitCode {
-    finish((|| {
+pub fn falsify(a: FalsifyArgs) -> Result<ExitCode, AppError> {
+    {
         let w = load(&a.world, a.unchecked)?;
         let out = match a.out {
             Some(d) => d,
@@ -261,9 +257,9 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
             out.display()
         );
         Ok(if STOP.load(Ordering::SeqCst) {
-            ExitCode::from(app::exit::INTERRUPTED)
+            ExitCode::from(INTERRUPTED)
         } else {
-            app::claim(report.random.failures == 0 && report.cem.failures == 0)
+            claim(report.random.failures == 0 && report.cem.failures == 0)
         })
-    })())
+    }
 }
