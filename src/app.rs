@@ -20,12 +20,19 @@ pub enum AppError {
     /// A world violates the paper's assumptions.
     #[error("{path}: the world violates the method's assumptions:\n{}", list(.violations))]
     Assumptions {
+        /// The world file.
         path: PathBuf,
+        /// Each broken assumption.
         violations: Vec<Violation>,
     },
     /// The run failed.
     #[error("{path}: {source}")]
-    Sim { path: PathBuf, source: SimError },
+    Sim {
+        /// The world file.
+        path: PathBuf,
+        /// What failed.
+        source: SimError,
+    },
     /// Results could not be written.
     #[error(transparent)]
     Report(#[from] ReportError),
@@ -35,7 +42,12 @@ pub enum AppError {
     /// Input that cannot be used (a world name that cannot name its folder, a world without
     /// episodes to replay).
     #[error("{path}: {message}")]
-    Input { path: PathBuf, message: String },
+    Input {
+        /// The world file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// Reads the world file's bytes (they enter the run id and the result folder).

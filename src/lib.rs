@@ -16,6 +16,8 @@
 //! - [`sim`]: the loop that joins them.
 //! - [`report`]: `trace.csv` and `summary.json`.
 
+#![warn(missing_docs)]
+
 pub mod app;
 pub mod certify;
 pub mod control;

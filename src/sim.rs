@@ -1,7 +1,7 @@
 //! The loop: observe -> QP -> zone -> confine -> plant step -> judge -> trace (DESIGN §3).
 //!
 //! This is the only place that sees both sides of the two walls: it turns the plant's true
-//! state into the controller's [`Observation`], and hands the same true state to the judge.
+//! state into the controller's [`Observation`](crate::control::Observation), and hands the same true state to the judge.
 
 mod episode;
 pub mod limits;

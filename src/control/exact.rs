@@ -106,7 +106,7 @@ impl ExactQp {
     }
 
     /// Whether the row `g . x + g0 >= 0` (unit `g`) holds at the last answer `x` to the same
-    /// tolerance [`ExactQp::solve`] held its own rows to ([`ACCEPT`]): a dropped row checked
+    /// tolerance [`ExactQp::solve`] held its own rows to (`ACCEPT`): a dropped row checked
     /// with it is as met as a row the enumeration saw.
     pub fn meets(&self, g: Vector3<f64>, g0: f64, x: &Vector3<f64>) -> bool {
         g.dot(x) + g0 >= -ACCEPT * (g0.abs() + self.scale)

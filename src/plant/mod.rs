@@ -16,7 +16,10 @@ use nalgebra::Vector2;
 pub enum PlantError {
     /// The state became NaN or infinite (a drift expression blew up, say).
     #[error("the plant state became non-finite at t = {t:.4}")]
-    NonFinite { t: f64 },
+    NonFinite {
+        /// When.
+        t: f64,
+    },
     /// The world's plant could not be built.
     #[error("cannot build the plant: {0}")]
     Build(String),

@@ -16,12 +16,19 @@ pub enum ReportError {
     /// A results file could not be written.
     #[error("{path}: cannot write: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What failed.
         source: std::io::Error,
     },
     /// A results file could not be read back.
     #[error("{path}: {message}")]
-    Read { path: PathBuf, message: String },
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, synced, then renamed, so a

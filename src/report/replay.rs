@@ -131,7 +131,7 @@ fn bounds(run: &RunData) -> Rect {
         b.add((x + r, y + r));
     };
     let ra = run.world.body_radius();
-    let rc = run.world.controller.zone_radius.0;
+    let rc = run.schedule.zone_radius;
     let (x, y, cx, cy) = (run.col("x1"), run.col("x2"), run.col("c1"), run.col("c2"));
     for i in 0..run.rows() {
         grow(&mut b, x[i], y[i], ra);
@@ -152,7 +152,7 @@ fn bounds(run: &RunData) -> Rect {
 fn payload(run: &RunData) -> Value {
     let rows = frame_rows(run.rows());
     let world = &run.world;
-    let s = world.schedule();
+    let s = run.schedule;
     let xi2 = run.table.col("xi2");
     let has_xi2 = xi2.is_some_and(|v| v.iter().any(|x| x.is_finite() && *x != 0.0));
     let b = bounds(run);

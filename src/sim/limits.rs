@@ -37,10 +37,13 @@ pub enum LimitError {
         num(*.horizon), num(*.dt), num(.steps.ceil())
     )]
     Steps {
+        /// The world's horizon `t_f`.
         horizon: f64,
+        /// The step `dt`.
         dt: f64,
         /// `horizon / dt` as a float: it may be far beyond any integer type.
         steps: f64,
+        /// The limit, in steps.
         max: u64,
     },
     /// The actuation delay is longer than allowed.
@@ -49,7 +52,12 @@ pub enum LimitError {
          (raise it with --max-steps N, or use a shorter delay)",
         num(*.delay)
     )]
-    Delay { delay: f64, max: u64 },
+    Delay {
+        /// The delay, in steps.
+        delay: f64,
+        /// The limit, in steps.
+        max: u64,
+    },
     /// The gust schedule would hold too many gusts.
     #[error(
         "gusts at rate {} per s over {} s expect {} gusts, more than the \
@@ -57,8 +65,11 @@ pub enum LimitError {
         num(*.rate), num(*.horizon), num(*.expected), num(MAX_GUSTS)
     )]
     Gusts {
+        /// Gusts per second.
         rate: f64,
+        /// The horizon `t_f`.
         horizon: f64,
+        /// Gusts expected over the horizon (`rate t_f`).
         expected: f64,
     },
 }

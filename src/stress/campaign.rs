@@ -130,7 +130,7 @@ fn kept_summary(o: &Outcome) -> Option<&Summary> {
         .filter(|s| s.plant_error.is_none())
 }
 
-/// The summary row of episode `index`: what [`Row::parse`] reads back from its [`line`].
+/// The summary row of episode `index`: what [`Row::parse`] reads back from its [`line()`].
 pub fn row(index: u64, o: &Outcome) -> Row {
     Row::of(index, o.seed, !o.inadmissible.is_empty(), kept_summary(o))
 }

@@ -87,12 +87,19 @@ pub fn sizes(opts: &Options) -> Result<(u64, usize), StressError> {
 pub struct Found {
     /// Evaluation index (the episode whose run seed it used).
     pub eval: u64,
+    /// Its run seed.
     pub seed: u64,
+    /// The judge's verdict, `error` if it could not run.
     pub verdict: String,
+    /// How bad ([`Row::severity`]).
     pub severity: u8,
+    /// Minimum clearance (`None` without obstacles or a run).
     pub min_clearance: Option<f64>,
+    /// Largest `xi1`.
     pub max_xi1: f64,
+    /// Largest `xi2`.
     pub max_xi2: f64,
+    /// The sampled world breaks an assumption.
     pub inadmissible: bool,
     /// The drawn values.
     pub params: serde_json::Value,
@@ -103,10 +110,13 @@ pub struct Found {
 /// One method's result.
 #[derive(Clone, Debug, Serialize)]
 pub struct MethodResult {
+    /// `cem` or `random`.
     pub method: String,
+    /// Evaluations run.
     pub evaluations: u64,
     /// Evaluations that were not certified.
     pub failures: u64,
+    /// The worst evaluation found.
     pub worst: Option<Found>,
     /// `(eval, severity, clearance)` each time the worst so far got worse.
     pub progress: Vec<(u64, u8, Option<f64>)>,
@@ -115,12 +125,19 @@ pub struct MethodResult {
 /// `falsify.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
+    /// What the campaign is.
     pub campaign: Campaign,
+    /// Evaluations per method.
     pub budget: u64,
+    /// CEM population per generation.
     pub population: usize,
+    /// CEM elite kept per generation.
     pub elite: usize,
+    /// Only admissible worlds count as counterexamples.
     pub admissible_only: bool,
+    /// Random search.
     pub random: MethodResult,
+    /// The cross-entropy method.
     pub cem: MethodResult,
     /// `cem`, `random` or `tie`: whose worst case is worse.
     pub worse: String,

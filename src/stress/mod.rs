@@ -39,7 +39,9 @@ pub enum StressError {
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What failed.
         source: std::io::Error,
     },
     /// A results file could not be written.
@@ -54,7 +56,9 @@ pub enum StressError {
     /// The campaign's worst case costs more than the limits allow (refused before it started).
     #[error("{path}: {source}")]
     Limit {
+        /// The world file.
         path: PathBuf,
+        /// Which limit.
         source: crate::sim::LimitError,
     },
 }

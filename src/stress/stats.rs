@@ -59,11 +59,17 @@ impl Rate {
 /// The campaign split by [`Outcome`]: the six counts add up to the episodes.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct Split {
+    /// Certified, guarantee intact, admissible world.
     pub certified: u64,
+    /// Certified, but the guarantee was void.
     pub certified_void: u64,
+    /// The sampled world broke an assumption.
     pub inadmissible: u64,
+    /// Touched an obstacle or missed the target.
     pub violated: u64,
+    /// Not proven either way.
     pub inconclusive: u64,
+    /// Could not run.
     pub error: u64,
 }
 
@@ -74,7 +80,9 @@ pub struct Counts {
     pub certified: u64,
     /// The judge's verdict was `certified` (geometry alone, whatever the guarantee).
     pub verdict_certified: u64,
+    /// The judge's verdict was `violated`.
     pub violated: u64,
+    /// The judge's verdict was `inconclusive`.
     pub inconclusive: u64,
     /// The method's guarantee was void (saturation, slack, QP fallback, lost confinement,
     /// broken assumption).
@@ -83,6 +91,7 @@ pub struct Counts {
     pub collided: u64,
     /// Not in the target at `t_f`.
     pub missed_deadline: u64,
+    /// A barrier reached 1.
     pub confinement_lost: u64,
     /// Some QP was infeasible or failed.
     pub qp_failed: u64,
@@ -99,33 +108,49 @@ pub struct Counts {
 /// Minimum-clearance distribution (nearest-rank percentiles over episodes with obstacles).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Quantiles {
+    /// Smallest.
     pub min: Option<f64>,
+    /// 1st percentile.
     pub p1: Option<f64>,
+    /// 5th percentile.
     pub p5: Option<f64>,
+    /// Median.
     pub p50: Option<f64>,
 }
 
 /// A largest value and where.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Extreme {
+    /// The largest value (`None` when no episode has one).
     pub value: Option<f64>,
+    /// Its episode.
     pub episode: Option<u64>,
 }
 
 /// One of the worst episodes, with the command that replays it.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Worst {
+    /// Episode index.
     pub episode: u64,
+    /// Run seed.
     pub seed: u64,
+    /// The judge's verdict, `error` if it could not run.
     pub verdict: String,
     /// Its class in the campaign's split.
     pub outcome: Outcome,
+    /// Reached the target at `t_f`.
     pub reached: bool,
+    /// Touched an obstacle.
     pub collided: bool,
+    /// A barrier reached 1.
     pub confinement_lost: bool,
+    /// The sampled world breaks an assumption.
     pub inadmissible: bool,
+    /// Minimum clearance (`None` without obstacles or a run).
     pub min_clearance: Option<f64>,
+    /// Largest `xi1`.
     pub max_xi1: f64,
+    /// Largest `xi2`.
     pub max_xi2: f64,
     /// `vcz run WORLD --seed S --episode i`.
     pub command: String,
@@ -143,9 +168,13 @@ pub struct Stats {
     pub admissible_success: Rate,
     /// Every episode in exactly one class.
     pub outcomes: Split,
+    /// Counts by verdict and by flag.
     pub counts: Counts,
+    /// Minimum clearance over episodes.
     pub min_clearance: Quantiles,
+    /// Largest `xi1` and where.
     pub max_xi1: Extreme,
+    /// Largest `xi2` and where.
     pub max_xi2: Extreme,
     /// The [`WORST`] worst episodes, worst first ([`worse`]).
     pub worst: Vec<Worst>,

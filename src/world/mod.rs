@@ -35,20 +35,31 @@ pub enum WorldError {
     /// The file could not be read.
     #[error("{path}: cannot read: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What failed.
         source: std::io::Error,
     },
     /// The file is not a valid world: bad TOML, an unknown key, a wrong type or a bad value.
     #[error("{path}:{line}:{column}: {message}")]
     Parse {
+        /// The file.
         path: PathBuf,
+        /// 1-based line.
         line: usize,
+        /// 1-based column.
         column: usize,
+        /// What is wrong.
         message: String,
     },
     /// The file parses but its parts do not fit together.
     #[error("{path}: {message}")]
-    Invalid { path: PathBuf, message: String },
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What does not fit.
+        message: String,
+    },
 }
 
 /// A whole scenario (DESIGN §1).
@@ -256,7 +267,9 @@ pub struct NominalSpec {
 pub struct CascadeSpec {
     /// Outer gain `k1` (m/s): the velocity reference's scale.
     pub k1: Speed,
-    /// Inner gain `k2` (N): the force's scale.
+    /// Inner gain `k2` (N): the force's scale. The `cbf-model` baseline reads it too: its
+    /// velocity-tracking gain is `2 k2 / rho0` (the cascade's slope at `xi2 = 0`), built in
+    /// `sim`'s baseline construction, so a change here changes that baseline.
     pub k2: Num<{ range::FORCE_SCALE }>,
     /// Velocity funnel start `rho0`; must exceed `|v(0) - v_d(0)|`.
     pub rho0: Speed,

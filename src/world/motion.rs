@@ -22,21 +22,33 @@ pub struct Waypoint {
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum MotionLaw {
     /// Fixed at `position`.
-    Static { position: Vec2 },
+    Static {
+        /// Where.
+        position: Vec2,
+    },
     /// `b(t) = start + velocity t`.
     Linear {
+        /// `b(0)`.
         start: Vec2,
+        /// Constant velocity.
         velocity: Vec2<{ range::VELOCITY }>,
     },
     /// `b(t) = center + radius (cos(w t + phase), sin(w t + phase))`.
     Circular {
+        /// Circle center.
         center: Vec2,
+        /// Circle radius.
         radius: Num<{ range::DISTANCE }>,
+        /// `w`, signed (counterclockwise positive).
         angular_speed: TurnRate,
+        /// Phase at `t = 0`.
         phase: Angle,
     },
     /// Piecewise linear through timed points; held at the first before it and the last after.
-    Waypoints { points: Vec<Waypoint> },
+    Waypoints {
+        /// The timed points, in time order.
+        points: Vec<Waypoint>,
+    },
 }
 
 mod fields {

@@ -13,13 +13,27 @@ use serde::{Deserialize, Serialize};
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ShapeSpec {
     /// A disc of the given radius.
-    Circle { radius: Length },
+    Circle {
+        /// Radius.
+        radius: Length,
+    },
     /// An axis-aligned box (in its local frame) given by half-extents, as parry's `Cuboid`.
-    Box { half_extents: [Length; 2] },
+    Box {
+        /// Half-width and half-height.
+        half_extents: [Length; 2],
+    },
     /// A segment from `(-half_length, 0)` to `(half_length, 0)` grown by `radius`.
-    Capsule { half_length: Length, radius: Length },
+    Capsule {
+        /// Half the segment's length.
+        half_length: Length,
+        /// Radius about the segment.
+        radius: Length,
+    },
     /// A convex polygon; vertices in either winding order, at least three.
-    Polygon { vertices: Vertices },
+    Polygon {
+        /// The vertices.
+        vertices: Vertices,
+    },
 }
 
 mod fields {

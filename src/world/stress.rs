@@ -99,16 +99,25 @@ pub struct StressSpec {
 /// What a drawn parameter changes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Knob {
+    /// Body mass.
     Mass,
+    /// Body friction coefficient.
     Friction,
+    /// Linear damping.
     Damping,
+    /// Ground Coulomb friction.
     GroundCoulomb,
+    /// Ground viscous friction.
     GroundViscous,
+    /// Actuator misalignment angle.
     Misalignment,
     /// Gain scale of input axis 0 or 1.
     Gain(usize),
+    /// Disturbance scale.
     DisturbanceScale,
+    /// Sine disturbance frequency.
     SineOmega,
+    /// Gust strength.
     GustStrength,
     /// Speed scale of obstacle `j`.
     ObstacleSpeed(usize),
@@ -116,9 +125,13 @@ pub enum Knob {
     ObstaclePhase(usize),
     /// Start offset on axis 0 or 1.
     Start(usize),
+    /// Position sensing noise.
     PositionNoise,
+    /// Velocity sensing noise.
     VelocityNoise,
+    /// Actuation delay, in steps.
     ControlDelay,
+    /// Step `dt`.
     Dt,
 }
 

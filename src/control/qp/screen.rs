@@ -41,7 +41,7 @@ pub struct ScreenStats {
     pub rounds: u64,
     /// Samples handed to clarabel on all rows.
     pub handed_on: usize,
-    /// Samples proved infeasible on the working set alone ([`super::small`]).
+    /// Samples proved infeasible on the working set alone (`small`).
     pub infeasible_subsets: usize,
 }
 

@@ -80,7 +80,7 @@ pub struct QpSolution {
     pub rows: usize,
 }
 
-/// One sample's QP data, as [`CbfQp::solve`] received it (see [`CbfQp::capture`]).
+/// One sample's QP data, as [`CbfQp::solve`](super::CbfQp::solve) received it (see [`CbfQp::capture`](super::CbfQp::capture)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CapturedQp {
     /// The avoid rows.

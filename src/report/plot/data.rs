@@ -3,10 +3,11 @@
 //! Columns are found by header name, never by position, so traces with more or fewer
 //! per-obstacle or debris columns (rigid-body worlds) read the same way.
 
+use crate::control::barrier::ReachSchedule;
 use crate::report::summary::Summary;
 use crate::report::{ReportError, set};
 use crate::world::shape::ShapeSpec;
-use crate::world::{PlantSpec, World};
+use crate::world::{PlantSpec, Schedule, World};
 use std::path::{Path, PathBuf};
 
 /// The trace as columns. Text columns (`qp_status`, `qp_path`) are kept apart from the numeric ones.
@@ -139,6 +140,9 @@ pub struct RunData {
     pub dir: PathBuf,
     /// The world, from the folder's `world.toml`.
     pub world: World,
+    /// Its derived schedule (`r_c`, `r_r0`, `r_rf`), computed once: every figure and the
+    /// replay page read the zone radius and the reach schedule from here.
+    pub schedule: Schedule,
     /// `summary.json`, if present.
     pub summary: Option<Summary>,
     /// The trace.
@@ -258,6 +262,7 @@ impl RunData {
         }
         Ok(RunData {
             dir: dir.to_path_buf(),
+            schedule: world.schedule(),
             world,
             summary: Some(summary),
             table,
@@ -277,12 +282,14 @@ impl RunData {
         or_zeros(self.table.col(name), self.rows())
     }
 
-    /// The reach ball's radius `r_r(t)`: linear from `r_r0` to `r_rf` over `t_f`, held after.
+    /// The reach ball's radius `r_r(t)`, from the controller's own [`ReachSchedule`].
     pub fn reach_radius(&self, t: f64) -> f64 {
-        let s = self.world.schedule();
-        let tf = self.world.horizon.0;
-        let a = (t / tf).clamp(0.0, 1.0);
-        s.reach_start + (s.reach_end - s.reach_start) * a
+        ReachSchedule {
+            start: self.schedule.reach_start,
+            end: self.schedule.reach_end,
+            horizon: self.world.horizon.0,
+        }
+        .radius(t)
     }
 
     /// The force limit of a rigid plant's actuator, if it has one.

@@ -37,7 +37,7 @@ fn marks(run: &RunData) -> Marks {
 /// Everything that should be in view.
 fn bounds(run: &RunData, m: &Marks) -> Rect {
     let mut r = Rect::empty();
-    let rc = run.world.controller.zone_radius.0;
+    let rc = run.schedule.zone_radius;
     let (x, y) = (run.col("x1"), run.col("x2"));
     let (cx, cy) = (run.col("c1"), run.col("c2"));
     for i in 0..run.rows() {
@@ -148,7 +148,7 @@ impl Figure for Trajectory<'_> {
             mover(&mut chart, &view, d, &m, style::DEBRIS)?;
         }
 
-        let rc = run.world.controller.zone_radius.0;
+        let rc = run.schedule.zone_radius;
         let (cx, cy) = (run.col("c1"), run.col("c2"));
         for &i in &m.rows {
             let z = closed(circle((cx[i], cy[i]), rc, 96));
@@ -256,7 +256,7 @@ impl Figure for Trajectory<'_> {
             Key::Fill(style::TARGET),
             format!("target B(b_R, r_R), r_R = {}", run.world.target.radius.0),
         ));
-        let s = run.world.schedule();
+        let s = run.schedule;
         entries.push(Entry::new(
             Key::Line {
                 color: style::REACH,

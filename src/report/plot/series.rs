@@ -28,7 +28,7 @@ impl Figure for States<'_> {
         DB::ErrorType: 'static,
     {
         let run = self.0;
-        let rc = run.world.controller.zone_radius.0;
+        let rc = run.schedule.zone_radius;
         let panels: Vec<Panel> = [("x1", "c1"), ("x2", "c2")]
             .iter()
             .map(|&(x, c)| {
