@@ -2,16 +2,15 @@
 //! scatter names one of the campaign's sampled parameters, and re-plotting the same folder with
 //! the library's `plot_campaign` gives the same SVG bytes.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 const FIGURES: [&str; 3] = ["clearance_histogram", "success_rate", "clearance_scatter"];
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-campaign-figs-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+mod support {
+    pub mod cli;
 }
+use support::cli::tmp_path as temp_dir;
 
 fn png_size(path: &Path) -> (u32, u32) {
     let file = std::fs::File::open(path).expect("open png");

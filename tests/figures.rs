@@ -5,36 +5,13 @@
 //! run without `--plot` writes no figure at all.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+mod support {
+    pub mod cli;
+}
+use support::cli::{tmp, vcz_ok as vcz};
 
 const FIGURES: [&str; 5] = ["trajectory", "states", "clearance", "barriers", "effort"];
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A fresh, empty folder under the system's temp dir, unique to this test and process.
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-figures-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
-}
-
-fn vcz(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("vcz runs");
-    assert!(
-        out.status.success(),
-        "vcz {args:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 fn run_paper(dir: &Path, plot: bool) {
     let d = dir.to_str().expect("utf-8 path");
@@ -105,7 +82,7 @@ fn svg_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn a_run_without_plot_writes_no_figures() {
-    let dir = temp_dir("noplot");
+    let dir = tmp("noplot");
     run_paper(&dir, false);
     assert!(dir.join("trace.csv").is_file());
     assert_eq!(
@@ -119,7 +96,7 @@ fn a_run_without_plot_writes_no_figures() {
 #[test]
 fn figures_are_written_and_deterministic() {
     // `vcz run --plot` in one folder.
-    let a = temp_dir("plot-a");
+    let a = tmp("plot-a");
     run_paper(&a, true);
     check_figures(&a);
     assert_eq!(
@@ -141,7 +118,7 @@ fn figures_are_written_and_deterministic() {
     }
 
     // A second, independent run and plot in another process: the same bytes again.
-    let b = temp_dir("plot-b");
+    let b = tmp("plot-b");
     run_paper(&b, false);
     let written = vcz(&["plot", b.to_str().expect("utf-8")]);
     assert_eq!(written.lines().count(), 2 * FIGURES.len(), "{written}");
@@ -162,7 +139,7 @@ fn figures_are_written_and_deterministic() {
 
 #[test]
 fn plot_dir_reports_a_missing_run() {
-    let dir = temp_dir("missing");
+    let dir = tmp("missing");
     // `World::load` needs a large stack on some paths (see tests/world_errors.rs).
     let res = std::thread::Builder::new()
         .stack_size(64 << 20)

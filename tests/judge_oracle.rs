@@ -13,58 +13,17 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use std::io::Write;
-use std::path::Path;
 use vcz::certify::{Judge, Verdict};
 
 mod oracle;
-use oracle::{law, point, shape, shifted, v, vec2};
+use oracle::{base_world, law, point, shape, shifted, v, vec2};
 use vcz::world::motion::{MotionLaw, Waypoint};
 use vcz::world::shape::ShapeSpec;
 use vcz::world::values::Num;
-use vcz::world::{Kinematics, Obstacle, PlantSpec, World};
+use vcz::world::{Kinematics, Obstacle, PlantSpec};
 
 /// Dense samples per step (per piece between waypoint knots).
 const DENSE: usize = 200;
-
-const POINT_WORLD: &str = r#"
-name = "oracle"
-horizon = 1.0
-[plant]
-kind = "ode"
-x0 = [0.0, 0.0]
-f = [0, 0]
-g = [[1, 0], [0, 1]]
-[target]
-center = [0.0, 0.0]
-radius = 1.0
-[controller]
-zone_radius = 0.2
-gain = 1.0
-"#;
-
-const RIGID_WORLD: &str = r#"
-name = "oracle"
-horizon = 1.0
-[plant]
-kind = "rigid"
-start = [0.0, 0.0]
-shape = { type = "circle", radius = 0.2 }
-mass = 1.0
-rotation = "free"
-actuator = { gain = [[1.0, 0.0], [0.0, 1.0]] }
-[target]
-center = [0.0, 0.0]
-radius = 1.0
-[controller]
-zone_radius = 0.3
-[controller.cascade]
-k1 = 1.0
-k2 = 1.0
-rho0 = 1.0
-rho_inf = 0.5
-decay = 1.0
-angular = { gain = 1.0, rate_limit = 5.0 }
-"#;
 
 fn pose(k: &Kinematics) -> Pose {
     Pose::new(Vector::new(k.position.x, k.position.y), k.angle)
@@ -190,8 +149,7 @@ fn case(seed: u64, tally: &mut Tally) {
     let dt = [0.005, 0.01, 0.02, 0.05][rng.random_range(0..4)];
     let n = rng.random_range(2..7);
     let point_body = rng.random_bool(0.2);
-    let text = if point_body { POINT_WORLD } else { RIGID_WORLD };
-    let mut world = World::parse(text, Path::new("oracle.toml")).expect("base world");
+    let mut world = base_world(!point_body);
     if let PlantSpec::Rigid(r) = &mut world.plant {
         r.shape = shape(&mut rng, 1.0);
     }

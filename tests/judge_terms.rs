@@ -13,57 +13,16 @@
 
 use nalgebra::Vector2;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-use std::path::Path;
 use vcz::certify::{Certificate, ContactKind, Judge, Verdict, Witness};
 use vcz::world::motion::MotionLaw;
 use vcz::world::shape::{ShapeSpec, Vertices};
 use vcz::world::values::Num;
 use vcz::world::{Kinematics, Obstacle, PlantSpec, ReachMode, World};
 
-// The oracle test's module: only its small constructors are used here.
+// The oracle test's module: only its small constructors and base worlds are used here.
 #[allow(dead_code)]
 mod oracle;
-use oracle::v;
-
-const POINT_WORLD: &str = r#"
-name = "judge_terms"
-horizon = 1.0
-[plant]
-kind = "ode"
-x0 = [0.0, 0.0]
-f = [0, 0]
-g = [[1, 0], [0, 1]]
-[target]
-center = [0.0, 0.0]
-radius = 1.0
-[controller]
-zone_radius = 0.2
-gain = 1.0
-"#;
-
-const RIGID_WORLD: &str = r#"
-name = "judge_terms"
-horizon = 1.0
-[plant]
-kind = "rigid"
-start = [0.0, 0.0]
-shape = { type = "circle", radius = 0.2 }
-mass = 1.0
-rotation = "free"
-actuator = { gain = [[1.0, 0.0], [0.0, 1.0]] }
-[target]
-center = [0.0, 0.0]
-radius = 1.0
-[controller]
-zone_radius = 0.3
-[controller.cascade]
-k1 = 1.0
-k2 = 1.0
-rho0 = 1.0
-rho_inf = 0.5
-decay = 1.0
-angular = { gain = 1.0, rate_limit = 5.0 }
-"#;
+use oracle::{base_world, v};
 
 /// Parry's time of impact bisects along the separating axis until the support gap is under
 /// `10 eps = 2.2e-15` m (or the time bracket under `2.2e-15` s); every contact dated here
@@ -127,12 +86,7 @@ fn obstacle(shape: ShapeSpec, motion: MotionLaw, angle: f64, spin: f64) -> Obsta
 /// A world with this body (`None`: the ODE point body) and these obstacles, ending at
 /// `horizon`, with a target that holds any final pose used here (radius 1000 about 0).
 fn world(body: Option<ShapeSpec>, obstacles: Vec<Obstacle>, horizon: f64) -> World {
-    let text = if body.is_some() {
-        RIGID_WORLD
-    } else {
-        POINT_WORLD
-    };
-    let mut w = World::parse(text, Path::new("judge_terms.toml")).expect("base world");
+    let mut w = base_world(body.is_some());
     if let (PlantSpec::Rigid(r), Some(s)) = (&mut w.plant, body) {
         r.shape = s;
     }

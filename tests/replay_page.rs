@@ -2,25 +2,15 @@
 //! evenly to at most `MAX_FRAMES`, the last row kept) and references nothing outside itself.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::Command;
 use vcz::report::replay::MAX_FRAMES;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+mod support {
+    pub mod cli;
 }
+use support::cli::{tmp_path as scratch, vcz_ok};
 
 fn vcz(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .expect("vcz runs");
-    assert!(
-        out.status.success(),
-        "vcz {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    vcz_ok(args);
 }
 
 /// The page's embedded JSON (the `vcz-data` script element).
@@ -69,12 +59,6 @@ fn external_references(page: &str) -> Vec<String> {
         }
     }
     found
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-replay-page-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
 }
 
 #[test]

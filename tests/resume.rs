@@ -6,41 +6,22 @@
 
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 const ODE: &str = "tests/fixtures/stress/crossing.toml";
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+mod support {
+    pub mod cli;
 }
-
-fn tmp(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("resume")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
+use support::cli::{root, s, tmp_path as tmp, vcz};
 
 fn args<'a>(runs: &'a str, seed: &'a str, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     let mut v = vec!["stress", ODE, "--runs", runs, "--seed", seed, "--jobs", "2"];
     v.extend(["--quiet", "--out", s(out)]);
     v.extend(extra);
     v
-}
-
-fn vcz(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("vcz runs")
 }
 
 fn finished(args: &[&str]) {

@@ -3,46 +3,15 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 const RIGID: &str = "tests/fixtures/stress/rigid_crossing.toml";
 const ODE: &str = "tests/fixtures/stress/crossing.toml";
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+mod support {
+    pub mod cli;
 }
-
-fn vcz(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("vcz runs");
-    // 0: the claim holds, 1: it does not (a campaign with a failure); both finished the job.
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "vcz {args:?} failed: {}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("stress")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("readable")).expect("json")
-}
+use support::cli::{json, root, s, tmp_path as tmp, vcz_done as vcz};
 
 /// `episodes.jsonl` (or `evaluations.jsonl`) lines, sorted by episode index.
 fn lines(path: &Path) -> Vec<String> {

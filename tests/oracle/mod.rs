@@ -4,9 +4,58 @@ use nalgebra::Vector2;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
+use vcz::world::World;
 use vcz::world::motion::{MotionLaw, Waypoint};
 use vcz::world::shape::{ShapeSpec, Vertices};
 use vcz::world::values::{Num, Vec2};
+
+const POINT_WORLD: &str = r#"
+name = "scripted"
+horizon = 1.0
+[plant]
+kind = "ode"
+x0 = [0.0, 0.0]
+f = [0, 0]
+g = [[1, 0], [0, 1]]
+[target]
+center = [0.0, 0.0]
+radius = 1.0
+[controller]
+zone_radius = 0.2
+gain = 1.0
+"#;
+
+const RIGID_WORLD: &str = r#"
+name = "scripted"
+horizon = 1.0
+[plant]
+kind = "rigid"
+start = [0.0, 0.0]
+shape = { type = "circle", radius = 0.2 }
+mass = 1.0
+rotation = "free"
+actuator = { gain = [[1.0, 0.0], [0.0, 1.0]] }
+[target]
+center = [0.0, 0.0]
+radius = 1.0
+[controller]
+zone_radius = 0.3
+[controller.cascade]
+k1 = 1.0
+k2 = 1.0
+rho0 = 1.0
+rho_inf = 0.5
+decay = 1.0
+angular = { gain = 1.0, rate_limit = 5.0 }
+"#;
+
+/// The base world of the scripted-judge tests (`tests/judge_oracle.rs`, `tests/judge_terms.rs`):
+/// the ODE point body or a free rigid disc, a unit target about the origin, `t_f = 1`. Each
+/// test sets its own body shape, obstacles and horizon.
+pub fn base_world(rigid: bool) -> World {
+    let text = if rigid { RIGID_WORLD } else { POINT_WORLD };
+    World::parse(text, std::path::Path::new("scripted.toml")).expect("base world")
+}
 
 pub fn v<const Q: usize>(x: f64, y: f64) -> Vec2<Q> {
     [Num(x), Num(y)]

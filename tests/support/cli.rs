@@ -1,5 +1,5 @@
-//! The harness shared by the binary-level tests of result folders and exit codes: run `vcz`,
-//! read its code and stderr, make a scratch folder.
+//! The one harness of the binary-level tests: scratch folders under `CARGO_TARGET_TMPDIR`, running
+//! `vcz` (from the crate root or a folder), reading its code, output and JSON results.
 
 // Each test binary uses its own part of the harness.
 #![allow(dead_code)]
@@ -12,10 +12,22 @@ pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// A fresh scratch folder for one test.
-pub fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-results-{}-{name}", std::process::id()));
+/// A scratch path for one test, under `CARGO_TARGET_TMPDIR`, named after the test binary, the
+/// process and `name`; anything left there by an earlier run is removed, and nothing is created
+/// (a command that refuses an existing folder can write it).
+pub fn tmp_path(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!(
+        "{}-{}-{name}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A fresh, empty scratch folder for one test (see [`tmp_path`]).
+pub fn tmp(name: &str) -> PathBuf {
+    let d = tmp_path(name);
     std::fs::create_dir_all(&d).expect("scratch");
     d
 }
@@ -30,6 +42,31 @@ pub fn vcz_in(dir: &Path, args: &[&str]) -> Output {
 
 pub fn vcz(args: &[&str]) -> Output {
     vcz_in(root(), args)
+}
+
+/// Runs `vcz` from the crate root, asserting it exited 0; returns its stdout.
+pub fn vcz_ok(args: &[&str]) -> String {
+    let out = vcz(args);
+    assert!(
+        out.status.success(),
+        "vcz {args:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        stderr(&out)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Runs `vcz` from the crate root, asserting it finished its job: 0 (the claim holds) or 1 (it
+/// does not, e.g. a campaign with a failure).
+pub fn vcz_done(args: &[&str]) -> Output {
+    let out = vcz(args);
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "vcz {args:?} failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        stderr(&out)
+    );
+    out
 }
 
 pub fn code(o: &Output) -> i32 {
