@@ -154,52 +154,18 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             episode,
             eval,
             limits,
-        } => {
-            let limits = limits.limits();
-            let origin = match (episode, eval) {
-                (Some(i), _) => Some(app::Origin::StressEpisode(i)),
-                (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
-                (None, None) => None,
-            };
-            if let Some(origin) = origin {
-                let show = app::replay::ReplayShow { json, plot };
-                let (holds, report) =
-                    app::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
-                print!("{report}");
-                return Ok(cli::claim(holds));
-            }
-            let w = app::load_checked(&world, unchecked)?;
-            let options = RunOptions {
-                record_trace: true,
-                seed,
-                controller: controller.into(),
-                limits,
-                ..RunOptions::default()
-            };
-            let mut result = app::run_world(&w, &options)?;
-            let dir = match out {
-                Some(d) => d,
-                None => app::default_out(&w)?,
-            };
-            let bytes = app::world_bytes(&w)?;
-            let id = app::run_id(&bytes, result.summary.seed, app::Origin::Run, &options);
-            app::write_results(&dir, &bytes, &mut result, &id, &[])?;
-            if plot {
-                for f in vcz::report::plot::plot_dir(&dir)? {
-                    println!("  wrote {}", f.display());
-                }
-            }
-            if json {
-                println!("{}", app::summary_json(&result));
-            } else {
-                print!("{}", result.summary.to_text());
-                println!(
-                    "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
-                    dir.display()
-                );
-            }
-            Ok(cli::claim(vcz::check_certified(&result.summary).is_ok()))
-        }
+        } => run(RunArgs {
+            world,
+            out,
+            json,
+            seed,
+            unchecked,
+            plot,
+            controller,
+            episode,
+            eval,
+            limits,
+        }),
         Command::Plot { dir } => {
             for f in vcz::report::plot::plot_dir(&dir)? {
                 println!("wrote {}", f.display());
@@ -250,29 +216,106 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
             ))
         }
-        Command::Check { worlds } => {
-            let mut bad = false;
-            for (path, res) in app::check(&worlds) {
-                match res {
-                    Ok(v) if v.is_empty() => println!("{}: ok", path.display()),
-                    Ok(v) => {
-                        bad = true;
-                        println!("{}: {} violation(s)", path.display(), v.len());
-                        for x in v {
-                            println!("  - {x}");
-                        }
-                    }
-                    Err(e) => {
-                        bad = true;
-                        println!("{e}");
-                    }
+        Command::Check { worlds } => Ok(check(&worlds)),
+    }
+}
+
+/// `vcz run`'s arguments.
+struct RunArgs {
+    world: PathBuf,
+    out: Option<PathBuf>,
+    json: bool,
+    seed: Option<u64>,
+    unchecked: bool,
+    plot: bool,
+    controller: ControllerArg,
+    episode: Option<u64>,
+    eval: Option<u64>,
+    limits: LimitArgs,
+}
+
+/// `vcz run`: one world (or a campaign point with `--episode`/`--eval`) into its folder.
+fn run(a: RunArgs) -> Result<ExitCode, AppError> {
+    let RunArgs {
+        world,
+        out,
+        json,
+        seed,
+        unchecked,
+        plot,
+        controller,
+        episode,
+        eval,
+        limits,
+    } = a;
+    let limits = limits.limits();
+    let origin = match (episode, eval) {
+        (Some(i), _) => Some(app::Origin::StressEpisode(i)),
+        (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
+        (None, None) => None,
+    };
+    if let Some(origin) = origin {
+        let show = app::replay::ReplayShow { json, plot };
+        let (holds, report) =
+            app::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
+        print!("{report}");
+        return Ok(cli::claim(holds));
+    }
+    let w = app::load_checked(&world, unchecked)?;
+    let options = RunOptions {
+        record_trace: true,
+        seed,
+        controller: controller.into(),
+        limits,
+        ..RunOptions::default()
+    };
+    let mut result = app::run_world(&w, &options)?;
+    let dir = match out {
+        Some(d) => d,
+        None => app::default_out(&w)?,
+    };
+    let bytes = app::world_bytes(&w)?;
+    let id = app::run_id(&bytes, result.summary.seed, app::Origin::Run, &options);
+    app::write_results(&dir, &bytes, &mut result, &id, &[])?;
+    if plot {
+        for f in vcz::report::plot::plot_dir(&dir)? {
+            println!("  wrote {}", f.display());
+        }
+    }
+    if json {
+        println!("{}", app::summary_json(&result));
+    } else {
+        print!("{}", result.summary.to_text());
+        println!(
+            "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
+            dir.display()
+        );
+    }
+    Ok(cli::claim(vcz::check_certified(&result.summary).is_ok()))
+}
+
+/// `vcz check`: each world's violations in words; non-zero exit on any.
+fn check(worlds: &[PathBuf]) -> ExitCode {
+    let mut bad = false;
+    for (path, res) in app::check(worlds) {
+        match res {
+            Ok(v) if v.is_empty() => println!("{}: ok", path.display()),
+            Ok(v) => {
+                bad = true;
+                println!("{}: {} violation(s)", path.display(), v.len());
+                for x in v {
+                    println!("  - {x}");
                 }
             }
-            Ok(if bad {
-                ExitCode::FAILURE
-            } else {
-                ExitCode::SUCCESS
-            })
+            Err(e) => {
+                bad = true;
+                println!("{e}");
+            }
         }
+    }
+    if bad {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
     }
 }

@@ -7,10 +7,12 @@
 
 pub mod assumptions;
 pub mod expr;
+mod load;
 pub mod motion;
 pub mod name;
 pub mod range;
 pub mod rigid;
+mod schedule;
 pub mod shape;
 pub mod span;
 pub mod stress;
@@ -19,14 +21,16 @@ pub mod time;
 pub mod values;
 
 use expr::Expr;
+pub use load::line_col;
 use motion::MotionLaw;
 use nalgebra::{Rotation2, Vector2};
 use name::safe_name;
 pub use name::{MAX_NAME_LEN, name_problem};
 use rigid::RigidSpec;
+pub use schedule::Schedule;
 use serde::{Deserialize, Serialize};
 use shape::ShapeSpec;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use values::{Angle, Coefficient, Length, Num, Speed, TurnRate, Vec2, v2};
 
 /// Errors of the world layer: reading, parsing and validating a world file.
@@ -331,141 +335,7 @@ pub struct ControllerSpec {
     pub zone_speed_limit: Option<Speed>,
 }
 
-/// Every derived number the controller needs, fixed once per world (DESIGN §2.1 defaults).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Schedule {
-    /// `r_c`.
-    pub zone_radius: f64,
-    /// `r_r0`.
-    pub reach_start: f64,
-    /// `r_rf`.
-    pub reach_end: f64,
-    /// `alpha` for avoid.
-    pub alpha_avoid: f64,
-    /// `alpha` for reach.
-    pub alpha_reach: f64,
-    /// `R_a`, the body's bounding radius about its reference point (0 for a point).
-    pub body_radius: f64,
-}
-
 impl World {
-    /// Reads, parses and validates a world file. Errors name the file, line and column.
-    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        World::parse(&text, path)
-    }
-
-    /// Parses world text; `path` is only used in messages and as [`World::source`].
-    pub fn parse(text: &str, path: &Path) -> Result<World, WorldError> {
-        let mut world: World = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
-            WorldError::Parse {
-                path: path.to_path_buf(),
-                line,
-                column,
-                message: e.message().trim().to_string(),
-            }
-        })?;
-        world.source = path.to_path_buf();
-        world.validate(text)?;
-        Ok(world)
-    }
-
-    fn validate(&self, text: &str) -> Result<(), WorldError> {
-        let at = |path: &[&str], message: String| {
-            let (line, column) = line_col(text, span::offset(text, path));
-            WorldError::Parse {
-                path: self.source.clone(),
-                line,
-                column,
-                message,
-            }
-        };
-        for (j, o) in self.obstacles.iter().enumerate() {
-            o.motion.validate().map_err(|m| {
-                let j_text = j.to_string();
-                let msg = format!("obstacle {}: {m}", o.label(j));
-                at(&["obstacles", &j_text, "motion"], msg)
-            })?;
-        }
-        let c = &self.controller;
-        match &self.plant {
-            PlantSpec::Ode(_) => {
-                match c.gain {
-                    None => {
-                        return Err(at(
-                            &["controller"],
-                            "an `ode` plant needs `controller.gain` (the confinement gain k of eq. 10)"
-                                .into(),
-                        ));
-                    }
-                    Some(k) if k.0 == 0.0 => {
-                        return Err(at(
-                            &["controller", "gain"],
-                            "`controller.gain` must not be zero".into(),
-                        ));
-                    }
-                    _ => {}
-                }
-                if c.cascade.is_some() {
-                    return Err(at(
-                        &["controller", "cascade"],
-                        "`controller.cascade` is for `rigid` plants; an `ode` plant uses `controller.gain`"
-                            .into(),
-                    ));
-                }
-            }
-            PlantSpec::Rigid(r) => {
-                let Some(cas) = &c.cascade else {
-                    return Err(at(
-                        &["controller"],
-                        "a `rigid` plant needs `[controller.cascade]` (k1, k2, rho0, rho_inf, decay)"
-                            .into(),
-                    ));
-                };
-                if cas.rho_inf.0 > cas.rho0.0 {
-                    return Err(at(
-                        &["controller", "cascade", "rho_inf"],
-                        "`rho_inf` must not exceed `rho0`: the velocity funnel shrinks".into(),
-                    ));
-                }
-                if r.rotation == rigid::Rotation::Free && cas.angular.is_none() {
-                    return Err(at(
-                        &["plant", "rotation"],
-                        "a body with `rotation = \"free\"` needs `[controller.cascade.angular]` \
-                         (gain, rate_limit) for its angular-rate barrier"
-                            .into(),
-                    ));
-                }
-                if c.gain.is_some() {
-                    return Err(at(
-                        &["controller", "gain"],
-                        "`controller.gain` is for `ode` plants; a `rigid` plant uses `[controller.cascade]`"
-                            .into(),
-                    ));
-                }
-            }
-        }
-        if let Some(h) = &c.cost {
-            let m = nalgebra::Matrix2::new(h[0][0].0, h[0][1].0, h[1][0].0, h[1][1].0);
-            if (m - m.transpose()).norm() > 1e-12 || rigid::symmetric_part_min_eig(&m) <= 0.0 {
-                return Err(at(
-                    &["controller", "cost"],
-                    "`controller.cost` (H) must be symmetric positive definite".into(),
-                ));
-            }
-        }
-        if let Some(s) = &self.stress {
-            s.validate(self)
-                .map_err(|(key, m)| at(&["stress", key.as_str()], m))?;
-        }
-        Ok(())
-    }
-
     /// The step `dt`: as written, or 1 ms for an ODE and 1/240 s for a rigid body.
     pub fn dt(&self) -> f64 {
         match (&self.dt, &self.plant) {
@@ -511,43 +381,4 @@ impl World {
     pub fn target_center(&self) -> Vector2<f64> {
         v2(&self.target.center)
     }
-
-    /// The derived schedule: defaults of DESIGN §2.1 filled in.
-    pub fn schedule(&self) -> Schedule {
-        let c = &self.controller;
-        let rc = c.zone_radius.0;
-        let ra = self.body_radius();
-        let shape_reach = self.target.reach == ReachMode::Shape;
-        let reach_start = c
-            .reach_radius_start
-            .map(|p| p.0)
-            .unwrap_or_else(|| (self.start() - self.target_center()).norm() + rc);
-        let reach_end = c.reach_radius_end.map(|p| p.0).unwrap_or_else(|| {
-            0.9 * (self.target.radius.0 - rc - if shape_reach { ra } else { 0.0 })
-        });
-        let rate = (reach_start - reach_end).abs() / self.horizon.0;
-        let alpha_reach = c
-            .alpha_reach
-            .map(|p| p.0)
-            .unwrap_or_else(|| (3.0 * rate / reach_end.max(1e-9)).max(1.0));
-        Schedule {
-            zone_radius: rc,
-            reach_start,
-            reach_end,
-            alpha_avoid: c.alpha_avoid.map_or(2.0, |p| p.0),
-            alpha_reach,
-            body_radius: ra,
-        }
-    }
-}
-
-/// 1-based line and column of a byte offset.
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rfind('\n')
-        .map_or(before.len(), |i| before.len() - i - 1)
-        + 1;
-    (line, col)
 }

@@ -1,0 +1,146 @@
+//! Reading a world file: parse, then the cross-field rules, each error at its key's line and
+//! column.
+
+use super::{PlantSpec, World, WorldError, rigid, span};
+use std::path::Path;
+
+impl World {
+    /// Reads, parses and validates a world file. Errors name the file, line and column.
+    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        World::parse(&text, path)
+    }
+
+    /// Parses world text; `path` is only used in messages and as [`World::source`].
+    pub fn parse(text: &str, path: &Path) -> Result<World, WorldError> {
+        let mut world: World = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+            WorldError::Parse {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        world.source = path.to_path_buf();
+        world.validate(text)?;
+        Ok(world)
+    }
+
+    /// Cross-field rules, each error at its key's position (the parser's spans).
+    fn validate(&self, text: &str) -> Result<(), WorldError> {
+        let at = |path: &[&str], message: String| {
+            let (line, column) = line_col(text, span::offset(text, path));
+            WorldError::Parse {
+                path: self.source.clone(),
+                line,
+                column,
+                message,
+            }
+        };
+        for (j, o) in self.obstacles.iter().enumerate() {
+            o.motion.validate().map_err(|m| {
+                let j_text = j.to_string();
+                let msg = format!("obstacle {}: {m}", o.label(j));
+                at(&["obstacles", &j_text, "motion"], msg)
+            })?;
+        }
+        self.validate_controller(&at)?;
+        let c = &self.controller;
+        if let Some(h) = &c.cost {
+            let m = nalgebra::Matrix2::new(h[0][0].0, h[0][1].0, h[1][0].0, h[1][1].0);
+            if (m - m.transpose()).norm() > 1e-12 || rigid::symmetric_part_min_eig(&m) <= 0.0 {
+                return Err(at(
+                    &["controller", "cost"],
+                    "`controller.cost` (H) must be symmetric positive definite".into(),
+                ));
+            }
+        }
+        if let Some(s) = &self.stress {
+            s.validate(self)
+                .map_err(|(key, m)| at(&["stress", key.as_str()], m))?;
+        }
+        Ok(())
+    }
+
+    /// The controller's parameters fit the plant: a gain for an ODE, a cascade for a rigid body.
+    fn validate_controller(
+        &self,
+        at: &impl Fn(&[&str], String) -> WorldError,
+    ) -> Result<(), WorldError> {
+        let c = &self.controller;
+        match &self.plant {
+            PlantSpec::Ode(_) => {
+                match c.gain {
+                    None => {
+                        return Err(at(
+                            &["controller"],
+                            "an `ode` plant needs `controller.gain` (the confinement gain k of eq. 10)"
+                                .into(),
+                        ));
+                    }
+                    Some(k) if k.0 == 0.0 => {
+                        return Err(at(
+                            &["controller", "gain"],
+                            "`controller.gain` must not be zero".into(),
+                        ));
+                    }
+                    _ => {}
+                }
+                if c.cascade.is_some() {
+                    return Err(at(
+                        &["controller", "cascade"],
+                        "`controller.cascade` is for `rigid` plants; an `ode` plant uses `controller.gain`"
+                            .into(),
+                    ));
+                }
+            }
+            PlantSpec::Rigid(r) => {
+                let Some(cas) = &c.cascade else {
+                    return Err(at(
+                        &["controller"],
+                        "a `rigid` plant needs `[controller.cascade]` (k1, k2, rho0, rho_inf, decay)"
+                            .into(),
+                    ));
+                };
+                if cas.rho_inf.0 > cas.rho0.0 {
+                    return Err(at(
+                        &["controller", "cascade", "rho_inf"],
+                        "`rho_inf` must not exceed `rho0`: the velocity funnel shrinks".into(),
+                    ));
+                }
+                if r.rotation == rigid::Rotation::Free && cas.angular.is_none() {
+                    return Err(at(
+                        &["plant", "rotation"],
+                        "a body with `rotation = \"free\"` needs `[controller.cascade.angular]` \
+                         (gain, rate_limit) for its angular-rate barrier"
+                            .into(),
+                    ));
+                }
+                if c.gain.is_some() {
+                    return Err(at(
+                        &["controller", "gain"],
+                        "`controller.gain` is for `ode` plants; a `rigid` plant uses `[controller.cascade]`"
+                            .into(),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// 1-based line and column of a byte offset.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.len(), |i| before.len() - i - 1)
+        + 1;
+    (line, col)
+}
