@@ -14,12 +14,15 @@
 //! second nalgebra, rand 0.8 and statrs, and has no box bounds; CEM needs thirty lines and
 //! handles the cube and the integer delay by clipping and quantiles.
 
+mod eval;
+
 use super::campaign::{self, pool, progress_bar};
 use super::sample::{self, run_point};
 use super::stats::{self, Row};
 use super::{Campaign, StressError, eval_command as replay_command};
 use crate::report::write_atomic;
 use crate::world::World;
+use eval::{Evaluator, method_result, refit, which_worse};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -188,45 +191,16 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let jobs = pool(opts.jobs)?;
     let order = rank(opts.admissible_only);
 
-    // Evaluates points `(k, units)` in parallel, logging each under `method`.
-    let evaluate = |method: &str, points: Vec<(u64, Vec<f64>)>| -> Vec<Eval> {
-        let mut out: Vec<Eval> = jobs.install(|| {
-            points
-                .into_par_iter()
-                .filter_map(|(k, units)| {
-                    if stop.load(Ordering::SeqCst) {
-                        return None;
-                    }
-                    let values = sample::values(spec, &params, &units);
-                    let o = run_point(
-                        world,
-                        &params,
-                        values,
-                        sample::run_seed(opts.seed, k),
-                        k,
-                        false,
-                        opts.limits,
-                    );
-                    let mut v = campaign::line_value(&params, k, &o);
-                    v["method"] = method.into();
-                    if let Ok(mut f) = file.lock() {
-                        let _guard = campaign::WRITING.lock().unwrap_or_else(|e| e.into_inner());
-                        let _ = writeln!(f, "{v}");
-                    }
-                    bar.inc(1);
-                    let row = campaign::row(k, &o);
-                    Some(Eval {
-                        k,
-                        units,
-                        row,
-                        params: v["params"].take(),
-                    })
-                })
-                .collect()
-        });
-        out.sort_by_key(|e| e.k);
-        out
+    let eval = Evaluator {
+        world,
+        spec,
+        params: &params,
+        opts,
+        file: &file,
+        bar: &bar,
+        stop,
     };
+    let evaluate = |method: &str, points| jobs.install(|| eval.run(method, points));
 
     let random_points = (0..budget)
         .map(|k| (k, sample::draw(&params, opts.seed, k).1))
@@ -243,17 +217,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let mut cem_owned: Vec<Eval> = Vec::new();
     let mut next = pop as u64;
     loop {
-        let mut sorted = generation.clone();
-        sorted.sort_by(|a, b| order(&a.1, &b.1));
-        let top = &sorted[..elite.min(sorted.len())];
-        if !top.is_empty() {
-            for i in 0..d {
-                let m = top.iter().map(|e| e.0[i]).sum::<f64>() / top.len() as f64;
-                let v = top.iter().map(|e| (e.0[i] - m).powi(2)).sum::<f64>() / top.len() as f64;
-                mean[i] = 0.7 * m + 0.3 * mean[i];
-                sd[i] = (0.7 * v.sqrt() + 0.3 * sd[i]).max(0.01);
-            }
-        }
+        refit(&generation, &order, elite, &mut mean, &mut sd);
         if next >= budget || stop.load(Ordering::SeqCst) {
             break;
         }
@@ -278,33 +242,8 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let cem_all: Vec<&Eval> = random.iter().take(pop).chain(cem_owned.iter()).collect();
     let random_all: Vec<&Eval> = random.iter().collect();
 
-    let summarize = |method: &str, evals: &[&Eval], worst_command: &dyn Fn(&Eval) -> String| {
-        let mut progress: Vec<(u64, u8, Option<f64>)> = Vec::new();
-        let mut best: Option<&Eval> = None;
-        for e in evals {
-            if best.is_none_or(|b| order(&e.row, &b.row) == Cmp::Less) {
-                best = Some(e);
-                progress.push((e.k, e.row.severity(), e.row.clearance));
-            }
-        }
-        MethodResult {
-            method: method.into(),
-            evaluations: evals.len() as u64,
-            failures: evals.iter().filter(|e| !e.row.success()).count() as u64,
-            worst: best.map(|e| Found {
-                eval: e.k,
-                seed: e.row.seed,
-                verdict: e.row.verdict_name().into(),
-                severity: e.row.severity(),
-                min_clearance: e.row.clearance,
-                max_xi1: e.row.xi1,
-                max_xi2: e.row.xi2,
-                inadmissible: e.row.inadmissible,
-                params: e.params.clone(),
-                command: worst_command(e),
-            }),
-            progress,
-        }
+    let summarize = |method: &str, evals: &[&Eval], command: &dyn Fn(&Eval) -> String| {
+        method_result(method, evals, &order, command)
     };
     let episode_command =
         |e: &Eval| replay_command(&opts.world_file, opts.seed, e.k, opts.unchecked);
@@ -341,28 +280,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
             &worst_toml,
         )?;
     }
-    let worse = match (&cem_result.worst, &random_result.worst) {
-        (Some(_), None) => "cem",
-        (None, Some(_)) => "random",
-        (None, None) => "tie",
-        (Some(_), Some(_)) => {
-            let c = cem_all
-                .iter()
-                .find(|e| Some(e.k) == cem_result.worst.as_ref().map(|w| w.eval));
-            let r = random_all
-                .iter()
-                .find(|e| Some(e.k) == random_result.worst.as_ref().map(|w| w.eval));
-            match (c, r) {
-                (Some(c), Some(r)) => match order(&c.row, &r.row) {
-                    Cmp::Less => "cem",
-                    Cmp::Greater if c.k != r.k => "random",
-                    _ => "tie",
-                },
-                _ => "tie",
-            }
-        }
-    }
-    .to_string();
+    let worse = which_worse(&cem_result, &random_result, &cem_all, &random_all, &order).to_string();
     let report = Report {
         campaign,
         budget,
