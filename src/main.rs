@@ -93,11 +93,65 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
+    /// Search the confinement gains for the largest certified fraction of the world's
+    /// campaign; write the tuned world to a new file and print before and after.
+    Tune {
+        /// The world file (its `[stress]` ranges, or the world as written if it has none).
+        world: PathBuf,
+        /// Where to write the tuned world (default WORLD with `.tuned.toml`); never the
+        /// world file itself, and never over an existing file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Candidates scored, the original included.
+        #[arg(long, default_value_t = 48, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        budget: u64,
+        /// Episodes per candidate, on the tuning seed.
+        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        runs: u64,
+        /// The tuning seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The evaluation seed (must differ from --seed).
+        #[arg(long, default_value_t = 2)]
+        eval_seed: u64,
+        /// Episodes of each evaluation (before and after), on the evaluation seed.
+        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        eval_runs: u64,
+        /// Skip the assumption check of the world as written.
+        #[arg(long)]
+        unchecked: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
+    /// Tabulate the pre-flight warnings against run outcomes, over world files and sampled
+    /// campaign episodes (the README's warning-versus-outcome table).
+    Calibrate {
+        /// World files, each run once as it is written.
+        worlds: Vec<PathBuf>,
+        /// Worlds with a `[stress]` table whose episodes are sampled too.
+        #[arg(long)]
+        campaign: Vec<PathBuf>,
+        /// Episodes per campaign world.
+        #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+        runs: u64,
+        /// Campaign seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Also list each case that failed without a warning.
+        #[arg(long)]
+        gaps: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
+    },
     /// Parse, validate and check the paper's assumptions; non-zero exit on any violation.
     Check {
         /// World files.
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
+        /// Treat pre-flight warnings (force budget, gain window, sampling margin, rate) as
+        /// errors.
+        #[arg(long)]
+        strict: bool,
     },
 }
 
@@ -216,7 +270,38 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
                 vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
             ))
         }
-        Command::Check { worlds } => Ok(check(&worlds)),
+        Command::Tune {
+            world,
+            out,
+            budget,
+            runs,
+            seed,
+            eval_seed,
+            eval_runs,
+            unchecked,
+            limits,
+        } => tune(TuneArgs {
+            world,
+            out,
+            opts: vcz::stress::tune::Options {
+                budget: usize::try_from(budget).unwrap_or(usize::MAX),
+                runs,
+                seed,
+                eval_seed,
+                eval_runs,
+                limits: limits.limits(),
+            },
+            unchecked,
+        }),
+        Command::Calibrate {
+            worlds,
+            campaign,
+            runs,
+            seed,
+            gaps,
+            limits,
+        } => calibrate(&worlds, &campaign, runs, seed, gaps, limits),
+        Command::Check { worlds, strict } => Ok(check(&worlds, strict)),
     }
 }
 
@@ -294,16 +379,28 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
     Ok(cli::claim(vcz::check_certified(&result.summary).is_ok()))
 }
 
-/// `vcz check`: each world's violations in words; non-zero exit on any.
-fn check(worlds: &[PathBuf]) -> ExitCode {
+/// `vcz check`: each world's violations and warnings in words; non-zero exit on a
+/// violation (or, with `--strict`, a warning).
+fn check(worlds: &[PathBuf], strict: bool) -> ExitCode {
     let mut bad = false;
     for (path, res) in app::check(worlds) {
         match res {
-            Ok(v) if v.is_empty() => println!("{}: ok", path.display()),
-            Ok(v) => {
-                bad = true;
-                println!("{}: {} violation(s)", path.display(), v.len());
-                for x in v {
+            Ok(r) => {
+                let n = r.violations.len();
+                let w = r.warnings.len();
+                bad |= n > 0 || (strict && w > 0);
+                match (n, w) {
+                    (0, 0) => println!("{}: ok", path.display()),
+                    (0, w) => println!("{}: ok, {w} warning(s)", path.display()),
+                    (n, 0) => println!("{}: {n} violation(s)", path.display()),
+                    (n, w) => {
+                        println!("{}: {n} violation(s), {w} warning(s)", path.display())
+                    }
+                }
+                for x in r.violations {
+                    println!("  - {x}");
+                }
+                for x in r.warnings {
                     println!("  - {x}");
                 }
             }
@@ -318,4 +415,129 @@ fn check(worlds: &[PathBuf]) -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
+}
+
+struct TuneArgs {
+    world: PathBuf,
+    out: Option<PathBuf>,
+    opts: vcz::stress::tune::Options,
+    unchecked: bool,
+}
+
+/// `vcz tune`: the search, the tuned world written beside the original, and the rates.
+fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let w = app::load_checked(&a.world, a.unchecked)?;
+    let out = a
+        .out
+        .unwrap_or_else(|| a.world.with_extension("tuned.toml"));
+    let input = |message: String| AppError::Input {
+        path: out.clone(),
+        message,
+    };
+    if out.exists() {
+        return Err(input(
+            "exists; tune never writes over a file (choose another --out)".into(),
+        ));
+    }
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
+    let text = toml::to_string(&r.world).map_err(|e| input(e.to_string()))?;
+    let header = format!(
+        "# Tuned by `vcz tune {}` (seed {}, {} candidates x {} episodes); evaluated on seed {}.\n",
+        a.world.display(),
+        a.opts.seed,
+        r.candidates,
+        a.opts.runs,
+        a.opts.eval_seed
+    );
+    std::fs::write(&out, format!("{header}{text}")).map_err(|e| input(e.to_string()))?;
+    let show = |g: &vcz::stress::tune::Gains| {
+        g.names
+            .iter()
+            .zip(&g.values)
+            .map(|(n, v)| format!("{n} = {v:.4}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let rate = |r: &vcz::stress::stats::Rate| match (r.rate, r.wilson95) {
+        (Some(p), Some([lo, hi])) => format!(
+            "{} of {} admissible ({:.1} %, Wilson 95 % [{:.1}, {:.1}])",
+            r.count,
+            r.of,
+            100.0 * p,
+            100.0 * lo,
+            100.0 * hi
+        ),
+        _ => "no admissible episode".into(),
+    };
+    println!("original  {}", show(&r.original));
+    println!("tuned     {}", show(&r.tuned));
+    println!(
+        "tuning seed {}:   before {}",
+        a.opts.seed,
+        rate(&r.original_tuning)
+    );
+    println!("                  after  {}", rate(&r.tuned_tuning));
+    println!(
+        "evaluation seed {}: before {}",
+        a.opts.eval_seed,
+        rate(&r.before)
+    );
+    println!("                  after  {}", rate(&r.after));
+    println!(
+        "{} candidates, {} episodes in all{}",
+        r.candidates,
+        r.episodes,
+        if r.interrupted { " (interrupted)" } else { "" }
+    );
+    println!("  wrote {}", out.display());
+    Ok(if r.interrupted {
+        ExitCode::from(cli::exit::INTERRUPTED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// `vcz calibrate`: how often each pre-flight warning foretold a failure, as a Markdown table.
+fn calibrate(
+    worlds: &[PathBuf],
+    campaign: &[PathBuf],
+    runs: u64,
+    seed: u64,
+    gaps: bool,
+    limits: LimitArgs,
+) -> Result<ExitCode, AppError> {
+    use vcz::stress::calibrate;
+    let limits = limits.limits();
+    let mut cases = Vec::new();
+    let mut skipped = 0;
+    for p in worlds {
+        // A file that does not load or violates an assumption predicts nothing.
+        match vcz::World::load(p)
+            .ok()
+            .and_then(|w| calibrate::world_case(&w, limits))
+        {
+            Some(c) => cases.push(c),
+            None => skipped += 1,
+        }
+    }
+    for p in campaign {
+        let w = vcz::World::load(p)?;
+        cases.extend(calibrate::campaign_cases(&w, seed, runs, limits));
+    }
+    let rows = calibrate::tabulate(&cases);
+    print!("{}", calibrate::markdown(&rows, cases.len()));
+    if skipped > 0 {
+        println!(
+            "  ({skipped} world file(s) left out: they do not load, violate an assumption or cannot run)"
+        );
+    }
+    if gaps {
+        for c in cases.iter().filter(|c| !c.success && c.warned.is_empty()) {
+            println!("  failed without a warning: {}", c.label);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -18,6 +18,7 @@
 //! lists the violated assumptions; the summary gives the success rate over all episodes and
 //! over the admissible ones. The base world itself must pass `vcz check` unless `--unchecked`.
 
+pub mod calibrate;
 pub mod campaign;
 pub mod falsify;
 pub mod folder;
@@ -25,6 +26,7 @@ pub mod merge;
 pub mod sample;
 pub mod stats;
 pub mod table;
+pub mod tune;
 
 use crate::report::ReportError;
 use serde::{Deserialize, Serialize};

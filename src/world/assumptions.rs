@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
 mod separation;
-pub use separation::separation_violations;
+pub use separation::{TightPair, separation_violations, tight_pairs};
 
 /// One violated assumption, said in words.
 #[derive(Clone, Debug, PartialEq)]

@@ -10,6 +10,7 @@ pub mod expr;
 mod load;
 pub mod motion;
 pub mod name;
+pub mod preflight;
 pub mod range;
 pub mod rigid;
 mod schedule;
