@@ -1,9 +1,10 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
+pub mod json;
 pub mod replay;
 pub mod results;
 
-pub use results::{Origin, default_out, run_id, summary_json, write_results};
+pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
 
 use crate::report::ReportError;
 use crate::sim::{self, RunOptions, RunResult, SimError};
@@ -50,6 +51,25 @@ pub enum AppError {
     },
 }
 
+/// The exit codes `run`, `compare`, `stress`, `falsify` and `certify` share (README,
+/// Commands): a CI job reads the job's claim from the code alone. The library only names
+/// them (the `--json` objects carry them); the binary exits with them.
+pub mod exit {
+    /// The job's claim holds (certified; a campaign or search without a failure).
+    pub const HOLDS: u8 = 0;
+    /// It does not (not certified, violated, a campaign with a failure, a counterexample).
+    pub const FAILS: u8 = 1;
+    /// Bad input or usage: nothing was judged.
+    pub const BAD_INPUT: u8 = 2;
+    /// Stopped by Ctrl-C before the job finished.
+    pub const INTERRUPTED: u8 = 130;
+}
+
+/// `0` when the claim holds, else `1`.
+pub fn claim(holds: bool) -> std::process::ExitCode {
+    std::process::ExitCode::from(if holds { exit::HOLDS } else { exit::FAILS })
+}
+
 /// Reads the world file's bytes (they enter the run id and the result folder).
 pub fn world_bytes(world: &World) -> Result<Vec<u8>, AppError> {
     std::fs::read(&world.source).map_err(|source| {
@@ -88,6 +108,30 @@ pub fn run_world(world: &World, options: &RunOptions) -> Result<RunResult, AppEr
         path: world.source.clone(),
         source,
     })
+}
+
+/// Runs a loaded world, streaming its rows into `sink`.
+pub fn run_world_into(
+    world: &World,
+    options: &RunOptions,
+    sink: &mut dyn crate::report::trace::TraceSink,
+) -> Result<crate::Summary, AppError> {
+    sim::run_into(world, options, sink).map_err(|source| AppError::Sim {
+        path: world.source.clone(),
+        source,
+    })
+}
+
+/// Refuses a run past its limits before anything is written (the run checks again).
+pub fn preflight(world: &World, options: &RunOptions) -> Result<(), AppError> {
+    let delay = options.imperfections_for(world).control_delay;
+    match options.limits.check(world, delay) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(AppError::Sim {
+            path: world.source.clone(),
+            source: e.into(),
+        }),
+    }
 }
 
 /// What `vcz check` finds in one world: the violated assumptions (the method does not apply)
@@ -164,9 +208,21 @@ pub fn certify_all(paths: &[PathBuf], limits: sim::Limits) -> Vec<CertifyRow> {
         .collect()
 }
 
-/// The certificates as JSON.
+/// `certify`'s claim: every world is certified.
+pub fn certify_holds(rows: &[CertifyRow]) -> bool {
+    rows.iter().all(|r| r.certified())
+}
+
+/// `vcz certify --json`: the claim, the counts and every world's certificate.
 pub fn certify_json(rows: &[CertifyRow]) -> String {
-    serde_json::to_string_pretty(rows).unwrap_or_default()
+    let code = json::claim_code(certify_holds(rows));
+    let fields = serde_json::json!({
+        "worlds": rows.len(),
+        "certified": rows.iter().filter(|r| r.certified()).count(),
+        "errors": rows.iter().filter(|r| matches!(r.outcome, CertifyOutcome::Error(_))).count(),
+        "rows": rows,
+    });
+    json::object("certify", code, fields)
 }
 
 /// The `vcz certify` table.
@@ -265,6 +321,27 @@ pub fn compare(world: &World, limits: sim::Limits) -> Result<Vec<CompareRow>, Ap
         })
     })
     .collect()
+}
+
+/// `compare`'s claim is the method's: the `vcz` row is certified.
+pub fn compare_holds(rows: &[CompareRow]) -> bool {
+    rows.iter()
+        .find(|r| r.controller == sim::ControllerKind::Vcz.name())
+        .is_some_and(|r| crate::check_certified(&r.summary).is_ok())
+}
+
+/// `vcz compare --json`: the claim, the `vcz` row's verdict and guarantee, and every row.
+pub fn compare_json(rows: &[CompareRow]) -> String {
+    let code = json::claim_code(compare_holds(rows));
+    let vcz = rows
+        .iter()
+        .find(|r| r.controller == sim::ControllerKind::Vcz.name());
+    let fields = serde_json::json!({
+        "verdict": vcz.map(|r| r.summary.verdict),
+        "guarantee": vcz.map(|r| &r.summary.guarantee),
+        "rows": rows,
+    });
+    json::object("compare", code, fields)
 }
 
 /// The first true touch, else the first engine-only contact with its true gap, else why the

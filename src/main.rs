@@ -24,38 +24,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run one world; write DIR/trace.csv and DIR/summary.json.
-    Run {
-        /// The world file.
-        world: PathBuf,
-        /// Output folder (default out/<world name>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print the summary JSON instead of the readable summary.
-        #[arg(long)]
-        json: bool,
-        /// Seed override.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Run even if the world violates the method's assumptions.
-        #[arg(long)]
-        unchecked: bool,
-        /// Also draw the figures (PNG and SVG) next to the trace.
-        #[arg(long)]
-        plot: bool,
-        /// Which controller drives the body.
-        #[arg(long, value_enum, default_value_t = ControllerArg::Vcz)]
-        controller: ControllerArg,
-        /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace,
-        /// into out/<name>/stress-episode-I/.
-        #[arg(long, value_name = "I", conflicts_with = "eval")]
-        episode: Option<u64>,
-        /// Replay evaluation K of `vcz falsify` (as its printed command gives it), into
-        /// out/<name>/falsify-eval-K/.
-        #[arg(long, value_name = "K")]
-        eval: Option<u64>,
-        #[command(flatten)]
-        limits: LimitArgs,
-    },
+    Run(RunArgs),
     /// Draw the figures of a finished run (reads DIR/trace.csv, summary.json, world.toml).
     Plot {
         /// A run's output folder.
@@ -155,6 +124,41 @@ enum Command {
     },
 }
 
+/// `vcz run`.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The world file.
+    world: PathBuf,
+    /// Output folder (default out/<world name>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the summary JSON instead of the readable summary.
+    #[arg(long)]
+    json: bool,
+    /// Seed override.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Run even if the world violates the method's assumptions.
+    #[arg(long)]
+    unchecked: bool,
+    /// Also draw the figures (PNG and SVG) next to the trace.
+    #[arg(long)]
+    plot: bool,
+    /// Which controller drives the body.
+    #[arg(long, value_enum, default_value_t = ControllerArg::Vcz)]
+    controller: ControllerArg,
+    /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace,
+    /// into out/<name>/stress-episode-I/.
+    #[arg(long, value_name = "I", conflicts_with = "eval")]
+    episode: Option<u64>,
+    /// Replay evaluation K of `vcz falsify` (as its printed command gives it), into
+    /// out/<name>/falsify-eval-K/.
+    #[arg(long, value_name = "K")]
+    eval: Option<u64>,
+    #[command(flatten)]
+    limits: LimitArgs,
+}
+
 /// `--controller` values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 enum ControllerArg {
@@ -185,41 +189,130 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
+    let json = cli.command.json();
     match dispatch(cli.command) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(cli::exit::BAD_INPUT)
+            if let Some(command) = json {
+                println!("{}", app::json::error(command, &e.to_string()));
+            }
+            ExitCode::from(app::exit::BAD_INPUT)
         }
     }
 }
 
+/// A command line clap refuses: its message on stderr and, under `--json`, the same fact as
+/// one JSON object on stdout (exit 2). Help and version print as usual.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion)
+        || matches!(
+            e.kind(),
+            ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+        )
+    {
+        e.exit();
+    }
+    let args: Vec<String> = std::env::args().collect();
+    let _ = e.print();
+    if args.iter().any(|a| a == "--json") {
+        let command = args.get(1).map_or("vcz", String::as_str);
+        let rendered = e.render().to_string();
+        let first = rendered.lines().next().unwrap_or_default();
+        let message = first.strip_prefix("error: ").unwrap_or(first);
+        println!("{}", app::json::error(command, message));
+    }
+    ExitCode::from(app::exit::BAD_INPUT)
+}
+
+impl Command {
+    /// The command's name when it was asked for `--json` (its errors then print as JSON).
+    fn json(&self) -> Option<&'static str> {
+        match self {
+            Command::Run(a) if a.json => Some("run"),
+            Command::Compare { json: true, .. } => Some("compare"),
+            Command::Certify { json: true, .. } => Some("certify"),
+            _ => None,
+        }
+    }
+}
+
+/// `vcz run`: one world (or one campaign point) into its result set.
+fn run(a: RunArgs) -> Result<ExitCode, AppError> {
+    let RunArgs {
+        world,
+        out,
+        json,
+        seed,
+        unchecked,
+        plot,
+        controller,
+        episode,
+        eval,
+        limits,
+    } = a;
+    let limits = limits.limits();
+    let origin = match (episode, eval) {
+        (Some(i), _) => Some(app::Origin::StressEpisode(i)),
+        (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
+        (None, None) => None,
+    };
+    if let Some(origin) = origin {
+        let show = app::replay::ReplayShow { json, plot };
+        let (holds, report) =
+            app::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
+        print!("{report}");
+        return Ok(app::claim(holds));
+    }
+    let w = app::load_checked(&world, unchecked)?;
+    let options = RunOptions {
+        record_trace: true,
+        seed,
+        controller: controller.into(),
+        limits,
+        ..RunOptions::default()
+    };
+    let dir = match out {
+        Some(d) => d,
+        None => app::default_out(&w)?,
+    };
+    let bytes = app::world_bytes(&w)?;
+    let seed = options.seed.unwrap_or(w.seed);
+    let id = app::run_id(&bytes, seed, app::Origin::Run, &options);
+    app::preflight(&w, &options)?;
+    let run =
+        |sink: &mut dyn vcz::report::trace::TraceSink| app::run_world_into(&w, &options, sink);
+    let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new())?;
+    let figures = if plot {
+        vcz::report::plot::plot_dir(&dir)?
+    } else {
+        Vec::new()
+    };
+    if json {
+        let (code, text) = app::json::run(&result.summary, &dir, &figures);
+        println!("{text}");
+        return Ok(ExitCode::from(code));
+    } else {
+        for f in &figures {
+            println!("  wrote {}", f.display());
+        }
+        print!("{}", result.summary.to_text());
+        println!(
+            "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
+            dir.display()
+        );
+    }
+    Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
+}
+
 fn dispatch(command: Command) -> Result<ExitCode, AppError> {
     match command {
-        Command::Run {
-            world,
-            out,
-            json,
-            seed,
-            unchecked,
-            plot,
-            controller,
-            episode,
-            eval,
-            limits,
-        } => run(RunArgs {
-            world,
-            out,
-            json,
-            seed,
-            unchecked,
-            plot,
-            controller,
-            episode,
-            eval,
-            limits,
-        }),
+        Command::Run(a) => run(a),
         Command::Plot { dir } => {
             for f in vcz::report::plot::plot_dir(&dir)? {
                 println!("wrote {}", f.display());
@@ -231,9 +324,9 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             println!("wrote {}", f.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Stress(a) => cli::stress::stress(a),
-        Command::Merge(a) => cli::stress::merge(a),
-        Command::Falsify(a) => cli::stress::falsify(a),
+        Command::Stress(a) => Ok(cli::stress::stress(a)),
+        Command::Merge(a) => Ok(cli::stress::merge(a)),
+        Command::Falsify(a) => Ok(cli::stress::falsify(a)),
         Command::Certify {
             worlds,
             json,
@@ -245,7 +338,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             } else {
                 print!("{}", app::certify_table(&rows));
             }
-            Ok(cli::claim(rows.iter().all(|r| r.certified())))
+            Ok(app::claim(app::certify_holds(&rows)))
         }
         Command::Compare {
             world,
@@ -255,20 +348,11 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             let w = app::load_checked(&world, false)?;
             let rows = app::compare(&w, limits.limits())?;
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&rows).unwrap_or_default()
-                );
+                println!("{}", app::compare_json(&rows));
             } else {
                 print!("{}", app::compare_table(&w, &rows));
             }
-            // The claim under test is the method's: the vcz row is certified.
-            let vcz = rows
-                .iter()
-                .find(|r| r.controller == ControllerKind::Vcz.name());
-            Ok(cli::claim(
-                vcz.is_some_and(|r| vcz::check_certified(&r.summary).is_ok()),
-            ))
+            Ok(app::claim(app::compare_holds(&rows)))
         }
         Command::Tune {
             world,
@@ -303,80 +387,6 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         } => calibrate(&worlds, &campaign, runs, seed, gaps, limits),
         Command::Check { worlds, strict } => Ok(check(&worlds, strict)),
     }
-}
-
-/// `vcz run`'s arguments.
-struct RunArgs {
-    world: PathBuf,
-    out: Option<PathBuf>,
-    json: bool,
-    seed: Option<u64>,
-    unchecked: bool,
-    plot: bool,
-    controller: ControllerArg,
-    episode: Option<u64>,
-    eval: Option<u64>,
-    limits: LimitArgs,
-}
-
-/// `vcz run`: one world (or a campaign point with `--episode`/`--eval`) into its folder.
-fn run(a: RunArgs) -> Result<ExitCode, AppError> {
-    let RunArgs {
-        world,
-        out,
-        json,
-        seed,
-        unchecked,
-        plot,
-        controller,
-        episode,
-        eval,
-        limits,
-    } = a;
-    let limits = limits.limits();
-    let origin = match (episode, eval) {
-        (Some(i), _) => Some(app::Origin::StressEpisode(i)),
-        (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
-        (None, None) => None,
-    };
-    if let Some(origin) = origin {
-        let show = app::replay::ReplayShow { json, plot };
-        let (holds, report) =
-            app::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
-        print!("{report}");
-        return Ok(cli::claim(holds));
-    }
-    let w = app::load_checked(&world, unchecked)?;
-    let options = RunOptions {
-        record_trace: true,
-        seed,
-        controller: controller.into(),
-        limits,
-        ..RunOptions::default()
-    };
-    let mut result = app::run_world(&w, &options)?;
-    let dir = match out {
-        Some(d) => d,
-        None => app::default_out(&w)?,
-    };
-    let bytes = app::world_bytes(&w)?;
-    let id = app::run_id(&bytes, result.summary.seed, app::Origin::Run, &options);
-    app::write_results(&dir, &bytes, &mut result, &id, &[])?;
-    if plot {
-        for f in vcz::report::plot::plot_dir(&dir)? {
-            println!("  wrote {}", f.display());
-        }
-    }
-    if json {
-        println!("{}", app::summary_json(&result));
-    } else {
-        print!("{}", result.summary.to_text());
-        println!(
-            "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
-            dir.display()
-        );
-    }
-    Ok(cli::claim(vcz::check_certified(&result.summary).is_ok()))
 }
 
 /// `vcz check`: each world's violations and warnings in words; non-zero exit on a

@@ -1,8 +1,9 @@
 //! `vcz run WORLD --episode I` and `--eval K`: one campaign point replayed with its trace,
 //! into a folder of its own kind (`stress-episode-I/` or `falsify-eval-K/`).
 
-use crate::app::{self, AppError, Origin};
-use crate::sim::{Limits, RunOptions};
+use crate::app::{self, AppError, Origin, json};
+use crate::report::trace::TraceSink;
+use crate::sim::{self, Limits, RunOptions};
 use crate::stress::sample;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -49,80 +50,115 @@ pub fn replay(
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);
-    let Some(o) = sample::run_episode(&w, seed, i, true, limits) else {
+    let Some((params, run_seed, values)) = sample::episode_point(&w, seed, i) else {
         return Err(AppError::Input {
             path: world.to_path_buf(),
             message: "the world has no [stress] table, so it has no episodes".into(),
         });
     };
-    let mut result = o.result.map_err(|source| AppError::Sim {
-        path: world.to_path_buf(),
-        source,
-    })?;
+    let (sampled, run_options) = sample::prepare(&w, &params, &values, run_seed, limits);
     let dir = match out {
         Some(d) => d,
         None => default_dir(&app::default_out(&w)?, origin),
     };
-    let params = w
-        .stress
-        .as_ref()
-        .map(|s| s.parameters(&w))
-        .unwrap_or_default();
-    let drawn: serde_json::Map<String, serde_json::Value> = params
-        .iter()
-        .zip(&o.values)
-        .map(|(p, &v)| (p.name.clone(), v.into()))
-        .collect();
     let options = RunOptions {
         record_trace: true,
         limits,
         ..RunOptions::default()
     };
     let id = app::run_id(&app::world_bytes(&w)?, seed, origin, &options);
-    let info = serde_json::json!({
+    let sampled_toml = toml::to_string(&sampled).map_err(|e| AppError::Input {
+        path: world.to_path_buf(),
+        message: format!("cannot write the sampled world: {e}"),
+    })?;
+    app::preflight(&sampled, &run_options)?;
+    let run = |sink: &mut dyn TraceSink| {
+        let mut summary =
+            sim::run_into(&sampled, &run_options, sink).map_err(|source| AppError::Sim {
+                path: world.to_path_buf(),
+                source,
+            })?;
+        summary.episode = Some(i);
+        Ok(summary)
+    };
+    let mut episode = serde_json::json!({
         "run_id": id,
         "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
         "campaign_seed": seed,
         "episode": i,
-        "run_seed": o.seed,
-        "params": drawn,
-        "inadmissible": o.inadmissible,
+        "run_seed": run_seed,
+        "params": params
+            .iter()
+            .zip(&values)
+            .map(|(p, &v)| (p.name.clone(), v.into()))
+            .collect::<serde_json::Map<String, serde_json::Value>>(),
+        "inadmissible": [],
     });
-    let info = format!("{info:#}\n");
-    let sampled = toml::to_string(&o.world).map_err(|e| AppError::Input {
-        path: world.to_path_buf(),
-        message: format!("cannot write the sampled world: {e}"),
-    })?;
-    let extra: [(&str, &[u8]); 1] = [("episode.json", info.as_bytes())];
-    app::write_results(&dir, sampled.as_bytes(), &mut result, &id, &extra)?;
+    let mut inadmissible = Vec::new();
+    let extra = |summary: &crate::Summary| -> app::Extra {
+        inadmissible = sample::inadmissible_of(summary);
+        episode["inadmissible"] = inadmissible.clone().into();
+        vec![("episode.json", format!("{episode:#}\n").into_bytes())]
+    };
+    let result = app::run_to_set(&dir, sampled_toml.as_bytes(), &id, run, extra)?;
     // What the CLI prints; the library only composes it.
-    let mut report = String::new();
-    if show.plot {
-        for f in crate::report::plot::plot_dir(&dir)? {
-            let _ = writeln!(report, "  wrote {}", f.display());
-        }
-    }
-    if show.json {
-        let _ = writeln!(report, "{}", app::summary_json(&result));
+    let figures = if show.plot {
+        crate::report::plot::plot_dir(&dir)?
     } else {
-        let _ = writeln!(
-            report,
-            "episode {i} of campaign seed {seed} (run seed {})",
-            o.seed
-        );
-        for (p, v) in params.iter().zip(&o.values) {
-            let _ = writeln!(report, "  {:<28} {v}", p.name);
-        }
-        for v in &o.inadmissible {
-            let _ = writeln!(report, "  inadmissible: {v}");
-        }
-        report.push_str(&result.summary.to_text());
-        let _ = writeln!(
-            report,
-            "  wrote {}/trace.csv, summary.json, world.toml, episode.json and manifest.json",
-            dir.display()
-        );
-    }
+        Vec::new()
+    };
+    let report = if show.json {
+        let code = json::claim_code(crate::check_certified(&result.summary).is_ok());
+        let mut fields = json::run_fields(&result.summary, &dir, &figures);
+        fields["episode"] = episode;
+        format!("{}\n", json::object("run", code, fields))
+    } else {
+        let drawn = Drawn {
+            params: &params,
+            values: &values,
+            inadmissible: &inadmissible,
+        };
+        text(&result.summary, &dir, &figures, &episode, drawn)
+    };
     let holds = crate::check_certified(&result.summary).is_ok();
     Ok((holds, report))
+}
+
+/// What a replayed point drew.
+struct Drawn<'a> {
+    params: &'a [crate::world::stress::Parameter],
+    values: &'a [f64],
+    inadmissible: &'a [String],
+}
+
+/// The replay's text: figures, the point, the summary and what was written.
+fn text(
+    summary: &crate::Summary,
+    dir: &Path,
+    figures: &[PathBuf],
+    episode: &serde_json::Value,
+    drawn: Drawn<'_>,
+) -> String {
+    let mut report = String::new();
+    for f in figures {
+        let _ = writeln!(report, "  wrote {}", f.display());
+    }
+    let _ = writeln!(
+        report,
+        "episode {} of campaign seed {} (run seed {})",
+        episode["episode"], episode["campaign_seed"], episode["run_seed"]
+    );
+    for (p, v) in drawn.params.iter().zip(drawn.values) {
+        let _ = writeln!(report, "  {:<28} {v}", p.name);
+    }
+    for v in drawn.inadmissible {
+        let _ = writeln!(report, "  inadmissible: {v}");
+    }
+    report.push_str(&summary.to_text());
+    let _ = writeln!(
+        report,
+        "  wrote {}/trace.csv, summary.json, world.toml, episode.json and manifest.json",
+        dir.display()
+    );
+    report
 }

@@ -4,6 +4,10 @@
 //! whole set, the new whole set, or (for an instant, while a set is replaced) none; never one
 //! run's world beside another run's trace.
 
+mod writer;
+
+pub use writer::{SetWriter, Stream};
+
 use super::ReportError;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -172,44 +176,11 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
 /// Writes `files` and `manifest.json` (stamped `run_id`) as the folder `dir`, replacing an
 /// older result folder there. Sub-folders of the old one (campaigns, replays) are kept.
 pub fn write_set(dir: &Path, run_id: &str, files: &[(&str, &[u8])]) -> Result<(), ReportError> {
-    let (parent, name) = split(dir)?;
-    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-    clean_stale(dir)?;
-    if dir.exists() && !(dir.is_dir() && replaceable(dir)) {
-        return Err(bad(
-            dir,
-            "exists and holds files that are not a run's results; refusing to replace it \
-             (choose another --out)",
-        ));
-    }
-    let pid = std::process::id();
-    let tmp = parent.join(format!("{name}.tmp-{run_id}-{pid}"));
-    let built = build(&tmp, run_id, files);
-    let placed = built.and_then(|()| place(dir, &tmp, &parent, &name));
-    if placed.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
-    }
-    placed
-}
-
-/// Writes the files, then the manifest, into the fresh folder `tmp`.
-fn build(tmp: &Path, run_id: &str, files: &[(&str, &[u8])]) -> Result<(), ReportError> {
-    let _ = std::fs::remove_dir_all(tmp);
-    std::fs::create_dir(tmp).map_err(io(tmp))?;
-    let mut manifest = Manifest {
-        run_id: run_id.to_string(),
-        files: Vec::new(),
-    };
+    let mut set = SetWriter::begin(dir, run_id)?;
     for (n, bytes) in files {
-        write_file(&tmp.join(n), bytes)?;
-        manifest.files.push(Entry {
-            name: n.to_string(),
-            bytes: bytes.len() as u64,
-            fnv1a64: hash_hex(bytes),
-        });
+        set.file(n, bytes)?;
     }
-    let text = serde_json::to_string_pretty(&manifest).unwrap_or_default();
-    write_file(&tmp.join(MANIFEST), format!("{text}\n").as_bytes())
+    set.finish()
 }
 
 /// Moves the old folder aside (keeping its sub-folders), renames `tmp` in and deletes the old.
