@@ -2,5 +2,6 @@
 //! library returns values and errors; only this layer (and `main.rs`) prints or exits.
 
 pub mod stress;
+pub mod world;
 
 pub use vcz::app::{claim, exit};

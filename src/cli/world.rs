@@ -1,0 +1,171 @@
+//! The world commands: `vcz check`, `vcz tune` and `vcz calibrate`, their printing and exit
+//! codes.
+
+use super::stress::LimitArgs;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use vcz::app::{self, AppError};
+
+/// `vcz check`: each world's violations and warnings in words; non-zero exit on a
+/// violation (or, with `--strict`, a warning).
+pub fn check(worlds: &[PathBuf], strict: bool) -> ExitCode {
+    let mut bad = false;
+    for (path, res) in app::check(worlds) {
+        match res {
+            Ok(r) => {
+                let n = r.violations.len();
+                let w = r.warnings.len();
+                bad |= n > 0 || (strict && w > 0);
+                match (n, w) {
+                    (0, 0) => println!("{}: ok", path.display()),
+                    (0, w) => println!("{}: ok, {w} warning(s)", path.display()),
+                    (n, 0) => println!("{}: {n} violation(s)", path.display()),
+                    (n, w) => {
+                        println!("{}: {n} violation(s), {w} warning(s)", path.display())
+                    }
+                }
+                for x in r.violations {
+                    println!("  - {x}");
+                }
+                for x in r.warnings {
+                    println!("  - {x}");
+                }
+            }
+            Err(e) => {
+                bad = true;
+                println!("{e}");
+            }
+        }
+    }
+    if bad {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// `vcz tune`'s arguments.
+pub struct TuneArgs {
+    pub world: PathBuf,
+    pub out: Option<PathBuf>,
+    pub opts: vcz::stress::tune::Options,
+    pub unchecked: bool,
+}
+
+/// `vcz tune`: the search, the tuned world written beside the original, and the rates.
+pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let w = app::load_checked(&a.world, a.unchecked)?;
+    let out = a
+        .out
+        .unwrap_or_else(|| a.world.with_extension("tuned.toml"));
+    let input = |message: String| AppError::Input {
+        path: out.clone(),
+        message,
+    };
+    if out.exists() {
+        return Err(input(
+            "exists; tune never writes over a file (choose another --out)".into(),
+        ));
+    }
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
+    let text = toml::to_string(&r.world).map_err(|e| input(e.to_string()))?;
+    let header = format!(
+        "# Tuned by `vcz tune {}` (seed {}, {} candidates x {} episodes); evaluated on seed {}.\n",
+        a.world.display(),
+        a.opts.seed,
+        r.candidates,
+        a.opts.runs,
+        a.opts.eval_seed
+    );
+    std::fs::write(&out, format!("{header}{text}")).map_err(|e| input(e.to_string()))?;
+    let show = |g: &vcz::stress::tune::Gains| {
+        g.names
+            .iter()
+            .zip(&g.values)
+            .map(|(n, v)| format!("{n} = {v:.4}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let rate = |r: &vcz::stress::stats::Rate| match (r.rate, r.wilson95) {
+        (Some(p), Some([lo, hi])) => format!(
+            "{} of {} admissible ({:.1} %, Wilson 95 % [{:.1}, {:.1}])",
+            r.count,
+            r.of,
+            100.0 * p,
+            100.0 * lo,
+            100.0 * hi
+        ),
+        _ => "no admissible episode".into(),
+    };
+    println!("original  {}", show(&r.original));
+    println!("tuned     {}", show(&r.tuned));
+    println!(
+        "tuning seed {}:   before {}",
+        a.opts.seed,
+        rate(&r.original_tuning)
+    );
+    println!("                  after  {}", rate(&r.tuned_tuning));
+    println!(
+        "evaluation seed {}: before {}",
+        a.opts.eval_seed,
+        rate(&r.before)
+    );
+    println!("                  after  {}", rate(&r.after));
+    println!(
+        "{} candidates, {} episodes in all{}",
+        r.candidates,
+        r.episodes,
+        if r.interrupted { " (interrupted)" } else { "" }
+    );
+    println!("  wrote {}", out.display());
+    Ok(if r.interrupted {
+        ExitCode::from(super::exit::INTERRUPTED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// `vcz calibrate`: how often each pre-flight warning foretold a failure, as a Markdown table.
+pub fn calibrate(
+    worlds: &[PathBuf],
+    campaign: &[PathBuf],
+    runs: u64,
+    seed: u64,
+    gaps: bool,
+    limits: LimitArgs,
+) -> Result<ExitCode, AppError> {
+    use vcz::stress::calibrate;
+    let limits = limits.limits();
+    let mut cases = Vec::new();
+    let mut skipped = 0;
+    for p in worlds {
+        // A file that does not load or violates an assumption predicts nothing.
+        match vcz::World::load(p)
+            .ok()
+            .and_then(|w| calibrate::world_case(&w, limits))
+        {
+            Some(c) => cases.push(c),
+            None => skipped += 1,
+        }
+    }
+    for p in campaign {
+        let w = vcz::World::load(p)?;
+        cases.extend(calibrate::campaign_cases(&w, seed, runs, limits));
+    }
+    let rows = calibrate::tabulate(&cases);
+    print!("{}", calibrate::markdown(&rows, cases.len()));
+    if skipped > 0 {
+        println!(
+            "  ({skipped} world file(s) left out: they do not load, violate an assumption or cannot run)"
+        );
+    }
+    if gaps {
+        for c in cases.iter().filter(|c| !c.success && c.warned.is_empty()) {
+            println!("  failed without a warning: {}", c.label);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
