@@ -50,13 +50,17 @@ pub fn replay(
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);
+    let base = RunOptions {
+        limits,
+        ..RunOptions::default()
+    };
     let Some((params, run_seed, values)) = sample::episode_point(&w, seed, i) else {
         return Err(AppError::Input {
             path: world.to_path_buf(),
             message: "the world has no [stress] table, so it has no episodes".into(),
         });
     };
-    let (sampled, run_options) = sample::prepare(&w, &params, &values, run_seed, limits);
+    let (sampled, run_options) = sample::prepare(&w, &params, &values, run_seed, &base);
     let dir = match out {
         Some(d) => d,
         None => default_dir(&app::default_out(&w)?, origin),

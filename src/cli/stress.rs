@@ -129,6 +129,10 @@ pub struct StressArgs {
     /// Print one JSON object (claim, exit code, counts, output folder) instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also write a JUnit XML report: one testcase per failing episode, with its replay
+    /// command (one passing testcase when none failed).
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
@@ -169,9 +173,17 @@ pub fn stress(a: StressArgs) -> ExitCode {
                     (false, true) => vcz::stress::folder::Start::Force,
                     (false, false) => vcz::stress::folder::Start::Fresh,
                 },
+                controller: None,
             };
             install_ctrlc();
             let report = campaign::run(&w, &opts, &STOP)?;
+            if let Some(file) = &a.junit {
+                let path = out.join(vcz::stress::folder::EPISODES);
+                let lines = std::fs::read_to_string(&path)
+                    .map_err(|source| StressError::Io { path, source })?;
+                let xml = vcz::report::junit::stress(&report, &lines);
+                vcz::report::write_atomic(file, xml.as_bytes())?;
+            }
             let figures = if a.plot {
                 vcz::report::plot::plot_campaign(&out)?
             } else {
@@ -299,6 +311,7 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
                 population: a.population,
                 admissible_only: a.admissible_only,
                 limits: a.limits.limits(),
+                controller: None,
             };
             install_ctrlc();
             let report = falsify::run(&w, &opts, &STOP)?;

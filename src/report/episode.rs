@@ -3,7 +3,7 @@
 //! campaign lines without reaching into `stress/`.
 
 use crate::certify::Verdict;
-use crate::report::summary::Summary;
+use crate::report::summary::{GuaranteeStatus, Summary};
 use serde::{Deserialize, Serialize};
 
 /// One `episodes.jsonl` line as the reader needs it: the run's own [`Summary`] type.
@@ -77,7 +77,9 @@ impl Row {
                 slack: s.slack_steps > 0,
                 saturated: s.saturated_steps > 0,
                 inadmissible,
-                guarantee_intact: s.guarantee.is_intact(),
+                // A controller that promises nothing (a user's, `none`) has broken nothing.
+                guarantee_intact: s.guarantee.is_intact()
+                    || s.guarantee.status == GuaranteeStatus::None,
                 clearance: Some(s.min_clearance).filter(|c| !c.is_nan()),
                 xi1: s.max_zone_error,
                 xi2: s.max_velocity_error,

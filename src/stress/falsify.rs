@@ -57,6 +57,8 @@ pub struct Options {
     pub admissible_only: bool,
     /// What each evaluation may cost; the ranges' worst case is checked before the search.
     pub limits: crate::sim::Limits,
+    /// A user's controller instead of VCZ-CBF (see [`crate::testbed::Testbed`]).
+    pub controller: Option<crate::sim::ControllerFactory>,
 }
 
 /// The most evaluations per method `--budget` may ask for (each is kept in memory).
@@ -174,7 +176,9 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let (budget, pop) = sizes(opts)?;
     campaign::preflight(world, opts.limits)?;
     let params = spec.parameters(world);
-    let campaign = campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
+    let mut campaign =
+        campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
+    campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
     let elite = pop.div_ceil(5).max(2).min(pop);
     let path = opts.out.join("evaluations.jsonl");
     std::fs::create_dir_all(&opts.out).map_err(|source| StressError::Io {
@@ -190,6 +194,11 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let bar = progress_bar(2 * budget - pop as u64, opts.progress);
     let jobs = pool(opts.jobs)?;
     let order = rank(opts.admissible_only);
+    let base = crate::sim::RunOptions {
+        limits: opts.limits,
+        factory: opts.controller.clone(),
+        ..crate::sim::RunOptions::default()
+    };
 
     let eval = Evaluator {
         world,
@@ -199,6 +208,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         file: &file,
         bar: &bar,
         stop,
+        base: &base,
     };
     let evaluate = |method: &str, points| jobs.install(|| eval.run(method, points));
 

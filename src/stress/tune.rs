@@ -128,6 +128,10 @@ pub fn with_gains(world: &World, gains: &Gains) -> Option<World> {
 /// `world`'s campaign at `seed`; a world without `[stress]` is run as written, seeded per
 /// episode.
 pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicBool) -> Rate {
+    let base = crate::sim::RunOptions {
+        limits,
+        ..crate::sim::RunOptions::default()
+    };
     let outcomes: Vec<Option<bool>> = (0..runs)
         .into_par_iter()
         .map(|i| {
@@ -135,7 +139,7 @@ pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicB
                 return None;
             }
             let o = match world.stress {
-                Some(_) => super::sample::run_episode(world, seed, i, false, limits)?,
+                Some(_) => super::sample::run_episode(world, seed, i, false, &base)?,
                 None => {
                     let options = crate::sim::RunOptions {
                         seed: Some(super::sample::run_seed(seed, i)),

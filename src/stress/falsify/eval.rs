@@ -12,6 +12,7 @@ pub(super) struct Evaluator<'a> {
     pub(super) file: &'a Mutex<std::fs::File>,
     pub(super) bar: &'a indicatif::ProgressBar,
     pub(super) stop: &'a AtomicBool,
+    pub(super) base: &'a crate::sim::RunOptions,
 }
 
 impl Evaluator<'_> {
@@ -32,7 +33,7 @@ impl Evaluator<'_> {
                     sample::run_seed(opts.seed, k),
                     k,
                     false,
-                    opts.limits,
+                    self.base,
                 );
                 let mut v = campaign::line_value(params, k, &o);
                 v["method"] = method.into();
