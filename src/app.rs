@@ -2,6 +2,7 @@
 
 pub mod json;
 pub mod models;
+pub mod replay;
 pub mod results;
 
 pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
@@ -21,23 +22,39 @@ pub enum AppError {
     /// A world violates the paper's assumptions.
     #[error("{path}: the world violates the method's assumptions:\n{}", list(.violations))]
     Assumptions {
+        /// The world file.
         path: PathBuf,
+        /// Each broken assumption.
         violations: Vec<Violation>,
     },
     /// The run failed.
     #[error("{path}: {source}")]
-    Sim { path: PathBuf, source: SimError },
+    Sim {
+        /// The world file.
+        path: PathBuf,
+        /// What failed.
+        source: SimError,
+    },
     /// Results could not be written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// A campaign, merge or search failed.
+    #[error(transparent)]
+    Stress(#[from] crate::stress::StressError),
     /// Input that cannot be used (a world name that cannot name its folder, a world without
     /// episodes to replay).
     #[error("{path}: {message}")]
-    Input { path: PathBuf, message: String },
+    Input {
+        /// The world file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// The exit codes `run`, `compare`, `stress`, `falsify` and `certify` share (README,
-/// Commands): a CI job reads the job's claim from the code alone.
+/// Commands): a CI job reads the job's claim from the code alone. The library only names
+/// them (the `--json` objects carry them); the binary exits with them.
 pub mod exit {
     /// The job's claim holds (certified; a campaign or search without a failure).
     pub const HOLDS: u8 = 0;

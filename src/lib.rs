@@ -42,12 +42,15 @@
 //! true part, which the judge (parry) then measures. The geometry is the controller's own
 //! ([`control::shape`]), tested against parry in `tests/control_shapes.rs`.
 
+#![warn(missing_docs)]
+
 pub mod app;
 pub mod certify;
 pub mod control;
 pub mod plant;
 pub mod report;
 pub mod sim;
+pub mod stats;
 pub mod stress;
 pub mod testbed;
 pub mod world;
@@ -63,7 +66,7 @@ pub use world::World;
 ///
 /// ```no_run
 /// let summary = vcz::certify_world("worlds/paper.toml").unwrap();
-/// assert_eq!(summary.verdict, "certified");
+/// assert_eq!(summary.verdict, vcz::Verdict::Certified);
 /// ```
 pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::AppError> {
     let world = app::load_checked(path.as_ref(), false)?;

@@ -5,7 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use vcz::app::{self, AppError};
 use vcz::sim::{ControllerKind, RunOptions};
-use vcz::stress::cli::LimitArgs;
+
+mod cli;
+
+use cli::stress::LimitArgs;
 
 #[derive(Parser)]
 #[command(
@@ -34,11 +37,11 @@ enum Command {
         dir: PathBuf,
     },
     /// Run a randomized stress campaign: DIR/episodes.jsonl and DIR/campaign.json.
-    Stress(vcz::stress::cli::StressArgs),
+    Stress(cli::stress::StressArgs),
     /// Merge the outputs of a campaign's shards into the summary of one run.
-    Merge(vcz::stress::cli::MergeArgs),
+    Merge(cli::stress::MergeArgs),
     /// Search a campaign's ranges for the worst case (cross-entropy method vs random search).
-    Falsify(vcz::stress::cli::FalsifyArgs),
+    Falsify(cli::stress::FalsifyArgs),
     /// Run and certify each world with the independent judge; exit 0 only if all are certified.
     Certify {
         /// World files.
@@ -294,11 +297,11 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         (None, None) => None,
     };
     if let Some(origin) = origin {
-        let show = vcz::stress::replay::ReplayShow { json, plot };
-        let (code, report) =
-            vcz::stress::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
+        let show = app::replay::ReplayShow { json, plot };
+        let (holds, report) =
+            app::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
         print!("{report}");
-        return Ok(code);
+        return Ok(app::claim(holds));
     }
     let w = app::load_checked(&world, unchecked)?;
     let options = RunOptions {
@@ -360,9 +363,9 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             println!("wrote {}", f.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Stress(a) => Ok(vcz::stress::cli::stress(a)),
-        Command::Merge(a) => Ok(vcz::stress::cli::merge(a)),
-        Command::Falsify(a) => Ok(vcz::stress::cli::falsify(a)),
+        Command::Stress(a) => Ok(cli::stress::stress(a)),
+        Command::Merge(a) => Ok(cli::stress::merge(a)),
+        Command::Falsify(a) => Ok(cli::stress::falsify(a)),
         Command::Certify {
             worlds,
             json,
@@ -432,7 +435,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             eval_runs,
             unchecked,
             limits,
-        } => tune(TuneArgs {
+        } => cli::world::tune(cli::world::TuneArgs {
             world,
             out,
             opts: vcz::stress::tune::Options {
@@ -452,156 +455,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             seed,
             gaps,
             limits,
-        } => {
-            use vcz::stress::calibrate;
-            let limits = limits.limits();
-            let mut cases = Vec::new();
-            let mut skipped = 0;
-            for p in &worlds {
-                // A file that does not load or violates an assumption predicts nothing.
-                match vcz::World::load(p)
-                    .ok()
-                    .and_then(|w| calibrate::world_case(&w, limits))
-                {
-                    Some(c) => cases.push(c),
-                    None => skipped += 1,
-                }
-            }
-            for p in &campaign {
-                let w = vcz::World::load(p)?;
-                cases.extend(calibrate::campaign_cases(&w, seed, runs, limits));
-            }
-            let rows = calibrate::tabulate(&cases);
-            print!("{}", calibrate::markdown(&rows, cases.len()));
-            if skipped > 0 {
-                println!(
-                    "  ({skipped} world file(s) left out: they do not load, violate an assumption or cannot run)"
-                );
-            }
-            if gaps {
-                for c in cases.iter().filter(|c| !c.success && c.warned.is_empty()) {
-                    println!("  failed without a warning: {}", c.label);
-                }
-            }
-            Ok(ExitCode::SUCCESS)
-        }
-        Command::Check { worlds, strict } => {
-            let mut bad = false;
-            for (path, res) in app::check(&worlds) {
-                match res {
-                    Ok(r) => {
-                        let n = r.violations.len();
-                        let w = r.warnings.len();
-                        bad |= n > 0 || (strict && w > 0);
-                        match (n, w) {
-                            (0, 0) => println!("{}: ok", path.display()),
-                            (0, w) => println!("{}: ok, {w} warning(s)", path.display()),
-                            (n, 0) => println!("{}: {n} violation(s)", path.display()),
-                            (n, w) => {
-                                println!("{}: {n} violation(s), {w} warning(s)", path.display())
-                            }
-                        }
-                        for x in r.violations {
-                            println!("  - {x}");
-                        }
-                        for x in r.warnings {
-                            println!("  - {x}");
-                        }
-                    }
-                    Err(e) => {
-                        bad = true;
-                        println!("{e}");
-                    }
-                }
-            }
-            Ok(if bad {
-                ExitCode::FAILURE
-            } else {
-                ExitCode::SUCCESS
-            })
-        }
+        } => cli::world::calibrate(&worlds, &campaign, runs, seed, gaps, limits),
+        Command::Check { worlds, strict } => Ok(cli::world::check(&worlds, strict)),
     }
-}
-
-struct TuneArgs {
-    world: PathBuf,
-    out: Option<PathBuf>,
-    opts: vcz::stress::tune::Options,
-    unchecked: bool,
-}
-
-/// `vcz tune`: the search, the tuned world written beside the original, and the rates.
-fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
-    use std::sync::atomic::{AtomicBool, Ordering};
-    static STOP: AtomicBool = AtomicBool::new(false);
-    let w = app::load_checked(&a.world, a.unchecked)?;
-    let out = a
-        .out
-        .unwrap_or_else(|| a.world.with_extension("tuned.toml"));
-    let input = |message: String| AppError::Input {
-        path: out.clone(),
-        message,
-    };
-    if out.exists() {
-        return Err(input(
-            "exists; tune never writes over a file (choose another --out)".into(),
-        ));
-    }
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
-    let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
-    let text = toml::to_string(&r.world).map_err(|e| input(e.to_string()))?;
-    let header = format!(
-        "# Tuned by `vcz tune {}` (seed {}, {} candidates x {} episodes); evaluated on seed {}.\n",
-        a.world.display(),
-        a.opts.seed,
-        r.candidates,
-        a.opts.runs,
-        a.opts.eval_seed
-    );
-    std::fs::write(&out, format!("{header}{text}")).map_err(|e| input(e.to_string()))?;
-    let show = |g: &vcz::stress::tune::Gains| {
-        g.names
-            .iter()
-            .zip(&g.values)
-            .map(|(n, v)| format!("{n} = {v:.4}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let rate = |r: &vcz::stress::stats::Rate| match (r.rate, r.wilson95) {
-        (Some(p), Some([lo, hi])) => format!(
-            "{} of {} admissible ({:.1} %, Wilson 95 % [{:.1}, {:.1}])",
-            r.count,
-            r.of,
-            100.0 * p,
-            100.0 * lo,
-            100.0 * hi
-        ),
-        _ => "no admissible episode".into(),
-    };
-    println!("original  {}", show(&r.original));
-    println!("tuned     {}", show(&r.tuned));
-    println!(
-        "tuning seed {}:   before {}",
-        a.opts.seed,
-        rate(&r.original_tuning)
-    );
-    println!("                  after  {}", rate(&r.tuned_tuning));
-    println!(
-        "evaluation seed {}: before {}",
-        a.opts.eval_seed,
-        rate(&r.before)
-    );
-    println!("                  after  {}", rate(&r.after));
-    println!(
-        "{} candidates, {} episodes in all{}",
-        r.candidates,
-        r.episodes,
-        if r.interrupted { " (interrupted)" } else { "" }
-    );
-    println!("  wrote {}", out.display());
-    Ok(if r.interrupted {
-        ExitCode::from(app::exit::INTERRUPTED)
-    } else {
-        ExitCode::SUCCESS
-    })
 }

@@ -7,8 +7,8 @@
 //! writes it. No wall-clock times are written, so the same run gives the same file.
 
 use crate::app::{CertifyOutcome, CertifyRow};
+use crate::report::episode::{Outcome, Row};
 use crate::stress::campaign::Report;
-use crate::stress::stats::{Outcome, Row};
 use std::fmt::Write;
 
 /// Escapes text for an XML attribute or element (and drops characters XML 1.0 forbids).
@@ -225,7 +225,7 @@ fn episode_case(report: &Report, classname: &str, r: &Row, v: &serde_json::Value
         out: format!(
             "run seed {}, verdict {}, min clearance {}",
             r.seed,
-            r.verdict,
+            r.verdict_name(),
             r.clearance.map_or("none".into(), |c| c.to_string())
         ),
     }

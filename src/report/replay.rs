@@ -124,7 +124,7 @@ fn bounds(run: &RunData) -> Rect {
         b.add((x + r, y + r));
     };
     let ra = run.world.body_radius();
-    let rc = run.world.controller.zone_radius.0;
+    let rc = run.schedule.zone_radius;
     let (x, y, cx, cy) = (run.col("x1"), run.col("x2"), run.col("c1"), run.col("c2"));
     for i in 0..run.rows() {
         grow(&mut b, x[i], y[i], ra);
@@ -145,7 +145,7 @@ fn bounds(run: &RunData) -> Rect {
 fn payload(run: &RunData) -> Value {
     let rows = frame_rows(run.rows());
     let world = &run.world;
-    let s = world.schedule();
+    let s = run.schedule;
     let xi2 = run.table.col("xi2");
     let has_xi2 = xi2.is_some_and(|v| v.iter().any(|x| x.is_finite() && *x != 0.0));
     let b = bounds(run);
@@ -156,16 +156,12 @@ fn payload(run: &RunData) -> Value {
         }
     };
     let tc = world.target_center();
+    let summary = run.summary.as_ref();
     json!({
         "world": world.name,
-        "verdict": run.summary_str("verdict").unwrap_or_else(|| "unknown".into()),
-        "guarantee": run
-            .summary
-            .as_ref()
-            .and_then(|v| v.pointer("/guarantee/status"))
-            .and_then(Value::as_str)
-            .unwrap_or("unknown"),
-        "minClearance": run.summary.as_ref().and_then(|v| v.get("min_clearance")).cloned(),
+        "verdict": summary.map_or("unknown", |s| s.verdict.as_str()),
+        "guarantee": summary.map_or("unknown", |s| s.guarantee.status.as_str()),
+        "minClearance": summary.map(|s| s.min_clearance),
         "horizon": world.horizon.0,
         "rc": s.zone_radius,
         "reach": {"start": s.reach_start, "end": s.reach_end},

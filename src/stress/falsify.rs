@@ -14,12 +14,15 @@
 //! second nalgebra, rand 0.8 and statrs, and has no box bounds; CEM needs thirty lines and
 //! handles the cube and the integer delay by clipping and quantiles.
 
-use super::campaign::{self, line, pool, progress_bar};
+mod eval;
+
+use super::campaign::{self, pool, progress_bar};
 use super::sample::{self, run_point};
 use super::stats::{self, Row};
 use super::{Campaign, StressError, eval_command as replay_command};
 use crate::report::write_atomic;
 use crate::world::World;
+use eval::{Evaluator, method_result, refit, which_worse};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -89,12 +92,19 @@ pub fn sizes(opts: &Options) -> Result<(u64, usize), StressError> {
 pub struct Found {
     /// Evaluation index (the episode whose run seed it used).
     pub eval: u64,
+    /// Its run seed.
     pub seed: u64,
+    /// The judge's verdict, `error` if it could not run.
     pub verdict: String,
+    /// How bad ([`Row::severity`]).
     pub severity: u8,
+    /// Minimum clearance (`None` without obstacles or a run).
     pub min_clearance: Option<f64>,
+    /// Largest `xi1`.
     pub max_xi1: f64,
+    /// Largest `xi2`.
     pub max_xi2: f64,
+    /// The sampled world breaks an assumption.
     pub inadmissible: bool,
     /// The drawn values.
     pub params: serde_json::Value,
@@ -105,10 +115,13 @@ pub struct Found {
 /// One method's result.
 #[derive(Clone, Debug, Serialize)]
 pub struct MethodResult {
+    /// `cem` or `random`.
     pub method: String,
+    /// Evaluations run.
     pub evaluations: u64,
     /// Evaluations that were not certified.
     pub failures: u64,
+    /// The worst evaluation found.
     pub worst: Option<Found>,
     /// `(eval, severity, clearance)` each time the worst so far got worse.
     pub progress: Vec<(u64, u8, Option<f64>)>,
@@ -117,12 +130,19 @@ pub struct MethodResult {
 /// `falsify.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
+    /// What the campaign is.
     pub campaign: Campaign,
+    /// Evaluations per method.
     pub budget: u64,
+    /// CEM population per generation.
     pub population: usize,
+    /// CEM elite kept per generation.
     pub elite: usize,
+    /// Only admissible worlds count as counterexamples.
     pub admissible_only: bool,
+    /// Random search.
     pub random: MethodResult,
+    /// The cross-entropy method.
     pub cem: MethodResult,
     /// `cem`, `random` or `tie`: whose worst case is worse.
     pub worse: String,
@@ -180,46 +200,17 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         ..crate::sim::RunOptions::default()
     };
 
-    // Evaluates points `(k, units)` in parallel, logging each under `method`.
-    let evaluate = |method: &str, points: Vec<(u64, Vec<f64>)>| -> Vec<Eval> {
-        let mut out: Vec<Eval> = jobs.install(|| {
-            points
-                .into_par_iter()
-                .filter_map(|(k, units)| {
-                    if stop.load(Ordering::SeqCst) {
-                        return None;
-                    }
-                    let values = sample::values(spec, &params, &units);
-                    let o = run_point(
-                        world,
-                        &params,
-                        values,
-                        sample::run_seed(opts.seed, k),
-                        k,
-                        false,
-                        &base,
-                    );
-                    let text = line(&params, k, &o);
-                    let mut v: serde_json::Value = serde_json::from_str(&text).ok()?;
-                    v["method"] = method.into();
-                    if let Ok(mut f) = file.lock() {
-                        let _guard = campaign::WRITING.lock().unwrap_or_else(|e| e.into_inner());
-                        let _ = writeln!(f, "{v}");
-                    }
-                    bar.inc(1);
-                    let row = Row::parse(&text).ok()?;
-                    Some(Eval {
-                        k,
-                        units,
-                        row,
-                        params: v["params"].take(),
-                    })
-                })
-                .collect()
-        });
-        out.sort_by_key(|e| e.k);
-        out
+    let eval = Evaluator {
+        world,
+        spec,
+        params: &params,
+        opts,
+        file: &file,
+        bar: &bar,
+        stop,
+        base: &base,
     };
+    let evaluate = |method: &str, points| jobs.install(|| eval.run(method, points));
 
     let random_points = (0..budget)
         .map(|k| (k, sample::draw(&params, opts.seed, k).1))
@@ -236,17 +227,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let mut cem_owned: Vec<Eval> = Vec::new();
     let mut next = pop as u64;
     loop {
-        let mut sorted = generation.clone();
-        sorted.sort_by(|a, b| order(&a.1, &b.1));
-        let top = &sorted[..elite.min(sorted.len())];
-        if !top.is_empty() {
-            for i in 0..d {
-                let m = top.iter().map(|e| e.0[i]).sum::<f64>() / top.len() as f64;
-                let v = top.iter().map(|e| (e.0[i] - m).powi(2)).sum::<f64>() / top.len() as f64;
-                mean[i] = 0.7 * m + 0.3 * mean[i];
-                sd[i] = (0.7 * v.sqrt() + 0.3 * sd[i]).max(0.01);
-            }
-        }
+        refit(&generation, &order, elite, &mut mean, &mut sd);
         if next >= budget || stop.load(Ordering::SeqCst) {
             break;
         }
@@ -271,33 +252,8 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     let cem_all: Vec<&Eval> = random.iter().take(pop).chain(cem_owned.iter()).collect();
     let random_all: Vec<&Eval> = random.iter().collect();
 
-    let summarize = |method: &str, evals: &[&Eval], worst_command: &dyn Fn(&Eval) -> String| {
-        let mut progress: Vec<(u64, u8, Option<f64>)> = Vec::new();
-        let mut best: Option<&Eval> = None;
-        for e in evals {
-            if best.is_none_or(|b| order(&e.row, &b.row) == Cmp::Less) {
-                best = Some(e);
-                progress.push((e.k, e.row.severity(), e.row.clearance));
-            }
-        }
-        MethodResult {
-            method: method.into(),
-            evaluations: evals.len() as u64,
-            failures: evals.iter().filter(|e| !e.row.success()).count() as u64,
-            worst: best.map(|e| Found {
-                eval: e.k,
-                seed: e.row.seed,
-                verdict: e.row.verdict.clone(),
-                severity: e.row.severity(),
-                min_clearance: e.row.clearance,
-                max_xi1: e.row.xi1,
-                max_xi2: e.row.xi2,
-                inadmissible: e.row.inadmissible,
-                params: e.params.clone(),
-                command: worst_command(e),
-            }),
-            progress,
-        }
+    let summarize = |method: &str, evals: &[&Eval], command: &dyn Fn(&Eval) -> String| {
+        method_result(method, evals, &order, command)
     };
     let episode_command =
         |e: &Eval| replay_command(&opts.world_file, opts.seed, e.k, opts.unchecked);
@@ -334,28 +290,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
             &worst_toml,
         )?;
     }
-    let worse = match (&cem_result.worst, &random_result.worst) {
-        (Some(_), None) => "cem",
-        (None, Some(_)) => "random",
-        (None, None) => "tie",
-        (Some(_), Some(_)) => {
-            let c = cem_all
-                .iter()
-                .find(|e| Some(e.k) == cem_result.worst.as_ref().map(|w| w.eval));
-            let r = random_all
-                .iter()
-                .find(|e| Some(e.k) == random_result.worst.as_ref().map(|w| w.eval));
-            match (c, r) {
-                (Some(c), Some(r)) => match order(&c.row, &r.row) {
-                    Cmp::Less => "cem",
-                    Cmp::Greater if c.k != r.k => "random",
-                    _ => "tie",
-                },
-                _ => "tie",
-            }
-        }
-    }
-    .to_string();
+    let worse = which_worse(&cem_result, &random_result, &cem_all, &random_all, &order).to_string();
     let report = Report {
         campaign,
         budget,

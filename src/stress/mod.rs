@@ -11,7 +11,7 @@
 //! - [`stats`]: the summary, computed from the lines alone.
 //! - [`merge`]: `vcz merge`: shards into the summary one run would have given.
 //! - [`falsify`]: `vcz falsify`: the cross-entropy method against random search.
-//! - [`table`]: the printed tables; [`cli`]: the subcommands.
+//! - [`table`]: the tables the binary prints (its subcommands live in the binary's `cli`).
 //!
 //! A sampled world may leave the method's assumptions (an obstacle moved onto the start, a
 //! misaligned actuator past 90 degrees). Such an episode is still run and counted, and its line
@@ -20,17 +20,14 @@
 
 pub mod calibrate;
 pub mod campaign;
-pub mod cli;
 pub mod falsify;
 pub mod folder;
 pub mod merge;
-pub mod replay;
 pub mod sample;
 pub mod stats;
 pub mod table;
 pub mod tune;
 
-use crate::app::AppError;
 use crate::report::ReportError;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -38,16 +35,15 @@ use std::path::PathBuf;
 /// Errors of campaigns, merges and searches.
 #[derive(Debug, thiserror::Error)]
 pub enum StressError {
-    /// The world could not be loaded or checked.
-    #[error(transparent)]
-    App(#[from] AppError),
     /// The world has no `[stress]` table.
     #[error("{0}: the world has no [stress] table: a campaign needs ranges to draw from")]
     NoStress(PathBuf),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What failed.
         source: std::io::Error,
     },
     /// A results file could not be written.
@@ -62,7 +58,9 @@ pub enum StressError {
     /// The campaign's worst case costs more than the limits allow (refused before it started).
     #[error("{path}: {source}")]
     Limit {
+        /// The world file.
         path: PathBuf,
+        /// Which limit.
         source: crate::sim::LimitError,
     },
 }

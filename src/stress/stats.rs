@@ -5,199 +5,14 @@
 //! a merge of its shards give the same summary bit for bit. Each episode keeps one small
 //! [`Row`] in memory, never its summary or trace.
 
-use serde::{Deserialize, Serialize};
+use crate::certify::Verdict;
+pub use crate::report::episode::{Outcome, Row};
+use crate::stats;
+use serde::Serialize;
 use std::cmp::Ordering;
 
 /// How many worst episodes the summary lists.
 pub const WORST: usize = 5;
-
-/// z for a two-sided 95% interval.
-const Z95: f64 = 1.959_963_984_540_054;
-
-#[derive(Deserialize)]
-struct LineIn {
-    episode: u64,
-    seed: u64,
-    #[serde(default)]
-    inadmissible: Vec<String>,
-    #[serde(default)]
-    error: Option<String>,
-    #[serde(default)]
-    summary: Option<SummaryIn>,
-}
-
-#[derive(Deserialize)]
-struct SummaryIn {
-    verdict: String,
-    reached: bool,
-    min_clearance: Option<f64>,
-    max_zone_error: Option<f64>,
-    max_velocity_error: Option<f64>,
-    confinement_lost: bool,
-    qp_failures: u64,
-    slack_steps: u64,
-    saturated_steps: u64,
-    certificate: CertificateIn,
-    /// Absent in files written before the guarantee existed: read as void (not a success).
-    #[serde(default)]
-    guarantee: Option<GuaranteeIn>,
-}
-
-#[derive(Deserialize)]
-struct GuaranteeIn {
-    status: String,
-}
-
-#[derive(Deserialize)]
-struct CertificateIn {
-    first_violation: Option<serde_json::Value>,
-}
-
-/// What the summary keeps of one episode.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Row {
-    /// Episode index.
-    pub episode: u64,
-    /// Run seed.
-    pub seed: u64,
-    /// `certified`, `violated`, `inconclusive`, or `error`.
-    pub verdict: String,
-    /// Reached the target by `t_f`.
-    pub reached: bool,
-    /// A sample touched an obstacle.
-    pub collided: bool,
-    /// A barrier reached 1.
-    pub confinement_lost: bool,
-    /// Some QP failed.
-    pub qp_failed: bool,
-    /// Reach slack was used.
-    pub slack: bool,
-    /// The force limit cut a command.
-    pub saturated: bool,
-    /// The sampled world violates an assumption.
-    pub inadmissible: bool,
-    /// The method's guarantee held over the whole run (no saturation, slack, QP fallback,
-    /// lost confinement or broken assumption).
-    pub guarantee_intact: bool,
-    /// Minimum clearance (`None` without obstacles or without a run).
-    pub clearance: Option<f64>,
-    /// Largest `xi1`.
-    pub xi1: f64,
-    /// Largest `xi2`.
-    pub xi2: f64,
-}
-
-impl Row {
-    /// Reads one `episodes.jsonl` line.
-    pub fn parse(line: &str) -> Result<Row, String> {
-        let l: LineIn = serde_json::from_str(line).map_err(|e| e.to_string())?;
-        let inadmissible = !l.inadmissible.is_empty();
-        Ok(match (l.summary, l.error) {
-            (Some(s), _) => Row {
-                episode: l.episode,
-                seed: l.seed,
-                verdict: s.verdict,
-                reached: s.reached,
-                collided: s.certificate.first_violation.is_some(),
-                confinement_lost: s.confinement_lost,
-                qp_failed: s.qp_failures > 0,
-                slack: s.slack_steps > 0,
-                saturated: s.saturated_steps > 0,
-                inadmissible,
-                // A controller that promises nothing (a user's, `none`) has broken nothing.
-                guarantee_intact: s
-                    .guarantee
-                    .is_some_and(|g| g.status == "intact" || g.status == "none"),
-                clearance: s.min_clearance,
-                xi1: s.max_zone_error.unwrap_or(f64::NAN),
-                xi2: s.max_velocity_error.unwrap_or(f64::NAN),
-            },
-            (None, _) => Row {
-                episode: l.episode,
-                seed: l.seed,
-                verdict: "error".into(),
-                reached: false,
-                collided: false,
-                confinement_lost: false,
-                qp_failed: false,
-                slack: false,
-                saturated: false,
-                inadmissible,
-                guarantee_intact: false,
-                clearance: None,
-                xi1: f64::NAN,
-                xi2: f64::NAN,
-            },
-        })
-    }
-
-    /// Certified: clear, proven between samples, on time, the method's promise intact, and
-    /// the sampled world within the method's assumptions.
-    pub fn success(&self) -> bool {
-        self.outcome() == Outcome::Certified
-    }
-
-    /// The one class this episode falls in (the classes split the campaign).
-    pub fn outcome(&self) -> Outcome {
-        match self.verdict.as_str() {
-            "error" => Outcome::Error,
-            _ if self.inadmissible => Outcome::Inadmissible,
-            "violated" => Outcome::Violated,
-            "inconclusive" => Outcome::Inconclusive,
-            _ if !self.guarantee_intact => Outcome::CertifiedVoid,
-            _ => Outcome::Certified,
-        }
-    }
-
-    /// How bad the outcome is: 4 touched an obstacle, 3 lost confinement or could not run,
-    /// 2 missed the deadline, 1 otherwise not certified, 0 certified.
-    pub fn severity(&self) -> u8 {
-        if self.collided {
-            4
-        } else if self.confinement_lost || self.verdict == "error" {
-            3
-        } else if !self.reached {
-            2
-        } else if !self.success() {
-            1
-        } else {
-            0
-        }
-    }
-}
-
-/// The classes that split a campaign; every episode is in exactly one.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// No contact, proven between samples, on time, guarantee intact, admissible world.
-    Certified,
-    /// No contact and on time, but saturation, slack, a QP fallback or lost confinement
-    /// voided the method's guarantee: not a success.
-    CertifiedVoid,
-    /// The sampled world broke one of the method's assumptions (whatever the run did).
-    Inadmissible,
-    /// A contact, or the target missed at `t_f`.
-    Violated,
-    /// Nothing seen to touch, but not proven.
-    Inconclusive,
-    /// The run could not be carried out.
-    Error,
-}
-
-impl Outcome {
-    /// The name used in tables (`certified-void`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Outcome::Certified => "certified",
-            Outcome::CertifiedVoid => "certified-void",
-            Outcome::Inadmissible => "inadmissible",
-            Outcome::Violated => "violated",
-            Outcome::Inconclusive => "inconclusive",
-            Outcome::Error => "error",
-        }
-    }
-}
 
 /// Worse first: higher severity, then smaller clearance, then lower index.
 pub fn worse(a: &Row, b: &Row) -> Ordering {
@@ -232,15 +47,12 @@ impl Rate {
                 wilson95: None,
             };
         }
-        let (n, p) = (of as f64, count as f64 / of as f64);
-        let z2 = Z95 * Z95;
-        let center = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
-        let half = Z95 / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+        let w = stats::wilson(count, of);
         Rate {
             count,
             of,
-            rate: Some(p),
-            wilson95: Some([(center - half).max(0.0), (center + half).min(1.0)]),
+            rate: w.map(|w| w.0),
+            wilson95: w.map(|(_, lo, hi)| [lo, hi]),
         }
     }
 }
@@ -248,11 +60,17 @@ impl Rate {
 /// The campaign split by [`Outcome`]: the six counts add up to the episodes.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct Split {
+    /// Certified, guarantee intact, admissible world.
     pub certified: u64,
+    /// Certified, but the guarantee was void.
     pub certified_void: u64,
+    /// The sampled world broke an assumption.
     pub inadmissible: u64,
+    /// Touched an obstacle or missed the target.
     pub violated: u64,
+    /// Not proven either way.
     pub inconclusive: u64,
+    /// Could not run.
     pub error: u64,
 }
 
@@ -263,7 +81,9 @@ pub struct Counts {
     pub certified: u64,
     /// The judge's verdict was `certified` (geometry alone, whatever the guarantee).
     pub verdict_certified: u64,
+    /// The judge's verdict was `violated`.
     pub violated: u64,
+    /// The judge's verdict was `inconclusive`.
     pub inconclusive: u64,
     /// The method's guarantee was void (saturation, slack, QP fallback, lost confinement,
     /// broken assumption).
@@ -272,6 +92,7 @@ pub struct Counts {
     pub collided: u64,
     /// Not in the target at `t_f`.
     pub missed_deadline: u64,
+    /// A barrier reached 1.
     pub confinement_lost: u64,
     /// Some QP was infeasible or failed.
     pub qp_failed: u64,
@@ -288,33 +109,49 @@ pub struct Counts {
 /// Minimum-clearance distribution (nearest-rank percentiles over episodes with obstacles).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Quantiles {
+    /// Smallest.
     pub min: Option<f64>,
+    /// 1st percentile.
     pub p1: Option<f64>,
+    /// 5th percentile.
     pub p5: Option<f64>,
+    /// Median.
     pub p50: Option<f64>,
 }
 
 /// A largest value and where.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Extreme {
+    /// The largest value (`None` when no episode has one).
     pub value: Option<f64>,
+    /// Its episode.
     pub episode: Option<u64>,
 }
 
 /// One of the worst episodes, with the command that replays it.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Worst {
+    /// Episode index.
     pub episode: u64,
+    /// Run seed.
     pub seed: u64,
+    /// The judge's verdict, `error` if it could not run.
     pub verdict: String,
     /// Its class in the campaign's split.
     pub outcome: Outcome,
+    /// Reached the target at `t_f`.
     pub reached: bool,
+    /// Touched an obstacle.
     pub collided: bool,
+    /// A barrier reached 1.
     pub confinement_lost: bool,
+    /// The sampled world breaks an assumption.
     pub inadmissible: bool,
+    /// Minimum clearance (`None` without obstacles or a run).
     pub min_clearance: Option<f64>,
+    /// Largest `xi1`.
     pub max_xi1: f64,
+    /// Largest `xi2`.
     pub max_xi2: f64,
     /// `vcz run WORLD --seed S --episode i`.
     pub command: String,
@@ -332,20 +169,16 @@ pub struct Stats {
     pub admissible_success: Rate,
     /// Every episode in exactly one class.
     pub outcomes: Split,
+    /// Counts by verdict and by flag.
     pub counts: Counts,
+    /// Minimum clearance over episodes.
     pub min_clearance: Quantiles,
+    /// Largest `xi1` and where.
     pub max_xi1: Extreme,
+    /// Largest `xi2` and where.
     pub max_xi2: Extreme,
     /// The [`WORST`] worst episodes, worst first ([`worse`]).
     pub worst: Vec<Worst>,
-}
-
-fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
-    if sorted.is_empty() {
-        return None;
-    }
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
-    Some(sorted[rank.clamp(1, sorted.len()) - 1])
 }
 
 fn extreme(rows: &[Row], f: impl Fn(&Row) -> f64) -> Extreme {
@@ -378,17 +211,17 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
             Outcome::Error => split.error += 1,
         }
         c.certified += r.success() as u64;
-        c.verdict_certified += (r.verdict == "certified") as u64;
+        c.verdict_certified += (r.verdict == Some(Verdict::Certified)) as u64;
         c.guarantee_void += (!r.guarantee_intact) as u64;
-        c.violated += (r.verdict == "violated") as u64;
-        c.inconclusive += (r.verdict == "inconclusive") as u64;
+        c.violated += (r.verdict == Some(Verdict::Violated)) as u64;
+        c.inconclusive += (r.verdict == Some(Verdict::Inconclusive)) as u64;
         c.collided += r.collided as u64;
         c.missed_deadline += (!r.reached) as u64;
         c.confinement_lost += r.confinement_lost as u64;
         c.qp_failed += r.qp_failed as u64;
         c.slack_used += r.slack as u64;
         c.saturated += r.saturated as u64;
-        c.errors += (r.verdict == "error") as u64;
+        c.errors += r.verdict.is_none() as u64;
         c.inadmissible += r.inadmissible as u64;
     }
     let mut clear: Vec<f64> = rows
@@ -410,9 +243,9 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
         ),
         min_clearance: Quantiles {
             min: clear.first().copied(),
-            p1: percentile(&clear, 1.0),
-            p5: percentile(&clear, 5.0),
-            p50: percentile(&clear, 50.0),
+            p1: stats::percentile(&clear, 1.0),
+            p5: stats::percentile(&clear, 5.0),
+            p50: stats::percentile(&clear, 50.0),
         },
         max_xi1: extreme(&rows, |r| r.xi1),
         max_xi2: extreme(&rows, |r| r.xi2),
@@ -421,7 +254,7 @@ pub fn summarize(mut rows: Vec<Row>, command: impl Fn(u64) -> String) -> Stats {
             .map(|r| Worst {
                 episode: r.episode,
                 seed: r.seed,
-                verdict: r.verdict.clone(),
+                verdict: r.verdict_name().into(),
                 outcome: r.outcome(),
                 reached: r.reached,
                 collided: r.collided,
@@ -471,13 +304,5 @@ mod tests {
             "{a} {b}"
         );
         assert_eq!(Rate::new(0, 0).rate, None);
-    }
-
-    #[test]
-    fn nearest_rank_percentiles() {
-        let v: Vec<f64> = (1..=200).map(f64::from).collect();
-        assert_eq!(percentile(&v, 1.0), Some(2.0));
-        assert_eq!(percentile(&v, 50.0), Some(100.0));
-        assert_eq!(percentile(&[3.0], 5.0), Some(3.0));
     }
 }

@@ -2,14 +2,15 @@
 //!
 //! These use the controller's view because the assumptions are about what the QP will see:
 //! bounding balls grown by the body radius for the `ball` model, the true shapes for the
-//! `shape` model ([`joined`]); the body-overlap check uses the true shapes.
+//! `shape` model (`joined.rs`); the body-overlap check uses the true shapes.
 
 use super::rigid::symmetric_part_min_eig;
 use super::{ObstacleModel, PlantSpec, ReachMode, World};
 use nalgebra::{Matrix2, Vector2};
 use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::shape::Ball;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 mod joined;
 mod separation;
@@ -73,10 +74,10 @@ pub fn rules(world: &World) -> Vec<&'static str> {
 }
 
 /// One assumption's result on one world, in words (`summary.json`'s `assumptions`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Assessment {
-    /// Which assumption or rule.
-    pub rule: &'static str,
+    /// Which assumption or rule (a name of the table; owned when read back from a file).
+    pub rule: Cow<'static, str>,
     /// Whether it holds.
     pub holds: bool,
     /// `holds`, or what is wrong, with the numbers.
@@ -95,7 +96,7 @@ pub fn assess(world: &World) -> Vec<Assessment> {
                 .map(|v| v.message.as_str())
                 .collect();
             Assessment {
-                rule,
+                rule: Cow::Borrowed(rule),
                 holds: broken.is_empty(),
                 result: if broken.is_empty() {
                     "holds".into()

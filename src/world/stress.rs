@@ -19,6 +19,7 @@
 //! ```
 
 mod dist;
+mod keys;
 
 pub use dist::{Dist, NORMAL_CUT};
 
@@ -99,16 +100,25 @@ pub struct StressSpec {
 /// What a drawn parameter changes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Knob {
+    /// Body mass.
     Mass,
+    /// Body friction coefficient.
     Friction,
+    /// Linear damping.
     Damping,
+    /// Ground Coulomb friction.
     GroundCoulomb,
+    /// Ground viscous friction.
     GroundViscous,
+    /// Actuator misalignment angle.
     Misalignment,
     /// Gain scale of input axis 0 or 1.
     Gain(usize),
+    /// Disturbance scale.
     DisturbanceScale,
+    /// Sine disturbance frequency.
     SineOmega,
+    /// Gust strength.
     GustStrength,
     /// Speed scale of obstacle `j`.
     ObstacleSpeed(usize),
@@ -116,9 +126,13 @@ pub enum Knob {
     ObstaclePhase(usize),
     /// Start offset on axis 0 or 1.
     Start(usize),
+    /// Position sensing noise.
     PositionNoise,
+    /// Velocity sensing noise.
     VelocityNoise,
+    /// Actuation delay, in steps.
     ControlDelay,
+    /// Step `dt`.
     Dt,
 }
 
@@ -154,199 +168,19 @@ fn axis(i: usize) -> &'static str {
 }
 
 impl StressSpec {
-    /// `(key, distribution, domain, rigid only)` for every key, in the order of the file's schema.
-    fn keys(&self, world: &World) -> Vec<(&'static str, Option<Dist>, Domain, bool)> {
-        let half_pi = std::f64::consts::FRAC_PI_2;
-        let step = range::TABLE[range::STEP];
-        vec![
-            ("mass", self.mass, of(range::MASS), true),
-            ("friction", self.friction, of(range::FRICTION), true),
-            ("damping", self.damping, of(range::DECAY), true),
-            (
-                "ground_coulomb",
-                self.ground_coulomb,
-                of(range::FORCE_SIZE),
-                true,
-            ),
-            (
-                "ground_viscous",
-                self.ground_viscous,
-                of(range::VISCOUS),
-                true,
-            ),
-            (
-                "actuator_misalignment",
-                self.actuator_misalignment,
-                (-half_pi, true, half_pi, true),
-                false,
-            ),
-            ("actuator_gain", self.actuator_gain, of(range::SCALE), false),
-            (
-                "disturbance_scale",
-                self.disturbance_scale,
-                of(range::SCALE0),
-                false,
-            ),
-            ("sine_omega", self.sine_omega, of(range::DECAY), true),
-            (
-                "gust_strength",
-                self.gust_strength,
-                of(range::FORCE_SIZE),
-                true,
-            ),
-            (
-                "obstacle_speed",
-                self.obstacle_speed,
-                of(range::SCALE),
-                false,
-            ),
-            (
-                "obstacle_phase",
-                self.obstacle_phase,
-                of(range::TIME),
-                false,
-            ),
-            (
-                "start_jitter",
-                self.start_jitter,
-                of(range::COORDINATE),
-                false,
-            ),
-            (
-                "position_noise",
-                self.position_noise,
-                of(range::SCALE0),
-                false,
-            ),
-            (
-                "velocity_noise",
-                self.velocity_noise,
-                of(range::SCALE0),
-                false,
-            ),
-            (
-                "control_delay",
-                self.control_delay,
-                of(range::SCALE0),
-                false,
-            ),
-            (
-                "dt",
-                self.dt,
-                (step.lo, false, step.hi.min(world.horizon.0), false),
-                false,
-            ),
-        ]
-    }
-
-    /// The drawn parameters, in a fixed order (episode draws follow it).
-    pub fn parameters(&self, world: &World) -> Vec<Parameter> {
-        let moving: Vec<(usize, String)> = world
-            .obstacles
-            .iter()
-            .enumerate()
-            .filter(|(_, o)| !matches!(o.motion, MotionLaw::Static { .. }))
-            .map(|(j, o)| (j, o.label(j)))
-            .collect();
-        let mut out = Vec::new();
-        let mut push = |name: String, knob, dist: Option<Dist>| {
-            if let Some(dist) = dist {
-                out.push(Parameter { name, knob, dist });
-            }
-        };
-        push("mass".into(), Knob::Mass, self.mass);
-        push("friction".into(), Knob::Friction, self.friction);
-        push("damping".into(), Knob::Damping, self.damping);
-        push(
-            "ground_coulomb".into(),
-            Knob::GroundCoulomb,
-            self.ground_coulomb,
-        );
-        push(
-            "ground_viscous".into(),
-            Knob::GroundViscous,
-            self.ground_viscous,
-        );
-        push(
-            "actuator_misalignment".into(),
-            Knob::Misalignment,
-            self.actuator_misalignment,
-        );
-        for i in 0..2 {
-            push(
-                format!("actuator_gain.{}", axis(i)),
-                Knob::Gain(i),
-                self.actuator_gain,
-            );
-        }
-        push(
-            "disturbance_scale".into(),
-            Knob::DisturbanceScale,
-            self.disturbance_scale,
-        );
-        push("sine_omega".into(), Knob::SineOmega, self.sine_omega);
-        push(
-            "gust_strength".into(),
-            Knob::GustStrength,
-            self.gust_strength,
-        );
-        for (j, label) in &moving {
-            push(
-                format!("obstacle_speed.{label}"),
-                Knob::ObstacleSpeed(*j),
-                self.obstacle_speed,
-            );
-        }
-        for (j, label) in &moving {
-            push(
-                format!("obstacle_phase.{label}"),
-                Knob::ObstaclePhase(*j),
-                self.obstacle_phase,
-            );
-        }
-        for i in 0..2 {
-            push(
-                format!("start_jitter.{}", axis(i)),
-                Knob::Start(i),
-                self.start_jitter,
-            );
-        }
-        push(
-            "position_noise".into(),
-            Knob::PositionNoise,
-            self.position_noise,
-        );
-        push(
-            "velocity_noise".into(),
-            Knob::VelocityNoise,
-            self.velocity_noise,
-        );
-        push(
-            "control_delay".into(),
-            Knob::ControlDelay,
-            self.control_delay,
-        );
-        push("dt".into(), Knob::Dt, self.dt);
-        out
-    }
-
     /// Cross-field rules: each range inside its key's domain, keys that fit the plant, pins
-    /// that name a drawn parameter. An error is `(needle, message)`: `needle` is text of the
-    /// file to point at (the key's own line where it can be found).
-    pub fn validate(&self, world: &World, text: &str) -> Result<(), (String, String)> {
+    /// that name a drawn parameter. An error is `(key, message)`: the `[stress]` key to point at.
+    pub fn validate(&self, world: &World) -> Result<(), (String, String)> {
         let rigid = match &world.plant {
             PlantSpec::Rigid(r) => Some(r),
             PlantSpec::Ode(_) => None,
         };
         if self.runs == Some(0) {
-            return Err((
-                needle(text, "runs"),
-                "`stress.runs` must be at least 1".into(),
-            ));
+            return Err(("runs".into(), "`stress.runs` must be at least 1".into()));
         }
         for (key, dist, domain, rigid_only) in self.keys(world) {
             let Some(dist) = dist else { continue };
-            let err = |m: String| Err((needle(text, key), format!("stress.{key}: {m}")));
+            let err = |m: String| Err((key.to_string(), format!("stress.{key}: {m}")));
             if rigid_only && rigid.is_none() {
                 return err("applies to `rigid` plants only".into());
             }
@@ -397,7 +231,7 @@ impl StressSpec {
             let Some(p) = params.iter().find(|p| &p.name == name) else {
                 let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
                 return Err((
-                    needle(text, "pin"),
+                    "pin".into(),
                     format!(
                         "stress.pin: `{name}` is not a drawn parameter of this campaign (drawn: {})",
                         names.join(", ")
@@ -412,7 +246,7 @@ impl StressSpec {
                 .map_or(ANY, |k| k.2);
             if !in_domain(v, domain) || (key == "control_delay" && v.fract() != 0.0) {
                 return Err((
-                    needle(text, "pin"),
+                    "pin".into(),
                     format!(
                         "stress.pin: `{}` = {v} is not a value that key can take",
                         p.name
@@ -422,26 +256,4 @@ impl StressSpec {
         }
         Ok(())
     }
-}
-
-/// The line of `key` inside the `[stress]` table when it is unique in the file, else the header.
-fn needle(text: &str, key: &str) -> String {
-    let header = "[stress]";
-    let Some(start) = text.find(header) else {
-        return "stress".into();
-    };
-    let mut offset = start;
-    for line in text[start..].split_inclusive('\n') {
-        let trimmed = line.trim();
-        if offset > start && trimmed.starts_with('[') && !trimmed.starts_with("[stress") {
-            break;
-        }
-        let at = offset + (line.len() - line.trim_start().len());
-        let rest = trimmed.strip_prefix(key).map(str::trim_start);
-        if rest.is_some_and(|r| r.starts_with('=')) && text.find(trimmed) == Some(at) {
-            return trimmed.to_string();
-        }
-        offset += line.len();
-    }
-    header.into()
 }

@@ -3,9 +3,11 @@
 //! Columns are found by header name, never by position, so traces with more or fewer
 //! per-obstacle or debris columns (rigid-body worlds) read the same way.
 
+use crate::control::barrier::ReachSchedule;
+use crate::report::summary::Summary;
 use crate::report::{ReportError, set};
 use crate::world::shape::ShapeSpec;
-use crate::world::{PlantSpec, World};
+use crate::world::{PlantSpec, Schedule, World};
 use std::path::{Path, PathBuf};
 
 /// The trace as columns. Text columns (`qp_status`, `qp_path`) are kept apart from the numeric ones.
@@ -138,8 +140,11 @@ pub struct RunData {
     pub dir: PathBuf,
     /// The world, from the folder's `world.toml`.
     pub world: World,
+    /// Its derived schedule (`r_c`, `r_r0`, `r_rf`), computed once: every figure and the
+    /// replay page read the zone radius and the reach schedule from here.
+    pub schedule: Schedule,
     /// `summary.json`, if present.
-    pub summary: Option<serde_json::Value>,
+    pub summary: Option<Summary>,
     /// The trace.
     pub table: Table,
     /// Sample times.
@@ -158,27 +163,26 @@ fn read(path: &Path) -> Result<String, ReportError> {
 }
 
 /// `dir/summary.json`, checked to be of run `run_id` and of a trace with `rows` rows.
-fn whole_summary(dir: &Path, run_id: &str, rows: usize) -> Result<serde_json::Value, ReportError> {
+fn whole_summary(dir: &Path, run_id: &str, rows: usize) -> Result<Summary, ReportError> {
     let path = dir.join("summary.json");
     let bad = |message: String| ReportError::Read {
         path: path.clone(),
         message,
     };
-    let summary: serde_json::Value =
-        serde_json::from_str(&read(&path)?).map_err(|e| bad(format!("not JSON: {e}")))?;
-    let stamp = summary.get("run_id").and_then(|v| v.as_str());
+    let summary: Summary =
+        serde_json::from_str(&read(&path)?).map_err(|e| bad(format!("not a run summary: {e}")))?;
+    let stamp = summary.run_id.as_deref();
     if stamp != Some(run_id) {
         return Err(bad(format!(
             "is of run {}, the folder's manifest of run {run_id}: the folder mixes runs; rerun",
             stamp.unwrap_or("(none)")
         )));
     }
-    let steps = summary.get("steps").and_then(serde_json::Value::as_u64);
-    if steps.and_then(|s| s.checked_add(1)) != Some(rows as u64) {
+    if summary.steps.checked_add(1) != Some(rows) {
         return Err(bad(format!(
             "says {} steps, so {} trace rows, but trace.csv has {rows}: the trace is cut; rerun",
-            steps.map_or("no".into(), |s| s.to_string()),
-            steps.map_or("some".into(), |s| (s + 1).to_string()),
+            summary.steps,
+            summary.steps.saturating_add(1),
         )));
     }
     Ok(summary)
@@ -258,6 +262,7 @@ impl RunData {
         }
         Ok(RunData {
             dir: dir.to_path_buf(),
+            schedule: world.schedule(),
             world,
             summary: Some(summary),
             table,
@@ -277,12 +282,14 @@ impl RunData {
         or_zeros(self.table.col(name), self.rows())
     }
 
-    /// The reach ball's radius `r_r(t)`: linear from `r_r0` to `r_rf` over `t_f`, held after.
+    /// The reach ball's radius `r_r(t)`, from the controller's own [`ReachSchedule`].
     pub fn reach_radius(&self, t: f64) -> f64 {
-        let s = self.world.schedule();
-        let tf = self.world.horizon.0;
-        let a = (t / tf).clamp(0.0, 1.0);
-        s.reach_start + (s.reach_end - s.reach_start) * a
+        ReachSchedule {
+            start: self.schedule.reach_start,
+            end: self.schedule.reach_end,
+            horizon: self.world.horizon.0,
+        }
+        .radius(t)
     }
 
     /// The force limit of a rigid plant's actuator, if it has one.
@@ -296,15 +303,6 @@ impl RunData {
     /// Whether the plant is force-driven (rigid) rather than the paper's first-order system.
     pub fn is_rigid(&self) -> bool {
         matches!(self.world.plant, PlantSpec::Rigid(_))
-    }
-
-    /// A summary field as a string, if present.
-    pub fn summary_str(&self, key: &str) -> Option<String> {
-        self.summary
-            .as_ref()?
-            .get(key)?
-            .as_str()
-            .map(str::to_string)
     }
 
     /// The row index at or just before time `t`.

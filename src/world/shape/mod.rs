@@ -26,21 +26,40 @@ pub use parts::LocalPart;
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ShapeSpec {
     /// A disc of the given radius.
-    Circle { radius: Length },
+    Circle {
+        /// Radius.
+        radius: Length,
+    },
     /// An axis-aligned box (in its local frame) given by half-extents, as parry's `Cuboid`.
-    Box { half_extents: [Length; 2] },
+    Box {
+        /// Half-width and half-height.
+        half_extents: [Length; 2],
+    },
     /// A segment from `(-half_length, 0)` to `(half_length, 0)` grown by `radius`.
-    Capsule { half_length: Length, radius: Length },
+    Capsule {
+        /// Half the segment's length.
+        half_length: Length,
+        /// Radius about the segment.
+        radius: Length,
+    },
     /// A convex polygon; vertices in either winding order, at least three.
-    Polygon { vertices: Vertices },
+    Polygon {
+        /// The vertices.
+        vertices: Vertices,
+    },
     /// A polyline of `points` drawn with `thickness`: one box per segment, each lengthened by
     /// half the thickness at an inner joint so that corners close. Not convex: obstacles only.
     Wall {
+        /// The polyline's points, at least two.
         points: Vec<Vec2>,
+        /// The wall's full thickness.
         thickness: Length,
     },
     /// A union of convex parts, each placed in the obstacle's frame. Obstacles only.
-    Compound { parts: Vec<CompoundPart> },
+    Compound {
+        /// The convex parts.
+        parts: Vec<CompoundPart>,
+    },
 }
 
 /// One part of a [`ShapeSpec::Compound`]: a convex shape at a pose in the obstacle's frame.

@@ -1,14 +1,17 @@
-//! The `stress`, `merge` and `falsify` subcommands and `run --episode`, for the binary.
+//! The `stress`, `merge` and `falsify` subcommands: arguments, Ctrl-C, printing and exit codes.
+//! The binary's own (the library neither prints nor exits).
 
-use super::{StressError, campaign, falsify, merge};
-use crate::app;
-use crate::sim::{Limits, limits};
-use crate::world::World;
+use super::claim;
+use super::exit::INTERRUPTED;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Once;
 use std::sync::atomic::{AtomicBool, Ordering};
+use vcz::app::{self, AppError};
+use vcz::sim::{Limits, limits};
+use vcz::stress::{StressError, campaign, falsify, merge};
+use vcz::world::World;
 
 /// Raised by the first Ctrl-C; a second one exits at once (between lines).
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -19,7 +22,7 @@ fn install_ctrlc() {
         let _ = ctrlc::set_handler(|| {
             if STOP.swap(true, Ordering::SeqCst) {
                 let _guard = campaign::WRITING.lock();
-                std::process::exit(130);
+                std::process::exit(i32::from(INTERRUPTED));
             }
             eprintln!(
                 "\nstopping within a second: running episodes finish or are abandoned \
@@ -34,29 +37,29 @@ fn show_progress(quiet: bool) -> bool {
 }
 
 /// The exit code, or the error's message (and, under `--json`, its JSON object) and code 2.
-fn finish(r: Result<ExitCode, StressError>, json: Option<&str>) -> ExitCode {
+fn finish(r: Result<ExitCode, AppError>, json: Option<&str>) -> ExitCode {
     r.unwrap_or_else(|e| {
         eprintln!("error: {e}");
         if let Some(command) = json {
             println!("{}", app::json::error(command, &e.to_string()));
         }
-        ExitCode::from(app::exit::BAD_INPUT)
+        ExitCode::from(super::exit::BAD_INPUT)
     })
 }
 
 /// A campaign's or search's exit code: interrupted, else its claim.
 fn code_of(interrupted: bool, holds: bool) -> u8 {
     if interrupted {
-        app::exit::INTERRUPTED
+        INTERRUPTED
     } else {
         app::json::claim_code(holds)
     }
 }
 
-fn load(world: &Path, unchecked: bool) -> Result<World, StressError> {
+fn load(world: &Path, unchecked: bool) -> Result<World, AppError> {
     let w = app::load_checked(world, unchecked)?;
     if w.stress.is_none() {
-        return Err(StressError::NoStress(world.to_path_buf()));
+        return Err(StressError::NoStress(world.to_path_buf()).into());
     }
     Ok(w)
 }
@@ -104,7 +107,7 @@ pub struct StressArgs {
     pub out: Option<PathBuf>,
     /// Run only the episodes i with i mod N == K.
     #[arg(long, value_name = "K/N")]
-    pub shard: Option<super::Shard>,
+    pub shard: Option<vcz::stress::Shard>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -166,23 +169,23 @@ pub fn stress(a: StressArgs) -> ExitCode {
                 unchecked: a.unchecked,
                 limits: a.limits.limits(),
                 start: match (a.resume, a.force) {
-                    (true, _) => super::folder::Start::Resume,
-                    (false, true) => super::folder::Start::Force,
-                    (false, false) => super::folder::Start::Fresh,
+                    (true, _) => vcz::stress::folder::Start::Resume,
+                    (false, true) => vcz::stress::folder::Start::Force,
+                    (false, false) => vcz::stress::folder::Start::Fresh,
                 },
                 controller: None,
             };
             install_ctrlc();
             let report = campaign::run(&w, &opts, &STOP)?;
             if let Some(file) = &a.junit {
-                let path = out.join(super::folder::EPISODES);
+                let path = out.join(vcz::stress::folder::EPISODES);
                 let lines = std::fs::read_to_string(&path)
                     .map_err(|source| StressError::Io { path, source })?;
-                let xml = crate::report::junit::stress(&report, &lines);
-                crate::report::write_atomic(file, xml.as_bytes())?;
+                let xml = vcz::report::junit::stress(&report, &lines);
+                vcz::report::write_atomic(file, xml.as_bytes())?;
             }
             let figures = if a.plot {
-                crate::report::plot::plot_campaign(&out)?
+                vcz::report::plot::plot_campaign(&out)?
             } else {
                 Vec::new()
             };
@@ -242,7 +245,7 @@ pub fn merge(a: MergeArgs) -> ExitCode {
             let report = merge::merge(&a.dirs, &out, a.partial)?;
             print!("{}", report.to_table());
             println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
-            Ok(app::claim(report.failures() == 0))
+            Ok(claim(report.failures() == 0))
         })(),
         None,
     )
