@@ -13,7 +13,7 @@ pub use limits::{LimitError, Limits};
 use crate::certify::CertifyError;
 use crate::control::barrier::ReachSchedule;
 use crate::control::baseline::{BaselineConfig, ModelCbfController, NominalController, Order};
-use crate::control::confine::{AngularBarrier, Cascade, FirstOrder};
+use crate::control::confine::{AngularBarrier, Cascade, FirstOrder, Widening};
 use crate::control::qp::{QpConfig, QpError, QpSolver};
 use crate::control::vcz::{Confinement, VczConfig, VczController};
 use crate::control::{Controller, ObstacleBall};
@@ -203,6 +203,11 @@ pub fn vcz_controller_with(
                 rho0: cas.rho0.0,
                 rho_inf: cas.rho_inf.0,
                 decay: cas.decay.0,
+                feedforward: cas.feedforward.map(|t| t.0),
+                widening: cas.widening.as_ref().map(|w| Widening {
+                    force_limit: w.force_limit.0,
+                    gain: w.gain.0,
+                }),
             },
             cas.angular.as_ref().map(|a| AngularBarrier {
                 gain: a.gain.0,

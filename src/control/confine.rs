@@ -69,6 +69,25 @@ pub struct Cascade {
     pub rho_inf: f64,
     /// `l`.
     pub decay: f64,
+    /// Time constant `tau_f` of the zone-velocity feed-forward, if any: `v_d = c'_f - k1 eps n1`
+    /// with `c'_f` the zone velocity low-passed at `tau_f` (theory notes §2, "optional c'
+    /// feed-forward": filtered so that QP switches do not kick `e2` out of its funnel).
+    pub feedforward: Option<f64>,
+    /// A funnel that widens while the commanded force exceeds the actuator's limit, if any.
+    pub widening: Option<Widening>,
+}
+
+/// Funnel control under input saturation (Hopfe, Ilchmann and Ryan, "Funnel control with
+/// saturation", IEEE TAC 2010): the velocity funnel `rho2` obeys
+/// `rho2' = -l (rho2 - rho_inf) + gain rho2 max(0, |F|/force_limit - 1)`, so it widens while
+/// the command is cut and narrows back at the usual rate once it is not. The controller
+/// knows its own actuator's limit; the plant's model stays unknown.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Widening {
+    /// The actuator's force limit the controller assumes, N.
+    pub force_limit: f64,
+    /// How fast the funnel widens per unit of excess, 1/s.
+    pub gain: f64,
 }
 
 /// The cascade's output at one sample.
@@ -90,15 +109,31 @@ impl Cascade {
         (self.rho0 - self.rho_inf) * (-self.decay * t).exp() + self.rho_inf
     }
 
-    /// The force for `e1 = x - c` and velocity `v` at time `t`; `Err` carries both xis.
+    /// The widening funnel one period `h` on from `rho`, after commanding `force`.
+    pub fn widen(&self, rho: f64, force: Vector2<f64>, h: f64) -> f64 {
+        let Some(w) = self.widening else {
+            return rho;
+        };
+        let excess = (force.norm() / w.force_limit - 1.0).max(0.0);
+        let rate = -self.decay * (rho - self.rho_inf) + w.gain * rho * excess;
+        (rho + h * rate).max(self.rho_inf)
+    }
+
+    /// The force for `e1 = x - c` and velocity `v` at time `t`, with `feedforward` (the
+    /// filtered zone velocity, if the law has one) added to the velocity reference, in the
+    /// funnel `rho` (the widening one) or else [`Self::funnel`]; `Err` carries both xis.
     pub fn force(
         &self,
         t: f64,
         e1: Vector2<f64>,
         v: Vector2<f64>,
+        feedforward: Option<Vector2<f64>>,
+        rho: Option<f64>,
     ) -> Result<CascadeOutput, (f64, f64)> {
-        let (vd, xi1) = log_barrier(self.k1, self.zone_radius, e1).map_err(|l| (l.xi, f64::NAN))?;
-        let rho = self.funnel(t);
+        let (pull, xi1) =
+            log_barrier(self.k1, self.zone_radius, e1).map_err(|l| (l.xi, f64::NAN))?;
+        let vd = feedforward.map_or(pull, |f| f + pull);
+        let rho = rho.unwrap_or_else(|| self.funnel(t));
         let (force, xi2) = log_barrier(self.k2, rho, v - vd).map_err(|l| (xi1, l.xi))?;
         Ok(CascadeOutput {
             force,
@@ -212,8 +247,10 @@ mod tests {
             rho0: 1.0,
             rho_inf: 0.3,
             decay: 1.0,
+            feedforward: None,
+            widening: None,
         };
-        let out = c.force(0.0, e, Vector2::zeros()).unwrap();
+        let out = c.force(0.0, e, Vector2::zeros(), None, None).unwrap();
         assert!(out.velocity_reference.dot(&e) < 0.0);
         assert!((c.funnel(0.0) - 1.0).abs() < 1e-15 && (c.funnel(1e3) - 0.3).abs() < 1e-12);
     }

@@ -68,6 +68,10 @@ pub struct VczController {
     center: Vector2<f64>,
     last_feasible: Vector2<f64>,
     avoid: Vec<Constraint>,
+    /// The zone velocity low-passed for the cascade's feed-forward (zero until the first QP).
+    filtered_zone_velocity: Vector2<f64>,
+    /// The widening velocity funnel's width now (when the cascade widens under saturation).
+    funnel: Option<f64>,
 }
 
 impl VczController {
@@ -84,6 +88,11 @@ impl VczController {
             center: start,
             last_feasible: Vector2::zeros(),
             avoid: vec![Constraint::default(); obstacles],
+            filtered_zone_velocity: Vector2::zeros(),
+            funnel: match config.confinement {
+                Confinement::Cascade(law, _) => law.widening.map(|_| law.rho0),
+                _ => None,
+            },
         })
     }
 
@@ -153,8 +162,15 @@ impl Controller for VczController {
                 }
             },
             Confinement::Cascade(law, angular) => {
-                match law.force(obs.t, e1, obs.velocity) {
+                let feedforward = law.feedforward.map(|tau| {
+                    // First-order low-pass, exact for an input held over the period.
+                    let a = 1.0 - (-cfg.period / tau).exp();
+                    self.filtered_zone_velocity += (sol.input - self.filtered_zone_velocity) * a;
+                    self.filtered_zone_velocity
+                });
+                match law.force(obs.t, e1, obs.velocity, feedforward, self.funnel) {
                     Ok(out) => {
+                        self.funnel = self.funnel.map(|r| law.widen(r, out.force, cfg.period));
                         action.input = out.force;
                         action.xi1 = out.xi1;
                         action.xi2 = out.xi2;

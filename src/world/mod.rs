@@ -264,9 +264,28 @@ pub struct CascadeSpec {
     pub rho_inf: Speed,
     /// Funnel decay rate `l`, 1/s.
     pub decay: values::Decay,
+    /// Feed the zone's velocity forward into `v_d`, low-passed with this time constant (s):
+    /// an alternative law (theory notes §2); absent means today's cascade.
+    #[serde(default)]
+    pub feedforward: Option<Num<{ range::DURATION }>>,
+    /// Widen the velocity funnel while the command exceeds `force_limit` (funnel control
+    /// with saturation): an alternative law; absent means today's fixed funnel.
+    #[serde(default)]
+    pub widening: Option<WideningSpec>,
     /// Angular-rate barrier for a free-rotating body.
     #[serde(default)]
     pub angular: Option<AngularSpec>,
+}
+
+/// `[controller.cascade.widening]`: the force limit the controller assumes and how fast the
+/// funnel widens per unit of excess.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WideningSpec {
+    /// The actuator's force limit the controller assumes (N).
+    pub force_limit: Num<{ range::FORCE_SCALE }>,
+    /// Widening rate per unit of excess `|F|/force_limit - 1` (1/s).
+    pub gain: Num<{ range::RATE }>,
 }
 
 /// `tau = -gain zeta(|w|/rate_limit) sign(w)`: keeps the turn rate under `rate_limit`.
