@@ -75,6 +75,194 @@ fn reach_label_at(b: P, r: f64, view: &Rect) -> Option<P> {
     })
 }
 
+/// The reach ball `B(b_R, r_r(t))` at each marked time, with its time, and the target.
+fn reach_balls<DB: DrawingBackend, CT>(
+    chart: &mut ChartContext<DB, CT>,
+    view: &Rect,
+    run: &RunData,
+    m: &Marks,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+    CT: CoordTranslate<From = P>,
+{
+    let b = run.world.target_center();
+    let b = (b.x, b.y);
+    let unit = view_unit(view);
+    for &t in &m.times {
+        let r = run.reach_radius(t);
+        path(
+            chart,
+            view,
+            &closed(circle(b, r, 192)),
+            style_of(style::REACH, 1),
+            Some(unit),
+        )?;
+        if let Some(at) = reach_label_at(b, r, view) {
+            label(
+                chart,
+                view,
+                at,
+                (3, -14),
+                format!("r_r({})", geom::short(t)),
+                style::REACH,
+            )?;
+        }
+    }
+    let target = circle(b, run.world.target.radius.0, 128);
+    shape(chart, view, &target, style::TARGET, 0.18, 2)
+}
+
+/// Every `stride`-th point of a path, plus its last point, so long runs stay light.
+fn thin(x: &[f64], y: &[f64]) -> Vec<P> {
+    let stride = x.len().div_ceil(4000).max(1);
+    let mut v: Vec<P> = (0..x.len()).step_by(stride).map(|i| (x[i], y[i])).collect();
+    if let (Some(&lx), Some(&ly)) = (x.last(), y.last()) {
+        v.push((lx, ly));
+    }
+    v
+}
+
+/// The zone `B(c, r_c)` at each marked time, the zone center's path and the body's path.
+fn zones_and_paths<DB: DrawingBackend, CT>(
+    chart: &mut ChartContext<DB, CT>,
+    view: &Rect,
+    run: &RunData,
+    m: &Marks,
+    unit: f64,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+    CT: CoordTranslate<From = P>,
+{
+    let rc = run.schedule.zone_radius;
+    let (cx, cy) = (run.col("c1"), run.col("c2"));
+    for &i in &m.rows {
+        let z = closed(circle((cx[i], cy[i]), rc, 96));
+        path(chart, view, &z, style_of(style::ZONE, 2), Some(unit * 0.8))?;
+    }
+    path(
+        chart,
+        view,
+        &thin(&cx, &cy),
+        style_of(style::ZONE, 1),
+        Some(unit * 0.5),
+    )?;
+    let (x, y) = (run.col("x1"), run.col("x2"));
+    path(chart, view, &thin(&x, &y), style_of(style::BODY, 2), None)
+}
+
+/// The body (its true shape, and a square at its reference point) at each marked time.
+fn bodies<DB: DrawingBackend, CT>(
+    chart: &mut ChartContext<DB, CT>,
+    view: &Rect,
+    run: &RunData,
+    m: &Marks,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+    CT: CoordTranslate<From = P>,
+{
+    let (x, y, a) = (run.col("x1"), run.col("x2"), run.col("angle"));
+    let body = run.world.body_shape();
+    for (&i, &t) in m.rows.iter().zip(&m.times) {
+        for poly in body.iter().flat_map(|s| outlines(s, x[i], y[i], a[i])) {
+            shape(chart, view, &poly, style::BODY, 0.3, 1)?;
+        }
+        if x[i].is_finite() && y[i].is_finite() {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((x[i], y[i]))
+                    + Rectangle::new([(-4, -4), (4, 4)], style::BODY.filled()),
+            ))?;
+            label(
+                chart,
+                view,
+                (x[i], y[i]),
+                (6, 4),
+                geom::short(t),
+                style::darker(style::BODY),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The legend: what each stroke and fill is, then the run's notes.
+fn legend_entries(run: &RunData) -> Vec<Entry> {
+    let rc = run.schedule.zone_radius;
+    let mut entries = vec![
+        Entry::new(
+            Key::Line {
+                color: style::BODY,
+                width: 2,
+                dashed: false,
+            },
+            "body path x(t)",
+        ),
+        Entry::new(Key::Marker(style::BODY), "body at marked times (t in s)"),
+        Entry::new(
+            Key::Line {
+                color: style::ZONE,
+                width: 1,
+                dashed: true,
+            },
+            "zone center c(t)",
+        ),
+        Entry::new(
+            Key::Line {
+                color: style::ZONE,
+                width: 2,
+                dashed: true,
+            },
+            format!("zone B(c, r_c), r_c = {rc}, at marks"),
+        ),
+    ];
+    for (j, o) in run.obstacles.iter().enumerate() {
+        let how = if o.moves() {
+            "true shape at marks"
+        } else {
+            "true shape, static"
+        };
+        entries.push(Entry::new(
+            Key::Fill(style::obstacle_color(j)),
+            format!("obstacle {}: {how}", o.label),
+        ));
+    }
+    if !run.debris.is_empty() {
+        entries.push(Entry::new(Key::Fill(style::DEBRIS), "debris at marks"));
+    }
+    entries.push(Entry::new(
+        Key::Fill(style::TARGET),
+        format!("target B(b_R, r_R), r_R = {}", run.world.target.radius.0),
+    ));
+    let s = run.schedule;
+    entries.push(Entry::new(
+        Key::Line {
+            color: style::REACH,
+            width: 1,
+            dashed: true,
+        },
+        "reach ball B(b_R, r_r(t)) at marks",
+    ));
+    entries.push(Entry::new(
+        Key::Note,
+        format!(
+            "r_r: {} to {} over {} s",
+            geom::short(s.reach_start),
+            geom::short(s.reach_end),
+            geom::short(run.world.horizon.0)
+        ),
+    ));
+    entries.extend(run_notes(run));
+    if let Some(c) = (run.summary.as_ref())
+        .map(|s| s.min_clearance)
+        .filter(|c| c.is_finite())
+    {
+        entries.push(Entry::new(Key::Note, format!("min clearance: {c:.4} m")));
+    }
+    entries
+}
+
 impl Figure for Trajectory<'_> {
     fn name(&self) -> &str {
         "trajectory"
@@ -115,165 +303,17 @@ impl Figure for Trajectory<'_> {
             .bold_line_style(style::GRID)
             .draw()?;
 
-        let b = run.world.target_center();
-        let b = (b.x, b.y);
         let unit = view_unit(&view);
-        for &t in &m.times {
-            let r = run.reach_radius(t);
-            path(
-                &mut chart,
-                &view,
-                &closed(circle(b, r, 192)),
-                style_of(style::REACH, 1),
-                Some(unit),
-            )?;
-            if let Some(at) = reach_label_at(b, r, &view) {
-                label(
-                    &mut chart,
-                    &view,
-                    at,
-                    (3, -14),
-                    format!("r_r({})", geom::short(t)),
-                    style::REACH,
-                )?;
-            }
-        }
-        let target = circle(b, run.world.target.radius.0, 128);
-        shape(&mut chart, &view, &target, style::TARGET, 0.18, 2)?;
-
+        reach_balls(&mut chart, &view, run, &m)?;
         for (j, o) in run.obstacles.iter().enumerate() {
             mover(&mut chart, &view, o, &m, style::obstacle_color(j))?;
         }
         for d in &run.debris {
             mover(&mut chart, &view, d, &m, style::DEBRIS)?;
         }
-
-        let rc = run.schedule.zone_radius;
-        let (cx, cy) = (run.col("c1"), run.col("c2"));
-        for &i in &m.rows {
-            let z = closed(circle((cx[i], cy[i]), rc, 96));
-            path(
-                &mut chart,
-                &view,
-                &z,
-                style_of(style::ZONE, 2),
-                Some(unit * 0.8),
-            )?;
-        }
-        let thin = |x: &[f64], y: &[f64]| -> Vec<P> {
-            let stride = x.len().div_ceil(4000).max(1);
-            let mut v: Vec<P> = (0..x.len()).step_by(stride).map(|i| (x[i], y[i])).collect();
-            if let (Some(&lx), Some(&ly)) = (x.last(), y.last()) {
-                v.push((lx, ly));
-            }
-            v
-        };
-        path(
-            &mut chart,
-            &view,
-            &thin(&cx, &cy),
-            style_of(style::ZONE, 1),
-            Some(unit * 0.5),
-        )?;
-        let (x, y, a) = (run.col("x1"), run.col("x2"), run.col("angle"));
-        path(
-            &mut chart,
-            &view,
-            &thin(&x, &y),
-            style_of(style::BODY, 2),
-            None,
-        )?;
-        let body = run.world.body_shape();
-        for (&i, &t) in m.rows.iter().zip(&m.times) {
-            for poly in body.iter().flat_map(|s| outlines(s, x[i], y[i], a[i])) {
-                shape(&mut chart, &view, &poly, style::BODY, 0.3, 1)?;
-            }
-            if x[i].is_finite() && y[i].is_finite() {
-                chart.draw_series(std::iter::once(
-                    EmptyElement::at((x[i], y[i]))
-                        + Rectangle::new([(-4, -4), (4, 4)], style::BODY.filled()),
-                ))?;
-                label(
-                    &mut chart,
-                    &view,
-                    (x[i], y[i]),
-                    (6, 4),
-                    geom::short(t),
-                    style::darker(style::BODY),
-                )?;
-            }
-        }
-
-        let mut entries = vec![
-            Entry::new(
-                Key::Line {
-                    color: style::BODY,
-                    width: 2,
-                    dashed: false,
-                },
-                "body path x(t)",
-            ),
-            Entry::new(Key::Marker(style::BODY), "body at marked times (t in s)"),
-            Entry::new(
-                Key::Line {
-                    color: style::ZONE,
-                    width: 1,
-                    dashed: true,
-                },
-                "zone center c(t)",
-            ),
-            Entry::new(
-                Key::Line {
-                    color: style::ZONE,
-                    width: 2,
-                    dashed: true,
-                },
-                format!("zone B(c, r_c), r_c = {rc}, at marks"),
-            ),
-        ];
-        for (j, o) in run.obstacles.iter().enumerate() {
-            let how = if o.moves() {
-                "true shape at marks"
-            } else {
-                "true shape, static"
-            };
-            entries.push(Entry::new(
-                Key::Fill(style::obstacle_color(j)),
-                format!("obstacle {}: {how}", o.label),
-            ));
-        }
-        if !run.debris.is_empty() {
-            entries.push(Entry::new(Key::Fill(style::DEBRIS), "debris at marks"));
-        }
-        entries.push(Entry::new(
-            Key::Fill(style::TARGET),
-            format!("target B(b_R, r_R), r_R = {}", run.world.target.radius.0),
-        ));
-        let s = run.schedule;
-        entries.push(Entry::new(
-            Key::Line {
-                color: style::REACH,
-                width: 1,
-                dashed: true,
-            },
-            "reach ball B(b_R, r_r(t)) at marks",
-        ));
-        entries.push(Entry::new(
-            Key::Note,
-            format!(
-                "r_r: {} to {} over {} s",
-                geom::short(s.reach_start),
-                geom::short(s.reach_end),
-                geom::short(run.world.horizon.0)
-            ),
-        ));
-        entries.extend(run_notes(run));
-        if let Some(c) = (run.summary.as_ref())
-            .map(|s| s.min_clearance)
-            .filter(|c| c.is_finite())
-        {
-            entries.push(Entry::new(Key::Note, format!("min clearance: {c:.4} m")));
-        }
+        zones_and_paths(&mut chart, &view, run, &m, unit)?;
+        bodies(&mut chart, &view, run, &m)?;
+        let entries = legend_entries(run);
         style::legend(&right, &entries)?;
         Ok(())
     }
