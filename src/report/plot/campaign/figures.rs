@@ -63,6 +63,150 @@ pub(super) fn verdict_entries(d: &CampaignData) -> Vec<Entry> {
         .collect()
 }
 
+/// A rate shown in the success-rate figure: name, successes, episodes.
+type Rate = (&'static str, u64, usize);
+
+/// The success-rate legend: the certified fraction and its Wilson interval for each rate.
+fn rate_entries(d: &CampaignData, rates: &[Rate]) -> Vec<Entry> {
+    let mut entries = vec![Entry::new(Key::Fill(style::TARGET), "certified fraction")];
+    let bar = Key::Line {
+        color: BLACK,
+        width: 2,
+        dashed: false,
+    };
+    entries.push(Entry::new(bar, "Wilson 95% interval"));
+    for &(name, k, n) in rates {
+        if let Some((p, a, b)) = wilson(k, n as u64) {
+            let pc = |x: f64| format!("{:.1}%", 100.0 * x);
+            let row = format!("{name}: {k}/{n} = {}", pc(p));
+            entries.push(Entry::new(Key::Note, row));
+            let ci = format!("    Wilson 95% [{}, {}]", pc(a), pc(b));
+            entries.push(Entry::new(Key::Note, ci));
+        }
+    }
+    entries.extend(d.notes.iter().map(|n| Entry::new(Key::Note, n)));
+    entries
+}
+
+/// The left panel: one bar per rate with its Wilson 95% interval.
+fn rate_panel<DB: DrawingBackend>(left: &DrawingArea<DB, Shift>, rates: &[Rate]) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let names = ["all", "admissible"];
+    let mut chart = ChartBuilder::on(left)
+        .caption("success rate", style::font(17.0))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d((0u32..1).into_segmented(), 0.0..1.05)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_desc("episodes")
+        .y_desc("certified fraction [-]")
+        .x_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(i) => names.get(*i as usize).unwrap_or(&"").to_string(),
+            _ => String::new(),
+        })
+        .label_style(style::font(13.0))
+        .axis_desc_style(style::font(14.0))
+        .light_line_style(style::GRID.mix(0.6))
+        .bold_line_style(style::GRID)
+        .draw()?;
+    for (i, &(_, k, n)) in rates.iter().enumerate() {
+        let Some((p, a, b)) = wilson(k, n as u64) else {
+            continue;
+        };
+        let i = i as u32;
+        let r = [
+            (SegmentValue::Exact(i), 0.0),
+            (SegmentValue::Exact(i + 1), p),
+        ];
+        let mut rect = Rectangle::new(r, style::TARGET.mix(0.6).filled());
+        rect.set_margin(0, 0, 18, 18);
+        chart.draw_series([rect])?;
+        let s = BLACK.stroke_width(2);
+        let x = SegmentValue::CenterOf(i);
+        chart.draw_series([PathElement::new(vec![(x.clone(), a), (x.clone(), b)], s)])?;
+        for y in [a, b] {
+            let cap = PathElement::new(vec![(-10, 0), (10, 0)], s);
+            chart.draw_series([EmptyElement::at((x.clone(), y)) + cap])?;
+        }
+    }
+    Ok(())
+}
+
+/// The right panel: how many episodes count in each outcome (an episode can count in several).
+fn outcome_panel<DB: DrawingBackend>(right: &DrawingArea<DB, Shift>, rows: &[&Row]) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let kinds: [Kind; 11] = [
+        ("certified, guarantee void", style::SECOND, |r| {
+            r.outcome() == crate::report::episode::Outcome::CertifiedVoid
+        }),
+        ("violated", VERDICTS[2].1, |r| {
+            r.verdict == Some(Verdict::Violated)
+        }),
+        ("inconclusive", VERDICTS[1].1, |r| {
+            r.verdict == Some(Verdict::Inconclusive)
+        }),
+        ("could not run", style::DEBRIS, |r| r.verdict.is_none()),
+        ("collided", style::LIMIT, |r| r.collided),
+        ("missed deadline", style::ZONE, |r| !r.reached),
+        ("confinement lost", style::ZONE, |r| r.confinement_lost),
+        ("QP failed", style::SECOND, |r| r.qp_failed),
+        ("reach slack used", style::SECOND, |r| r.slack),
+        ("force saturated", style::SECOND, |r| r.saturated),
+        ("inadmissible world", style::DEBRIS, |r| r.inadmissible),
+    ];
+    let counts: Vec<usize> = kinds
+        .iter()
+        .map(|k| rows.iter().filter(|r| k.2(r)).count())
+        .collect();
+    let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.15;
+    let n = kinds.len() as u32;
+    let mut chart = ChartBuilder::on(right)
+        .caption(
+            "outcomes (an episode can count in several)",
+            style::font(17.0),
+        )
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(150)
+        .build_cartesian_2d(0.0..top, (0..n - 1).into_segmented())?;
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .x_desc("episodes")
+        .x_label_formatter(&|v| whole(*v))
+        .y_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(i) => (n - 1)
+                .checked_sub(*i)
+                .map_or(String::new(), |k| kinds[k as usize].0.to_string()),
+            _ => String::new(),
+        })
+        .label_style(style::font(13.0))
+        .axis_desc_style(style::font(14.0))
+        .light_line_style(style::GRID.mix(0.6))
+        .bold_line_style(style::GRID)
+        .draw()?;
+    for (k, (&c, kind)) in counts.iter().zip(&kinds).enumerate() {
+        let j = n - 1 - k as u32;
+        let r = [
+            (0.0, SegmentValue::Exact(j)),
+            (c as f64, SegmentValue::Exact(j + 1)),
+        ];
+        let mut rect = Rectangle::new(r, kind.1.mix(0.6).filled());
+        rect.set_margin(5, 5, 0, 0);
+        chart.draw_series([rect])?;
+        let label = Text::new(c.to_string(), (6, -7), style::font(13.0));
+        chart.draw_series([EmptyElement::at((c as f64, SegmentValue::CenterOf(j))) + label])?;
+    }
+    Ok(())
+}
+
 /// Minimum clearance over episodes, stacked by verdict.
 pub struct Histogram<'a>(pub &'a CampaignData);
 /// The certified fraction with its Wilson interval, and the outcome counts.
@@ -169,128 +313,10 @@ impl Figure for SuccessRate<'_> {
             ("all", ok(&rows), rows.len()),
             ("admissible", ok(&adm), adm.len()),
         ];
-        let mut entries = vec![Entry::new(Key::Fill(style::TARGET), "certified fraction")];
-        let bar = Key::Line {
-            color: BLACK,
-            width: 2,
-            dashed: false,
-        };
-        entries.push(Entry::new(bar, "Wilson 95% interval"));
-        for &(name, k, n) in &rates {
-            if let Some((p, a, b)) = wilson(k, n as u64) {
-                let pc = |x: f64| format!("{:.1}%", 100.0 * x);
-                let row = format!("{name}: {k}/{n} = {}", pc(p));
-                entries.push(Entry::new(Key::Note, row));
-                let ci = format!("    Wilson 95% [{}, {}]", pc(a), pc(b));
-                entries.push(Entry::new(Key::Note, ci));
-            }
-        }
-        entries.extend(d.notes.iter().map(|n| Entry::new(Key::Note, n)));
+        let entries = rate_entries(d, &rates);
         let area = with_legend(root, &entries)?;
         let (left, right) = area.split_horizontally(260);
-        let names = ["all", "admissible"];
-        let mut chart = ChartBuilder::on(&left)
-            .caption("success rate", style::font(17.0))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d((0u32..1).into_segmented(), 0.0..1.05)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_desc("episodes")
-            .y_desc("certified fraction [-]")
-            .x_label_formatter(&|v| match v {
-                SegmentValue::CenterOf(i) => names.get(*i as usize).unwrap_or(&"").to_string(),
-                _ => String::new(),
-            })
-            .label_style(style::font(13.0))
-            .axis_desc_style(style::font(14.0))
-            .light_line_style(style::GRID.mix(0.6))
-            .bold_line_style(style::GRID)
-            .draw()?;
-        for (i, &(_, k, n)) in rates.iter().enumerate() {
-            let Some((p, a, b)) = wilson(k, n as u64) else {
-                continue;
-            };
-            let i = i as u32;
-            let r = [
-                (SegmentValue::Exact(i), 0.0),
-                (SegmentValue::Exact(i + 1), p),
-            ];
-            let mut rect = Rectangle::new(r, style::TARGET.mix(0.6).filled());
-            rect.set_margin(0, 0, 18, 18);
-            chart.draw_series([rect])?;
-            let s = BLACK.stroke_width(2);
-            let x = SegmentValue::CenterOf(i);
-            chart.draw_series([PathElement::new(vec![(x.clone(), a), (x.clone(), b)], s)])?;
-            for y in [a, b] {
-                let cap = PathElement::new(vec![(-10, 0), (10, 0)], s);
-                chart.draw_series([EmptyElement::at((x.clone(), y)) + cap])?;
-            }
-        }
-        let kinds: [Kind; 11] = [
-            ("certified, guarantee void", style::SECOND, |r| {
-                r.outcome() == crate::report::episode::Outcome::CertifiedVoid
-            }),
-            ("violated", VERDICTS[2].1, |r| {
-                r.verdict == Some(Verdict::Violated)
-            }),
-            ("inconclusive", VERDICTS[1].1, |r| {
-                r.verdict == Some(Verdict::Inconclusive)
-            }),
-            ("could not run", style::DEBRIS, |r| r.verdict.is_none()),
-            ("collided", style::LIMIT, |r| r.collided),
-            ("missed deadline", style::ZONE, |r| !r.reached),
-            ("confinement lost", style::ZONE, |r| r.confinement_lost),
-            ("QP failed", style::SECOND, |r| r.qp_failed),
-            ("reach slack used", style::SECOND, |r| r.slack),
-            ("force saturated", style::SECOND, |r| r.saturated),
-            ("inadmissible world", style::DEBRIS, |r| r.inadmissible),
-        ];
-        let counts: Vec<usize> = kinds
-            .iter()
-            .map(|k| rows.iter().filter(|r| k.2(r)).count())
-            .collect();
-        let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.15;
-        let n = kinds.len() as u32;
-        let mut chart = ChartBuilder::on(&right)
-            .caption(
-                "outcomes (an episode can count in several)",
-                style::font(17.0),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(150)
-            .build_cartesian_2d(0.0..top, (0..n - 1).into_segmented())?;
-        chart
-            .configure_mesh()
-            .disable_y_mesh()
-            .x_desc("episodes")
-            .x_label_formatter(&|v| whole(*v))
-            .y_label_formatter(&|v| match v {
-                SegmentValue::CenterOf(i) => (n - 1)
-                    .checked_sub(*i)
-                    .map_or(String::new(), |k| kinds[k as usize].0.to_string()),
-                _ => String::new(),
-            })
-            .label_style(style::font(13.0))
-            .axis_desc_style(style::font(14.0))
-            .light_line_style(style::GRID.mix(0.6))
-            .bold_line_style(style::GRID)
-            .draw()?;
-        for (k, (&c, kind)) in counts.iter().zip(&kinds).enumerate() {
-            let j = n - 1 - k as u32;
-            let r = [
-                (0.0, SegmentValue::Exact(j)),
-                (c as f64, SegmentValue::Exact(j + 1)),
-            ];
-            let mut rect = Rectangle::new(r, kind.1.mix(0.6).filled());
-            rect.set_margin(5, 5, 0, 0);
-            chart.draw_series([rect])?;
-            let label = Text::new(c.to_string(), (6, -7), style::font(13.0));
-            chart.draw_series([EmptyElement::at((c as f64, SegmentValue::CenterOf(j))) + label])?;
-        }
-        Ok(())
+        rate_panel(&left, &rates)?;
+        outcome_panel(&right, &rows)
     }
 }
