@@ -166,6 +166,89 @@ fn rank(admissible_only: bool) -> impl Fn(&Row, &Row) -> Cmp {
     }
 }
 
+/// Creates the output folder and the evaluations log in it.
+fn open_log(out: &Path) -> Result<std::fs::File, StressError> {
+    let path = out.join("evaluations.jsonl");
+    std::fs::create_dir_all(out).map_err(|source| StressError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    std::fs::File::create(&path).map_err(|source| StressError::Io { path, source })
+}
+
+/// The search's sizes: evaluations per method, CEM population and elite.
+#[derive(Clone, Copy)]
+struct Sizes {
+    budget: u64,
+    pop: usize,
+    elite: usize,
+}
+
+/// The cross-entropy method: generation 0 is random search's first `pop` episodes; each
+/// later generation is drawn from the normal refitted to the previous one's elite. Returns
+/// the evaluations of the generations after the first.
+fn cem(
+    evaluate: &dyn Fn(&str, Vec<(u64, Vec<f64>)>) -> Vec<Eval>,
+    random: &[Eval],
+    d: usize,
+    sizes: Sizes,
+    seed: u64,
+    order: &dyn Fn(&Row, &Row) -> Cmp,
+    stop: &AtomicBool,
+) -> Vec<Eval> {
+    let Sizes { budget, pop, elite } = sizes;
+    let (mut mean, mut sd) = (vec![0.5; d], vec![0.3; d]);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6365_6d5f_7365_6564);
+    // The current generation, as (units, row) copies.
+    let copy = |e: &Eval| (e.units.clone(), e.row.clone());
+    let mut generation: Vec<(Vec<f64>, Row)> = random.iter().take(pop).map(copy).collect();
+    let mut cem_owned: Vec<Eval> = Vec::new();
+    let mut next = pop as u64;
+    loop {
+        refit(&generation, order, elite, &mut mean, &mut sd);
+        if next >= budget || stop.load(Ordering::SeqCst) {
+            break;
+        }
+        let n = (pop as u64).min(budget - next);
+        let points = (next..next + n)
+            .map(|k| {
+                let u = (0..d)
+                    .map(|i| {
+                        let z: f64 = StandardNormal.sample(&mut rng);
+                        (mean[i] + sd[i] * z).clamp(0.0, 1.0)
+                    })
+                    .collect();
+                (k, u)
+            })
+            .collect();
+        next += n;
+        let start = cem_owned.len();
+        cem_owned.extend(evaluate("cem", points));
+        generation = cem_owned[start..].iter().map(copy).collect();
+    }
+    cem_owned
+}
+
+/// Writes `worst.toml`: the world with every value drawn for CEM's worst case pinned.
+fn write_worst(
+    world: &World,
+    spec: &crate::world::stress::StressSpec,
+    params: &[crate::world::stress::Parameter],
+    e: &Eval,
+    worst_toml: &Path,
+) -> Result<(), StressError> {
+    let values = sample::values(spec, params, &e.units);
+    write_pinned(
+        world,
+        &params
+            .iter()
+            .map(|p| p.name.clone())
+            .zip(values)
+            .collect::<Vec<_>>(),
+        worst_toml,
+    )
+}
+
 /// Runs both searches and writes `falsify.json`, `evaluations.jsonl` and, when CEM's worst
 /// case is not a campaign episode, `worst.toml` (the world with every drawn value pinned).
 pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
@@ -180,17 +263,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
     campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
     let elite = pop.div_ceil(5).max(2).min(pop);
-    let path = opts.out.join("evaluations.jsonl");
-    std::fs::create_dir_all(&opts.out).map_err(|source| StressError::Io {
-        path: opts.out.clone(),
-        source,
-    })?;
-    let file = Mutex::new(
-        std::fs::File::create(&path).map_err(|source| StressError::Io {
-            path: path.clone(),
-            source,
-        })?,
-    );
+    let file = Mutex::new(open_log(&opts.out)?);
     let bar = progress_bar(2 * budget - pop as u64, opts.progress);
     let jobs = pool(opts.jobs)?;
     let order = rank(opts.admissible_only);
@@ -217,37 +290,16 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         .collect();
     let random = evaluate("random", random_points);
 
-    // CEM: generation 0 is random search's first `pop` episodes.
-    let d = params.len();
-    let (mut mean, mut sd) = (vec![0.5; d], vec![0.3; d]);
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x6365_6d5f_7365_6564);
-    // The current generation, as (units, row) copies.
-    let copy = |e: &Eval| (e.units.clone(), e.row.clone());
-    let mut generation: Vec<(Vec<f64>, Row)> = random.iter().take(pop).map(copy).collect();
-    let mut cem_owned: Vec<Eval> = Vec::new();
-    let mut next = pop as u64;
-    loop {
-        refit(&generation, &order, elite, &mut mean, &mut sd);
-        if next >= budget || stop.load(Ordering::SeqCst) {
-            break;
-        }
-        let n = (pop as u64).min(budget - next);
-        let points = (next..next + n)
-            .map(|k| {
-                let u = (0..d)
-                    .map(|i| {
-                        let z: f64 = StandardNormal.sample(&mut rng);
-                        (mean[i] + sd[i] * z).clamp(0.0, 1.0)
-                    })
-                    .collect();
-                (k, u)
-            })
-            .collect();
-        next += n;
-        let start = cem_owned.len();
-        cem_owned.extend(evaluate("cem", points));
-        generation = cem_owned[start..].iter().map(copy).collect();
-    }
+    let sizes = Sizes { budget, pop, elite };
+    let cem_owned = cem(
+        &evaluate,
+        &random,
+        params.len(),
+        sizes,
+        opts.seed,
+        &order,
+        stop,
+    );
     bar.finish_and_clear();
     let cem_all: Vec<&Eval> = random.iter().take(pop).chain(cem_owned.iter()).collect();
     let random_all: Vec<&Eval> = random.iter().collect();
@@ -279,16 +331,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         pinned = cem_owned.iter().find(|e| e.k == w.eval);
     }
     if let Some(e) = pinned {
-        let values = sample::values(spec, &params, &e.units);
-        write_pinned(
-            world,
-            &params
-                .iter()
-                .map(|p| p.name.clone())
-                .zip(values)
-                .collect::<Vec<_>>(),
-            &worst_toml,
-        )?;
+        write_worst(world, spec, &params, e, &worst_toml)?;
     }
     let worse = which_worse(&cem_result, &random_result, &cem_all, &random_all, &order).to_string();
     let report = Report {
