@@ -72,6 +72,93 @@ fn collider(shape: &ShapeSpec) -> Result<ColliderBuilder, PlantError> {
     Ok(ColliderBuilder::new(s))
 }
 
+/// Inserts the controlled body and its collider (the first body: the handles follow the
+/// insertion order, so the order is part of the trace).
+fn insert_body(
+    spec: &RigidSpec,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+) -> Result<(RigidBodyHandle, ColliderHandle), PlantError> {
+    let mut rb = RigidBodyBuilder::dynamic()
+        .translation(vec(v2(&spec.start)))
+        .rotation(spec.angle.0)
+        .linvel(vec(v2(&spec.velocity)))
+        .linear_damping(spec.linear_damping.0)
+        .angular_damping(spec.angular_damping.0)
+        .can_sleep(false)
+        .ccd_enabled(true);
+    if spec.rotation == Rotation::Locked {
+        rb = rb.lock_rotations();
+    }
+    let body = bodies.insert(rb);
+    let shape = spec.shape.centered();
+    let body_collider = colliders.insert_with_parent(
+        collider(&shape)?
+            .mass(spec.mass.0)
+            .friction(spec.friction.0)
+            .restitution(spec.restitution.0)
+            .active_events(ActiveEvents::COLLISION_EVENTS),
+        body,
+        bodies,
+    );
+    Ok((body, body_collider))
+}
+
+/// Inserts the obstacles, fixed or kinematic (moved by their law), in world order.
+fn insert_obstacles(
+    world: &World,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+) -> Result<Vec<EngineObstacle>, PlantError> {
+    let mut obstacles = Vec::with_capacity(world.obstacles.len());
+    for o in &world.obstacles {
+        let moving =
+            !matches!(o.motion, crate::world::motion::MotionLaw::Static { .. }) || o.spin.0 != 0.0;
+        let k = o.kinematics(0.0);
+        let builder = if moving {
+            RigidBodyBuilder::kinematic_position_based()
+        } else {
+            RigidBodyBuilder::fixed()
+        };
+        let handle = bodies.insert(builder.translation(vec(k.position)).rotation(k.angle));
+        let collider =
+            colliders.insert_with_parent(collider(&o.shape)?.friction(0.5), handle, bodies);
+        obstacles.push(EngineObstacle {
+            law: o.clone(),
+            body: handle,
+            collider,
+            moving,
+        });
+    }
+    Ok(obstacles)
+}
+
+/// Inserts the debris: free dynamic bodies the body may push.
+fn insert_debris(
+    spec: &RigidSpec,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+) -> Result<Vec<RigidBodyHandle>, PlantError> {
+    let mut debris = Vec::with_capacity(spec.debris.len());
+    for d in &spec.debris {
+        let shape = d.shape.centered();
+        let h = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(vec(v2(&d.position)))
+                .rotation(d.angle.0)
+                .linear_damping(d.linear_damping.0)
+                .angular_damping(d.linear_damping.0),
+        );
+        colliders.insert_with_parent(
+            collider(&shape)?.mass(d.mass.0).friction(d.friction.0),
+            h,
+            bodies,
+        );
+        debris.push(h);
+    }
+    Ok(debris)
+}
+
 impl RigidPlant {
     /// Builds the rapier world for `world`'s rigid plant; `seed` draws the gusts.
     pub fn new(world: &World, spec: &RigidSpec, seed: u64) -> Result<RigidPlant, PlantError> {
@@ -83,70 +170,9 @@ impl RigidPlant {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
 
-        let mut rb = RigidBodyBuilder::dynamic()
-            .translation(vec(v2(&spec.start)))
-            .rotation(spec.angle.0)
-            .linvel(vec(v2(&spec.velocity)))
-            .linear_damping(spec.linear_damping.0)
-            .angular_damping(spec.angular_damping.0)
-            .can_sleep(false)
-            .ccd_enabled(true);
-        if spec.rotation == Rotation::Locked {
-            rb = rb.lock_rotations();
-        }
-        let body = bodies.insert(rb);
-        let shape = spec.shape.centered();
-        let body_collider = colliders.insert_with_parent(
-            collider(&shape)?
-                .mass(spec.mass.0)
-                .friction(spec.friction.0)
-                .restitution(spec.restitution.0)
-                .active_events(ActiveEvents::COLLISION_EVENTS),
-            body,
-            &mut bodies,
-        );
-
-        let mut obstacles = Vec::with_capacity(world.obstacles.len());
-        for o in &world.obstacles {
-            let moving = !matches!(o.motion, crate::world::motion::MotionLaw::Static { .. })
-                || o.spin.0 != 0.0;
-            let k = o.kinematics(0.0);
-            let builder = if moving {
-                RigidBodyBuilder::kinematic_position_based()
-            } else {
-                RigidBodyBuilder::fixed()
-            };
-            let handle = bodies.insert(builder.translation(vec(k.position)).rotation(k.angle));
-            let collider = colliders.insert_with_parent(
-                collider(&o.shape)?.friction(0.5),
-                handle,
-                &mut bodies,
-            );
-            obstacles.push(EngineObstacle {
-                law: o.clone(),
-                body: handle,
-                collider,
-                moving,
-            });
-        }
-
-        let mut debris = Vec::with_capacity(spec.debris.len());
-        for d in &spec.debris {
-            let shape = d.shape.centered();
-            let h = bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .translation(vec(v2(&d.position)))
-                    .rotation(d.angle.0)
-                    .linear_damping(d.linear_damping.0)
-                    .angular_damping(d.linear_damping.0),
-            );
-            colliders.insert_with_parent(
-                collider(&shape)?.mass(d.mass.0).friction(d.friction.0),
-                h,
-                &mut bodies,
-            );
-            debris.push(h);
-        }
+        let (body, body_collider) = insert_body(spec, &mut bodies, &mut colliders)?;
+        let obstacles = insert_obstacles(world, &mut bodies, &mut colliders)?;
+        let debris = insert_debris(spec, &mut bodies, &mut colliders)?;
 
         Ok(RigidPlant {
             pipeline: PhysicsPipeline::new(),
