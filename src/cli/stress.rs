@@ -181,7 +181,16 @@ pub fn stress(a: StressArgs) -> ExitCode {
                 let path = out.join(vcz::stress::folder::EPISODES);
                 let lines = std::fs::read_to_string(&path)
                     .map_err(|source| StressError::Io { path, source })?;
-                let xml = vcz::report::junit::stress(&report, &lines);
+                let c = &report.campaign;
+                let suite = vcz::report::junit::StressSuite {
+                    name: &c.name,
+                    seed: c.seed,
+                    runs: c.runs,
+                    certified: report.stats.admissible_success.count,
+                    admissible: report.stats.admissible_success.of,
+                    replay: &|i| c.command(i),
+                };
+                let xml = vcz::report::junit::stress(&suite, &lines);
                 vcz::report::write_atomic(file, xml.as_bytes())?;
             }
             let figures = if a.plot {

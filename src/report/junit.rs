@@ -8,7 +8,6 @@
 
 use crate::app::{CertifyOutcome, CertifyRow};
 use crate::report::episode::{Outcome, Row};
-use crate::stress::campaign::Report;
 use std::fmt::Write;
 
 /// Escapes text for an XML attribute or element (and drops characters XML 1.0 forbids).
@@ -155,12 +154,28 @@ fn certify_case(r: &CertifyRow) -> Case {
     }
 }
 
+/// What the stress suite needs of a campaign: plain numbers and the replay command, so
+/// `report/` reads nothing of `stress/`.
+pub struct StressSuite<'a> {
+    /// The world's name.
+    pub name: &'a str,
+    /// The campaign seed.
+    pub seed: u64,
+    /// Episodes in the campaign.
+    pub runs: u64,
+    /// Admissible episodes certified.
+    pub certified: u64,
+    /// Admissible episodes.
+    pub admissible: u64,
+    /// The command that replays episode `i`.
+    pub replay: &'a dyn Fn(u64) -> String,
+}
+
 /// `vcz stress --junit`: one failing testcase per admissible episode that was not certified
 /// (the campaign's failures), named `episode I`, its replay command in the message; when
 /// none failed, one passing testcase for the campaign, so a CI system sees a test.
 /// `lines` is the campaign's `episodes.jsonl`; lines that do not parse are skipped.
-pub fn stress(report: &Report, lines: &str) -> String {
-    let c = &report.campaign;
+pub fn stress(c: &StressSuite, lines: &str) -> String {
     let classname = format!("vcz.stress.{}", c.name);
     let mut failing: Vec<(Row, serde_json::Value)> = lines
         .lines()
@@ -170,7 +185,7 @@ pub fn stress(report: &Report, lines: &str) -> String {
     failing.sort_by_key(|(r, _)| r.episode);
     let mut cases: Vec<Case> = failing
         .iter()
-        .map(|(r, v)| episode_case(report, &classname, r, v))
+        .map(|(r, v)| episode_case(c, &classname, r, v))
         .collect();
     if cases.is_empty() {
         cases.push(Case {
@@ -179,15 +194,15 @@ pub fn stress(report: &Report, lines: &str) -> String {
             problem: None,
             out: format!(
                 "{} of {} admissible episodes certified",
-                report.stats.admissible_success.count, report.stats.admissible_success.of
+                c.certified, c.admissible
             ),
         });
     }
     document(&format!("vcz stress {}", c.name), &cases)
 }
 
-fn episode_case(report: &Report, classname: &str, r: &Row, v: &serde_json::Value) -> Case {
-    let command = report.campaign.command(r.episode);
+fn episode_case(c: &StressSuite, classname: &str, r: &Row, v: &serde_json::Value) -> Case {
+    let command = (c.replay)(r.episode);
     let outcome = r.outcome();
     let first = &v["summary"]["certificate"]["first_violation"];
     let mut message = match (first.is_object(), outcome) {
