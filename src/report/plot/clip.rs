@@ -1,37 +1,27 @@
 //! Cutting polylines and polygons to the view, and dashing them (data units).
 
 use super::geom::{P, Rect};
+use parry2d_f64::bounding_volume::Aabb;
+use parry2d_f64::math::Vector;
 
-/// The part of segment `a-b` inside `r` (Liang-Barsky), if any.
+/// The view as parry's box (glam only at this boundary).
+fn aabb(r: &Rect) -> Aabb {
+    Aabb::new(Vector::new(r.x0, r.y0), Vector::new(r.x1, r.y1))
+}
+
+/// The part of segment `a-b` inside `r`, if any: parry's line parameters, cut to the segment.
+/// (`Aabb::clip_segment` clamps them after the fact, so a segment wholly on one side of the
+/// box would come back reversed instead of `None`.)
 fn clip_segment(a: P, b: P, r: &Rect) -> Option<(P, P)> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for (p, q) in [
-        (-dx, a.0 - r.x0),
-        (dx, r.x1 - a.0),
-        (-dy, a.1 - r.y0),
-        (dy, r.y1 - a.1),
-    ] {
-        if p == 0.0 {
-            if q < 0.0 {
-                return None;
-            }
-        } else {
-            let t = q / p;
-            if p < 0.0 {
-                t0 = t0.max(t);
-            } else {
-                t1 = t1.min(t);
-            }
-        }
-    }
-    if t0 > t1 {
-        return None;
-    }
-    Some((
-        (a.0 + t0 * dx, a.1 + t0 * dy),
-        (a.0 + t1 * dx, a.1 + t1 * dy),
-    ))
+    let (t0, t1) = aabb(r).clip_line_parameters(Vector::new(a.0, a.1), Vector::new(dx, dy))?;
+    let (t0, t1) = (t0.max(0.0), t1.min(1.0));
+    (t0 <= t1).then(|| {
+        (
+            (a.0 + t0 * dx, a.1 + t0 * dy),
+            (a.0 + t1 * dx, a.1 + t1 * dy),
+        )
+    })
 }
 
 /// A polyline cut to the view: the pieces inside `r`. Non-finite points break the line.
@@ -64,49 +54,11 @@ pub fn clip_polyline(pts: &[P], r: &Rect) -> Vec<Vec<P>> {
     out
 }
 
-/// A polygon cut to the view (Sutherland-Hodgman), for filling.
+/// A polygon cut to the view (parry's Sutherland-Hodgman), for filling.
 pub fn clip_polygon(pts: &[P], r: &Rect) -> Vec<P> {
-    let mut poly = pts.to_vec();
-    type Inside = fn(P, &Rect) -> bool;
-    type Cross = fn(P, P, &Rect) -> P;
-    let edges: [(Inside, Cross); 4] = [
-        (
-            |p, r| p.0 >= r.x0,
-            |a, b, r| cut(a, b, (r.x0 - a.0) / (b.0 - a.0)),
-        ),
-        (
-            |p, r| p.0 <= r.x1,
-            |a, b, r| cut(a, b, (r.x1 - a.0) / (b.0 - a.0)),
-        ),
-        (
-            |p, r| p.1 >= r.y0,
-            |a, b, r| cut(a, b, (r.y0 - a.1) / (b.1 - a.1)),
-        ),
-        (
-            |p, r| p.1 <= r.y1,
-            |a, b, r| cut(a, b, (r.y1 - a.1) / (b.1 - a.1)),
-        ),
-    ];
-    for (inside, cross) in edges {
-        if poly.is_empty() {
-            break;
-        }
-        let input = std::mem::take(&mut poly);
-        let mut prev = input[input.len() - 1];
-        for &p in &input {
-            match (inside(p, r), inside(prev, r)) {
-                (true, true) => poly.push(p),
-                (true, false) => {
-                    poly.push(cross(prev, p, r));
-                    poly.push(p);
-                }
-                (false, true) => poly.push(cross(prev, p, r)),
-                (false, false) => {}
-            }
-            prev = p;
-        }
-    }
-    poly
+    let mut poly: Vec<Vector> = pts.iter().map(|p| Vector::new(p.0, p.1)).collect();
+    aabb(r).clip_polygon(&mut poly);
+    poly.iter().map(|v| (v.x, v.y)).collect()
 }
 
 fn cut(a: P, b: P, t: f64) -> P {
@@ -162,6 +114,15 @@ mod tests {
         };
         let pieces = clip_polyline(&[(-1.0, 0.5), (2.0, 0.5)], &r);
         assert_eq!(pieces, vec![vec![(0.0, 0.5), (1.0, 0.5)]]);
+        // Segments wholly beside the box, whose line crosses it, are not drawn at all (parry's
+        // own `clip_segment` would return them reversed).
+        for (a, b) in [((2.0, 0.5), (3.0, 0.5)), ((-3.0, 0.5), (-2.0, 0.5))] {
+            assert_eq!(clip_segment(a, b, &r), None, "{a:?}-{b:?}");
+        }
+        assert_eq!(
+            clip_segment((0.5, -1.0), (0.5, 0.5), &r),
+            Some(((0.5, 0.0), (0.5, 0.5)))
+        );
         // A square larger than the box clips to the box itself: every vertex on a corner
         // (the unclipped input has the same vertex count, so check where they are).
         let sq = clip_polygon(&[(-1.0, -1.0), (2.0, -1.0), (2.0, 2.0), (-1.0, 2.0)], &r);
