@@ -16,12 +16,10 @@ fn clip_segment(a: P, b: P, r: &Rect) -> Option<(P, P)> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let (t0, t1) = aabb(r).clip_line_parameters(Vector::new(a.0, a.1), Vector::new(dx, dy))?;
     let (t0, t1) = (t0.max(0.0), t1.min(1.0));
-    (t0 <= t1).then(|| {
-        (
-            (a.0 + t0 * dx, a.1 + t0 * dy),
-            (a.0 + t1 * dx, a.1 + t1 * dy),
-        )
-    })
+    (t0 <= t1).then_some((
+        (a.0 + t0 * dx, a.1 + t0 * dy),
+        (a.0 + t1 * dx, a.1 + t1 * dy),
+    ))
 }
 
 /// A polyline cut to the view: the pieces inside `r`. Non-finite points break the line.
