@@ -184,11 +184,14 @@ struct Sizes {
     elite: usize,
 }
 
+/// Evaluates `(eval index, units)` points with one method, in parallel.
+type Evaluate<'a> = dyn Fn(&str, Vec<(u64, Vec<f64>)>) -> Vec<Eval> + 'a;
+
 /// The cross-entropy method: generation 0 is random search's first `pop` episodes; each
 /// later generation is drawn from the normal refitted to the previous one's elite. Returns
 /// the evaluations of the generations after the first.
 fn cem(
-    evaluate: &dyn Fn(&str, Vec<(u64, Vec<f64>)>) -> Vec<Eval>,
+    evaluate: &Evaluate,
     random: &[Eval],
     d: usize,
     sizes: Sizes,
