@@ -137,6 +137,25 @@ pub struct StressArgs {
     pub limits: LimitArgs,
 }
 
+/// Writes `vcz stress --junit FILE`: the failing episodes of the campaign in `out`.
+fn write_junit(file: &Path, out: &Path, report: &campaign::Report) -> Result<(), AppError> {
+    let path = out.join(vcz::stress::folder::EPISODES);
+    let lines =
+        std::fs::read_to_string(&path).map_err(|source| StressError::Io { path, source })?;
+    let c = &report.campaign;
+    let suite = vcz::report::junit::StressSuite {
+        name: &c.name,
+        seed: c.seed,
+        runs: c.runs,
+        certified: report.stats.admissible_success.count,
+        admissible: report.stats.admissible_success.of,
+        replay: &|i| c.command(i),
+    };
+    let xml = vcz::report::junit::stress(&suite, &lines);
+    vcz::report::write_atomic(file, xml.as_bytes())?;
+    Ok(())
+}
+
 /// Runs `vcz stress`.
 pub fn stress(a: StressArgs) -> ExitCode {
     let json = a.json.then_some("stress");
@@ -178,20 +197,7 @@ pub fn stress(a: StressArgs) -> ExitCode {
             install_ctrlc();
             let report = campaign::run(&w, &opts, &STOP)?;
             if let Some(file) = &a.junit {
-                let path = out.join(vcz::stress::folder::EPISODES);
-                let lines = std::fs::read_to_string(&path)
-                    .map_err(|source| StressError::Io { path, source })?;
-                let c = &report.campaign;
-                let suite = vcz::report::junit::StressSuite {
-                    name: &c.name,
-                    seed: c.seed,
-                    runs: c.runs,
-                    certified: report.stats.admissible_success.count,
-                    admissible: report.stats.admissible_success.of,
-                    replay: &|i| c.command(i),
-                };
-                let xml = vcz::report::junit::stress(&suite, &lines);
-                vcz::report::write_atomic(file, xml.as_bytes())?;
+                write_junit(file, &out, &report)?;
             }
             let figures = if a.plot {
                 vcz::report::plot::plot_campaign(&out)?

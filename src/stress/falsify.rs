@@ -252,6 +252,51 @@ fn write_worst(
     )
 }
 
+/// Each method's result (worst case, replay commands) and which found the worse case;
+/// writes `worst.toml` when CEM's worst case is not a campaign episode.
+fn judge(
+    eval: &Evaluator,
+    pop: usize,
+    random: &[Eval],
+    cem_owned: &[Eval],
+    order: &dyn Fn(&Row, &Row) -> Cmp,
+) -> Result<(MethodResult, MethodResult, String), StressError> {
+    let (world, spec, params, opts) = (eval.world, eval.spec, eval.params, eval.opts);
+    let cem_all: Vec<&Eval> = random.iter().take(pop).chain(cem_owned.iter()).collect();
+    let random_all: Vec<&Eval> = random.iter().collect();
+    let summarize = |method: &str, evals: &[&Eval], command: &dyn Fn(&Eval) -> String| {
+        method_result(method, evals, order, command)
+    };
+    let episode_command =
+        |e: &Eval| replay_command(&opts.world_file, opts.seed, e.k, opts.unchecked);
+    let random_result = summarize("random", &random_all, &episode_command);
+    let worst_toml = opts.out.join("worst.toml");
+    let mut pinned: Option<&Eval> = None;
+    let cem_command = |e: &Eval| {
+        if e.k < pop as u64 {
+            episode_command(e)
+        } else {
+            replay_command(
+                &worst_toml.display().to_string(),
+                opts.seed,
+                e.k,
+                opts.unchecked,
+            )
+        }
+    };
+    let cem_result = summarize("cem", &cem_all, &cem_command);
+    if let Some(w) = &cem_result.worst
+        && w.eval >= pop as u64
+    {
+        pinned = cem_owned.iter().find(|e| e.k == w.eval);
+    }
+    if let Some(e) = pinned {
+        write_worst(world, spec, params, e, &worst_toml)?;
+    }
+    let worse = which_worse(&cem_result, &random_result, &cem_all, &random_all, order).to_string();
+    Ok((random_result, cem_result, worse))
+}
+
 /// Runs both searches and writes `falsify.json`, `evaluations.jsonl` and, when CEM's worst
 /// case is not a campaign episode, `worst.toml` (the world with every drawn value pinned).
 pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
@@ -304,39 +349,8 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         stop,
     );
     bar.finish_and_clear();
-    let cem_all: Vec<&Eval> = random.iter().take(pop).chain(cem_owned.iter()).collect();
-    let random_all: Vec<&Eval> = random.iter().collect();
 
-    let summarize = |method: &str, evals: &[&Eval], command: &dyn Fn(&Eval) -> String| {
-        method_result(method, evals, &order, command)
-    };
-    let episode_command =
-        |e: &Eval| replay_command(&opts.world_file, opts.seed, e.k, opts.unchecked);
-    let random_result = summarize("random", &random_all, &episode_command);
-    let worst_toml = opts.out.join("worst.toml");
-    let mut pinned: Option<&Eval> = None;
-    let cem_command = |e: &Eval| {
-        if e.k < pop as u64 {
-            episode_command(e)
-        } else {
-            replay_command(
-                &worst_toml.display().to_string(),
-                opts.seed,
-                e.k,
-                opts.unchecked,
-            )
-        }
-    };
-    let cem_result = summarize("cem", &cem_all, &cem_command);
-    if let Some(w) = &cem_result.worst
-        && w.eval >= pop as u64
-    {
-        pinned = cem_owned.iter().find(|e| e.k == w.eval);
-    }
-    if let Some(e) = pinned {
-        write_worst(world, spec, &params, e, &worst_toml)?;
-    }
-    let worse = which_worse(&cem_result, &random_result, &cem_all, &random_all, &order).to_string();
+    let (random_result, cem_result, worse) = judge(&eval, pop, &random, &cem_owned, &order)?;
     let report = Report {
         campaign,
         budget,
