@@ -29,15 +29,7 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// FNV-1a 64 (the same hash the result sets use, written out so the test owes nothing to it).
-fn fnv(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
+use support::cli::fnv;
 
 /// Hashes of the platform's transcendental functions over a fixed grid.
 fn fingerprint() -> String {
@@ -117,16 +109,6 @@ fn record(world: &Path) -> Record {
         reached: s.reached,
         min_clearance: s.min_clearance,
     }
-}
-
-fn worlds() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("worlds"))
-        .expect("worlds/ exists")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    files
 }
 
 fn stem(p: &Path) -> String {
@@ -233,7 +215,8 @@ fn write_golden(fingerprint: &str, worlds: &BTreeMap<String, Record>, campaign: 
 #[test]
 fn every_world_and_a_campaign_keep_their_results_bit_for_bit() {
     let fingerprint = fingerprint();
-    let now: BTreeMap<String, Record> = worlds().iter().map(|p| (stem(p), record(p))).collect();
+    let now: BTreeMap<String, Record> =
+        cli::worlds().iter().map(|p| (stem(p), record(p))).collect();
     assert!(now.len() >= 10, "only {} worlds found", now.len());
     let campaign = campaign();
     if std::env::var_os("VCZ_BLESS").is_some() {

@@ -106,18 +106,7 @@ fn a_gap_that_fits_only_without_the_sampling_inflation_is_warned() {
 
 /// `worlds/misaligned.toml` with the actuator rotated by `deg` degrees (equal gains), at `dt`.
 fn rotated(deg: f64, dt: Option<f64>) -> World {
-    let text = std::fs::read_to_string(cli::root().join("worlds/misaligned.toml")).expect("world");
-    let start = text.find("actuator = {").expect("actuator line");
-    let end = start + text[start..].find('\n').expect("line end");
-    let a = deg.to_radians();
-    let gain = format!(
-        "actuator = {{ gain = [[{}, {}], [{}, {}]] }}",
-        a.cos(),
-        -a.sin(),
-        a.sin(),
-        a.cos()
-    );
-    let mut out = format!("{}{gain}{}", &text[..start], &text[end..]);
+    let mut out = cli::rotated_misaligned(deg);
     if let Some(dt) = dt {
         out = replace(
             &out,

@@ -9,7 +9,7 @@ mod support {
     pub mod cli;
 }
 
-use support::cli::{code, json, root, s, stderr, tmp, vcz, vcz_in};
+use support::cli::{code, fnv, json, root, s, stderr, tmp, vcz, vcz_in};
 
 const PAPER: &str = "worlds/paper.toml";
 const CROSSING: &str = "tests/fixtures/stress/crossing.toml";
@@ -168,15 +168,6 @@ fn plot_and_replay_refuse_a_cut_trace() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("rows"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&base);
-}
-
-fn fnv(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
 }
 
 fn shard(world: &Path, k: &str, out: &Path) {

@@ -14,19 +14,7 @@ use support::cli;
 /// `worlds/misaligned.toml` with its actuator rotated by 80 degrees: at 240 Hz the world's
 /// `k2 = 40` overshoots the velocity funnel at once (the pre-flight says so).
 fn rotated80() -> World {
-    let text = std::fs::read_to_string(cli::root().join("worlds/misaligned.toml")).expect("world");
-    let start = text.find("actuator = {").expect("actuator line");
-    let end = start + text[start..].find('\n').expect("line end");
-    let a = 80f64.to_radians();
-    let gain = format!(
-        "actuator = {{ gain = [[{}, {}], [{}, {}]] }}",
-        a.cos(),
-        -a.sin(),
-        a.sin(),
-        a.cos()
-    );
-    let text = format!("{}{gain}{}", &text[..start], &text[end..]);
-    World::parse(&text, Path::new("rotated80.toml")).expect("parses")
+    World::parse(&cli::rotated_misaligned(80.0), Path::new("rotated80.toml")).expect("parses")
 }
 
 fn options(seed: u64) -> Options {

@@ -95,3 +95,30 @@ pub fn worlds() -> Vec<PathBuf> {
     files.sort();
     files
 }
+
+/// FNV-1a 64 as 16 hex digits, written out here so that tests owe nothing to the library's.
+pub fn fnv(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The text of `worlds/misaligned.toml` with its actuator rotated by `deg` degrees (equal
+/// gains): at 80 degrees and 240 Hz the world's own gains overshoot the velocity funnel.
+pub fn rotated_misaligned(deg: f64) -> String {
+    let text = std::fs::read_to_string(root().join("worlds/misaligned.toml")).expect("world");
+    let start = text.find("actuator = {").expect("actuator line");
+    let end = start + text[start..].find('\n').expect("line end");
+    let a = deg.to_radians();
+    let gain = format!(
+        "actuator = {{ gain = [[{}, {}], [{}, {}]] }}",
+        a.cos(),
+        -a.sin(),
+        a.sin(),
+        a.cos()
+    );
+    format!("{}{gain}{}", &text[..start], &text[end..])
+}
