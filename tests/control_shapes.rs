@@ -257,3 +257,23 @@ fn inside_points_have_the_right_derivatives_too() {
         );
     }
 }
+
+/// The barrier's value is the distance less the margin (kills the mutant `distance + margin`,
+/// which the derivative tests cannot see): a unit disc at (1, 0), the zone centre at (4, 0).
+#[test]
+fn the_value_is_the_distance_less_the_margin() {
+    let disc = Convex::Circle {
+        center: Vector2::zeros(),
+        radius: 1.0,
+    };
+    let pose = ObstaclePose {
+        position: Vector2::new(1.0, 0.0),
+        ..ObstaclePose::default()
+    };
+    let b = avoid_shape(Vector2::new(4.0, 0.0), &disc, &pose, 0.5);
+    assert!((b.value - 1.5).abs() < 1e-12, "{}", b.value);
+    assert!((b.gradient - Vector2::x()).norm() < 1e-12);
+    // Inside the margin the barrier is negative: the QP must push the zone out.
+    let inside = avoid_shape(Vector2::new(2.2, 0.0), &disc, &pose, 0.5);
+    assert!(inside.value < 0.0, "{}", inside.value);
+}
