@@ -347,22 +347,8 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
 fn dispatch(command: Command) -> Result<ExitCode, AppError> {
     match command {
         Command::Run(a) => run(a),
-        Command::Plot { dir } => {
-            let files = if dir.join("campaign.json").is_file() {
-                vcz::report::plot::plot_campaign(&dir)?
-            } else {
-                vcz::report::plot::plot_dir(&dir)?
-            };
-            for f in files {
-                println!("wrote {}", f.display());
-            }
-            Ok(ExitCode::SUCCESS)
-        }
-        Command::Replay { dir } => {
-            let f = vcz::report::replay::write_replay(&dir)?;
-            println!("wrote {}", f.display());
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Plot { dir } => plot(&dir),
+        Command::Replay { dir } => replay(&dir),
         Command::Stress(a) => Ok(cli::stress::stress(a)),
         Command::Merge(a) => Ok(cli::stress::merge(a)),
         Command::Falsify(a) => Ok(cli::stress::falsify(a)),
@@ -372,59 +358,21 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             junit,
             unchecked,
             limits,
-        } => {
-            let rows = app::certify_all_with(&worlds, limits.limits(), unchecked);
-            if let Some(file) = &junit {
-                vcz::report::write_atomic(file, vcz::report::junit::certify(&rows).as_bytes())?;
-            }
-            if json {
-                println!("{}", app::certify_json(&rows));
-            } else {
-                print!("{}", app::certify_table(&rows));
-            }
-            Ok(app::claim(app::certify_holds(&rows)))
-        }
+        } => certify(&worlds, json, junit.as_deref(), unchecked, &limits),
         Command::Compare {
             world,
             json,
             obstacles,
             limits,
             ..
-        } if !obstacles.is_empty() => {
-            let w = app::load_checked(&world, true)?;
-            let models: Vec<_> = obstacles.into_iter().map(Into::into).collect();
-            let rows = app::models::compare_models(&w, &models, limits.limits())?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&rows).unwrap_or_default()
-                );
-            } else {
-                print!("{}", app::models::models_table(&w, &rows));
-            }
-            // The claim: every model the world's assumptions admit is certified.
-            Ok(app::claim(rows.iter().all(|r| {
-                vcz::check_certified(&r.summary).is_ok()
-                    || !r.summary.guarantee.is_intact()
-                        && r.summary.assumptions.iter().any(|a| !a.holds)
-            })))
-        }
+        } if !obstacles.is_empty() => compare_models(&world, json, obstacles, &limits),
         Command::Compare {
             world,
             json,
             unchecked,
             obstacles: _,
             limits,
-        } => {
-            let w = app::load_checked(&world, unchecked)?;
-            let rows = app::compare(&w, limits.limits())?;
-            if json {
-                println!("{}", app::compare_json(&rows));
-            } else {
-                print!("{}", app::compare_table(&w, &rows));
-            }
-            Ok(app::claim(app::compare_holds(&rows)))
-        }
+        } => compare(&world, json, unchecked, &limits),
         Command::Tune {
             world,
             out,
@@ -458,4 +406,86 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         } => cli::world::calibrate(&worlds, &campaign, runs, seed, gaps, limits),
         Command::Check { worlds, strict } => Ok(cli::world::check(&worlds, strict)),
     }
+}
+
+/// `vcz plot`: a campaign folder (it has campaign.json) or a single run's result set.
+fn plot(dir: &std::path::Path) -> Result<ExitCode, AppError> {
+    let files = if dir.join("campaign.json").is_file() {
+        vcz::report::plot::plot_campaign(dir)?
+    } else {
+        vcz::report::plot::plot_dir(dir)?
+    };
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `vcz replay`: the replay page of a finished run.
+fn replay(dir: &std::path::Path) -> Result<ExitCode, AppError> {
+    let f = vcz::report::replay::write_replay(dir)?;
+    println!("wrote {}", f.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `vcz certify`: certify each world, optionally write JUnit, then print the table or JSON.
+fn certify(
+    worlds: &[PathBuf],
+    json: bool,
+    junit: Option<&std::path::Path>,
+    unchecked: bool,
+    limits: &LimitArgs,
+) -> Result<ExitCode, AppError> {
+    let rows = app::certify_all_with(worlds, limits.limits(), unchecked);
+    if let Some(file) = junit {
+        vcz::report::write_atomic(file, vcz::report::junit::certify(&rows).as_bytes())?;
+    }
+    if json {
+        println!("{}", app::certify_json(&rows));
+    } else {
+        print!("{}", app::certify_table(&rows));
+    }
+    Ok(app::claim(app::certify_holds(&rows)))
+}
+
+/// `vcz compare --obstacles`: the VCZ controller under each obstacle model, judged alike.
+fn compare_models(
+    world: &std::path::Path,
+    json: bool,
+    obstacles: Vec<ObstaclesArg>,
+    limits: &LimitArgs,
+) -> Result<ExitCode, AppError> {
+    let w = app::load_checked(world, true)?;
+    let models: Vec<_> = obstacles.into_iter().map(Into::into).collect();
+    let rows = app::models::compare_models(&w, &models, limits.limits())?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).unwrap_or_default()
+        );
+    } else {
+        print!("{}", app::models::models_table(&w, &rows));
+    }
+    // The claim: every model the world's assumptions admit is certified.
+    Ok(app::claim(rows.iter().all(|r| {
+        vcz::check_certified(&r.summary).is_ok()
+            || !r.summary.guarantee.is_intact() && r.summary.assumptions.iter().any(|a| !a.holds)
+    })))
+}
+
+/// `vcz compare`: vcz, cbf-model and nominal on one world.
+fn compare(
+    world: &std::path::Path,
+    json: bool,
+    unchecked: bool,
+    limits: &LimitArgs,
+) -> Result<ExitCode, AppError> {
+    let w = app::load_checked(world, unchecked)?;
+    let rows = app::compare(&w, limits.limits())?;
+    if json {
+        println!("{}", app::compare_json(&rows));
+    } else {
+        print!("{}", app::compare_table(&w, &rows));
+    }
+    Ok(app::claim(app::compare_holds(&rows)))
 }
