@@ -11,10 +11,10 @@ use crate::report::trace::{Trace, TraceSink};
 use crate::sim::{self, Imperfections, LimitError, Limits, RunOptions, RunResult, SimError};
 use crate::world::expr::Expr;
 use crate::world::motion::MotionLaw;
-use crate::world::rigid::GainMatrix;
+use crate::world::rigid::{GainMatrix, RigidSpec};
 use crate::world::stress::{Knob, Parameter, StressSpec};
 use crate::world::values::Num;
-use crate::world::{ImperfectionSpec, PlantSpec, World, assumptions};
+use crate::world::{ImperfectionSpec, OdeSpec, PlantSpec, World, assumptions};
 use nalgebra::{Matrix2, Rotation2};
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -64,11 +64,43 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
     w.stress = None;
     // The base world's own imperfections, unless a draw replaces them.
     let mut imp = Imperfections::of(world);
+    let d = set_knobs(&mut w, &mut imp, params, values);
+    // The input matrix becomes R(theta) B diag(sx, sy).
+    let rot = Rotation2::new(d.theta).into_inner();
+    let scale = Matrix2::from_diagonal(&d.gain.into());
+    match &mut w.plant {
+        PlantSpec::Rigid(r) => reshape_rigid(r, &d, &rot, &scale),
+        PlantSpec::Ode(o) => reshape_ode(o, &d, &rot),
+    }
+    for (o, (&s, &tau)) in w.obstacles.iter_mut().zip(d.speed.iter().zip(&d.phase)) {
+        retime(&mut o.motion, s, tau);
+    }
+    (w, imp)
+}
+
+/// The draws that [`apply`] folds in after the per-knob pass (they combine, so they wait).
+struct Deferred {
+    theta: f64,
+    gain: [f64; 2],
+    actuator: bool,
+    jitter: [f64; 2],
+    dscale: Option<f64>,
+    speed: Vec<f64>,
+    phase: Vec<f64>,
+}
+
+/// Sets each knob that maps to one field directly, in parameter order, and gathers the rest.
+fn set_knobs(
+    w: &mut World,
+    imp: &mut Imperfections,
+    params: &[Parameter],
+    values: &[f64],
+) -> Deferred {
     let (mut theta, mut gain) = (0.0, [1.0, 1.0]);
     let mut actuator = false;
     let mut jitter = [0.0, 0.0];
     let mut dscale = None;
-    let obstacles = world.obstacles.len();
+    let obstacles = w.obstacles.len();
     let (mut speed, mut phase) = (vec![1.0; obstacles], vec![0.0; obstacles]);
     for (p, &v) in params.iter().zip(values) {
         let rigid = match &mut w.plant {
@@ -105,51 +137,58 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
             _ => {}
         }
     }
-    // The input matrix becomes R(theta) B diag(sx, sy).
-    let rot = Rotation2::new(theta).into_inner();
-    let scale = Matrix2::from_diagonal(&gain.into());
-    match &mut w.plant {
-        PlantSpec::Rigid(r) => {
-            if actuator {
-                let b = rot * r.actuator.gain.matrix() * scale;
-                r.actuator.gain = GainMatrix([
-                    [Num(b[(0, 0)]), Num(b[(0, 1)])],
-                    [Num(b[(1, 0)]), Num(b[(1, 1)])],
-                ]);
-            }
-            if let Some(s) = dscale {
-                let d = &mut r.disturbance;
-                d.constant = [Num(d.constant[0].0 * s), Num(d.constant[1].0 * s)];
-                if let Some(sine) = &mut d.sine {
-                    sine.amplitude = [Num(sine.amplitude[0].0 * s), Num(sine.amplitude[1].0 * s)];
-                }
-                if let Some(field) = &mut d.field {
-                    *field = [field[0].scaled(s), field[1].scaled(s)];
-                }
-            }
-            r.start = [Num(r.start[0].0 + jitter[0]), Num(r.start[1].0 + jitter[1])];
+    Deferred {
+        theta,
+        gain,
+        actuator,
+        jitter,
+        dscale,
+        speed,
+        phase,
+    }
+}
+
+/// A rigid plant's actuator, disturbance scale and start jitter.
+fn reshape_rigid(r: &mut RigidSpec, d: &Deferred, rot: &Matrix2<f64>, scale: &Matrix2<f64>) {
+    if d.actuator {
+        let b = rot * r.actuator.gain.matrix() * scale;
+        r.actuator.gain = GainMatrix([
+            [Num(b[(0, 0)]), Num(b[(0, 1)])],
+            [Num(b[(1, 0)]), Num(b[(1, 1)])],
+        ]);
+    }
+    if let Some(s) = d.dscale {
+        let d = &mut r.disturbance;
+        d.constant = [Num(d.constant[0].0 * s), Num(d.constant[1].0 * s)];
+        if let Some(sine) = &mut d.sine {
+            sine.amplitude = [Num(sine.amplitude[0].0 * s), Num(sine.amplitude[1].0 * s)];
         }
-        PlantSpec::Ode(o) => {
-            if actuator {
-                // Entry by entry, exactly: g'_rc = (R_r0 g_0c + R_r1 g_1c) s_c.
-                let g = o.g.clone();
-                for (row, out) in o.g.iter_mut().enumerate() {
-                    for (col, e) in out.iter_mut().enumerate() {
-                        let (a, b) = (rot[(row, 0)] * gain[col], rot[(row, 1)] * gain[col]);
-                        *e = Expr::combination(&[(a, &g[0][col]), (b, &g[1][col])]);
-                    }
-                }
-            }
-            if let (Some(s), Some(wd)) = (dscale, &mut o.w) {
-                *wd = [wd[0].scaled(s), wd[1].scaled(s)];
-            }
-            o.x0 = [Num(o.x0[0].0 + jitter[0]), Num(o.x0[1].0 + jitter[1])];
+        if let Some(field) = &mut d.field {
+            *field = [field[0].scaled(s), field[1].scaled(s)];
         }
     }
-    for (o, (&s, &tau)) in w.obstacles.iter_mut().zip(speed.iter().zip(&phase)) {
-        retime(&mut o.motion, s, tau);
+    r.start = [
+        Num(r.start[0].0 + d.jitter[0]),
+        Num(r.start[1].0 + d.jitter[1]),
+    ];
+}
+
+/// An ODE plant's input matrix `g`, disturbance scale and start jitter.
+fn reshape_ode(o: &mut OdeSpec, d: &Deferred, rot: &Matrix2<f64>) {
+    if d.actuator {
+        // Entry by entry, exactly: g'_rc = (R_r0 g_0c + R_r1 g_1c) s_c.
+        let g = o.g.clone();
+        for (row, out) in o.g.iter_mut().enumerate() {
+            for (col, e) in out.iter_mut().enumerate() {
+                let (a, b) = (rot[(row, 0)] * d.gain[col], rot[(row, 1)] * d.gain[col]);
+                *e = Expr::combination(&[(a, &g[0][col]), (b, &g[1][col])]);
+            }
+        }
     }
-    (w, imp)
+    if let (Some(s), Some(wd)) = (d.dscale, &mut o.w) {
+        *wd = [wd[0].scaled(s), wd[1].scaled(s)];
+    }
+    o.x0 = [Num(o.x0[0].0 + d.jitter[0]), Num(o.x0[1].0 + d.jitter[1])];
 }
 
 /// Speeds a motion law up by `s` about `t = 0`, then advances it by `tau` seconds.
