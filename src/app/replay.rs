@@ -85,19 +85,7 @@ pub fn replay(
         summary.episode = Some(i);
         Ok(summary)
     };
-    let mut episode = serde_json::json!({
-        "run_id": id,
-        "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
-        "campaign_seed": seed,
-        "episode": i,
-        "run_seed": run_seed,
-        "params": params
-            .iter()
-            .zip(&values)
-            .map(|(p, &v)| (p.name.clone(), v.into()))
-            .collect::<serde_json::Map<String, serde_json::Value>>(),
-        "inadmissible": [],
-    });
+    let mut episode = episode_json(&id, origin, seed, i, run_seed, &params, &values);
     let mut inadmissible = Vec::new();
     let extra = |summary: &crate::Summary| -> app::Extra {
         inadmissible = sample::inadmissible_of(summary);
@@ -105,27 +93,63 @@ pub fn replay(
         vec![("episode.json", format!("{episode:#}\n").into_bytes())]
     };
     let result = app::run_to_set(&dir, sampled_toml.as_bytes(), &id, run, extra)?;
-    // What the CLI prints; the library only composes it.
+    let drawn = Drawn {
+        params: &params,
+        values: &values,
+        inadmissible: &inadmissible,
+    };
+    let report = compose(show, &result.summary, &dir, episode, drawn)?;
+    let holds = crate::check_certified(&result.summary).is_ok();
+    Ok((holds, report))
+}
+
+/// The `episode.json` record of a replayed point (its `inadmissible` is filled after the run).
+fn episode_json(
+    id: &str,
+    origin: Origin,
+    seed: u64,
+    i: u64,
+    run_seed: u64,
+    params: &[crate::world::stress::Parameter],
+    values: &[f64],
+) -> serde_json::Value {
+    serde_json::json!({
+        "run_id": id,
+        "kind": match origin { Origin::FalsifyEval(_) => "falsify-eval", _ => "stress-episode" },
+        "campaign_seed": seed,
+        "episode": i,
+        "run_seed": run_seed,
+        "params": params
+            .iter()
+            .zip(values)
+            .map(|(p, &v)| (p.name.clone(), v.into()))
+            .collect::<serde_json::Map<String, serde_json::Value>>(),
+        "inadmissible": [],
+    })
+}
+
+/// What the CLI prints (the library only composes it): figures first if asked, then the
+/// JSON object or the text report.
+fn compose(
+    show: ReplayShow,
+    summary: &crate::Summary,
+    dir: &Path,
+    episode: serde_json::Value,
+    drawn: Drawn<'_>,
+) -> Result<String, AppError> {
     let figures = if show.plot {
-        crate::report::plot::plot_dir(&dir)?
+        crate::report::plot::plot_dir(dir)?
     } else {
         Vec::new()
     };
-    let report = if show.json {
-        let code = json::claim_code(crate::check_certified(&result.summary).is_ok());
-        let mut fields = json::run_fields(&result.summary, &dir, &figures);
+    Ok(if show.json {
+        let code = json::claim_code(crate::check_certified(summary).is_ok());
+        let mut fields = json::run_fields(summary, dir, &figures);
         fields["episode"] = episode;
         format!("{}\n", json::object("run", code, fields))
     } else {
-        let drawn = Drawn {
-            params: &params,
-            values: &values,
-            inadmissible: &inadmissible,
-        };
-        text(&result.summary, &dir, &figures, &episode, drawn)
-    };
-    let holds = crate::check_certified(&result.summary).is_ok();
-    Ok((holds, report))
+        text(summary, dir, &figures, &episode, drawn)
+    })
 }
 
 /// What a replayed point drew.
