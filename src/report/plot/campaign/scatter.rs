@@ -35,22 +35,15 @@ impl Scatter<'_> {
         }
         (rho, best)
     }
-}
 
-impl Figure for Scatter<'_> {
-    fn name(&self) -> &str {
-        "clearance_scatter"
-    }
-    fn size(&self) -> (u32, u32) {
-        SIZE
-    }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
+    /// The title, the x-axis description and the parameter on x (`None`: episode index).
+    fn labels(
+        &self,
+        rho: &[Option<f64>],
+        best: Option<usize>,
+    ) -> (String, String, Option<&String>) {
         let d = self.0;
-        let (rho, best) = self.influence();
-        let (title, x_desc, name) = match best {
+        match best {
             Some(b) => {
                 let p = &d.parameters[b];
                 let r = rho[b].unwrap_or(0.0);
@@ -63,13 +56,22 @@ impl Figure for Scatter<'_> {
                 "episode index".to_string(),
                 None,
             ),
-        };
-        let pts: Vec<(f64, f64, &Episode)> = (d.episodes.iter())
+        }
+    }
+
+    /// One point per episode with a finite x and a clearance, in episode order.
+    fn points(&self, name: Option<&String>) -> Vec<(f64, f64, &Episode)> {
+        (self.0.episodes.iter())
             .filter_map(|e| {
                 let x = name.map_or(Some(e.row.episode as f64), |p| e.params.get(p).copied())?;
                 Some((x, e.clearance()?, e)).filter(|p| p.0.is_finite())
             })
-            .collect();
+            .collect()
+    }
+
+    /// The legend: verdict markers, the contact line, each parameter's ρ, then the counts.
+    fn legend(&self, rho: &[Option<f64>], shown: usize) -> Vec<Entry> {
+        let d = self.0;
         let mut entries: Vec<Entry> = (verdict_entries(d).into_iter())
             .map(|e| match e.key {
                 Key::Fill(c) => Entry::new(Key::Marker(c), e.label),
@@ -86,11 +88,30 @@ impl Figure for Scatter<'_> {
         };
         entries.push(Entry::new(contact, "contact (clearance 0)"));
         entries.push(Entry::new(Key::Note, "Spearman ρ with min clearance:"));
-        for (p, r) in d.parameters.iter().zip(&rho) {
+        for (p, r) in d.parameters.iter().zip(rho) {
             let r = r.map_or("n/a".to_string(), |r| format!("{r:+.3}"));
             entries.push(Entry::new(Key::Note, format!("  {p}: {r}")));
         }
-        entries.extend(d.entries(pts.len()));
+        entries.extend(d.entries(shown));
+        entries
+    }
+}
+
+impl Figure for Scatter<'_> {
+    fn name(&self) -> &str {
+        "clearance_scatter"
+    }
+    fn size(&self) -> (u32, u32) {
+        SIZE
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let (rho, best) = self.influence();
+        let (title, x_desc, name) = self.labels(&rho, best);
+        let pts = self.points(name);
+        let entries = self.legend(&rho, pts.len());
         let area = with_legend(root, &entries)?;
         let x = padded(
             finite_range(pts.iter().map(|p| &p.0)).unwrap_or((0.0, 1.0)),
