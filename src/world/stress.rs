@@ -226,6 +226,11 @@ impl StressSpec {
                 return err("the world has no moving obstacle".into());
             }
         }
+        self.validate_pins(world)
+    }
+
+    /// Every `stress.pin` names a drawn parameter and holds a value its key can take.
+    fn validate_pins(&self, world: &World) -> Result<(), (String, String)> {
         let params = self.parameters(world);
         for (name, &v) in &self.pin {
             let Some(p) = params.iter().find(|p| &p.name == name) else {
