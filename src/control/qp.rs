@@ -213,6 +213,8 @@ impl CbfQp {
     /// Solves for `u` given this sample's hard constraints, the soft reach constraint and the
     /// nominal input (`F = -H u_nom`). On infeasibility or failure the solution carries
     /// `fallback` and says so in its status.
+    // About 80 lines on purpose: the per-sample hot path, read top to bottom in the order the
+    // solvers are tried (unconstrained, exact, screened, clarabel).
     pub fn solve(
         &mut self,
         avoid: &[Constraint],

@@ -54,6 +54,7 @@ fn header(dir: &Path) -> Result<(Campaign, Vec<Shard>), StressError> {
 
 /// Merges `dirs` and writes `out/episodes.jsonl` and `out/campaign.json`.
 /// Unless `partial`, the folders must cover every episode `0..runs` between them.
+// About 80 lines on purpose: the refusals, in the order a user reads them, then one write.
 pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Report, StressError> {
     let Some(first) = dirs.first() else {
         return Err(StressError::Usage("merge needs at least one folder".into()));
