@@ -33,6 +33,8 @@ struct Problem {
 struct Counts {
     unconstrained: usize,
     exact: usize,
+    /// Of `exact`, the samples the plane test proved infeasible (no clarabel on them).
+    exact_infeasible: usize,
     clarabel: usize,
     infeasible_agreed: usize,
     /// The exact path answered and clarabel (with its retry) failed: nothing to compare.
@@ -48,6 +50,7 @@ impl Counts {
     fn add(&mut self, o: Counts) {
         self.unconstrained += o.unconstrained;
         self.exact += o.exact;
+        self.exact_infeasible += o.exact_infeasible;
         self.clarabel += o.clarabel;
         self.infeasible_agreed += o.infeasible_agreed;
         self.referee_failed += o.referee_failed;
@@ -164,7 +167,7 @@ fn judge(p: &Problem, auto: &mut CbfQp, reference: &mut CbfQp, counts: &mut Coun
     // problems at huge scales, "solved" on infeasible ones at tiny scales): where its class
     // disagrees with the exact path's or the generator's, ask it again rescaled to unit size.
     let expected = if a.path == QpPath::Exact {
-        Some(true)
+        Some(feasible(&a))
     } else {
         p.feasible
     };
@@ -177,19 +180,26 @@ fn judge(p: &Problem, auto: &mut CbfQp, reference: &mut CbfQp, counts: &mut Coun
             .disagreements
             .push(format!("{why}\n{a:?}\n{c:?}\n{p:?}"))
     };
+    let proved_infeasible = a.path == QpPath::Exact && a.status == QpStatus::Infeasible;
     if let Some(class) = p.feasible
-        && a.path != QpPath::Exact
+        && (a.path != QpPath::Exact || (proved_infeasible && !class))
         && c.status != QpStatus::Failed
         && feasible(&c) != class
     {
         // clarabel alone got the class wrong (an "almost solved" infeasible strip): a finding
-        // about clarabel, not a disagreement with the exact path, which did not answer.
+        // about clarabel, not a disagreement with the exact path, which did not answer or
+        // proved in the input plane the infeasibility the generator built.
         counts.clarabel_wrong_class += 1;
-        counts.clarabel += 1;
+        if proved_infeasible {
+            counts.exact += 1;
+            counts.exact_infeasible += 1;
+        } else {
+            counts.clarabel += 1;
+        }
         return;
     }
     if let Some(class) = p.feasible
-        && ((a.path == QpPath::Exact && !class)
+        && ((a.path == QpPath::Exact && feasible(&a) != class)
             || (c.status != QpStatus::Failed && feasible(&c) != class))
     {
         fail(format!(
@@ -211,6 +221,16 @@ fn judge(p: &Problem, auto: &mut CbfQp, reference: &mut CbfQp, counts: &mut Coun
                 counts.infeasible_agreed += 1;
             } else if sigma == 1.0 && feasible(&a) != feasible(&c) {
                 fail("clarabel twice, two classes".into());
+            }
+        }
+        QpPath::Exact if a.status == QpStatus::Infeasible => {
+            // The plane test proved a working set empty (`control::qp::plane`).
+            counts.exact += 1;
+            counts.exact_infeasible += 1;
+            match c.status {
+                QpStatus::Infeasible => counts.infeasible_agreed += 1,
+                QpStatus::Failed => counts.referee_failed += 1,
+                other => fail(format!("exact proved infeasible, clarabel {other:?}")),
             }
         }
         QpPath::Exact => {
@@ -281,12 +301,14 @@ use rescale::rescaled;
 
 fn report(what: &str, counts: &Counts) {
     eprintln!(
-        "{what}: {} problems: {} unconstrained, {} exact, {} clarabel ({} infeasible agreed), \
-         {} referee failures, {} rescaled for clarabel, {} left to clarabel and misclassified \
-         by it, {} disagreements",
+        "{what}: {} problems: {} unconstrained, {} exact ({} of them proved infeasible in the \
+         input plane), {} clarabel, {} infeasible agreed, \
+         {} referee failures, {} rescaled for clarabel, {} misclassified by clarabel (left to it, \
+         or proved infeasible in the plane as built), {} disagreements",
         counts.total(),
         counts.unconstrained,
         counts.exact,
+        counts.exact_infeasible,
         counts.clarabel,
         counts.infeasible_agreed,
         counts.referee_failed,

@@ -24,12 +24,13 @@ use clarabel::solver::{
 };
 use nalgebra::{Vector2, Vector3};
 
+mod plane;
 mod screen;
+mod screened;
 mod small;
 mod types;
-use screen::Screen;
 pub use screen::{ROUNDS as SCREEN_ROUNDS, START as SCREEN_START, ScreenStats};
-use small::SmallClarabel;
+use screened::{Screened, ScreenedQp};
 pub use types::{CapturedQp, Constraint, QpConfig, QpError, QpSolution, QpSolver, SLACK_TOLERANCE};
 
 /// Rows the exact path takes on (see [`super::exact`]).
@@ -49,7 +50,7 @@ pub struct CbfQp {
     rescues: usize,
     p: CscMatrix<f64>,
     exact: Option<ExactQp>,
-    screen: Option<(Screen, SmallClarabel)>,
+    screen: Option<ScreenedQp>,
     captured: Option<Vec<CapturedQp>>,
 }
 
@@ -95,7 +96,8 @@ impl CbfQp {
             captured: None,
         };
         if config.solver == QpSolver::Auto && rows > MAX_ROWS {
-            qp.screen = Some((Screen::new(obstacles), SmallClarabel::new(&qp.p)?));
+            let limit = qp.config.speed_limit;
+            qp.screen = Some(ScreenedQp::new(obstacles, limit, &qp.p)?);
         }
         if !qp.solver.is_data_update_allowed() {
             return Err(QpError::Setup(
@@ -163,7 +165,7 @@ impl CbfQp {
     pub fn screen_stats(&self) -> ScreenStats {
         self.screen
             .as_ref()
-            .map_or_else(ScreenStats::default, |(s, _)| s.stats())
+            .map_or_else(ScreenStats::default, ScreenedQp::stats)
     }
 
     /// Samples answered by the unconstrained minimum without calling clarabel.
@@ -261,21 +263,13 @@ impl CbfQp {
                     .solve(data.0, data.1, self.rows, x0)
                     .ok()
                     .map(|x| (x, all)),
-                Some((screen, small)) => {
-                    let limit = self.config.speed_limit;
-                    match screen.solve(exact, data, self.obstacles, limit, x0) {
-                        Ok(x) => Some((x, screen.working().2)),
-                        Err(undecided) => {
-                            let (a, b, n) = screen.working();
-                            if undecided && small.infeasible(a, b, n, &self.q) {
-                                screen.infeasible_subset();
-                                return fail(QpStatus::Infeasible, QpPath::Clarabel, n);
-                            }
-                            screen.handed_on(self.rows);
-                            None
-                        }
+                Some(screened) => match screened.solve(exact, data, self.obstacles, x0, &self.q) {
+                    Screened::Solved(x, rows) => Some((x, rows)),
+                    Screened::Infeasible(path, rows) => {
+                        return fail(QpStatus::Infeasible, path, rows);
                     }
-                }
+                    Screened::HandedOn => None,
+                },
             };
             if let Some((x, rows)) = answer {
                 let input = Vector2::new(x.x, x.y);

@@ -25,12 +25,15 @@ fn screened_suite(seed: u64, n: usize, rows: usize) -> Counts {
         stats.max_kept = stats.max_kept.max(s.max_kept);
         stats.handed_on += s.handed_on;
         stats.infeasible_subsets += s.infeasible_subsets;
+        stats.plane_infeasible += s.plane_infeasible;
+        stats.plane_feasible += s.plane_feasible;
         stats.rounds += s.rounds;
         stats.box_dropped += s.box_dropped;
     }
     eprintln!(
         "screened, {rows} avoid rows: {} screened samples kept {:.1} rows on average (max {}), \
-         {} exact solves, {} box-dropped rows, {} proved infeasible on the working set, {} handed to clarabel; \
+         {} exact solves, {} box-dropped rows, {} proved infeasible on the working set ({} in the input plane, the others by clarabel on it), \
+         {} undecided working sets proved feasible in the plane, {} handed to clarabel; \
          screening rate {:.3}",
         stats.samples,
         stats.mean_kept(),
@@ -38,6 +41,8 @@ fn screened_suite(seed: u64, n: usize, rows: usize) -> Counts {
         stats.rounds,
         stats.box_dropped,
         stats.infeasible_subsets,
+        stats.plane_infeasible,
+        stats.plane_feasible,
         stats.handed_on,
         stats.rate()
     );
@@ -46,7 +51,7 @@ fn screened_suite(seed: u64, n: usize, rows: usize) -> Counts {
         stats.samples > n / 4 && stats.handed_on < stats.samples,
         "{stats:?}"
     );
-    assert!(stats.infeasible_subsets > 0, "{stats:?}");
+    assert!(stats.plane_infeasible > 0, "{stats:?}");
     counts
 }
 

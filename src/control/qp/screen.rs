@@ -41,8 +41,13 @@ pub struct ScreenStats {
     pub rounds: u64,
     /// Samples handed to clarabel on all rows.
     pub handed_on: usize,
-    /// Samples proved infeasible on the working set alone (`small`).
+    /// Samples proved infeasible on the working set alone, by either test below.
     pub infeasible_subsets: usize,
+    /// Of those, the ones the plane test proved (`plane`: no input in 2-D, no clarabel).
+    pub plane_infeasible: usize,
+    /// Undecided working sets the plane test proved feasible (degenerate for the exact path:
+    /// handed on without asking clarabel on the working set first).
+    pub plane_feasible: usize,
 }
 
 impl ScreenStats {
@@ -141,12 +146,19 @@ impl Screen {
         (&self.a[..3 * self.n], &self.b[..self.n], self.n)
     }
 
-    /// Counts a sample whose working set clarabel proved infeasible (so is the whole problem).
-    pub fn infeasible_subset(&mut self) {
+    /// Counts a sample whose working set was proved infeasible (so is the whole problem), by
+    /// the plane test (`plane`) or by clarabel.
+    pub fn infeasible_subset(&mut self, plane: bool) {
         self.stats.infeasible_subsets += 1;
+        self.stats.plane_infeasible += usize::from(plane);
         self.stats.kept += self.n as u64;
         self.stats.max_kept = self.stats.max_kept.max(self.n);
         self.n_last = 0;
+    }
+
+    /// Counts an undecided working set the plane test proved feasible.
+    pub fn plane_feasible(&mut self) {
+        self.stats.plane_feasible += 1;
     }
 
     /// Counts a sample handed to clarabel on all `rows` rows (after [`Screen::solve`] said so).
