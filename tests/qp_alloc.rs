@@ -1,7 +1,8 @@
 //! No allocation per control step: the whole VCZ step on the 150-obstacle world (screened
 //! working set, dropped-row check), counted by a global allocator after one warm-up pass; and
 //! on an infeasible screened problem, nothing beyond what clarabel's own infeasible exit
-//! allocates.
+//! allocates; and on clarabel's retry of a stalled solve, nothing beyond its one allocation per
+//! solve (see the last test).
 
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -133,4 +134,107 @@ fn a_screened_infeasible_problem_allocates_no_more_than_clarabel_alone() {
     // The counter itself sees an allocation (or the test above proves nothing).
     let v = std::hint::black_box(vec![1u8; 10]);
     assert!(ALLOCS.load(Ordering::Relaxed) > before + counted, "{v:?}");
+}
+
+/// Problems shaped like `benches/hot_path.rs`'s pools (avoid rows around random discs, a
+/// reach row, a saturated `u_nom`) among which the unequilibrated reused clarabel stalls on
+/// a few hundred in 15 000: the rescue path then runs.
+fn bench_like(rng: &mut rand_chacha::ChaCha8Rng, obstacles: usize) -> QpData {
+    use rand::Rng;
+    use vcz::control::barrier::{self, ReachSchedule};
+    use vcz::control::qp::Constraint;
+    let c = Vector2::new(rng.random_range(0.0..8.0), rng.random_range(0.0..8.0));
+    let avoid = (0..obstacles)
+        .map(|_| {
+            let a = rng.random_range(0.0..std::f64::consts::TAU);
+            let b = c + Vector2::new(a.cos(), a.sin()) * rng.random_range(1.5..6.0);
+            let v = Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            Constraint::cbf(
+                &barrier::avoid(c, b, v, rng.random_range(0.2..1.0), 0.5),
+                2.0,
+            )
+        })
+        .collect();
+    let target = Vector2::new(10.0, 10.0);
+    let schedule = ReachSchedule {
+        start: 15.0,
+        end: 0.5,
+        horizon: 10.0,
+    };
+    let t = rng.random_range(0.0..10.0);
+    let reach = Constraint::cbf(&barrier::reach(c, t, target, &schedule), 8.0);
+    let u = target - c;
+    let nominal = u * (2.0 / u.norm()).min(1.0);
+    QpData {
+        avoid,
+        reach,
+        nominal,
+    }
+}
+
+struct QpData {
+    avoid: Vec<vcz::control::qp::Constraint>,
+    reach: vcz::control::qp::Constraint,
+    nominal: Vector2<f64>,
+}
+
+/// clarabel 0.11 allocates once in every solve, whatever the path: `DefaultInfo::reset` calls
+/// `Timers::reset_timer("solve")`, which clears that timer's map of subtimers and so drops the
+/// nested "IP iteration" timer's own map; the next solve allocates it again. There is no
+/// setting that turns the timers off. So the retry is judged against that: a retried sample
+/// (the stalled solve and its retry) must allocate what two plain solves do, and nothing more
+/// (a fresh solver per retry, as before, allocates dozens of times). The first solves of each
+/// solver, the retry solver's included (its first retry), fill the timers' maps: warm-up.
+#[test]
+fn clarabels_stalled_solve_retries_with_nothing_of_its_own_allocated() {
+    let _turn = turn();
+    use rand::SeedableRng;
+    use vcz::control::qp::{CbfQp, QpConfig, QpSolver};
+    use vcz::control::{QpPath, QpStatus};
+    let config = QpConfig {
+        cost: nalgebra::Matrix2::identity(),
+        slack_penalty: 1e4,
+        speed_limit: None,
+        solver: QpSolver::Clarabel,
+    };
+    let (mut retried, mut plain) = (Vec::new(), Vec::new());
+    for n in [5usize, 10] {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1000 + n as u64);
+        let mut qp = CbfQp::new(n, config).expect("solver");
+        for i in 0..3000 {
+            let d = bench_like(&mut rng, n);
+            let rescues = qp.rescue_count();
+            let before = ALLOCS.load(Ordering::Relaxed);
+            let s = qp.solve(&d.avoid, &d.reach, d.nominal, Vector2::zeros());
+            let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+            if qp.rescue_count() > rescues {
+                if rescues > 0 {
+                    retried.push(allocs);
+                }
+            } else if i >= 100 && s.status == QpStatus::Solved && s.path == QpPath::Clarabel {
+                plain.push(allocs);
+            }
+        }
+    }
+    assert!(
+        retried.len() > 50,
+        "the retry must run: {} retries",
+        retried.len()
+    );
+    let histogram = |v: &[usize]| {
+        let mut h = std::collections::BTreeMap::new();
+        v.iter().for_each(|&a| *h.entry(a).or_insert(0) += 1);
+        h
+    };
+    let per_solve = plain[plain.len() / 2];
+    assert!(
+        plain.iter().all(|&a| a == per_solve) && per_solve <= 1,
+        "plain clarabel solves, allocations: count {:?}",
+        histogram(&plain)
+    );
+    assert!(
+        retried.iter().all(|&a| a == 2 * per_solve),
+        "retried samples allocate beyond clarabel's {per_solve} per solve: {:?}",
+        histogram(&retried)
+    );
 }

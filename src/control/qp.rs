@@ -25,10 +25,12 @@ use clarabel::solver::{
 use nalgebra::{Vector2, Vector3};
 
 mod plane;
+mod retry;
 mod screen;
 mod screened;
 mod small;
 mod types;
+use retry::Retry;
 pub use screen::{ROUNDS as SCREEN_ROUNDS, START as SCREEN_START, ScreenStats};
 use screened::{Screened, ScreenedQp};
 pub use types::{CapturedQp, Constraint, QpConfig, QpError, QpSolution, QpSolver, SLACK_TOLERANCE};
@@ -49,6 +51,7 @@ pub struct CbfQp {
     iterations: u64,
     rescues: usize,
     p: CscMatrix<f64>,
+    retry: Retry,
     exact: Option<ExactQp>,
     screen: Option<ScreenedQp>,
     captured: Option<Vec<CapturedQp>>,
@@ -87,6 +90,7 @@ impl CbfQp {
             fast_path: 0,
             iterations: 0,
             rescues: 0,
+            retry: Retry::new(&p, rows)?,
             p,
             exact: match config.solver {
                 QpSolver::Auto => ExactQp::new(config.cost, config.slack_penalty),
@@ -126,34 +130,9 @@ impl CbfQp {
         &self.config
     }
 
-    /// Solves that the reused solver could not finish and a fresh, equilibrated one retried.
+    /// Solves that the reused solver could not finish and the equilibrated retry solved again.
     pub fn rescue_count(&self) -> usize {
         self.rescues
-    }
-
-    /// A fresh solver on the current data, with equilibration.
-    fn rescue(&mut self) -> Option<(SolverStatus, [f64; 3])> {
-        let rows = self.rows;
-        let a = CscMatrix::new(
-            rows,
-            3,
-            vec![0, rows, 2 * rows, 3 * rows],
-            (0..3).flat_map(|_| 0..rows).collect(),
-            self.a.clone(),
-        );
-        let mut fresh = DefaultSolver::new(
-            &self.p,
-            &self.q,
-            &a,
-            &self.b,
-            &[NonnegativeConeT(rows)],
-            settings(true).ok()?,
-        )
-        .ok()?;
-        fresh.solve();
-        self.iterations += u64::from(fresh.info.iterations);
-        let x = &fresh.solution.x;
-        Some((fresh.solution.status, [x[0], x[1], x[2]]))
     }
 
     /// Interior-point iterations taken by clarabel, summed over every solve so far.
@@ -312,8 +291,7 @@ impl CbfQp {
             .all(|v| v.is_finite())
     }
 
-    /// clarabel on the loaded data, with the fresh equilibrated retry when the reused solver
-    /// stalls.
+    /// clarabel on the loaded data, with the equilibrated retry when the reused solver stalls.
     fn solve_clarabel(&mut self) -> (SolverStatus, [f64; 3]) {
         // clarabel's copy of the data is refreshed only here, when it is asked.
         let updated = self
@@ -336,12 +314,12 @@ impl CbfQp {
                 | SolverStatus::AlmostPrimalInfeasible
         ) {
             // Without equilibration the reused solver stalls on about one problem in 1500
-            // (MaxIterations, InsufficientProgress). Solve that one afresh, equilibrated on its
-            // own data: it allocates, but only on this rare path.
+            // (MaxIterations, InsufficientProgress). Solve that one again equilibrated on its
+            // own data, on the second solver kept for it (`retry`).
             self.rescues += 1;
-            if let Some((st, sol)) = self.rescue() {
-                (status, x) = (st, sol);
-            }
+            let (st, sol, iterations) = self.retry.solve(&self.a, &self.b, &self.q);
+            self.iterations += u64::from(iterations);
+            (status, x) = (st, sol);
         }
         (status, x)
     }
