@@ -1,7 +1,6 @@
 //! No allocation per control step: the whole VCZ step on the 150-obstacle world (screened
 //! working set, dropped-row check), counted by a global allocator after one warm-up pass; and
-//! on an infeasible screened problem, nothing beyond what clarabel's own infeasible exit
-//! allocates; and on clarabel's retry of a stalled solve, nothing beyond its one allocation per
+//! on an infeasible screened problem (proved in the input plane, without clarabel); and on clarabel's retry of a stalled solve, nothing beyond its one allocation per
 //! solve (see the last test).
 
 use nalgebra::Vector2;
@@ -81,7 +80,7 @@ fn the_screened_control_step_does_not_allocate() {
 }
 
 #[test]
-fn a_screened_infeasible_problem_allocates_no_more_than_clarabel_alone() {
+fn a_screened_infeasible_problem_is_proved_in_the_plane_without_allocating() {
     let _turn = turn();
     use vcz::control::QpStatus;
     use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver};
@@ -108,13 +107,13 @@ fn a_screened_infeasible_problem_allocates_no_more_than_clarabel_alone() {
     let counted = ALLOCS.load(Ordering::Relaxed) - before;
     assert_eq!(again.status, QpStatus::Infeasible);
     assert_eq!(
-        qp.screen_stats().infeasible_subsets,
+        qp.screen_stats().plane_infeasible,
         2,
         "{:?}",
         qp.screen_stats()
     );
-    // clarabel's own infeasible exit allocates (1 or 2 per solve, seen also on the
-    // clarabel-only path): the screened path must add nothing to it.
+    // clarabel alone on the same problem allocates on its infeasible exit (2 per solve: its
+    // timers, see below, and one more): the plane test asks no clarabel, so nothing.
     let mut whole = CbfQp::new(
         64,
         QpConfig {
@@ -127,10 +126,8 @@ fn a_screened_infeasible_problem_allocates_no_more_than_clarabel_alone() {
     let mark = ALLOCS.load(Ordering::Relaxed);
     assert_eq!(solve(&mut whole).status, QpStatus::Infeasible);
     let reference = ALLOCS.load(Ordering::Relaxed) - mark;
-    assert!(
-        counted <= reference.max(2),
-        "screened {counted}, clarabel alone {reference}"
-    );
+    assert_eq!(counted, 0, "screened {counted}, clarabel alone {reference}");
+    assert!(reference > 0, "clarabel alone allocated {reference}");
     // The counter itself sees an allocation (or the test above proves nothing).
     let v = std::hint::black_box(vec![1u8; 10]);
     assert!(ALLOCS.load(Ordering::Relaxed) > before + counted, "{v:?}");
