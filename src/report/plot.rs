@@ -17,7 +17,41 @@
 //! bytes.
 //!
 //! A new figure (for example a campaign's histogram or scatter) is a type implementing
-//! [`Figure`], drawn once for both backends by [`render`].
+//! [`Figure`], drawn once for both backends by [`render`]; `figure!` declares one in a line.
+
+/// Declares a figure type wrapping its data, with its file stem, size and drawing:
+/// `draw f` calls `f(root, data)`; `panels f` stacks the time-series panels `f(data)`.
+macro_rules! figure {
+    ($(#[$doc:meta])* $ty:ident($data:ty), $name:literal, $size:expr, draw $f:path) => {
+        figure!(@impl $(#[$doc])* $ty($data), $name, $size, |root, d| $f(root, d));
+    };
+    ($(#[$doc:meta])* $ty:ident($data:ty), $name:literal, $size:expr, panels $f:path) => {
+        figure!(@impl $(#[$doc])* $ty($data), $name, $size, |root, d| {
+            $crate::report::plot::panel::stacked(root, d, &$f(d))
+        });
+    };
+    (@impl $(#[$doc:meta])* $ty:ident($data:ty), $name:literal, $size:expr,
+        |$root:ident, $d:ident| $body:expr) => {
+        $(#[$doc])*
+        pub struct $ty<'a>(pub &'a $data);
+
+        impl $crate::report::plot::Figure for $ty<'_> {
+            fn name(&self) -> &str {
+                $name
+            }
+            fn size(&self) -> (u32, u32) {
+                $size
+            }
+            fn draw<DB: $crate::report::plot::Backend>(
+                &self,
+                $root: &plotters::drawing::DrawingArea<DB, plotters::coord::Shift>,
+            ) -> $crate::report::plot::DrawResult {
+                let $d = self.0;
+                $body
+            }
+        }
+    };
+}
 
 pub mod campaign;
 pub mod clip;
@@ -31,6 +65,7 @@ pub mod style;
 
 use super::{ReportError, write_atomic};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -40,6 +75,14 @@ pub use data::RunData;
 /// What drawing returns: plotters' errors, boxed.
 pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
+/// A plotters backend whose errors can be boxed into a [`DrawResult`] (both backends
+/// [`render`] draws on): one bound in place of `DB: DrawingBackend` plus its `where` clause.
+pub trait Backend: DrawingBackend<ErrorType: 'static> {}
+impl<B: DrawingBackend<ErrorType: 'static>> Backend for B {}
+
+/// The chart of a figure with numbers on both axes.
+pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 /// One figure, drawn the same way on any plotters backend.
 pub trait Figure {
     /// File stem (`trajectory` gives `trajectory.png` and `trajectory.svg`).
@@ -47,9 +90,7 @@ pub trait Figure {
     /// Size in pixels.
     fn size(&self) -> (u32, u32);
     /// Draws the whole figure on `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static;
+    fn draw<DB: Backend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
 }
 
 fn draw_error(path: &Path, e: impl std::fmt::Display) -> ReportError {

@@ -1,10 +1,10 @@
 //! The time-series panel: [`Line`]s and [`Band`]s over `t`, with axes, units and the legend
 //! column, shared by every time-series figure so they all look the same.
 
-use super::DrawResult;
 use super::data::RunData;
 use super::geom::{P, finite_range, padded, thin};
 use super::style::{self, Entry, Key};
+use super::{Backend, DrawResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -127,6 +127,18 @@ pub struct Panel {
 }
 
 impl Panel {
+    /// A panel without bands whose y axis includes 0 (distances, norms, barrier values).
+    pub fn from_zero(title: &str, y_desc: &str, lines: Vec<Line>, notes: Vec<Note>) -> Panel {
+        Panel {
+            title: title.into(),
+            y_desc: y_desc.into(),
+            bands: vec![],
+            lines,
+            notes,
+            y_floor: Some(0.0),
+        }
+    }
+
     fn y_range(&self) -> (f64, f64) {
         let band = self
             .bands
@@ -140,26 +152,18 @@ impl Panel {
         padded((lo, hi), 0.05)
     }
 
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, t_max: f64) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
+    fn draw<DB: Backend>(&self, area: &DrawingArea<DB, Shift>, t_max: f64) -> DrawResult {
         let (y0, y1) = self.y_range();
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, style::font(17.0))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d(0.0..t_max, y0..y1)?;
-        chart
-            .configure_mesh()
-            .x_desc("t [s]")
-            .y_desc(self.y_desc.as_str())
-            .label_style(style::font(13.0))
-            .axis_desc_style(style::font(14.0))
-            .light_line_style(style::GRID.mix(0.6))
-            .bold_line_style(style::GRID)
-            .draw()?;
+        let mut chart =
+            style::chart(area, &self.title, 64).build_cartesian_2d(0.0..t_max, y0..y1)?;
+        style::grid(
+            chart
+                .configure_mesh()
+                .x_desc("t [s]")
+                .y_desc(self.y_desc.as_str()),
+            0.6,
+        )
+        .draw()?;
         for b in &self.bands {
             chart.draw_series(std::iter::once(Polygon::new(
                 b.outline.clone(),
@@ -197,14 +201,11 @@ impl Panel {
 }
 
 /// Draws panels stacked vertically with one legend column holding every entry once.
-pub fn stacked<DB: DrawingBackend>(
+pub fn stacked<DB: Backend>(
     root: &DrawingArea<DB, Shift>,
     run: &RunData,
     panels: &[Panel],
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
+) -> DrawResult {
     root.fill(&WHITE)?;
     let (w, _) = root.dim_in_pixel();
     let (left, right) = root.split_horizontally(w - LEGEND_W);

@@ -8,16 +8,18 @@
 //! scale on both axes.
 
 use super::data::RunData;
-use super::draw::{Marks, label, mover, path, shape, style_of, view_unit};
+use super::draw::{Canvas, Marks, style_of, view_unit};
 use super::geom::{self, P, Rect, circle, closed, outlines};
 use super::panel::run_notes;
 use super::style::{self, Entry, Key};
-use super::{DrawResult, Figure};
+use super::{Backend, DrawResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// The trajectory figure of a run.
-pub struct Trajectory<'a>(pub &'a RunData);
+figure!(
+    /// The trajectory figure of a run.
+    Trajectory(RunData), "trajectory", (W, H), draw draw
+);
 
 const W: u32 = 1200;
 const H: u32 = 900;
@@ -76,41 +78,24 @@ fn reach_label_at(b: P, r: f64, view: &Rect) -> Option<P> {
 }
 
 /// The reach ball `B(b_R, r_r(t))` at each marked time, with its time, and the target.
-fn reach_balls<DB: DrawingBackend, CT>(
-    chart: &mut ChartContext<DB, CT>,
-    view: &Rect,
-    run: &RunData,
-    m: &Marks,
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-    CT: CoordTranslate<From = P>,
-{
+fn reach_balls<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResult {
     let b = run.world.target_center();
     let b = (b.x, b.y);
-    let unit = view_unit(view);
+    let unit = view_unit(&c.view);
     for &t in &m.times {
         let r = run.reach_radius(t);
-        path(
-            chart,
-            view,
+        c.path(
             &closed(circle(b, r, 192)),
             style_of(style::REACH, 1),
             Some(unit),
         )?;
-        if let Some(at) = reach_label_at(b, r, view) {
-            label(
-                chart,
-                view,
-                at,
-                (3, -14),
-                format!("r_r({})", geom::short(t)),
-                style::REACH,
-            )?;
+        if let Some(at) = reach_label_at(b, r, &c.view) {
+            let text = format!("r_r({})", geom::short(t));
+            c.label(at, (3, -14), text, style::REACH)?;
         }
     }
     let target = circle(b, run.world.target.radius.0, 128);
-    shape(chart, view, &target, style::TARGET, 0.18, 2)
+    c.shape(&target, style::TARGET, 0.18, 2)
 }
 
 /// Every `stride`-th point of a path, plus its last point, so long runs stay light.
@@ -124,64 +109,34 @@ fn thin(x: &[f64], y: &[f64]) -> Vec<P> {
 }
 
 /// The zone `B(c, r_c)` at each marked time, the zone center's path and the body's path.
-fn zones_and_paths<DB: DrawingBackend, CT>(
-    chart: &mut ChartContext<DB, CT>,
-    view: &Rect,
-    run: &RunData,
-    m: &Marks,
-    unit: f64,
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-    CT: CoordTranslate<From = P>,
-{
+fn zones_and_paths<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResult {
+    let unit = view_unit(&c.view);
     let rc = run.schedule.zone_radius;
     let (cx, cy) = (run.col("c1"), run.col("c2"));
     for &i in &m.rows {
         let z = closed(circle((cx[i], cy[i]), rc, 96));
-        path(chart, view, &z, style_of(style::ZONE, 2), Some(unit * 0.8))?;
+        c.path(&z, style_of(style::ZONE, 2), Some(unit * 0.8))?;
     }
-    path(
-        chart,
-        view,
-        &thin(&cx, &cy),
-        style_of(style::ZONE, 1),
-        Some(unit * 0.5),
-    )?;
+    c.path(&thin(&cx, &cy), style_of(style::ZONE, 1), Some(unit * 0.5))?;
     let (x, y) = (run.col("x1"), run.col("x2"));
-    path(chart, view, &thin(&x, &y), style_of(style::BODY, 2), None)
+    c.path(&thin(&x, &y), style_of(style::BODY, 2), None)
 }
 
 /// The body (its true shape, and a square at its reference point) at each marked time.
-fn bodies<DB: DrawingBackend, CT>(
-    chart: &mut ChartContext<DB, CT>,
-    view: &Rect,
-    run: &RunData,
-    m: &Marks,
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-    CT: CoordTranslate<From = P>,
-{
+fn bodies<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResult {
     let (x, y, a) = (run.col("x1"), run.col("x2"), run.col("angle"));
     let body = run.world.body_shape();
     for (&i, &t) in m.rows.iter().zip(&m.times) {
         for poly in body.iter().flat_map(|s| outlines(s, x[i], y[i], a[i])) {
-            shape(chart, view, &poly, style::BODY, 0.3, 1)?;
+            c.shape(&poly, style::BODY, 0.3, 1)?;
         }
         if x[i].is_finite() && y[i].is_finite() {
-            chart.draw_series(std::iter::once(
+            c.chart.draw_series(std::iter::once(
                 EmptyElement::at((x[i], y[i]))
                     + Rectangle::new([(-4, -4), (4, 4)], style::BODY.filled()),
             ))?;
-            label(
-                chart,
-                view,
-                (x[i], y[i]),
-                (6, 4),
-                geom::short(t),
-                style::darker(style::BODY),
-            )?;
+            let dark = style::darker(style::BODY);
+            c.label((x[i], y[i]), (6, 4), geom::short(t), dark)?;
         }
     }
     Ok(())
@@ -263,58 +218,39 @@ fn legend_entries(run: &RunData) -> Vec<Entry> {
     entries
 }
 
-impl Figure for Trajectory<'_> {
-    fn name(&self) -> &str {
-        "trajectory"
+/// Draws the plane: legend column on the right, the chart back to front on the left.
+fn draw<DB: Backend>(root: &DrawingArea<DB, Shift>, run: &RunData) -> DrawResult {
+    root.fill(&WHITE)?;
+    let (left, right) = root.split_horizontally(W - LEGEND_W);
+    let m = marks(run);
+    let pw = (W - LEGEND_W - 2 * MARGIN - Y_LABELS) as f64;
+    let ph = (H - 2 * MARGIN - X_LABELS - CAPTION) as f64;
+    let view = bounds(run, &m).framed(0.04, pw, ph);
+    let title = format!(
+        "trajectory in the plane, marks every {} s",
+        geom::short(m.step)
+    );
+    let mut chart = ChartBuilder::on(&left)
+        .caption(title, style::font(18.0))
+        .margin(MARGIN)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS)
+        .build_cartesian_2d(view.x0..view.x1, view.y0..view.y1)?;
+    style::grid(
+        chart.configure_mesh().x_desc("x1 [m]").y_desc("x2 [m]"),
+        0.5,
+    )
+    .draw()?;
+    let mut c = Canvas { chart, view };
+    reach_balls(&mut c, run, &m)?;
+    for (j, o) in run.obstacles.iter().enumerate() {
+        c.mover(o, &m, style::obstacle_color(j))?;
     }
-
-    fn size(&self) -> (u32, u32) {
-        (W, H)
+    for d in &run.debris {
+        c.mover(d, &m, style::DEBRIS)?;
     }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
-        let run = self.0;
-        root.fill(&WHITE)?;
-        let (left, right) = root.split_horizontally(W - LEGEND_W);
-        let m = marks(run);
-        let pw = (W - LEGEND_W - 2 * MARGIN - Y_LABELS) as f64;
-        let ph = (H - 2 * MARGIN - X_LABELS - CAPTION) as f64;
-        let view = bounds(run, &m).framed(0.04, pw, ph);
-        let title = format!(
-            "trajectory in the plane, marks every {} s",
-            geom::short(m.step)
-        );
-        let mut chart = ChartBuilder::on(&left)
-            .caption(title, style::font(18.0))
-            .margin(MARGIN)
-            .x_label_area_size(X_LABELS)
-            .y_label_area_size(Y_LABELS)
-            .build_cartesian_2d(view.x0..view.x1, view.y0..view.y1)?;
-        chart
-            .configure_mesh()
-            .x_desc("x1 [m]")
-            .y_desc("x2 [m]")
-            .label_style(style::font(13.0))
-            .axis_desc_style(style::font(14.0))
-            .light_line_style(style::GRID.mix(0.5))
-            .bold_line_style(style::GRID)
-            .draw()?;
-
-        let unit = view_unit(&view);
-        reach_balls(&mut chart, &view, run, &m)?;
-        for (j, o) in run.obstacles.iter().enumerate() {
-            mover(&mut chart, &view, o, &m, style::obstacle_color(j))?;
-        }
-        for d in &run.debris {
-            mover(&mut chart, &view, d, &m, style::DEBRIS)?;
-        }
-        zones_and_paths(&mut chart, &view, run, &m, unit)?;
-        bodies(&mut chart, &view, run, &m)?;
-        let entries = legend_entries(run);
-        style::legend(&right, &entries)?;
-        Ok(())
-    }
+    zones_and_paths(&mut c, run, &m)?;
+    bodies(&mut c, run, &m)?;
+    style::legend(&right, &legend_entries(run))?;
+    Ok(())
 }

@@ -3,6 +3,7 @@
 //! Obstacle `j` always has [`obstacle_color`]`(j)`, in every figure and in the replay page,
 //! so a reader can match a clearance curve to a shape in the plane.
 
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -108,6 +109,31 @@ impl Entry {
             label: label.into(),
         }
     }
+}
+
+/// The house grid and label fonts on a chart's mesh (`light`: how strong the minor lines are).
+pub fn grid<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    light: f64,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.label_style(font(13.0))
+        .axis_desc_style(font(14.0))
+        .light_line_style(GRID.mix(light))
+        .bold_line_style(GRID)
+}
+
+/// A chart on `area` with the house caption, margin and label areas.
+pub fn chart<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    y_labels: u32,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(area);
+    b.caption(caption, font(17.0))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(y_labels);
+    b
 }
 
 /// Draws the legend column: a framed box titled "legend", one row per entry.

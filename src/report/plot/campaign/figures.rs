@@ -3,7 +3,7 @@
 
 use super::super::geom::{finite_range, nice_step, padded};
 use super::super::style::{self, Entry, Key};
-use super::super::{DrawResult, Figure};
+use super::super::{Backend, DrawResult};
 use super::{CampaignData, Row};
 use crate::certify::Verdict;
 use crate::stats::wilson;
@@ -40,7 +40,7 @@ fn whole(v: f64) -> String {
 }
 
 /// Splits off the legend column, fills white, and returns the plotting side.
-pub(super) fn with_legend<DB: DrawingBackend>(
+pub(super) fn with_legend<DB: Backend>(
     root: &DrawingArea<DB, Shift>,
     entries: &[Entry],
 ) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
@@ -89,31 +89,23 @@ fn rate_entries(d: &CampaignData, rates: &[Rate]) -> Vec<Entry> {
 }
 
 /// The left panel: one bar per rate with its Wilson 95% interval.
-fn rate_panel<DB: DrawingBackend>(left: &DrawingArea<DB, Shift>, rates: &[Rate]) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
+fn rate_panel<DB: Backend>(left: &DrawingArea<DB, Shift>, rates: &[Rate]) -> DrawResult {
     let names = ["all", "admissible"];
-    let mut chart = ChartBuilder::on(left)
-        .caption("success rate", style::font(17.0))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(64)
+    let mut chart = style::chart(left, "success rate", 64)
         .build_cartesian_2d((0u32..1).into_segmented(), 0.0..1.05)?;
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .x_desc("episodes")
-        .y_desc("certified fraction [-]")
-        .x_label_formatter(&|v| match v {
-            SegmentValue::CenterOf(i) => names.get(*i as usize).unwrap_or(&"").to_string(),
-            _ => String::new(),
-        })
-        .label_style(style::font(13.0))
-        .axis_desc_style(style::font(14.0))
-        .light_line_style(style::GRID.mix(0.6))
-        .bold_line_style(style::GRID)
-        .draw()?;
+    style::grid(
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_desc("episodes")
+            .y_desc("certified fraction [-]")
+            .x_label_formatter(&|v| match v {
+                SegmentValue::CenterOf(i) => names.get(*i as usize).unwrap_or(&"").to_string(),
+                _ => String::new(),
+            }),
+        0.6,
+    )
+    .draw()?;
     for (i, &(_, k, n)) in rates.iter().enumerate() {
         let Some((p, a, b)) = wilson(k, n as u64) else {
             continue;
@@ -138,10 +130,7 @@ where
 }
 
 /// The right panel: how many episodes count in each outcome (an episode can count in several).
-fn outcome_panel<DB: DrawingBackend>(right: &DrawingArea<DB, Shift>, rows: &[&Row]) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
+fn outcome_panel<DB: Backend>(right: &DrawingArea<DB, Shift>, rows: &[&Row]) -> DrawResult {
     let kinds: [Kind; 11] = [
         ("certified, guarantee void", style::SECOND, |r| {
             r.outcome() == crate::report::episode::Outcome::CertifiedVoid
@@ -167,31 +156,24 @@ where
         .collect();
     let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.15;
     let n = kinds.len() as u32;
-    let mut chart = ChartBuilder::on(right)
-        .caption(
-            "outcomes (an episode can count in several)",
-            style::font(17.0),
-        )
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(150)
+    let caption = "outcomes (an episode can count in several)";
+    let mut chart = style::chart(right, caption, 150)
         .build_cartesian_2d(0.0..top, (0..n - 1).into_segmented())?;
-    chart
-        .configure_mesh()
-        .disable_y_mesh()
-        .x_desc("episodes")
-        .x_label_formatter(&|v| whole(*v))
-        .y_label_formatter(&|v| match v {
-            SegmentValue::CenterOf(i) => (n - 1)
-                .checked_sub(*i)
-                .map_or(String::new(), |k| kinds[k as usize].0.to_string()),
-            _ => String::new(),
-        })
-        .label_style(style::font(13.0))
-        .axis_desc_style(style::font(14.0))
-        .light_line_style(style::GRID.mix(0.6))
-        .bold_line_style(style::GRID)
-        .draw()?;
+    style::grid(
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .x_desc("episodes")
+            .x_label_formatter(&|v| whole(*v))
+            .y_label_formatter(&|v| match v {
+                SegmentValue::CenterOf(i) => (n - 1)
+                    .checked_sub(*i)
+                    .map_or(String::new(), |k| kinds[k as usize].0.to_string()),
+                _ => String::new(),
+            }),
+        0.6,
+    )
+    .draw()?;
     for (k, (&c, kind)) in counts.iter().zip(&kinds).enumerate() {
         let j = n - 1 - k as u32;
         let r = [
@@ -207,33 +189,32 @@ where
     Ok(())
 }
 
-/// Minimum clearance over episodes, stacked by verdict.
-pub struct Histogram<'a>(pub &'a CampaignData);
-/// The certified fraction with its Wilson interval, and the outcome counts.
-pub struct SuccessRate<'a>(pub &'a CampaignData);
+figure!(
+    /// Minimum clearance over episodes, stacked by verdict.
+    Histogram(CampaignData), "clearance_histogram", SIZE, draw histogram
+);
+figure!(
+    /// The certified fraction with its Wilson interval, and the outcome counts.
+    SuccessRate(CampaignData), "success_rate", SIZE, draw success_rate
+);
 
-impl Figure for Histogram<'_> {
-    fn name(&self) -> &str {
-        "clearance_histogram"
-    }
-    fn size(&self) -> (u32, u32) {
-        SIZE
-    }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
-        let d = self.0;
-        let shown: Vec<(f64, Option<Verdict>)> = (d.episodes.iter())
-            .filter_map(|e| Some((e.clearance()?, e.row.verdict)))
-            .collect();
+/// Clearance bins of width `w` from `start`: episodes per bin and verdict, and the tallest bin.
+struct Bins {
+    w: f64,
+    start: f64,
+    counts: Vec<[usize; 3]>,
+    top: usize,
+}
+
+impl Bins {
+    fn of(shown: &[(f64, Option<Verdict>)]) -> Bins {
         let (lo, hi) = finite_range(shown.iter().map(|s| &s.0)).unwrap_or((0.0, 1.0));
         let bins = ((shown.len() as f64).sqrt().ceil()).clamp(5.0, 40.0);
         let w = nice_step((hi - lo).max(1e-3), bins);
         let start = (lo / w).floor() * w;
         let nb = ((hi - start) / w).floor() as usize + 1;
         let mut counts = vec![[0usize; 3]; nb];
-        for &(c, v) in &shown {
+        for &(c, v) in shown {
             let b = (((c - start) / w).floor() as usize).min(nb - 1);
             if let Some(k) = VERDICTS.iter().position(|x| Some(x.0) == v) {
                 counts[b][k] += 1;
@@ -244,79 +225,79 @@ impl Figure for Histogram<'_> {
             .map(|c| c.iter().sum::<usize>())
             .max()
             .unwrap_or(0);
-        let mut entries = verdict_entries(d);
-        let contact = Key::Line {
-            color: style::LIMIT,
-            width: 2,
-            dashed: true,
-        };
-        entries.push(Entry::new(contact, "contact (clearance 0)"));
-        entries.push(Entry::new(Key::Note, format!("bin width {w} m")));
-        entries.extend(d.entries(shown.len()));
-        let area = with_legend(root, &entries)?;
-        let x_range = padded((start.min(0.0), start + nb as f64 * w), 0.03);
-        let mut chart = ChartBuilder::on(&area)
-            .caption(
-                "minimum clearance per episode, by verdict",
-                style::font(17.0),
-            )
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d(x_range.0..x_range.1, 0.0..(top.max(1) as f64 * 1.1))?;
+        Bins {
+            w,
+            start,
+            counts,
+            top,
+        }
+    }
+}
+
+fn histogram<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &CampaignData) -> DrawResult {
+    let shown: Vec<(f64, Option<Verdict>)> = (d.episodes.iter())
+        .filter_map(|e| Some((e.clearance()?, e.row.verdict)))
+        .collect();
+    let Bins {
+        w,
+        start,
+        counts,
+        top,
+    } = Bins::of(&shown);
+    let nb = counts.len();
+    let mut entries = verdict_entries(d);
+    let contact = Key::Line {
+        color: style::LIMIT,
+        width: 2,
+        dashed: true,
+    };
+    entries.push(Entry::new(contact, "contact (clearance 0)"));
+    entries.push(Entry::new(Key::Note, format!("bin width {w} m")));
+    entries.extend(d.entries(shown.len()));
+    let area = with_legend(root, &entries)?;
+    let x_range = padded((start.min(0.0), start + nb as f64 * w), 0.03);
+    let caption = "minimum clearance per episode, by verdict";
+    let mut chart = style::chart(&area, caption, 64)
+        .build_cartesian_2d(x_range.0..x_range.1, 0.0..(top.max(1) as f64 * 1.1))?;
+    style::grid(
         chart
             .configure_mesh()
             .x_desc("minimum clearance over the episode [m]")
             .y_desc("episodes")
-            .y_label_formatter(&|v| whole(*v))
-            .label_style(style::font(13.0))
-            .axis_desc_style(style::font(14.0))
-            .light_line_style(style::GRID.mix(0.6))
-            .bold_line_style(style::GRID)
-            .draw()?;
-        for (b, c) in counts.iter().enumerate() {
-            let (x0, mut y) = (start + b as f64 * w, 0.0);
-            for (k, &n) in c.iter().enumerate().filter(|(_, n)| **n > 0) {
-                let r = [(x0, y), (x0 + w, y + n as f64)];
-                chart.draw_series([Rectangle::new(r, VERDICTS[k].1.mix(0.6).filled())])?;
-                chart.draw_series([Rectangle::new(r, VERDICTS[k].1.stroke_width(1))])?;
-                y += n as f64;
-            }
+            .y_label_formatter(&|v| whole(*v)),
+        0.6,
+    )
+    .draw()?;
+    for (b, c) in counts.iter().enumerate() {
+        let (x0, mut y) = (start + b as f64 * w, 0.0);
+        for (k, &n) in c.iter().enumerate().filter(|(_, n)| **n > 0) {
+            let r = [(x0, y), (x0 + w, y + n as f64)];
+            chart.draw_series([Rectangle::new(r, VERDICTS[k].1.mix(0.6).filled())])?;
+            chart.draw_series([Rectangle::new(r, VERDICTS[k].1.stroke_width(1))])?;
+            y += n as f64;
         }
-        let line = [(0.0, 0.0), (0.0, top.max(1) as f64 * 1.1)];
-        chart.draw_series(DashedLineSeries::new(
-            line,
-            7,
-            5,
-            style::LIMIT.stroke_width(2),
-        ))?;
-        Ok(())
     }
+    let line = [(0.0, 0.0), (0.0, top.max(1) as f64 * 1.1)];
+    chart.draw_series(DashedLineSeries::new(
+        line,
+        7,
+        5,
+        style::LIMIT.stroke_width(2),
+    ))?;
+    Ok(())
 }
 
-impl Figure for SuccessRate<'_> {
-    fn name(&self) -> &str {
-        "success_rate"
-    }
-    fn size(&self) -> (u32, u32) {
-        SIZE
-    }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
-        let d = self.0;
-        let rows: Vec<&Row> = d.episodes.iter().map(|e| &e.row).collect();
-        let adm: Vec<&Row> = rows.iter().copied().filter(|r| !r.inadmissible).collect();
-        let ok = |v: &[&Row]| v.iter().filter(|r| r.success()).count() as u64;
-        let rates = [
-            ("all", ok(&rows), rows.len()),
-            ("admissible", ok(&adm), adm.len()),
-        ];
-        let entries = rate_entries(d, &rates);
-        let area = with_legend(root, &entries)?;
-        let (left, right) = area.split_horizontally(260);
-        rate_panel(&left, &rates)?;
-        outcome_panel(&right, &rows)
-    }
+fn success_rate<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &CampaignData) -> DrawResult {
+    let rows: Vec<&Row> = d.episodes.iter().map(|e| &e.row).collect();
+    let adm: Vec<&Row> = rows.iter().copied().filter(|r| !r.inadmissible).collect();
+    let ok = |v: &[&Row]| v.iter().filter(|r| r.success()).count() as u64;
+    let rates = [
+        ("all", ok(&rows), rows.len()),
+        ("admissible", ok(&adm), adm.len()),
+    ];
+    let entries = rate_entries(d, &rates);
+    let area = with_legend(root, &entries)?;
+    let (left, right) = area.split_horizontally(260);
+    rate_panel(&left, &rates)?;
+    outcome_panel(&right, &rows)
 }

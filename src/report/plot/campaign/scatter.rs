@@ -2,15 +2,17 @@
 
 use super::super::geom::{finite_range, padded};
 use super::super::style::{self, Entry, Key};
-use super::super::{DrawResult, Figure};
+use super::super::{Backend, DrawResult};
 use super::figures::{SIZE, verdict_color, verdict_entries, with_legend};
 use super::{CampaignData, Episode};
 use crate::stats::spearman;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// Minimum clearance against the most influential sampled parameter.
-pub struct Scatter<'a>(pub &'a CampaignData);
+figure!(
+    /// Minimum clearance against the most influential sampled parameter.
+    Scatter(CampaignData), "clearance_scatter", SIZE, draw draw
+);
 
 impl Scatter<'_> {
     /// Each parameter's Spearman correlation with min clearance, and the largest in size.
@@ -97,59 +99,44 @@ impl Scatter<'_> {
     }
 }
 
-impl Figure for Scatter<'_> {
-    fn name(&self) -> &str {
-        "clearance_scatter"
-    }
-    fn size(&self) -> (u32, u32) {
-        SIZE
-    }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static,
-    {
-        let (rho, best) = self.influence();
-        let (title, x_desc, name) = self.labels(&rho, best);
-        let pts = self.points(name);
-        let entries = self.legend(&rho, pts.len());
-        let area = with_legend(root, &entries)?;
-        let x = padded(
-            finite_range(pts.iter().map(|p| &p.0)).unwrap_or((0.0, 1.0)),
-            0.05,
-        );
-        let (ylo, yhi) = finite_range(pts.iter().map(|p| &p.1)).unwrap_or((0.0, 1.0));
-        let y = padded((ylo.min(0.0), yhi), 0.05);
-        let mut chart = ChartBuilder::on(&area)
-            .caption(title, style::font(17.0))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
+/// Draws the points over the contact line, beside the legend.
+fn draw<DB: Backend>(root: &DrawingArea<DB, Shift>, d: &CampaignData) -> DrawResult {
+    let fig = Scatter(d);
+    let (rho, best) = fig.influence();
+    let (title, x_desc, name) = fig.labels(&rho, best);
+    let pts = fig.points(name);
+    let entries = fig.legend(&rho, pts.len());
+    let area = with_legend(root, &entries)?;
+    let x = padded(
+        finite_range(pts.iter().map(|p| &p.0)).unwrap_or((0.0, 1.0)),
+        0.05,
+    );
+    let (ylo, yhi) = finite_range(pts.iter().map(|p| &p.1)).unwrap_or((0.0, 1.0));
+    let y = padded((ylo.min(0.0), yhi), 0.05);
+    let mut chart = style::chart(&area, &title, 64).build_cartesian_2d(x.0..x.1, y.0..y.1)?;
+    style::grid(
         chart
             .configure_mesh()
             .x_desc(x_desc)
-            .y_desc("minimum clearance [m]")
-            .label_style(style::font(13.0))
-            .axis_desc_style(style::font(14.0))
-            .light_line_style(style::GRID.mix(0.6))
-            .bold_line_style(style::GRID)
-            .draw()?;
-        let zero = [(x.0, 0.0), (x.1, 0.0)];
-        chart.draw_series(DashedLineSeries::new(
-            zero,
-            7,
-            5,
-            style::LIMIT.stroke_width(2),
-        ))?;
-        for &(px, py, e) in &pts {
-            let c = verdict_color(e.row.verdict);
-            let s = if e.row.inadmissible {
-                c.stroke_width(2)
-            } else {
-                c.filled()
-            };
-            chart.draw_series([Circle::new((px, py), 4, s)])?;
-        }
-        Ok(())
+            .y_desc("minimum clearance [m]"),
+        0.6,
+    )
+    .draw()?;
+    let zero = [(x.0, 0.0), (x.1, 0.0)];
+    chart.draw_series(DashedLineSeries::new(
+        zero,
+        7,
+        5,
+        style::LIMIT.stroke_width(2),
+    ))?;
+    for &(px, py, e) in &pts {
+        let c = verdict_color(e.row.verdict);
+        let s = if e.row.inadmissible {
+            c.stroke_width(2)
+        } else {
+            c.filled()
+        };
+        chart.draw_series([Circle::new((px, py), 4, s)])?;
     }
+    Ok(())
 }
