@@ -86,7 +86,8 @@ impl QpStatus {
 pub enum QpPath {
     /// `(u_nom, 0)`, the cost's own minimum, met every row: it is the optimum.
     Unconstrained,
-    /// The exact active-set enumeration ([`exact`]).
+    /// The exact active-set enumeration ([`exact`]), or, for a screened sample, the exact
+    /// proof in the input plane that its working set admits no input (status `Infeasible`).
     Exact,
     /// clarabel's interior-point method.
     Clarabel,

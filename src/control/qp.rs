@@ -13,7 +13,9 @@
 //! Under [`QpSolver::Auto`] a sample whose unconstrained minimum is infeasible goes first to the
 //! exact active-set path ([`super::exact`]); clarabel gets what it cannot decide (degenerate
 //! sets, infeasibility). Past [`MAX_ROWS`] rows the exact path works on a screened subset and
-//! checks the rest (`screen`). [`QpSolution::path`] says who answered.
+//! checks the rest (`screen`); a working set it cannot decide has its hard rows decided in the
+//! input plane (`plane`), and only the band that leaves goes to clarabel. [`QpSolution::path`]
+//! says who answered (`Exact` for a plane proof of infeasibility).
 
 use super::exact::{ExactQp, MAX_ROWS};
 use super::{QpPath, QpStatus};
