@@ -35,6 +35,19 @@ pub const MAX_ROWS: usize = 16;
 /// problem whose offsets and cost gradient moved by that much, whatever the set's conditioning.
 const ACCEPT: f64 = 1e-11;
 
+/// The most a row may miss, whatever the rounding allowance above: `CAP (|g0| + |u| + |u_nom|
+/// + |g_s s|)`, ten times inside the referee's 1e-9. A set whose multipliers are so large that
+/// its rounding exceeds it (two nearly antiparallel rows pinching a thin strip, with
+/// multipliers near 1e7 that cancel) cannot give an answer that accurate, and is left to
+/// clarabel: the million-problem referee found one such answer missing its row by 3.2e-8.
+const CAP: f64 = 1e-10;
+
+/// Row `g . x + g0`'s tolerance: [`ACCEPT`] on the rounding scale `xn`, at most [`CAP`] on the
+/// row's own sizes (`base = |u| + |u_nom|`, and the slack's term).
+fn tolerance(g: &Vector3<f64>, g0: f64, x: &Vector3<f64>, (xn, base): (f64, f64)) -> f64 {
+    (ACCEPT * (g0.abs() + xn)).min(CAP * (g0.abs() + base + (g.z * x.z).abs()))
+}
+
 /// A set whose normalised Gram determinant (`det S / prod S_aa`, 1 for orthogonal rows in the
 /// `Q^-1` metric, 0 for dependent ones) is below this is degenerate and skipped: its solve
 /// would amplify rounding by about the inverse. A smaller independent set carries the same
@@ -63,7 +76,7 @@ pub struct ExactQp {
     gram: [[f64; MAX_ROWS]; MAX_ROWS],
     x0: Vector3<f64>,
     multipliers: f64,
-    scale: f64,
+    scale: (f64, f64),
     active: [usize; 3],
     n_active: usize,
 }
@@ -89,7 +102,7 @@ impl ExactQp {
             gram: [[0.0; MAX_ROWS]; MAX_ROWS],
             x0: Vector3::zeros(),
             multipliers: 0.0,
-            scale: 0.0,
+            scale: (0.0, 0.0),
             active: [0; 3],
             n_active: 0,
         })
@@ -106,10 +119,10 @@ impl ExactQp {
     }
 
     /// Whether the row `g . x + g0 >= 0` (unit `g`) holds at the last answer `x` to the same
-    /// tolerance [`ExactQp::solve`] held its own rows to (`ACCEPT`): a dropped row checked
-    /// with it is as met as a row the enumeration saw.
+    /// tolerance [`ExactQp::solve`] held its own rows to (`ACCEPT`, `CAP`): a dropped row
+    /// checked with it is as met as a row the enumeration saw.
     pub fn meets(&self, g: Vector3<f64>, g0: f64, x: &Vector3<f64>) -> bool {
-        g.dot(x) + g0 >= -ACCEPT * (g0.abs() + self.scale)
+        g.dot(x) + g0 >= -tolerance(&g, g0, x, self.scale)
     }
 
     /// The optimum of `min 1/2 (x - x0)^T Q (x - x0)` over the `rows` rows held column-major
@@ -267,9 +280,13 @@ impl ExactQp {
             .zip(lambda)
             .map(|(&i, l)| l.abs() * self.v[i].norm())
             .sum();
-        let xn = x.norm() + self.x0.norm() + 8.0 * f64::EPSILON / ACCEPT * sum;
+        let base = x.xy().norm() + self.x0.norm();
+        let scale = (
+            x.norm() + self.x0.norm() + 8.0 * f64::EPSILON / ACCEPT * sum,
+            base,
+        );
         for j in 0..self.m {
-            let tol = ACCEPT * (self.g0[j].abs() + xn);
+            let tol = tolerance(&self.g[j], self.g0[j], &x, scale);
             // The screen is ten times looser than the test: it only saves the direct check.
             let est: f64 = self.r[j]
                 + set
@@ -283,13 +300,13 @@ impl ExactQp {
         }
         for j in 0..self.m {
             let value = self.g[j].dot(&x) + self.g0[j];
-            let tol = ACCEPT * (self.g0[j].abs() + xn);
+            let tol = tolerance(&self.g[j], self.g0[j], &x, scale);
             if value < -tol || (set.contains(&j) && value > tol) {
                 return None;
             }
         }
         self.multipliers = lambda.iter().map(|l| l.max(0.0)).sum();
-        self.scale = xn;
+        self.scale = scale;
         self.n_active = set.len();
         self.active[..set.len()].copy_from_slice(set);
         Some(x)
