@@ -35,17 +35,21 @@ pub const MAX_ROWS: usize = 16;
 /// problem whose offsets and cost gradient moved by that much, whatever the set's conditioning.
 const ACCEPT: f64 = 1e-11;
 
-/// The most a row may miss, whatever the rounding allowance above: `CAP (|g0| + |u| + |u_nom|
-/// + |g_s s|)`, ten times inside the referee's 1e-9. A set whose multipliers are so large that
-/// its rounding exceeds it (two nearly antiparallel rows pinching a thin strip, with
-/// multipliers near 1e7 that cancel) cannot give an answer that accurate, and is left to
-/// clarabel: the million-problem referee found one such answer missing its row by 3.2e-8.
+/// The most a row may be violated, whatever the rounding allowance above: `CAP (|g0| + |u| +
+/// |u_nom| + |g_s s|)`, ten times inside the referee's 1e-9. A set whose multipliers make the
+/// allowance larger (two nearly antiparallel rows pinching a thin strip, multipliers near 1e7
+/// that cancel) can leave its answer outside a row by more; such an answer is refused and the
+/// problem left to clarabel (the million-problem referee found one missing its row by 3.2e-8).
+/// The cap bounds violations only: an active row's residue and the multipliers keep the
+/// allowance.
 const CAP: f64 = 1e-10;
 
-/// Row `g . x + g0`'s tolerance: [`ACCEPT`] on the rounding scale `xn`, at most [`CAP`] on the
-/// row's own sizes (`base = |u| + |u_nom|`, and the slack's term).
-fn tolerance(g: &Vector3<f64>, g0: f64, x: &Vector3<f64>, (xn, base): (f64, f64)) -> f64 {
-    (ACCEPT * (g0.abs() + xn)).min(CAP * (g0.abs() + base + (g.z * x.z).abs()))
+/// Row `g . x + g0`'s tolerances: [`ACCEPT`] on the rounding scale `xn` (for the KKT test),
+/// and that at most [`CAP`] on the row's own sizes (`base = |u| + |u_nom|`, the slack's term)
+/// for a violation.
+fn tolerance(g: &Vector3<f64>, g0: f64, x: &Vector3<f64>, (xn, base): (f64, f64)) -> (f64, f64) {
+    let kkt = ACCEPT * (g0.abs() + xn);
+    (kkt, kkt.min(CAP * (g0.abs() + base + (g.z * x.z).abs())))
 }
 
 /// A set whose normalised Gram determinant (`det S / prod S_aa`, 1 for orthogonal rows in the
@@ -122,7 +126,7 @@ impl ExactQp {
     /// tolerance [`ExactQp::solve`] held its own rows to (`ACCEPT`, `CAP`): a dropped row
     /// checked with it is as met as a row the enumeration saw.
     pub fn meets(&self, g: Vector3<f64>, g0: f64, x: &Vector3<f64>) -> bool {
-        g.dot(x) + g0 >= -tolerance(&g, g0, x, self.scale)
+        g.dot(x) + g0 >= -tolerance(&g, g0, x, self.scale).1
     }
 
     /// The optimum of `min 1/2 (x - x0)^T Q (x - x0)` over the `rows` rows held column-major
@@ -286,7 +290,7 @@ impl ExactQp {
             base,
         );
         for j in 0..self.m {
-            let tol = tolerance(&self.g[j], self.g0[j], &x, scale);
+            let tol = tolerance(&self.g[j], self.g0[j], &x, scale).0;
             // The screen is ten times looser than the test: it only saves the direct check.
             let est: f64 = self.r[j]
                 + set
@@ -300,8 +304,8 @@ impl ExactQp {
         }
         for j in 0..self.m {
             let value = self.g[j].dot(&x) + self.g0[j];
-            let tol = tolerance(&self.g[j], self.g0[j], &x, scale);
-            if value < -tol || (set.contains(&j) && value > tol) {
+            let (kkt, violation) = tolerance(&self.g[j], self.g0[j], &x, scale);
+            if value < -violation || (set.contains(&j) && value > kkt) {
                 return None;
             }
         }
