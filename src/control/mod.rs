@@ -9,6 +9,7 @@ pub mod barrier;
 pub mod baseline;
 pub mod confine;
 pub mod exact;
+pub mod peers;
 pub mod qp;
 pub mod shape;
 pub mod vcz;

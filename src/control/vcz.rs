@@ -3,6 +3,7 @@
 
 use super::barrier::{self, ReachSchedule};
 use super::confine::{AngularBarrier, Cascade, FirstOrder};
+use super::peers::{PeerRule, PeerZone, peer_row};
 use super::qp::{CbfQp, Constraint, QpConfig, QpError};
 use super::shape::Part;
 use super::{Action, Controller, Observation};
@@ -83,6 +84,8 @@ pub struct VczController {
     filtered_zone_velocity: Vector2<f64>,
     /// The widening velocity funnel's width now (when the cascade widens under saturation).
     funnel: Option<f64>,
+    /// The last this many avoid rows are the other bodies' zones ([`super::peers`]).
+    peers: usize,
 }
 
 impl VczController {
@@ -105,7 +108,29 @@ impl VczController {
                 Confinement::Cascade(law, _) => law.widening.map(|_| law.rho0),
                 _ => None,
             },
+            peers: 0,
         })
+    }
+
+    /// The same controller with `peers` more avoid rows, one per other body's zone, written
+    /// by [`VczController::set_peers`] before each [`Controller::act`].
+    pub fn with_peers(mut self, peers: usize) -> Result<Self, QpError> {
+        let own = self.avoid.len() - self.peers;
+        self.qp = CbfQp::new(own + peers, *self.qp.config())?;
+        self.avoid.resize(own, Constraint::default());
+        self.avoid.resize(own + peers, Constraint::vacuous());
+        self.peers = peers;
+        Ok(self)
+    }
+
+    /// Writes the peer rows for this sample from what the others published
+    /// ([`super::peers`]): `own` is `r_c + R_a` of this body.
+    pub fn set_peers(&mut self, zones: &[PeerZone], own: f64, rule: PeerRule) {
+        let cfg = self.config;
+        let start = self.avoid.len() - self.peers;
+        for (slot, z) in self.avoid[start..].iter_mut().zip(zones) {
+            *slot = peer_row(self.center, own, z, cfg.period, cfg.alpha_avoid, rule);
+        }
     }
 
     /// The controller of the `shape` model: its avoid rows are `model`'s parts, placed by

@@ -5,6 +5,8 @@
 //! measurements from it and the judge reads true poses from it.
 
 pub mod disturbance;
+pub mod fleet;
+pub mod fleet_rigid;
 pub mod ode;
 pub mod rigid;
 

@@ -20,14 +20,14 @@ use rapier2d_f64::prelude::{
 };
 
 /// Below this speed the Coulomb force is scaled down linearly, so it stays continuous.
-const COULOMB_REGULARISATION: f64 = 1e-3;
+pub(super) const COULOMB_REGULARISATION: f64 = 1e-3;
 
 /// One obstacle in the engine: its collider and, if it moves, its kinematic body.
-struct EngineObstacle {
-    law: Obstacle,
-    body: RigidBodyHandle,
-    collider: ColliderHandle,
-    moving: bool,
+pub(super) struct EngineObstacle {
+    pub(super) law: Obstacle,
+    pub(super) body: RigidBodyHandle,
+    pub(super) collider: ColliderHandle,
+    pub(super) moving: bool,
 }
 
 /// The engine-backed plant.
@@ -57,11 +57,11 @@ pub struct RigidPlant {
     grid: TimeGrid,
 }
 
-fn vec(v: Vector2<f64>) -> Vector {
+pub(super) fn vec(v: Vector2<f64>) -> Vector {
     Vector::new(v.x, v.y)
 }
 
-fn na(v: Vector) -> Vector2<f64> {
+pub(super) fn na(v: Vector) -> Vector2<f64> {
     Vector2::new(v.x, v.y)
 }
 
@@ -74,7 +74,7 @@ fn collider(shape: &ShapeSpec) -> Result<ColliderBuilder, PlantError> {
 
 /// Inserts the controlled body and its collider (the first body: the handles follow the
 /// insertion order, so the order is part of the trace).
-fn insert_body(
+pub(super) fn insert_body(
     spec: &RigidSpec,
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
@@ -105,7 +105,7 @@ fn insert_body(
 }
 
 /// Inserts the obstacles, fixed or kinematic (moved by their law), in world order.
-fn insert_obstacles(
+pub(super) fn insert_obstacles(
     world: &World,
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
@@ -278,7 +278,7 @@ impl RigidPlant {
     }
 }
 
-fn kinematics(rb: &rapier2d_f64::prelude::RigidBody) -> Kinematics {
+pub(super) fn kinematics(rb: &rapier2d_f64::prelude::RigidBody) -> Kinematics {
     Kinematics {
         position: na(rb.translation()),
         angle: rb.rotation().angle(),

@@ -33,8 +33,21 @@ impl World {
 
     /// Cross-field rules, each error at its key's position (the parser's spans).
     fn validate(&self, text: &str) -> Result<(), WorldError> {
+        self.validate_in(text, &[])
+    }
+
+    /// [`World::validate`] for a world that sits at `prefix` of the file (one of a
+    /// multi-body file's `[[bodies]]`, say `["bodies", "2"]`): its keys' positions are looked
+    /// up under `prefix`, except the shared `obstacles` and `stress`.
+    pub(crate) fn validate_in(&self, text: &str, prefix: &[&str]) -> Result<(), WorldError> {
         let at = |path: &[&str], message: String| {
-            let (line, column) = line_col(text, span::offset(text, path));
+            let shared = matches!(path.first(), Some(&"obstacles" | &"stress"));
+            let full: Vec<&str> = if shared {
+                path.to_vec()
+            } else {
+                prefix.iter().chain(path).copied().collect()
+            };
+            let (line, column) = line_col(text, span::offset(text, &full));
             WorldError::Parse {
                 path: self.source.clone(),
                 line,

@@ -6,6 +6,7 @@
 //! assumptions by [`assumptions::check`].
 
 pub mod assumptions;
+pub mod bodies;
 pub mod expr;
 mod load;
 pub mod motion;

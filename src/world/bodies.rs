@@ -1,0 +1,241 @@
+//! Multi-body worlds: `[[bodies]]`, each with its own plant, target and controller, sharing
+//! the time, the obstacles and the seed.
+//!
+//! A file with a top-level `bodies` key is a [`Fleet`]; any other is today's single-body
+//! [`World`], unchanged. A fleet is held as one single-body [`World`] per body (its own plant,
+//! target and controller, the shared rest), so every per-body rule (validation, assumptions,
+//! the controller's assembly, the judge) is today's. What joins the bodies is here (the
+//! schema and the one-kind rule), in [`super::fleet_checks`] (the pre-flight between bodies),
+//! `control::peers` (the zones' mutual rows) and `sim::fleet` (the loop).
+
+use super::motion::MotionLaw;
+use super::name::safe_name;
+use super::values::{Num, v2};
+use super::{ControllerSpec, Obstacle, PlantSpec, Target, World, WorldError, line_col, range, span};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// `communication`: what a body's controller knows of the other zones.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Communication {
+    /// At sample `k` every body reads every other zone's `(c_j, u_c,j)` published at sample
+    /// `k - 1` and splits each pair's constraint half and half (README, "Many bodies").
+    #[default]
+    On,
+    /// Nothing is published: each body treats the other zones as static at their start.
+    /// The negative twin: the judge must catch what follows.
+    Off,
+}
+
+impl Communication {
+    /// The name written in world files and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            Communication::On => "on",
+            Communication::Off => "off",
+        }
+    }
+}
+
+/// One `[[bodies]]` table.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Label for tables and traces (default `#i`).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Its plant (`[bodies.plant]`, as `[plant]`).
+    pub plant: PlantSpec,
+    /// Its target (`[bodies.target]`, as `[target]`).
+    pub target: Target,
+    /// Its controller (`[bodies.controller]`, as `[controller]`).
+    pub controller: ControllerSpec,
+}
+
+/// A multi-body world file, as written.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct FleetFile {
+    #[serde(deserialize_with = "safe_name")]
+    name: String,
+    #[serde(default)]
+    description: String,
+    horizon: Num<{ range::DURATION }>,
+    #[serde(default)]
+    dt: Option<Num<{ range::STEP }>>,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    communication: Communication,
+    #[serde(default)]
+    obstacles: Vec<Obstacle>,
+    bodies: Vec<BodySpec>,
+}
+
+/// A multi-body world: one single-body [`World`] per body, sharing time, obstacles and seed.
+#[derive(Clone, Debug)]
+pub struct Fleet {
+    /// The world's name (also each body world's, so the output folder is `out/<name>/`).
+    pub name: String,
+    /// What it stresses.
+    pub description: String,
+    /// The communication model.
+    pub communication: Communication,
+    /// Body `i`'s world: its plant, target and controller, and the shared rest.
+    pub bodies: Vec<World>,
+    /// Body `i`'s label.
+    pub labels: Vec<String>,
+    /// Where it was read from.
+    pub source: PathBuf,
+}
+
+/// Whether world text is a multi-body file (a top-level `bodies` key). Text that does not
+/// parse is not: [`World::parse`] then reports its error.
+pub fn is_multi_body(text: &str) -> bool {
+    toml::de::DeTable::parse(text)
+        .map(|t| t.get_ref().iter().any(|(k, _)| k.get_ref() == "bodies"))
+        .unwrap_or(false)
+}
+
+/// Whether the file at `path` is a multi-body world (false if it cannot be read).
+pub fn is_multi_body_file(path: impl AsRef<Path>) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|t| is_multi_body(&t))
+}
+
+impl Fleet {
+    /// Reads, parses and validates a multi-body world file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Fleet, WorldError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Fleet::parse(&text, path)
+    }
+
+    /// Parses multi-body world text; `path` names it in messages.
+    pub fn parse(text: &str, path: &Path) -> Result<Fleet, WorldError> {
+        let at = |keys: &[&str], message: String| {
+            let (line, column) = line_col(text, span::offset(text, keys));
+            WorldError::Parse {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message,
+            }
+        };
+        let file: FleetFile = toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+            WorldError::Parse {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })?;
+        if file.bodies.is_empty() {
+            return Err(at(&["bodies"], "`bodies` lists no body".into()));
+        }
+        let first = plant_kind(&file.bodies[0].plant);
+        let mut bodies = Vec::with_capacity(file.bodies.len());
+        let mut labels = Vec::with_capacity(file.bodies.len());
+        for (i, b) in file.bodies.iter().enumerate() {
+            let index = i.to_string();
+            let kind = plant_kind(&b.plant);
+            if kind != first {
+                return Err(at(
+                    &["bodies", &index, "plant"],
+                    format!(
+                        "body {i} is `{kind}` but body 0 is `{first}`: one plant kind per world \
+                         (first-order points and rigid bodies do not share an engine, so their \
+                         contacts would mean nothing)"
+                    ),
+                ));
+            }
+            if let PlantSpec::Rigid(r) = &b.plant
+                && !r.debris.is_empty()
+            {
+                return Err(at(
+                    &["bodies", &index, "plant", "debris"],
+                    format!("body {i}: debris is not supported in a multi-body world"),
+                ));
+            }
+            let world = World {
+                name: file.name.clone(),
+                description: file.description.clone(),
+                horizon: file.horizon,
+                dt: file.dt,
+                seed: file.seed,
+                plant: b.plant.clone(),
+                obstacles: file.obstacles.clone(),
+                target: b.target.clone(),
+                controller: b.controller.clone(),
+                stress: None,
+                imperfections: None,
+                source: path.to_path_buf(),
+            };
+            world.validate_in(text, &["bodies", &index])?;
+            labels.push(b.name.clone().unwrap_or_else(|| format!("#{i}")));
+            bodies.push(world);
+        }
+        let fleet = Fleet {
+            name: file.name,
+            description: file.description,
+            communication: file.communication,
+            bodies,
+            labels,
+            source: path.to_path_buf(),
+        };
+        Ok(fleet)
+    }
+
+    /// The shared obstacles.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.bodies[0].obstacles
+    }
+
+    /// The shared step `dt` (one plant kind, so one default).
+    pub fn dt(&self) -> f64 {
+        self.bodies[0].dt()
+    }
+
+    /// The shared seed.
+    pub fn seed(&self) -> u64 {
+        self.bodies[0].seed
+    }
+
+    /// The shared sample grid.
+    pub fn time_grid(&self) -> super::time::TimeGrid {
+        self.bodies[0].time_grid()
+    }
+
+    /// Whether the bodies are rigid (one rapier world) rather than first-order points.
+    pub fn is_rigid(&self) -> bool {
+        matches!(self.bodies[0].plant, PlantSpec::Rigid(_))
+    }
+
+    /// Body `i`'s start `x_i(0)`.
+    pub fn start(&self, i: usize) -> nalgebra::Vector2<f64> {
+        self.bodies[i].start()
+    }
+
+    /// Whether any obstacle moves (the judge's and the pre-flight's cost differ).
+    pub fn has_moving_obstacles(&self) -> bool {
+        self.obstacles()
+            .iter()
+            .any(|o| !matches!(o.motion, MotionLaw::Static { .. }) || o.spin.0 != 0.0)
+    }
+
+    /// Body `i`'s target center.
+    pub fn target(&self, i: usize) -> nalgebra::Vector2<f64> {
+        v2(&self.bodies[i].target.center)
+    }
+}
+
+fn plant_kind(p: &PlantSpec) -> &'static str {
+    match p {
+        PlantSpec::Ode(_) => "ode",
+        PlantSpec::Rigid(_) => "rigid",
+    }
+}
