@@ -1,5 +1,6 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
+pub mod fleet;
 pub mod json;
 pub mod models;
 pub mod replay;
@@ -150,6 +151,9 @@ pub fn check(paths: &[PathBuf]) -> Vec<(PathBuf, Result<CheckReport, WorldError>
     paths
         .iter()
         .map(|p| {
+            if crate::world::bodies::is_multi_body_file(p) {
+                return (p.clone(), fleet::check(p));
+            }
             let report = World::load(p).map(|w| CheckReport {
                 violations: assumptions::check(&w),
                 warnings: crate::world::preflight::warnings(&w),
@@ -205,6 +209,9 @@ pub fn certify_all_with(
         ..RunOptions::default()
     };
     let certify = |p: &PathBuf| -> Result<crate::Summary, AppError> {
+        if crate::world::bodies::is_multi_body_file(p) {
+            return fleet::certify(p, &options, unchecked);
+        }
         let world = load_checked(p, unchecked)?;
         Ok(run_world(&world, &options)?.summary)
     };

@@ -303,6 +303,14 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         print!("{report}");
         return Ok(app::claim(holds));
     }
+    if vcz::world::bodies::is_multi_body_file(&world) {
+        let options = RunOptions {
+            seed,
+            limits,
+            ..RunOptions::default()
+        };
+        return cli::fleet::run(&world, out, json, unchecked, &options);
+    }
     let w = app::load_checked(&world, unchecked)?;
     let options = RunOptions {
         record_trace: true,

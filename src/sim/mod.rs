@@ -13,6 +13,7 @@
 pub mod assemble;
 mod episode;
 mod factory;
+pub mod fleet;
 pub mod limits;
 mod record;
 pub mod sensing;

@@ -8,6 +8,7 @@
 pub mod assumptions;
 pub mod bodies;
 pub mod expr;
+pub mod fleet_checks;
 mod load;
 pub mod motion;
 pub mod name;

@@ -1,0 +1,148 @@
+//! The CLI's multi-body paths: load and check a `[[bodies]]` world, run it into one result
+//! folder (`world.toml`, `trace.csv`, `summary.json`, `manifest.json`), certify it.
+
+use super::{AppError, CheckReport};
+use crate::report::fleet::FleetSummary;
+use crate::report::set::SetWriter;
+use crate::report::summary::Summary;
+use crate::sim::RunOptions;
+use crate::sim::fleet::run_fleet;
+use crate::world::assumptions::{self, Violation};
+use crate::world::bodies::Fleet;
+use crate::world::{WorldError, fleet_checks, preflight};
+use std::io::Write;
+use std::path::Path;
+
+/// Every broken premise of a fleet: each body's own (named by its label), then the pairs'.
+pub fn violations(fleet: &Fleet) -> Vec<Violation> {
+    let mut out = Vec::new();
+    for (label, w) in fleet.labels.iter().zip(&fleet.bodies) {
+        for v in assumptions::check(w) {
+            out.push(Violation {
+                rule: v.rule,
+                message: format!("body {label}: {}", v.message),
+            });
+        }
+    }
+    for p in fleet_checks::check(fleet) {
+        out.push(Violation {
+            rule: "Many bodies",
+            message: p.message,
+        });
+    }
+    out
+}
+
+/// Loads a multi-body world and refuses it if a premise fails (unless `unchecked`).
+pub fn load_checked(path: &Path, unchecked: bool) -> Result<Fleet, AppError> {
+    let fleet = Fleet::load(path)?;
+    if !unchecked {
+        let violations = violations(&fleet);
+        if !violations.is_empty() {
+            return Err(AppError::Assumptions {
+                path: path.to_path_buf(),
+                violations,
+            });
+        }
+    }
+    Ok(fleet)
+}
+
+/// `vcz check` on a multi-body world: its violations and every body's warnings.
+pub fn check(path: &Path) -> Result<CheckReport, WorldError> {
+    let fleet = Fleet::load(path)?;
+    let mut warnings = Vec::new();
+    for w in &fleet.bodies {
+        warnings.extend(preflight::warnings(w));
+    }
+    Ok(CheckReport {
+        violations: violations(&fleet),
+        warnings,
+    })
+}
+
+/// Runs a loaded fleet without a trace.
+pub fn run(fleet: &Fleet, options: &RunOptions) -> Result<FleetSummary, AppError> {
+    run_fleet(fleet, options, None).map_err(|source| AppError::Sim {
+        path: fleet.source.clone(),
+        source,
+    })
+}
+
+/// Runs a loaded fleet into the result folder `dir` as one set, streaming `trace.csv`.
+pub fn run_to_set(
+    dir: &Path,
+    world_toml: &[u8],
+    run_id: &str,
+    fleet: &Fleet,
+    options: &RunOptions,
+) -> Result<FleetSummary, AppError> {
+    let mut set = SetWriter::begin(dir, run_id)?;
+    set.file("world.toml", world_toml)?;
+    let mut csv = set.stream("trace.csv")?;
+    let sim = |source| AppError::Sim {
+        path: fleet.source.clone(),
+        source,
+    };
+    let mut summary = run_fleet(fleet, options, Some(&mut csv)).map_err(sim)?;
+    csv.flush().map_err(|source| crate::report::ReportError::Io {
+        path: dir.join("trace.csv"),
+        source,
+    })?;
+    set.add(csv)?;
+    summary.run_id = Some(run_id.to_string());
+    let json = serde_json::to_string_pretty(&summary)
+        .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    set.file("summary.json", json.as_bytes())?;
+    set.finish()?;
+    Ok(summary)
+}
+
+/// One line of `vcz certify` for a fleet: the summary of its worst body, carrying the fleet's
+/// name, overall verdict and reasons (so the certify table and JUnit read it unchanged).
+/// `None` only for a summary without bodies (a loaded fleet has at least one).
+pub fn headline(s: &FleetSummary) -> Option<Summary> {
+    let worst = s
+        .bodies
+        .iter()
+        .find(|b| crate::check_certified(&b.summary).is_err())
+        .or_else(|| {
+            s.bodies
+                .iter()
+                .min_by(|a, b| a.summary.min_clearance.total_cmp(&b.summary.min_clearance))
+        });
+    let mut h = worst?.summary.clone();
+    h.world = s.world.clone();
+    h.verdict = s.verdict;
+    h.certificate.verdict = s.verdict;
+    h.reached = s.reached;
+    if let Some(w) = &s.worst_pair {
+        h.min_clearance = h.min_clearance.min(w.clearance);
+    }
+    if let Some(v) = &s.pairs.first_violation
+        && h.certificate.first_violation.is_none()
+    {
+        h.certificate.first_violation = Some(crate::certify::Contact {
+            kind: v.kind,
+            time: v.time,
+            obstacle: v.pair.1,
+            gap: v.gap,
+            depth: v.depth,
+            witness: crate::certify::Witness::Sample,
+            witness_time: v.time,
+        });
+    }
+    let mut notes = s.reasons.clone();
+    notes.append(&mut h.notes);
+    h.notes = notes;
+    Some(h)
+}
+
+/// `vcz certify` on a multi-body world.
+pub fn certify(path: &Path, options: &RunOptions, unchecked: bool) -> Result<Summary, AppError> {
+    let fleet = load_checked(path, unchecked)?;
+    headline(&run(&fleet, options)?).ok_or_else(|| AppError::Input {
+        path: path.to_path_buf(),
+        message: "the world has no body".into(),
+    })
+}

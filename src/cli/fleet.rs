@@ -1,0 +1,43 @@
+//! `vcz run` on a multi-body world: one result folder, the summary in words or JSON.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use vcz::app::{self, AppError};
+use vcz::sim::RunOptions;
+
+/// Runs the fleet at `path` into `out` (default `out/<name>/`) and prints its summary.
+pub fn run(
+    path: &Path,
+    out: Option<PathBuf>,
+    json: bool,
+    unchecked: bool,
+    options: &RunOptions,
+) -> Result<ExitCode, AppError> {
+    let fleet = app::fleet::load_checked(path, unchecked)?;
+    let dir = match out {
+        Some(d) => d,
+        None => app::default_out(&fleet.bodies[0])?,
+    };
+    let bytes = std::fs::read(path).map_err(|source| {
+        AppError::World(vcz::world::WorldError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })?;
+    let seed = options.seed.unwrap_or(fleet.seed());
+    let id = app::run_id(&bytes, seed, app::Origin::Run, options);
+    let summary = app::fleet::run_to_set(&dir, &bytes, &id, &fleet, options)?;
+    let holds = summary.certified();
+    if json {
+        let text = serde_json::to_string_pretty(&summary)
+            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        println!("{text}");
+    } else {
+        print!("{}", summary.to_text());
+        println!(
+            "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
+            dir.display()
+        );
+    }
+    Ok(app::claim(holds))
+}
