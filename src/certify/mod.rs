@@ -12,12 +12,14 @@
 
 mod geometry;
 mod judge;
+pub mod pairs;
 mod refine;
 mod swept;
 mod verdict;
 
 pub use geometry::{farthest_distance, signed_distance};
 pub use judge::Judge;
+pub use pairs::{BodyGeometry, PairCertificate, PairContact, PairJudge};
 pub use swept::{interpolate, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
 
 use serde::{Deserialize, Deserializer, Serialize};

@@ -63,6 +63,20 @@ pub fn refine(pair: &Pair, step: &Step, (d0, d1): (f64, f64), hint: Option<f64>)
         let b = interpolate(step.body.0, step.body.1, (t - t0) / h);
         signed_distance(pair.body, &b, pair.obstacle, &pair.law.kinematics(t))
     };
+    bisect(step.span, (d0, d1), &speed, &distance, hint)
+}
+
+/// The bisection itself, for any pair of paths: `speed(a, b)` bounds how fast the distance
+/// can change over `[a, b]`, `distance(t)` is the exact signed distance at `t` on both paths.
+/// The body–obstacle judge and the body–body judge share it.
+pub(super) fn bisect(
+    (t0, t1): (f64, f64),
+    (d0, d1): (f64, f64),
+    speed: &dyn Fn(f64, f64) -> f64,
+    distance: &dyn Fn(f64) -> f64,
+    hint: Option<f64>,
+) -> Refined {
+    let h = t1 - t0;
     if let Some(c) = hint {
         let probes = [0.0, 1e-9, 1e-7, 1e-5].map(|f| c + f * h);
         if let Some(&t) = probes

@@ -71,17 +71,18 @@ fn motion(a: &Kinematics, b: &Kinematics, h: f64, turn: Option<f64>) -> Nonlinea
 }
 
 /// Parry's conservative-advancement time of impact over one straight piece, if the shapes
-/// meet. Returns the time offset into the piece.
-fn cast(
+/// meet: both move on their chords, the second turning at `spin` (its chord's rate when
+/// `None`). Returns the time offset into the piece.
+pub(super) fn cast(
     body: &dyn Shape,
     (b0, b1): (&Kinematics, &Kinematics),
     obstacle: &dyn Shape,
     (o0, o1): (&Kinematics, &Kinematics),
     h: f64,
-    spin: f64,
+    spin: Option<f64>,
 ) -> Option<f64> {
     let m1 = motion(b0, b1, h, None);
-    let m2 = motion(o0, o1, h, Some(spin));
+    let m2 = motion(o0, o1, h, spin);
     match query::cast_shapes_nonlinear(&m1, body, &m2, obstacle, 0.0, h, true) {
         Ok(Some(hit)) => Some(hit.time_of_impact),
         _ => None,
@@ -123,6 +124,14 @@ pub fn time_of_impact(
         let (a, b) = (w[0], w[1]);
         let (ba, bb) = (body_at(a), body_at(b));
         let (oa, ob) = (obstacle_at(a), obstacle_at(b));
-        cast(body, (&ba, &bb), obstacle, (&oa, &ob), b - a, law.spin.0).map(|toi| a - t0 + toi)
+        cast(
+            body,
+            (&ba, &bb),
+            obstacle,
+            (&oa, &ob),
+            b - a,
+            Some(law.spin.0),
+        )
+        .map(|toi| a - t0 + toi)
     })
 }

@@ -1,0 +1,154 @@
+//! The broad phase: sort-and-sweep over swept bounding balls, so that far-apart bodies cost
+//! nothing but a sort.
+//!
+//! Over a step `[t0, t1]` of length `h`, a body whose reference point moves at most `v` (the
+//! larger endpoint speed and the chord speed) stays within `v h / 2` of the chord's midpoint
+//! `m` (by the triangle inequality from both ends), so its true shape stays inside the ball
+//! about `m` of radius `R + v h / 2`, `R` its reach. Two such balls more than the margin
+//! apart prove the pair clear by more than the margin at both samples and between them.
+
+use nalgebra::Vector2;
+
+/// A ball that holds a body's true shape over a whole step (or at a lone sample).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweptBall {
+    /// The chord's midpoint.
+    pub center: Vector2<f64>,
+    /// Reach plus half the step's travel bound.
+    pub radius: f64,
+}
+
+impl SweptBall {
+    /// Gap between the two balls: a lower bound on the true distance over the step.
+    pub fn gap(&self, other: &SweptBall) -> f64 {
+        (self.center - other.center).norm() - self.radius - other.radius
+    }
+}
+
+/// Pairs `(i, j)`, `i < j`, whose swept balls are not proven more than `margin` apart,
+/// in lexicographic order (deterministic whatever the sort met). Every other pair has
+/// `gap > margin`. `order` and `out` are scratch buffers, reused between steps.
+pub fn candidates(
+    balls: &[SweptBall],
+    margin: f64,
+    order: &mut Vec<usize>,
+    out: &mut Vec<(usize, usize)>,
+) {
+    out.clear();
+    order.clear();
+    let finite =
+        |i: &usize| balls[*i].center.iter().all(|c| c.is_finite()) && balls[*i].radius.is_finite();
+    order.extend((0..balls.len()).filter(finite));
+    // A ball that is not finite (a NaN pose) proves nothing: it is paired with every body.
+    for i in (0..balls.len()).filter(|i| !finite(i)) {
+        out.extend(
+            (0..balls.len())
+                .filter(|&j| j != i && (finite(&j) || j > i))
+                .map(|j| (i.min(j), i.max(j))),
+        );
+    }
+    let grown = |i: usize| balls[i].radius + 0.5 * margin;
+    let low = |i: usize| balls[i].center.x - grown(i);
+    order.sort_by(|&a, &b| low(a).total_cmp(&low(b)).then(a.cmp(&b)));
+    let mut active: Vec<usize> = Vec::new();
+    for &i in order.iter() {
+        let (lo, ball) = (low(i), &balls[i]);
+        active.retain(|&j| balls[j].center.x + grown(j) >= lo);
+        for &j in &active {
+            let other = &balls[j];
+            let reach = grown(i) + grown(j);
+            let near_y = (ball.center.y - other.center.y).abs() <= reach;
+            if near_y && !(ball.gap(other) > margin) {
+                out.push((i.min(j), i.max(j)));
+            }
+        }
+        active.push(i);
+    }
+    out.sort_unstable();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift), so the test needs no crate and no seed
+    /// file: the same cases every run.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn brute(balls: &[SweptBall], margin: f64) -> Vec<(usize, usize)> {
+        let mut v = Vec::new();
+        for i in 0..balls.len() {
+            for j in i + 1..balls.len() {
+                if !(balls[i].gap(&balls[j]) > margin) {
+                    v.push((i, j));
+                }
+            }
+        }
+        v
+    }
+
+    /// A NaN ball is paired with every other body.
+    #[test]
+    fn a_nan_ball_is_never_pruned() {
+        let mut balls: Vec<SweptBall> = (0..4)
+            .map(|k| SweptBall {
+                center: Vector2::new(10.0 * k as f64, 0.0),
+                radius: 0.1,
+            })
+            .collect();
+        balls[2].center.x = f64::NAN;
+        let (mut order, mut out) = (Vec::new(), Vec::new());
+        candidates(&balls, 0.5, &mut order, &mut out);
+        assert_eq!(out, vec![(0, 2), (1, 2), (2, 3)]);
+        assert_eq!(out, brute(&balls, 0.5));
+    }
+
+    /// Sort-and-sweep keeps exactly the pairs a brute force over all pairs keeps, on 500
+    /// random configurations of 0 to 40 balls, dense and sparse.
+    #[test]
+    fn sweep_matches_brute_force() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let (mut order, mut out) = (Vec::new(), Vec::new());
+        let mut kept = 0;
+        for case in 0..500 {
+            let n = case % 41;
+            let side = 1.0 + 20.0 * rng.next();
+            let balls: Vec<SweptBall> = (0..n)
+                .map(|_| SweptBall {
+                    center: Vector2::new(side * rng.next(), side * rng.next()),
+                    radius: 0.5 * rng.next(),
+                })
+                .collect();
+            let margin = 0.3 * rng.next();
+            candidates(&balls, margin, &mut order, &mut out);
+            assert_eq!(out, brute(&balls, margin), "case {case}");
+            kept += out.len();
+        }
+        assert!(kept > 100, "the cases must include near pairs: {kept}");
+    }
+
+    /// 256 unit-spaced small balls on a grid: only neighbours survive (at most 4 per ball).
+    #[test]
+    fn far_apart_pairs_are_skipped() {
+        let balls: Vec<SweptBall> = (0..256)
+            .map(|k| SweptBall {
+                center: Vector2::new((k % 16) as f64, (k / 16) as f64),
+                radius: 0.3,
+            })
+            .collect();
+        let (mut order, mut out) = (Vec::new(), Vec::new());
+        candidates(&balls, 0.5, &mut order, &mut out);
+        // Grid neighbours are 0.4 apart (kept), diagonals 0.814 (pruned).
+        assert_eq!(out.len(), 2 * 16 * 15);
+        assert!(out.len() * 50 < 256 * 255 / 2);
+        assert_eq!(out, brute(&balls, 0.5));
+    }
+}

@@ -1,0 +1,73 @@
+//! Closing a run of the body–body judge: the verdict and its reasons in words.
+
+use super::{PairCertificate, PairContact, PairJudge};
+use crate::certify::{Verdict, Witness};
+
+/// How a true touch between two bodies was seen, in words.
+fn touch_reason(c: &PairContact) -> String {
+    let how = match c.witness {
+        Witness::Sample if c.witness_time > c.time => {
+            "first contact by parry time of impact; the sample after it overlaps"
+        }
+        Witness::Sample => "at a sample",
+        Witness::TimeOfImpact => "between samples (parry time of impact)",
+        Witness::Between => "between samples (found by bisection)",
+        Witness::Engine => "by the engine",
+    };
+    format!(
+        "bodies #{} and #{} touched at t = {:.4} {how} (depth {:.3e})",
+        c.pair.0, c.pair.1, c.time, c.depth
+    )
+}
+
+pub(super) fn certificate(j: &PairJudge) -> PairCertificate {
+    let n = j.members.len();
+    let mut reasons = Vec::new();
+    if let Some(c) = &j.first_violation {
+        reasons.push(touch_reason(c));
+    }
+    if let Some(c) = &j.first_engine_contact {
+        reasons.push(format!(
+            "the engine reported bodies #{} and #{} touching at t = {:.4} while their true \
+             shapes were {:.3e} apart ({} pair-sample(s) with engine contacts): no touch, but \
+             the engine's motion there is not the free motion",
+            c.pair.0, c.pair.1, c.time, c.gap, j.engine_contacts
+        ));
+    }
+    if j.unproven > 0 {
+        reasons.push(format!(
+            "{} pair-step(s) between clear samples could not be proven clear, even bisected \
+             (swept bound {:.3e} at t = {:.4})",
+            j.unproven, j.swept_min.value, j.swept_min.time
+        ));
+    }
+    if n >= 2 && j.samples == 0 {
+        reasons.push("no sample was judged".to_string());
+    }
+    let verdict = if j.first_violation.is_some() {
+        Verdict::Violated
+    } else if !reasons.is_empty() {
+        Verdict::Inconclusive
+    } else {
+        Verdict::Certified
+    };
+    PairCertificate {
+        verdict,
+        bodies: n,
+        min_clearance: j.clearance.value,
+        min_clearance_time: j.clearance.time,
+        min_clearance_pair: j.clearance.pair,
+        min_swept_bound: j.swept_min.value,
+        min_swept_time: j.swept_min.time,
+        min_swept_pair: j.swept_min.pair,
+        prune_margin: j.margin,
+        unproven_steps: j.unproven,
+        toi_checks: j.toi_checks,
+        engine_contacts: j.engine_contacts,
+        narrow_pairs: j.narrow_pairs,
+        pair_samples: j.pair_samples,
+        first_violation: j.first_violation.clone(),
+        first_engine_contact: j.first_engine_contact.clone(),
+        reasons,
+    }
+}
