@@ -73,6 +73,16 @@ pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::
     Ok(app::run_world(&world, &sim::RunOptions::default())?.summary)
 }
 
+/// Runs the multi-body world file at `path` (`[[bodies]]`, after checking each body's and
+/// each pair's premises) and returns its summary: certified only if every body's certificate,
+/// guarantee and the pair certificate are ([`report::fleet::FleetSummary::certified`]).
+pub fn certify_fleet(
+    path: impl AsRef<std::path::Path>,
+) -> Result<report::fleet::FleetSummary, app::AppError> {
+    let fleet = app::fleet::load_checked(path.as_ref(), false)?;
+    app::fleet::run(&fleet, &sim::RunOptions::default())
+}
+
 /// `Ok` when both facts hold: the judge certified the geometry (`verdict`), and the method's
 /// own promise held (`guarantee` intact: no saturation, slack, QP fallback, lost confinement
 /// or broken assumption). Otherwise every reason, in words.

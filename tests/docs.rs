@@ -168,9 +168,18 @@ fn accepted(base: &toml::Value, at: &[PathStep]) -> Option<BTreeSet<String>> {
     let t = walk(&mut v, at).as_table_mut()?;
     t.insert("zz_probe".into(), toml::Value::Integer(1));
     let text = toml::to_string(&v).expect("toml");
-    let e = vcz::World::parse(&text, Path::new("probe.toml"))
-        .expect_err("an unknown key is refused")
-        .to_string();
+    // A multi-body file is its own schema; its bodies' tables are the single-body ones.
+    let e = if vcz::world::bodies::is_multi_body(&text) {
+        vcz::world::bodies::Fleet::parse(&text, Path::new("probe.toml"))
+            .map(|_| ())
+            .expect_err("an unknown key is refused")
+            .to_string()
+    } else {
+        vcz::World::parse(&text, Path::new("probe.toml"))
+            .map(|_| ())
+            .expect_err("an unknown key is refused")
+            .to_string()
+    };
     let list = &e[e.find("expected")?..];
     Some(
         list.split('`')
@@ -202,8 +211,10 @@ fn schema() -> BTreeMap<String, BTreeSet<String>> {
         let text = std::fs::read_to_string(&file).expect("world");
         let mut base: toml::Value = toml::from_str(&text).expect("toml");
         // No repository world states its imperfections; a replayed episode's world does.
+        // A multi-body world has no `[imperfections]`.
         if let Some(t) = base.as_table_mut()
             && !t.contains_key("imperfections")
+            && !vcz::world::bodies::is_multi_body(&text)
         {
             let imp = "position_noise = 0.0\nvelocity_noise = 0.0\ncontrol_delay = 0\n";
             t.insert("imperfections".into(), toml::from_str(imp).expect("toml"));
@@ -221,6 +232,11 @@ fn schema() -> BTreeMap<String, BTreeSet<String>> {
 
 /// The documented label of a table path.
 fn labels(path: &str) -> Vec<String> {
+    // A `[[bodies]]` table's `plant`, `target` and `controller` are documented by the
+    // single-body rows (`[bodies.plant.actuator]` by `[plant.actuator]`).
+    if let Some(rest) = path.strip_prefix("bodies.") {
+        return labels(rest);
+    }
     match path {
         "" => vec!["(top level)".into()],
         p if p == "shape" || p.ends_with(".shape") => vec!["shape".into()],

@@ -86,6 +86,9 @@ impl Record {
 /// Runs `world` as `vcz run` does and records its result. The run id is left out of the
 /// summary's hash: it hashes the world file's bytes, so an edited comment would change it.
 fn record(world: &Path) -> Record {
+    if vcz::world::bodies::is_multi_body_file(world) {
+        return record_fleet(world);
+    }
     let loaded = vcz::World::load(world).unwrap_or_else(|e| panic!("{}: {e}", world.display()));
     let options = vcz::sim::RunOptions {
         record_trace: true,
@@ -108,6 +111,32 @@ fn record(world: &Path) -> Record {
         steps: s.steps as u64,
         reached: s.reached,
         min_clearance: s.min_clearance,
+    }
+}
+
+/// [`record`] for a multi-body world: its `trace.csv` and `summary.json` bytes, its overall
+/// verdict, and the closest any body came to an obstacle or another body (`f64::MAX` when
+/// none came within the judges' margins, so that the facts still compare).
+fn record_fleet(world: &Path) -> Record {
+    let fleet = vcz::world::bodies::Fleet::load(world)
+        .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
+    let mut trace = Vec::new();
+    let options = vcz::sim::RunOptions::default();
+    let s = vcz::sim::fleet::run_fleet(&fleet, &options, Some(&mut trace))
+        .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
+    let pair = s.worst_pair.as_ref().map_or(f64::INFINITY, |w| w.clearance);
+    let closest = s.min_obstacle_clearance().min(pair);
+    Record {
+        trace: fnv(&trace),
+        summary: fnv(serde_json::to_string_pretty(&s).expect("json").as_bytes()),
+        verdict: s.verdict.to_string().trim().to_string(),
+        steps: s.steps as u64,
+        reached: s.reached,
+        min_clearance: if closest.is_finite() {
+            closest
+        } else {
+            f64::MAX
+        },
     }
 }
 

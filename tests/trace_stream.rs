@@ -130,7 +130,10 @@ fn the_streamed_csv_is_the_in_memory_csv_for_every_world() {
     let mut seen = 0;
     for e in std::fs::read_dir(&dir).expect("worlds") {
         let path = e.expect("entry").path();
-        if path.extension().and_then(|x| x.to_str()) != Some("toml") {
+        // Multi-body worlds stream their own trace (tests/fleet.rs).
+        if path.extension().and_then(|x| x.to_str()) != Some("toml")
+            || vcz::world::bodies::is_multi_body_file(&path)
+        {
             continue;
         }
         let world = World::load(&path).expect("world loads");

@@ -9,10 +9,9 @@
 //! [`Judge`]: crate::certify::Judge
 
 mod body;
-mod pairs_shim;
 mod verdict;
 
-pub use pairs_shim::{BodyGeometry, PairCertificate, PairContact, PairJudge};
+pub use crate::certify::{BodyGeometry, PairCertificate, PairContact, PairJudge};
 
 use super::record::{fail_summary, summarize};
 use super::{RunOptions, SimError};
@@ -98,7 +97,12 @@ pub fn run_fleet(
         }
         results.push(s);
     }
-    Ok(verdict::summarize(fleet, seed, results, pairs.certificate()))
+    Ok(verdict::summarize(
+        fleet,
+        seed,
+        results,
+        pairs.certificate(),
+    ))
 }
 
 fn io(e: std::io::Error) -> SimError {

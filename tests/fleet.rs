@@ -1,0 +1,353 @@
+//! Multi-body worlds (`[[bodies]]`): the schema and its errors, the pre-flight between bodies,
+//! determinism, the negative twins the pair judge must catch, and the CLI on them.
+
+use std::path::Path;
+use vcz::certify::{ContactKind, Witness};
+use vcz::sim::RunOptions;
+use vcz::world::bodies::{Communication, Fleet, is_multi_body};
+
+mod support {
+    pub mod cli;
+}
+use support::cli::{code, root, tmp, vcz};
+
+/// One rigid body's tables, at `start` going to `target`.
+fn rigid_body(name: &str, start: [f64; 2], target: [f64; 2]) -> String {
+    format!(
+        r#"
+[[bodies]]
+name = "{name}"
+
+[bodies.plant]
+kind = "rigid"
+start = [{:?}, {:?}]
+shape = {{ type = "circle", radius = 0.2 }}
+mass = 1.0
+actuator = {{ gain = [[1.0, 0.0], [0.0, 1.0]] }}
+
+[bodies.target]
+center = [{:?}, {:?}]
+radius = 0.8
+
+[bodies.controller]
+zone_radius = 0.4
+nominal = {{ gain = 1.0, max_speed = 1.0 }}
+
+[bodies.controller.cascade]
+k1 = 2.0
+k2 = 20.0
+rho0 = 1.0
+rho_inf = 0.3
+decay = 1.0
+"#,
+        start[0], start[1], target[0], target[1]
+    )
+}
+
+fn ode_body(name: &str, start: [f64; 2], target: [f64; 2]) -> String {
+    format!(
+        r#"
+[[bodies]]
+name = "{name}"
+
+[bodies.plant]
+kind = "ode"
+x0 = [{:?}, {:?}]
+f = ["0", "0"]
+g = [[1.0, 0.0], [0.0, 1.0]]
+
+[bodies.target]
+center = [{:?}, {:?}]
+radius = 0.8
+
+[bodies.controller]
+zone_radius = 0.4
+gain = 5.0
+"#,
+        start[0], start[1], target[0], target[1]
+    )
+}
+
+const HEAD: &str = "name = \"probe\"\nhorizon = 8.0\n";
+
+fn parse(text: &str) -> Result<Fleet, String> {
+    Fleet::parse(text, Path::new("probe.toml")).map_err(|e| e.to_string())
+}
+
+/// The 1-based line of the first occurrence of `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text[..text.find(needle).expect("needle")]
+        .matches('\n')
+        .count()
+        + 1
+}
+
+#[test]
+fn a_single_body_file_is_not_a_fleet_and_a_bodies_file_is() {
+    let paper = std::fs::read_to_string(root().join("worlds/paper.toml")).expect("paper");
+    assert!(!is_multi_body(&paper));
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [5.0, 0.0]),
+        rigid_body("b", [0.0, 3.0], [5.0, 3.0])
+    );
+    assert!(is_multi_body(&text));
+    let fleet = parse(&text).expect("a valid fleet");
+    assert_eq!(fleet.bodies.len(), 2);
+    assert_eq!(fleet.labels, ["a", "b"]);
+    assert_eq!(fleet.communication, Communication::On);
+    assert_eq!(fleet.bodies[1].start(), nalgebra::Vector2::new(0.0, 3.0));
+}
+
+#[test]
+fn mixing_plant_kinds_is_refused_with_words_at_the_second_body() {
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [5.0, 0.0]),
+        ode_body("b", [0.0, 3.0], [5.0, 3.0])
+    );
+    let e = parse(&text).expect_err("mixed kinds");
+    assert!(e.contains("one plant kind per world"), "{e}");
+    assert!(e.contains("body 1 is `ode` but body 0 is `rigid`"), "{e}");
+    let second = text.rfind("[bodies.plant]").expect("second plant");
+    let line = text[..second].matches('\n').count() + 1;
+    assert!(
+        e.starts_with(&format!("probe.toml:{line}:")),
+        "{e} (want line {line})"
+    );
+}
+
+#[test]
+fn a_body_error_points_at_its_own_table() {
+    // The second body's controller lacks the cascade a rigid plant needs.
+    let bad = rigid_body("b", [0.0, 3.0], [5.0, 3.0]);
+    let cut = bad.find("\n[bodies.controller.cascade]").expect("cascade");
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [5.0, 0.0]),
+        &bad[..cut]
+    );
+    let e = parse(&text).expect_err("no cascade");
+    assert!(e.contains("needs `[controller.cascade]`"), "{e}");
+    let second = text
+        .rfind("[bodies.controller]")
+        .expect("second controller");
+    let line = text[..second].matches('\n').count() + 1;
+    assert!(
+        e.starts_with(&format!("probe.toml:{line}:")),
+        "{e} (want line {line})"
+    );
+}
+
+#[test]
+fn unknown_keys_empty_lists_and_debris_are_refused() {
+    let text = format!("{HEAD}bodies = []\n");
+    let e = parse(&text).expect_err("no body");
+    assert!(e.contains("lists no body"), "{e}");
+    let text = format!("{HEAD}{}", rigid_body("a", [0.0, 0.0], [5.0, 0.0]))
+        .replace("mass = 1.0", "mass = 1.0\nmas = 2.0");
+    let e = parse(&text).expect_err("unknown key");
+    assert!(e.contains("unknown field `mas`"), "{e}");
+    assert!(
+        e.starts_with(&format!("probe.toml:{}:", line_of(&text, "mas ="))),
+        "{e}"
+    );
+    let text = format!("{HEAD}{}", rigid_body("a", [0.0, 0.0], [5.0, 0.0])).replace(
+        "mass = 1.0",
+        "mass = 1.0\ndebris = [{ shape = { type = \"circle\", radius = 0.1 }, position = [1.0, 1.0], mass = 0.1 }]",
+    );
+    let e = parse(&text).expect_err("debris");
+    assert!(
+        e.contains("debris is not supported in a multi-body world"),
+        "{e}"
+    );
+}
+
+fn problems(text: &str) -> Vec<String> {
+    let fleet = parse(text).expect("parses");
+    vcz::world::fleet_checks::check(&fleet)
+        .into_iter()
+        .map(|p| p.message)
+        .collect()
+}
+
+#[test]
+fn preflight_refuses_zones_that_overlap_at_the_start() {
+    // Zones and bodies need 0.4 + 0.4 + 0.2 + 0.2 = 1.2 between starts; 1.0 is too little.
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [6.0, 0.0]),
+        rigid_body("b", [0.0, 1.0], [6.0, 4.0])
+    );
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(
+        p[0].contains("bodies a and b start 1.0000 m apart"),
+        "{p:?}"
+    );
+    assert!(p[0].contains("the zones overlap at t = 0"), "{p:?}");
+    let fine = text.replace("start = [0.0, 1.0]", "start = [0.0, 1.3]");
+    assert!(problems(&fine).is_empty());
+}
+
+#[test]
+fn preflight_refuses_targets_too_close_for_both_zones_at_the_deadline() {
+    // Final reach radii 0.9 (0.8 - 0.4) = 0.36 each: the targets need 1.2 + 0.72 = 1.92.
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [6.0, 0.0]),
+        rigid_body("b", [0.0, 4.0], [6.0, 1.8])
+    );
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(
+        p[0].contains("the targets of bodies a and b are 1.8000 m apart"),
+        "{p:?}"
+    );
+    assert!(p[0].contains("at least 1.9200 m apart"), "{p:?}");
+    let fine = text.replace("center = [6.0, 1.8]", "center = [6.0, 2.0]");
+    assert!(problems(&fine).is_empty());
+}
+
+#[test]
+fn the_cli_refuses_a_fleet_that_breaks_a_premise_in_words() {
+    let dir = tmp("fleet-refused");
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [6.0, 0.0]),
+        rigid_body("b", [0.0, 1.0], [6.0, 4.0])
+    );
+    let file = dir.join("close.toml");
+    std::fs::write(&file, text).expect("write");
+    let o = vcz(&[
+        "run",
+        file.to_str().expect("utf-8"),
+        "--out",
+        dir.join("o").to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code(&o), 2, "{}", String::from_utf8_lossy(&o.stdout));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("Many bodies: bodies a and b start 1.0000 m apart"),
+        "{err}"
+    );
+    let o = vcz(&["check", file.to_str().expect("utf-8")]);
+    assert_ne!(code(&o), 0);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("the zones overlap at t = 0"));
+}
+
+fn run(path: &str) -> (vcz::report::fleet::FleetSummary, Vec<u8>) {
+    let fleet = Fleet::load(root().join(path)).expect("loads");
+    let mut trace = Vec::new();
+    let s =
+        vcz::sim::fleet::run_fleet(&fleet, &RunOptions::default(), Some(&mut trace)).expect("runs");
+    (s, trace)
+}
+
+#[test]
+fn a_fleet_run_is_deterministic_bit_for_bit() {
+    let (a, ta) = run("worlds/swap4.toml");
+    let (b, tb) = run("worlds/swap4.toml");
+    assert_eq!(ta, tb, "same world, same seed: same trace");
+    let (ja, jb) = (
+        serde_json::to_string(&a).expect("json"),
+        serde_json::to_string(&b).expect("json"),
+    );
+    assert_eq!(ja, jb);
+    // One row per sample, with every body's columns.
+    let text = String::from_utf8(ta).expect("utf-8");
+    let header = text.lines().next().expect("header");
+    assert!(header.starts_with("t,b0_x,b0_y"), "{header}");
+    assert!(
+        header.contains("b3_cx") && !header.contains("b4_x"),
+        "{header}"
+    );
+    assert_eq!(text.lines().count(), a.steps + 2);
+}
+
+#[test]
+fn the_swap_with_communication_is_certified_and_every_part_says_so() {
+    let (s, _) = run("worlds/swap4.toml");
+    assert!(s.certified(), "{}", s.to_text());
+    assert_eq!(s.body_count, 4);
+    assert!(s.bodies.iter().all(|b| b.summary.reached));
+    assert_eq!(s.pairs.verdict, vcz::Verdict::Certified);
+    assert!(s.pairs.first_violation.is_none());
+}
+
+#[test]
+fn without_communication_the_judge_catches_the_head_on_collision() {
+    let (s, _) = run("tests/fixtures/fleet/headon_no_communication.toml");
+    assert_eq!(s.verdict, vcz::Verdict::Violated, "{}", s.to_text());
+    let v = s
+        .pairs
+        .first_violation
+        .as_ref()
+        .expect("a body-body violation");
+    assert_eq!(v.pair, (0, 1));
+    // The judge's own geometry: a true touch with a depth, not only the engine's flag.
+    assert_eq!(v.kind, ContactKind::Touch);
+    assert_ne!(v.witness, Witness::Engine);
+    assert!(v.depth > 0.0 && v.gap < 0.0, "{v:?}");
+    assert!(
+        s.reasons
+            .iter()
+            .any(|r| r.contains("between west and east")),
+        "{:?}",
+        s.reasons
+    );
+    let w = s.worst_pair.as_ref().expect("a worst pair");
+    assert_eq!(w.labels, ("west".to_string(), "east".to_string()));
+    assert!(w.clearance < 0.0);
+}
+
+#[test]
+fn without_communication_the_swap_is_not_certified_and_the_engine_names_the_pair() {
+    let (s, _) = run("tests/fixtures/fleet/swap4_no_communication.toml");
+    assert!(!s.certified());
+    assert_ne!(s.verdict, vcz::Verdict::Certified, "{}", s.to_text());
+    let c = s
+        .pairs
+        .first_violation
+        .as_ref()
+        .or(s.pairs.first_engine_contact.as_ref())
+        .expect("the pair met");
+    assert_eq!(c.pair, (0, 3), "{c:?}");
+}
+
+#[test]
+fn vcz_run_writes_one_result_set_and_certify_reads_fleets_beside_single_bodies() {
+    let dir = tmp("fleet-run");
+    let out = dir.join("aisle");
+    let o = vcz(&[
+        "run",
+        "worlds/aisle.toml",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stdout));
+    for f in ["world.toml", "trace.csv", "summary.json", "manifest.json"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    vcz::report::set::verify(&out, &["world.toml", "trace.csv", "summary.json"])
+        .expect("one consistent set");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
+            .expect("json");
+    assert_eq!(summary["verdict"], "certified");
+    assert_eq!(summary["bodies"].as_array().map(Vec::len), Some(2));
+    assert!(summary["run_id"].is_string());
+    let o = vcz(&[
+        "certify",
+        "worlds/aisle.toml",
+        "worlds/paper.toml",
+        "tests/fixtures/fleet/headon_no_communication.toml",
+    ]);
+    assert_eq!(code(&o), 1, "the twin fails the claim");
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("worlds/aisle.toml") && table.contains("certified"),
+        "{table}"
+    );
+    assert!(table.contains("violated"), "{table}");
+}
