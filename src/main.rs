@@ -304,6 +304,15 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         return Ok(app::claim(holds));
     }
     if vcz::world::bodies::is_multi_body_file(&world) {
+        let kind: vcz::sim::ControllerKind = controller.into();
+        if kind != vcz::sim::ControllerKind::Vcz || plot {
+            return Err(AppError::Input {
+                path: world,
+                message: "a multi-body world runs its bodies' VCZ controllers only, \
+                          without --controller or --plot"
+                    .into(),
+            });
+        }
         let options = RunOptions {
             seed,
             limits,

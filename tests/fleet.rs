@@ -351,3 +351,35 @@ fn vcz_run_writes_one_result_set_and_certify_reads_fleets_beside_single_bodies()
     );
     assert!(table.contains("violated"), "{table}");
 }
+
+#[test]
+fn a_one_body_command_refuses_a_fleet_in_words_at_its_bodies() {
+    let text = std::fs::read_to_string(root().join("worlds/swap4.toml")).expect("swap4");
+    let e = vcz::World::parse(&text, Path::new("swap4.toml"))
+        .map(|_| ())
+        .expect_err("a fleet is not one body");
+    let line = line_of(&text, "[[bodies]]");
+    let e = e.to_string();
+    assert!(e.starts_with(&format!("swap4.toml:{line}:")), "{e}");
+    assert!(e.contains("a multi-body world (`[[bodies]]`)"), "{e}");
+    let o = vcz(&["stress", "worlds/swap4.toml", "--runs", "2"]);
+    assert_eq!(code(&o), 2);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("this command takes one body"));
+}
+
+#[test]
+fn bodies_that_break_the_same_premise_are_named_in_one_line() {
+    // Two bodies whose zones both start inside the same rock: one line naming both.
+    let text = format!(
+        "{HEAD}[[obstacles]]\nshape = {{ type = \"circle\", radius = 2.0 }}\nmotion = {{ type = \"static\", position = [0.0, 1.5] }}\n{}{}",
+        rigid_body("a", [0.0, 0.0], [8.0, 0.0]),
+        rigid_body("b", [0.0, 3.0], [8.0, 3.0])
+    );
+    let fleet = parse(&text).expect("parses");
+    let v = vcz::app::fleet::violations(&fleet);
+    assert!(!v.is_empty());
+    assert!(
+        v.iter().any(|x| x.message.starts_with("bodies a, b: ")),
+        "{v:?}"
+    );
+}

@@ -15,15 +15,32 @@ use std::path::Path;
 
 /// Every broken premise of a fleet: each body's own (named by its label), then the pairs'.
 pub fn violations(fleet: &Fleet) -> Vec<Violation> {
-    let mut out = Vec::new();
+    // One line per distinct premise, naming every body it fails for (bodies alike in zone
+    // and shape break a shared obstacle premise alike).
+    let mut seen: Vec<(Violation, Vec<&str>)> = Vec::new();
     for (label, w) in fleet.labels.iter().zip(&fleet.bodies) {
         for v in assumptions::check(w) {
-            out.push(Violation {
-                rule: v.rule,
-                message: format!("body {label}: {}", v.message),
-            });
+            match seen.iter_mut().find(|(x, _)| *x == v) {
+                Some((_, labels)) => labels.push(label),
+                None => seen.push((v, vec![label])),
+            }
         }
     }
+    let n = fleet.bodies.len();
+    let mut out: Vec<Violation> = seen
+        .into_iter()
+        .map(|(v, labels)| {
+            let who = match labels.len() {
+                1 => format!("body {}", labels[0]),
+                k if k == n && n > 2 => format!("every body ({n})"),
+                _ => format!("bodies {}", labels.join(", ")),
+            };
+            Violation {
+                rule: v.rule,
+                message: format!("{who}: {}", v.message),
+            }
+        })
+        .collect();
     for p in fleet_checks::check(fleet) {
         out.push(Violation {
             rule: "Many bodies",
@@ -100,7 +117,9 @@ pub fn run_to_set(
 }
 
 /// One line of `vcz certify` for a fleet: the summary of its worst body, carrying the fleet's
-/// name, overall verdict and reasons (so the certify table and JUnit read it unchanged).
+/// name, overall verdict and reasons (so the certify table and JUnit read it unchanged). Its
+/// `first_violation` stays the body's own against the obstacles; a body–body violation is
+/// the first reason.
 /// `None` only for a summary without bodies (a loaded fleet has at least one).
 pub fn headline(s: &FleetSummary) -> Option<Summary> {
     let worst = s
@@ -119,19 +138,6 @@ pub fn headline(s: &FleetSummary) -> Option<Summary> {
     h.reached = s.reached;
     if let Some(w) = &s.worst_pair {
         h.min_clearance = h.min_clearance.min(w.clearance);
-    }
-    if let Some(v) = &s.pairs.first_violation
-        && h.certificate.first_violation.is_none()
-    {
-        h.certificate.first_violation = Some(crate::certify::Contact {
-            kind: v.kind,
-            time: v.time,
-            obstacle: v.pair.1,
-            gap: v.gap,
-            depth: v.depth,
-            witness: v.witness,
-            witness_time: v.witness_time,
-        });
     }
     let mut notes = s.reasons.clone();
     notes.append(&mut h.notes);

@@ -18,6 +18,17 @@ impl World {
     /// Parses world text; `path` is only used in messages and as [`World::source`].
     pub fn parse(text: &str, path: &Path) -> Result<World, WorldError> {
         let mut world: World = toml::from_str(text).map_err(|e| {
+            if super::bodies::is_multi_body(text) {
+                let (line, column) = line_col(text, span::offset(text, &["bodies"]));
+                return WorldError::Parse {
+                    path: path.to_path_buf(),
+                    line,
+                    column,
+                    message: "a multi-body world (`[[bodies]]`): `vcz run`, `vcz check` and \
+                              `vcz certify` take it; this command takes one body"
+                        .into(),
+                };
+            }
             let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
             WorldError::Parse {
                 path: path.to_path_buf(),

@@ -25,13 +25,6 @@ pub(super) fn summarize(
 ) -> FleetSummary {
     let mut verdict = pairs.verdict;
     let mut reasons = Vec::new();
-    for (label, s) in fleet.labels.iter().zip(&results) {
-        verdict = worse(verdict, s.verdict);
-        if let Err(why) = crate::check_certified(s) {
-            let lines: Vec<&str> = why.lines().skip(1).map(str::trim).collect();
-            reasons.push(format!("body {label}: {}", lines.join(" ")));
-        }
-    }
     if pairs.verdict != Verdict::Certified {
         let mut why = format!("body against body: {}", pairs.verdict);
         if let Some(v) = &pairs.first_violation {
@@ -43,7 +36,18 @@ pub(super) fn summarize(
         for r in &pairs.reasons {
             why.push_str(&format!("; {r}"));
         }
-        reasons.push(why);
+        reasons.insert(0, why);
+    }
+    for (label, s) in fleet.labels.iter().zip(&results) {
+        verdict = worse(verdict, s.verdict);
+        if let Err(why) = crate::check_certified(s) {
+            let lines: Vec<&str> = why
+                .lines()
+                .skip(1)
+                .map(|l| l.trim().trim_start_matches("- "))
+                .collect();
+            reasons.push(format!("body {label}: {}", lines.join("; ")));
+        }
     }
     let worst_pair = pairs.min_clearance_pair.map(|(i, j)| WorstPair {
         pair: (i, j),
