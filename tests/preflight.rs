@@ -150,13 +150,22 @@ fn the_rotation_narrows_the_window_by_its_cosine() {
 #[test]
 fn every_world_is_silent_or_explains_its_warning() {
     for p in cli::worlds() {
-        let w = World::load(&p).expect("world loads");
-        let warnings = preflight::warnings(&w);
-        assert!(
-            warnings.is_empty() || w.description.contains("warns"),
-            "{}: warnings its description does not explain: {warnings:?}",
-            p.display()
-        );
+        // A multi-body world's bodies are each one world, with its description.
+        let each = if vcz::world::bodies::is_multi_body_file(&p) {
+            vcz::world::bodies::Fleet::load(&p)
+                .expect("world loads")
+                .bodies
+        } else {
+            vec![World::load(&p).expect("world loads")]
+        };
+        for w in each {
+            let warnings = preflight::warnings(&w);
+            assert!(
+                warnings.is_empty() || w.description.contains("warns"),
+                "{}: warnings its description does not explain: {warnings:?}",
+                p.display()
+            );
+        }
     }
 }
 

@@ -28,7 +28,8 @@ use nalgebra::Vector2;
 use std::io::Write;
 
 /// Runs a multi-body world and returns its summary, writing `trace.csv`'s bytes to `trace`
-/// row by row when given (nothing kept in proportion to the horizon).
+/// row by row when given (nothing kept in proportion to the horizon). Of `options`, the seed
+/// and the limits apply; the controller is every body's VCZ, without imperfections.
 pub fn run_fleet(
     fleet: &Fleet,
     options: &RunOptions,
@@ -126,6 +127,7 @@ struct Loop {
     inputs: Vec<(Vector2<f64>, f64)>,
     applied: Vec<Applied>,
     rows: Vec<BodyRow>,
+    poses: Vec<[f64; 3]>,
     line: String,
 }
 
@@ -156,6 +158,7 @@ impl Loop {
             inputs: vec![(Vector2::zeros(), 0.0); n],
             applied: vec![Applied::default(); n],
             rows: Vec::with_capacity(n),
+            poses: Vec::with_capacity(fleet.obstacles().len()),
             line: String::new(),
         }
     }
@@ -223,13 +226,11 @@ impl Loop {
         for (k, a) in self.truth.iter().zip(&self.actions) {
             self.rows.push(body::row(k, a, a.input));
         }
-        let obstacles: Vec<[f64; 3]> = self
-            .obstacles
-            .iter()
-            .map(|o| [o.position.x, o.position.y, o.angle])
-            .collect();
+        self.poses.clear();
+        let poses = self.obstacles.iter().map(|o| [o.position.x, o.position.y, o.angle]);
+        self.poses.extend(poses);
         self.line.clear();
-        trace_row(&mut self.line, t, &self.rows, &obstacles);
+        trace_row(&mut self.line, t, &self.rows, &self.poses);
         out.write_all(self.line.as_bytes()).map_err(io)
     }
 }
