@@ -23,6 +23,11 @@ impl SweptBall {
     pub fn gap(&self, other: &SweptBall) -> f64 {
         (self.center - other.center).norm() - self.radius - other.radius
     }
+
+    /// Whether the balls are proven more than `margin` apart (never for a NaN gap).
+    pub fn clear_by(&self, other: &SweptBall, margin: f64) -> bool {
+        self.gap(other) > margin
+    }
 }
 
 /// Pairs `(i, j)`, `i < j`, whose swept balls are not proven more than `margin` apart,
@@ -58,7 +63,7 @@ pub fn candidates(
             let other = &balls[j];
             let reach = grown(i) + grown(j);
             let near_y = (ball.center.y - other.center.y).abs() <= reach;
-            if near_y && !(ball.gap(other) > margin) {
+            if near_y && !ball.clear_by(other, margin) {
                 out.push((i.min(j), i.max(j)));
             }
         }
@@ -87,7 +92,7 @@ mod tests {
         let mut v = Vec::new();
         for i in 0..balls.len() {
             for j in i + 1..balls.len() {
-                if !(balls[i].gap(&balls[j]) > margin) {
+                if !balls[i].clear_by(&balls[j], margin) {
                     v.push((i, j));
                 }
             }

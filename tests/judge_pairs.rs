@@ -1,0 +1,385 @@
+//! The body–body judge (`certify::pairs`) on hand-computed cases: heads-on at a sample, a
+//! touch between samples dated by time of impact, near misses, a box against a capsule,
+//! spinning bodies, engine-only contacts, and the broad phase against a brute force.
+
+use nalgebra::Vector2;
+use vcz::certify::pairs::{BodyGeometry, DEFAULT_PRUNE_MARGIN, PairCertificate, PairJudge};
+use vcz::certify::{ContactKind, Verdict, Witness};
+use vcz::world::Kinematics;
+use vcz::world::shape::ShapeSpec;
+use vcz::world::values::Num;
+
+fn disc(r: f64) -> BodyGeometry {
+    BodyGeometry {
+        shape: Some(ShapeSpec::Circle { radius: Num(r) }),
+        reach: r,
+    }
+}
+
+fn capsule(half_length: f64, r: f64) -> BodyGeometry {
+    BodyGeometry {
+        shape: Some(ShapeSpec::Capsule {
+            half_length: Num(half_length),
+            radius: Num(r),
+        }),
+        reach: half_length + r,
+    }
+}
+
+fn cuboid(hx: f64, hy: f64) -> BodyGeometry {
+    BodyGeometry {
+        shape: Some(ShapeSpec::Box {
+            half_extents: [Num(hx), Num(hy)],
+        }),
+        reach: hx.hypot(hy),
+    }
+}
+
+/// A body in uniform motion: at `p + v t`, turned `a + w t`.
+#[derive(Clone, Copy)]
+struct Uniform {
+    p: [f64; 2],
+    v: [f64; 2],
+    a: f64,
+    w: f64,
+}
+
+impl Uniform {
+    fn at(&self, t: f64) -> Kinematics {
+        Kinematics {
+            position: Vector2::new(self.p[0] + self.v[0] * t, self.p[1] + self.v[1] * t),
+            angle: self.a + self.w * t,
+            velocity: Vector2::new(self.v[0], self.v[1]),
+            spin: self.w,
+        }
+    }
+}
+
+fn moving(p: [f64; 2], v: [f64; 2]) -> Uniform {
+    Uniform {
+        p,
+        v,
+        a: 0.0,
+        w: 0.0,
+    }
+}
+
+/// Runs the judge over samples `0, dt, .., steps dt`.
+fn run(judge: PairJudge, bodies: &[Uniform], dt: f64, steps: usize) -> PairCertificate {
+    let mut judge = judge;
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        let ks: Vec<Kinematics> = bodies.iter().map(|b| b.at(t)).collect();
+        judge.observe(t, &ks, &[]);
+    }
+    judge.certificate()
+}
+
+fn judge(geometry: &[BodyGeometry]) -> PairJudge {
+    PairJudge::new(geometry).expect("valid geometry")
+}
+
+/// Two discs of radius 0.5 at x = -1 and x = 1 closing at 1 m/s each: the gap is
+/// `1 - 2t`, zero at the sample t = 0.5 (dt = 0.125). A third disc far away is not involved.
+#[test]
+fn two_discs_meet_head_on_at_a_sample() {
+    let bodies = [
+        moving([-1.0, 0.0], [1.0, 0.0]),
+        moving([1.0, 0.0], [-1.0, 0.0]),
+        moving([0.0, 30.0], [0.0, 0.0]),
+    ];
+    let c = run(judge(&[disc(0.5), disc(0.5), disc(0.5)]), &bodies, 0.125, 8);
+    assert_eq!(c.verdict, Verdict::Violated);
+    let v = c.first_violation.expect("a touch");
+    assert_eq!(v.pair, (0, 1));
+    assert_eq!(v.kind, ContactKind::Touch);
+    assert_eq!(v.witness, Witness::Sample);
+    assert_eq!(v.witness_time, 0.5);
+    assert!((v.time - 0.5).abs() < 1e-6, "{}", v.time);
+    assert_eq!(v.depth, 0.0);
+    // After the meeting they overlap: at t = 1 the gap is -1.
+    assert!((c.min_clearance + 1.0).abs() < 1e-9, "{}", c.min_clearance);
+    assert_eq!(c.min_clearance_pair, Some((0, 1)));
+    assert!(
+        c.reasons[0].contains("bodies #0 and #1 touched"),
+        "{:?}",
+        c.reasons
+    );
+}
+
+/// Discs of radius 0.1 on parallel lines 0.15 apart, closing at 20 m/s, pass through each
+/// other inside one 0.25 s step. First contact when the centres are 0.2 apart:
+/// `dx = sqrt(0.2² - 0.15²) = sqrt(0.0175)`, at `t = (2 - sqrt(0.0175)) / 20 ≈ 0.093386`.
+/// Both samples are clear; the bound fails, time of impact dates the touch.
+#[test]
+fn a_touch_between_samples_is_dated_by_time_of_impact() {
+    let bodies = [
+        moving([-1.0, 0.0], [10.0, 0.0]),
+        moving([1.0, 0.15], [-10.0, 0.0]),
+    ];
+    let c = run(judge(&[disc(0.1), disc(0.1)]), &bodies, 0.25, 1);
+    assert!(
+        c.min_clearance > 2.0,
+        "both samples are clear: {}",
+        c.min_clearance
+    );
+    assert_eq!(c.verdict, Verdict::Violated);
+    let v = c.first_violation.expect("a touch between samples");
+    assert_eq!(v.pair, (0, 1));
+    assert_eq!(v.witness, Witness::TimeOfImpact);
+    let expected = (2.0 - 0.0175f64.sqrt()) / 20.0;
+    assert!((v.time - expected).abs() < 1e-6, "{} vs {expected}", v.time);
+    assert_eq!(c.toi_checks, 1);
+}
+
+/// The near-miss twin: lines 0.201 apart, so the discs pass 1 mm clear at t = 0.1. The step
+/// is proven by bisection; its bound is positive and at most the 1 mm gap.
+#[test]
+fn a_near_miss_twin_is_certified() {
+    let bodies = [
+        moving([-1.0, 0.0], [10.0, 0.0]),
+        moving([1.0, 0.201], [-10.0, 0.0]),
+    ];
+    let c = run(judge(&[disc(0.1), disc(0.1)]), &bodies, 0.25, 1);
+    assert_eq!(c.verdict, Verdict::Certified, "{:?}", c.reasons);
+    assert_eq!(c.unproven_steps, 0);
+    assert!(
+        c.min_swept_bound > 0.0 && c.min_swept_bound <= 1e-3 + 1e-12,
+        "{}",
+        c.min_swept_bound
+    );
+    assert_eq!(c.min_swept_pair, Some((0, 1)));
+}
+
+/// A box (half-extents 0.2 × 0.1) at the origin and a horizontal capsule (half-length 0.3,
+/// radius 0.1) descending at 0.5 m/s from y = 0.46: the gap is `y - 0.2 = 0.26 - 0.5 t`,
+/// zero at t = 0.52, between the samples 0.5 (gap 0.01) and 0.625 (gap -0.0525).
+#[test]
+fn a_box_against_a_capsule() {
+    let bodies = [
+        moving([0.0, 0.0], [0.0, 0.0]),
+        moving([0.0, 0.46], [0.0, -0.5]),
+    ];
+    let c = run(
+        judge(&[cuboid(0.2, 0.1), capsule(0.3, 0.1)]),
+        &bodies,
+        0.125,
+        5,
+    );
+    let v = c.first_violation.expect("a touch");
+    assert_eq!(v.witness, Witness::Sample);
+    assert_eq!(v.witness_time, 0.625);
+    assert!((v.depth - 0.0525).abs() < 1e-9, "{}", v.depth);
+    assert!((v.time - 0.52).abs() < 1e-6, "{}", v.time);
+    // The twin stops short: four steps, last gap 0.01 at t = 0.5.
+    let c = run(
+        judge(&[cuboid(0.2, 0.1), capsule(0.3, 0.1)]),
+        &bodies,
+        0.125,
+        4,
+    );
+    assert_eq!(c.verdict, Verdict::Certified, "{:?}", c.reasons);
+    assert!((c.min_clearance - 0.01).abs() < 1e-9, "{}", c.min_clearance);
+    assert_eq!(c.min_clearance_time, 0.5);
+}
+
+/// A capsule (half-length 0.5, radius 0.05) spinning at -2 rad/s about the origin from
+/// upright, and a still disc of radius 0.05 at (0.58, 0). The tip (0.5 cos θ, 0.5 sin θ)
+/// reaches 0.1 from the disc's centre when `0.25 + 0.3364 - 0.58 cos θ = 0.01`, at
+/// `θ* = acos(0.5764 / 0.58)`, i.e. `t* = (π/2 - θ*) / 2 ≈ 0.7297`, between the samples
+/// 0.5 and 0.75. With the disc at (0.62, 0) the capsule's whole reach (0.55) stays 0.02 short.
+#[test]
+fn spinning_bodies() {
+    let spinner = Uniform {
+        p: [0.0, 0.0],
+        v: [0.0, 0.0],
+        a: std::f64::consts::FRAC_PI_2,
+        w: -2.0,
+    };
+    let geometry = [capsule(0.5, 0.05), disc(0.05)];
+    let c = run(
+        judge(&geometry),
+        &[spinner, moving([0.58, 0.0], [0.0, 0.0])],
+        0.25,
+        4,
+    );
+    let v = c.first_violation.expect("a touch");
+    let theta = (0.5764f64 / 0.58).acos();
+    let expected = (std::f64::consts::FRAC_PI_2 - theta) / 2.0;
+    assert!((v.time - expected).abs() < 1e-5, "{} vs {expected}", v.time);
+    assert_eq!(v.witness_time, 0.75);
+    let c = run(
+        judge(&geometry),
+        &[spinner, moving([0.62, 0.0], [0.0, 0.0])],
+        0.25,
+        4,
+    );
+    assert_eq!(c.verdict, Verdict::Certified, "{:?}", c.reasons);
+    assert!(
+        c.min_swept_bound > 0.0 && c.min_swept_bound <= 0.02 + 1e-9,
+        "{}",
+        c.min_swept_bound
+    );
+    assert!(c.min_clearance >= 0.02 - 1e-9, "{}", c.min_clearance);
+}
+
+/// Rapier's reports: each reported pair is counted once per sample whatever its order or
+/// repeats; out-of-range and self pairs are ignored; a report at a positive true gap is an
+/// engine-only contact (also for a pair the broad phase pruned, 4.8 m apart), and makes the
+/// verdict inconclusive.
+#[test]
+fn engine_only_contacts_are_counted() {
+    let geometry = [disc(0.1), disc(0.1), disc(0.1)];
+    let mut j = judge(&geometry);
+    let at = |x: f64| Kinematics {
+        position: Vector2::new(x, 0.0),
+        ..Kinematics::rest()
+    };
+    let bodies = [at(0.0), at(0.21), at(5.21)];
+    j.observe(0.0, &bodies, &[(1, 0), (0, 1), (0, 7), (2, 2)]);
+    j.observe(0.1, &bodies, &[(0, 1)]);
+    let c = j.certificate();
+    assert_eq!(c.engine_contacts, 2);
+    let e = c.first_engine_contact.expect("engine-only");
+    assert_eq!(
+        (e.pair, e.kind, e.time),
+        ((0, 1), ContactKind::EngineOnly, 0.0)
+    );
+    assert!((e.gap - 0.01).abs() < 1e-12, "{}", e.gap);
+    assert_eq!(c.verdict, Verdict::Inconclusive);
+    let mut j = judge(&geometry);
+    j.observe(0.0, &bodies, &[(2, 1)]);
+    let e = j.certificate().first_engine_contact.expect("engine-only");
+    assert_eq!(e.pair, (1, 2));
+    assert!((e.gap - 4.8).abs() < 1e-12, "{}", e.gap);
+}
+
+/// A small deterministic generator (xorshift64): the same cases every run.
+struct Rng(u64);
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+fn random_geometry(rng: &mut Rng) -> BodyGeometry {
+    match (rng.unit() * 4.0) as usize {
+        0 => BodyGeometry {
+            shape: None,
+            reach: 0.0,
+        },
+        1 => disc(rng.range(0.05, 0.4)),
+        2 => cuboid(rng.range(0.05, 0.3), rng.range(0.05, 0.3)),
+        _ => capsule(rng.range(0.05, 0.3), rng.range(0.02, 0.2)),
+    }
+}
+
+/// 400 random scenes (2 to 24 bodies of every shape, moving and spinning, dense and sparse):
+/// the judge with its broad phase agrees with the same judge measuring every pair on the
+/// verdict, the first violation, the unproven steps and the engine contacts, and on the
+/// smallest clearance wherever it is below the prune margin (above it, both exceed it); and
+/// so does a judge with a 1 cm margin, where only the swept balls' travel keeps it sound.
+#[test]
+fn the_broad_phase_agrees_with_all_pairs() {
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let (mut touched, mut pruned) = (0, 0);
+    for case in 0..400 {
+        let n = 2 + case % 23;
+        let side = rng.range(1.0, 12.0);
+        let geometry: Vec<BodyGeometry> = (0..n).map(|_| random_geometry(&mut rng)).collect();
+        let bodies: Vec<Uniform> = (0..n)
+            .map(|_| Uniform {
+                p: [rng.range(0.0, side), rng.range(0.0, side)],
+                v: [rng.range(-6.0, 6.0), rng.range(-6.0, 6.0)],
+                a: rng.range(-3.0, 3.0),
+                w: rng.range(-4.0, 4.0),
+            })
+            .collect();
+        let fast = run(judge(&geometry), &bodies, 0.05, 6);
+        let brute = run(
+            judge(&geometry).with_margin(f64::INFINITY),
+            &bodies,
+            0.05,
+            6,
+        );
+        let tag = format!("case {case}, {n} bodies");
+        assert_eq!(fast.verdict, brute.verdict, "{tag}");
+        assert_eq!(fast.first_violation, brute.first_violation, "{tag}");
+        assert_eq!(fast.unproven_steps, brute.unproven_steps, "{tag}");
+        assert_eq!(brute.narrow_pairs, brute.pair_samples, "{tag}");
+        if brute.min_clearance <= DEFAULT_PRUNE_MARGIN {
+            assert_eq!(fast.min_clearance, brute.min_clearance, "{tag}");
+            assert_eq!(fast.min_clearance_pair, brute.min_clearance_pair, "{tag}");
+        } else {
+            assert!(fast.min_clearance > DEFAULT_PRUNE_MARGIN, "{tag}");
+        }
+        // A tight margin leans on the swept balls' travel term alone.
+        let tight = run(judge(&geometry).with_margin(0.01), &bodies, 0.05, 6);
+        assert_eq!(tight.verdict, brute.verdict, "{tag}, tight");
+        assert_eq!(tight.first_violation, brute.first_violation, "{tag}, tight");
+        assert_eq!(tight.unproven_steps, brute.unproven_steps, "{tag}, tight");
+        touched += usize::from(brute.first_violation.is_some());
+        pruned += usize::from(fast.narrow_pairs < brute.narrow_pairs);
+    }
+    assert!(
+        touched > 50 && touched < 350,
+        "cases must touch and not: {touched}"
+    );
+    assert!(
+        pruned > 100,
+        "the broad phase must prune in many cases: {pruned}"
+    );
+}
+
+/// 64 discs on a 3 m grid, drifting at 1 m/s: no pair is ever measured exactly, and the
+/// run is certified with its clearance known only to exceed the margin.
+#[test]
+fn far_apart_bodies_skip_the_narrow_phase() {
+    let geometry = vec![disc(0.2); 64];
+    let bodies: Vec<Uniform> = (0..64)
+        .map(|k| moving([3.0 * (k % 8) as f64, 3.0 * (k / 8) as f64], [1.0, 0.5]))
+        .collect();
+    let c = run(judge(&geometry), &bodies, 1.0 / 240.0, 240);
+    assert_eq!(c.verdict, Verdict::Certified);
+    assert_eq!(c.pair_samples, 241 * 64 * 63 / 2);
+    assert_eq!(c.narrow_pairs, 0);
+    assert_eq!(c.min_clearance, f64::INFINITY);
+    // Closer together (0.8 m apart: gaps 0.4 to the grid neighbours, 0.73 diagonally), only
+    // the 112 grid neighbours are measured.
+    let bodies: Vec<Uniform> = (0..64)
+        .map(|k| moving([0.8 * (k % 8) as f64, 0.8 * (k / 8) as f64], [1.0, 0.5]))
+        .collect();
+    let c = run(judge(&geometry), &bodies, 1.0 / 240.0, 240);
+    assert_eq!(c.narrow_pairs, 241 * 112);
+    assert!((c.min_clearance - 0.4).abs() < 1e-9, "{}", c.min_clearance);
+}
+
+/// A certificate survives JSON both ways, infinite clearances included, and an empty object
+/// reads as "nothing proven".
+#[test]
+fn certificates_round_trip_through_json() {
+    let bodies = [
+        moving([-1.0, 0.0], [1.0, 0.0]),
+        moving([1.0, 0.0], [-1.0, 0.0]),
+    ];
+    let c = run(judge(&[disc(0.5), disc(0.5)]), &bodies, 0.125, 8);
+    let text = serde_json::to_string(&c).expect("serializes");
+    let back: PairCertificate = serde_json::from_str(&text).expect("reads back");
+    assert_eq!(back.first_violation, c.first_violation);
+    assert_eq!(back.verdict, c.verdict);
+    let empty: PairCertificate = serde_json::from_str("{}").expect("lenient");
+    assert_eq!(empty.verdict, Verdict::Inconclusive);
+    assert!(
+        PairJudge::new(&[BodyGeometry {
+            shape: None,
+            reach: f64::NAN
+        }])
+        .is_err()
+    );
+}
