@@ -6,7 +6,9 @@
 //! assumptions by [`assumptions::check`].
 
 pub mod assumptions;
+pub mod bodies;
 pub mod expr;
+pub mod fleet_checks;
 mod load;
 pub mod motion;
 pub mod name;
