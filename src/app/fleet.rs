@@ -85,10 +85,11 @@ pub fn run_to_set(
         source,
     };
     let mut summary = run_fleet(fleet, options, Some(&mut csv)).map_err(sim)?;
-    csv.flush().map_err(|source| crate::report::ReportError::Io {
-        path: dir.join("trace.csv"),
-        source,
-    })?;
+    csv.flush()
+        .map_err(|source| crate::report::ReportError::Io {
+            path: dir.join("trace.csv"),
+            source,
+        })?;
     set.add(csv)?;
     summary.run_id = Some(run_id.to_string());
     let json = serde_json::to_string_pretty(&summary)

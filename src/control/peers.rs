@@ -111,6 +111,9 @@ mod tests {
         // c_j(k) = 3 - 1 = 2, so h = 1 and the half is 1.
         assert!((row.offset - 1.0).abs() < 1e-12, "{row:?}");
         let fixed = peer_row(Vector2::zeros(), 0.5, &b, 0.1, 2.0, PeerRule::Static);
-        assert!((fixed.offset - 4.0).abs() < 1e-12, "static ignores the velocity");
+        assert!(
+            (fixed.offset - 4.0).abs() < 1e-12,
+            "static ignores the velocity"
+        );
     }
 }

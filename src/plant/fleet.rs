@@ -47,7 +47,9 @@ impl OdeFleet {
         let mut bodies = Vec::with_capacity(fleet.bodies.len());
         for w in &fleet.bodies {
             let PlantSpec::Ode(spec) = &w.plant else {
-                return Err(PlantError::Build("a first-order fleet with a rigid body".into()));
+                return Err(PlantError::Build(
+                    "a first-order fleet with a rigid body".into(),
+                ));
             };
             bodies.push(OdePlant::new(spec, &w.obstacles, w.time_grid()));
         }

@@ -69,7 +69,9 @@ impl RigidFleet {
         let mut index = HashMap::with_capacity(fleet.bodies.len());
         for (i, w) in fleet.bodies.iter().enumerate() {
             let PlantSpec::Rigid(spec) = &w.plant else {
-                return Err(PlantError::Build("a rigid fleet with a first-order body".into()));
+                return Err(PlantError::Build(
+                    "a rigid fleet with a first-order body".into(),
+                ));
             };
             let (body, collider) = insert_body(spec, &mut bodies, &mut colliders)?;
             index.insert(collider, i);

@@ -57,6 +57,7 @@ pub mod campaign;
 pub mod clip;
 pub mod data;
 mod draw;
+pub mod fleet;
 pub mod geom;
 mod panel;
 mod plane;
@@ -148,7 +149,13 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError>
 }
 
 /// Draws every figure of the run in `dir` and returns the files written.
+///
+/// A multi-body run (its `world.toml` has `[[bodies]]`) gets the multi-body trajectory.
 pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    if fleet::is_fleet_dir(dir) {
+        let run = fleet::FleetData::load(dir)?;
+        return render(dir, &fleet::FleetTrajectory(&run));
+    }
     let run = RunData::load(dir)?;
     let mut out = Vec::new();
     out.extend(render(dir, &plane::Trajectory(&run))?);

@@ -24,11 +24,18 @@ pub const MAX_FRAMES: usize = 3000;
 
 const TEMPLATE: &str = include_str!("../../assets/replay/replay.html");
 const SCRIPT: &str = include_str!("../../assets/replay/replay.js");
+const SCRIPT_FLEET: &str = include_str!("../../assets/replay/fleet.js");
+
+mod fleet;
 
 /// Writes `dir/replay.html` and returns its path.
+/// A multi-body run gets the multi-body page (every body in its own colour).
 pub fn write_replay(dir: &Path) -> Result<PathBuf, ReportError> {
-    let run = RunData::load(dir)?;
-    let html = page(&run);
+    let html = if crate::report::plot::fleet::is_fleet_dir(dir) {
+        fleet::page(&crate::report::plot::fleet::FleetData::load(dir)?)
+    } else {
+        page(&RunData::load(dir)?)
+    };
     let path = dir.join("replay.html");
     write_atomic(&path, html.as_bytes())?;
     Ok(path)

@@ -11,7 +11,9 @@
 use super::motion::MotionLaw;
 use super::name::safe_name;
 use super::values::{Num, v2};
-use super::{ControllerSpec, Obstacle, PlantSpec, Target, World, WorldError, line_col, range, span};
+use super::{
+    ControllerSpec, Obstacle, PlantSpec, Target, World, WorldError, line_col, range, span,
+};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -21,6 +21,13 @@ pub struct Table {
 /// Columns that hold words, not numbers.
 const TEXT_COLUMNS: [&str; 2] = ["qp_status", "qp_path"];
 
+/// A multi-body trace's per-body QP status column, `b{i}_qp`: words too.
+fn is_body_qp(name: &str) -> bool {
+    name.strip_prefix('b')
+        .and_then(|rest| rest.strip_suffix("_qp"))
+        .is_some_and(|i| !i.is_empty() && i.bytes().all(|c| c.is_ascii_digit()))
+}
+
 impl Table {
     /// Parses CSV text with a header row. `inf`, `-inf` and `NaN` are read as such; an
     /// unparsable number is an error naming its line and column.
@@ -30,7 +37,7 @@ impl Table {
         let all: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         let is_text: Vec<bool> = all
             .iter()
-            .map(|n| TEXT_COLUMNS.contains(&n.as_str()))
+            .map(|n| TEXT_COLUMNS.contains(&n.as_str()) || is_body_qp(n))
             .collect();
         let mut table = Table::default();
         for (n, &t) in all.iter().zip(&is_text) {

@@ -67,6 +67,47 @@ pub fn obstacle_color(j: usize) -> RGBColor {
     OBSTACLES[j % OBSTACLES.len()]
 }
 
+/// Body colours of a multi-body run, by world index: blues, greens and violets, apart from
+/// the obstacles' oranges and reds.
+pub const BODIES: [RGBColor; 8] = [
+    RGBColor(31, 80, 220),
+    RGBColor(40, 150, 40),
+    RGBColor(130, 60, 200),
+    RGBColor(0, 160, 180),
+    RGBColor(20, 30, 110),
+    RGBColor(140, 170, 0),
+    RGBColor(190, 110, 230),
+    RGBColor(0, 100, 90),
+];
+
+/// Body `i`'s colour: the first eight from [`BODIES`], then hues a golden angle apart (so
+/// neighbours in a large swarm differ), kept out of the obstacles' orange-red band.
+pub fn body_color(i: usize) -> RGBColor {
+    if let Some(&c) = BODIES.get(i) {
+        return c;
+    }
+    // Hues from 90 to 330 degrees (green through blue to magenta).
+    let hue = 90.0 + (i as f64 * 137.507_764).rem_euclid(240.0);
+    hsv(hue, 0.75, 0.75)
+}
+
+/// An RGB colour from hue (degrees), saturation and value in `[0, 1]`.
+fn hsv(h: f64, s: f64, v: f64) -> RGBColor {
+    let c = v * s;
+    let x = c * (1.0 - ((h / 60.0).rem_euclid(2.0) - 1.0).abs());
+    let (r, g, b) = match (h / 60.0) as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let m = v - c;
+    let byte = |u: f64| ((u + m) * 255.0).round().clamp(0.0, 255.0) as u8;
+    RGBColor(byte(r), byte(g), byte(b))
+}
+
 /// `#rrggbb`, for the replay page.
 pub fn hex(c: RGBColor) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)

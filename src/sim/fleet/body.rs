@@ -8,7 +8,7 @@ use crate::certify::Judge;
 use crate::control::peers::{PeerRule, PeerZone};
 use crate::control::shape::ObstaclePose;
 use crate::control::vcz::VczController;
-use crate::control::{Action, Controller, ObstacleBall, Observation};
+use crate::control::{Action, Controller, Observation, ObstacleBall};
 use crate::report::fleet::BodyRow;
 use crate::world::assumptions::{self, Assessment};
 use crate::world::{Kinematics, ObstacleModel, World};

@@ -98,7 +98,12 @@ pub fn run_fleet(
         }
         results.push(s);
     }
-    Ok(verdict::summarize(fleet, seed, results, pairs.certificate()))
+    Ok(verdict::summarize(
+        fleet,
+        seed,
+        results,
+        pairs.certificate(),
+    ))
 }
 
 fn io(e: std::io::Error) -> SimError {

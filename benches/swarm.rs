@@ -1,0 +1,166 @@
+//! Many-body benches (issue #15, scale).
+//!
+//! - `episode_swarm/N`, N = 4, 16, 64, 256: a whole generated multi-body run (rigid discs in
+//!   one rapier world, 240 Hz, 4 s = 960 steps, no trace): every body's VCZ-CBF with the other
+//!   N - 1 zones as rows, the shared engine, each body's obstacle judge and the pair judge.
+//!   Time per step is the median run over 960.
+//! - `pair_judge_swarm/N`: the pair judge alone over the same run's true samples (read back from
+//!   its trace), so its share of an episode is the ratio of the two medians.
+//!
+//! The world: bodies on a square grid 2 m apart; in every row, bodies `2k` and `2k + 1` swap
+//! places (targets 0.6 m off the other's start and cruise speeds 1.0 and 0.8 m/s, so no pair is
+//! perfectly symmetric): every pair's
+//! zones meet and give way, half and half, while the other N - 2 zones stay rows of its QP.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::Vector2;
+use std::fmt::Write;
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+use vcz::certify::pairs::{BodyGeometry, PairJudge};
+use vcz::sim::RunOptions;
+use vcz::sim::fleet::run_fleet;
+use vcz::world::Kinematics;
+use vcz::world::bodies::Fleet;
+
+const SIZES: [usize; 4] = [4, 16, 64, 256];
+
+/// The generated world's text for `n` bodies (a square number of an even side).
+pub fn fleet_text(n: usize) -> String {
+    let side = (n as f64).sqrt().round() as usize;
+    assert_eq!(side * side, n, "a square grid");
+    let mut s = format!(
+        "name = \"grid{n}\"\nhorizon = 4.0\ndt = {}\ncommunication = \"on\"\n",
+        1.0 / 240.0
+    );
+    for k in 0..n {
+        let (row, col) = (k / side, k % side);
+        let (x, y) = (2.0 * col as f64, 2.0 * row as f64);
+        let (tx, ty) = if col % 2 == 0 {
+            (x + 2.0, y + 0.6)
+        } else {
+            (x - 2.0, y - 0.6)
+        };
+        let speed = if col % 2 == 0 { 1.0 } else { 0.8 };
+        let _ = write!(
+            s,
+            r#"
+[[bodies]]
+name = "b{k}"
+
+[bodies.plant]
+kind = "rigid"
+start = [{x}, {y}]
+shape = {{ type = "circle", radius = 0.2 }}
+mass = 1.0
+actuator = {{ gain = [[1.0, 0.0], [0.0, 1.0]] }}
+ground_friction = {{ coulomb = 0.5, viscous = 0.5 }}
+
+[bodies.target]
+center = [{tx}, {ty}]
+radius = 0.8
+
+[bodies.controller]
+zone_radius = 0.4
+nominal = {{ gain = 1.0, max_speed = {speed} }}
+zone_speed_limit = 1.5
+
+[bodies.controller.cascade]
+k1 = 2.0
+k2 = 20.0
+rho0 = 1.0
+rho_inf = 0.3
+decay = 1.0
+"#
+        );
+    }
+    s
+}
+
+/// The generated world; with `VCZ_SWARM_DUMP=<dir>` also written there as `grid<N>.toml`, to
+/// be checked and run with the CLI.
+fn fleet(n: usize) -> Fleet {
+    let text = fleet_text(n);
+    if let Some(dir) = std::env::var_os("VCZ_SWARM_DUMP") {
+        let path = Path::new(&dir).join(format!("grid{n}.toml"));
+        std::fs::write(&path, &text).expect("dump the generated world");
+    }
+    Fleet::parse(&text, Path::new("grid.toml")).expect("generated world parses")
+}
+
+fn episode_swarm(c: &mut Criterion) {
+    let mut group = c.benchmark_group("episode_swarm");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(20));
+    for n in SIZES {
+        let f = fleet(n);
+        let options = RunOptions::default();
+        group.bench_with_input(BenchmarkId::from_parameter(n), &f, |b, f| {
+            b.iter(|| black_box(run_fleet(f, &options, None).expect("run")))
+        });
+    }
+    group.finish();
+}
+
+/// The run's true samples, read back from its trace (`x, y, angle, vx, vy` per body; the
+/// trace does not carry the spin, which is 0 for these discs' free rotation at rest).
+fn samples(f: &Fleet) -> Vec<(f64, Vec<Kinematics>)> {
+    let mut trace = Vec::new();
+    run_fleet(f, &RunOptions::default(), Some(&mut trace)).expect("run");
+    let text = String::from_utf8(trace).expect("utf-8");
+    let n = f.bodies.len();
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            let cells: Vec<&str> = line.split(',').collect();
+            let num = |i: usize| cells[i].parse::<f64>().unwrap_or(f64::NAN);
+            let bodies = (0..n)
+                .map(|i| {
+                    let at = 1 + 15 * i;
+                    Kinematics {
+                        position: Vector2::new(num(at), num(at + 1)),
+                        angle: num(at + 2),
+                        velocity: Vector2::new(num(at + 3), num(at + 4)),
+                        spin: 0.0,
+                    }
+                })
+                .collect();
+            (num(0), bodies)
+        })
+        .collect()
+}
+
+fn pair_judge_swarm(c: &mut Criterion) {
+    let mut group = c.benchmark_group("pair_judge_swarm");
+    group.sample_size(10);
+    for n in SIZES {
+        let f = fleet(n);
+        let run = samples(&f);
+        let geometry: Vec<BodyGeometry> = f
+            .bodies
+            .iter()
+            .map(|w| BodyGeometry {
+                shape: w.body_shape(),
+                reach: w.body_radius(),
+            })
+            .collect();
+        group.bench_with_input(BenchmarkId::from_parameter(n), &run, |b, run| {
+            b.iter(|| {
+                let mut judge = PairJudge::new(&geometry).expect("judge");
+                for (t, bodies) in run {
+                    judge.observe(*t, bodies, &[]);
+                }
+                black_box(judge.certificate())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = episode_swarm, pair_judge_swarm
+}
+criterion_main!(benches);
