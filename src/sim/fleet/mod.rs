@@ -9,10 +9,9 @@
 //! [`Judge`]: crate::certify::Judge
 
 mod body;
-mod pairs_shim;
 mod verdict;
 
-pub use pairs_shim::{BodyGeometry, PairCertificate, PairContact, PairJudge};
+pub use crate::certify::{BodyGeometry, PairCertificate, PairContact, PairJudge};
 
 use super::record::{fail_summary, summarize};
 use super::{RunOptions, SimError};
