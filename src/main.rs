@@ -305,11 +305,11 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
     }
     if vcz::world::bodies::is_multi_body_file(&world) {
         let kind: vcz::sim::ControllerKind = controller.into();
-        if kind != vcz::sim::ControllerKind::Vcz || plot {
+        if kind != vcz::sim::ControllerKind::Vcz {
             return Err(AppError::Input {
                 path: world,
                 message: "a multi-body world runs its bodies' VCZ controllers only, \
-                          without --controller or --plot"
+                          without --controller"
                     .into(),
             });
         }
@@ -318,7 +318,7 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
             limits,
             ..RunOptions::default()
         };
-        return cli::fleet::run(&world, out, json, unchecked, &options);
+        return cli::fleet::run(&world, out, (json, plot), unchecked, &options);
     }
     let w = app::load_checked(&world, unchecked)?;
     let options = RunOptions {

@@ -210,6 +210,27 @@ fn preflight_refuses_targets_too_close_for_both_zones_at_the_deadline() {
 }
 
 #[test]
+fn preflight_refuses_an_avoid_rate_too_fast_for_the_step() {
+    let text = format!(
+        "{HEAD}dt = 0.1\n{}{}",
+        rigid_body("a", [0.0, 0.0], [6.0, 0.0]),
+        rigid_body("b", [0.0, 4.0], [6.0, 4.0])
+    )
+    .replacen(
+        "zone_radius = 0.4",
+        "zone_radius = 0.4\nalpha_avoid = 20.0",
+        1,
+    );
+    let p = problems(&text);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(
+        p[0].contains("body a: alpha_avoid dt = 2.0000 exceeds 1"),
+        "{p:?}"
+    );
+    assert!(problems(&text.replace("alpha_avoid = 20.0", "alpha_avoid = 10.0")).is_empty());
+}
+
+#[test]
 fn the_cli_refuses_a_fleet_that_breaks_a_premise_in_words() {
     let dir = tmp("fleet-refused");
     let text = format!(

@@ -1,4 +1,5 @@
-//! `vcz run` on a multi-body world: one result folder, the summary in words or JSON.
+//! `vcz run` on a multi-body world: one result folder (and its figures with `--plot`), the
+//! summary in words or JSON.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -9,7 +10,7 @@ use vcz::sim::RunOptions;
 pub fn run(
     path: &Path,
     out: Option<PathBuf>,
-    json: bool,
+    (json, plot): (bool, bool),
     unchecked: bool,
     options: &RunOptions,
 ) -> Result<ExitCode, AppError> {
@@ -28,11 +29,19 @@ pub fn run(
     let id = app::run_id(&bytes, seed, app::Origin::Run, options);
     let summary = app::fleet::run_to_set(&dir, &bytes, &id, &fleet, options)?;
     let holds = summary.certified();
+    let figures = if plot {
+        vcz::report::plot::plot_dir(&dir)?
+    } else {
+        Vec::new()
+    };
     if json {
         let text = serde_json::to_string_pretty(&summary)
             .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
         println!("{text}");
     } else {
+        for f in &figures {
+            println!("  wrote {}", f.display());
+        }
         print!("{}", summary.to_text());
         println!(
             "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",

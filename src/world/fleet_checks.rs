@@ -8,14 +8,16 @@
 //! - the targets are far enough apart at the deadline: the zone centres must then be within
 //!   the final reach radii `r_rf` of their targets, so the two reach balls, grown by the zones
 //!   and the bodies, must not meet: `|b_i - b_j| >= r_rf,i + r_rf,j + r_ci + r_cj + R_i + R_j`.
-//!   Otherwise the reach rows and the peer row cannot all hold at `t_f`.
+//!   Otherwise the reach rows and the peer row cannot all hold at `t_f`;
+//! - per body, `alpha_avoid dt <= 1`: the peer rows' between-sample argument
+//!   (`h_ij(s) >= (1 - alpha s) h_ij`, `control::peers`) needs it.
 
 use super::bodies::Fleet;
 
 /// One refused pair, in words.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FleetProblem {
-    /// The two bodies, `i < j`.
+    /// The two bodies, `i < j` (`(i, i)` for a rule on one body).
     pub pair: (usize, usize),
     /// What is wrong, with the numbers.
     pub message: String,
@@ -32,6 +34,20 @@ pub fn check(fleet: &Fleet) -> Vec<FleetProblem> {
     let n = fleet.bodies.len();
     let s: Vec<_> = fleet.bodies.iter().map(|w| w.schedule()).collect();
     let mut out = Vec::new();
+    let dt = fleet.dt();
+    for (i, si) in s.iter().enumerate() {
+        if si.alpha_avoid * dt > 1.0 {
+            out.push(FleetProblem {
+                pair: (i, i),
+                message: format!(
+                    "body {}: alpha_avoid dt = {:.4} exceeds 1, so the zones' mutual rows \
+                     cannot hold between samples (lower alpha_avoid or dt)",
+                    fleet.labels[i],
+                    si.alpha_avoid * dt
+                ),
+            });
+        }
+    }
     for i in 0..n {
         for j in i + 1..n {
             let (a, b) = (&fleet.labels[i], &fleet.labels[j]);

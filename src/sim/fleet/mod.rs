@@ -227,7 +227,10 @@ impl Loop {
             self.rows.push(body::row(k, a, a.input));
         }
         self.poses.clear();
-        let poses = self.obstacles.iter().map(|o| [o.position.x, o.position.y, o.angle]);
+        let poses = self
+            .obstacles
+            .iter()
+            .map(|o| [o.position.x, o.position.y, o.angle]);
         self.poses.extend(poses);
         self.line.clear();
         trace_row(&mut self.line, t, &self.rows, &self.poses);
