@@ -13,7 +13,9 @@
 //! Under [`QpSolver::Auto`] a sample whose unconstrained minimum is infeasible goes first to the
 //! exact active-set path ([`super::exact`]); clarabel gets what it cannot decide (degenerate
 //! sets, infeasibility). Past [`MAX_ROWS`] rows the exact path works on a screened subset and
-//! checks the rest (`screen`). [`QpSolution::path`] says who answered.
+//! checks the rest (`screen`); a working set it cannot decide has its hard rows decided in the
+//! input plane (`plane`), and only the band that leaves goes to clarabel. [`QpSolution::path`]
+//! says who answered (`Exact` for a plane proof of infeasibility).
 
 use super::exact::{ExactQp, MAX_ROWS};
 use super::{QpPath, QpStatus};
@@ -24,12 +26,15 @@ use clarabel::solver::{
 };
 use nalgebra::{Vector2, Vector3};
 
+mod plane;
+mod retry;
 mod screen;
+mod screened;
 mod small;
 mod types;
-use screen::Screen;
+use retry::Retry;
 pub use screen::{ROUNDS as SCREEN_ROUNDS, START as SCREEN_START, ScreenStats};
-use small::SmallClarabel;
+use screened::{Screened, ScreenedQp};
 pub use types::{CapturedQp, Constraint, QpConfig, QpError, QpSolution, QpSolver, SLACK_TOLERANCE};
 
 /// Rows the exact path takes on (see [`super::exact`]).
@@ -48,8 +53,9 @@ pub struct CbfQp {
     iterations: u64,
     rescues: usize,
     p: CscMatrix<f64>,
+    retry: Retry,
     exact: Option<ExactQp>,
-    screen: Option<(Screen, SmallClarabel)>,
+    screen: Option<ScreenedQp>,
     captured: Option<Vec<CapturedQp>>,
 }
 
@@ -86,6 +92,7 @@ impl CbfQp {
             fast_path: 0,
             iterations: 0,
             rescues: 0,
+            retry: Retry::new(&p, rows)?,
             p,
             exact: match config.solver {
                 QpSolver::Auto => ExactQp::new(config.cost, config.slack_penalty),
@@ -95,7 +102,8 @@ impl CbfQp {
             captured: None,
         };
         if config.solver == QpSolver::Auto && rows > MAX_ROWS {
-            qp.screen = Some((Screen::new(obstacles), SmallClarabel::new(&qp.p)?));
+            let limit = qp.config.speed_limit;
+            qp.screen = Some(ScreenedQp::new(obstacles, limit, &qp.p)?);
         }
         if !qp.solver.is_data_update_allowed() {
             return Err(QpError::Setup(
@@ -124,34 +132,9 @@ impl CbfQp {
         &self.config
     }
 
-    /// Solves that the reused solver could not finish and a fresh, equilibrated one retried.
+    /// Solves that the reused solver could not finish and the equilibrated retry solved again.
     pub fn rescue_count(&self) -> usize {
         self.rescues
-    }
-
-    /// A fresh solver on the current data, with equilibration.
-    fn rescue(&mut self) -> Option<(SolverStatus, [f64; 3])> {
-        let rows = self.rows;
-        let a = CscMatrix::new(
-            rows,
-            3,
-            vec![0, rows, 2 * rows, 3 * rows],
-            (0..3).flat_map(|_| 0..rows).collect(),
-            self.a.clone(),
-        );
-        let mut fresh = DefaultSolver::new(
-            &self.p,
-            &self.q,
-            &a,
-            &self.b,
-            &[NonnegativeConeT(rows)],
-            settings(true).ok()?,
-        )
-        .ok()?;
-        fresh.solve();
-        self.iterations += u64::from(fresh.info.iterations);
-        let x = &fresh.solution.x;
-        Some((fresh.solution.status, [x[0], x[1], x[2]]))
     }
 
     /// Interior-point iterations taken by clarabel, summed over every solve so far.
@@ -163,7 +146,7 @@ impl CbfQp {
     pub fn screen_stats(&self) -> ScreenStats {
         self.screen
             .as_ref()
-            .map_or_else(ScreenStats::default, |(s, _)| s.stats())
+            .map_or_else(ScreenStats::default, ScreenedQp::stats)
     }
 
     /// Samples answered by the unconstrained minimum without calling clarabel.
@@ -261,21 +244,13 @@ impl CbfQp {
                     .solve(data.0, data.1, self.rows, x0)
                     .ok()
                     .map(|x| (x, all)),
-                Some((screen, small)) => {
-                    let limit = self.config.speed_limit;
-                    match screen.solve(exact, data, self.obstacles, limit, x0) {
-                        Ok(x) => Some((x, screen.working().2)),
-                        Err(undecided) => {
-                            let (a, b, n) = screen.working();
-                            if undecided && small.infeasible(a, b, n, &self.q) {
-                                screen.infeasible_subset();
-                                return fail(QpStatus::Infeasible, QpPath::Clarabel, n);
-                            }
-                            screen.handed_on(self.rows);
-                            None
-                        }
+                Some(screened) => match screened.solve(exact, data, self.obstacles, x0, &self.q) {
+                    Screened::Solved(x, rows) => Some((x, rows)),
+                    Screened::Infeasible(path, rows) => {
+                        return fail(QpStatus::Infeasible, path, rows);
                     }
-                }
+                    Screened::HandedOn => None,
+                },
             };
             if let Some((x, rows)) = answer {
                 let input = Vector2::new(x.x, x.y);
@@ -318,8 +293,7 @@ impl CbfQp {
             .all(|v| v.is_finite())
     }
 
-    /// clarabel on the loaded data, with the fresh equilibrated retry when the reused solver
-    /// stalls.
+    /// clarabel on the loaded data, with the equilibrated retry when the reused solver stalls.
     fn solve_clarabel(&mut self) -> (SolverStatus, [f64; 3]) {
         // clarabel's copy of the data is refreshed only here, when it is asked.
         let updated = self
@@ -342,12 +316,12 @@ impl CbfQp {
                 | SolverStatus::AlmostPrimalInfeasible
         ) {
             // Without equilibration the reused solver stalls on about one problem in 1500
-            // (MaxIterations, InsufficientProgress). Solve that one afresh, equilibrated on its
-            // own data: it allocates, but only on this rare path.
+            // (MaxIterations, InsufficientProgress). Solve that one again equilibrated on its
+            // own data, on the second solver kept for it (`retry`).
             self.rescues += 1;
-            if let Some((st, sol)) = self.rescue() {
-                (status, x) = (st, sol);
-            }
+            let (st, sol, iterations) = self.retry.solve(&self.a, &self.b, &self.q);
+            self.iterations += u64::from(iterations);
+            (status, x) = (st, sol);
         }
         (status, x)
     }
