@@ -303,6 +303,23 @@ fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         print!("{report}");
         return Ok(app::claim(holds));
     }
+    if vcz::world::bodies::is_multi_body_file(&world) {
+        let kind: vcz::sim::ControllerKind = controller.into();
+        if kind != vcz::sim::ControllerKind::Vcz {
+            return Err(AppError::Input {
+                path: world,
+                message: "a multi-body world runs its bodies' VCZ controllers only, \
+                          without --controller"
+                    .into(),
+            });
+        }
+        let options = RunOptions {
+            seed,
+            limits,
+            ..RunOptions::default()
+        };
+        return cli::fleet::run(&world, out, (json, plot), unchecked, &options);
+    }
     let w = app::load_checked(&world, unchecked)?;
     let options = RunOptions {
         record_trace: true,
