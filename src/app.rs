@@ -1,6 +1,7 @@
 //! What the CLI does, as library functions a test can call (the binary only parses and prints).
 
 pub mod fleet;
+pub mod fleet_replay;
 pub mod json;
 pub mod models;
 pub mod replay;

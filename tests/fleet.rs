@@ -383,7 +383,8 @@ fn a_one_body_command_refuses_a_fleet_in_words_at_its_bodies() {
     let e = e.to_string();
     assert!(e.starts_with(&format!("swap4.toml:{line}:")), "{e}");
     assert!(e.contains("a multi-body world (`[[bodies]]`)"), "{e}");
-    let o = vcz(&["stress", "worlds/swap4.toml", "--runs", "2"]);
+    // `vcz stress` takes a fleet (tests/fleet_stress.rs); `vcz falsify` does not.
+    let o = vcz(&["falsify", "worlds/swap4.toml", "--budget", "2"]);
     assert_eq!(code(&o), 2);
     assert!(String::from_utf8_lossy(&o.stderr).contains("this command takes one body"));
 }

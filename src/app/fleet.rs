@@ -116,33 +116,9 @@ pub fn run_to_set(
     Ok(summary)
 }
 
-/// One line of `vcz certify` for a fleet: the summary of its worst body, carrying the fleet's
-/// name, overall verdict and reasons (so the certify table and JUnit read it unchanged). Its
-/// `first_violation` stays the body's own against the obstacles; a body–body violation is
-/// the first reason.
-/// `None` only for a summary without bodies (a loaded fleet has at least one).
+/// One line of `vcz certify` for a fleet ([`FleetSummary::headline`]).
 pub fn headline(s: &FleetSummary) -> Option<Summary> {
-    let worst = s
-        .bodies
-        .iter()
-        .find(|b| crate::check_certified(&b.summary).is_err())
-        .or_else(|| {
-            s.bodies
-                .iter()
-                .min_by(|a, b| a.summary.min_clearance.total_cmp(&b.summary.min_clearance))
-        });
-    let mut h = worst?.summary.clone();
-    h.world = s.world.clone();
-    h.verdict = s.verdict;
-    h.certificate.verdict = s.verdict;
-    h.reached = s.reached;
-    if let Some(w) = &s.worst_pair {
-        h.min_clearance = h.min_clearance.min(w.clearance);
-    }
-    let mut notes = s.reasons.clone();
-    notes.append(&mut h.notes);
-    h.notes = notes;
-    Some(h)
+    s.headline()
 }
 
 /// `vcz certify` on a multi-body world.

@@ -47,6 +47,10 @@ pub fn replay(
     show: ReplayShow,
     limits: Limits,
 ) -> Result<(bool, String), AppError> {
+    if crate::world::bodies::is_multi_body_file(world) {
+        let replay = super::fleet_replay::replay;
+        return replay(world, seed, origin, out, unchecked, show, limits);
+    }
     let w = app::load_checked(world, unchecked)?;
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);

@@ -35,9 +35,9 @@ pub fn run(
         Vec::new()
     };
     if json {
-        let text = serde_json::to_string_pretty(&summary)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        let (code, text) = app::json::fleet_run(&summary, &dir, &figures);
         println!("{text}");
+        return Ok(ExitCode::from(code));
     } else {
         for f in &figures {
             println!("  wrote {}", f.display());

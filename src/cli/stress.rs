@@ -64,6 +64,34 @@ fn load(world: &Path, unchecked: bool) -> Result<World, AppError> {
     Ok(w)
 }
 
+/// What `vcz stress` runs: one body's world or a fleet, each with its `[stress]` table.
+enum Subject {
+    One(Box<World>),
+    Many(Box<vcz::world::bodies::Fleet>),
+}
+
+impl Subject {
+    fn load(path: &Path, unchecked: bool) -> Result<Subject, AppError> {
+        if !vcz::world::bodies::is_multi_body_file(path) {
+            return load(path, unchecked).map(|w| Subject::One(Box::new(w)));
+        }
+        let f = app::fleet::load_checked(path, unchecked)?;
+        if f.stress.is_none() {
+            return Err(StressError::NoStress(path.to_path_buf()).into());
+        }
+        Ok(Subject::Many(Box::new(f)))
+    }
+
+    /// The world that names the output folder and the seed (a fleet's first body shares
+    /// both), and the ranges.
+    fn base(&self) -> (&World, Option<&vcz::world::stress::StressSpec>) {
+        match self {
+            Subject::One(w) => (w, w.stress.as_ref()),
+            Subject::Many(f) => (&f.bodies[0], f.stress.as_ref()),
+        }
+    }
+}
+
 /// `--max-steps`, shared by every command that runs a world.
 #[derive(Debug, Clone, Copy, clap::Args)]
 pub struct LimitArgs {
@@ -161,15 +189,13 @@ pub fn stress(a: StressArgs) -> ExitCode {
     let json = a.json.then_some("stress");
     finish(
         (|| {
-            let w = load(&a.world, a.unchecked)?;
-            let runs = a
-                .runs
-                .or(w.stress.as_ref().and_then(|s| s.runs))
-                .unwrap_or(100);
+            let subject = Subject::load(&a.world, a.unchecked)?;
+            let (base_world, stress) = subject.base();
+            let runs = a.runs.or(stress.and_then(|s| s.runs)).unwrap_or(100);
             let out = match a.out {
                 Some(d) => d,
                 None => {
-                    let base = app::default_out(&w)?;
+                    let base = app::default_out(base_world)?;
                     match a.shard {
                         Some(s) => base.join(format!("stress-{}-of-{}", s.index, s.count)),
                         None => base.join("stress"),
@@ -178,7 +204,7 @@ pub fn stress(a: StressArgs) -> ExitCode {
             };
             let opts = campaign::Options {
                 runs,
-                seed: a.seed.unwrap_or(w.seed),
+                seed: a.seed.unwrap_or(base_world.seed),
                 jobs: a.jobs,
                 shard: a.shard,
                 out: out.clone(),
@@ -195,7 +221,10 @@ pub fn stress(a: StressArgs) -> ExitCode {
                 controller: None,
             };
             install_ctrlc();
-            let report = campaign::run(&w, &opts, &STOP)?;
+            let report = match &subject {
+                Subject::One(w) => campaign::run(w, &opts, &STOP)?,
+                Subject::Many(f) => campaign::run_fleet(f, &opts, &STOP)?,
+            };
             if let Some(file) = &a.junit {
                 write_junit(file, &out, &report)?;
             }

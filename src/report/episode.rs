@@ -15,6 +15,10 @@ struct LineIn {
     inadmissible: Vec<String>,
     #[serde(default)]
     summary: Option<Summary>,
+    /// A multi-body episode's first body–body touch (its `summary` is the fleet's headline,
+    /// whose own `first_violation` is against the obstacles only).
+    #[serde(default)]
+    pair_violation: Option<serde_json::Value>,
 }
 
 /// What the summary keeps of one episode.
@@ -55,12 +59,14 @@ impl Row {
     /// Reads one `episodes.jsonl` line.
     pub fn parse(line: &str) -> Result<Row, String> {
         let l: LineIn = serde_json::from_str(line).map_err(|e| e.to_string())?;
-        Ok(Row::of(
+        let mut row = Row::of(
             l.episode,
             l.seed,
             !l.inadmissible.is_empty(),
             l.summary.as_ref(),
-        ))
+        );
+        row.collided |= l.summary.is_some() && l.pair_violation.is_some();
+        Ok(row)
     }
 
     /// The row of episode `episode` from its run's summary (`None`: it could not run).

@@ -68,6 +68,36 @@ pub struct FleetSummary {
 }
 
 impl FleetSummary {
+    /// One line of `vcz certify` for a fleet: the summary of its worst body, carrying the fleet's
+    /// name, overall verdict and reasons (so the certify table and JUnit read it unchanged). Its
+    /// `first_violation` stays the body's own against the obstacles; a body–body violation is
+    /// the first reason.
+    /// `None` only for a summary without bodies (a loaded fleet has at least one).
+    pub fn headline(&self) -> Option<Summary> {
+        let s = self;
+        let worst = s
+            .bodies
+            .iter()
+            .find(|b| crate::check_certified(&b.summary).is_err())
+            .or_else(|| {
+                s.bodies
+                    .iter()
+                    .min_by(|a, b| a.summary.min_clearance.total_cmp(&b.summary.min_clearance))
+            });
+        let mut h = worst?.summary.clone();
+        h.world = s.world.clone();
+        h.verdict = s.verdict;
+        h.certificate.verdict = s.verdict;
+        h.reached = s.reached;
+        if let Some(w) = &s.worst_pair {
+            h.min_clearance = h.min_clearance.min(w.clearance);
+        }
+        let mut notes = s.reasons.clone();
+        notes.append(&mut h.notes);
+        h.notes = notes;
+        Some(h)
+    }
+
     /// Whether the run is certified with every promise kept (as [`crate::check_certified`]
     /// for each body, and the pair certificate certified).
     pub fn certified(&self) -> bool {

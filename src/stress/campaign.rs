@@ -9,6 +9,7 @@
 //! the lines written. `campaign.json` is written before the first line (marked `interrupted`)
 //! and again at the end; [`super::folder`] resumes a folder or refuses to mix two campaigns.
 
+pub use super::fleet::run_campaign as run_fleet;
 use super::folder::{self, Start};
 use super::sample::{self, Outcome};
 use super::stats::{self, Row, Stats};
@@ -18,6 +19,7 @@ use crate::report::trace::{CsvTrace, TraceSink};
 use crate::report::{AtomicFile, write_atomic};
 use crate::sim::Limits;
 use crate::world::World;
+use crate::world::bodies::Fleet;
 use crate::world::stress::Parameter;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
@@ -243,14 +245,8 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         .stress
         .as_ref()
         .ok_or_else(|| StressError::NoStress(world.source.clone()))?;
-    if !(1..=MAX_RUNS).contains(&opts.runs) {
-        return Err(StressError::Usage(format!(
-            "{} episodes (--runs or stress.runs) is outside 1..={MAX_RUNS}",
-            opts.runs
-        )));
-    }
+    check_runs(opts.runs)?;
     preflight(world, opts.limits)?;
-    check_jobs(opts.jobs)?;
     let mut campaign = identity(
         world,
         &opts.world_file,
@@ -259,6 +255,34 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         opts.unchecked,
     );
     campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
+    let params = spec.parameters(world);
+    run_subject(
+        Subject::One(Box::new(world.clone())),
+        campaign,
+        params,
+        opts,
+        stop,
+    )
+}
+
+pub(super) fn check_runs(runs: u64) -> Result<(), StressError> {
+    if !(1..=MAX_RUNS).contains(&runs) {
+        return Err(StressError::Usage(format!(
+            "{runs} episodes (--runs or stress.runs) is outside 1..={MAX_RUNS}"
+        )));
+    }
+    Ok(())
+}
+
+/// The campaign loop, whatever runs an episode.
+pub(super) fn run_subject(
+    subject: Subject,
+    campaign: Campaign,
+    params: Vec<Parameter>,
+    opts: &Options,
+    stop: &AtomicBool,
+) -> Result<Report, StressError> {
+    check_jobs(opts.jobs)?;
     let planned = planned(opts.runs, opts.shard);
     let prior = folder::prepare(&opts.out, &campaign, opts.shard, planned, opts.start)?;
     let resumed = prior.rows.len() as u64;
@@ -281,13 +305,13 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         .map_err(io(&path))?;
     let started = Instant::now();
     let work = Arc::new(Work {
-        world: world.clone(),
+        subject,
         base: crate::sim::RunOptions {
             limits: opts.limits,
             factory: opts.controller.clone(),
             ..crate::sim::RunOptions::default()
         },
-        params: spec.parameters(world),
+        params,
         opts: opts.clone(),
         planned,
         done: prior.done,
@@ -318,21 +342,29 @@ fn write_report(out: &Path, report: &Report) -> Result<(), StressError> {
     Ok(())
 }
 
+/// What a campaign's episodes run: one body's world, or a fleet.
+pub(super) enum Subject {
+    /// One body's world.
+    One(Box<World>),
+    /// A multi-body world.
+    Many(Box<Fleet>),
+}
+
 /// What the worker threads share.
-struct Work {
-    world: World,
+pub(super) struct Work {
+    pub(super) subject: Subject,
     /// Limits and controller, shared by every episode.
-    base: crate::sim::RunOptions,
-    params: Vec<Parameter>,
-    opts: Options,
-    planned: u64,
-    done: Vec<bool>,
-    next: AtomicU64,
-    quit: AtomicBool,
+    pub(super) base: crate::sim::RunOptions,
+    pub(super) params: Vec<Parameter>,
+    pub(super) opts: Options,
+    pub(super) planned: u64,
+    pub(super) done: Vec<bool>,
+    pub(super) next: AtomicU64,
+    pub(super) quit: AtomicBool,
 }
 
 /// A finished episode: its line, and the row the summary keeps of it.
-type Done = Result<(String, Row), StressError>;
+pub(super) type Done = Result<(String, Row), StressError>;
 
 /// Claims episodes until none is left or `quit`, sending each line (its trace written first).
 fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
@@ -346,33 +378,37 @@ fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
             continue;
         }
         let i = folder::episode_at(k, o.shard);
-        // A kept trace streams into a hidden file beside its place, renamed in when whole.
-        let path = o.out.join("traces").join(format!("episode-{i}.csv"));
-        let mut csv = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
-            Ok(f) => f.map(|f| CsvTrace::new(f, path.clone())),
-            Err(e) => {
-                if tx.send(Err(e.into())).is_err() {
-                    return;
-                }
-                continue;
-            }
+        let sent = match &w.subject {
+            Subject::One(world) => one_episode(w, world, i),
+            Subject::Many(fleet) => super::fleet::episode(w, fleet, i),
         };
-        let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
-        let Some(out) = sample::run_episode_into(&w.world, o.seed, i, sink, &w.base) else {
-            return;
-        };
-        let mut sent = Ok((line(&w.params, i, &out), row(i, &out)));
-        if let Some(c) = csv
-            && out.result.is_ok()
-            && !w.quit.load(Ordering::SeqCst)
-            && let Err(e) = c.finish().and_then(AtomicFile::commit)
-        {
-            sent = Err(e.into());
-        }
+        let Some(sent) = sent else { return };
         if tx.send(sent).is_err() {
             return;
         }
     }
+}
+
+/// Runs one body's episode `i` (its trace streamed into a hidden file, renamed in when whole);
+/// `None` when the worker should stop.
+fn one_episode(w: &Work, world: &World, i: u64) -> Option<Done> {
+    let o = &w.opts;
+    let path = o.out.join("traces").join(format!("episode-{i}.csv"));
+    let mut csv = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
+        Ok(f) => f.map(|f| CsvTrace::new(f, path.clone())),
+        Err(e) => return Some(Err(e.into())),
+    };
+    let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
+    let out = sample::run_episode_into(world, o.seed, i, sink, &w.base)?;
+    let mut sent = Ok((line(&w.params, i, &out), row(i, &out)));
+    if let Some(c) = csv
+        && out.result.is_ok()
+        && !w.quit.load(Ordering::SeqCst)
+        && let Err(e) = c.finish().and_then(AtomicFile::commit)
+    {
+        sent = Err(e.into());
+    }
+    Some(sent)
 }
 
 /// Starts the workers and writes the lines they send; returns every row and the worker count.

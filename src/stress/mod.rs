@@ -21,6 +21,7 @@
 pub mod calibrate;
 pub mod campaign;
 pub mod falsify;
+pub mod fleet;
 pub mod folder;
 pub mod merge;
 pub mod sample;

@@ -10,6 +10,7 @@
 
 use super::motion::MotionLaw;
 use super::name::safe_name;
+use super::stress::StressSpec;
 use super::values::{Num, v2};
 use super::{
     ControllerSpec, Obstacle, PlantSpec, Target, World, WorldError, line_col, range, span,
@@ -73,6 +74,9 @@ struct FleetFile {
     #[serde(default)]
     obstacles: Vec<Obstacle>,
     bodies: Vec<BodySpec>,
+    /// One campaign's ranges, drawn for every body on its own (`vcz stress`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    stress: Option<StressSpec>,
 }
 
 /// A multi-body world: one single-body [`World`] per body, sharing time, obstacles and seed.
@@ -88,6 +92,8 @@ pub struct Fleet {
     pub bodies: Vec<World>,
     /// Body `i`'s label.
     pub labels: Vec<String>,
+    /// The `[stress]` table: ranges every body draws from on its own (README, "Many bodies").
+    pub stress: Option<StressSpec>,
     /// Where it was read from.
     pub source: PathBuf,
 }
@@ -173,11 +179,18 @@ impl Fleet {
                 obstacles: file.obstacles.clone(),
                 target: b.target.clone(),
                 controller: b.controller.clone(),
-                stress: None,
+                // Each body's own check of the ranges (rigid-only keys, disturbances to
+                // scale); the pins name fleet parameters, checked below.
+                stress: file.stress.clone().map(|s| StressSpec {
+                    pin: Default::default(),
+                    ..s
+                }),
                 imperfections: None,
                 source: path.to_path_buf(),
             };
             world.validate_in(text, &["bodies", &index])?;
+            let mut world = world;
+            world.stress = None;
             labels.push(b.name.clone().unwrap_or_else(|| format!("#{i}")));
             bodies.push(world);
         }
@@ -187,9 +200,42 @@ impl Fleet {
             communication: file.communication,
             bodies,
             labels,
+            stress: file.stress,
             source: path.to_path_buf(),
         };
+        if let Some(spec) = &fleet.stress {
+            super::fleet_stress::validate(spec, &fleet)
+                .map_err(|(key, m)| at(&["stress", &key], m))?;
+        }
         Ok(fleet)
+    }
+
+    /// The world file that reads back as this fleet (a sampled campaign episode, replayed):
+    /// every body named, no `[stress]` (its draws are applied).
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        let first = &self.bodies[0];
+        let file = FleetFile {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            horizon: first.horizon,
+            dt: first.dt,
+            seed: first.seed,
+            communication: self.communication,
+            obstacles: first.obstacles.clone(),
+            bodies: self
+                .labels
+                .iter()
+                .zip(&self.bodies)
+                .map(|(label, w)| BodySpec {
+                    name: Some(label.clone()),
+                    plant: w.plant.clone(),
+                    target: w.target.clone(),
+                    controller: w.controller.clone(),
+                })
+                .collect(),
+            stress: None,
+        };
+        toml::to_string(&file)
     }
 
     /// The shared obstacles.

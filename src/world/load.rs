@@ -24,8 +24,9 @@ impl World {
                     path: path.to_path_buf(),
                     line,
                     column,
-                    message: "a multi-body world (`[[bodies]]`): `vcz run`, `vcz check` and \
-                              `vcz certify` take it; this command takes one body"
+                    message: "a multi-body world (`[[bodies]]`): `vcz run`, `vcz check`, \
+                              `vcz certify` and `vcz stress` take it; this command takes one \
+                              body"
                         .into(),
                 };
             }

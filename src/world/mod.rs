@@ -9,6 +9,7 @@ pub mod assumptions;
 pub mod bodies;
 pub mod expr;
 pub mod fleet_checks;
+pub mod fleet_stress;
 mod load;
 pub mod motion;
 pub mod name;

@@ -1,0 +1,224 @@
+//! Campaigns over a multi-body world: every body's parameters drawn on its own, the fleet run
+//! by `run_fleet`, and its result folded into the one line a single-body episode writes.
+//!
+//! Episode `i` of seed `S` draws exactly as a single body does ([`sample::draw`]): its own
+//! ChaCha8 stream (`seed S`, `stream i`) gives the run seed, then one uniform per parameter
+//! in [`fleet_stress::parameters`] order (body 0's, then body 1's, ...). So body `b`'s draws
+//! depend on `(S, i, b)` only, and sharding, merging and resuming work unchanged.
+//!
+//! An episode counts as certified only if the fleet is: every body certified with its
+//! guarantee intact, and the pair judge certified ([`FleetSummary::headline`]).
+
+use super::campaign::{self, Done, Options, Report, Subject, Work};
+use super::sample::{self, Outcome};
+use super::{Campaign, StressError};
+use crate::report::AtomicFile;
+use crate::report::fleet::FleetSummary;
+use crate::sim::fleet::run_fleet;
+use crate::sim::{RunOptions, RunResult};
+use crate::world::bodies::Fleet;
+use crate::world::fleet_stress;
+use crate::world::stress::Parameter;
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// One drawn point of a fleet campaign.
+pub struct FleetPoint {
+    /// Every body's parameters, named `label.key`.
+    pub params: Vec<Parameter>,
+    /// The body each parameter belongs to.
+    pub owner: Vec<usize>,
+    /// The run seed (the gusts of every body).
+    pub run_seed: u64,
+    /// Values, in parameter order.
+    pub values: Vec<f64>,
+}
+
+/// Episode `index` of the campaign `(fleet, seed)` (`None` without `[stress]`).
+pub fn episode_point(fleet: &Fleet, seed: u64, index: u64) -> Option<FleetPoint> {
+    let spec = fleet.stress.as_ref()?;
+    let (params, owner) = fleet_stress::parameters(spec, fleet);
+    let (run_seed, units) = sample::draw(&params, seed, index);
+    let values = sample::values(spec, &params, &units);
+    Some(FleetPoint {
+        params,
+        owner,
+        run_seed,
+        values,
+    })
+}
+
+/// The fleet of one point: each body's world with its own draws applied (as one body's
+/// campaign applies them), the run seed as the fleet's seed, no `[stress]`.
+pub fn apply(fleet: &Fleet, point: &FleetPoint) -> Fleet {
+    let mut out = fleet.clone();
+    out.stress = None;
+    for (b, w) in out.bodies.iter_mut().enumerate() {
+        let mine = |k: &usize| point.owner[*k] == b;
+        let ks: Vec<usize> = (0..point.params.len()).filter(mine).collect();
+        let params: Vec<Parameter> = ks.iter().map(|&k| point.params[k].clone()).collect();
+        let values: Vec<f64> = ks.iter().map(|&k| point.values[k]).collect();
+        let (mut sampled, _) = sample::apply(w, &params, &values);
+        sampled.seed = point.run_seed;
+        *w = sampled;
+    }
+    out
+}
+
+/// Why a sampled fleet is outside the method's premises: each body's assumptions and the
+/// pre-flight between bodies, named by body.
+pub fn inadmissible(fleet: &Fleet) -> Vec<String> {
+    let mut out = Vec::new();
+    for (label, w) in fleet.labels.iter().zip(&fleet.bodies) {
+        out.extend(
+            sample::inadmissible(w)
+                .into_iter()
+                .map(|v| format!("body {label}: {v}")),
+        );
+    }
+    out.extend(
+        crate::world::fleet_checks::check(fleet)
+            .into_iter()
+            .map(|p| format!("Many bodies: {}", p.message)),
+    );
+    out
+}
+
+/// The line's summary of a fleet run: its headline (the fleet's verdict and reasons on its
+/// worst body), with the counts a campaign row keeps taken over every body.
+pub fn line_summary(s: &FleetSummary) -> Option<crate::Summary> {
+    let mut h = s.headline()?;
+    let all = s.bodies.iter().map(|b| &b.summary);
+    for b in all {
+        h.confinement_lost |= b.confinement_lost;
+        h.max_zone_error = h.max_zone_error.max(b.max_zone_error);
+        h.max_velocity_error = h.max_velocity_error.max(b.max_velocity_error);
+    }
+    h.qp_failures = s.bodies.iter().map(|b| b.summary.qp_failures).sum();
+    h.slack_steps = s.bodies.iter().map(|b| b.summary.slack_steps).sum();
+    h.saturated_steps = s.bodies.iter().map(|b| b.summary.saturated_steps).sum();
+    Some(h)
+}
+
+/// A fleet episode's outcome, as a single body's campaign writes it, and its fleet summary.
+pub struct FleetOutcome {
+    /// The line's fields (its `world` is body 0's sampled world).
+    pub outcome: Outcome,
+    /// The whole fleet's summary, when it ran.
+    pub fleet: Option<FleetSummary>,
+}
+
+/// Runs episode `index` of `(fleet, seed)`, its trace bytes streamed to `trace` when given.
+pub fn run_episode_into(
+    fleet: &Fleet,
+    seed: u64,
+    index: u64,
+    trace: Option<&mut dyn Write>,
+    base: &RunOptions,
+) -> Option<FleetOutcome> {
+    let point = episode_point(fleet, seed, index)?;
+    let sampled = apply(fleet, &point);
+    let options = RunOptions {
+        record_trace: false,
+        seed: Some(point.run_seed),
+        ..base.clone()
+    };
+    let ran = run_fleet(&sampled, &options, trace);
+    let inadmissible = inadmissible(&sampled);
+    let world = sampled.bodies[0].clone();
+    let (result, summary) = match ran {
+        // A loaded fleet has a body, so it has a headline.
+        Ok(s) => {
+            let mut h = line_summary(&s)?;
+            h.episode = Some(index);
+            let r = RunResult {
+                summary: h,
+                trace: None,
+            };
+            (Ok(r), Some(s))
+        }
+        Err(e) => (Err(e), None),
+    };
+    let outcome = Outcome {
+        seed: point.run_seed,
+        values: point.values,
+        inadmissible,
+        result,
+        world,
+    };
+    Some(FleetOutcome {
+        outcome,
+        fleet: summary,
+    })
+}
+
+/// Runs the campaign of a multi-body world (its `[stress]` drawn per body,
+/// [`super::fleet`]): the same folder, lines and summary as a single body's.
+pub fn run_campaign(
+    fleet: &Fleet,
+    opts: &Options,
+    stop: &AtomicBool,
+) -> Result<Report, StressError> {
+    let spec = fleet
+        .stress
+        .as_ref()
+        .ok_or_else(|| StressError::NoStress(fleet.source.clone()))?;
+    campaign::check_runs(opts.runs)?;
+    if opts.controller.is_some() {
+        return Err(StressError::Usage(
+            "a multi-body world runs its bodies' VCZ controllers only".into(),
+        ));
+    }
+    campaign::preflight(&fleet.bodies[0], opts.limits)?;
+    let (params, _) = crate::world::fleet_stress::parameters(spec, fleet);
+    let campaign = Campaign {
+        name: spec.name.clone().unwrap_or_else(|| fleet.name.clone()),
+        world: fleet.name.clone(),
+        world_file: opts.world_file.clone(),
+        seed: opts.seed,
+        runs: opts.runs,
+        unchecked: opts.unchecked,
+        parameters: params.iter().map(|p| p.name.clone()).collect(),
+        ranges: serde_json::to_value(spec).unwrap_or(serde_json::Value::Null),
+        world_hash: crate::report::set::hash_hex(&std::fs::read(&fleet.source).unwrap_or_default()),
+        controller: None,
+    };
+    campaign::run_subject(
+        Subject::Many(Box::new(fleet.clone())),
+        campaign,
+        params,
+        opts,
+        stop,
+    )
+}
+
+/// Runs a fleet's episode `i`, as a single body's (its trace streamed into a hidden file, renamed in when whole); its line also names the first body–body
+/// touch, so its row counts it as a collision.
+pub(super) fn episode(w: &Work, fleet: &Fleet, i: u64) -> Option<Done> {
+    let o = &w.opts;
+    let path = o.out.join("traces").join(format!("episode-{i}.csv"));
+    let mut file = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
+        Ok(f) => f,
+        Err(e) => return Some(Err(e.into())),
+    };
+    let sink = file.as_mut().map(|f| -> &mut dyn Write { f });
+    let done = run_episode_into(fleet, o.seed, i, sink, &w.base)?;
+    let out = &done.outcome;
+    let touch = done
+        .fleet
+        .as_ref()
+        .and_then(|s| s.pairs.first_violation.clone());
+    let mut value = campaign::line_value(&w.params, i, out);
+    value["pair_violation"] = serde_json::to_value(&touch).unwrap_or_default();
+    let mut row = campaign::row(i, out);
+    row.collided |= row.verdict.is_some() && touch.is_some();
+    let mut sent = Ok((value.to_string(), row));
+    if let Some(f) = file
+        && out.result.is_ok()
+        && !w.quit.load(Ordering::SeqCst)
+        && let Err(e) = f.commit()
+    {
+        sent = Err(e.into());
+    }
+    Some(sent)
+}

@@ -1,0 +1,85 @@
+//! A multi-body world's `[stress]` table: one set of ranges, drawn for every body on its own.
+//!
+//! A fleet campaign varies what each body's controller does not know of its own plant (mass,
+//! friction, actuator, disturbance, start), independently per body: parameter `sw.mass` is
+//! body `sw`'s mass, drawn apart from `se.mass`. What the bodies share (the step, the
+//! obstacles' motion) or what the fleet loop does not model (sensor noise, actuation delay:
+//! the bodies run without imperfections) is refused in words rather than drawn per body.
+
+use super::bodies::Fleet;
+use super::stress::{Parameter, StressSpec};
+
+/// Keys a fleet campaign refuses, and why.
+fn refused(spec: &StressSpec) -> Option<(&'static str, &'static str)> {
+    let shared = "is shared by every body (one step, one set of obstacles), so a campaign \
+                  cannot draw it per body";
+    let unmodelled = "is not modelled in a multi-body world (its bodies run without sensor \
+                      noise or actuation delay)";
+    [
+        ("dt", spec.dt.is_some(), shared),
+        ("obstacle_speed", spec.obstacle_speed.is_some(), shared),
+        ("obstacle_phase", spec.obstacle_phase.is_some(), shared),
+        ("position_noise", spec.position_noise.is_some(), unmodelled),
+        ("velocity_noise", spec.velocity_noise.is_some(), unmodelled),
+        ("control_delay", spec.control_delay.is_some(), unmodelled),
+    ]
+    .into_iter()
+    .find(|k| k.1)
+    .map(|(key, _, why)| (key, why))
+}
+
+/// Every body's drawn parameters, body by body in file order, each named `label.name`;
+/// with the index of the body each belongs to. Episode draws follow this order.
+pub fn parameters(spec: &StressSpec, fleet: &Fleet) -> (Vec<Parameter>, Vec<usize>) {
+    let mut params = Vec::new();
+    let mut owner = Vec::new();
+    for (b, (label, w)) in fleet.labels.iter().zip(&fleet.bodies).enumerate() {
+        for mut p in spec.parameters(w) {
+            p.name = format!("{label}.{}", p.name);
+            params.push(p);
+            owner.push(b);
+        }
+    }
+    (params, owner)
+}
+
+/// Fleet-level rules: no shared or unmodelled key, no two bodies of one label (parameter
+/// names would clash), pins that name a drawn parameter. (Each body has checked the ranges
+/// against its own plant already.) An error is `(key, message)`.
+pub fn validate(spec: &StressSpec, fleet: &Fleet) -> Result<(), (String, String)> {
+    if let Some((key, why)) = refused(spec) {
+        return Err((key.into(), format!("stress.{key} {why}")));
+    }
+    for (i, a) in fleet.labels.iter().enumerate() {
+        if fleet.labels[..i].contains(a) {
+            return Err((
+                "name".into(),
+                format!("two bodies are named `{a}`: a campaign names its parameters by body"),
+            ));
+        }
+    }
+    let (params, owner) = parameters(spec, fleet);
+    for (name, &v) in &spec.pin {
+        let Some(k) = params.iter().position(|p| &p.name == name) else {
+            let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+            return Err((
+                "pin".into(),
+                format!(
+                    "stress.pin: `{name}` is not a drawn parameter of this campaign (drawn: {})",
+                    names.join(", ")
+                ),
+            ));
+        };
+        // The body's own rule for the value, under the name the body knows it by.
+        let (b, label) = (owner[k], &fleet.labels[owner[k]]);
+        let own = name[label.len() + 1..].to_string();
+        let alone = StressSpec {
+            pin: [(own, v)].into_iter().collect(),
+            ..spec.clone()
+        };
+        alone
+            .validate(&fleet.bodies[b])
+            .map_err(|(key, m)| (key, format!("body {label}: {m}")))?;
+    }
+    Ok(())
+}
