@@ -174,6 +174,13 @@ impl FleetData {
                 ));
             }
         }
+        let margin = s.pointer("/pairs/prune_margin").and_then(|m| m.as_f64());
+        let no_pair = s.get("worst_pair").is_none_or(|w| w.is_null());
+        if let (Some(m), true) = (margin, no_pair && self.bodies.len() >= 2) {
+            out.push(format!(
+                "no two bodies came within {m} m (the pair judge's margin)"
+            ));
+        }
         if let Some(v) = s.pointer("/pairs/first_violation").filter(|v| !v.is_null()) {
             let pair = v.get("pair").and_then(|p| p.as_array());
             let idx = |k: usize| {
