@@ -3,7 +3,7 @@
 //! spinning bodies, engine-only contacts, and the broad phase against a brute force.
 
 use nalgebra::Vector2;
-use vcz::certify::pairs::{BodyGeometry, DEFAULT_PRUNE_MARGIN, PairCertificate, PairJudge};
+use vcz::certify::pairs::{BodyGeometry, PairCertificate, PairJudge};
 use vcz::certify::{ContactKind, Verdict, Witness};
 use vcz::world::Kinematics;
 use vcz::world::shape::ShapeSpec;
@@ -118,8 +118,10 @@ fn a_touch_between_samples_is_dated_by_time_of_impact() {
         moving([1.0, 0.15], [-10.0, 0.0]),
     ];
     let c = run(judge(&[disc(0.1), disc(0.1)]), &bodies, 0.25, 1);
+    // Both samples are clear: the closest is the first, |(2, 0.15)| - 0.2.
+    let first = (4.0f64 + 0.0225).sqrt() - 0.2;
     assert!(
-        c.min_clearance > 2.0,
+        (c.min_clearance - first).abs() < 1e-9,
         "both samples are clear: {}",
         c.min_clearance
     );
@@ -313,12 +315,9 @@ fn the_broad_phase_agrees_with_all_pairs() {
         assert_eq!(fast.first_violation, brute.first_violation, "{tag}");
         assert_eq!(fast.unproven_steps, brute.unproven_steps, "{tag}");
         assert_eq!(brute.narrow_pairs, brute.pair_samples, "{tag}");
-        if brute.min_clearance <= DEFAULT_PRUNE_MARGIN {
-            assert_eq!(fast.min_clearance, brute.min_clearance, "{tag}");
-            assert_eq!(fast.min_clearance_pair, brute.min_clearance_pair, "{tag}");
-        } else {
-            assert!(fast.min_clearance > DEFAULT_PRUNE_MARGIN, "{tag}");
-        }
+        // The broad phase never skips the closest pair: the minimum and its pair are exact.
+        assert_eq!(fast.min_clearance, brute.min_clearance, "{tag}");
+        assert_eq!(fast.min_clearance_pair, brute.min_clearance_pair, "{tag}");
         // A tight margin leans on the swept balls' travel term alone.
         let tight = run(judge(&geometry).with_margin(0.01), &bodies, 0.05, 6);
         assert_eq!(tight.verdict, brute.verdict, "{tag}, tight");
@@ -337,26 +336,31 @@ fn the_broad_phase_agrees_with_all_pairs() {
     );
 }
 
-/// 64 discs on a 3 m grid, drifting at 1 m/s: no pair is ever measured exactly, and the
-/// run is certified with its clearance known only to exceed the margin.
+/// 64 discs on a 3 m grid, drifting at 1 m/s: every pair is measured once at the first
+/// sample, then only the 112 grid neighbours (the pairs that could lower the minimum), and
+/// the run is certified with the exact smallest gap, 2.6 m, to a named neighbour.
 #[test]
-fn far_apart_bodies_skip_the_narrow_phase() {
+fn far_apart_bodies_measure_only_their_nearest_pairs() {
     let geometry = vec![disc(0.2); 64];
+    let all = 64 * 63 / 2;
     let bodies: Vec<Uniform> = (0..64)
         .map(|k| moving([3.0 * (k % 8) as f64, 3.0 * (k / 8) as f64], [1.0, 0.5]))
         .collect();
     let c = run(judge(&geometry), &bodies, 1.0 / 240.0, 240);
     assert_eq!(c.verdict, Verdict::Certified);
-    assert_eq!(c.pair_samples, 241 * 64 * 63 / 2);
-    assert_eq!(c.narrow_pairs, 0);
-    assert_eq!(c.min_clearance, f64::INFINITY);
-    // Closer together (0.8 m apart: gaps 0.4 to the grid neighbours, 0.73 diagonally), only
-    // the 112 grid neighbours are measured.
+    assert_eq!(c.pair_samples, 241 * all as u64);
+    assert_eq!(c.narrow_pairs, all as u64 + 240 * 112);
+    assert!((c.min_clearance - 2.6).abs() < 1e-9, "{}", c.min_clearance);
+    let (i, j) = c.min_clearance_pair.expect("a worst pair");
+    let (di, dj) = ((i % 8).abs_diff(j % 8), (i / 8).abs_diff(j / 8));
+    assert_eq!(di + dj, 1, "grid neighbours: {i}, {j}");
+    // Closer together (0.8 m apart: gaps 0.4 to the grid neighbours, 0.73 diagonally), again
+    // only the 112 grid neighbours after the first sample, now inside the prune margin.
     let bodies: Vec<Uniform> = (0..64)
         .map(|k| moving([0.8 * (k % 8) as f64, 0.8 * (k / 8) as f64], [1.0, 0.5]))
         .collect();
     let c = run(judge(&geometry), &bodies, 1.0 / 240.0, 240);
-    assert_eq!(c.narrow_pairs, 241 * 112);
+    assert_eq!(c.narrow_pairs, all as u64 + 240 * 112);
     assert!((c.min_clearance - 0.4).abs() < 1e-9, "{}", c.min_clearance);
 }
 

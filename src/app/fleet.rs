@@ -139,6 +139,9 @@ pub fn headline(s: &FleetSummary) -> Option<Summary> {
     if let Some(w) = &s.worst_pair {
         h.min_clearance = h.min_clearance.min(w.clearance);
     }
+    // The swept bound, like the clearance, is the smaller of obstacles' and bodies'.
+    let c = &mut h.certificate;
+    c.min_swept_bound = c.min_swept_bound.min(s.pairs.min_swept_bound);
     let mut notes = s.reasons.clone();
     notes.append(&mut h.notes);
     h.notes = notes;

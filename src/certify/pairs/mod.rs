@@ -7,9 +7,10 @@
 //!
 //! A broad phase ([`broad`]) prunes the pairs whose swept bounding balls are more than the
 //! prune margin apart, which proves them clear by more than the margin over the whole step:
-//! the judge's cost grows with the number of near pairs, not with `n²`. Hence
-//! `min_clearance` is the exact smallest sampled distance over all pairs whenever it is at
-//! most `prune_margin`; when it is larger, the true minimum is known only to exceed the margin.
+//! the judge's cost grows with the number of near pairs, not with `n²`. The broad phase's
+//! margin is the larger of `prune_margin` and the smallest sampled distance so far, so a pair
+//! it skips can lower neither: `min_clearance` is the exact smallest sampled distance over all
+//! pairs, and names the worst pair, after measuring every pair once at the first sample.
 //!
 //! Like the body–obstacle judge it is built from geometry alone and fed true kinematics; it
 //! never reads the controller.
@@ -26,8 +27,8 @@ use crate::world::shape::ShapeSpec;
 use parry2d_f64::shape::{Ball, SharedShape};
 use serde::{Deserialize, Serialize};
 
-/// Default prune margin (m): pairs whose swept balls are farther apart than this are not
-/// measured exactly. A body's zone and its neighbours' are well inside it in every world.
+/// Default prune margin (m): pairs whose swept balls are farther apart than this, and than
+/// the closest sampled distance so far, are not measured exactly.
 pub const DEFAULT_PRUNE_MARGIN: f64 = 0.5;
 
 /// One controlled body as the judge knows it.
@@ -85,8 +86,8 @@ pub struct PairCertificate {
     pub verdict: Verdict,
     /// Number of bodies.
     pub bodies: usize,
-    /// Smallest sampled signed distance over the pairs measured exactly: the true minimum over
-    /// all pairs whenever it is `<= prune_margin` (every pruned pair was farther).
+    /// Smallest sampled signed distance over all pairs (a pruned pair was farther than the
+    /// minimum so far), `inf` with fewer than two bodies.
     #[serde(
         default = "crate::certify::nan",
         deserialize_with = "crate::certify::f64_or_nan"
@@ -328,7 +329,12 @@ impl PairJudge {
             };
             self.balls.push(ball);
         }
-        candidates(&self.balls, self.margin, &mut self.order, &mut self.near);
+        // A pair whose swept balls are farther apart than the closest sampled distance so far
+        // can neither break the proof nor lower that minimum: pruning at the larger of the two
+        // keeps `min_clearance` exact and names the worst pair, at the cost of measuring every
+        // pair once at the first sample.
+        let margin = self.margin.max(self.clearance.value);
+        candidates(&self.balls, margin, &mut self.order, &mut self.near);
     }
 
     fn remember(&mut self, t: f64, bodies: &[Kinematics], prev: Option<Previous>) {
