@@ -345,3 +345,44 @@ fn zone_larger_than_target_also_breaks_the_reach_end() {
         )],
     );
 }
+
+/// `check` reports violations in the table's order, the order summaries list the rules in:
+/// a rigid world breaking both its rules has `INITIAL_VELOCITY` before `SIGN_B`, as in
+/// `assess` and in `rules`.
+#[test]
+fn violations_follow_the_table_order() {
+    let mut w = load("initial_velocity");
+    let PlantSpec::Rigid(r) = &mut w.plant else {
+        panic!()
+    };
+    r.actuator.gain = GainMatrix([[Num(1.0), Num(2.0)], [Num(2.0), Num(1.0)]]);
+    let broken = rules(&assumptions::check(&w));
+    assert_eq!(broken, [assumptions::INITIAL_VELOCITY, assumptions::SIGN_B]);
+    let failing: Vec<String> = (assumptions::assess(&w).into_iter())
+        .filter(|a| !a.holds)
+        .map(|a| a.rule.into_owned())
+        .collect();
+    assert_eq!(failing, broken);
+    let listed = assumptions::rules(&w);
+    let at = |rule| listed.iter().position(|r| *r == rule);
+    assert!(at(broken[0]) < at(broken[1]), "{listed:?}");
+}
+
+/// Every row of the table has its own rule name and a place it comes from.
+#[test]
+fn table_rows_are_named_once() {
+    let rows: Vec<_> = assumptions::table().collect();
+    for (i, c) in rows.iter().enumerate() {
+        assert!(!c.paper.is_empty(), "{}", c.rule);
+        assert!(rows[..i].iter().all(|d| d.rule != c.rule), "{}", c.rule);
+    }
+    let ode = load("admissible_ode");
+    let rigid = load("admissible_rigid");
+    for c in &rows {
+        assert!(
+            (c.applies)(&ode) || (c.applies)(&rigid),
+            "{} applies nowhere",
+            c.rule
+        );
+    }
+}

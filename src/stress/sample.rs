@@ -217,8 +217,8 @@ fn retime(motion: &mut MotionLaw, s: f64, tau: f64) {
     }
 }
 
-/// Why a sampled world is outside what the method promises: the paper's assumptions,
-/// including the sign condition on the drawn actuator (`B + B^T` positive definite).
+/// Why a sampled world is outside what the method promises: every row of the assumption
+/// table ([`assumptions::TABLE`], the drawn actuator's sign condition among them) it breaks.
 pub fn inadmissible(world: &World) -> Vec<String> {
     assumptions::check(world)
         .iter()

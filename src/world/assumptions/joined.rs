@@ -7,10 +7,10 @@
 //! infeasible there, so it is refused with its place and the remedy. The pairs sampled are the
 //! broad phase's candidates (as for balls); each obstacle's parry shape is built once.
 
+use super::premises::{MAX_SAMPLES, Premises};
 use super::separation::candidates;
-use super::{FREE_TARGET, INITIAL_ZONE, MAX_SAMPLES, Premises, SEPARATION, Violation};
 use nalgebra::Vector2;
-use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::math::Vector;
 use parry2d_f64::query;
 use parry2d_f64::shape::SharedShape;
 
@@ -22,22 +22,9 @@ struct Gap {
 }
 
 impl Premises<'_> {
-    /// Each obstacle's parry shape (none if it cannot be built; parsing already refused those).
-    fn parry_shapes(&self) -> Vec<Option<SharedShape>> {
-        self.world
-            .obstacles
-            .iter()
-            .map(|o| o.shape.to_parry().ok())
-            .collect()
-    }
-
-    fn pose(&self, j: usize, t: f64) -> Pose {
-        let k = self.world.obstacles[j].kinematics(t);
-        Pose::new(Vector::new(k.position.x, k.position.y), k.angle)
-    }
-
     /// Assumption 2.2 for the `shape` model.
-    pub(super) fn joined(&self, out: &mut Vec<Violation>) {
+    pub(super) fn joined(&self) -> Vec<String> {
+        let mut out = Vec::new();
         let need = 2.0 * (self.rc + self.ra);
         let shapes = self.parry_shapes();
         let steps = self.world.steps().min(MAX_SAMPLES);
@@ -68,28 +55,26 @@ impl Premises<'_> {
                 }
             }
             if let Some(g) = worst {
-                out.push(self.gap_violation(i, j, &g, need));
+                out.push(self.gap_message(i, j, &g, need));
             }
         }
+        out
     }
 
-    fn gap_violation(&self, i: usize, j: usize, g: &Gap, need: f64) -> Violation {
+    fn gap_message(&self, i: usize, j: usize, g: &Gap, need: f64) -> String {
         let o = &self.world.obstacles;
-        Violation {
-            rule: SEPARATION,
-            message: format!(
-                "obstacles {} and {} leave a gap of {:.4} at t = {:.3}, near ({:.3}, {:.3}): \
+        format!(
+            "obstacles {} and {} leave a gap of {:.4} at t = {:.3}, near ({:.3}, {:.3}): \
                  the zone needs {need:.4} (2 (r_c + R_a)) to pass between them, and a narrower \
                  gap lets it in but not through. Widen the gap to at least {need:.4}, or join \
                  them (make them touch or overlap)",
-                o[i].label(i),
-                o[j].label(j),
-                g.width,
-                g.t,
-                g.at.x,
-                g.at.y,
-            ),
-        }
+            o[i].label(i),
+            o[j].label(j),
+            g.width,
+            g.t,
+            g.at.x,
+            g.at.y,
+        )
     }
 
     /// Distance from `point` to obstacle `j`'s true shape at `t` (0 inside).
@@ -98,38 +83,43 @@ impl Premises<'_> {
         shape.distance_to_point(&self.pose(j, t), p, true)
     }
 
-    /// Assumption 2.3 and the initial zone, on true shapes: the target disc grown by `R_a` is
-    /// clear of every obstacle at `t_f`, and so is the zone `C(0)` grown by `R_a`.
-    pub(super) fn shapes_clear(&self, out: &mut Vec<Violation>) {
-        let shapes = self.parry_shapes();
-        for (j, s) in shapes.iter().enumerate() {
+    /// Assumption 2.3 on true shapes: the target disc grown by `R_a` is clear of every
+    /// obstacle at `t_f`.
+    pub(super) fn shapes_free_target(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (j, s) in self.parry_shapes().iter().enumerate() {
             let Some(s) = s else { continue };
             let label = self.world.obstacles[j].label(j);
             let d = self.shape_distance(s, j, self.tf, self.bo);
             if d < self.rr + self.ra {
-                out.push(Violation {
-                    rule: FREE_TARGET,
-                    message: format!(
-                        "obstacle {label} overlaps the target at t_f = {}: its true shape is {d:.4} \
-                         from the target center, less than {:.4} (r_R + R_a)",
-                        self.tf,
-                        self.rr + self.ra
-                    ),
-                });
-            }
-            let d0 = self.shape_distance(s, j, 0.0, self.x0);
-            if d0 < self.rc + self.ra {
-                out.push(Violation {
-                    rule: INITIAL_ZONE,
-                    message: format!(
-                        "the initial zone around x(0) = ({:.3}, {:.3}) overlaps obstacle {label}: \
-                         its true shape is {d0:.4} away, less than {:.4} (r_c + R_a)",
-                        self.x0.x,
-                        self.x0.y,
-                        self.rc + self.ra
-                    ),
-                });
+                out.push(format!(
+                    "obstacle {label} overlaps the target at t_f = {}: its true shape is {d:.4} \
+                     from the target center, less than {:.4} (r_R + R_a)",
+                    self.tf,
+                    self.rr + self.ra
+                ));
             }
         }
+        out
+    }
+
+    /// The initial zone on true shapes: `C(0)` grown by `R_a` is clear of every obstacle.
+    pub(super) fn shapes_initial_zone(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (j, s) in self.parry_shapes().iter().enumerate() {
+            let Some(s) = s else { continue };
+            let label = self.world.obstacles[j].label(j);
+            let d0 = self.shape_distance(s, j, 0.0, self.x0);
+            if d0 < self.rc + self.ra {
+                out.push(format!(
+                    "the initial zone around x(0) = ({:.3}, {:.3}) overlaps obstacle {label}: \
+                     its true shape is {d0:.4} away, less than {:.4} (r_c + R_a)",
+                    self.x0.x,
+                    self.x0.y,
+                    self.rc + self.ra
+                ));
+            }
+        }
+        out
     }
 }

@@ -5,7 +5,8 @@
 //! sampled; every other pair is farther apart than the zone needs at every instant, so the
 //! violations are exactly those of sampling every pair.
 
-use super::{MAX_SAMPLES, Premises, SEPARATION, Violation};
+use super::premises::{MAX_SAMPLES, Premises, premises};
+use super::{SEPARATION, Violation};
 use crate::world::World;
 use crate::world::motion::MotionLaw;
 use crate::world::values::v2;
@@ -76,7 +77,7 @@ pub(super) fn candidates(p: &Premises, extra: &[f64]) -> Vec<(usize, usize)> {
 impl Premises<'_> {
     /// Assumption 2.2: the zone fits between any two obstacles, sampled over `[0, t_f]`;
     /// `pruned` samples only the broad phase's candidates.
-    pub(super) fn separation(&self, pruned: bool, out: &mut Vec<Violation>) {
+    pub(super) fn separation(&self, pruned: bool) -> Vec<String> {
         let n = self.world.obstacles.len();
         let pairs = if pruned {
             candidates(self, &[])
@@ -86,9 +87,9 @@ impl Premises<'_> {
                 .collect()
         };
         let worst = self.closest_approaches(&pairs);
-        for (&(i, j), &(d, t)) in pairs.iter().zip(&worst) {
-            self.report(i, j, (d, t), out);
-        }
+        (pairs.iter().zip(&worst))
+            .filter_map(|(&(i, j), &w)| self.too_close(i, j, w))
+            .collect()
     }
 
     /// Each pair's closest approach `(distance, when)` over the samples. Instants are the
@@ -137,24 +138,21 @@ impl Premises<'_> {
         matches!(o.motion, MotionLaw::Static { .. }) && o.spin.0 == 0.0
     }
 
-    /// Obstacles `i` and `j`'s closest approach against the need: a violation if closer.
-    fn report(&self, i: usize, j: usize, worst: (f64, f64), out: &mut Vec<Violation>) {
+    /// Obstacles `i` and `j`'s closest approach against the need: what is wrong if closer.
+    fn too_close(&self, i: usize, j: usize, worst: (f64, f64)) -> Option<String> {
         let Premises { world, rc, .. } = *self;
         let need = 2.0 * rc + self.grown[i] + self.grown[j];
-        if worst.0 < need {
-            out.push(Violation {
-                rule: SEPARATION,
-                message: format!(
-                    "obstacles {} and {} come within {:.4} of each other at t = {:.3}, \
-                     but the zone needs {:.4} (2 r_c + both bounding radii) to pass between them",
-                    world.obstacles[i].label(i),
-                    world.obstacles[j].label(j),
-                    worst.0,
-                    worst.1,
-                    need
-                ),
-            });
-        }
+        (worst.0 < need).then(|| {
+            format!(
+                "obstacles {} and {} come within {:.4} of each other at t = {:.3}, \
+                 but the zone needs {:.4} (2 r_c + both bounding radii) to pass between them",
+                world.obstacles[i].label(i),
+                world.obstacles[j].label(j),
+                worst.0,
+                worst.1,
+                need
+            )
+        })
     }
 }
 
@@ -177,7 +175,7 @@ pub struct TightPair {
 /// The pairs that meet Assumption 2.2 but come closer than it plus `extra[i] + extra[j]`
 /// (each ball's growth by the controller between samples), with the same broad phase.
 pub fn tight_pairs(world: &World, extra: &[f64]) -> Vec<TightPair> {
-    let p = super::premises(world);
+    let p = premises(world);
     let pairs = candidates(&p, extra);
     let worst = p.closest_approaches(&pairs);
     pairs
@@ -200,7 +198,10 @@ pub fn tight_pairs(world: &World, extra: &[f64]) -> Vec<TightPair> {
 /// Assumption 2.2's violations alone, as [`super::check`] reports them; `pruned = false`
 /// samples every pair (the reference the broad phase is tested against).
 pub fn separation_violations(world: &World, pruned: bool) -> Vec<Violation> {
-    let mut out = Vec::new();
-    super::premises(world).separation(pruned, &mut out);
-    out
+    (premises(world).separation(pruned).into_iter())
+        .map(|message| Violation {
+            rule: SEPARATION,
+            message,
+        })
+        .collect()
 }
