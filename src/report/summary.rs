@@ -1,6 +1,7 @@
 //! The run summary (`summary.json`); field names are part of the interface (README).
 
-use crate::certify::{Certificate, Verdict};
+// A number an older file lacks, or wrote as `null` (NaN serializes as `null`), reads as NaN.
+use crate::certify::{Certificate, Verdict, f64_or_nan, nan};
 use crate::world::assumptions::Assessment;
 use serde::{Deserialize, Serialize};
 
@@ -157,48 +158,27 @@ pub struct Summary {
     #[serde(default)]
     pub steps: usize,
     /// `t_f`.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub horizon: f64,
     /// Reached the target by `t_f` (the judge's reach test).
     pub reached: bool,
     /// `|x(t_f) - b_R|`.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub final_distance: f64,
     /// `r_R`.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub target_radius: f64,
     /// Smallest distance from the body's true shape to any obstacle's (the certificate's).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance: f64,
     /// When.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance_time: f64,
     /// Largest `xi1 = |x - c| / r_c` seen (0 for baselines without a zone).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub max_zone_error: f64,
     /// Largest `xi2 = |v - v_d| / rho` seen.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub max_velocity_error: f64,
     /// A sample reached `xi >= 1`; the run stopped there.
     pub confinement_lost: bool,
@@ -215,16 +195,10 @@ pub struct Summary {
     /// Samples where the force limit cut the command (the guarantee was void there).
     pub saturated_steps: usize,
     /// Largest commanded input norm `|u|` (or `|F|`).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub max_control: f64,
     /// Largest applied force norm (`|g u|` for the ODE plant, `|B F|` for a rigid body).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub max_force: f64,
     /// The judge's verdict on the geometry alone: `certified`, `violated` or `inconclusive`.
     pub verdict: Verdict,
@@ -257,10 +231,7 @@ pub struct PlantFailure {
     /// The step that failed (the trace's last row is the sample it started from).
     pub step: usize,
     /// Its start time.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub time: f64,
     /// The plant's error, in words.
     pub message: String,
