@@ -8,23 +8,26 @@
 //! are abandoned (their threads finish on their own and write nothing), and the summary covers
 //! the lines written. `campaign.json` is written before the first line (marked `interrupted`)
 //! and again at the end; [`super::folder`] resumes a folder or refuses to mix two campaigns.
+//! The threads are `workers.rs`'s, the line format `line.rs`'s.
+
+mod line;
+mod workers;
+
+pub use line::{line, line_value, row};
+use workers::{Work, drive};
 
 use super::folder::{self, Start};
-use super::sample::{self, Outcome};
-use super::stats::{self, Row, Stats};
+use super::sample;
+use super::stats::{self, Stats};
 use super::{Campaign, Shard, StressError};
-use crate::report::summary::Summary;
-use crate::report::trace::{CsvTrace, TraceSink};
-use crate::report::{AtomicFile, write_atomic};
+use crate::report::write_atomic;
 use crate::sim::Limits;
 use crate::world::World;
-use crate::world::stress::Parameter;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::atomic::{AtomicBool, AtomicU64};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// How long a stopped campaign waits for its running episodes before it abandons them.
@@ -118,62 +121,6 @@ pub fn planned(runs: u64, shard: Option<Shard>) -> u64 {
         None => runs,
         Some(s) => runs / s.count + u64::from(runs % s.count > s.index),
     }
-}
-
-fn number(v: f64) -> serde_json::Value {
-    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
-}
-
-/// The summary an episode's line carries: none when it could not run, nor when its plant
-/// failed (a plant error stays an error in the campaign; `run --episode` keeps its evidence).
-fn kept_summary(o: &Outcome) -> Option<&Summary> {
-    o.result
-        .as_ref()
-        .ok()
-        .map(|r| &r.summary)
-        .filter(|s| s.plant_error.is_none())
-}
-
-/// The summary row of episode `index`: what [`Row::parse`] reads back from its [`line()`].
-pub fn row(index: u64, o: &Outcome) -> Row {
-    Row::of(index, o.seed, !o.inadmissible.is_empty(), kept_summary(o))
-}
-
-/// One `episodes.jsonl` line (without its newline), as a JSON value: keys sorted.
-pub fn line_value(params: &[Parameter], index: u64, o: &Outcome) -> serde_json::Value {
-    let values: serde_json::Map<String, serde_json::Value> = params
-        .iter()
-        .zip(&o.values)
-        .map(|(p, &v)| (p.name.clone(), number(v)))
-        .collect();
-    let (summary, error) = match &o.result {
-        // A plant error stays an error in the campaign; `run --episode` keeps its evidence.
-        Ok(r) if r.summary.plant_error.is_some() => (
-            serde_json::Value::Null,
-            serde_json::Value::String(r.summary.notes.last().cloned().unwrap_or_default()),
-        ),
-        Ok(r) => (
-            serde_json::to_value(&r.summary).unwrap_or_default(),
-            serde_json::Value::Null,
-        ),
-        Err(e) => (
-            serde_json::Value::Null,
-            serde_json::Value::String(e.to_string()),
-        ),
-    };
-    serde_json::json!({
-        "episode": index,
-        "seed": o.seed,
-        "params": values,
-        "inadmissible": o.inadmissible,
-        "error": error,
-        "summary": summary,
-    })
-}
-
-/// One `episodes.jsonl` line (without its newline).
-pub fn line(params: &[Parameter], index: u64, o: &Outcome) -> String {
-    line_value(params, index, o).to_string()
 }
 
 /// A progress bar on stdout, or a hidden one.
@@ -316,120 +263,4 @@ fn write_report(out: &Path, report: &Report) -> Result<(), StressError> {
     let text = serde_json::to_string_pretty(report).unwrap_or_default();
     write_atomic(&out.join(folder::SUMMARY), text.as_bytes())?;
     Ok(())
-}
-
-/// What the worker threads share.
-struct Work {
-    world: World,
-    /// Limits and controller, shared by every episode.
-    base: crate::sim::RunOptions,
-    params: Vec<Parameter>,
-    opts: Options,
-    planned: u64,
-    done: Vec<bool>,
-    next: AtomicU64,
-    quit: AtomicBool,
-}
-
-/// A finished episode: its line, and the row the summary keeps of it.
-type Done = Result<(String, Row), StressError>;
-
-/// Claims episodes until none is left or `quit`, sending each line (its trace written first).
-fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
-    let o = &w.opts;
-    while !w.quit.load(Ordering::SeqCst) {
-        let k = w.next.fetch_add(1, Ordering::SeqCst);
-        if k >= w.planned {
-            return;
-        }
-        if w.done[k as usize] {
-            continue;
-        }
-        let i = folder::episode_at(k, o.shard);
-        // A kept trace streams into a hidden file beside its place, renamed in when whole.
-        let path = o.out.join("traces").join(format!("episode-{i}.csv"));
-        let mut csv = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
-            Ok(f) => f.map(|f| CsvTrace::new(f, path.clone())),
-            Err(e) => {
-                if tx.send(Err(e.into())).is_err() {
-                    return;
-                }
-                continue;
-            }
-        };
-        let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
-        let Some(out) = sample::run_episode_into(&w.world, o.seed, i, sink, &w.base) else {
-            return;
-        };
-        let mut sent = Ok((line(&w.params, i, &out), row(i, &out)));
-        if let Some(c) = csv
-            && out.result.is_ok()
-            && !w.quit.load(Ordering::SeqCst)
-            && let Err(e) = c.finish().and_then(AtomicFile::commit)
-        {
-            sent = Err(e.into());
-        }
-        if tx.send(sent).is_err() {
-            return;
-        }
-    }
-}
-
-/// Starts the workers and writes the lines they send; returns every row and the worker count.
-fn drive(
-    work: &Arc<Work>,
-    mut rows: Vec<Row>,
-    file: &std::fs::File,
-    path: &Path,
-    stop: &AtomicBool,
-) -> Result<(Vec<Row>, usize), StressError> {
-    let left = work.planned - rows.len() as u64;
-    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let workers = work.opts.jobs.unwrap_or(all).min(left.max(1) as usize);
-    let (tx, rx) = mpsc::channel::<Done>();
-    for _ in 0..workers {
-        let (w, tx) = (Arc::clone(work), tx.clone());
-        // A world holds its expressions inline (exmex's `FlatEx`, ~20 KB each): a big stack.
-        std::thread::Builder::new()
-            .stack_size(32 << 20)
-            .spawn(move || worker(&w, &tx))
-            .map_err(|e| StressError::Usage(format!("cannot start a worker thread: {e}")))?;
-    }
-    drop(tx);
-    let bar = progress_bar(work.planned, work.opts.progress);
-    bar.set_position(rows.len() as u64);
-    let mut failed = rows.iter().filter(|r| !r.success()).count() as u64;
-    bar.set_message(failed.to_string());
-    let mut stopped: Option<Instant> = None;
-    let result = loop {
-        if stopped.is_none() && stop.load(Ordering::SeqCst) {
-            stopped = Some(Instant::now());
-            work.quit.store(true, Ordering::SeqCst);
-        }
-        if stopped.is_some_and(|t| t.elapsed() >= GRACE) {
-            break Ok(());
-        }
-        let (text, row) = match rx.recv_timeout(Duration::from_millis(20)) {
-            Ok(Ok(done)) => done,
-            Ok(Err(e)) => break Err(e),
-            Err(mpsc::RecvTimeoutError::Timeout) => continue,
-            Err(mpsc::RecvTimeoutError::Disconnected) => break Ok(()),
-        };
-        let written = {
-            let _guard = WRITING.lock().unwrap_or_else(|e| e.into_inner());
-            (&*file).write_all(format!("{text}\n").as_bytes())
-        };
-        if let Err(e) = written {
-            break Err(io(path)(e));
-        }
-        if !row.success() {
-            failed += 1;
-            bar.set_message(failed.to_string());
-        }
-        rows.push(row);
-        bar.inc(1);
-    };
-    work.quit.store(true, Ordering::SeqCst);
-    bar.finish_and_clear();
-    result.map(|()| (rows, workers))
 }

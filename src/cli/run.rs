@@ -1,0 +1,232 @@
+//! `vcz run` and the commands about one run or a list of worlds: plot, replay, certify,
+//! compare. Their argument types, and what each prints.
+
+use super::stress::LimitArgs;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use vcz::app::{self, AppError};
+use vcz::sim::{ControllerKind, RunOptions};
+
+/// `vcz run`.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// The world file.
+    pub world: PathBuf,
+    /// Output folder (default out/<world name>/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary JSON instead of the readable summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Seed override.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run even if the world violates the method's assumptions.
+    #[arg(long)]
+    pub unchecked: bool,
+    /// Also draw the figures (PNG and SVG) next to the trace.
+    #[arg(long)]
+    pub plot: bool,
+    /// Which controller drives the body.
+    #[arg(long, value_enum, default_value_t = ControllerArg::Vcz)]
+    pub controller: ControllerArg,
+    /// Replay episode I of the world's stress campaign (seeded by --seed) with its trace,
+    /// into out/<name>/stress-episode-I/.
+    #[arg(long, value_name = "I", conflicts_with = "eval")]
+    pub episode: Option<u64>,
+    /// Replay evaluation K of `vcz falsify` (as its printed command gives it), into
+    /// out/<name>/falsify-eval-K/.
+    #[arg(long, value_name = "K")]
+    pub eval: Option<u64>,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `--obstacles` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ObstaclesArg {
+    /// Bounding balls (the paper's Assumption 2.1).
+    Ball,
+    /// True convex parts.
+    Shape,
+}
+
+impl From<ObstaclesArg> for vcz::world::ObstacleModel {
+    fn from(o: ObstaclesArg) -> Self {
+        match o {
+            ObstaclesArg::Ball => vcz::world::ObstacleModel::Ball,
+            ObstaclesArg::Shape => vcz::world::ObstacleModel::Shape,
+        }
+    }
+}
+
+/// `--controller` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerArg {
+    /// VCZ-CBF (the method under test).
+    Vcz,
+    /// Goal seeking with no barrier.
+    Nominal,
+    /// CBF-QP on an assumed unit-mass double integrator, no confinement.
+    CbfModel,
+}
+
+impl From<ControllerArg> for ControllerKind {
+    fn from(c: ControllerArg) -> Self {
+        match c {
+            ControllerArg::Vcz => ControllerKind::Vcz,
+            ControllerArg::Nominal => ControllerKind::Nominal,
+            ControllerArg::CbfModel => ControllerKind::CbfModel,
+        }
+    }
+}
+
+/// `vcz run`: one world (or one campaign point) into its result set.
+pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
+    let RunArgs {
+        world,
+        out,
+        json,
+        seed,
+        unchecked,
+        plot,
+        controller,
+        episode,
+        eval,
+        limits,
+    } = a;
+    let limits = limits.limits();
+    let origin = match (episode, eval) {
+        (Some(i), _) => Some(app::Origin::StressEpisode(i)),
+        (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
+        (None, None) => None,
+    };
+    if let Some(origin) = origin {
+        let show = app::replay::ReplayShow { json, plot };
+        let (holds, report) =
+            app::replay::replay(&world, seed, origin, out, unchecked, show, limits)?;
+        print!("{report}");
+        return Ok(app::claim(holds));
+    }
+    let w = app::load_checked(&world, unchecked)?;
+    let options = RunOptions {
+        record_trace: true,
+        seed,
+        controller: controller.into(),
+        limits,
+        ..RunOptions::default()
+    };
+    let dir = match out {
+        Some(d) => d,
+        None => app::default_out(&w)?,
+    };
+    let bytes = app::world_bytes(&w)?;
+    let seed = options.seed.unwrap_or(w.seed);
+    let id = app::run_id(&bytes, seed, app::Origin::Run, &options);
+    app::preflight(&w, &options)?;
+    let run =
+        |sink: &mut dyn vcz::report::trace::TraceSink| app::run_world_into(&w, &options, sink);
+    let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new())?;
+    let figures = if plot {
+        vcz::report::plot::plot_dir(&dir)?
+    } else {
+        Vec::new()
+    };
+    if json {
+        let (code, text) = app::json::run(&result.summary, &dir, &figures);
+        println!("{text}");
+        return Ok(ExitCode::from(code));
+    } else {
+        for f in &figures {
+            println!("  wrote {}", f.display());
+        }
+        print!("{}", result.summary.to_text());
+        println!(
+            "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
+            dir.display()
+        );
+    }
+    Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
+}
+
+/// `vcz plot`: a campaign folder (it has campaign.json) or a single run's result set.
+pub fn plot(dir: &std::path::Path) -> Result<ExitCode, AppError> {
+    let files = if dir.join("campaign.json").is_file() {
+        vcz::report::plot::plot_campaign(dir)?
+    } else {
+        vcz::report::plot::plot_dir(dir)?
+    };
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `vcz replay`: the replay page of a finished run.
+pub fn replay(dir: &std::path::Path) -> Result<ExitCode, AppError> {
+    let f = vcz::report::replay::write_replay(dir)?;
+    println!("wrote {}", f.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `vcz certify`: certify each world, optionally write JUnit, then print the table or JSON.
+pub fn certify(
+    worlds: &[PathBuf],
+    json: bool,
+    junit: Option<&std::path::Path>,
+    unchecked: bool,
+    limits: &LimitArgs,
+) -> Result<ExitCode, AppError> {
+    let rows = app::certify_all_with(worlds, limits.limits(), unchecked);
+    if let Some(file) = junit {
+        vcz::report::write_atomic(file, vcz::report::junit::certify(&rows).as_bytes())?;
+    }
+    if json {
+        println!("{}", app::certify_json(&rows));
+    } else {
+        print!("{}", app::certify_table(&rows));
+    }
+    Ok(app::claim(app::certify_holds(&rows)))
+}
+
+/// `vcz compare --obstacles`: the VCZ controller under each obstacle model, judged alike.
+pub fn compare_models(
+    world: &std::path::Path,
+    json: bool,
+    obstacles: Vec<ObstaclesArg>,
+    limits: &LimitArgs,
+) -> Result<ExitCode, AppError> {
+    let w = app::load_checked(world, true)?;
+    let models: Vec<_> = obstacles.into_iter().map(Into::into).collect();
+    let rows = app::models::compare_models(&w, &models, limits.limits())?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).unwrap_or_default()
+        );
+    } else {
+        print!("{}", app::models::models_table(&w, &rows));
+    }
+    // The claim: every model the world's assumptions admit is certified.
+    Ok(app::claim(rows.iter().all(|r| {
+        vcz::check_certified(&r.summary).is_ok()
+            || !r.summary.guarantee.is_intact() && r.summary.assumptions.iter().any(|a| !a.holds)
+    })))
+}
+
+/// `vcz compare`: vcz, cbf-model and nominal on one world.
+pub fn compare(
+    world: &std::path::Path,
+    json: bool,
+    unchecked: bool,
+    limits: &LimitArgs,
+) -> Result<ExitCode, AppError> {
+    let w = app::load_checked(world, unchecked)?;
+    let rows = app::compare(&w, limits.limits())?;
+    if json {
+        println!("{}", app::compare_json(&rows));
+    } else {
+        print!("{}", app::compare_table(&w, &rows));
+    }
+    Ok(app::claim(app::compare_holds(&rows)))
+}
