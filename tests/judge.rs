@@ -2,7 +2,7 @@
 //! recomputation of its clearances, and against injected faults.
 
 use nalgebra::{Rotation2, Vector2};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use vcz::certify::{ContactKind, Witness};
 use vcz::plant::{Applied, Plant, PlantError};
 use vcz::sim::{self, ControllerKind, RunOptions};
@@ -17,6 +17,13 @@ fn load(rel: &str) -> World {
     World::load(path(rel)).expect("world loads")
 }
 
+/// The fixture at `rel` with `from` replaced by `to` (which must occur).
+fn load_with(rel: &str, from: &str, to: &str) -> World {
+    let text = std::fs::read_to_string(path(rel)).expect("fixture readable");
+    assert!(text.contains(from), "{rel} has no {from:?}");
+    World::parse(&text.replace(from, to), &path(rel)).expect("variant parses")
+}
+
 fn traced(world: &World, controller: ControllerKind) -> sim::RunResult {
     sim::run(
         world,
@@ -27,6 +34,24 @@ fn traced(world: &World, controller: ControllerKind) -> sim::RunResult {
         },
     )
     .expect("run")
+}
+
+/// The run's first true touch, asserting that the verdict is `violated`.
+fn touched(r: &sim::RunResult) -> vcz::certify::Contact {
+    let c = &r.summary.certificate;
+    assert_eq!(r.summary.verdict, vcz::Verdict::Violated, "{c:#?}");
+    c.first_violation.clone().expect("a true touch")
+}
+
+/// Asserts that the judge certified the run.
+fn certified(r: &sim::RunResult) {
+    let s = &r.summary;
+    assert_eq!(s.verdict, vcz::Verdict::Certified, "{:?}", s.notes);
+}
+
+/// The run's trace as CSV text.
+fn csv_of(r: &sim::RunResult) -> String {
+    r.trace.as_ref().expect("traced").to_csv()
 }
 
 /// Column index by header name.
@@ -102,7 +127,7 @@ fn certified_clearance_matches_plain_geometry() {
     ] {
         let world = load(rel);
         let result = traced(&world, ControllerKind::Vcz);
-        let csv = result.trace.as_ref().unwrap().to_csv();
+        let csv = csv_of(&result);
         let (t, j, d) = recompute(&world, &csv)
             .into_iter()
             .min_by(|a, b| a.2.total_cmp(&b.2))
@@ -135,13 +160,11 @@ fn first_real_contact(world: &World, csv: &str, tolerance: f64) -> Option<(f64, 
 fn baselines_that_collide_are_caught() {
     let world = load("tests/fixtures/judge/heavy_straight.toml");
     let r = traced(&world, ControllerKind::Nominal);
-    let csv = r.trace.as_ref().unwrap().to_csv();
+    let csv = csv_of(&r);
     // Rapier stops a body a hair short of the surface (it leaves a gap of up to about 1e-4
     // after an impact), so "real contact" is a plain distance under 1e-3.
     let (t_real, j_real) = first_real_contact(&world, &csv, 1e-3).expect("the baseline hits");
-    let s = &r.summary;
-    assert_eq!(s.verdict, vcz::Verdict::Violated, "{:#?}", s.certificate);
-    let v = s.certificate.first_violation.as_ref().expect("a witness");
+    let v = touched(&r);
     assert_eq!(v.kind, ContactKind::Touch);
     assert_eq!(v.obstacle, j_real);
     assert!(
@@ -209,13 +232,7 @@ fn injected_overlap_is_violated() {
     });
     let mut c = sim::controller(&world, ControllerKind::Vcz).unwrap();
     let r = sim::run_with_plant(&world, plant, c.as_mut(), "vcz", &RunOptions::default()).unwrap();
-    let v = r
-        .summary
-        .certificate
-        .first_violation
-        .as_ref()
-        .expect("overlap caught");
-    assert_eq!(r.summary.verdict, vcz::Verdict::Violated);
+    let v = touched(&r);
     assert_eq!(v.obstacle, 1);
     assert_eq!(v.witness, Witness::Sample);
     // Seen at sample 500; the step into it started clear, so the time of first contact is the
@@ -233,7 +250,7 @@ fn injected_overlap_is_violated() {
 fn tunnelling_obstacle_is_not_certified() {
     let world = load("tests/fixtures/judge/tunnel.toml");
     let r = traced(&world, ControllerKind::Nominal);
-    let trace = r.trace.as_ref().unwrap().to_csv();
+    let trace = csv_of(&r);
     // Every sample is clear: the hit happens only between samples.
     assert!(recompute(&world, &trace).iter().all(|(_, _, d)| *d > 0.3));
     let c = &r.summary.certificate;
@@ -252,17 +269,13 @@ fn tunnelling_obstacle_is_not_certified() {
 /// is 0.45 m away at t = 0 and 0.4 m at t_f = 0.05: never touched, and certified.
 #[test]
 fn slow_twin_of_the_tunnel_is_certified() {
-    let text = std::fs::read_to_string(path("tests/fixtures/judge/tunnel.toml")).unwrap();
-    let slow = text.replace("velocity = [100.0, 0.0]", "velocity = [1.0, 0.0]");
-    assert_ne!(slow, text, "the fixture's speed was found");
-    let world = World::parse(&slow, Path::new("tunnel_slow.toml")).unwrap();
-    let r = traced(&world, ControllerKind::Nominal);
-    assert_eq!(
-        r.summary.verdict,
-        vcz::Verdict::Certified,
-        "{:?}",
-        r.summary.notes
+    let world = load_with(
+        "tests/fixtures/judge/tunnel.toml",
+        "velocity = [100.0, 0.0]",
+        "velocity = [1.0, 0.0]",
     );
+    let r = traced(&world, ControllerKind::Nominal);
+    certified(&r);
     let expected = 0.55 - 1.0 * 0.05 - 0.1;
     assert!((r.summary.min_clearance - expected).abs() < 1e-9);
 }
@@ -271,16 +284,12 @@ fn slow_twin_of_the_tunnel_is_certified() {
 /// line is certified.
 #[test]
 fn offset_miss_twin_of_the_tunnel_is_certified() {
-    let text = std::fs::read_to_string(path("tests/fixtures/judge/tunnel.toml")).unwrap();
-    let text = text.replace("start = [-0.55, 0.0]", "start = [-0.55, 1.0]");
-    let world = World::parse(&text, Path::new("tunnel_miss.toml")).unwrap();
-    let r = traced(&world, ControllerKind::Nominal);
-    assert_eq!(
-        r.summary.verdict,
-        vcz::Verdict::Certified,
-        "{:?}",
-        r.summary.notes
+    let world = load_with(
+        "tests/fixtures/judge/tunnel.toml",
+        "start = [-0.55, 0.0]",
+        "start = [-0.55, 1.0]",
     );
+    certified(&traced(&world, ControllerKind::Nominal));
 }
 
 /// The CBF-on-a-model baseline brakes into the obstacle, and rapier stops it micrometres
@@ -291,7 +300,7 @@ fn offset_miss_twin_of_the_tunnel_is_certified() {
 fn speculative_contact_is_engine_only() {
     let world = load("tests/fixtures/judge/heavy_straight.toml");
     let r = traced(&world, ControllerKind::CbfModel);
-    let csv = r.trace.as_ref().unwrap().to_csv();
+    let csv = csv_of(&r);
     let (t_real, j_real) = first_real_contact(&world, &csv, 1e-3).expect("it comes close");
     let min_plain = recompute(&world, &csv)
         .into_iter()
@@ -322,17 +331,13 @@ fn speculative_contact_is_engine_only() {
 /// while the samples are at 0.04 (clear by 0.05) and 0.05 (0.05 deep). (Old code: 0.05.)
 #[test]
 fn clear_to_overlap_step_is_dated_by_time_of_impact() {
-    let text = std::fs::read_to_string(path("tests/fixtures/judge/tunnel.toml")).unwrap();
-    let text = text.replace("velocity = [100.0, 0.0]", "velocity = [10.0, 0.0]");
-    let world = World::parse(&text, Path::new("tunnel_slow.toml")).unwrap();
+    let world = load_with(
+        "tests/fixtures/judge/tunnel.toml",
+        "velocity = [100.0, 0.0]",
+        "velocity = [10.0, 0.0]",
+    );
     let r = traced(&world, ControllerKind::Nominal);
-    let v = r
-        .summary
-        .certificate
-        .first_violation
-        .as_ref()
-        .expect("a touch");
-    assert_eq!(r.summary.verdict, vcz::Verdict::Violated);
+    let v = touched(&r);
     assert_eq!((v.kind, v.witness), (ContactKind::Touch, Witness::Sample));
     assert!((v.witness_time - 0.05).abs() < 1e-12);
     assert!((v.depth - 0.05).abs() < 1e-9, "{}", v.depth);
@@ -347,7 +352,7 @@ fn clear_to_overlap_step_is_dated_by_time_of_impact() {
 fn out_and_back_obstacle_between_samples_is_violated() {
     let world = load("tests/fixtures/judge/out_and_back.toml");
     let r = traced(&world, ControllerKind::Nominal);
-    let csv = r.trace.as_ref().unwrap().to_csv();
+    let csv = csv_of(&r);
     assert!(recompute(&world, &csv).iter().all(|(_, _, d)| *d > 0.39));
     let c = &r.summary.certificate;
     assert_eq!(r.summary.verdict, vcz::Verdict::Violated, "{c:#?}");
@@ -359,19 +364,13 @@ fn out_and_back_obstacle_between_samples_is_violated() {
     );
     assert!((v.time - 0.0144).abs() < 1e-6, "{}", v.time);
 
-    let text = std::fs::read_to_string(path("tests/fixtures/judge/out_and_back.toml")).unwrap();
-    let fine = World::parse(
-        &text.replace("dt = 0.01", "dt = 1e-4"),
-        Path::new("fine.toml"),
+    let fine = load_with(
+        "tests/fixtures/judge/out_and_back.toml",
+        "dt = 0.01",
+        "dt = 1e-4",
     );
-    let r = traced(&fine.unwrap(), ControllerKind::Nominal);
-    let v = r
-        .summary
-        .certificate
-        .first_violation
-        .clone()
-        .expect("samples see it");
-    assert_eq!(r.summary.verdict, vcz::Verdict::Violated);
+    let r = traced(&fine, ControllerKind::Nominal);
+    let v = touched(&r);
     assert!(r.summary.certificate.min_clearance < -0.099);
     assert!((v.time - 0.0144).abs() < 1e-4, "{}", v.time);
 }
@@ -383,7 +382,7 @@ fn out_and_back_obstacle_between_samples_is_violated() {
 fn engine_follows_waypoint_corners_inside_a_step() {
     let world = load("tests/fixtures/judge/out_and_back_rigid.toml");
     let r = traced(&world, ControllerKind::Nominal);
-    let csv = r.trace.as_ref().unwrap().to_csv();
+    let csv = csv_of(&r);
     let mut lines = csv.lines();
     let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
     let (ct, cx) = (col(&header, "t"), col(&header, "x1"));

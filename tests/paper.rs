@@ -9,6 +9,22 @@ use vcz::report::trace::Trace;
 use vcz::sim::{self, RunOptions, RunResult};
 use vcz::world::World;
 
+/// The trace's first columns, in the README's names and order.
+const README_COLUMNS: [&str; 12] = [
+    "t",
+    "x1",
+    "x2",
+    "c1",
+    "c2",
+    "u1",
+    "u2",
+    "uc1",
+    "uc2",
+    "xi",
+    "slack",
+    "qp_status",
+];
+
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
@@ -80,20 +96,7 @@ fn paper_world_meets_the_done_criteria() {
     }
     // The required columns, in the README's names.
     let header = trace.header();
-    for name in [
-        "t",
-        "x1",
-        "x2",
-        "c1",
-        "c2",
-        "u1",
-        "u2",
-        "uc1",
-        "uc2",
-        "xi",
-        "slack",
-        "qp_status",
-    ] {
+    for name in README_COLUMNS {
         assert!(
             header.iter().any(|h| h == name),
             "header lacks {name}: {header:?}"
@@ -312,23 +315,7 @@ fn vcz_run_writes_trace_and_summary() {
         "CLI trace differs from sim::run's"
     );
     let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
-    assert_eq!(
-        &header[..12],
-        &[
-            "t",
-            "x1",
-            "x2",
-            "c1",
-            "c2",
-            "u1",
-            "u2",
-            "uc1",
-            "uc2",
-            "xi",
-            "slack",
-            "qp_status"
-        ]
-    );
+    assert_eq!(&header[..12], &README_COLUMNS);
     assert_eq!(csv.lines().count(), 1 + 10_001);
     let _ = std::fs::remove_dir_all(&dir);
 }

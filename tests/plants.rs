@@ -33,7 +33,13 @@ fn substeps() -> f64 {
 /// A rigid world with no obstacles: a disc with `plant` lines added to `[plant]` and
 /// `tables` (sub-tables of `[plant]`) after it.
 fn rigid_world(dt: f64, plant: &str, tables: &str) -> World {
-    let text = format!(
+    let text = rigid_text(dt, plant, tables);
+    World::parse(&text, Path::new("x.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+/// The text of [`rigid_world`] (horizon 10 s).
+fn rigid_text(dt: f64, plant: &str, tables: &str) -> String {
+    format!(
         r#"
 name = "plant_test"
 horizon = 10.0
@@ -59,8 +65,7 @@ rho0 = 1.0
 rho_inf = 0.3
 decay = 1.0
 "#
-    );
-    World::parse(&text, Path::new("x.toml")).unwrap_or_else(|e| panic!("{e}\n{text}"))
+    )
 }
 
 fn rigid_plant(world: &World) -> RigidPlant {
@@ -476,33 +481,9 @@ fn shortened_last_step_ends_exactly_at_the_horizon() {
     );
 
     // Rigid: 0.25 s in steps of 0.1 (two full, one of 0.05); v(t_f) = F t_f / m.
-    let text = r#"
-name = "short_last"
-horizon = 0.25
-dt = 0.1
-
-[plant]
-kind = "rigid"
-start = [0.0, 0.0]
-shape = { type = "circle", radius = 0.2 }
-mass = 2.0
-actuator = { gain = [[1.0, 0.0], [0.0, 1.0]] }
-
-[target]
-center = [50.0, 50.0]
-radius = 1.1
-
-[controller]
-zone_radius = 0.5
-
-[controller.cascade]
-k1 = 2.0
-k2 = 20.0
-rho0 = 1.0
-rho_inf = 0.3
-decay = 1.0
-"#;
-    let world = World::parse(text, Path::new("x.toml")).unwrap();
+    let plant = "start = [0.0, 0.0]\nmass = 2.0\nactuator = { gain = [[1.0, 0.0], [0.0, 1.0]] }";
+    let text = rigid_text(0.1, plant, "").replace("horizon = 10.0", "horizon = 0.25");
+    let world = World::parse(&text, Path::new("x.toml")).unwrap();
     assert_eq!(world.steps(), 3);
     let mut p = rigid_plant(&world);
     let f = Vector2::new(4.0, 1.0);

@@ -34,6 +34,15 @@ fn replay(command: &str, out: &Path) -> Value {
     summary
 }
 
+/// `vcz stress WORLD --runs R --seed S --out OUT --quiet EXTRA...`, finished (0 or 1).
+fn stress(world: &str, runs: u64, seed: u64, out: &Path, extra: &[&str]) {
+    let (runs, seed) = (runs.to_string(), seed.to_string());
+    let mut args = vec!["stress", world, "--runs", &runs, "--seed", &seed];
+    args.extend(["--out", s(out), "--quiet"]);
+    args.extend(extra);
+    vcz(&args);
+}
+
 fn episode_summary(lines: &[String], episode: u64) -> Value {
     lines
         .iter()
@@ -46,19 +55,7 @@ fn episode_summary(lines: &[String], episode: u64) -> Value {
 #[test]
 fn worst_episode_replays_exactly() {
     let dir = tmp("replay");
-    vcz(&[
-        "stress",
-        RIGID,
-        "--runs",
-        "6",
-        "--seed",
-        "1",
-        "--jobs",
-        "2",
-        "--keep-traces",
-        "--out",
-        s(&dir),
-    ]);
+    stress(RIGID, 6, 1, &dir, &["--jobs", "2", "--keep-traces"]);
     let campaign = json(&dir.join("campaign.json"));
     let all = lines(&dir.join("episodes.jsonl"));
     assert_eq!(all.len(), 6);
@@ -87,32 +84,8 @@ fn worst_episode_replays_exactly() {
 fn jobs_do_not_change_episodes() {
     let one = tmp("jobs1");
     let two = tmp("jobs2");
-    vcz(&[
-        "stress",
-        RIGID,
-        "--runs",
-        "8",
-        "--seed",
-        "7",
-        "--jobs",
-        "1",
-        "--out",
-        s(&one),
-        "--quiet",
-    ]);
-    vcz(&[
-        "stress",
-        RIGID,
-        "--runs",
-        "8",
-        "--seed",
-        "7",
-        "--jobs",
-        "2",
-        "--out",
-        s(&two),
-        "--quiet",
-    ]);
+    stress(RIGID, 8, 7, &one, &["--jobs", "1"]);
+    stress(RIGID, 8, 7, &two, &["--jobs", "2"]);
     let (a, b) = (
         lines(&one.join("episodes.jsonl")),
         lines(&two.join("episodes.jsonl")),
@@ -129,32 +102,11 @@ fn jobs_do_not_change_episodes() {
 #[test]
 fn merged_shards_equal_one_run() {
     let single = tmp("single");
-    vcz(&[
-        "stress",
-        ODE,
-        "--runs",
-        "9",
-        "--seed",
-        "3",
-        "--out",
-        s(&single),
-        "--quiet",
-    ]);
+    stress(ODE, 9, 3, &single, &[]);
     let mut dirs = Vec::new();
     for k in 0..3 {
         let d = tmp(&format!("shard{k}"));
-        vcz(&[
-            "stress",
-            ODE,
-            "--runs",
-            "9",
-            "--seed",
-            "3",
-            "--shard",
-            &format!("{k}/3"),
-            "--out",
-            s(&d),
-        ]);
+        stress(ODE, 9, 3, &d, &["--shard", &format!("{k}/3")]);
         let c = json(&d.join("campaign.json"));
         assert_eq!(c["shard"], format!("{k}/3"));
         assert_eq!(c["finished"], 3);
@@ -226,32 +178,8 @@ fn merged_shards_equal_one_run() {
 fn merge_refuses_another_campaign() {
     let a = tmp("other-a");
     let b = tmp("other-b");
-    vcz(&[
-        "stress",
-        ODE,
-        "--runs",
-        "2",
-        "--seed",
-        "1",
-        "--shard",
-        "0/2",
-        "--out",
-        s(&a),
-        "--quiet",
-    ]);
-    vcz(&[
-        "stress",
-        ODE,
-        "--runs",
-        "2",
-        "--seed",
-        "2",
-        "--shard",
-        "1/2",
-        "--out",
-        s(&b),
-        "--quiet",
-    ]);
+    stress(ODE, 2, 1, &a, &["--shard", "0/2"]);
+    stress(ODE, 2, 2, &b, &["--shard", "1/2"]);
     let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
         .args(["merge", "--out", s(&tmp("other-m")), s(&a), s(&b)])
         .current_dir(root())
@@ -314,17 +242,7 @@ fn ctrl_c_keeps_whole_lines_and_a_summary() {
 #[test]
 fn ranges_past_the_limit_fail_and_the_worst_replays() {
     let dir = tmp("past-limit");
-    vcz(&[
-        "stress",
-        RIGID,
-        "--runs",
-        "20",
-        "--seed",
-        "1",
-        "--out",
-        s(&dir),
-        "--quiet",
-    ]);
+    stress(RIGID, 20, 1, &dir, &[]);
     let c = json(&dir.join("campaign.json"));
     let certified = c["stats"]["success"]["count"].as_u64().unwrap();
     assert!(

@@ -217,21 +217,14 @@ fn group(rng: &mut ChaCha8Rng, out: &mut Vec<Problem>, rows: Option<usize>) {
     };
     for _ in 0..GROUP {
         let (qp, feasible) = match kind {
-            0..=3 => {
-                let (avoid, u0) = planted(rng, &unscaled, n);
-                let nominal = u0 + direction(rng) * rng.random_range(0.0..4.0);
-                let reach = reach(rng, u0);
-                (
-                    CapturedQp {
-                        avoid,
-                        reach,
-                        nominal,
-                    },
-                    Some(true),
-                )
-            }
-            4..=6 => {
-                let (avoid, u0, ok) = strip(rng, &unscaled, n);
+            0..=6 => {
+                // Planted: feasible by construction; a strip: feasible or not, as drawn.
+                let (avoid, u0, ok) = if kind <= 3 {
+                    let (avoid, u0) = planted(rng, &unscaled, n);
+                    (avoid, u0, true)
+                } else {
+                    strip(rng, &unscaled, n)
+                };
                 let nominal = u0 + direction(rng) * rng.random_range(0.0..4.0);
                 let reach = reach(rng, u0);
                 (

@@ -112,6 +112,16 @@ impl SampledLoop {
 /// `(1 - ξ²) ε(ξ)` (0.90, near `ξ = 0.65`), the hard limit 2 of [`window_edge`] times 0.45.
 const RATE_FACTOR: f64 = 0.9;
 
+/// The rate rule for a band of half-width `width`, input gain in `[g_min, g_max]` and a
+/// worst change `d` per second: the largest step `h_max` and the room `0.9 width g_min/g_max`
+/// one step's change must fit in (`None` when the rule does not apply: no gain or no change).
+fn rate_bound(width: f64, g_min: f64, g_max: f64, d: f64) -> Option<(f64, f64)> {
+    (g_min > 0.0 && d > 0.0).then(|| {
+        let h_max = RATE_FACTOR * width * g_min / (g_max * d);
+        (h_max, RATE_FACTOR * width * g_min / g_max)
+    })
+}
+
 /// The zone's speed bound `c̄`: the world's `zone_speed_limit`, or else the nominal speed plus
 /// the fastest obstacle's (the zone may have to get out of its way).
 fn zone_speed(world: &World, fastest: f64) -> f64 {

@@ -3,7 +3,7 @@
 use super::super::rigid::symmetric_part_min_eig;
 use super::super::{OdeSpec, World};
 use super::{
-    RATE, RATE_FACTOR, SampledLoop, Sensing, Warning, reach, singular_values, sup_over_region,
+    RATE, SampledLoop, Sensing, Warning, rate_bound, reach, singular_values, sup_over_region,
     window,
 };
 use nalgebra::{Matrix2, Vector2};
@@ -53,19 +53,18 @@ pub(super) fn ode(world: &World, o: &OdeSpec, cbar: f64, h: f64, out: &mut Vec<W
         (xi + sense.position / rc).min(1.0),
         out,
     );
-    if g_min > 0.0 && d > 0.0 {
-        let h_max = RATE_FACTOR * rc * g_min / (g_max * d);
-        if h > h_max {
-            out.push(Warning {
-                rule: RATE,
-                message: format!(
-                    "at dt = {h:.3e} s no gain keeps the zone: the worst change in one step \
+    if let Some((h_max, room)) = rate_bound(rc, g_min, g_max, d)
+        && h > h_max
+    {
+        out.push(Warning {
+            rule: RATE,
+            message: format!(
+                "at dt = {h:.3e} s no gain keeps the zone: the worst change in one step \
                      ({:.3} m) does not fit in 0.9 r_c g_min/g_max = {:.3} m; use dt <= \
                      {h_max:.3e} s or a wider zone",
-                    h * d,
-                    RATE_FACTOR * rc * g_min / g_max
-                ),
-            });
-        }
+                h * d,
+                room
+            ),
+        });
     }
 }

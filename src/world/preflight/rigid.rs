@@ -3,7 +3,7 @@
 use super::super::World;
 use super::super::rigid::{RigidSpec, symmetric_part_min_eig};
 use super::{
-    FORCE_BUDGET, RATE, RATE_FACTOR, SampledLoop, Sensing, Warning, eps, reach, singular_values,
+    FORCE_BUDGET, RATE, SampledLoop, Sensing, Warning, eps, rate_bound, reach, singular_values,
     sup_over_region, window,
 };
 use nalgebra::Vector2;
@@ -165,20 +165,19 @@ fn force_budget(r: &RigidSpec, s_min: f64, need: &Need, out: &mut Vec<Warning>) 
 
 /// Rate: the inner window is empty when h D2 > 0.9 rho_inf b_min / g_max (theory §3).
 fn rate(h: f64, rho_inf: f64, b_min: f64, g_max: f64, d2: f64, out: &mut Vec<Warning>) {
-    if b_min > 0.0 && d2 > 0.0 {
-        let h_max = RATE_FACTOR * rho_inf * b_min / (g_max * d2);
-        if h > h_max {
-            out.push(Warning {
-                rule: RATE,
-                message: format!(
-                    "at dt = {h:.3e} s no k2 keeps the velocity funnel: the worst velocity change \
+    if let Some((h_max, room)) = rate_bound(rho_inf, b_min, g_max, d2)
+        && h > h_max
+    {
+        out.push(Warning {
+            rule: RATE,
+            message: format!(
+                "at dt = {h:.3e} s no k2 keeps the velocity funnel: the worst velocity change \
                      in one step ({:.3} m/s) does not fit in 0.9 rho_inf b_min/g_max = {:.3} \
                      m/s (b_min = {b_min:.3}, g_max = {g_max:.3} per kg: a misaligned or uneven \
                      actuator narrows it); use dt <= {h_max:.3e} s, or a wider rho_inf",
-                    h * d2,
-                    RATE_FACTOR * rho_inf * b_min / g_max
-                ),
-            });
-        }
+                h * d2,
+                room
+            ),
+        });
     }
 }
