@@ -28,22 +28,25 @@ pub(super) fn free_target(p: &Premises) -> Vec<String> {
     if shape_model(p) {
         return p.shapes_free_target();
     }
-    let Premises {
-        world, tf, bo, rr, ..
-    } = *p;
-    let mut out = Vec::new();
-    for (j, o) in world.obstacles.iter().enumerate() {
-        let d = (p.ball(j, tf) - bo).norm();
-        let need = p.grown[j] + rr;
-        if d < need {
-            out.push(format!(
+    let Premises { world, tf, rr, .. } = *p;
+    (balls_within(p, tf, p.bo, rr).into_iter())
+        .map(|(j, d, need)| {
+            format!(
                 "obstacle {} overlaps the target at t_f = {tf}: its bounding ball is {d:.4} from \
                  the target center, less than {need:.4}",
-                o.label(j),
-            ));
-        }
-    }
-    out
+                world.obstacles[j].label(j),
+            )
+        })
+        .collect()
+}
+
+/// Each obstacle `j` whose bounding ball at `t` is closer to `point` than `r_j + R_a + pad`,
+/// with that center distance and that need.
+fn balls_within(p: &Premises, t: f64, point: Vector2<f64>, pad: f64) -> Vec<(usize, f64, f64)> {
+    (0..p.world.obstacles.len())
+        .map(|j| (j, (p.ball(j, t) - point).norm(), p.grown[j] + pad))
+        .filter(|(_, d, need)| d < need)
+        .collect()
 }
 
 /// What the zone must clear inside the target: `r_c`, plus `R_a` when the body must reach
@@ -93,22 +96,18 @@ pub(super) fn initial_zone(p: &Premises) -> Vec<String> {
     let Premises {
         world, rc, ra, x0, ..
     } = *p;
-    let mut out = Vec::new();
-    for (j, o) in world.obstacles.iter().enumerate() {
-        let d = (x0 - p.ball(j, 0.0)).norm();
-        let need = p.grown[j] + rc;
-        if d < need {
-            out.push(format!(
+    (balls_within(p, 0.0, x0, rc).into_iter())
+        .map(|(j, d, need)| {
+            format!(
                 "the initial zone around x(0) = ({:.3}, {:.3}) overlaps obstacle {}: center distance {d:.4} < {need:.4} \
                  (its bounding radius{} plus r_c)",
                 x0.x,
                 x0.y,
-                o.label(j),
+                world.obstacles[j].label(j),
                 if ra > 0.0 { " plus the body radius" } else { "" }
-            ));
-        }
-    }
-    out
+            )
+        })
+        .collect()
 }
 
 /// The body's true shape overlaps no obstacle's at `t = 0` (the testbed's; the paper's body
