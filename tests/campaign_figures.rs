@@ -11,7 +11,7 @@ const FIGURES: [&str; 3] = ["clearance_histogram", "success_rate", "clearance_sc
 mod support {
     pub mod cli;
 }
-use support::cli::tmp_path as temp_dir;
+use support::cli::{s, tmp_path as temp_dir, vcz_ok};
 
 fn png_size(path: &Path) -> (u32, u32) {
     let file = std::fs::File::open(path).expect("open png");
@@ -102,17 +102,7 @@ fn stress_plot_writes_campaign_figures_deterministically() {
         std::fs::remove_file(dir.join(format!("{name}.svg"))).expect("remove");
         std::fs::remove_file(dir.join(format!("{name}.png"))).expect("remove");
     }
-    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .arg("plot")
-        .arg(&dir)
-        .output()
-        .expect("vcz runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = vcz_ok(&["plot", s(&dir)]);
     for (name, before) in FIGURES.iter().zip(&first) {
         let svg = dir.join(format!("{name}.svg"));
         assert!(

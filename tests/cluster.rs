@@ -6,23 +6,17 @@
 //! arithmetic the files themselves state.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 const WORLD: &str = "worlds/gusts.toml";
 const RUNS: &str = "13";
 const SEED: &str = "5";
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+mod support {
+    pub mod cli;
 }
-
-fn tmp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-cluster-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch");
-    d
-}
+use support::cli::{root, tmp};
 
 /// `PATH` with the built `vcz` first, as on a cluster node.
 fn path_with_vcz() -> String {

@@ -23,16 +23,10 @@ use std::time::{Duration, Instant};
 /// The body's color in the page (`style::BODY` in src/report/plot/style.rs).
 const BODY: [u8; 3] = [31, 80, 220];
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+mod support {
+    pub mod cli;
 }
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vcz-replay-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
-}
+use support::cli::{tmp as temp_dir, vcz_ok};
 
 /// The chromium binary, if installed.
 fn chromium() -> Option<PathBuf> {
@@ -66,16 +60,7 @@ fn main() {
 }
 
 fn vcz(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vcz"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("vcz runs");
-    assert!(
-        out.status.success(),
-        "vcz {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    vcz_ok(args);
 }
 
 /// Loads `url` headless and returns the screenshot's path and the network log's path.

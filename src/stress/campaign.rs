@@ -3,12 +3,12 @@
 //! Worker threads claim the shard's episodes by position (an atomic counter, so no work grows
 //! with `--runs`), each builds its own controller (clarabel's solver is not `Send`), runs it
 //! without a trace and sends its line to the calling thread, the only writer, which appends
-//! whole lines. Only a small [`Row`](super::stats::Row) per episode stays in memory. A raised stop flag (Ctrl-C,
-//! SIGTERM) starts no new episode; lines that arrive within [`GRACE`] are kept, later ones
-//! are abandoned (their threads finish on their own and write nothing), and the summary covers
-//! the lines written. `campaign.json` is written before the first line (marked `interrupted`)
-//! and again at the end; [`super::folder`] resumes a folder or refuses to mix two campaigns.
-//! The threads are `workers.rs`'s, the line format `line.rs`'s.
+//! whole lines. Only a small [`Row`](super::stats::Row) per episode stays in memory. A raised
+//! stop flag (Ctrl-C, SIGTERM) starts no new episode; lines that arrive within [`GRACE`] are
+//! kept, later ones are abandoned (their threads finish on their own and write nothing), and
+//! the summary covers the lines written. `campaign.json` is written before the first line
+//! (marked `interrupted`) and again at the end; [`super::folder`] resumes a folder or refuses
+//! to mix two campaigns. The threads are `workers.rs`'s, the line format `line.rs`'s.
 
 mod line;
 mod workers;
