@@ -6,6 +6,11 @@ use vcz::sim::{self, ControllerKind, RunOptions};
 use vcz::world::assumptions;
 use vcz::world::{World, WorldError};
 
+mod support {
+    pub mod cli;
+}
+use support::cli::tmp;
+
 fn paper_rigid_text() -> String {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_rigid.toml");
     std::fs::read_to_string(p).unwrap()
@@ -129,8 +134,7 @@ fn body_starting_inside_an_obstacle_is_reported() {
         "{v:?}"
     );
     // The CLI refuses to run it, in words.
-    let dir = std::env::temp_dir().join(format!("vcz-overlap-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tmp("overlap");
     let file = dir.join("overlap.toml");
     std::fs::write(&file, &text).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_vcz"))

@@ -7,6 +7,11 @@ use vcz::sim::{self, RunOptions};
 use vcz::testbed::{Testbed, check_judged};
 use vcz::{ControllerFactory, World};
 
+mod support {
+    pub mod cli;
+}
+use support::cli::tmp_path;
+
 /// A user's wrapper: forwards to VCZ-CBF and counts what it was shown.
 struct Wrapped {
     inner: Box<dyn Controller>,
@@ -55,7 +60,7 @@ fn a_factory_controller_gives_the_built_in_trace_bit_for_bit() {
 fn a_factory_campaign_draws_the_built_in_episodes() {
     let path = "tests/fixtures/stress/rigid_crossing.toml";
     let bed = Testbed::load(path, wrapped_vcz()).expect("loads");
-    let root = std::env::temp_dir().join(format!("vcz-testbed-{}", std::process::id()));
+    let root = tmp_path("testbed");
     let mut opts = bed.campaign(6, 3, root.join("mine"));
     opts.jobs = Some(2);
     let mine = bed.stress(&opts).expect("campaign");
@@ -144,7 +149,7 @@ fn strip(v: &mut serde_json::Value, key: &str) {
 fn a_factory_falsify_searches_with_the_users_controller() {
     let bed =
         Testbed::load("tests/fixtures/stress/rigid_crossing.toml", wrapped_vcz()).expect("loads");
-    let dir = std::env::temp_dir().join(format!("vcz-testbed-falsify-{}", std::process::id()));
+    let dir = tmp_path("testbed-falsify");
     let mut opts = bed.search(6, 2, &dir);
     opts.jobs = Some(2);
     let report = bed.falsify(&opts).expect("search");
@@ -159,7 +164,7 @@ fn a_factory_falsify_searches_with_the_users_controller() {
 fn a_users_run_folder_is_what_vcz_plot_reads() {
     let bed = Testbed::load("worlds/paper.toml", wrapped_vcz()).expect("loads");
     let mut run = bed.run(None).expect("runs");
-    let dir = std::env::temp_dir().join(format!("vcz-testbed-write-{}", std::process::id()));
+    let dir = tmp_path("testbed-write");
     bed.write(&dir, &mut run).expect("written");
     let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
     assert!(summary.contains("\"controller\": \"wrapped\""), "{summary}");

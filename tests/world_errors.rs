@@ -12,6 +12,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use vcz::world::{World, WorldError, assumptions};
 
+mod support {
+    pub mod cli;
+}
+use support::cli::tmp_path;
+
 fn fixture(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
@@ -308,7 +313,7 @@ fn assert_no_panic(out: &std::process::Output, what: &str) {
 fn vcz_run_reports_file_line_col_and_exits_nonzero() {
     for case in CASES {
         let path = fixture(&format!("errors/{}", case.file));
-        let out_dir = std::env::temp_dir().join(format!("vcz-world-errors-{}", std::process::id()));
+        let out_dir = tmp_path("world-errors");
         let out = vcz(&[
             "run".as_ref(),
             path.as_os_str(),
@@ -377,7 +382,7 @@ fn check_refuses(file: &str, says: &[&str]) {
         assert!(stdout.contains(s), "{file}: output lacks {s:?}:\n{stdout}");
     }
     // `vcz run` refuses it too unless told `--unchecked`, naming the same rule.
-    let out_dir = std::env::temp_dir().join(format!("vcz-check-refuses-{}", std::process::id()));
+    let out_dir = tmp_path("check-refuses");
     let run = vcz(&[
         "run".as_ref(),
         path.as_os_str(),
