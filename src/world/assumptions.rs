@@ -88,7 +88,7 @@ impl Check {
 
 /// Every assumption check, in the order summaries list them (pinned by `tests/golden.rs`).
 /// A new check is one row here plus its function in `checks.rs`; a family of checks in its
-/// own file (e.g. per body) gives its rows as a slice of its own, chained in [`table`].
+/// own file (e.g. per body) gives its rows as a slice of its own, listed in `TABLES`.
 #[rustfmt::skip]
 pub const TABLE: &[Check] = &[
     Check::new(SEPARATION, "Assumption 2, item 2", any, checks::separation),
@@ -104,9 +104,13 @@ pub const TABLE: &[Check] = &[
     Check::new(SIGN_B, "Assumption 1 (rigid actuator)", rigid, checks::sign_b),
 ];
 
+/// Every table of checks, in the order summaries list them: a family of checks in its own
+/// file (`mod bodies;` with its `const TABLE: &[Check]`) is one more entry here.
+const TABLES: &[&[Check]] = &[TABLE];
+
 /// Every row of every table, in order.
 pub fn table() -> impl Iterator<Item = &'static Check> {
-    TABLE.iter()
+    TABLES.iter().flat_map(|t| t.iter())
 }
 
 /// The rules that apply to `world`, in the order [`check`] reports them.
