@@ -90,13 +90,21 @@ pub fn check_certified(summary: &Summary) -> Result<(), String> {
             e.step, e.time, e.message
         ));
     }
+    not_certified(&format!("world {}", summary.world), why, summary)
+}
+
+/// `Ok` without a reason; else `RUN is not certified`, every reason and then the notes.
+pub(crate) fn not_certified(
+    run: &str,
+    mut why: Vec<String>,
+    summary: &Summary,
+) -> Result<(), String> {
     if why.is_empty() {
         return Ok(());
     }
     why.extend(summary.notes.iter().cloned());
     Err(format!(
-        "world {} is not certified:\n  - {}",
-        summary.world,
+        "{run} is not certified:\n  - {}",
         why.join("\n  - ")
     ))
 }

@@ -221,16 +221,8 @@ pub fn check_judged(summary: &Summary) -> Result<(), String> {
             e.time, e.message
         ));
     }
-    if why.is_empty() {
-        return Ok(());
-    }
-    why.extend(summary.notes.iter().cloned());
-    Err(format!(
-        "world {} ({}) is not certified:\n  - {}",
-        summary.world,
-        summary.controller,
-        why.join("\n  - ")
-    ))
+    let run = format!("world {} ({})", summary.world, summary.controller);
+    crate::not_certified(&run, why, summary)
 }
 
 /// Every `*.toml` in `dir`, sorted: the worlds of a folder, for [`Testbed`]s over each.
