@@ -6,18 +6,28 @@
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 use vcz::control::{Controller, Observation, ObstacleBall};
 use vcz::sim;
 use vcz::world::World;
 
 struct Counting;
 
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread: the test harness's own threads (printing a finished
+    /// test's line, say) allocate while a test counts, and must not be counted.
+    static MINE: Cell<usize> = const { Cell::new(0) };
+}
+
+/// This thread's allocations so far.
+fn allocs() -> usize {
+    MINE.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // `try_with`: a thread being torn down has no counter, and is not a test's.
+        let _ = MINE.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -28,16 +38,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// The counter is global: the tests take turns, or one counts the other's allocations.
-static TURN: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn turn() -> std::sync::MutexGuard<'static, ()> {
-    TURN.lock().unwrap_or_else(|e| e.into_inner())
-}
-
 #[test]
 fn the_screened_control_step_does_not_allocate() {
-    let _turn = turn();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/debris_field.toml");
     let world = World::load(&path).expect("world loads");
     let options = sim::RunOptions {
@@ -63,10 +65,10 @@ fn the_screened_control_step_does_not_allocate() {
             obstacles: &balls,
             poses: &[],
         };
-        let before = ALLOCS.load(Ordering::Relaxed);
+        let before = allocs();
         std::hint::black_box(ctrl.act(&obs));
         if i > 0 {
-            counted += ALLOCS.load(Ordering::Relaxed) - before;
+            counted += allocs() - before;
         }
     }
     let s = ctrl.qp().screen_stats();
@@ -81,7 +83,6 @@ fn the_screened_control_step_does_not_allocate() {
 
 #[test]
 fn a_screened_infeasible_problem_is_proved_in_the_plane_without_allocating() {
-    let _turn = turn();
     use vcz::control::QpStatus;
     use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver};
     // u_x >= 5 and u_x <= -5 among 62 rows that hold with a wide margin.
@@ -102,9 +103,9 @@ fn a_screened_infeasible_problem_is_proved_in_the_plane_without_allocating() {
     let reach = Constraint::vacuous();
     let solve = |qp: &mut CbfQp| qp.solve(&avoid, &reach, Vector2::zeros(), Vector2::zeros());
     assert_eq!(solve(&mut qp).status, QpStatus::Infeasible);
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocs();
     let again = solve(&mut qp);
-    let counted = ALLOCS.load(Ordering::Relaxed) - before;
+    let counted = allocs() - before;
     assert_eq!(again.status, QpStatus::Infeasible);
     assert_eq!(
         qp.screen_stats().plane_infeasible,
@@ -123,14 +124,14 @@ fn a_screened_infeasible_problem_is_proved_in_the_plane_without_allocating() {
     )
     .expect("solver");
     solve(&mut whole);
-    let mark = ALLOCS.load(Ordering::Relaxed);
+    let mark = allocs();
     assert_eq!(solve(&mut whole).status, QpStatus::Infeasible);
-    let reference = ALLOCS.load(Ordering::Relaxed) - mark;
+    let reference = allocs() - mark;
     assert_eq!(counted, 0, "screened {counted}, clarabel alone {reference}");
     assert!(reference > 0, "clarabel alone allocated {reference}");
     // The counter itself sees an allocation (or the test above proves nothing).
     let v = std::hint::black_box(vec![1u8; 10]);
-    assert!(ALLOCS.load(Ordering::Relaxed) > before + counted, "{v:?}");
+    assert!(allocs() > before + counted, "{v:?}");
 }
 
 /// Problems shaped like `benches/hot_path.rs`'s pools (avoid rows around random discs, a
@@ -184,7 +185,6 @@ struct QpData {
 /// solver, the retry solver's included (its first retry), fill the timers' maps: warm-up.
 #[test]
 fn clarabels_stalled_solve_retries_with_nothing_of_its_own_allocated() {
-    let _turn = turn();
     use rand::SeedableRng;
     use vcz::control::qp::{CbfQp, QpConfig, QpSolver};
     use vcz::control::{QpPath, QpStatus};
@@ -201,9 +201,9 @@ fn clarabels_stalled_solve_retries_with_nothing_of_its_own_allocated() {
         for i in 0..3000 {
             let d = bench_like(&mut rng, n);
             let rescues = qp.rescue_count();
-            let before = ALLOCS.load(Ordering::Relaxed);
+            let before = allocs();
             let s = qp.solve(&d.avoid, &d.reach, d.nominal, Vector2::zeros());
-            let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+            let allocs = allocs() - before;
             if qp.rescue_count() > rescues {
                 if rescues > 0 {
                     retried.push(allocs);
