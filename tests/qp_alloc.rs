@@ -5,8 +5,8 @@
 
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::path::Path;
 use std::cell::Cell;
+use std::path::Path;
 use vcz::control::{Controller, Observation, ObstacleBall};
 use vcz::sim;
 use vcz::world::World;

@@ -113,33 +113,21 @@ pub struct Contact {
     pub kind: ContactKind,
     /// When: the first instant of contact. For a step that started clear and ended in
     /// overlap, parry's time of impact within the step; otherwise the witness's time.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub time: f64,
     /// Which obstacle (world order).
     pub obstacle: usize,
     /// The true signed distance at the witness: minus the depth for a touch at a sample, 0
     /// for a touch by time of impact, the (positive) gap for an engine-only contact.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub gap: f64,
     /// Penetration depth, `max(-gap, 0)`.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub depth: f64,
     /// How it was found.
     pub witness: Witness,
     /// When the witness was seen (the sample's time, or the time of impact).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub witness_time: f64,
 }
 
@@ -152,31 +140,19 @@ pub struct Certificate {
     /// The verdict.
     pub verdict: Verdict,
     /// Smallest sampled signed distance to any obstacle.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance: f64,
     /// When it happened.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance_time: f64,
     /// To which obstacle (`null` with no obstacles).
     pub min_clearance_obstacle: Option<usize>,
     /// Smallest Lipschitz lower bound over any step (over its bisected pieces where the whole
     /// step's bound failed).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_bound: f64,
     /// When (start of the step).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_time: f64,
     /// For which obstacle.
     pub min_swept_obstacle: Option<usize>,
@@ -197,10 +173,7 @@ pub struct Certificate {
     /// Whether the target held the body (reference point or whole shape) at `t_f`.
     pub reached: bool,
     /// `|x(t_f) - b_R|`.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub final_distance: f64,
     /// Why the verdict is not `certified`, in words.
     pub reasons: Vec<String>,

@@ -21,7 +21,7 @@ mod verdict;
 
 pub use broad::{SweptBall, candidates};
 
-use super::{CertifyError, ContactKind, Verdict, Witness};
+use super::{CertifyError, ContactKind, Verdict, Witness, f64_or_nan, nan};
 use crate::world::Kinematics;
 use crate::world::shape::ShapeSpec;
 use parry2d_f64::shape::{Ball, SharedShape};
@@ -49,31 +49,19 @@ pub struct PairContact {
     pub kind: ContactKind,
     /// The first instant of contact (for a step that started clear and ended in overlap,
     /// parry's time of impact within it; otherwise the witness's time).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub time: f64,
     /// The true signed distance at the witness (minus the depth; 0 between samples; the
     /// positive gap for an engine-only contact).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub gap: f64,
     /// Penetration depth, `max(-gap, 0)`.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub depth: f64,
     /// How it was found.
     pub witness: Witness,
     /// When the witness was seen.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub witness_time: f64,
 }
 
@@ -88,38 +76,23 @@ pub struct PairCertificate {
     pub bodies: usize,
     /// Smallest sampled signed distance over all pairs (a pruned pair was farther than the
     /// minimum so far), `inf` with fewer than two bodies.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance: f64,
     /// When.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance_time: f64,
     /// Between which bodies (`null` if no pair was ever near).
     pub min_clearance_pair: Option<(usize, usize)>,
     /// Smallest Lipschitz lower bound over any step of a measured pair.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_bound: f64,
     /// When (start of the step).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_time: f64,
     /// For which pair.
     pub min_swept_pair: Option<(usize, usize)>,
     /// The broad phase's margin (m).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub prune_margin: f64,
     /// Pair-steps between clear samples that could not be proven clear, even bisected.
     pub unproven_steps: usize,
