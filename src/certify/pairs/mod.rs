@@ -5,7 +5,7 @@
 //! is not comfortable, bisection on both bodies' straight-line paths, and the first-contact
 //! time of a step that started clear and ended in overlap.
 //!
-//! A broad phase ([`broad`]) prunes the pairs whose swept bounding balls are more than the
+//! A broad phase (`broad.rs`) prunes the pairs whose swept bounding balls are more than the
 //! prune margin apart, which proves them clear by more than the margin over the whole step:
 //! the judge's cost grows with the number of near pairs, not with `n²`. The broad phase's
 //! margin is the larger of `prune_margin` and the smallest sampled distance so far, so a pair

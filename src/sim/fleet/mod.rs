@@ -1,7 +1,7 @@
 //! The multi-body loop: observe -> act (every body) -> apply -> judge -> record, once per
 //! sample of the shared grid.
 //!
-//! Each body is today's pieces ([`body`]): its own `VczController`, its own [`Judge`] against
+//! Each body is today's pieces (`body.rs`): its own `VczController`, its own [`Judge`] against
 //! the obstacles, its own counts. What joins them: every body reads the other zones that
 //! were published at the previous sample (`control::peers`, the communication model), the
 //! plant steps them together, and the pair judge measures body against body.
