@@ -2,6 +2,7 @@
 //! library returns values and errors; only this layer (and `main.rs`) prints or exits.
 
 pub mod fleet;
+pub mod run;
 pub mod stress;
 pub mod world;
 

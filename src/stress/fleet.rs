@@ -194,7 +194,7 @@ pub fn run_campaign(
 
 /// Runs a fleet's episode `i`, as a single body's (its trace streamed into a hidden file, renamed in when whole); its line also names the first body–body
 /// touch, so its row counts it as a collision.
-pub(super) fn episode(w: &Work, fleet: &Fleet, i: u64) -> Option<Done> {
+pub(crate) fn episode(w: &Work, fleet: &Fleet, i: u64) -> Option<Done> {
     let o = &w.opts;
     let path = o.out.join("traces").join(format!("episode-{i}.csv"));
     let mut file = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {

@@ -5,11 +5,12 @@
 //! is not comfortable, bisection on both bodies' straight-line paths, and the first-contact
 //! time of a step that started clear and ended in overlap.
 //!
-//! A broad phase ([`broad`]) prunes the pairs whose swept bounding balls are more than the
+//! A broad phase (`broad.rs`) prunes the pairs whose swept bounding balls are more than the
 //! prune margin apart, which proves them clear by more than the margin over the whole step:
-//! the judge's cost grows with the number of near pairs, not with `n²`. Hence
-//! `min_clearance` is the exact smallest sampled distance over all pairs whenever it is at
-//! most `prune_margin`; when it is larger, the true minimum is known only to exceed the margin.
+//! the judge's cost grows with the number of near pairs, not with `n²`. The broad phase's
+//! margin is the larger of `prune_margin` and the smallest sampled distance so far, so a pair
+//! it skips can lower neither: `min_clearance` is the exact smallest sampled distance over all
+//! pairs, and names the worst pair, after measuring every pair once at the first sample.
 //!
 //! Like the body–obstacle judge it is built from geometry alone and fed true kinematics; it
 //! never reads the controller.
@@ -20,14 +21,14 @@ mod verdict;
 
 pub use broad::{SweptBall, candidates};
 
-use super::{CertifyError, ContactKind, Verdict, Witness};
+use super::{CertifyError, ContactKind, Verdict, Witness, f64_or_nan, nan};
 use crate::world::Kinematics;
 use crate::world::shape::ShapeSpec;
 use parry2d_f64::shape::{Ball, SharedShape};
 use serde::{Deserialize, Serialize};
 
-/// Default prune margin (m): pairs whose swept balls are farther apart than this are not
-/// measured exactly. A body's zone and its neighbours' are well inside it in every world.
+/// Default prune margin (m): pairs whose swept balls are farther apart than this, and than
+/// the closest sampled distance so far, are not measured exactly.
 pub const DEFAULT_PRUNE_MARGIN: f64 = 0.5;
 
 /// One controlled body as the judge knows it.
@@ -48,31 +49,19 @@ pub struct PairContact {
     pub kind: ContactKind,
     /// The first instant of contact (for a step that started clear and ended in overlap,
     /// parry's time of impact within it; otherwise the witness's time).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub time: f64,
     /// The true signed distance at the witness (minus the depth; 0 between samples; the
     /// positive gap for an engine-only contact).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub gap: f64,
     /// Penetration depth, `max(-gap, 0)`.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub depth: f64,
     /// How it was found.
     pub witness: Witness,
     /// When the witness was seen.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub witness_time: f64,
 }
 
@@ -85,40 +74,25 @@ pub struct PairCertificate {
     pub verdict: Verdict,
     /// Number of bodies.
     pub bodies: usize,
-    /// Smallest sampled signed distance over the pairs measured exactly: the true minimum over
-    /// all pairs whenever it is `<= prune_margin` (every pruned pair was farther).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    /// Smallest sampled signed distance over all pairs (a pruned pair was farther than the
+    /// minimum so far), `inf` with fewer than two bodies.
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance: f64,
     /// When.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_clearance_time: f64,
     /// Between which bodies (`null` if no pair was ever near).
     pub min_clearance_pair: Option<(usize, usize)>,
     /// Smallest Lipschitz lower bound over any step of a measured pair.
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_bound: f64,
     /// When (start of the step).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_time: f64,
     /// For which pair.
     pub min_swept_pair: Option<(usize, usize)>,
     /// The broad phase's margin (m).
-    #[serde(
-        default = "crate::certify::nan",
-        deserialize_with = "crate::certify::f64_or_nan"
-    )]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub prune_margin: f64,
     /// Pair-steps between clear samples that could not be proven clear, even bisected.
     pub unproven_steps: usize,
@@ -328,7 +302,12 @@ impl PairJudge {
             };
             self.balls.push(ball);
         }
-        candidates(&self.balls, self.margin, &mut self.order, &mut self.near);
+        // A pair whose swept balls are farther apart than the closest sampled distance so far
+        // can neither break the proof nor lower that minimum: pruning at the larger of the two
+        // keeps `min_clearance` exact and names the worst pair, at the cost of measuring every
+        // pair once at the first sample.
+        let margin = self.margin.max(self.clearance.value);
+        candidates(&self.balls, margin, &mut self.order, &mut self.near);
     }
 
     fn remember(&mut self, t: f64, bodies: &[Kinematics], prev: Option<Previous>) {
