@@ -171,6 +171,28 @@ fn a_fleet_failing_as_a_whole_is_a_failed_episode() {
 }
 
 #[test]
+fn a_true_body_body_touch_is_a_collision() {
+    // Head on with communication off: the pair judge finds a true touch in every episode.
+    let dir = tmp("headon");
+    let world = with_stress(
+        "tests/fixtures/fleet/headon_no_communication.toml",
+        "mass = [0.9, 1.1]",
+        &dir,
+    );
+    let out = dir.join("out");
+    let args = ["--runs", "3", "--unchecked"];
+    assert_eq!(code(&stress(s(&world), &args, &out)), 1);
+    for l in lines(&out.join("episodes.jsonl")) {
+        let l: Value = serde_json::from_str(&l).unwrap();
+        assert!(l["pair_violation"]["depth"].as_f64().unwrap() > 0.0, "{l}");
+        assert_eq!(l["summary"]["verdict"], "violated", "{l}");
+    }
+    let counts = &json(&out.join("campaign.json"))["stats"]["counts"];
+    assert_eq!(counts["collided"], 3, "{counts}");
+    assert_eq!(counts["certified"], 0, "{counts}");
+}
+
+#[test]
 fn shared_keys_are_refused_in_words() {
     for (key, table) in [
         ("dt", "dt = [0.004, 0.005]"),
