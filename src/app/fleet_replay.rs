@@ -74,8 +74,20 @@ pub fn replay(
         });
         return Ok((holds, format!("{}\n", json::object("run", code, fields))));
     }
+    let episode = (seed, i, &point, &sampled);
+    Ok((holds, text_report(episode, &summary, &dir, &figures)))
+}
+
+/// The terminal report of a replayed fleet episode: figures, the drawn values, any broken
+/// premise, the summary and what was written.
+fn text_report(
+    (seed, i, point, sampled): (u64, u64, &sample::FleetPoint, &crate::world::bodies::Fleet),
+    summary: &crate::report::fleet::FleetSummary,
+    dir: &Path,
+    figures: &[PathBuf],
+) -> String {
     let mut report = String::new();
-    for f in &figures {
+    for f in figures {
         let _ = writeln!(report, "  wrote {}", f.display());
     }
     let _ = writeln!(
@@ -95,5 +107,5 @@ pub fn replay(
         "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
         dir.display()
     );
-    Ok((holds, report))
+    report
 }
