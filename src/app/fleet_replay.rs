@@ -98,7 +98,7 @@ fn text_report(
     for (p, v) in point.params.iter().zip(&point.values) {
         let _ = writeln!(report, "  {:<28} {v}", p.name);
     }
-    for v in sample::inadmissible(&sampled) {
+    for v in sample::inadmissible(sampled) {
         let _ = writeln!(report, "  inadmissible: {v}");
     }
     report.push_str(&summary.to_text());
