@@ -5,6 +5,7 @@
 //! measurements from it and the judge reads true poses from it.
 
 pub mod disturbance;
+mod engine;
 pub mod fleet;
 pub mod fleet_rigid;
 pub mod ode;

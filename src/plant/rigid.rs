@@ -4,19 +4,18 @@
 //! controller. Obstacles are placed by their motion law at every step (kinematic
 //! position-based bodies), so the engine's poses are exactly the world's `b(t)`.
 
-use super::disturbance::Wind;
+use super::engine::{Drive, Engine, WholeStep};
 use super::{Applied, Plant, PlantError};
 use crate::world::rigid::{RigidSpec, Rotation};
 use crate::world::shape::ShapeSpec;
 use crate::world::time::TimeGrid;
 use crate::world::values::v2;
 use crate::world::{Kinematics, Obstacle, World};
-use nalgebra::{Matrix2, Vector2};
-use rapier2d_f64::math::{Pose, Vector};
+use nalgebra::Vector2;
+use rapier2d_f64::math::Vector;
 use rapier2d_f64::prelude::{
-    ActiveEvents, CCDSolver, ColliderBuilder, ColliderHandle, ColliderSet, DefaultBroadPhase,
-    ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet, NarrowPhase,
-    PhysicsPipeline, RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SoftBodySet,
+    ActiveEvents, ColliderBuilder, ColliderHandle, ColliderSet, RigidBodyBuilder, RigidBodyHandle,
+    RigidBodySet,
 };
 
 /// Below this speed the Coulomb force is scaled down linearly, so it stays continuous.
@@ -32,27 +31,11 @@ pub(super) struct EngineObstacle {
 
 /// The engine-backed plant.
 pub struct RigidPlant {
-    pipeline: PhysicsPipeline,
-    params: IntegrationParameters,
-    islands: IslandManager,
-    broad_phase: DefaultBroadPhase,
-    narrow_phase: NarrowPhase,
-    bodies: RigidBodySet,
-    colliders: ColliderSet,
-    impulse_joints: ImpulseJointSet,
-    multibody_joints: MultibodyJointSet,
-    soft_bodies: SoftBodySet,
-    ccd: CCDSolver,
+    engine: Engine,
     body: RigidBodyHandle,
     body_collider: ColliderHandle,
-    obstacles: Vec<EngineObstacle>,
     debris: Vec<RigidBodyHandle>,
-    actuator: Matrix2<f64>,
-    force_limit: Option<f64>,
-    torque_limit: Option<f64>,
-    coulomb: f64,
-    viscous: f64,
-    wind: Wind,
+    drive: Drive,
     k: usize,
     grid: TimeGrid,
 }
@@ -162,11 +145,6 @@ fn insert_debris(
 impl RigidPlant {
     /// Builds the rapier world for `world`'s rigid plant; `seed` draws the gusts.
     pub fn new(world: &World, spec: &RigidSpec, seed: u64) -> Result<RigidPlant, PlantError> {
-        let dt = world.dt();
-        let params = IntegrationParameters {
-            dt,
-            ..IntegrationParameters::default()
-        };
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
 
@@ -175,106 +153,14 @@ impl RigidPlant {
         let debris = insert_debris(spec, &mut bodies, &mut colliders)?;
 
         Ok(RigidPlant {
-            pipeline: PhysicsPipeline::new(),
-            params,
-            islands: IslandManager::new(),
-            broad_phase: DefaultBroadPhase::new(),
-            narrow_phase: NarrowPhase::new(),
-            bodies,
-            colliders,
-            impulse_joints: ImpulseJointSet::new(),
-            multibody_joints: MultibodyJointSet::new(),
-            soft_bodies: SoftBodySet::new(),
-            ccd: CCDSolver::new(),
+            engine: Engine::new(world.dt(), bodies, colliders, obstacles, WholeStep::Held),
             body,
             body_collider,
-            obstacles,
             debris,
-            actuator: spec.actuator.gain.matrix(),
-            force_limit: spec.actuator.force_limit.map(|p| p.0),
-            torque_limit: spec.actuator.torque_limit.map(|p| p.0),
-            coulomb: spec.ground_friction.coulomb.0,
-            viscous: spec.ground_friction.viscous.0,
-            wind: Wind::new(&spec.disturbance, world.horizon.0, seed),
+            drive: Drive::new(spec, world.horizon.0, seed),
             k: 0,
             grid: world.time_grid(),
         })
-    }
-}
-
-impl RigidPlant {
-    /// Ground friction over the coming step: Coulomb (regularised below 1 mm/s) plus viscous,
-    /// opposing `v`. Held over a step, friction alone must not reverse the velocity: a force
-    /// above `m |v| / h` would overshoot rest, and a stiff regularisation then grows the tiny
-    /// rest velocity into a creep that friction itself powers. So its size is capped there.
-    fn ground_friction(&self, v: Vector2<f64>) -> Vector2<f64> {
-        let speed = v.norm();
-        if speed == 0.0 {
-            return Vector2::zeros();
-        }
-        let size =
-            self.coulomb * (speed / speed.max(COULOMB_REGULARISATION)) + self.viscous * speed;
-        let h = self.grid.step_length(self.k);
-        let stop = self.bodies[self.body].mass() * speed / h;
-        -v * (size.min(stop) / speed)
-    }
-
-    /// Moves the engine over the step `[t0, t1]` with the forces already applied (held).
-    ///
-    /// A kinematic obstacle's waypoint corner strictly inside the step (farther than
-    /// `1e-9 (t1 - t0)` from both ends) must not be cut: the engine then runs sub-steps split
-    /// at those corners, each placing the obstacles on their law at its end. Otherwise it is
-    /// one engine step of `params.dt`, exactly as before (traces stay bit-identical).
-    fn advance(&mut self, t0: f64, t1: f64) {
-        let margin = 1e-9 * (t1 - t0);
-        let mut cuts: Vec<f64> = self
-            .obstacles
-            .iter()
-            .filter(|o| o.moving)
-            .flat_map(|o| o.law.motion.knots_within(t0, t1, margin))
-            .collect();
-        if cuts.is_empty() {
-            self.engine_step(t1);
-            return;
-        }
-        cuts.sort_by(f64::total_cmp);
-        cuts.dedup();
-        cuts.push(t1);
-        let dt = self.params.dt;
-        let mut start = t0;
-        for end in cuts {
-            self.params.dt = end - start;
-            self.engine_step(end);
-            start = end;
-        }
-        self.params.dt = dt;
-    }
-
-    /// One engine step of `params.dt`, ending with the moving obstacles at their law's pose
-    /// at `t_end`.
-    fn engine_step(&mut self, t_end: f64) {
-        for o in &self.obstacles {
-            if o.moving {
-                let k = o.law.kinematics(t_end);
-                self.bodies[o.body]
-                    .set_next_kinematic_position(Pose::new(vec(k.position), k.angle));
-            }
-        }
-        self.pipeline.step(
-            Vector::ZERO,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd,
-            &(),
-            &(),
-        );
     }
 }
 
@@ -294,24 +180,14 @@ impl Plant for RigidPlant {
 
     fn debris(&self, out: &mut [Kinematics]) {
         for (h, slot) in self.debris.iter().zip(out.iter_mut()) {
-            *slot = kinematics(&self.bodies[*h]);
+            *slot = kinematics(&self.engine.bodies[*h]);
         }
     }
 
-    /// A manifold point at `dist <= 0`, or one through which the solver pushed (a positive
-    /// normal impulse: the obstacle exerted a force on the body). Rapier's speculative points
-    /// that push nothing are ignored: they appear millimetres early (api.md R2).
+    /// The engine's contacts as [`Engine::touching`] reads them.
     fn engine_contacts(&self, out: &mut [bool]) {
-        for (o, slot) in self.obstacles.iter().zip(out.iter_mut()) {
-            *slot = self
-                .narrow_phase
-                .contact_pair(self.body_collider, o.collider)
-                .is_some_and(|pair| {
-                    pair.manifolds()
-                        .iter()
-                        .flat_map(|m| m.points.iter())
-                        .any(|p| p.dist <= 0.0 || p.data.impulse > 0.0)
-                });
+        for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
+            *slot = self.engine.touching(self.body_collider, o.collider);
         }
     }
 
@@ -320,62 +196,31 @@ impl Plant for RigidPlant {
     }
 
     fn body(&self) -> Kinematics {
-        kinematics(&self.bodies[self.body])
+        kinematics(&self.engine.bodies[self.body])
     }
 
     fn obstacles(&self, out: &mut [Kinematics]) {
-        for (o, slot) in self.obstacles.iter().zip(out.iter_mut()) {
-            *slot = kinematics(&self.bodies[o.body]);
+        for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
+            *slot = kinematics(&self.engine.bodies[o.body]);
         }
     }
 
     fn step(&mut self, command: Vector2<f64>, torque: f64) -> Result<Applied, PlantError> {
         let t = self.time();
-        let mut saturated = false;
-        let mut f = command;
-        if let Some(m) = self.force_limit
-            && f.norm() > m
-        {
-            f *= m / f.norm();
-            saturated = true;
-        }
-        let mut tau = torque;
-        if let Some(m) = self.torque_limit
-            && tau.abs() > m
-        {
-            tau = tau.signum() * m;
-            saturated = true;
-        }
-        let applied = self.actuator * f;
-        let state = kinematics(&self.bodies[self.body]);
-        let v = state.velocity;
-        let total = applied + self.ground_friction(v) + self.wind.force(t, state.position);
-        if !total.iter().all(|x| x.is_finite()) || !tau.is_finite() {
-            return Err(PlantError::NonFinite { t });
-        }
-        let rb = &mut self.bodies[self.body];
-        rb.reset_forces(true);
-        rb.reset_torques(true);
-        rb.add_force(vec(total), true);
-        rb.add_torque(tau, true);
+        let h = self.grid.step_length(self.k);
+        let (total, tau, applied) =
+            self.drive
+                .force(&self.engine.bodies, self.body, (t, h), command, torque)?;
+        self.engine.hold(self.body, total, tau);
 
         let t_next = self.grid.time(self.k + 1);
         // A shortened last step (t_f not a multiple of dt) runs the engine for just that long.
-        self.params.dt = self.grid.step_length(self.k);
-        self.advance(t, t_next);
+        self.engine.params.dt = h;
+        self.engine.advance(t, t_next);
         self.k += 1;
-        let after = kinematics(&self.bodies[self.body]);
-        if !(after
-            .position
-            .iter()
-            .chain(after.velocity.iter())
-            .all(|x| x.is_finite()))
-        {
+        if !self.engine.finite(self.body) {
             return Err(PlantError::NonFinite { t: self.time() });
         }
-        Ok(Applied {
-            force: applied,
-            saturated,
-        })
+        Ok(applied)
     }
 }
