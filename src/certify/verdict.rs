@@ -4,17 +4,23 @@ use super::{Certificate, Contact, Judge, Verdict, Witness, farthest_distance};
 use crate::world::{Kinematics, ReachMode};
 use nalgebra::Vector2;
 
-/// How a true touch was seen, in words.
-fn touch_reason(c: &Contact) -> String {
-    let how = match c.witness {
-        Witness::Sample if c.witness_time > c.time => {
+/// How a touch first seen at `time` by `witness` (seen at `witness_time`) was found, in
+/// words: the body–obstacle and the body–body judges say it alike.
+pub(super) fn witness_words(witness: Witness, witness_time: f64, time: f64) -> &'static str {
+    match witness {
+        Witness::Sample if witness_time > time => {
             "first contact by parry time of impact; the sample after it overlaps"
         }
         Witness::Sample => "at a sample",
         Witness::TimeOfImpact => "between samples (parry time of impact)",
         Witness::Between => "between samples (found by bisection)",
         Witness::Engine => "by the engine",
-    };
+    }
+}
+
+/// How a true touch was seen, in words.
+fn touch_reason(c: &Contact) -> String {
+    let how = witness_words(c.witness, c.witness_time, c.time);
     format!(
         "touched obstacle #{} at t = {:.4} {how} (depth {:.3e})",
         c.obstacle, c.time, c.depth

@@ -1,19 +1,12 @@
 //! Closing a run of the body–body judge: the verdict and its reasons in words.
 
 use super::{PairCertificate, PairContact, PairJudge};
-use crate::certify::{Verdict, Witness};
+use crate::certify::Verdict;
+use crate::certify::verdict::witness_words;
 
 /// How a true touch between two bodies was seen, in words.
 fn touch_reason(c: &PairContact) -> String {
-    let how = match c.witness {
-        Witness::Sample if c.witness_time > c.time => {
-            "first contact by parry time of impact; the sample after it overlaps"
-        }
-        Witness::Sample => "at a sample",
-        Witness::TimeOfImpact => "between samples (parry time of impact)",
-        Witness::Between => "between samples (found by bisection)",
-        Witness::Engine => "by the engine",
-    };
+    let how = witness_words(c.witness, c.witness_time, c.time);
     format!(
         "bodies #{} and #{} touched at t = {:.4} {how} (depth {:.3e})",
         c.pair.0, c.pair.1, c.time, c.depth
