@@ -130,6 +130,17 @@ pub struct Mover {
 }
 
 impl Mover {
+    /// A mover whose pose is read from the trace's `[x, y, angle]` columns.
+    pub(super) fn traced(label: String, shape: ShapeSpec, [x, y, a]: [&[f64]; 3]) -> Mover {
+        Mover {
+            label,
+            shape,
+            x: x.to_vec(),
+            y: y.to_vec(),
+            angle: a.to_vec(),
+        }
+    }
+
     /// Whether its pose changes over the run (a static obstacle is drawn once).
     pub fn moves(&self) -> bool {
         let moved = |v: &[f64]| {
@@ -162,11 +173,33 @@ pub struct RunData {
     pub debris: Vec<Mover>,
 }
 
-fn read(path: &Path) -> Result<String, ReportError> {
+/// The file at `path` as text, or a read error naming it.
+pub(super) fn read(path: &Path) -> Result<String, ReportError> {
     std::fs::read_to_string(path).map_err(|e| ReportError::Read {
         path: path.to_path_buf(),
         message: format!("cannot read: {e}"),
     })
+}
+
+/// The trace's sample times: its `t` column, which must hold at least one row (`bad` words
+/// the error as the trace's).
+pub(super) fn sample_times(
+    table: &Table,
+    bad: impl Fn(String) -> ReportError,
+) -> Result<Vec<f64>, ReportError> {
+    let t = table
+        .col("t")
+        .ok_or_else(|| bad("no `t` column".into()))?
+        .to_vec();
+    if t.is_empty() {
+        return Err(bad("the trace has no rows".into()));
+    }
+    Ok(t)
+}
+
+/// The row index at or just before time `t` among the sample times `times`.
+pub(super) fn row_at(times: &[f64], t: f64) -> usize {
+    times.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
 }
 
 /// `dir/summary.json`, checked to be of run `run_id` and of a trace with `rows` rows.
@@ -216,13 +249,7 @@ impl RunData {
             path: trace_path.clone(),
             message,
         };
-        let t = table
-            .col("t")
-            .ok_or_else(|| bad("no `t` column".into()))?
-            .to_vec();
-        if t.is_empty() {
-            return Err(bad("the trace has no rows".into()));
-        }
+        let t = sample_times(&table, bad)?;
         for c in ["x1", "x2"] {
             if table.col(c).is_none() {
                 return Err(bad(format!("no `{c}` column")));
@@ -231,13 +258,7 @@ impl RunData {
         let mut obstacles = Vec::new();
         for (j, o) in world.obstacles.iter().enumerate() {
             let mover = match table.pose(&format!("o{j}")) {
-                Some([x, y, a]) => Mover {
-                    label: o.label(j),
-                    shape: o.shape.clone(),
-                    x: x.to_vec(),
-                    y: y.to_vec(),
-                    angle: a.to_vec(),
-                },
+                Some(pose) => Mover::traced(o.label(j), o.shape.clone(), pose),
                 // An older trace without poses: the motion law gives the same b(t).
                 None => {
                     let k: Vec<_> = t.iter().map(|&s| o.kinematics(s)).collect();
@@ -255,15 +276,10 @@ impl RunData {
         let mut debris = Vec::new();
         if let PlantSpec::Rigid(r) = &world.plant {
             for (k, d) in r.debris.iter().enumerate() {
-                if let Some([x, y, a]) = table.pose(&format!("p{k}")) {
-                    debris.push(Mover {
-                        label: format!("debris #{k}"),
-                        // The engine places debris by their centroid (as the body).
-                        shape: d.shape.centered(),
-                        x: x.to_vec(),
-                        y: y.to_vec(),
-                        angle: a.to_vec(),
-                    });
+                if let Some(pose) = table.pose(&format!("p{k}")) {
+                    // The engine places debris by their centroid (as the body).
+                    let shape = d.shape.centered();
+                    debris.push(Mover::traced(format!("debris #{k}"), shape, pose));
                 }
             }
         }
@@ -314,6 +330,6 @@ impl RunData {
 
     /// The row index at or just before time `t`.
     pub fn row_at(&self, t: f64) -> usize {
-        self.t.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
+        row_at(&self.t, t)
     }
 }

@@ -17,6 +17,16 @@ pub struct Marks {
     pub rows: Vec<usize>,
 }
 
+impl Marks {
+    /// The marked times of a run sampled at `t` over `[0, horizon]`, and their rows.
+    pub fn of(t: &[f64], horizon: f64) -> Marks {
+        let t_end = t.last().copied().unwrap_or(0.0);
+        let (step, times) = geom::mark_times(t_end, horizon);
+        let rows = times.iter().map(|&s| super::data::row_at(t, s)).collect();
+        Marks { step, times, rows }
+    }
+}
+
 /// The plane chart and the part of the plane in view: everything drawn is clipped to `view`.
 pub struct Canvas<'a, DB: Backend> {
     /// The chart, one scale on both axes.

@@ -1,7 +1,7 @@
 //! What the multi-body figures and replay page read from a run folder: the fleet's world, its
 //! trace (`b{i}_*` per body, `o{j}_*` per obstacle) and its summary (read leniently, as JSON).
 
-use super::super::data::{Mover, Table};
+use super::super::data::{self, Mover, Table, read, sample_times};
 use crate::report::ReportError;
 use crate::report::set;
 use crate::world::Schedule;
@@ -51,13 +51,6 @@ pub struct FleetData {
     pub obstacles: Vec<Mover>,
 }
 
-fn read(path: &Path) -> Result<String, ReportError> {
-    std::fs::read_to_string(path).map_err(|e| ReportError::Read {
-        path: path.to_path_buf(),
-        message: format!("cannot read: {e}"),
-    })
-}
-
 /// Whether the run folder `dir` holds a multi-body world (`[[bodies]]` in its `world.toml`).
 pub fn is_fleet_dir(dir: &Path) -> bool {
     std::fs::read_to_string(dir.join("world.toml"))
@@ -81,13 +74,7 @@ impl FleetData {
             message,
         };
         let table = Table::parse(&read(&trace_path)?).map_err(bad)?;
-        let t = table
-            .col("t")
-            .ok_or_else(|| bad("no `t` column".into()))?
-            .to_vec();
-        if t.is_empty() {
-            return Err(bad("the trace has no rows".into()));
-        }
+        let t = sample_times(&table, bad)?;
         let column = |name: String| -> Result<Vec<f64>, ReportError> {
             table
                 .col(&name)
@@ -112,16 +99,10 @@ impl FleetData {
         }
         let mut obstacles = Vec::new();
         for (j, o) in fleet.obstacles().iter().enumerate() {
-            let [x, y, a] = table
+            let pose = table
                 .pose(&format!("o{j}"))
                 .ok_or_else(|| bad(format!("no pose columns for obstacle o{j}")))?;
-            obstacles.push(Mover {
-                label: o.label(j),
-                shape: o.shape.clone(),
-                x: x.to_vec(),
-                y: y.to_vec(),
-                angle: a.to_vec(),
-            });
+            obstacles.push(Mover::traced(o.label(j), o.shape.clone(), pose));
         }
         let summary = read(&dir.join("summary.json"))
             .ok()
@@ -143,7 +124,7 @@ impl FleetData {
 
     /// The row index at or just before time `t`.
     pub fn row_at(&self, t: f64) -> usize {
-        self.t.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
+        data::row_at(&self.t, t)
     }
 
     /// The summary's overall verdict and worst pair, in words, for legends.

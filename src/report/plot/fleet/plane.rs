@@ -29,10 +29,7 @@ const Y_LABELS: u32 = 60;
 const LEGEND_BODIES: usize = 16;
 
 fn marks(run: &FleetData) -> Marks {
-    let t_end = run.t.last().copied().unwrap_or(0.0);
-    let (step, times) = geom::mark_times(t_end, run.fleet.bodies[0].horizon.0);
-    let rows = times.iter().map(|&t| run.row_at(t)).collect();
-    Marks { step, times, rows }
+    Marks::of(&run.t, run.fleet.bodies[0].horizon.0)
 }
 
 /// Everything that should be in view.
