@@ -21,12 +21,13 @@ figure!(
     Trajectory(RunData), "trajectory", (W, H), draw draw
 );
 
-const W: u32 = 1200;
-const H: u32 = 900;
-const LEGEND_W: u32 = 330;
-const MARGIN: u32 = 14;
-const X_LABELS: u32 = 46;
-const Y_LABELS: u32 = 60;
+// The plane's layout, shared with the multi-body figure (`fleet/plane.rs`) so both look alike.
+pub(super) const W: u32 = 1200;
+pub(super) const H: u32 = 900;
+pub(super) const LEGEND_W: u32 = 330;
+pub(super) const MARGIN: u32 = 14;
+pub(super) const X_LABELS: u32 = 46;
+pub(super) const Y_LABELS: u32 = 60;
 const CAPTION: u32 = 34;
 
 fn marks(run: &RunData) -> Marks {

@@ -8,6 +8,7 @@
 
 use super::super::draw::{Canvas, Marks, style_of, view_unit};
 use super::super::geom::{self, Rect, circle, closed, outlines};
+use super::super::plane::{H, LEGEND_W, MARGIN, W, X_LABELS, Y_LABELS};
 use super::super::style::{self, Entry, Key};
 use super::super::{Backend, DrawResult};
 use super::data::{BodyTrack, FleetData};
@@ -19,12 +20,6 @@ figure!(
     FleetTrajectory(FleetData), "trajectory", (W, H), draw draw
 );
 
-const W: u32 = 1200;
-const H: u32 = 900;
-const LEGEND_W: u32 = 330;
-const MARGIN: u32 = 14;
-const X_LABELS: u32 = 46;
-const Y_LABELS: u32 = 60;
 /// Bodies named one per legend row; the rest are summed up in one row.
 const LEGEND_BODIES: usize = 16;
 
