@@ -184,7 +184,7 @@ impl Plant for RigidPlant {
         }
     }
 
-    /// The engine's contacts as [`Engine::touching`] reads them.
+    /// The engine's contacts as `Engine::touching` reads them.
     fn engine_contacts(&self, out: &mut [bool]) {
         for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
             *slot = self.engine.touching(self.body_collider, o.collider);
