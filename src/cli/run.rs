@@ -109,21 +109,12 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         return Ok(app::claim(holds));
     }
     if vcz::world::bodies::is_multi_body_file(&world) {
-        let kind: ControllerKind = controller.into();
-        if kind != ControllerKind::Vcz {
-            return Err(AppError::Input {
-                path: world,
-                message: "a multi-body world runs its bodies' VCZ controllers only, \
-                          without --controller"
-                    .into(),
-            });
-        }
         let options = RunOptions {
             seed,
             limits,
             ..RunOptions::default()
         };
-        return super::fleet::run(&world, out, (json, plot), unchecked, &options);
+        return run_fleet(world, out, (json, plot), unchecked, (controller, &options));
     }
     let w = app::load_checked(&world, unchecked)?;
     let options = RunOptions {
@@ -246,4 +237,24 @@ pub fn compare(
         print!("{}", app::compare_table(&w, &rows));
     }
     Ok(app::claim(app::compare_holds(&rows)))
+}
+
+/// `vcz run` on a multi-body world: its bodies' own VCZ controllers, no `--controller`.
+fn run_fleet(
+    world: PathBuf,
+    out: Option<PathBuf>,
+    show: (bool, bool),
+    unchecked: bool,
+    (controller, options): (ControllerArg, &RunOptions),
+) -> Result<ExitCode, AppError> {
+    let kind: ControllerKind = controller.into();
+    if kind != ControllerKind::Vcz {
+        return Err(AppError::Input {
+            path: world,
+            message: "a multi-body world runs its bodies' VCZ controllers only, \
+                      without --controller"
+                .into(),
+        });
+    }
+    super::fleet::run(&world, out, show, unchecked, options)
 }

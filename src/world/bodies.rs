@@ -145,54 +145,11 @@ impl Fleet {
         if file.bodies.is_empty() {
             return Err(at(&["bodies"], "`bodies` lists no body".into()));
         }
-        let first = plant_kind(&file.bodies[0].plant);
         let mut bodies = Vec::with_capacity(file.bodies.len());
         let mut labels = Vec::with_capacity(file.bodies.len());
         for (i, b) in file.bodies.iter().enumerate() {
-            let index = i.to_string();
-            let kind = plant_kind(&b.plant);
-            if kind != first {
-                return Err(at(
-                    &["bodies", &index, "plant"],
-                    format!(
-                        "body {i} is `{kind}` but body 0 is `{first}`: one plant kind per world \
-                         (first-order points and rigid bodies do not share an engine, so their \
-                         contacts would mean nothing)"
-                    ),
-                ));
-            }
-            if let PlantSpec::Rigid(r) = &b.plant
-                && !r.debris.is_empty()
-            {
-                return Err(at(
-                    &["bodies", &index, "plant", "debris"],
-                    format!("body {i}: debris is not supported in a multi-body world"),
-                ));
-            }
-            let world = World {
-                name: file.name.clone(),
-                description: file.description.clone(),
-                horizon: file.horizon,
-                dt: file.dt,
-                seed: file.seed,
-                plant: b.plant.clone(),
-                obstacles: file.obstacles.clone(),
-                target: b.target.clone(),
-                controller: b.controller.clone(),
-                // Each body's own check of the ranges (rigid-only keys, disturbances to
-                // scale); the pins name fleet parameters, checked below.
-                stress: file.stress.clone().map(|s| StressSpec {
-                    pin: Default::default(),
-                    ..s
-                }),
-                imperfections: None,
-                source: path.to_path_buf(),
-            };
-            world.validate_in(text, &["bodies", &index])?;
-            let mut world = world;
-            world.stress = None;
+            bodies.push(body_world(&file, i, (text, path), &at)?);
             labels.push(b.name.clone().unwrap_or_else(|| format!("#{i}")));
-            bodies.push(world);
         }
         let fleet = Fleet {
             name: file.name,
@@ -279,6 +236,61 @@ impl Fleet {
     pub fn target(&self, i: usize) -> nalgebra::Vector2<f64> {
         v2(&self.bodies[i].target.center)
     }
+}
+
+/// Body `i` of `file` as its own single-body world (shared time, obstacles and seed), checked
+/// in place so that its errors point at its own lines.
+fn body_world(
+    file: &FleetFile,
+    i: usize,
+    (text, path): (&str, &Path),
+    at: &dyn Fn(&[&str], String) -> WorldError,
+) -> Result<World, WorldError> {
+    let b = &file.bodies[i];
+    let first = plant_kind(&file.bodies[0].plant);
+    let index = i.to_string();
+    let kind = plant_kind(&b.plant);
+    if kind != first {
+        return Err(at(
+            &["bodies", &index, "plant"],
+            format!(
+                "body {i} is `{kind}` but body 0 is `{first}`: one plant kind per world \
+                     (first-order points and rigid bodies do not share an engine, so their \
+                     contacts would mean nothing)"
+            ),
+        ));
+    }
+    if let PlantSpec::Rigid(r) = &b.plant
+        && !r.debris.is_empty()
+    {
+        return Err(at(
+            &["bodies", &index, "plant", "debris"],
+            format!("body {i}: debris is not supported in a multi-body world"),
+        ));
+    }
+    let world = World {
+        name: file.name.clone(),
+        description: file.description.clone(),
+        horizon: file.horizon,
+        dt: file.dt,
+        seed: file.seed,
+        plant: b.plant.clone(),
+        obstacles: file.obstacles.clone(),
+        target: b.target.clone(),
+        controller: b.controller.clone(),
+        // Each body's own check of the ranges (rigid-only keys, disturbances to
+        // scale); the pins name fleet parameters, checked below.
+        stress: file.stress.clone().map(|s| StressSpec {
+            pin: Default::default(),
+            ..s
+        }),
+        imperfections: None,
+        source: path.to_path_buf(),
+    };
+    world.validate_in(text, &["bodies", &index])?;
+    let mut world = world;
+    world.stress = None;
+    Ok(world)
 }
 
 fn plant_kind(p: &PlantSpec) -> &'static str {
