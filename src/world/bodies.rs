@@ -115,11 +115,7 @@ impl Fleet {
     /// Reads, parses and validates a multi-body world file.
     pub fn load(path: impl AsRef<Path>) -> Result<Fleet, WorldError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Fleet::parse(&text, path)
+        Fleet::parse(&super::load::read_text(path)?, path)
     }
 
     /// Parses multi-body world text; `path` names it in messages.

@@ -4,15 +4,19 @@
 use super::{PlantSpec, World, WorldError, rigid, span};
 use std::path::Path;
 
+/// A world file's text, or the error naming it: what every loader (one body or a fleet) reads.
+pub(super) fn read_text(path: &Path) -> Result<String, WorldError> {
+    std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 impl World {
     /// Reads, parses and validates a world file. Errors name the file, line and column.
     pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        World::parse(&text, path)
+        World::parse(&read_text(path)?, path)
     }
 
     /// Parses world text; `path` is only used in messages and as [`World::source`].
