@@ -61,3 +61,70 @@ pub fn farthest_distance(shape: Option<&ShapeSpec>, k: &Kinematics, point: Vecto
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::shape::{ShapeSpec, Vertices};
+    use crate::world::values::Num;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn at(x: f64, y: f64, angle: f64) -> Kinematics {
+        Kinematics {
+            position: Vector2::new(x, y),
+            angle,
+            ..Kinematics::rest()
+        }
+    }
+
+    fn far(shape: Option<&ShapeSpec>, k: &Kinematics, x: f64, y: f64) -> f64 {
+        farthest_distance(shape, k, Vector2::new(x, y))
+    }
+
+    /// Each shape's farthest point, posed away from the origin and turned a quarter, against
+    /// the answer worked by hand (each differs from the unturned or unplaced shape's).
+    #[test]
+    fn farthest_distance_is_the_far_vertex_or_cap() {
+        let eps = 1e-12;
+        // A point body at (4, 5) seen from (1, 1): the 3-4-5 triangle.
+        assert!((far(None, &at(4.0, 5.0, 0.3), 1.0, 1.0) - 5.0).abs() < eps);
+        let disc = ShapeSpec::Circle { radius: Num(0.5) };
+        assert!((far(Some(&disc), &at(4.0, 5.0, 0.3), 1.0, 1.0) - 5.5).abs() < eps);
+        // A 2 x 1 box at (2, 0) turned 90 degrees: corners (1.5 | 2.5, +-1).
+        let boxed = ShapeSpec::Box {
+            half_extents: [Num(1.0), Num(0.5)],
+        };
+        let d = far(Some(&boxed), &at(2.0, 0.0, FRAC_PI_2), 0.0, 0.0);
+        assert!((d - 7.25f64.sqrt()).abs() < eps, "box: {d}");
+        // A capsule along y after the turn: ends (0, 2) and (0, 4), plus its radius.
+        let capsule = ShapeSpec::Capsule {
+            half_length: Num(1.0),
+            radius: Num(0.2),
+        };
+        let d = far(Some(&capsule), &at(0.0, 3.0, FRAC_PI_2), 0.0, 0.0);
+        assert!((d - 4.2).abs() < eps, "capsule: {d}");
+        // A triangle at (1, 1) turned half round: vertices (1, 1), (0, 1), (1, -1).
+        let triangle = ShapeSpec::Polygon {
+            vertices: Vertices(vec![
+                [Num(0.0), Num(0.0)],
+                [Num(1.0), Num(0.0)],
+                [Num(0.0), Num(2.0)],
+            ]),
+        };
+        let d = far(
+            Some(&triangle),
+            &at(1.0, 1.0, std::f64::consts::PI),
+            0.0,
+            0.0,
+        );
+        assert!((d - 2f64.sqrt()).abs() < eps, "polygon: {d}");
+        // A wall from (0, 0) to (2, 0), 0.2 thick, at (1, 1) turned 90 degrees: seen from
+        // (1, -2), which is (-3, 0) in its frame, the far corners are (2, +-0.1).
+        let wall = ShapeSpec::Wall {
+            points: vec![[Num(0.0), Num(0.0)], [Num(2.0), Num(0.0)]],
+            thickness: Num(0.2),
+        };
+        let d = far(Some(&wall), &at(1.0, 1.0, FRAC_PI_2), 1.0, -2.0);
+        assert!((d - 25.01f64.sqrt()).abs() < eps, "wall: {d}");
+    }
+}

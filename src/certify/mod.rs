@@ -202,3 +202,58 @@ impl Default for Certificate {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An older file's certificate may lack any field: the numbers it lacks are unknown
+    /// (NaN), not zero or one, and nothing is claimed proven.
+    #[test]
+    fn an_absent_certificate_reads_as_nothing_proven() {
+        let c: Certificate = serde_json::from_str("{}").expect("an empty certificate parses");
+        assert_eq!(c.verdict, Verdict::Inconclusive);
+        for (name, x) in [
+            ("min_clearance", c.min_clearance),
+            ("min_clearance_time", c.min_clearance_time),
+            ("min_swept_bound", c.min_swept_bound),
+            ("min_swept_time", c.min_swept_time),
+            ("final_distance", c.final_distance),
+        ] {
+            assert!(x.is_nan(), "{name} read as {x}, not unknown");
+        }
+        assert!(!c.completed && !c.reached);
+    }
+
+    /// A contact written without its numbers, or with `null` for them (serde_json's form of a
+    /// non-finite number), reads them back as NaN; written numbers come back exactly.
+    #[test]
+    fn contact_numbers_absent_or_null_read_as_nan() {
+        let absent = r#"{"kind":"touch","obstacle":2,"witness":"sample"}"#;
+        let c: Contact = serde_json::from_str(absent).expect("parses");
+        assert!(c.time.is_nan() && c.gap.is_nan() && c.depth.is_nan() && c.witness_time.is_nan());
+        let null = r#"{"kind":"engine_only","time":null,"obstacle":0,"gap":0.25,
+            "depth":null,"witness":"engine","witness_time":1.5}"#;
+        let c: Contact = serde_json::from_str(null).expect("parses");
+        assert!(c.time.is_nan() && c.depth.is_nan());
+        assert_eq!((c.gap, c.witness_time, c.obstacle), (0.25, 1.5, 0));
+        assert_eq!(c.kind, ContactKind::EngineOnly);
+    }
+
+    /// Tables and JSON print a verdict by its name, padded as asked.
+    #[test]
+    fn verdicts_print_as_their_names() {
+        let names = [
+            (Verdict::Certified, "certified"),
+            (Verdict::Violated, "violated"),
+            (Verdict::Inconclusive, "inconclusive"),
+        ];
+        for (v, name) in names {
+            assert_eq!(v.as_str(), name);
+            assert_eq!(format!("{v}"), name);
+            assert_eq!(format!("[{v:>14}]"), format!("[{name:>14}]"));
+            let json = serde_json::to_string(&v).expect("serializes");
+            assert_eq!(json, format!("\"{name}\""));
+        }
+    }
+}
