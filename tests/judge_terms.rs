@@ -13,159 +13,27 @@
 
 use nalgebra::Vector2;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-use vcz::certify::{Certificate, ContactKind, Judge, Verdict, Witness};
+use vcz::certify::{ContactKind, Verdict, Witness};
 use vcz::world::motion::MotionLaw;
-use vcz::world::shape::{ShapeSpec, Vertices};
+use vcz::world::shape::ShapeSpec;
 use vcz::world::values::Num;
-use vcz::world::{Kinematics, Obstacle, PlantSpec, ReachMode, World};
+use vcz::world::{Kinematics, ReachMode};
 
 // The oracle test's module: only its small constructors and base worlds are used here.
 #[allow(dead_code)]
 mod oracle;
-use oracle::{base_world, v};
+use oracle::v;
+#[allow(dead_code)]
+mod support {
+    pub mod script;
+}
+use support::script::*;
 
 /// Parry's time of impact bisects along the separating axis until the support gap is under
 /// `10 eps = 2.2e-15` m (or the time bracket under `2.2e-15` s); every contact dated here
 /// closes at 1 m/s or more, so the date is off by well under 1e-12 s. 1e-9 s leaves room for
 /// the GJK closest points it starts from.
 const TOI_TOL: f64 = 1e-9;
-
-// ---------------------------------------------------------------------------------------------
-// The scripted harness.
-
-fn circle(r: f64) -> ShapeSpec {
-    ShapeSpec::Circle { radius: Num(r) }
-}
-
-fn cuboid(hx: f64, hy: f64) -> ShapeSpec {
-    ShapeSpec::Box {
-        half_extents: [Num(hx), Num(hy)],
-    }
-}
-
-fn capsule(half_length: f64, r: f64) -> ShapeSpec {
-    ShapeSpec::Capsule {
-        half_length: Num(half_length),
-        radius: Num(r),
-    }
-}
-
-fn polygon(points: &[(f64, f64)]) -> ShapeSpec {
-    ShapeSpec::Polygon {
-        vertices: Vertices(points.iter().map(|&(x, y)| v(x, y)).collect()),
-    }
-}
-
-/// A regular hexagon of circumradius `r` with vertical edges on its left and right (vertices
-/// at 30 + 60 k degrees): those edges are at `x = +-r cos 30`, its top and bottom vertices at
-/// `y = +-r`. Its centroid is the origin, so a body keeps it as written.
-fn hexagon(r: f64) -> ShapeSpec {
-    let pts: Vec<(f64, f64)> = (0..6)
-        .map(|k| {
-            let a = PI / 6.0 + k as f64 * PI / 3.0;
-            (r * a.cos(), r * a.sin())
-        })
-        .collect();
-    polygon(&pts)
-}
-
-fn still(x: f64, y: f64) -> MotionLaw {
-    MotionLaw::Static { position: v(x, y) }
-}
-
-fn obstacle(shape: ShapeSpec, motion: MotionLaw, angle: f64, spin: f64) -> Obstacle {
-    Obstacle {
-        name: None,
-        shape,
-        motion,
-        angle: Num(angle),
-        spin: Num(spin),
-    }
-}
-
-/// A world with this body (`None`: the ODE point body) and these obstacles, ending at
-/// `horizon`, with a target that holds any final pose used here (radius 1000 about 0).
-fn world(body: Option<ShapeSpec>, obstacles: Vec<Obstacle>, horizon: f64) -> World {
-    let mut w = base_world(body.is_some());
-    if let (PlantSpec::Rigid(r), Some(s)) = (&mut w.plant, body) {
-        r.shape = s;
-    }
-    w.obstacles = obstacles;
-    w.horizon = Num(horizon);
-    w.target.radius = Num(1e3);
-    w
-}
-
-fn pose(x: f64, y: f64, angle: f64, velocity: (f64, f64), spin: f64) -> Kinematics {
-    Kinematics {
-        position: Vector2::new(x, y),
-        angle,
-        velocity: Vector2::new(velocity.0, velocity.1),
-        spin,
-    }
-}
-
-/// A body moving in a straight line at constant velocity: samples at `t = 0` and `t = h`.
-fn straight(from: (f64, f64), to: (f64, f64), h: f64) -> Vec<(f64, Kinematics)> {
-    let vel = ((to.0 - from.0) / h, (to.1 - from.1) / h);
-    vec![
-        (0.0, pose(from.0, from.1, 0.0, vel, 0.0)),
-        (h, pose(to.0, to.1, 0.0, vel, 0.0)),
-    ]
-}
-
-/// What the judge said, with the per-sample distances and per-step swept bounds it kept.
-struct Run {
-    cert: Certificate,
-    /// Signed distance to each obstacle at each sample.
-    distances: Vec<Vec<f64>>,
-    /// Swept bound of each step (from the second sample on), per obstacle.
-    swept: Vec<Vec<f64>>,
-}
-
-/// Feeds the body's samples to the judge, the obstacles on their laws; with `twist = false`
-/// the obstacles' sampled velocity and spin are reported as zero (the poses stay on the law),
-/// so only the law's own speed terms can bound them.
-fn judge_with(world: &World, samples: &[(f64, Kinematics)], twist: bool) -> Run {
-    let mut judge = Judge::new(world).expect("judge");
-    let engine = vec![false; world.obstacles.len()];
-    let (mut distances, mut swept) = (Vec::new(), Vec::new());
-    for (k, (t, body)) in samples.iter().enumerate() {
-        let obs: Vec<Kinematics> = world
-            .obstacles
-            .iter()
-            .map(|o| {
-                let mut k = o.kinematics(*t);
-                if !twist {
-                    k.velocity = Vector2::zeros();
-                    k.spin = 0.0;
-                }
-                k
-            })
-            .collect();
-        judge.observe(*t, body, &obs, &engine);
-        distances.push(judge.distances().to_vec());
-        if k > 0 {
-            swept.push(judge.swept_bounds().to_vec());
-        }
-    }
-    Run {
-        cert: judge.finish(),
-        distances,
-        swept,
-    }
-}
-
-fn judge(world: &World, samples: &[(f64, Kinematics)]) -> Run {
-    judge_with(world, samples, true)
-}
-
-fn close(got: f64, want: f64, tol: f64, what: &str) {
-    assert!(
-        (got - want).abs() <= tol,
-        "{what}: got {got:.15e}, want {want:.15e} (tolerance {tol:.1e})"
-    );
-}
 
 /// A touch strictly between two clear samples, dated by parry's time of impact at `t_c`.
 fn assert_dated_touch(r: &Run, t_c: f64, what: &str) {

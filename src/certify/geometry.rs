@@ -127,4 +127,38 @@ mod tests {
         let d = far(Some(&wall), &at(1.0, 1.0, FRAC_PI_2), 1.0, -2.0);
         assert!((d - 25.01f64.sqrt()).abs() < eps, "wall: {d}");
     }
+
+    /// Seen from eight far points around it, each vertex (or round end) of a posed shape is the
+    /// farthest in turn, so a vertex the code forgot or misplaced shows from one side.
+    #[test]
+    fn farthest_distance_sees_every_vertex_from_some_side() {
+        let boxed = ShapeSpec::Box {
+            half_extents: [Num(1.0), Num(0.5)],
+        };
+        let capsule = ShapeSpec::Capsule {
+            half_length: Num(1.0),
+            radius: Num(0.2),
+        };
+        // Posed at (2, 0) turned 90 degrees, worked by hand: the box's corners and the
+        // capsule's ends in the world.
+        let box_corners = [(1.5, 1.0), (2.5, 1.0), (1.5, -1.0), (2.5, -1.0)];
+        let capsule_ends = [(2.0, 1.0), (2.0, -1.0)];
+        let k = at(2.0, 0.0, FRAC_PI_2);
+        for i in 0..8 {
+            let a = i as f64 * std::f64::consts::FRAC_PI_4 + 0.1;
+            let (px, py) = (2.0 + 10.0 * a.cos(), 10.0 * a.sin());
+            let from = |pts: &[(f64, f64)]| {
+                pts.iter()
+                    .map(|(x, y)| (x - px).hypot(y - py))
+                    .fold(0.0, f64::max)
+            };
+            let d = far(Some(&boxed), &k, px, py);
+            assert!((d - from(&box_corners)).abs() < 1e-12, "box from {a}: {d}");
+            let d = far(Some(&capsule), &k, px, py);
+            assert!(
+                (d - from(&capsule_ends) - 0.2).abs() < 1e-12,
+                "capsule from {a}: {d}"
+            );
+        }
+    }
 }

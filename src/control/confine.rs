@@ -217,6 +217,12 @@ mod tests {
         for &x in &[1e-7, 1e-5, 5e-5, 9.9e-5, -9e-5, 1.01e-4, 3e-4] {
             assert!((beta(x) - taylor(x)).abs() < 1e-12, "{x}");
         }
+        // Below the switch the series is the value to the last bit: within one ulp of 2
+        // (`2 eps`). A wrong `x^4` coefficient as large as `10 x^4` would be two ulps off at
+        // the switch; smaller slips in that term stay under half an ulp and cannot show in f64.
+        for &x in &[9.0e-5, 9.5e-5, 9.9e-5, 9.99e-5, -9.9e-5] {
+            assert!((beta(x) - taylor(x)).abs() <= 2.0 * f64::EPSILON, "{x}");
+        }
         assert_eq!(beta(0.0), 2.0);
     }
 

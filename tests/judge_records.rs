@@ -1,0 +1,143 @@
+//! What the certificate records when several things tie or arrive out of order (issue #17's
+//! mutation runs): the first of equal minima, the lower-numbered of obstacles met at the same
+//! instant, and the earliest contact even when a later obstacle in world order dates it.
+//! Scripted samples fed straight to the judge, as in `judge_terms.rs`.
+
+use vcz::certify::{ContactKind, Verdict, Witness};
+
+#[allow(dead_code)]
+mod oracle;
+#[allow(dead_code)]
+mod support {
+    pub mod script;
+}
+use support::script::*;
+
+/// A point body resting at the origin for three samples, 1 m from two still discs of radius
+/// 0.5 at (1.5, 0) and (-1.5, 0): every sample and every step ties. The certificate names the
+/// first of the tied minima: time 0 and obstacle 0 for the sampled clearance, the first step
+/// (starting at 0) and obstacle 0 for the swept bound.
+#[test]
+fn tied_minima_keep_the_first_sample_and_the_first_obstacle() {
+    let discs = vec![
+        obstacle(circle(0.5), still(1.5, 0.0), 0.0, 0.0),
+        obstacle(circle(0.5), still(-1.5, 0.0), 0.0, 0.0),
+    ];
+    let w = world(None, discs, 0.2);
+    let rest = pose(0.0, 0.0, 0.0, (0.0, 0.0), 0.0);
+    let r = judge(&w, &[(0.0, rest), (0.1, rest), (0.2, rest)]);
+    let c = &r.cert;
+    assert_eq!(c.verdict, Verdict::Certified, "{c:#?}");
+    close(c.min_clearance, 1.0, 1e-12, "clearance");
+    assert_eq!(
+        (c.min_clearance_time, c.min_clearance_obstacle),
+        (0.0, Some(0))
+    );
+    // Both steps' bounds are (1 + 1 - 0) / 2 = 1 for both discs.
+    close(c.min_swept_bound, 1.0, 1e-12, "swept bound");
+    assert_eq!((c.min_swept_time, c.min_swept_obstacle), (0.0, Some(0)));
+}
+
+/// The body steps from (0, 0) onto the point (1, 0), where two discs of radius 0.5 at
+/// (1, +-0.25) overlap it by 0.25 each: both are entered in the same step, at the same instant
+/// (the path meets each circle where `(x - 1)^2 + 0.0625 = 0.25`, `x = 1 - sqrt(0.1875)`). The
+/// first violation is the first obstacle in world order.
+#[test]
+fn touches_at_the_same_instant_name_the_first_obstacle() {
+    let discs = vec![
+        obstacle(circle(0.5), still(1.0, 0.25), 0.0, 0.0),
+        obstacle(circle(0.5), still(1.0, -0.25), 0.0, 0.0),
+    ];
+    let w = world(None, discs, 1.0);
+    let r = judge(&w, &straight((0.0, 0.0), (1.0, 0.0), 1.0));
+    let v = r.cert.first_violation.as_ref().expect("a touch");
+    assert_eq!(r.cert.verdict, Verdict::Violated);
+    assert_eq!(
+        (v.kind, v.witness, v.obstacle),
+        (ContactKind::Touch, Witness::Sample, 0)
+    );
+    close(v.time, 1.0 - 0.1875f64.sqrt(), 1e-9, "entry time");
+    close(v.depth, 0.25, 1e-12, "depth");
+}
+
+/// The body steps from (0, 0) to (1, 0) at 1 m/s and ends inside both discs: obstacle 0 (radius
+/// 0.1 at (1.05, 0)) is entered at t = 0.95, obstacle 1 (radius 0.8 at (1, 0)) already at
+/// t = 0.2. The judge meets them in world order, but the first violation is the earlier one:
+/// obstacle 1 at 0.2.
+#[test]
+fn the_earliest_touch_wins_over_world_order() {
+    let discs = vec![
+        obstacle(circle(0.1), still(1.05, 0.0), 0.0, 0.0),
+        obstacle(circle(0.8), still(1.0, 0.0), 0.0, 0.0),
+    ];
+    let w = world(None, discs, 1.0);
+    let r = judge(&w, &straight((0.0, 0.0), (1.0, 0.0), 1.0));
+    let v = r.cert.first_violation.as_ref().expect("a touch");
+    assert_eq!(v.obstacle, 1, "{v:#?}");
+    close(v.time, 0.2, 1e-9, "entry time of the large disc");
+    close(v.depth, 0.8, 1e-12, "depth at the sample");
+    assert_eq!(v.witness_time, 1.0);
+}
+
+/// A step is judged on its own length, not on the clock: the body-speed case of
+/// `judge_terms.rs` (a point body from (0, 0) to (0.04, 0) at a reported 4 m/s, a still disc of
+/// radius 0.1 at (5, 0)) moved to `[5, 5.01]` has the same swept bound,
+/// `(4.9 + 4.86 - 4 * 0.01) / 2 = 4.86`.
+#[test]
+fn a_late_step_is_bounded_by_its_own_length() {
+    let w = world(
+        None,
+        vec![obstacle(circle(0.1), still(5.0, 0.0), 0.0, 0.0)],
+        5.01,
+    );
+    let samples = [
+        (5.0, pose(0.0, 0.0, 0.0, (4.0, 0.0), 0.0)),
+        (5.01, pose(0.04, 0.0, 0.0, (4.0, 0.0), 0.0)),
+    ];
+    let r = judge(&w, &samples);
+    close(r.swept[0][0], 4.86, 1e-9, "swept bound of the late step");
+    assert_eq!(r.cert.min_swept_time, 5.0);
+    assert_eq!(
+        r.cert.toi_checks, 0,
+        "a comfortable bound needs no time of impact"
+    );
+}
+
+/// Exact zeros at samples. The body passes through a disc of radius 0.5 at (1.5, 0) on its way
+/// from (0, 0) to (2, 0) and stops on the far edge, `d_1 = 2 - 1.5 - 0.5 = 0` exactly: a touch
+/// at the sample (witness `sample`, seen at t = 1), dated to the entry at `x = 1`, t = 0.5.
+/// Then a body that starts exactly on a disc's edge (`d_0 = 0`) and leaves: the touch is the
+/// first sample itself, and the step that starts in contact is not re-checked by time of
+/// impact (only steps that start clear are).
+#[test]
+fn a_sample_exactly_on_the_edge_is_a_touch_at_that_sample() {
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(1.5, 0.0), 0.0, 0.0)],
+        1.0,
+    );
+    let r = judge(&w, &straight((0.0, 0.0), (2.0, 0.0), 1.0));
+    assert_eq!(r.distances[1][0], 0.0);
+    let v = r.cert.first_violation.as_ref().expect("a touch");
+    assert_eq!(
+        (v.kind, v.witness),
+        (ContactKind::Touch, Witness::Sample),
+        "{v:#?}"
+    );
+    assert_eq!((v.witness_time, v.gap, v.depth), (1.0, 0.0, 0.0));
+    close(v.time, 0.5, 1e-9, "entry");
+
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(0.5, 0.0), 0.0, 0.0)],
+        1.0,
+    );
+    let r = judge(&w, &straight((0.0, 0.0), (-1.0, 0.0), 1.0));
+    assert_eq!(r.distances[0][0], 0.0);
+    let v = r.cert.first_violation.as_ref().expect("a touch");
+    assert_eq!(
+        (v.witness, v.time, v.witness_time),
+        (Witness::Sample, 0.0, 0.0)
+    );
+    assert_eq!(r.cert.toi_checks, 0, "{:#?}", r.cert);
+}
