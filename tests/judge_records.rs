@@ -3,7 +3,10 @@
 //! instant, and the earliest contact even when a later obstacle in world order dates it.
 //! Scripted samples fed straight to the judge, as in `judge_terms.rs`.
 
+use std::f64::consts::TAU;
 use vcz::certify::{ContactKind, Verdict, Witness};
+use vcz::world::motion::MotionLaw;
+use vcz::world::values::Num;
 
 #[allow(dead_code)]
 mod oracle;
@@ -77,6 +80,54 @@ fn the_earliest_touch_wins_over_world_order() {
     close(v.time, 0.2, 1e-9, "entry time of the large disc");
     close(v.depth, 0.8, 1e-12, "depth at the sample");
     assert_eq!(v.witness_time, 1.0);
+    assert_eq!(r.cert.toi_checks, 2, "one time of impact per disc entered");
+}
+
+/// A near miss between clear samples: a point body from (0, 0) to (2, 0) in 1 s passes 0.1 m
+/// from a disc of radius 0.5 at (1, 0.6). The whole step's bound,
+/// `(2 (sqrt(1.36) - 0.5) - 2) / 2 < 0`, fails, so the step gets exactly one time of impact
+/// (it finds nothing) and bisection proves it.
+#[test]
+fn a_near_miss_costs_one_time_of_impact() {
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(1.0, 0.6), 0.0, 0.0)],
+        1.0,
+    );
+    let r = judge(&w, &straight((0.0, 0.0), (2.0, 0.0), 1.0));
+    assert_eq!(r.cert.verdict, Verdict::Certified, "{:#?}", r.cert);
+    assert_eq!((r.cert.toi_checks, r.cert.unproven_steps), (1, 0));
+}
+
+/// Time of impact follows the obstacle's chord between samples; bisection follows its law. A
+/// disc of radius 0.1 runs once round the circle of radius 0.5 about (0.5, 0) in the step
+/// `[0, 1]`, from (1, 0) back to (1, 0), so its chord stands still at (1, 0). The body, from
+/// (-2, 0) to (2, 0) at 4 m/s, crosses that still chord at t = 0.725 (x = 0.9), but on its
+/// true path the disc is at (0, 0) at t = 0.5, where the body is too, and at t = 0.725 it is
+/// 0.7 m away. So the chord's date is late: bisection's first cut finds the overlap at 0.5,
+/// and the judge reports that (`between`), not the later time of impact.
+#[test]
+fn a_time_of_impact_later_than_the_overlap_is_not_the_date() {
+    let orbit = MotionLaw::Circular {
+        center: oracle::v(0.5, 0.0),
+        radius: Num(0.5),
+        angular_speed: Num(TAU),
+        phase: Num(0.0),
+    };
+    let w = world(None, vec![obstacle(circle(0.1), orbit, 0.0, 0.0)], 1.0);
+    let r = judge(&w, &straight((-2.0, 0.0), (2.0, 0.0), 1.0));
+    assert!(
+        r.distances.iter().flatten().all(|&d| d > 0.0),
+        "{:?}",
+        r.distances
+    );
+    let v = r.cert.first_violation.as_ref().expect("a touch");
+    assert_eq!(
+        (v.kind, v.witness),
+        (ContactKind::Touch, Witness::Between),
+        "{v:#?}"
+    );
+    assert_eq!(v.time, 0.5);
 }
 
 /// A step is judged on its own length, not on the clock: the body-speed case of

@@ -260,4 +260,38 @@ mod tests {
         assert!(out.velocity_reference.dot(&e) < 0.0);
         assert!((c.funnel(0.0) - 1.0).abs() < 1e-15 && (c.funnel(1e3) - 0.3).abs() < 1e-12);
     }
+
+    /// The widening funnel's Euler step (Hopfe et al. 2010), against numbers worked by hand:
+    /// `rho + h (-l (rho - rho_inf) + gain rho max(|F|/F_max - 1, 0))`, never below `rho_inf`.
+    #[test]
+    fn the_widening_funnel_steps_by_its_law() {
+        let c = Cascade {
+            k1: 2.0,
+            k2: 20.0,
+            zone_radius: 0.5,
+            rho0: 1.0,
+            rho_inf: 0.3,
+            decay: 1.0,
+            feedforward: None,
+            widening: Some(Widening {
+                force_limit: 40.0,
+                gain: 2.0,
+            }),
+        };
+        let close = |got: f64, want: f64| assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        // 60 N against 40: excess 0.5, rate -0.7 + 2 * 1 * 0.5 = 0.3.
+        close(c.widen(1.0, Vector2::new(36.0, 48.0), 0.01), 1.003);
+        // Under the limit only the decay acts: rate -0.7.
+        close(c.widen(1.0, Vector2::new(12.0, 16.0), 0.01), 0.993);
+        // At 80 N from rho = 0.5: rate -0.2 + 2 * 0.5 * 1 = 0.8.
+        close(c.widen(0.5, Vector2::new(0.0, -80.0), 0.1), 0.58);
+        // A long step would overshoot below rho_inf: it stops there.
+        close(c.widen(0.31, Vector2::zeros(), 100.0), 0.3);
+        // Without the law the funnel is the caller's.
+        let fixed = Cascade {
+            widening: None,
+            ..c
+        };
+        close(fixed.widen(0.77, Vector2::new(1e3, 0.0), 0.01), 0.77);
+    }
 }
