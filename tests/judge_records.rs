@@ -4,7 +4,7 @@
 //! Scripted samples fed straight to the judge, as in `judge_terms.rs`.
 
 use std::f64::consts::TAU;
-use vcz::certify::{ContactKind, Verdict, Witness};
+use vcz::certify::{ContactKind, Judge, Verdict, Witness};
 use vcz::world::motion::MotionLaw;
 use vcz::world::values::Num;
 
@@ -176,6 +176,11 @@ fn a_sample_exactly_on_the_edge_is_a_touch_at_that_sample() {
         "{v:#?}"
     );
     assert_eq!((v.witness_time, v.gap, v.depth), (1.0, 0.0, 0.0));
+    // A depth of zero is +0: summaries print `0.0`, not `-0.0`.
+    assert!(
+        v.depth.is_sign_positive() && v.gap.is_sign_positive(),
+        "{v:?}"
+    );
     close(v.time, 0.5, 1e-9, "entry");
 
     let w = world(
@@ -191,4 +196,40 @@ fn a_sample_exactly_on_the_edge_is_a_touch_at_that_sample() {
         (Witness::Sample, 0.0, 0.0)
     );
     assert_eq!(r.cert.toi_checks, 0, "{:#?}", r.cert);
+}
+
+/// The engine's contact flags are counted per sample and obstacle, true touch or not, and an
+/// engine-only contact at a positive gap is kept apart from the touches: a point body resting
+/// 1 m from two discs, the engine reporting obstacle 0 at all three samples and obstacle 1 at
+/// the last only.
+#[test]
+fn engine_contacts_are_counted_per_sample_and_obstacle() {
+    let discs = vec![
+        obstacle(circle(0.5), still(1.5, 0.0), 0.0, 0.0),
+        obstacle(circle(0.5), still(-1.5, 0.0), 0.0, 0.0),
+    ];
+    let w = world(None, discs, 0.2);
+    let mut judge = Judge::new(&w).expect("judge");
+    let rest = pose(0.0, 0.0, 0.0, (0.0, 0.0), 0.0);
+    let obs: Vec<_> = w.obstacles.iter().map(|o| o.kinematics(0.0)).collect();
+    for (t, flags) in [
+        (0.0, [true, false]),
+        (0.1, [true, false]),
+        (0.2, [true, true]),
+    ] {
+        judge.observe(t, &rest, &obs, &flags);
+    }
+    let c = judge.finish();
+    assert_eq!(c.engine_contacts, 4);
+    assert!(c.first_violation.is_none());
+    let e = c
+        .first_engine_contact
+        .as_ref()
+        .expect("an engine-only contact");
+    assert_eq!(
+        (e.kind, e.witness, e.obstacle),
+        (ContactKind::EngineOnly, Witness::Engine, 0)
+    );
+    assert_eq!((e.time, e.depth), (0.0, 0.0));
+    close(e.gap, 1.0, 1e-12, "gap");
 }

@@ -294,4 +294,59 @@ mod tests {
         };
         close(fixed.widen(0.77, Vector2::new(1e3, 0.0), 0.01), 0.77);
     }
+
+    /// The cascade's two barriers by hand: `v_d = f - (k1/r_c) beta(xi1) e1` with the
+    /// feed-forward `f`, then `F = -(k2/rho) beta(xi2) (v - v_d)`.
+    #[test]
+    fn the_cascade_force_is_the_second_barrier_on_the_velocity_error() {
+        let c = Cascade {
+            k1: 2.0,
+            k2: 20.0,
+            zone_radius: 0.5,
+            rho0: 1.0,
+            rho_inf: 0.3,
+            decay: 1.0,
+            feedforward: Some(0.1),
+            widening: None,
+        };
+        let e1 = Vector2::new(0.25, 0.0); // xi1 = 0.5
+        let ff = Vector2::new(0.0, 0.3);
+        let v = Vector2::new(-1.0, 0.5);
+        let out = c
+            .force(0.0, e1, v, Some(ff), Some(2.0))
+            .expect("inside both");
+        let pull = -(2.0 / 0.5) * (3f64.ln() / 0.5) * e1;
+        let vd = ff + pull;
+        assert!((out.velocity_reference - vd).norm() < 1e-12);
+        assert!((out.xi1 - 0.5).abs() < 1e-15);
+        let err = v - vd;
+        let xi2 = err.norm() / 2.0;
+        assert!((out.xi2 - xi2).abs() < 1e-15);
+        let want = -(20.0 / 2.0) * beta(xi2) * err;
+        assert!(
+            (out.force - want).norm() < 1e-9 * want.norm(),
+            "{:?}",
+            out.force
+        );
+    }
+
+    /// `tau = -(k/w_max) beta(|w|/w_max) w`: at half the limit, `-(k/w_max) 2 ln 3 w`, so
+    /// `-2 ln 3 sign(w)` for `k = 2`, `w_max = 4`, `|w| = 2`.
+    #[test]
+    fn the_angular_barrier_opposes_the_spin() {
+        let b = AngularBarrier {
+            gain: 2.0,
+            rate_limit: 4.0,
+        };
+        for w in [2.0, -2.0] {
+            let (tau, xi) = b.torque(w).expect("inside");
+            assert!((xi - 0.5).abs() < 1e-15);
+            assert!(
+                (tau + w.signum() * 2.0 * 3f64.ln()).abs() < 1e-12,
+                "{tau} at {w}"
+            );
+        }
+        assert_eq!(b.torque(0.0), Ok((0.0, 0.0)));
+        assert_eq!(b.torque(-4.0), Err(Lost { xi: 1.0 }));
+    }
 }
