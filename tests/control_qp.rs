@@ -20,9 +20,9 @@
 use nalgebra::{DMatrix, DVector, Matrix2, Rotation2, Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vcz::control::QpStatus;
 use vcz::control::barrier;
 use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolution, QpSolver, SLACK_TOLERANCE};
+use vcz::control::{QpPath, QpStatus};
 
 /// Both ways of solving: clarabel alone, and the exact path with clarabel behind it.
 const SOLVERS: [QpSolver; 2] = [QpSolver::Clarabel, QpSolver::Auto];
@@ -445,13 +445,26 @@ fn run_planted(seed: u64, problems: usize, per_solver: usize, solver: QpSolver) 
         let config = random_config(&mut rng);
         let mut p = planted_problem(&mut rng, n, config);
         let mut qp = CbfQp::new(n, p.config(solver)).expect("solver builds");
+        assert_eq!(qp.obstacles(), n);
         for i in 0..per_solver {
             if i > 0 {
                 p = planted_problem(&mut rng, n, config);
             }
             let exact = brute_force(&p).expect("a planted problem is feasible");
             let fallback = Vector2::new(1234.5, -678.25);
+            let before = (qp.iterations(), qp.fast_path_count());
             let sol = qp.solve(&p.avoid, &p.reach, p.nominal, fallback);
+            // The counters say which path ran: clarabel's iterations grow only when it ran,
+            // the fast-path count only on the unconstrained path.
+            let iterations = qp.iterations() - before.0;
+            assert_eq!(
+                iterations > 0,
+                sol.path == QpPath::Clarabel,
+                "problem {done}: {iterations} iterations on {:?}",
+                sol.path
+            );
+            let fast = qp.fast_path_count() - before.1;
+            assert_eq!(fast, usize::from(sol.path == QpPath::Unconstrained));
             if sol.status.is_failure() {
                 assert_eq!(
                     sol.input, fallback,
