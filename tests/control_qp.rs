@@ -781,3 +781,41 @@ fn avoid_rows_beyond_the_speed_limit_are_infeasible() {
         sol.input
     );
 }
+
+/// A nominal input that meets every row is the QP's answer as it stands, on either solver: the
+/// unconstrained path returns it bit for bit with no slack and no solver run. Moved just past
+/// the avoid row, it is not: a solver runs and the answer lands on the row.
+#[test]
+fn a_nominal_inside_every_row_is_returned_unchanged() {
+    let avoid = [Constraint {
+        coef: Vector2::new(-1.0, 0.0),
+        offset: 1.0,
+    }]; // u1 <= 1
+    let reach = Constraint {
+        coef: Vector2::new(0.0, 1.0),
+        offset: -1.0,
+    }; // u2 >= 1
+    for solver in [QpSolver::Auto, QpSolver::Clarabel] {
+        let config = QpConfig {
+            cost: Matrix2::identity(),
+            slack_penalty: 1.0,
+            speed_limit: None,
+            solver,
+        };
+        let mut qp = CbfQp::new(1, config).expect("solver");
+        let nominal = Vector2::new(0.3, 1.7);
+        let sol = qp.solve(&avoid, &reach, nominal, Vector2::zeros());
+        assert_eq!(
+            (sol.path, sol.input, sol.slack),
+            (QpPath::Unconstrained, nominal, 0.0)
+        );
+        assert_eq!((qp.fast_path_count(), qp.iterations()), (1, 0));
+        let sol = qp.solve(&avoid, &reach, Vector2::new(1.5, 1.7), Vector2::zeros());
+        assert_ne!(sol.path, QpPath::Unconstrained, "{solver:?}");
+        assert!(
+            (sol.input - Vector2::new(1.0, 1.7)).norm() < 1e-6,
+            "{solver:?}: {sol:?}"
+        );
+        assert_eq!(qp.fast_path_count(), 1);
+    }
+}

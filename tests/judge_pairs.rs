@@ -387,3 +387,25 @@ fn certificates_round_trip_through_json() {
         .is_err()
     );
 }
+
+/// A sample that lacks a body, or repeats the last sample's time, is judged on its own and
+/// never forms a step with the one before: two still discs of radius 0.5, 2 m apart, seen
+/// first without the second disc, then twice at t = 0.1, then at 0.2. Only the last step is
+/// a step, and its bound is the gap itself, `(2 + 2 - 0) / 2`.
+#[test]
+fn a_partial_or_repeated_sample_starts_afresh() {
+    let mut j = judge(&[disc(0.5), disc(0.5)]);
+    let (a, b) = (
+        moving([0.0, 0.0], [0.0, 0.0]),
+        moving([3.0, 0.0], [0.0, 0.0]),
+    );
+    j.observe(0.0, &[a.at(0.0)], &[]);
+    for t in [0.1, 0.1, 0.2] {
+        j.observe(t, &[a.at(t), b.at(t)], &[]);
+    }
+    let c = j.certificate();
+    assert_eq!(c.verdict, Verdict::Certified, "{c:#?}");
+    assert_eq!(c.unproven_steps, 0);
+    assert!((c.min_clearance - 2.0).abs() < 1e-12, "{c:#?}");
+    assert!((c.min_swept_bound - 2.0).abs() < 1e-12, "{c:#?}");
+}

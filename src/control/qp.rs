@@ -154,13 +154,10 @@ impl CbfQp {
         self.fast_path
     }
 
-    /// Whether `x` meets every row `a x <= b` exactly.
-    fn satisfied_by(&self, x: [f64; 3]) -> bool {
-        (0..self.rows).all(|i| {
-            let lhs =
-                self.a[i] * x[0] + self.a[self.rows + i] * x[1] + self.a[2 * self.rows + i] * x[2];
-            lhs <= self.b[i]
-        })
+    /// Whether the input `u` with zero slack meets every row `a x <= b` exactly (the slack's
+    /// column then adds nothing).
+    fn satisfied_by(&self, u: Vector2<f64>) -> bool {
+        (0..self.rows).all(|i| self.a[i] * u.x + self.a[self.rows + i] * u.y <= self.b[i])
     }
 
     /// Writes row `i` as `coef . x <= rhs`, scaled to unit norm.
@@ -226,7 +223,7 @@ impl CbfQp {
         }
         // The objective's unconstrained minimum is (u_nom, 0). When it meets every constraint it
         // is the QP's exact solution, and no solver has anything to add.
-        if self.satisfied_by([nominal.x, nominal.y, 0.0]) {
+        if self.satisfied_by(nominal) {
             self.fast_path += 1;
             return QpSolution {
                 input: nominal,
