@@ -408,4 +408,10 @@ fn a_partial_or_repeated_sample_starts_afresh() {
     assert_eq!(c.unproven_steps, 0);
     assert!((c.min_clearance - 2.0).abs() < 1e-12, "{c:#?}");
     assert!((c.min_swept_bound - 2.0).abs() < 1e-12, "{c:#?}");
+    // One pair at each of the three full samples; none at the one with a single body.
+    assert_eq!(c.pair_samples, 3);
+    // A judge that saw no sample proves nothing.
+    let c = judge(&[disc(0.5), disc(0.5)]).certificate();
+    assert_eq!(c.verdict, Verdict::Inconclusive);
+    assert_eq!(c.reasons, ["no sample was judged"]);
 }

@@ -191,7 +191,8 @@ pub struct PairJudge {
     distances: Vec<((usize, usize), f64)>,
     speeds: Vec<f64>,
     engine: Vec<(usize, usize)>,
-    samples: usize,
+    /// Whether any sample was judged (a certificate of no sample proves nothing).
+    judged: bool,
     clearance: PairBest,
     swept_min: PairBest,
     unproven: usize,
@@ -238,7 +239,7 @@ impl PairJudge {
             distances: Vec::new(),
             speeds: Vec::new(),
             engine: Vec::new(),
-            samples: 0,
+            judged: false,
             clearance: PairBest::new(),
             swept_min: PairBest::new(),
             unproven: 0,
@@ -274,7 +275,7 @@ impl PairJudge {
         self.measure(t, bodies, prev.as_ref());
         self.engine_reports(t, bodies, engine);
         self.remember(t, bodies, prev);
-        self.samples += 1;
+        self.judged = true;
         self.pair_samples += (n * n.saturating_sub(1) / 2) as u64;
     }
 

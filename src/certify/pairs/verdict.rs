@@ -34,7 +34,7 @@ pub(super) fn certificate(j: &PairJudge) -> PairCertificate {
             j.unproven, j.swept_min.value, j.swept_min.time
         ));
     }
-    if n >= 2 && j.samples == 0 {
+    if n >= 2 && !j.judged {
         reasons.push("no sample was judged".to_string());
     }
     let verdict = if j.first_violation.is_some() {
