@@ -473,6 +473,16 @@ fn run_planted(seed: u64, problems: usize, per_solver: usize, solver: QpSolver) 
                 batch.refused.push((done, sol.status));
             } else {
                 let err = assert_matches(&p, &sol, &exact, &format!("problem {done}"));
+                if sol.path == QpPath::Exact {
+                    // The exact path's dual, on the same unit rows as the oracle's: a row
+                    // written at another scale would scale its multiplier.
+                    let lambda = qp.exact_multiplier_sum();
+                    assert!(
+                        (lambda - exact.multipliers).abs() <= 1e-6 * (1.0 + exact.multipliers),
+                        "problem {done}: multipliers {lambda} vs {}",
+                        exact.multipliers
+                    );
+                }
                 batch.errors.push(err);
                 batch.inaccurate += (sol.status == QpStatus::Inaccurate) as usize;
             }
