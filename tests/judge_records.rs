@@ -233,3 +233,50 @@ fn engine_contacts_are_counted_per_sample_and_obstacle() {
     assert_eq!((e.time, e.depth), (0.0, 0.0));
     close(e.gap, 1.0, 1e-12, "gap");
 }
+
+/// Bisection follows the obstacle's law between samples, so it only proves a step whose
+/// sampled obstacle poses are the law's, to `1e-9 (1 + |b|)` in position and `1e-9` in angle.
+/// The near miss of `a_near_miss_costs_one_time_of_impact` (bisection proves it), with the
+/// disc's samples moved off its law: 5 cm in position, or 0.1 rad in angle (a disc, so only
+/// the bookkeeping sees it), the step stays unproven. Moved by 1e-12 with the law at the
+/// origin, where the tolerance is 1e-9 itself, the samples are the law's and it is proven.
+#[test]
+fn bisection_proves_only_steps_whose_samples_are_on_the_law() {
+    let run = |centre: (f64, f64), path: [(f64, f64); 2], shift: (f64, f64, f64)| {
+        let w = world(
+            None,
+            vec![obstacle(circle(0.5), still(centre.0, centre.1), 0.0, 0.0)],
+            1.0,
+        );
+        let mut judge = Judge::new(&w).expect("judge");
+        for (t, body) in straight(path[0], path[1], 1.0) {
+            let mut k = w.obstacles[0].kinematics(t);
+            k.position.x += shift.0;
+            k.position.y += shift.1;
+            k.angle += shift.2;
+            judge.observe(t, &body, &[k], &[false]);
+        }
+        judge.finish()
+    };
+    let near = [(0.0, 0.0), (2.0, 0.0)];
+    let c = run((1.0, 0.6), near, (0.0, 0.0, 0.0));
+    assert_eq!(
+        (c.verdict, c.unproven_steps),
+        (Verdict::Certified, 0),
+        "{c:#?}"
+    );
+    for shift in [(0.0, 0.05, 0.0), (0.0, 0.0, 0.1)] {
+        let c = run((1.0, 0.6), near, shift);
+        assert_eq!(
+            (c.verdict, c.unproven_steps),
+            (Verdict::Inconclusive, 1),
+            "{shift:?}"
+        );
+    }
+    let c = run((0.0, 0.0), [(-1.0, 0.6), (1.0, 0.6)], (1e-12, 0.0, 0.0));
+    assert_eq!(
+        (c.verdict, c.unproven_steps),
+        (Verdict::Certified, 0),
+        "{c:#?}"
+    );
+}
