@@ -456,9 +456,10 @@ fn run_planted(seed: u64, problems: usize, per_solver: usize, solver: QpSolver) 
             let sol = qp.solve(&p.avoid, &p.reach, p.nominal, fallback);
             // The counters say which path ran: clarabel's iterations grow only when it ran,
             // the fast-path count only on the unconstrained path.
-            let iterations = qp.iterations() - before.0;
+            let iterations = qp.iterations().wrapping_sub(before.0);
+            // (A clarabel solve takes 1 to `max_iter` = 100 iterations, 200 with its retry.)
             assert_eq!(
-                iterations > 0,
+                (1..=200).contains(&iterations),
                 sol.path == QpPath::Clarabel,
                 "problem {done}: {iterations} iterations on {:?}",
                 sol.path
@@ -827,5 +828,35 @@ fn a_nominal_inside_every_row_is_returned_unchanged() {
             "{solver:?}: {sol:?}"
         );
         assert_eq!(qp.fast_path_count(), 1);
+    }
+}
+
+/// The reported slack is the returned input's reach shortfall, zeroed below the solver's
+/// residue `SLACK_TOLERANCE (1 + |a_r| + |b_r|)`: with the reach row `u2 >= 1` (so 3e-6 here)
+/// and an avoid row holding `u2` at `1 - delta`, a shortfall of 2.5e-6 reads as no slack and
+/// one of 3.5e-6 as itself.
+#[test]
+fn slack_below_the_residue_threshold_reads_as_zero() {
+    assert_eq!(SLACK_TOLERANCE, 1e-6);
+    let reach = Constraint {
+        coef: Vector2::new(0.0, 1.0),
+        offset: -1.0,
+    };
+    for (delta, slack) in [(2.5e-6, 0.0), (3.5e-6, 3.5e-6)] {
+        let avoid = [Constraint {
+            coef: Vector2::new(0.0, -1.0),
+            offset: 1.0 - delta,
+        }];
+        let config = QpConfig {
+            cost: Matrix2::identity(),
+            slack_penalty: 1.0,
+            speed_limit: None,
+            solver: QpSolver::Auto,
+        };
+        let mut qp = CbfQp::new(1, config).expect("solver");
+        let sol = qp.solve(&avoid, &reach, Vector2::new(0.0, 5.0), Vector2::zeros());
+        assert_eq!(sol.path, QpPath::Exact);
+        assert!((sol.input.y - (1.0 - delta)).abs() < 1e-15, "{sol:?}");
+        assert!((sol.slack - slack).abs() < 1e-12, "delta {delta}: {sol:?}");
     }
 }

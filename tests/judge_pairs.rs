@@ -415,3 +415,24 @@ fn a_partial_or_repeated_sample_starts_afresh() {
     assert_eq!(c.verdict, Verdict::Inconclusive);
     assert_eq!(c.reasons, ["no sample was judged"]);
 }
+
+/// Balls that are not finite (a NaN pose) prove nothing: each is paired with every other body,
+/// and two of them with each other once, never with themselves.
+#[test]
+fn nan_balls_are_paired_with_everyone_once() {
+    use vcz::certify::pairs::{SweptBall, candidates};
+    let mut balls: Vec<SweptBall> = (0..5)
+        .map(|k| SweptBall {
+            center: Vector2::new(10.0 * k as f64, 0.0),
+            radius: 0.1,
+        })
+        .collect();
+    balls[1].center.y = f64::NAN;
+    balls[3].radius = f64::INFINITY;
+    let (mut order, mut out) = (Vec::new(), Vec::new());
+    candidates(&balls, 0.5, &mut order, &mut out);
+    assert_eq!(
+        out,
+        [(0, 1), (0, 3), (1, 2), (1, 3), (1, 4), (2, 3), (3, 4)]
+    );
+}

@@ -242,22 +242,26 @@ fn engine_contacts_are_counted_per_sample_and_obstacle() {
 /// origin, where the tolerance is 1e-9 itself, the samples are the law's and it is proven.
 #[test]
 fn bisection_proves_only_steps_whose_samples_are_on_the_law() {
-    let run = |centre: (f64, f64), path: [(f64, f64); 2], shift: (f64, f64, f64)| {
-        let w = world(
-            None,
-            vec![obstacle(circle(0.5), still(centre.0, centre.1), 0.0, 0.0)],
-            1.0,
-        );
-        let mut judge = Judge::new(&w).expect("judge");
-        for (t, body) in straight(path[0], path[1], 1.0) {
-            let mut k = w.obstacles[0].kinematics(t);
-            k.position.x += shift.0;
-            k.position.y += shift.1;
-            k.angle += shift.2;
-            judge.observe(t, &body, &[k], &[false]);
-        }
-        judge.finish()
-    };
+    let run_at =
+        |centre: (f64, f64), path: [(f64, f64); 2], shift: (f64, f64, f64), end_only: bool| {
+            let w = world(
+                None,
+                vec![obstacle(circle(0.5), still(centre.0, centre.1), 0.0, 0.0)],
+                1.0,
+            );
+            let mut judge = Judge::new(&w).expect("judge");
+            for (t, body) in straight(path[0], path[1], 1.0) {
+                let mut k = w.obstacles[0].kinematics(t);
+                if t == 1.0 || !end_only {
+                    k.position.x += shift.0;
+                    k.position.y += shift.1;
+                    k.angle += shift.2;
+                }
+                judge.observe(t, &body, &[k], &[false]);
+            }
+            judge.finish()
+        };
+    let run = |centre, path, shift| run_at(centre, path, shift, false);
     let near = [(0.0, 0.0), (2.0, 0.0)];
     let c = run((1.0, 0.6), near, (0.0, 0.0, 0.0));
     assert_eq!(
@@ -273,6 +277,13 @@ fn bisection_proves_only_steps_whose_samples_are_on_the_law() {
             "{shift:?}"
         );
     }
+    // One end off the law is enough.
+    let c = run_at((1.0, 0.6), near, (0.0, 0.0, 0.1), true);
+    assert_eq!(
+        (c.verdict, c.unproven_steps),
+        (Verdict::Inconclusive, 1),
+        "one end off"
+    );
     let c = run((0.0, 0.0), [(-1.0, 0.6), (1.0, 0.6)], (1e-12, 0.0, 0.0));
     assert_eq!(
         (c.verdict, c.unproven_steps),

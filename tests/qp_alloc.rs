@@ -200,11 +200,25 @@ fn clarabels_stalled_solve_retries_with_nothing_of_its_own_allocated() {
         let mut qp = CbfQp::new(n, config).expect("solver");
         for i in 0..3000 {
             let d = bench_like(&mut rng, n);
-            let rescues = qp.rescue_count();
+            let (rescues, iterations) = (qp.rescue_count(), qp.iterations());
             let before = allocs();
             let s = qp.solve(&d.avoid, &d.reach, d.nominal, Vector2::zeros());
             let allocs = allocs() - before;
-            if qp.rescue_count() > rescues {
+            // Each clarabel solve takes 1 to `max_iter` = 100 iterations (none when the nominal
+            // input meets every row); a retried sample counts both solves', so at least 2.
+            let spent = qp.iterations().wrapping_sub(iterations);
+            let retried_now = qp.rescue_count() > rescues;
+            let most = if retried_now { 200 } else { 100 };
+            let least = match (retried_now, s.path) {
+                (true, _) => 2,
+                (false, QpPath::Clarabel) => 1,
+                (false, _) => 0,
+            };
+            assert!(
+                (least..=most).contains(&spent),
+                "sample {i}: {spent} iterations (retried: {retried_now})"
+            );
+            if retried_now {
                 if rescues > 0 {
                     retried.push(allocs);
                 }

@@ -216,4 +216,98 @@ mod tests {
         // A graze within 1e-12 cannot be proven within the budget.
         assert!(matches!(run(0.1 + 1e-12), Refined::Unproven(_)));
     }
+
+    /// A bar 4 m long (half-extents 2 x 0.05) spinning at 10 rad/s about its still centre
+    /// sweeps its end over a still point 1.99 m out, at 0.3 rad, for about 5 ms around
+    /// t = 0.03 of the step `[0, 0.2]`; the samples are 0.54 m and 1.92 m clear. The end moves
+    /// at 20 m/s, and bisection must take that speed (`|spin| reach`): it finds the overlap,
+    /// where a slower bound would prove the pieces around it clear.
+    #[test]
+    fn a_spinning_bar_sweeping_a_point_is_caught() {
+        use parry2d_f64::shape::Cuboid;
+        let law = Obstacle {
+            name: None,
+            shape: ShapeSpec::Box {
+                half_extents: [Num(2.0), Num(0.05)],
+            },
+            motion: MotionLaw::Static {
+                position: [Num(0.0), Num(0.0)],
+            },
+            angle: Num(0.0),
+            spin: Num(10.0),
+        };
+        let bar = Cuboid::new(parry2d_f64::math::Vector::new(2.0, 0.05));
+        let point = Ball::new(0.0);
+        let body = Kinematics {
+            position: 1.99 * Vector2::new(0.3f64.cos(), 0.3f64.sin()),
+            ..Kinematics::rest()
+        };
+        let (o0, o1) = (law.kinematics(0.0), law.kinematics(0.2));
+        let step = Step {
+            span: (0.0, 0.2),
+            body: (&body, &body),
+            obstacle: (&o0, &o1),
+        };
+        let pair = Pair {
+            body: &point,
+            obstacle: &bar,
+            law: &law,
+            body_speed: 0.0,
+            reach: 2f64.hypot(0.05),
+        };
+        let d = |k: &Kinematics| signed_distance(&point, &body, &bar, k);
+        let ends = (d(&o0), d(&o1));
+        assert!(ends.0 > 0.5 && ends.1 > 1.9, "{ends:?}");
+        match refine(&pair, &step, ends, None) {
+            Refined::Touch(t) => {
+                assert!(d(&law.kinematics(t)) <= 0.0);
+                assert!((t - 0.03).abs() < 0.003, "{t}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// The hint is probed just after itself, at fractions of the step's own length: the cut-
+    /// point case moved to `[1, 1.01]` finds the overlap within 1e-10 s of a hint just before it.
+    #[test]
+    fn the_hint_is_probed_on_the_steps_own_scale() {
+        use parry2d_f64::shape::Cuboid;
+        let law = Obstacle {
+            name: None,
+            shape: ShapeSpec::Box {
+                half_extents: [Num(0.1), Num(0.1)],
+            },
+            motion: MotionLaw::Linear {
+                start: [Num(-60.4), Num(0.0)],
+                velocity: [Num(60.0), Num(0.0)],
+            },
+            angle: Num(0.0),
+            spin: Num(0.0),
+        };
+        let (cube, point) = (
+            Cuboid::new(parry2d_f64::math::Vector::new(0.1, 0.1)),
+            Ball::new(0.0),
+        );
+        let still = Kinematics::rest();
+        let (o0, o1) = (law.kinematics(1.0), law.kinematics(1.01));
+        let step = Step {
+            span: (1.0, 1.01),
+            body: (&still, &still),
+            obstacle: (&o0, &o1),
+        };
+        let pair = Pair {
+            body: &point,
+            obstacle: &cube,
+            law: &law,
+            body_speed: 0.0,
+            reach: 0.1 * std::f64::consts::SQRT_2,
+        };
+        // A hint a picosecond early (the box is 6e-11 m short there); the first probe after it,
+        // `1e-9 h = 1e-11 s` on, is inside.
+        let hint = 1.005 - 1e-12;
+        match refine(&pair, &step, (0.3, 0.1), Some(hint)) {
+            Refined::Touch(t) => assert!(t > hint && t - hint < 1e-10, "{t}"),
+            other => panic!("{other:?}"),
+        }
+    }
 }
