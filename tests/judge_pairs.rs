@@ -436,3 +436,30 @@ fn nan_balls_are_paired_with_everyone_once() {
         [(0, 1), (0, 3), (1, 2), (1, 3), (1, 4), (2, 3), (3, 4)]
     );
 }
+
+/// Two pairs met at the same sample: the first violation names the first pair. A pair that
+/// met earlier, between the samples, wins over one met at the sample, whatever the order the
+/// pairs are judged in. Discs of radius 0.5 at x = -+1 closing at 1 m/s each meet at the
+/// sample t = 0.5; discs of radius 0.1 at x = -+1.5 closing at 10 m/s each (30 m away) meet
+/// when their centres are 0.2 apart, at `t = 2.8 / 20 = 0.14`, and are clear again by 0.5.
+#[test]
+fn the_first_pair_met_is_the_earliest_then_the_lowest() {
+    let head_on = |y: f64, r: f64, x: f64, v: f64| {
+        (
+            disc(r),
+            [moving([-x, y], [v, 0.0]), moving([x, y], [-v, 0.0])],
+        )
+    };
+    let slow = head_on(0.0, 0.5, 1.0, 1.0);
+    for (far, pair, time) in [
+        (head_on(30.0, 0.5, 1.0, 1.0), (0, 1), 0.5),
+        (head_on(30.0, 0.1, 1.5, 10.0), (2, 3), 0.14),
+    ] {
+        let geometry = [slow.0.clone(), slow.0.clone(), far.0.clone(), far.0.clone()];
+        let bodies = [slow.1[0], slow.1[1], far.1[0], far.1[1]];
+        let c = run(judge(&geometry), &bodies, 0.5, 1);
+        let v = c.first_violation.expect("a touch");
+        assert_eq!(v.pair, pair, "{v:?}");
+        assert!((v.time - time).abs() < 1e-6, "{v:?}");
+    }
+}

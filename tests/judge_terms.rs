@@ -845,3 +845,36 @@ fn every_shape_pair_touches_between_samples() {
         assert_certified_near_miss(&r, 0.02, &format!("{what}: near miss"));
     });
 }
+
+/// The obstacle's speed bound is the larger of its law's (`max speed + |spin| R`) and its
+/// samples' own. A disc-shaped obstacle of reach 2 spinning at 3 rad/s through one whole turn
+/// in `[1, 1 + 2 pi / 3]`, with samples that report no spin: the chord's turn is 0 (the angle
+/// is back where it was), so only the law's `3 * 2 = 6` bounds it. Samples that stray from a
+/// still law, 1 m in the half second `[1, 1.5]`: the samples' chord, 2 m/s, bounds it.
+#[test]
+fn obstacle_speed_is_the_law_or_the_samples_whichever_is_larger() {
+    use vcz::certify::obstacle_speed_bound;
+    let spun = obstacle(circle(2.0), still(0.0, 0.0), 0.0, 3.0);
+    let (t0, t1) = (1.0, 1.0 + TAU / 3.0);
+    let (a, b) = (
+        pose(0.0, 0.0, 0.5, (0.0, 0.0), 0.0),
+        pose(0.0, 0.0, 0.5, (0.0, 0.0), 0.0),
+    );
+    close(
+        obstacle_speed_bound(&spun, &a, &b, (t0, t1), 2.0),
+        6.0,
+        1e-12,
+        "law's spin",
+    );
+    let fixed = obstacle(circle(0.1), still(0.0, 0.0), 0.0, 0.0);
+    let (a, b) = (
+        pose(0.0, 0.0, 0.0, (0.0, 0.0), 0.0),
+        pose(1.0, 0.0, 0.0, (0.0, 0.0), 0.0),
+    );
+    close(
+        obstacle_speed_bound(&fixed, &a, &b, (1.0, 1.5), 0.1),
+        2.0,
+        1e-12,
+        "samples' chord",
+    );
+}
