@@ -463,3 +463,22 @@ fn the_first_pair_met_is_the_earliest_then_the_lowest() {
         assert!((v.time - time).abs() < 1e-6, "{v:?}");
     }
 }
+
+/// Whether a pair-step needs a time of impact: only when its bound is within the step's
+/// travel, `bound <= L h`. Discs 2 m apart moving side by side at 2 m/s over 10 ms
+/// (`L h = 0.04`) need none; closing head on to within 1 mm they need one.
+#[test]
+fn a_comfortable_pair_step_needs_no_time_of_impact() {
+    let side = [
+        moving([0.0, 0.0], [2.0, 0.0]),
+        moving([0.0, 3.0], [2.0, 0.0]),
+    ];
+    let c = run(judge(&[disc(0.5), disc(0.5)]), &side, 0.01, 1);
+    assert_eq!((c.verdict, c.toi_checks), (Verdict::Certified, 0), "{c:#?}");
+    let closing = [
+        moving([-1.0, 0.0], [49.95, 0.0]),
+        moving([1.0, 0.0], [-49.95, 0.0]),
+    ];
+    let c = run(judge(&[disc(0.5), disc(0.5)]), &closing, 0.01, 1);
+    assert_eq!(c.toi_checks, 1, "{c:#?}");
+}

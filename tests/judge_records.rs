@@ -291,3 +291,85 @@ fn bisection_proves_only_steps_whose_samples_are_on_the_law() {
         "{c:#?}"
     );
 }
+
+/// The reasons say how a touch was seen. A body that passes into a disc and stops on its far
+/// edge (`d_1 = 0` exactly) touched at the sample, dated to its entry by time of impact; a
+/// body that starts on a disc's edge touched at the first sample itself. One that starts on
+/// the edge and goes in is dated at that first sample too: the step did not start clear, so
+/// it is not re-checked by time of impact.
+#[test]
+fn the_reasons_say_how_a_touch_was_seen() {
+    let said = |c: &vcz::certify::Certificate, words: &str| {
+        assert!(
+            c.reasons.iter().any(|r| r.contains(words)),
+            "{words}: {:?}",
+            c.reasons
+        );
+    };
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(1.5, 0.0), 0.0, 0.0)],
+        1.0,
+    );
+    let r = judge(&w, &straight((0.0, 0.0), (2.0, 0.0), 1.0));
+    said(
+        &r.cert,
+        "first contact by parry time of impact; the sample after it overlaps",
+    );
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(0.5, 0.0), 0.0, 0.0)],
+        1.0,
+    );
+    let r = judge(&w, &straight((0.0, 0.0), (-1.0, 0.0), 1.0));
+    said(&r.cert, "at t = 0.0000 at a sample");
+    let r = judge(&w, &straight((0.0, 0.0), (0.5, 0.0), 1.0));
+    assert!(r.distances[1][0] < 0.0);
+    assert_eq!(r.cert.toi_checks, 0, "{:#?}", r.cert);
+    said(&r.cert, "at t = 0.0000 at a sample");
+}
+
+/// Far from the origin the on-law tolerance grows with the distance, `1e-9 (1 + |b|)`: the
+/// near miss of `bisection_proves_only_steps_whose_samples_are_on_the_law` 1 km out, its
+/// samples 1e-8 m off the law (within 1.001e-6), is proven.
+#[test]
+fn far_out_the_law_tolerance_grows_with_the_distance() {
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(1000.0, 0.6), 0.0, 0.0)],
+        1.0,
+    );
+    let mut judge = Judge::new(&w).expect("judge");
+    for (t, body) in straight((999.0, 0.0), (1001.0, 0.0), 1.0) {
+        let mut k = w.obstacles[0].kinematics(t);
+        k.position.x += 1e-8;
+        judge.observe(t, &body, &[k], &[false]);
+    }
+    let c = judge.finish();
+    assert_eq!(
+        (c.verdict, c.unproven_steps),
+        (Verdict::Certified, 0),
+        "{c:#?}"
+    );
+}
+
+/// A step that starts clear and ends in overlap is dated on the obstacle's sampled ends,
+/// which the judge trusts over its law where they differ: a still point body, a disc of
+/// radius 0.5 on a still law at (3, 0) whose sample at t = 1 says (0.25, 0). Along the
+/// sampled chord (2.75 m/s) the disc's edge reaches the body at `t = 2.5 / 2.75`.
+#[test]
+fn an_entry_is_dated_on_the_sampled_ends() {
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(3.0, 0.0), 0.0, 0.0)],
+        1.0,
+    );
+    let mut judge = Judge::new(&w).expect("judge");
+    let rest = pose(0.0, 0.0, 0.0, (0.0, 0.0), 0.0);
+    judge.observe(0.0, &rest, &[w.obstacles[0].kinematics(0.0)], &[false]);
+    let moved = pose(0.25, 0.0, 0.0, (0.0, 0.0), 0.0);
+    judge.observe(1.0, &rest, &[moved], &[false]);
+    let c = judge.finish();
+    let v = c.first_violation.as_ref().expect("a touch");
+    close(v.time, 2.5 / 2.75, 1e-9, "entry on the sampled chord");
+}
