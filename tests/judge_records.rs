@@ -330,8 +330,9 @@ fn the_reasons_say_how_a_touch_was_seen() {
 }
 
 /// Far from the origin the on-law tolerance grows with the distance, `1e-9 (1 + |b|)`: the
-/// near miss of `bisection_proves_only_steps_whose_samples_are_on_the_law` 1 km out, its
-/// samples 1e-8 m off the law (within 1.001e-6), is proven.
+/// near miss of `bisection_proves_only_steps_whose_samples_are_on_the_law` 991 m out (inside
+/// the scripted target of radius 1000), its
+/// samples 1e-8 m off the law (within 9.9e-7), is proven.
 #[test]
 fn far_out_the_law_tolerance_grows_with_the_distance() {
     let w = world(
@@ -340,7 +341,7 @@ fn far_out_the_law_tolerance_grows_with_the_distance() {
         1.0,
     );
     let mut judge = Judge::new(&w).expect("judge");
-    for (t, body) in straight((999.0, 0.0), (1001.0, 0.0), 1.0) {
+    for (t, body) in straight((990.0, 0.0), (992.0, 0.0), 1.0) {
         let mut k = w.obstacles[0].kinematics(t);
         k.position.x += 1e-8;
         judge.observe(t, &body, &[k], &[false]);
@@ -372,4 +373,27 @@ fn an_entry_is_dated_on_the_sampled_ends() {
     let c = judge.finish();
     let v = c.first_violation.as_ref().expect("a touch");
     close(v.time, 2.5 / 2.75, 1e-9, "entry on the sampled chord");
+}
+
+/// A judge that saw no sample proves nothing and knows no final position: the run stopped at
+/// t = 0, before `t_f`, and the final distance is unknown (NaN), not the origin's.
+#[test]
+fn a_judge_that_saw_nothing_knows_nothing() {
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(3.0, 0.0), 0.0, 0.0)],
+        1.0,
+    );
+    let c = Judge::new(&w).expect("judge").finish();
+    assert_eq!(
+        (c.verdict, c.completed, c.reached),
+        (Verdict::Inconclusive, false, false)
+    );
+    assert!(c.final_distance.is_nan(), "{c:#?}");
+    assert!(
+        c.reasons
+            .iter()
+            .any(|r| r.contains("the run stopped at t = 0.0000")),
+        "{c:#?}"
+    );
 }
