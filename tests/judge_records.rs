@@ -337,7 +337,7 @@ fn the_reasons_say_how_a_touch_was_seen() {
 fn far_out_the_law_tolerance_grows_with_the_distance() {
     let w = world(
         None,
-        vec![obstacle(circle(0.5), still(1000.0, 0.6), 0.0, 0.0)],
+        vec![obstacle(circle(0.5), still(991.0, 0.6), 0.0, 0.0)],
         1.0,
     );
     let mut judge = Judge::new(&w).expect("judge");
