@@ -482,3 +482,37 @@ fn a_comfortable_pair_step_needs_no_time_of_impact() {
     let c = run(judge(&[disc(0.5), disc(0.5)]), &closing, 0.01, 1);
     assert_eq!(c.toi_checks, 1, "{c:#?}");
 }
+
+/// Exact zeros at pair samples, as for the body–obstacle judge. A disc of radius 0.5 passes
+/// through a still one from x = -3 to x = 1 in 1 s and stops touching its far side (gap 0
+/// exactly): a touch at the sample, dated to the entry at x = -1, t = 0.5. Two discs that
+/// start exactly touching, then part or press in, touched at the first sample, and the step
+/// that starts in contact gets no time of impact.
+#[test]
+fn pair_samples_exactly_touching_are_touches_at_the_sample() {
+    let still = moving([0.0, 0.0], [0.0, 0.0]);
+    let c = run(
+        judge(&[disc(0.5), disc(0.5)]),
+        &[still, moving([-3.0, 0.0], [4.0, 0.0])],
+        1.0,
+        1,
+    );
+    let v = c.first_violation.expect("a touch");
+    assert_eq!(
+        (v.witness, v.witness_time, v.depth),
+        (Witness::Sample, 1.0, 0.0),
+        "{v:?}"
+    );
+    assert!((v.time - 0.5).abs() < 1e-9, "{v:?}");
+    for vx in [1.0, -0.5] {
+        let c = run(
+            judge(&[disc(0.5), disc(0.5)]),
+            &[still, moving([1.0, 0.0], [vx, 0.0])],
+            1.0,
+            1,
+        );
+        let v = c.first_violation.as_ref().expect("a touch");
+        assert_eq!((v.witness, v.time), (Witness::Sample, 0.0), "{v:?}");
+        assert_eq!(c.toi_checks, 0, "{c:#?}");
+    }
+}
