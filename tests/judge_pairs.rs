@@ -516,3 +516,27 @@ fn pair_samples_exactly_touching_are_touches_at_the_sample() {
         assert_eq!(c.toi_checks, 0, "{c:#?}");
     }
 }
+
+/// A pair overlapping at a sample reports its signed gap (minus the depth); a graze closer
+/// than the proof's tolerance cannot be proven and leaves the pair `inconclusive`, never
+/// certified: discs of radius 0.5 whose centres pass 1 + 1e-12 apart.
+#[test]
+fn overlaps_report_their_gap_and_an_unprovable_graze_is_inconclusive() {
+    let still = moving([0.0, 0.0], [0.0, 0.0]);
+    let c = run(
+        judge(&[disc(0.5), disc(0.5)]),
+        &[still, moving([0.75, 0.0], [0.0, 0.0])],
+        1.0,
+        1,
+    );
+    let v = c.first_violation.expect("a touch");
+    assert_eq!((v.gap, v.depth, v.time), (-0.25, 0.25, 0.0), "{v:?}");
+    let graze = moving([-1.0, 1.0 + 1e-12], [2.0, 0.0]);
+    let c = run(judge(&[disc(0.5), disc(0.5)]), &[still, graze], 1.0, 1);
+    assert!(c.first_violation.is_none(), "{c:#?}");
+    assert_eq!(
+        (c.verdict, c.unproven_steps),
+        (Verdict::Inconclusive, 1),
+        "{c:#?}"
+    );
+}
