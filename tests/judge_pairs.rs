@@ -504,6 +504,10 @@ fn pair_samples_exactly_touching_are_touches_at_the_sample() {
         "{v:?}"
     );
     assert!((v.time - 0.5).abs() < 1e-9, "{v:?}");
+    assert!(
+        v.depth.is_sign_positive() && v.gap.is_sign_positive(),
+        "+0, not -0: {v:?}"
+    );
     for vx in [1.0, -0.5] {
         let c = run(
             judge(&[disc(0.5), disc(0.5)]),

@@ -31,6 +31,10 @@ fn tied_minima_keep_the_first_sample_and_the_first_obstacle() {
     let r = judge(&w, &[(0.0, rest), (0.1, rest), (0.2, rest)]);
     let c = &r.cert;
     assert_eq!(c.verdict, Verdict::Certified, "{c:#?}");
+    assert!(
+        c.reasons.is_empty(),
+        "a certified run has nothing to explain: {c:#?}"
+    );
     close(c.min_clearance, 1.0, 1e-12, "clearance");
     assert_eq!(
         (c.min_clearance_time, c.min_clearance_obstacle),
