@@ -544,3 +544,21 @@ fn overlaps_report_their_gap_and_an_unprovable_graze_is_inconclusive() {
         "{c:#?}"
     );
 }
+
+/// Engine reports that name a body the judge does not have are ignored, not counted: two
+/// bodies, and the engine says (0, 2) and (2, 2).
+#[test]
+fn engine_reports_out_of_range_are_ignored() {
+    let mut j = judge(&[disc(0.5), disc(0.5)]);
+    let (a, b) = (
+        moving([0.0, 0.0], [0.0, 0.0]),
+        moving([3.0, 0.0], [0.0, 0.0]),
+    );
+    j.observe(0.0, &[a.at(0.0), b.at(0.0)], &[(0, 2), (2, 2)]);
+    let c = j.certificate();
+    assert_eq!(
+        (c.engine_contacts, c.verdict),
+        (0, Verdict::Certified),
+        "{c:#?}"
+    );
+}

@@ -401,3 +401,31 @@ fn a_judge_that_saw_nothing_knows_nothing() {
         "{c:#?}"
     );
 }
+
+/// The same with the start off the law: the sample at t = 0 says (4, 0), so the sampled
+/// chord runs from (4, 0) to (0.25, 0) at 3.75 m/s and the entry is at `t = 3.5 / 3.75`.
+#[test]
+fn an_entry_is_dated_from_the_sampled_start() {
+    let w = world(
+        None,
+        vec![obstacle(circle(0.5), still(3.0, 0.0), 0.0, 0.0)],
+        1.0,
+    );
+    let mut judge = Judge::new(&w).expect("judge");
+    let rest = pose(0.0, 0.0, 0.0, (0.0, 0.0), 0.0);
+    judge.observe(
+        0.0,
+        &rest,
+        &[pose(4.0, 0.0, 0.0, (0.0, 0.0), 0.0)],
+        &[false],
+    );
+    judge.observe(
+        1.0,
+        &rest,
+        &[pose(0.25, 0.0, 0.0, (0.0, 0.0), 0.0)],
+        &[false],
+    );
+    let c = judge.finish();
+    let v = c.first_violation.as_ref().expect("a touch");
+    close(v.time, 3.5 / 3.75, 1e-9, "entry on the sampled chord");
+}
