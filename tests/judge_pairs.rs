@@ -562,3 +562,19 @@ fn engine_reports_out_of_range_are_ignored() {
         "{c:#?}"
     );
 }
+
+/// An engine report on a pair that truly touches is a touch, taken from the exact distance,
+/// and not an engine-only contact: two discs exactly touching (gap 0), reported by the engine.
+#[test]
+fn an_engine_report_on_a_true_touch_is_not_engine_only() {
+    let mut j = judge(&[disc(0.5), disc(0.5)]);
+    let (a, b) = (
+        moving([0.0, 0.0], [0.0, 0.0]),
+        moving([1.0, 0.0], [0.0, 0.0]),
+    );
+    j.observe(0.0, &[a.at(0.0), b.at(0.0)], &[(1, 0)]);
+    let c = j.certificate();
+    assert_eq!(c.engine_contacts, 1);
+    assert!(c.first_engine_contact.is_none(), "{c:#?}");
+    assert_eq!(c.first_violation.map(|v| v.pair), Some((0, 1)));
+}
