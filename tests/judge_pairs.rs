@@ -546,7 +546,7 @@ fn overlaps_report_their_gap_and_an_unprovable_graze_is_inconclusive() {
 }
 
 /// Engine reports that name a body the judge does not have are ignored, not counted: two
-/// bodies, and the engine says (0, 2) and (2, 2).
+/// bodies, and the engine says (0, 2), (2, 1) and (2, 2).
 #[test]
 fn engine_reports_out_of_range_are_ignored() {
     let mut j = judge(&[disc(0.5), disc(0.5)]);
@@ -554,7 +554,7 @@ fn engine_reports_out_of_range_are_ignored() {
         moving([0.0, 0.0], [0.0, 0.0]),
         moving([3.0, 0.0], [0.0, 0.0]),
     );
-    j.observe(0.0, &[a.at(0.0), b.at(0.0)], &[(0, 2), (2, 2)]);
+    j.observe(0.0, &[a.at(0.0), b.at(0.0)], &[(0, 2), (2, 1), (2, 2)]);
     let c = j.certificate();
     assert_eq!(
         (c.engine_contacts, c.verdict),
@@ -577,4 +577,20 @@ fn an_engine_report_on_a_true_touch_is_not_engine_only() {
     assert_eq!(c.engine_contacts, 1);
     assert!(c.first_engine_contact.is_none(), "{c:#?}");
     assert_eq!(c.first_violation.map(|v| v.pair), Some((0, 1)));
+}
+
+/// Tied minima keep the first: three still discs of radius 0.5 in a row, 1 m between
+/// neighbours, seen at two samples. The pairs (0, 1) and (1, 2) tie at every sample and
+/// step: the certificate names (0, 1) at t = 0 for both minima.
+#[test]
+fn tied_pair_minima_keep_the_first_pair_and_sample() {
+    let row: Vec<Uniform> = (0..3)
+        .map(|k| moving([2.0 * k as f64, 0.0], [0.0, 0.0]))
+        .collect();
+    let c = run(judge(&[disc(0.5), disc(0.5), disc(0.5)]), &row, 0.1, 2);
+    assert_eq!(c.verdict, Verdict::Certified, "{c:#?}");
+    assert_eq!((c.min_clearance, c.min_clearance_time), (1.0, 0.0));
+    assert_eq!(c.min_clearance_pair, Some((0, 1)));
+    assert_eq!((c.min_swept_bound, c.min_swept_time), (1.0, 0.0));
+    assert_eq!(c.min_swept_pair, Some((0, 1)));
 }
