@@ -364,6 +364,17 @@ fn far_out_the_law_tolerance_grows_with_the_distance() {
 /// sampled chord (2.75 m/s) the disc's edge reaches the body at `t = 2.5 / 2.75`.
 #[test]
 fn an_entry_is_dated_on_the_sampled_ends() {
+    close(
+        entry_from_samples(3.0, 0.25),
+        2.5 / 2.75,
+        1e-9,
+        "entry on the sampled chord",
+    );
+}
+
+/// When a still point body at the origin first touched a disc of radius 0.5 on a still law at
+/// (3, 0), sampled at `x0` at t = 0 and at `x1` (overlapping the body) at t = 1.
+fn entry_from_samples(x0: f64, x1: f64) -> f64 {
     let w = world(
         None,
         vec![obstacle(circle(0.5), still(3.0, 0.0), 0.0, 0.0)],
@@ -371,12 +382,11 @@ fn an_entry_is_dated_on_the_sampled_ends() {
     );
     let mut judge = Judge::new(&w).expect("judge");
     let rest = pose(0.0, 0.0, 0.0, (0.0, 0.0), 0.0);
-    judge.observe(0.0, &rest, &[w.obstacles[0].kinematics(0.0)], &[false]);
-    let moved = pose(0.25, 0.0, 0.0, (0.0, 0.0), 0.0);
-    judge.observe(1.0, &rest, &[moved], &[false]);
+    for (t, x) in [(0.0, x0), (1.0, x1)] {
+        judge.observe(t, &rest, &[pose(x, 0.0, 0.0, (0.0, 0.0), 0.0)], &[false]);
+    }
     let c = judge.finish();
-    let v = c.first_violation.as_ref().expect("a touch");
-    close(v.time, 2.5 / 2.75, 1e-9, "entry on the sampled chord");
+    c.first_violation.as_ref().expect("a touch").time
 }
 
 /// A judge that saw no sample proves nothing and knows no final position: the run stopped at
@@ -406,26 +416,10 @@ fn a_judge_that_saw_nothing_knows_nothing() {
 /// chord runs from (4, 0) to (0.25, 0) at 3.75 m/s and the entry is at `t = 3.5 / 3.75`.
 #[test]
 fn an_entry_is_dated_from_the_sampled_start() {
-    let w = world(
-        None,
-        vec![obstacle(circle(0.5), still(3.0, 0.0), 0.0, 0.0)],
-        1.0,
+    close(
+        entry_from_samples(4.0, 0.25),
+        3.5 / 3.75,
+        1e-9,
+        "entry on the sampled chord",
     );
-    let mut judge = Judge::new(&w).expect("judge");
-    let rest = pose(0.0, 0.0, 0.0, (0.0, 0.0), 0.0);
-    judge.observe(
-        0.0,
-        &rest,
-        &[pose(4.0, 0.0, 0.0, (0.0, 0.0), 0.0)],
-        &[false],
-    );
-    judge.observe(
-        1.0,
-        &rest,
-        &[pose(0.25, 0.0, 0.0, (0.0, 0.0), 0.0)],
-        &[false],
-    );
-    let c = judge.finish();
-    let v = c.first_violation.as_ref().expect("a touch");
-    close(v.time, 3.5 / 3.75, 1e-9, "entry on the sampled chord");
 }

@@ -153,12 +153,10 @@ mod tests {
         refine(&pair, &step, (d(&o0), d(&o1)), None)
     }
 
-    /// A box whose front face reaches a still point exactly at the step's midpoint (x from
-    /// -0.4 at 60 m/s, half-width 0.1: contact at t = 0.3 / 60 = 0.005 of a 0.01 s step).
-    /// Bisection alone sees distance 0 at its first cut and cannot prove or refute the halves;
-    /// the time-of-impact hint, probed just after, finds the overlap.
-    #[test]
-    fn a_contact_on_a_cut_point_is_found_from_the_hint() {
+    /// The cut-point case on the step `[t0, t0 + 0.01]`: a box of half-width 0.1 moving at
+    /// 60 m/s whose front face reaches a still point at `t0 + 0.005`; the sampled distances
+    /// are 0.3 and 0.1.
+    fn cut_point(t0: f64, hint: Option<f64>) -> Refined {
         use parry2d_f64::shape::Cuboid;
         let law = Obstacle {
             name: None,
@@ -166,7 +164,7 @@ mod tests {
                 half_extents: [Num(0.1), Num(0.1)],
             },
             motion: MotionLaw::Linear {
-                start: [Num(-0.4), Num(0.0)],
+                start: [Num(-0.4 - 60.0 * t0), Num(0.0)],
                 velocity: [Num(60.0), Num(0.0)],
             },
             angle: Num(0.0),
@@ -177,9 +175,9 @@ mod tests {
             Ball::new(0.0),
         );
         let still = Kinematics::rest();
-        let (o0, o1) = (law.kinematics(0.0), law.kinematics(0.01));
+        let (o0, o1) = (law.kinematics(t0), law.kinematics(t0 + 0.01));
         let step = Step {
-            span: (0.0, 0.01),
+            span: (t0, t0 + 0.01),
             body: (&still, &still),
             obstacle: (&o0, &o1),
         };
@@ -190,12 +188,17 @@ mod tests {
             body_speed: 0.0,
             reach: 0.1 * std::f64::consts::SQRT_2,
         };
-        let ends = (0.3, 0.1);
-        assert!(matches!(
-            refine(&pair, &step, ends, None),
-            Refined::Unproven(_)
-        ));
-        match refine(&pair, &step, ends, Some(0.005)) {
+        refine(&pair, &step, (0.3, 0.1), hint)
+    }
+
+    /// A box whose front face reaches a still point exactly at the step's midpoint (x from
+    /// -0.4 at 60 m/s, half-width 0.1: contact at t = 0.3 / 60 = 0.005 of a 0.01 s step).
+    /// Bisection alone sees distance 0 at its first cut and cannot prove or refute the halves;
+    /// the time-of-impact hint, probed just after, finds the overlap.
+    #[test]
+    fn a_contact_on_a_cut_point_is_found_from_the_hint() {
+        assert!(matches!(cut_point(0.0, None), Refined::Unproven(_)));
+        match cut_point(0.0, Some(0.005)) {
             Refined::Touch(t) => assert!((t - 0.005).abs() < 1e-6, "{t}"),
             other => panic!("{other:?}"),
         }
@@ -271,41 +274,10 @@ mod tests {
     /// point case moved to `[1, 1.01]` finds the overlap within 1e-10 s of a hint just before it.
     #[test]
     fn the_hint_is_probed_on_the_steps_own_scale() {
-        use parry2d_f64::shape::Cuboid;
-        let law = Obstacle {
-            name: None,
-            shape: ShapeSpec::Box {
-                half_extents: [Num(0.1), Num(0.1)],
-            },
-            motion: MotionLaw::Linear {
-                start: [Num(-60.4), Num(0.0)],
-                velocity: [Num(60.0), Num(0.0)],
-            },
-            angle: Num(0.0),
-            spin: Num(0.0),
-        };
-        let (cube, point) = (
-            Cuboid::new(parry2d_f64::math::Vector::new(0.1, 0.1)),
-            Ball::new(0.0),
-        );
-        let still = Kinematics::rest();
-        let (o0, o1) = (law.kinematics(1.0), law.kinematics(1.01));
-        let step = Step {
-            span: (1.0, 1.01),
-            body: (&still, &still),
-            obstacle: (&o0, &o1),
-        };
-        let pair = Pair {
-            body: &point,
-            obstacle: &cube,
-            law: &law,
-            body_speed: 0.0,
-            reach: 0.1 * std::f64::consts::SQRT_2,
-        };
         // A hint a picosecond early (the box is 6e-11 m short there); the first probe after it,
         // `1e-9 h = 1e-11 s` on, is inside.
         let hint = 1.005 - 1e-12;
-        match refine(&pair, &step, (0.3, 0.1), Some(hint)) {
+        match cut_point(1.0, Some(hint)) {
             Refined::Touch(t) => assert!(t > hint && t - hint < 1e-10, "{t}"),
             other => panic!("{other:?}"),
         }

@@ -168,6 +168,20 @@ impl AngularBarrier {
 mod tests {
     use super::*;
 
+    /// The tests' cascade: `k1 = 2`, `k2 = 20`, `r_c = 0.5`, funnel 1 -> 0.3 at rate 1.
+    fn cascade(feedforward: Option<f64>, widening: Option<Widening>) -> Cascade {
+        Cascade {
+            k1: 2.0,
+            k2: 20.0,
+            zone_radius: 0.5,
+            rho0: 1.0,
+            rho_inf: 0.3,
+            decay: 1.0,
+            feedforward,
+            widening,
+        }
+    }
+
     /// Lemma 2: u is continuous at e = 0 (u -> 0 as e -> 0, from every direction).
     #[test]
     fn first_order_law_is_continuous_at_zero() {
@@ -246,16 +260,7 @@ mod tests {
         let e = Vector2::new(0.01, -0.02);
         // Negative k (g negative definite) pushes along e, as eq. 10 says.
         assert!(law.input(e).unwrap().0.dot(&e) > 0.0);
-        let c = Cascade {
-            k1: 2.0,
-            k2: 20.0,
-            zone_radius: 0.5,
-            rho0: 1.0,
-            rho_inf: 0.3,
-            decay: 1.0,
-            feedforward: None,
-            widening: None,
-        };
+        let c = cascade(None, None);
         let out = c.force(0.0, e, Vector2::zeros(), None, None).unwrap();
         assert!(out.velocity_reference.dot(&e) < 0.0);
         assert!((c.funnel(0.0) - 1.0).abs() < 1e-15 && (c.funnel(1e3) - 0.3).abs() < 1e-12);
@@ -265,19 +270,13 @@ mod tests {
     /// `rho + h (-l (rho - rho_inf) + gain rho max(|F|/F_max - 1, 0))`, never below `rho_inf`.
     #[test]
     fn the_widening_funnel_steps_by_its_law() {
-        let c = Cascade {
-            k1: 2.0,
-            k2: 20.0,
-            zone_radius: 0.5,
-            rho0: 1.0,
-            rho_inf: 0.3,
-            decay: 1.0,
-            feedforward: None,
-            widening: Some(Widening {
+        let c = cascade(
+            None,
+            Some(Widening {
                 force_limit: 40.0,
                 gain: 2.0,
             }),
-        };
+        );
         let close = |got: f64, want: f64| assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         // 60 N against 40: excess 0.5, rate -0.7 + 2 * 1 * 0.5 = 0.3.
         close(c.widen(1.0, Vector2::new(36.0, 48.0), 0.01), 1.003);
@@ -299,16 +298,7 @@ mod tests {
     /// feed-forward `f`, then `F = -(k2/rho) beta(xi2) (v - v_d)`.
     #[test]
     fn the_cascade_force_is_the_second_barrier_on_the_velocity_error() {
-        let c = Cascade {
-            k1: 2.0,
-            k2: 20.0,
-            zone_radius: 0.5,
-            rho0: 1.0,
-            rho_inf: 0.3,
-            decay: 1.0,
-            feedforward: Some(0.1),
-            widening: None,
-        };
+        let c = cascade(Some(0.1), None);
         let e1 = Vector2::new(0.25, 0.0); // xi1 = 0.5
         let ff = Vector2::new(0.0, 0.3);
         let v = Vector2::new(-1.0, 0.5);
