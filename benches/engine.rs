@@ -59,6 +59,7 @@ fn controller_episode_rigid(c: &mut Criterion) {
                     spin: body.spin,
                     obstacles: &balls,
                     poses: &[],
+                    peers: vcz::control::PeerView::NONE,
                 };
                 last = ctrl.act(&obs).input.x;
             }

@@ -197,6 +197,7 @@ fn control_step(c: &mut Criterion) {
                     spin: 0.0,
                     obstacles: balls,
                     poses: &[],
+                    peers: vcz::control::PeerView::NONE,
                 };
                 black_box(ctrl.act(&obs))
             })

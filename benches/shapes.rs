@@ -71,6 +71,7 @@ fn control_step(c: &mut Criterion) {
                     spin: 0.0,
                     obstacles: &s.balls,
                     poses: &s.poses,
+                    peers: vcz::control::PeerView::NONE,
                 }))
             })
         });

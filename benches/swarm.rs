@@ -19,8 +19,9 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 use vcz::certify::pairs::{BodyGeometry, PairJudge};
+use vcz::report::trace::Trace;
 use vcz::sim::RunOptions;
-use vcz::sim::fleet::run_fleet;
+use vcz::sim::run_fleet;
 use vcz::world::Kinematics;
 use vcz::world::bodies::Fleet;
 
@@ -103,30 +104,27 @@ fn episode_swarm(c: &mut Criterion) {
     group.finish();
 }
 
-/// The run's true samples, read back from its trace (`x, y, angle, vx, vy` per body; the
-/// trace does not carry the spin, which is 0 for these discs' free rotation at rest).
+/// The run's true samples, read back from its in-memory trace (per body, the numeric
+/// columns `x1, x2, ..., v1, v2, f1, f2, xi2, angle, spin, ...` of `report::trace`).
 fn samples(f: &Fleet) -> Vec<(f64, Vec<Kinematics>)> {
-    let mut trace = Vec::new();
+    let mut trace = Trace::new(0, 0, 0);
     run_fleet(f, &RunOptions::default(), Some(&mut trace)).expect("run");
-    let text = String::from_utf8(trace).expect("utf-8");
     let n = f.bodies.len();
-    text.lines()
-        .skip(1)
-        .map(|line| {
-            let cells: Vec<&str> = line.split(',').collect();
-            let num = |i: usize| cells[i].parse::<f64>().unwrap_or(f64::NAN);
+    (0..trace.len())
+        .map(|k| {
+            let row = trace.row(k);
             let bodies = (0..n)
                 .map(|i| {
-                    let at = 1 + 15 * i;
+                    let at = 1 + 19 * i;
                     Kinematics {
-                        position: Vector2::new(num(at), num(at + 1)),
-                        angle: num(at + 2),
-                        velocity: Vector2::new(num(at + 3), num(at + 4)),
-                        spin: 0.0,
+                        position: Vector2::new(row[at], row[at + 1]),
+                        angle: row[at + 15],
+                        velocity: Vector2::new(row[at + 10], row[at + 11]),
+                        spin: row[at + 16],
                     }
                 })
                 .collect();
-            (num(0), bodies)
+            (row[0], bodies)
         })
         .collect()
 }

@@ -75,10 +75,8 @@ pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::
 
 /// Runs the multi-body world file at `path` (`[[bodies]]`, after checking each body's and
 /// each pair's premises) and returns its summary: certified only if every body's certificate,
-/// guarantee and the pair certificate are ([`report::fleet::FleetSummary::certified`]).
-pub fn certify_fleet(
-    path: impl AsRef<std::path::Path>,
-) -> Result<report::fleet::FleetSummary, app::AppError> {
+/// guarantee and the pair certificate are ([`Summary::certified`]).
+pub fn certify_fleet(path: impl AsRef<std::path::Path>) -> Result<Summary, app::AppError> {
     let fleet = app::fleet::load_checked(path.as_ref(), false)?;
     app::fleet::run(&fleet, &sim::RunOptions::default())
 }
@@ -87,19 +85,7 @@ pub fn certify_fleet(
 /// own promise held (`guarantee` intact: no saturation, slack, QP fallback, lost confinement
 /// or broken assumption). Otherwise every reason, in words.
 pub fn check_certified(summary: &Summary) -> Result<(), String> {
-    let mut why = Vec::new();
-    if summary.verdict != Verdict::Certified {
-        why.push(format!("verdict is {}", summary.verdict));
-    }
-    if !summary.guarantee.is_intact() {
-        why.push(format!("the guarantee is {}", summary.guarantee.describe()));
-    }
-    if let Some(e) = &summary.plant_error {
-        why.push(format!(
-            "the plant failed at step {} (t = {:.4}): {}",
-            e.step, e.time, e.message
-        ));
-    }
+    let why = summary.why_not_certified();
     not_certified(&format!("world {}", summary.world), why, summary)
 }
 

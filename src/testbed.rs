@@ -31,7 +31,7 @@
 
 use crate::Verdict;
 use crate::app::{self, AppError, CompareRow};
-use crate::report::summary::{GuaranteeStatus, Summary};
+use crate::report::summary::Summary;
 use crate::sim::{self, ControllerFactory, Limits, RunOptions, RunResult, SimError};
 use crate::stress::sample::{self, Outcome};
 use crate::stress::{StressError, campaign, falsify, folder::Start};
@@ -202,24 +202,17 @@ impl Testbed {
 /// This is [`crate::check_certified`] without the method's own guarantee, which a user's
 /// controller does not carry.
 pub fn check_judged(summary: &Summary) -> Result<(), String> {
-    let mut why = Vec::new();
-    if summary.verdict != Verdict::Certified {
-        why.push(format!("verdict is {}", summary.verdict));
-        if let Some(v) = &summary.certificate.first_violation {
-            why.push(format!(
+    let mut why = summary.why_not_judged();
+    if summary.verdict != Verdict::Certified
+        && let Some(v) = &summary.certificate.first_violation
+    {
+        why.insert(
+            1,
+            format!(
                 "first violation: obstacle #{} at t = {:.4}, depth {:.3e}",
                 v.obstacle, v.time, v.depth
-            ));
-        }
-    }
-    if summary.guarantee.status == GuaranteeStatus::Void {
-        why.push(format!("the guarantee is {}", summary.guarantee.describe()));
-    }
-    if let Some(e) = &summary.plant_error {
-        why.push(format!(
-            "the plant failed at t = {:.4}: {}",
-            e.time, e.message
-        ));
+            ),
+        );
     }
     let run = format!("world {} ({})", summary.world, summary.controller);
     crate::not_certified(&run, why, summary)

@@ -249,7 +249,7 @@ fn the_cli_refuses_a_fleet_that_breaks_a_premise_in_words() {
     assert_eq!(code(&o), 2, "{}", String::from_utf8_lossy(&o.stdout));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("Many bodies: bodies a and b start 1.0000 m apart"),
+        err.contains("zones apart at the start (|x_i(0) - x_j(0)| > r_ci + r_cj + R_i + R_j): bodies a and b start 1.0000 m apart"),
         "{err}"
     );
     let o = vcz(&["check", file.to_str().expect("utf-8")]);
@@ -257,12 +257,103 @@ fn the_cli_refuses_a_fleet_that_breaks_a_premise_in_words() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("the zones overlap at t = 0"));
 }
 
-fn run(path: &str) -> (vcz::report::fleet::FleetSummary, Vec<u8>) {
+/// Runs `text` as a world file through `vcz run ARGS --out DIR`: the exit code and the
+/// written summary.
+fn run_text(name: &str, text: &str, args: &[&str]) -> (i32, serde_json::Value) {
+    let dir = tmp(name);
+    let file = dir.join("world.toml");
+    std::fs::write(&file, text).expect("write");
+    let out = dir.join("o");
+    let mut all = vec![
+        "run",
+        file.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ];
+    all.extend_from_slice(args);
+    let o = vcz(&all);
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap_or_default();
+    let json = serde_json::from_str(&summary).unwrap_or(serde_json::Value::Null);
+    (code(&o), json)
+}
+
+/// The reasons a summary's guarantee is void, as written.
+fn void_reasons(s: &serde_json::Value) -> Vec<String> {
+    s["guarantee"]["reasons"]
+        .as_array()
+        .map(|r| {
+            r.iter()
+                .filter_map(|x| x.as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Issue #23, defect 1: zones that overlap at the start are refused by `check`; run with
+/// `--unchecked` the pair premise is listed as broken and the guarantee is void
+/// (`assumption`), so `vcz run` does not claim a certificate (exit 1). Before, the pair
+/// premises were in no body's `assumptions` and the run was "certified, guarantee intact".
+#[test]
+fn zones_overlapping_at_the_start_run_unchecked_void_the_guarantee() {
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [6.0, 0.0]),
+        rigid_body("b", [0.0, 1.0], [6.0, 4.0])
+    );
+    let (c, s) = run_text("defect1", &text, &["--unchecked"]);
+    assert_eq!(c, 1, "{s:#}");
+    assert_eq!(s["guarantee"]["status"], "void", "{s:#}");
+    assert!(
+        void_reasons(&s).contains(&"assumption".to_string()),
+        "{s:#}"
+    );
+    let premise = s["assumptions"]
+        .as_array()
+        .and_then(|a| {
+            a.iter()
+                .find(|x| x["rule"] == vcz::world::fleet_checks::ZONES_APART)
+        })
+        .expect("the pair premise is listed");
+    assert_eq!(premise["holds"], false, "{premise}");
+    // Its twin, the zones apart: the same premise holds and the run is certified.
+    let apart = text.replace("start = [0.0, 1.0]", "start = [0.0, 1.3]");
+    let (c, s) = run_text("defect1-twin", &apart, &[]);
+    assert_eq!(c, 0, "{s:#}");
+    assert_eq!(s["guarantee"]["status"], "intact");
+}
+
+/// Issue #23, defect 2: with `communication = "off"` the method's premise between bodies
+/// does not hold, so even a run in which no two bodies meet has a void guarantee, with its
+/// own reason (`communication_off`), and `vcz run` exits 1. `vcz check` refuses the world.
+#[test]
+fn communication_off_voids_the_guarantee_even_without_a_touch() {
+    let text = format!(
+        "{HEAD}communication = \"off\"\n{}{}",
+        rigid_body("a", [0.0, 0.0], [6.0, 0.0]),
+        rigid_body("b", [0.0, 4.0], [6.0, 4.0])
+    );
+    let (c, s) = run_text("defect2", &text, &["--unchecked"]);
+    assert_eq!(s["verdict"], "certified", "no touch: {s:#}");
+    assert_eq!(s["guarantee"]["status"], "void", "{s:#}");
+    assert_eq!(void_reasons(&s), ["communication_off"], "{s:#}");
+    assert_eq!(c, 1, "{s:#}");
+    let (c, _) = run_text("defect2-checked", &text, &[]);
+    assert_eq!(c, 2, "refused without --unchecked");
+    // The twin with communication on: certified, guarantee intact, exit 0.
+    let on = text.replace("communication = \"off\"\n", "");
+    let (c, s) = run_text("defect2-twin", &on, &[]);
+    assert_eq!(
+        (c, &s["guarantee"]["status"]),
+        (0, &serde_json::json!("intact")),
+        "{s:#}"
+    );
+}
+
+fn run(path: &str) -> (vcz::Summary, Vec<u8>) {
     let fleet = Fleet::load(root().join(path)).expect("loads");
-    let mut trace = Vec::new();
-    let s =
-        vcz::sim::fleet::run_fleet(&fleet, &RunOptions::default(), Some(&mut trace)).expect("runs");
-    (s, trace)
+    let mut csv = vcz::report::trace::CsvTrace::new(Vec::new(), "trace.csv");
+    let s = vcz::sim::run_fleet(&fleet, &RunOptions::default(), Some(&mut csv)).expect("runs");
+    (s, csv.finish().expect("in memory"))
 }
 
 #[test]
@@ -278,9 +369,9 @@ fn a_fleet_run_is_deterministic_bit_for_bit() {
     // One row per sample, with every body's columns.
     let text = String::from_utf8(ta).expect("utf-8");
     let header = text.lines().next().expect("header");
-    assert!(header.starts_with("t,b0_x,b0_y"), "{header}");
+    assert!(header.starts_with("t,b0_x1,b0_x2,b0_c1"), "{header}");
     assert!(
-        header.contains("b3_cx") && !header.contains("b4_x"),
+        header.contains("b3_c1") && !header.contains("b4_x1"),
         "{header}"
     );
     assert_eq!(text.lines().count(), a.steps + 2);
@@ -290,18 +381,19 @@ fn a_fleet_run_is_deterministic_bit_for_bit() {
 fn the_swap_with_communication_is_certified_and_every_part_says_so() {
     let (s, _) = run("worlds/swap4.toml");
     assert!(s.certified(), "{}", s.to_text());
-    assert_eq!(s.body_count, 4);
+    assert_eq!(s.body_count(), 4);
     assert!(s.bodies.iter().all(|b| b.summary.reached));
-    assert_eq!(s.pairs.verdict, vcz::Verdict::Certified);
-    assert!(s.pairs.first_violation.is_none());
+    let pairs = s.pairs.as_ref().expect("a pair certificate");
+    assert_eq!(pairs.verdict, vcz::Verdict::Certified);
+    assert!(pairs.first_violation.is_none());
 }
 
 #[test]
 fn without_communication_the_judge_catches_the_head_on_collision() {
     let (s, _) = run("tests/fixtures/fleet/headon_no_communication.toml");
     assert_eq!(s.verdict, vcz::Verdict::Violated, "{}", s.to_text());
-    let v = s
-        .pairs
+    let pairs = s.pairs.as_ref().expect("a pair certificate");
+    let v = pairs
         .first_violation
         .as_ref()
         .expect("a body-body violation");
@@ -311,15 +403,22 @@ fn without_communication_the_judge_catches_the_head_on_collision() {
     assert_ne!(v.witness, Witness::Engine);
     assert!(v.depth > 0.0 && v.gap < 0.0, "{v:?}");
     assert!(
-        s.reasons
-            .iter()
-            .any(|r| r.contains("between west and east")),
+        s.notes.iter().any(|r| r.contains("between west and east")),
         "{:?}",
-        s.reasons
+        s.notes
     );
-    let w = s.worst_pair.as_ref().expect("a worst pair");
-    assert_eq!(w.labels, ("west".to_string(), "east".to_string()));
-    assert!(w.clearance < 0.0);
+    assert_eq!(pairs.min_clearance_pair, Some((0, 1)));
+    assert_eq!(
+        (s.bodies[0].label.as_str(), s.bodies[1].label.as_str()),
+        ("west", "east")
+    );
+    assert!(pairs.min_clearance < 0.0);
+    // The twin breaks the communication premise: its guarantee is void for that reason too.
+    assert!(
+        s.guarantee
+            .reasons
+            .contains(&vcz::report::summary::VoidReason::CommunicationOff)
+    );
 }
 
 #[test]
@@ -327,11 +426,11 @@ fn without_communication_the_swap_is_not_certified_and_the_engine_names_the_pair
     let (s, _) = run("tests/fixtures/fleet/swap4_no_communication.toml");
     assert!(!s.certified());
     assert_ne!(s.verdict, vcz::Verdict::Certified, "{}", s.to_text());
-    let c = s
-        .pairs
+    let pairs = s.pairs.as_ref().expect("a pair certificate");
+    let c = pairs
         .first_violation
         .as_ref()
-        .or(s.pairs.first_engine_contact.as_ref())
+        .or(pairs.first_engine_contact.as_ref())
         .expect("the pair met");
     assert_eq!(c.pair, (0, 3), "{c:?}");
 }
@@ -363,6 +462,7 @@ fn vcz_run_writes_one_result_set_and_certify_reads_fleets_beside_single_bodies()
         "worlds/aisle.toml",
         "worlds/paper.toml",
         "tests/fixtures/fleet/headon_no_communication.toml",
+        "--unchecked",
     ]);
     assert_eq!(code(&o), 1, "the twin fails the claim");
     let table = String::from_utf8_lossy(&o.stdout);

@@ -184,7 +184,8 @@ fn a_true_body_body_touch_is_a_collision() {
     assert_eq!(code(&stress(s(&world), &args, &out)), 1);
     for l in lines(&out.join("episodes.jsonl")) {
         let l: Value = serde_json::from_str(&l).unwrap();
-        assert!(l["pair_violation"]["depth"].as_f64().unwrap() > 0.0, "{l}");
+        let touch = &l["summary"]["pairs"]["first_violation"];
+        assert!(touch["depth"].as_f64().unwrap() > 0.0, "{l}");
         assert_eq!(l["summary"]["verdict"], "violated", "{l}");
     }
     let counts = &json(&out.join("campaign.json"))["stats"]["counts"];
@@ -196,7 +197,7 @@ fn a_true_body_body_touch_is_a_collision() {
 fn shared_keys_are_refused_in_words() {
     for (key, table) in [
         ("dt", "dt = [0.004, 0.005]"),
-        ("control_delay", "control_delay = [0, 2]"),
+        ("obstacle_speed", "obstacle_speed = [0.9, 1.1]"),
         ("pin", "mass = [0.9, 1.1]\npin = { \"mass\" = 1.0 }"),
     ] {
         let dir = tmp(&format!("refused-{key}"));
@@ -227,4 +228,108 @@ fn run_json_on_a_fleet_carries_claim_and_exit() {
         assert_eq!(v["bodies"], 4);
         assert_eq!(v["summary"]["verdict"], v["verdict"]);
     }
+}
+
+/// Issue #23: a fleet campaign draws each body's sensor noise and actuation delay on its own
+/// (`sw.position_noise`, `sw.control_delay`, ...), and runs, resumes, merges and replays like
+/// a one-body campaign: `--jobs` changes nothing, two shards merged equal the whole, a
+/// campaign cut after three lines and resumed gives the whole's lines, and the worst
+/// episode's sampled `world.toml` (its bodies' `[bodies.imperfections]`) replays it bit for
+/// bit.
+#[test]
+fn noise_and_delay_per_body_run_resume_merge_and_replay() {
+    let dir = tmp("noisy");
+    let table = "mass = [0.9, 1.1]\nposition_noise = [0.0, 0.005]\nvelocity_noise = [0.0, 0.01]\ncontrol_delay = [0, 2]";
+    let world = with_stress(SWAP4, table, &dir);
+    let whole = dir.join("whole");
+    stress(
+        s(&world),
+        &["--runs", "6", "--seed", "4", "--jobs", "2", "--keep-traces"],
+        &whole,
+    );
+    let c = json(&whole.join("campaign.json"));
+    let names: Vec<&str> = c["campaign"]["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|p| p.as_str())
+        .collect();
+    for key in ["sw.position_noise", "ne.velocity_noise", "nw.control_delay"] {
+        assert!(names.contains(&key), "{names:?}");
+    }
+    let a = lines(&whole.join("episodes.jsonl"));
+    let one = dir.join("jobs1");
+    stress(
+        s(&world),
+        &["--runs", "6", "--seed", "4", "--jobs", "1"],
+        &one,
+    );
+    assert_eq!(
+        lines(&one.join("episodes.jsonl")),
+        a,
+        "--jobs changed the lines"
+    );
+    // Shards merged.
+    let shards: Vec<PathBuf> = (0..2).map(|k| dir.join(format!("shard{k}"))).collect();
+    for (k, d) in shards.iter().enumerate() {
+        let shard = format!("{k}/2");
+        stress(
+            s(&world),
+            &["--runs", "6", "--seed", "4", "--shard", &shard],
+            d,
+        );
+    }
+    let merged = dir.join("merged");
+    let out = vcz(&["merge", "--out", s(&merged), s(&shards[0]), s(&shards[1])]);
+    assert!(matches!(code(&out), 0 | 1), "{}", stderr(&out));
+    assert_eq!(lines(&merged.join("episodes.jsonl")), a);
+    // Cut after three lines, then resumed.
+    let cut = dir.join("cut");
+    stress(s(&world), &["--runs", "6", "--seed", "4"], &cut);
+    let kept: Vec<String> = std::fs::read_to_string(cut.join("episodes.jsonl"))
+        .unwrap()
+        .lines()
+        .take(3)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(cut.join("episodes.jsonl"), kept.concat()).unwrap();
+    stress(s(&world), &["--runs", "6", "--seed", "4", "--resume"], &cut);
+    assert_eq!(
+        lines(&cut.join("episodes.jsonl")),
+        a,
+        "resumed lines differ"
+    );
+    assert_eq!(json(&cut.join("campaign.json"))["run"]["resumed"], 3);
+    // The worst episode's sampled world replays its trace bit for bit, noise and delay
+    // included.
+    let worst = &c["stats"]["worst"][0];
+    let i = worst["episode"].as_u64().unwrap();
+    let replayed = dir.join("replayed");
+    let command = worst["command"].as_str().unwrap();
+    let mut args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    args.extend(["--out", s(&replayed)]);
+    vcz_done(&args);
+    let sampled = std::fs::read_to_string(replayed.join("world.toml")).unwrap();
+    assert!(sampled.contains("[bodies.imperfections]"), "{sampled}");
+    let again = dir.join("again");
+    vcz_done(&["run", s(&replayed.join("world.toml")), "--out", s(&again)]);
+    let read = |p: PathBuf| std::fs::read(p).expect("a trace");
+    assert!(read(again.join("trace.csv")) == read(whole.join(format!("traces/episode-{i}.csv"))));
+    // The noise and delay act: the same sampled world without them runs differently.
+    let quiet: String = sampled
+        .lines()
+        .map(|l| match l.split_once(" = ") {
+            Some(("position_noise" | "velocity_noise", _)) => {
+                format!("{} = 0.0\n", l.split_once(" = ").unwrap().0)
+            }
+            Some(("control_delay", _)) => "control_delay = 0\n".to_string(),
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    assert_ne!(quiet, sampled, "the sampled world states its imperfections");
+    let file = dir.join("quiet.toml");
+    std::fs::write(&file, quiet).unwrap();
+    let silent = dir.join("silent");
+    vcz_done(&["run", s(&file), "--out", s(&silent)]);
+    assert!(read(silent.join("trace.csv")) != read(again.join("trace.csv")));
 }

@@ -120,12 +120,13 @@ fn record(world: &Path) -> Record {
 fn record_fleet(world: &Path) -> Record {
     let fleet = vcz::world::bodies::Fleet::load(world)
         .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
-    let mut trace = Vec::new();
+    let mut csv = vcz::report::trace::CsvTrace::new(Vec::new(), "trace.csv");
     let options = vcz::sim::RunOptions::default();
-    let s = vcz::sim::fleet::run_fleet(&fleet, &options, Some(&mut trace))
+    let s = vcz::sim::run_fleet(&fleet, &options, Some(&mut csv))
         .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
-    let pair = s.worst_pair.as_ref().map_or(f64::INFINITY, |w| w.clearance);
-    let closest = s.min_obstacle_clearance().min(pair);
+    let trace = csv.finish().expect("in memory");
+    // The whole run's clearance: the closest any body came to an obstacle or another body.
+    let closest = s.min_clearance;
     Record {
         trace: fnv(&trace),
         summary: fnv(serde_json::to_string_pretty(&s).expect("json").as_bytes()),

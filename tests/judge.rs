@@ -201,8 +201,8 @@ impl Plant for Teleport {
     fn time(&self) -> f64 {
         self.inner.time()
     }
-    fn body(&self) -> Kinematics {
-        let mut b = self.inner.body();
+    fn body_at(&self, i: usize) -> Kinematics {
+        let mut b = self.inner.body_at(i);
         if (self.from_step..self.from_step + self.steps).contains(&self.k) {
             b.position = self.onto;
         }
@@ -211,9 +211,13 @@ impl Plant for Teleport {
     fn obstacles(&self, out: &mut [Kinematics]) {
         self.inner.obstacles(out)
     }
-    fn step(&mut self, input: Vector2<f64>, torque: f64) -> Result<Applied, PlantError> {
+    fn step_all(
+        &mut self,
+        inputs: &[(Vector2<f64>, f64)],
+        applied: &mut [Applied],
+    ) -> Result<(), PlantError> {
         self.k += 1;
-        self.inner.step(input, torque)
+        self.inner.step_all(inputs, applied)
     }
 }
 

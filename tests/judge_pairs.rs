@@ -134,6 +134,25 @@ fn a_touch_between_samples_is_dated_by_time_of_impact() {
     assert_eq!(c.toi_checks, 1);
 }
 
+/// Issue #23, defect 3: the pair certificate's `min_swept_bound` means what a body's does,
+/// the smallest lower bound on the distance over any judged step, so a pair that touched
+/// between two clear samples cannot leave it positive. (Before, the touching step offered
+/// nothing and the bound stayed at the clear steps' positive minimum.)
+#[test]
+fn a_touch_between_samples_leaves_no_positive_swept_bound() {
+    // The pass-through above, then a second, clear step moving apart: the clear step's bound
+    // is positive, the touching step's must not be.
+    let bodies = [
+        moving([-1.0, 0.0], [10.0, 0.0]),
+        moving([1.0, 0.15], [-10.0, 0.0]),
+    ];
+    let c = run(judge(&[disc(0.1), disc(0.1)]), &bodies, 0.25, 2);
+    assert_eq!(c.verdict, Verdict::Violated);
+    assert!(c.min_swept_bound <= 0.0, "{}", c.min_swept_bound);
+    assert_eq!(c.min_swept_pair, Some((0, 1)));
+    assert_eq!(c.min_swept_time, 0.0, "the touching step starts at 0");
+}
+
 /// The near-miss twin: lines 0.201 apart, so the discs pass 1 mm clear at t = 0.1. The step
 /// is proven by bisection; its bound is positive and at most the 1 mm gap.
 #[test]

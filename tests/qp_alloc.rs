@@ -64,6 +64,7 @@ fn the_screened_control_step_does_not_allocate() {
             spin: 0.0,
             obstacles: &balls,
             poses: &[],
+            peers: vcz::control::PeerView::NONE,
         };
         let before = allocs();
         std::hint::black_box(ctrl.act(&obs));

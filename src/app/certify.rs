@@ -27,7 +27,7 @@ pub enum CertifyOutcome {
 impl CertifyRow {
     /// Certified by the judge, with the method's promises intact.
     pub fn certified(&self) -> bool {
-        matches!(&self.outcome, CertifyOutcome::Summary(s) if crate::check_certified(s).is_ok())
+        matches!(&self.outcome, CertifyOutcome::Summary(s) if s.certified())
     }
 }
 

@@ -40,7 +40,7 @@ pub fn compare(world: &World, limits: sim::Limits) -> Result<Vec<CompareRow>, Ap
 pub fn compare_holds(rows: &[CompareRow]) -> bool {
     rows.iter()
         .find(|r| r.controller == sim::ControllerKind::Vcz.name())
-        .is_some_and(|r| crate::check_certified(&r.summary).is_ok())
+        .is_some_and(|r| r.summary.certified())
 }
 
 /// `vcz compare --json`: the claim, the `vcz` row's verdict and guarantee, and every row.

@@ -2,15 +2,12 @@
 //! folder (`world.toml`, `trace.csv`, `summary.json`, `manifest.json`), certify it.
 
 use super::{AppError, CheckReport};
-use crate::report::fleet::FleetSummary;
-use crate::report::set::SetWriter;
 use crate::report::summary::Summary;
 use crate::sim::RunOptions;
-use crate::sim::fleet::run_fleet;
+use crate::sim::run_fleet;
 use crate::world::assumptions::{self, Violation};
 use crate::world::bodies::Fleet;
 use crate::world::{WorldError, fleet_checks, preflight};
-use std::io::Write;
 use std::path::Path;
 
 /// Every broken premise of a fleet: each body's own (named by its label), then the pairs'.
@@ -43,7 +40,7 @@ pub fn violations(fleet: &Fleet) -> Vec<Violation> {
         .collect();
     for p in fleet_checks::check(fleet) {
         out.push(Violation {
-            rule: "Many bodies",
+            rule: p.rule,
             message: p.message,
         });
     }
@@ -79,53 +76,34 @@ pub fn check(path: &Path) -> Result<CheckReport, WorldError> {
 }
 
 /// Runs a loaded fleet without a trace.
-pub fn run(fleet: &Fleet, options: &RunOptions) -> Result<FleetSummary, AppError> {
+pub fn run(fleet: &Fleet, options: &RunOptions) -> Result<Summary, AppError> {
     run_fleet(fleet, options, None).map_err(|source| AppError::Sim {
         path: fleet.source.clone(),
         source,
     })
 }
 
-/// Runs a loaded fleet into the result folder `dir` as one set, streaming `trace.csv`.
+/// Runs a loaded fleet into the result folder `dir` as one set, streaming `trace.csv`
+/// (the one-body worlds' [`super::run_to_set`], on the one loop).
 pub fn run_to_set(
     dir: &Path,
     world_toml: &[u8],
     run_id: &str,
     fleet: &Fleet,
     options: &RunOptions,
-) -> Result<FleetSummary, AppError> {
-    let mut set = SetWriter::begin(dir, run_id)?;
-    set.file("world.toml", world_toml)?;
-    let mut csv = set.stream("trace.csv")?;
-    let sim = |source| AppError::Sim {
-        path: fleet.source.clone(),
-        source,
-    };
-    let mut summary = run_fleet(fleet, options, Some(&mut csv)).map_err(sim)?;
-    csv.flush()
-        .map_err(|source| crate::report::ReportError::Io {
-            path: dir.join("trace.csv"),
+) -> Result<Summary, AppError> {
+    let run = |sink: &mut dyn crate::report::trace::TraceSink| {
+        run_fleet(fleet, options, Some(sink)).map_err(|source| AppError::Sim {
+            path: fleet.source.clone(),
             source,
-        })?;
-    set.add(csv)?;
-    summary.run_id = Some(run_id.to_string());
-    let json = serde_json::to_string_pretty(&summary)
-        .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-    set.file("summary.json", json.as_bytes())?;
-    set.finish()?;
-    Ok(summary)
+        })
+    };
+    Ok(super::run_to_set(dir, world_toml, run_id, run, |_| Vec::new())?.summary)
 }
 
-/// One line of `vcz certify` for a fleet ([`FleetSummary::headline`]).
-pub fn headline(s: &FleetSummary) -> Option<Summary> {
-    s.headline()
-}
-
-/// `vcz certify` on a multi-body world.
+/// `vcz certify` on a multi-body world: its summary (certified as any run's,
+/// [`Summary::certified`]).
 pub fn certify(path: &Path, options: &RunOptions, unchecked: bool) -> Result<Summary, AppError> {
     let fleet = load_checked(path, unchecked)?;
-    headline(&run(&fleet, options)?).ok_or_else(|| AppError::Input {
-        path: path.to_path_buf(),
-        message: "the world has no body".into(),
-    })
+    run(&fleet, options)
 }

@@ -62,7 +62,7 @@ pub fn replay(
     let holds = summary.certified();
     if show.json {
         let code = json::claim_code(holds);
-        let mut fields = json::fleet_run_fields(&summary, &dir, &figures);
+        let mut fields = json::run_fields(&summary, &dir, &figures);
         fields["episode"] = serde_json::json!({
             "campaign_seed": seed,
             "episode": i,
@@ -82,7 +82,7 @@ pub fn replay(
 /// premise, the summary and what was written.
 fn text_report(
     (seed, i, point, sampled): (u64, u64, &sample::FleetPoint, &crate::world::bodies::Fleet),
-    summary: &crate::report::fleet::FleetSummary,
+    summary: &crate::Summary,
     dir: &Path,
     figures: &[PathBuf],
 ) -> String {

@@ -45,6 +45,7 @@ pub fn run_fields(summary: &Summary, out: &Path, figures: &[PathBuf]) -> Value {
         "verdict": summary.verdict,
         "guarantee": summary.guarantee,
         "plant_error": summary.plant_error.is_some(),
+        "bodies": summary.body_count(),
         "out": out,
         "figures": figures,
         "run_id": summary.run_id,
@@ -54,38 +55,6 @@ pub fn run_fields(summary: &Summary, out: &Path, figures: &[PathBuf]) -> Value {
 
 /// `vcz run --json`: the exit code and the object.
 pub fn run(summary: &Summary, out: &Path, figures: &[PathBuf]) -> (u8, String) {
-    let code = claim_code(crate::check_certified(summary).is_ok());
-    (code, object("run", code, run_fields(summary, out, figures)))
-}
-
-/// A multi-body run's fields: the fleet's verdict, whether every body's guarantee held, where
-/// it was written, and its summary.
-pub fn fleet_run_fields(
-    summary: &crate::report::fleet::FleetSummary,
-    out: &Path,
-    figures: &[PathBuf],
-) -> Value {
-    json!({
-        "verdict": summary.verdict,
-        "guarantee_intact": summary.guarantee_intact,
-        "bodies": summary.body_count,
-        "out": out,
-        "figures": figures,
-        "run_id": summary.run_id,
-        "summary": summary,
-    })
-}
-
-/// `vcz run --json` on a multi-body world: the exit code and the object (certified only if
-/// every body is, with its guarantee, and every pair).
-pub fn fleet_run(
-    summary: &crate::report::fleet::FleetSummary,
-    out: &Path,
-    figures: &[PathBuf],
-) -> (u8, String) {
     let code = claim_code(summary.certified());
-    (
-        code,
-        object("run", code, fleet_run_fields(summary, out, figures)),
-    )
+    (code, object("run", code, run_fields(summary, out, figures)))
 }

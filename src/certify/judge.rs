@@ -207,6 +207,8 @@ impl Judge {
                     match refine(&pair, &step, (d0, d1), candidate) {
                         Refined::Proven(lb) => lower = bound.max(lb),
                         Refined::Touch(tm) => {
+                            // A step with a touch in it bounds the distance by at most 0.
+                            lower = bound.min(0.0);
                             let found = match candidate {
                                 Some(c) if c <= tm => (c, Witness::TimeOfImpact),
                                 _ => (tm, Witness::Between),
@@ -222,6 +224,9 @@ impl Judge {
             } else if d0 > 0.0 {
                 self.toi_checks += 1;
                 self.entry[j] = Some(toi().map_or(t, |s| (prev.t + s).min(t)));
+            }
+            if d0 <= 0.0 || d1 <= 0.0 {
+                lower = lower.min(0.0);
             }
             self.swept[j] = lower;
             self.swept_min.offer(lower, prev.t, j);

@@ -147,8 +147,10 @@ pub struct Certificate {
     pub min_clearance_time: f64,
     /// To which obstacle (`null` with no obstacles).
     pub min_clearance_obstacle: Option<usize>,
-    /// Smallest Lipschitz lower bound over any step (over its bisected pieces where the whole
-    /// step's bound failed).
+    /// Smallest lower bound on the distance over any step: the Lipschitz bound (over its
+    /// bisected pieces where the whole step's bound failed), at most 0 for a step in which a
+    /// touch was found. Every judged step counts, violated ones included, so it is positive
+    /// only if no step touched (the pair certificate's means the same).
     #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_bound: f64,
     /// When (start of the step).

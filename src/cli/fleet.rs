@@ -35,7 +35,7 @@ pub fn run(
         Vec::new()
     };
     if json {
-        let (code, text) = app::json::fleet_run(&summary, &dir, &figures);
+        let (code, text) = app::json::run(&summary, &dir, &figures);
         println!("{text}");
         return Ok(ExitCode::from(code));
     } else {

@@ -154,7 +154,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
             dir.display()
         );
     }
-    Ok(app::claim(vcz::check_certified(&result.summary).is_ok()))
+    Ok(app::claim(result.summary.certified()))
 }
 
 /// `vcz plot`: a campaign folder (it has campaign.json) or a single run's result set.
@@ -217,7 +217,7 @@ pub fn compare_models(
     }
     // The claim: every model the world's assumptions admit is certified.
     Ok(app::claim(rows.iter().all(|r| {
-        vcz::check_certified(&r.summary).is_ok()
+        r.summary.certified()
             || !r.summary.guarantee.is_intact() && r.summary.assumptions.iter().any(|a| !a.holds)
     })))
 }
@@ -239,7 +239,8 @@ pub fn compare(
     Ok(app::claim(app::compare_holds(&rows)))
 }
 
-/// `vcz run` on a multi-body world: its bodies' own VCZ controllers, no `--controller`.
+/// `vcz run` on a multi-body world: every body driven by `--controller`'s kind (the VCZ-CBF
+/// by default, with one row per other body's zone).
 fn run_fleet(
     world: PathBuf,
     out: Option<PathBuf>,
@@ -247,14 +248,9 @@ fn run_fleet(
     unchecked: bool,
     (controller, options): (ControllerArg, &RunOptions),
 ) -> Result<ExitCode, AppError> {
-    let kind: ControllerKind = controller.into();
-    if kind != ControllerKind::Vcz {
-        return Err(AppError::Input {
-            path: world,
-            message: "a multi-body world runs its bodies' VCZ controllers only, \
-                      without --controller"
-                .into(),
-        });
-    }
-    super::fleet::run(&world, out, show, unchecked, options)
+    let options = RunOptions {
+        controller: controller.into(),
+        ..options.clone()
+    };
+    super::fleet::run(&world, out, show, unchecked, &options)
 }

@@ -233,7 +233,7 @@ pub fn stress(a: StressArgs) -> ExitCode {
             } else {
                 Vec::new()
             };
-            let code = code_of(report.interrupted, report.failures() == 0);
+            let code = code_of(report.interrupted, report.holds());
             if a.json {
                 let r = &report.stats.admissible_success;
                 let fields = serde_json::json!({
@@ -289,7 +289,7 @@ pub fn merge(a: MergeArgs) -> ExitCode {
             let report = merge::merge(&a.dirs, &out, a.partial)?;
             print!("{}", report.to_table());
             println!("  wrote {}/episodes.jsonl and campaign.json", out.display());
-            Ok(claim(report.failures() == 0))
+            Ok(claim(report.holds()))
         })(),
         None,
     )

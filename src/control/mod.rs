@@ -44,6 +44,29 @@ pub struct Observation<'a> {
     /// One pose per obstacle, in world order, from its motion law: what the `shape` model
     /// places its convex parts with (empty when no controller reads it).
     pub poses: &'a [shape::ObstaclePose],
+    /// The other bodies' zones as published (none in a one-body world).
+    pub peers: PeerView<'a>,
+}
+
+/// What a body's controller is told of the other bodies: their zones as published at the
+/// previous sample ([`peers`], the communication model), never their true states.
+#[derive(Clone, Copy, Debug)]
+pub struct PeerView<'a> {
+    /// Each other body's published zone, in file order (this body left out).
+    pub zones: &'a [peers::PeerZone],
+    /// This body's own `r_c + R_a`, the radius it publishes.
+    pub own: f64,
+    /// How to treat the zones (the reciprocal half split, or static with communication off).
+    pub rule: peers::PeerRule,
+}
+
+impl PeerView<'_> {
+    /// No other body (a one-body world).
+    pub const NONE: PeerView<'static> = PeerView {
+        zones: &[],
+        own: 0.0,
+        rule: peers::PeerRule::Reciprocal,
+    };
 }
 
 /// How the CBF-QP ended, in our own terms (clarabel's statuses mapped, none hidden).

@@ -74,11 +74,6 @@ pub fn peer_row(
     }
 }
 
-/// `h_ij` of two published zones (positive: the zones are apart).
-pub fn zone_gap(a: &PeerZone, b: &PeerZone) -> f64 {
-    (a.center - b.center).norm() - (a.radius + b.radius)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

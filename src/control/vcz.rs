@@ -113,7 +113,7 @@ impl VczController {
     }
 
     /// The same controller with `peers` more avoid rows, one per other body's zone, written
-    /// by [`VczController::set_peers`] before each [`Controller::act`].
+    /// from [`Observation::peers`] at each [`Controller::act`] ([`VczController::set_peers`]).
     pub fn with_peers(mut self, peers: usize) -> Result<Self, QpError> {
         let own = self.avoid.len() - self.peers;
         self.qp = CbfQp::new(own + peers, *self.qp.config())?;
@@ -197,6 +197,10 @@ impl Controller for VczController {
     }
 
     fn act(&mut self, obs: &Observation) -> Action {
+        if self.peers > 0 {
+            let p = obs.peers;
+            self.set_peers(p.zones, p.own, p.rule);
+        }
         let cfg = self.config;
         let c = self.center;
         self.fill_avoid(obs, c);

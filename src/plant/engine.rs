@@ -1,7 +1,6 @@
-//! What the one-body plant ([`super::rigid`]) and the N-body fleet ([`super::fleet_rigid`])
-//! share: the rapier world that steps (cut at the obstacles' waypoint corners) and the
-//! forces on one controlled body (actuator, ground friction, wind), so that a fix to either
-//! lands once.
+//! The rapier world that steps (cut at the obstacles' waypoint corners) and the forces on one
+//! controlled body (actuator, ground friction, wind): what [`super::rigid`] drives its bodies
+//! with.
 
 use super::disturbance::Wind;
 use super::rigid::{COULOMB_REGULARISATION, EngineObstacle, kinematics, vec};
@@ -14,16 +13,6 @@ use rapier2d_f64::prelude::{
     IntegrationParameters, IslandManager, MultibodyJointSet, NarrowPhase, PhysicsPipeline,
     RigidBodyHandle, RigidBodySet, SoftBodySet,
 };
-
-/// How a step with no waypoint corner inside it runs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) enum WholeStep {
-    /// One engine step of `params.dt` as set by the caller (the one-body plant).
-    Held,
-    /// One engine step of `t1 - t0` (the fleet; it may differ from `dt` in the last bit, and
-    /// the fleet's traces are pinned so).
-    Span,
-}
 
 /// The rapier world: its sets and solvers, and the obstacles placed by their law.
 pub(super) struct Engine {
@@ -39,7 +28,6 @@ pub(super) struct Engine {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     pub(super) obstacles: Vec<EngineObstacle>,
-    whole_step: WholeStep,
 }
 
 impl Engine {
@@ -49,7 +37,6 @@ impl Engine {
         bodies: RigidBodySet,
         colliders: ColliderSet,
         obstacles: Vec<EngineObstacle>,
-        whole_step: WholeStep,
     ) -> Engine {
         Engine {
             pipeline: PhysicsPipeline::new(),
@@ -67,7 +54,6 @@ impl Engine {
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
             obstacles,
-            whole_step,
         }
     }
 
@@ -76,7 +62,7 @@ impl Engine {
     /// A kinematic obstacle's waypoint corner strictly inside the step (farther than
     /// `1e-9 (t1 - t0)` from both ends) must not be cut: the engine then runs sub-steps split
     /// at those corners, each placing the obstacles on their law at its end. Otherwise it is
-    /// one engine step, as [`WholeStep`] says (traces stay bit-identical).
+    /// one engine step of `params.dt` as the caller set it (the grid's step length).
     pub(super) fn advance(&mut self, t0: f64, t1: f64) {
         let margin = 1e-9 * (t1 - t0);
         let mut cuts: Vec<f64> = self
@@ -85,7 +71,7 @@ impl Engine {
             .filter(|o| o.moving)
             .flat_map(|o| o.law.motion.knots_within(t0, t1, margin))
             .collect();
-        if cuts.is_empty() && self.whole_step == WholeStep::Held {
+        if cuts.is_empty() {
             self.engine_step(t1);
             return;
         }

@@ -1,4 +1,5 @@
-//! The unknown systems the controller drives: the paper's first-order ODE and a rapier body.
+//! The unknown systems the controller drives: the paper's first-order ODE and rapier bodies,
+//! one or many in one plant.
 //!
 //! A plant advances itself by one step under a held input and reports the true state of the
 //! body and of every obstacle. The controller never sees a plant; the simulation loop reads
@@ -6,8 +7,6 @@
 
 pub mod disturbance;
 mod engine;
-pub mod fleet;
-pub mod fleet_rigid;
 pub mod ode;
 pub mod rigid;
 
@@ -37,12 +36,22 @@ pub struct Applied {
     pub saturated: bool,
 }
 
-/// A system under test, stepping at a fixed `dt`.
+/// A system under test: N controlled bodies (one for most worlds) among the obstacles,
+/// stepping together along the world's time grid. The loop drives every world through this
+/// one trait; a one-body plant is the case `body_count() == 1`.
 pub trait Plant {
     /// The current time.
     fn time(&self) -> f64;
-    /// The body's true pose and twist now.
-    fn body(&self) -> Kinematics;
+    /// Number of controlled bodies.
+    fn body_count(&self) -> usize {
+        1
+    }
+    /// Body `i`'s true pose and twist now (file order).
+    fn body_at(&self, i: usize) -> Kinematics;
+    /// Body 0's true pose and twist now (the body of a one-body world).
+    fn body(&self) -> Kinematics {
+        self.body_at(0)
+    }
     /// Every obstacle's true pose and twist now, in world order.
     fn obstacles(&self, out: &mut [Kinematics]);
     /// Number of loose debris bodies.
@@ -51,10 +60,25 @@ pub trait Plant {
     }
     /// Debris poses now (none by default).
     fn debris(&self, _out: &mut [Kinematics]) {}
-    /// Which obstacles the engine itself reports as touching the body (`dist <= 0`).
-    fn engine_contacts(&self, out: &mut [bool]) {
+    /// Which obstacles the engine itself reports as touching body `i` (`dist <= 0`).
+    fn engine_contacts(&self, _i: usize, out: &mut [bool]) {
         out.fill(false);
     }
-    /// Holds `input` (and `torque`) over one step and advances time by `dt`.
-    fn step(&mut self, input: Vector2<f64>, torque: f64) -> Result<Applied, PlantError>;
+    /// The body pairs `(i, j)`, `i < j`, the engine reports touching, sorted.
+    fn engine_pairs(&self, out: &mut Vec<(usize, usize)>) {
+        out.clear();
+    }
+    /// Holds `inputs[i]` (input, torque) on body `i` over one step and advances time to the
+    /// grid's next sample; writes what each actuator did into `applied`.
+    fn step_all(
+        &mut self,
+        inputs: &[(Vector2<f64>, f64)],
+        applied: &mut [Applied],
+    ) -> Result<(), PlantError>;
+    /// [`Plant::step_all`] for a one-body plant: holds `input` (and `torque`) over one step.
+    fn step(&mut self, input: Vector2<f64>, torque: f64) -> Result<Applied, PlantError> {
+        let mut applied = [Applied::default()];
+        self.step_all(&[(input, torque)], &mut applied)?;
+        Ok(applied[0])
+    }
 }

@@ -1,37 +1,21 @@
-//! The paper's plant `x' = f(x,t) + g(x,t) u + w(t)`, integrated by RK4 with `u` held.
+//! The paper's plant `x' = f(x,t) + g(x,t) u + w(t)`, integrated by RK4 with `u` held; one
+//! copy per body (points never collide, so only the judge can see two of them meet).
 
 use super::{Applied, Plant, PlantError};
 use crate::world::time::TimeGrid;
 use crate::world::{Kinematics, Obstacle, OdeSpec, values::v2};
 use nalgebra::{Matrix2, Vector2};
 
-/// A first-order plant from expressions; its obstacles follow their motion laws exactly.
-pub struct OdePlant {
+/// One first-order body: its expressions and state.
+struct Point {
     spec: OdeSpec,
-    obstacles: Vec<Obstacle>,
     x: Vector2<f64>,
-    t: f64,
-    k: usize,
-    grid: TimeGrid,
     last_rate: Vector2<f64>,
 }
 
-impl OdePlant {
-    /// Starts at `x(0)` from the spec; steps along `grid` (a shortened last step included).
-    pub fn new(spec: &OdeSpec, obstacles: &[Obstacle], grid: TimeGrid) -> OdePlant {
-        OdePlant {
-            x: v2(&spec.x0),
-            spec: spec.clone(),
-            obstacles: obstacles.to_vec(),
-            t: 0.0,
-            k: 0,
-            grid,
-            last_rate: Vector2::zeros(),
-        }
-    }
-
+impl Point {
     /// `g(x, t)`.
-    pub fn input_matrix(&self, t: f64, x: Vector2<f64>) -> Matrix2<f64> {
+    fn input_matrix(&self, t: f64, x: Vector2<f64>) -> Matrix2<f64> {
         let g = &self.spec.g;
         Matrix2::from_fn(|r, c| g[r][c].eval(t, x.x, x.y))
     }
@@ -46,6 +30,69 @@ impl OdePlant {
         }
         r
     }
+
+    /// One RK4 step of length `h` from `t` under the held `u`; `t1` is the step's end.
+    fn step(
+        &mut self,
+        (t, h, t1): (f64, f64, f64),
+        u: Vector2<f64>,
+    ) -> Result<Applied, PlantError> {
+        let x = self.x;
+        let k1 = self.rate(t, x, u);
+        let k2 = self.rate(t + h / 2.0, x + k1 * (h / 2.0), u);
+        let k3 = self.rate(t + h / 2.0, x + k2 * (h / 2.0), u);
+        let k4 = self.rate(t + h, x + k3 * h, u);
+        let force = self.input_matrix(t, x) * u;
+        self.x = x + (k1 + 2.0 * k2 + 2.0 * k3 + k4) * (h / 6.0);
+        // Chord velocity: the straight-line interpolation the judge bounds between samples.
+        self.last_rate = (self.x - x) / h;
+        if !self.x.iter().all(|v| v.is_finite()) {
+            return Err(PlantError::NonFinite { t: t1 });
+        }
+        Ok(Applied {
+            force,
+            saturated: false,
+        })
+    }
+}
+
+/// First-order plants from expressions; their obstacles follow their motion laws exactly.
+pub struct OdePlant {
+    points: Vec<Point>,
+    obstacles: Vec<Obstacle>,
+    t: f64,
+    k: usize,
+    grid: TimeGrid,
+}
+
+impl OdePlant {
+    /// One body at `x(0)` from the spec; steps along `grid` (a shortened last step included).
+    pub fn new(spec: &OdeSpec, obstacles: &[Obstacle], grid: TimeGrid) -> OdePlant {
+        OdePlant::many(std::slice::from_ref(spec), obstacles, grid)
+    }
+
+    /// One body per spec, in order, on the shared obstacles and grid.
+    pub fn many(specs: &[OdeSpec], obstacles: &[Obstacle], grid: TimeGrid) -> OdePlant {
+        OdePlant {
+            points: specs
+                .iter()
+                .map(|spec| Point {
+                    x: v2(&spec.x0),
+                    spec: spec.clone(),
+                    last_rate: Vector2::zeros(),
+                })
+                .collect(),
+            obstacles: obstacles.to_vec(),
+            t: 0.0,
+            k: 0,
+            grid,
+        }
+    }
+
+    /// `g(x, t)` of body 0.
+    pub fn input_matrix(&self, t: f64, x: Vector2<f64>) -> Matrix2<f64> {
+        self.points[0].input_matrix(t, x)
+    }
 }
 
 impl Plant for OdePlant {
@@ -53,11 +100,16 @@ impl Plant for OdePlant {
         self.t
     }
 
-    fn body(&self) -> Kinematics {
+    fn body_count(&self) -> usize {
+        self.points.len()
+    }
+
+    fn body_at(&self, i: usize) -> Kinematics {
+        let p = &self.points[i];
         Kinematics {
-            position: self.x,
+            position: p.x,
             angle: 0.0,
-            velocity: self.last_rate,
+            velocity: p.last_rate,
             spin: 0.0,
         }
     }
@@ -68,25 +120,25 @@ impl Plant for OdePlant {
         }
     }
 
-    fn step(&mut self, u: Vector2<f64>, _torque: f64) -> Result<Applied, PlantError> {
-        let (t, h, x) = (self.t, self.grid.step_length(self.k), self.x);
-        let k1 = self.rate(t, x, u);
-        let k2 = self.rate(t + h / 2.0, x + k1 * (h / 2.0), u);
-        let k3 = self.rate(t + h / 2.0, x + k2 * (h / 2.0), u);
-        let k4 = self.rate(t + h, x + k3 * h, u);
-        let force = self.input_matrix(t, x) * u;
-        self.x = x + (k1 + 2.0 * k2 + 2.0 * k3 + k4) * (h / 6.0);
-        self.k += 1;
+    fn step_all(
+        &mut self,
+        inputs: &[(Vector2<f64>, f64)],
+        applied: &mut [Applied],
+    ) -> Result<(), PlantError> {
+        let (t, h) = (self.t, self.grid.step_length(self.k));
         // Time from the grid, so 10 000 steps of 1 ms end at exactly 10.
-        self.t = self.grid.time(self.k);
-        // Chord velocity: the straight-line interpolation the judge bounds between samples.
-        self.last_rate = (self.x - x) / h;
-        if !self.x.iter().all(|v| v.is_finite()) {
-            return Err(PlantError::NonFinite { t: self.t });
+        let t1 = self.grid.time(self.k + 1);
+        let mut failed = None;
+        for ((p, (u, _)), a) in self.points.iter_mut().zip(inputs).zip(applied) {
+            match p.step((t, h, t1), *u) {
+                Ok(x) => *a = x,
+                Err(e) => {
+                    failed.get_or_insert(e);
+                }
+            }
         }
-        Ok(Applied {
-            force,
-            saturated: false,
-        })
+        self.k += 1;
+        self.t = t1;
+        failed.map_or(Ok(()), Err)
     }
 }

@@ -1,22 +1,27 @@
-//! A rapier2d rigid body pushed by forces, among fixed walls, kinematic obstacles and debris.
+//! Rapier2d rigid bodies pushed by forces, among fixed walls, kinematic obstacles and debris,
+//! all in ONE engine world: several controlled bodies really collide, and the engine's
+//! body–body contacts are reported as pairs.
 //!
-//! The body's mass, actuator `B`, friction, contacts and wind are all unknown to the
+//! Each body's mass, actuator `B`, friction, contacts and wind are all unknown to the
 //! controller. Obstacles are placed by their motion law at every step (kinematic
-//! position-based bodies), so the engine's poses are exactly the world's `b(t)`.
+//! position-based bodies), so the engine's poses are exactly the world's `b(t)`. Insertion
+//! order (the controlled bodies in file order, then the obstacles, then the debris) is part
+//! of the trace: the engine's handles follow it.
 
-use super::engine::{Drive, Engine, WholeStep};
+use super::engine::{Drive, Engine};
 use super::{Applied, Plant, PlantError};
 use crate::world::rigid::{RigidSpec, Rotation};
 use crate::world::shape::ShapeSpec;
 use crate::world::time::TimeGrid;
 use crate::world::values::v2;
-use crate::world::{Kinematics, Obstacle, World};
+use crate::world::{Kinematics, Obstacle, PlantSpec, World};
 use nalgebra::Vector2;
 use rapier2d_f64::math::Vector;
 use rapier2d_f64::prelude::{
     ActiveEvents, ColliderBuilder, ColliderHandle, ColliderSet, RigidBodyBuilder, RigidBodyHandle,
     RigidBodySet,
 };
+use std::collections::HashMap;
 
 /// Below this speed the Coulomb force is scaled down linearly, so it stays continuous.
 pub(super) const COULOMB_REGULARISATION: f64 = 1e-3;
@@ -29,13 +34,20 @@ pub(super) struct EngineObstacle {
     pub(super) moving: bool,
 }
 
+/// One controlled body: its handles and what acts on it besides its command.
+struct Controlled {
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    drive: Drive,
+}
+
 /// The engine-backed plant.
 pub struct RigidPlant {
     engine: Engine,
-    body: RigidBodyHandle,
-    body_collider: ColliderHandle,
+    controlled: Vec<Controlled>,
+    /// Body index of each controlled collider (to name the engine's pairs).
+    index: HashMap<ColliderHandle, usize>,
     debris: Vec<RigidBodyHandle>,
-    drive: Drive,
     k: usize,
     grid: TimeGrid,
 }
@@ -55,9 +67,9 @@ fn collider(shape: &ShapeSpec) -> Result<ColliderBuilder, PlantError> {
     Ok(ColliderBuilder::new(s))
 }
 
-/// Inserts the controlled body and its collider (the first body: the handles follow the
-/// insertion order, so the order is part of the trace).
-pub(super) fn insert_body(
+/// Inserts one controlled body and its collider (the handles follow the insertion order, so
+/// the order is part of the trace).
+fn insert_body(
     spec: &RigidSpec,
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
@@ -88,7 +100,7 @@ pub(super) fn insert_body(
 }
 
 /// Inserts the obstacles, fixed or kinematic (moved by their law), in world order.
-pub(super) fn insert_obstacles(
+fn insert_obstacles(
     world: &World,
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
@@ -143,21 +155,54 @@ fn insert_debris(
 }
 
 impl RigidPlant {
-    /// Builds the rapier world for `world`'s rigid plant; `seed` draws the gusts.
+    /// Builds the rapier world for `world`'s one rigid body; `seed` draws the gusts.
     pub fn new(world: &World, spec: &RigidSpec, seed: u64) -> Result<RigidPlant, PlantError> {
+        RigidPlant::build(world, &[spec], seed)
+    }
+
+    /// Builds ONE rapier world with every body of `bodies` (each body's own world, sharing
+    /// the obstacles and the grid of the first); body `i`'s gusts are drawn from `seed + i`.
+    pub fn many(bodies: &[World], seed: u64) -> Result<RigidPlant, PlantError> {
+        let first = bodies
+            .first()
+            .ok_or_else(|| PlantError::Build("a plant without a body".into()))?;
+        let mut specs = Vec::with_capacity(bodies.len());
+        for w in bodies {
+            let PlantSpec::Rigid(spec) = &w.plant else {
+                return Err(PlantError::Build(
+                    "rigid bodies and first-order points in one plant".into(),
+                ));
+            };
+            specs.push(spec.as_ref());
+        }
+        RigidPlant::build(first, &specs, seed)
+    }
+
+    fn build(world: &World, specs: &[&RigidSpec], seed: u64) -> Result<RigidPlant, PlantError> {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
-
-        let (body, body_collider) = insert_body(spec, &mut bodies, &mut colliders)?;
+        let mut controlled = Vec::with_capacity(specs.len());
+        let mut index = HashMap::with_capacity(specs.len());
+        for (i, spec) in specs.iter().enumerate() {
+            let (body, collider) = insert_body(spec, &mut bodies, &mut colliders)?;
+            index.insert(collider, i);
+            let drive = Drive::new(spec, world.horizon.0, seed.wrapping_add(i as u64));
+            controlled.push(Controlled {
+                body,
+                collider,
+                drive,
+            });
+        }
         let obstacles = insert_obstacles(world, &mut bodies, &mut colliders)?;
-        let debris = insert_debris(spec, &mut bodies, &mut colliders)?;
-
+        let mut debris = Vec::new();
+        for spec in specs {
+            debris.extend(insert_debris(spec, &mut bodies, &mut colliders)?);
+        }
         Ok(RigidPlant {
-            engine: Engine::new(world.dt(), bodies, colliders, obstacles, WholeStep::Held),
-            body,
-            body_collider,
+            engine: Engine::new(world.dt(), bodies, colliders, obstacles),
+            controlled,
+            index,
             debris,
-            drive: Drive::new(spec, world.horizon.0, seed),
             k: 0,
             grid: world.time_grid(),
         })
@@ -184,19 +229,44 @@ impl Plant for RigidPlant {
         }
     }
 
-    /// The engine's contacts as `Engine::touching` reads them.
-    fn engine_contacts(&self, out: &mut [bool]) {
+    /// The engine's contacts with body `i` as `Engine::touching` reads them.
+    fn engine_contacts(&self, i: usize, out: &mut [bool]) {
+        let c = self.controlled[i].collider;
         for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
-            *slot = self.engine.touching(self.body_collider, o.collider);
+            *slot = self.engine.touching(c, o.collider);
         }
+    }
+
+    fn engine_pairs(&self, out: &mut Vec<(usize, usize)>) {
+        out.clear();
+        if self.controlled.len() < 2 {
+            return;
+        }
+        for pair in self.engine.narrow_phase.contact_pairs() {
+            let (Some(&i), Some(&j)) = (
+                self.index.get(&pair.collider1),
+                self.index.get(&pair.collider2),
+            ) else {
+                continue;
+            };
+            if self.engine.touching(pair.collider1, pair.collider2) {
+                out.push((i.min(j), i.max(j)));
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
     }
 
     fn time(&self) -> f64 {
         self.grid.time(self.k)
     }
 
-    fn body(&self) -> Kinematics {
-        kinematics(&self.engine.bodies[self.body])
+    fn body_count(&self) -> usize {
+        self.controlled.len()
+    }
+
+    fn body_at(&self, i: usize) -> Kinematics {
+        kinematics(&self.engine.bodies[self.controlled[i].body])
     }
 
     fn obstacles(&self, out: &mut [Kinematics]) {
@@ -205,22 +275,29 @@ impl Plant for RigidPlant {
         }
     }
 
-    fn step(&mut self, command: Vector2<f64>, torque: f64) -> Result<Applied, PlantError> {
+    fn step_all(
+        &mut self,
+        inputs: &[(Vector2<f64>, f64)],
+        applied: &mut [Applied],
+    ) -> Result<(), PlantError> {
         let t = self.time();
         let h = self.grid.step_length(self.k);
-        let (total, tau, applied) =
-            self.drive
-                .force(&self.engine.bodies, self.body, (t, h), command, torque)?;
-        self.engine.hold(self.body, total, tau);
-
+        for ((b, (u, tau)), a) in self.controlled.iter().zip(inputs).zip(applied.iter_mut()) {
+            let (total, tau, done) =
+                b.drive
+                    .force(&self.engine.bodies, b.body, (t, h), *u, *tau)?;
+            *a = done;
+            self.engine.hold(b.body, total, tau);
+        }
         let t_next = self.grid.time(self.k + 1);
-        // A shortened last step (t_f not a multiple of dt) runs the engine for just that long.
+        // One engine step of the grid's step length (a shortened last step, when t_f is not a
+        // multiple of dt, runs for just that long), cut at waypoint corners inside it.
         self.engine.params.dt = h;
         self.engine.advance(t, t_next);
         self.k += 1;
-        if !self.engine.finite(self.body) {
+        if self.controlled.iter().any(|b| !self.engine.finite(b.body)) {
             return Err(PlantError::NonFinite { t: self.time() });
         }
-        Ok(applied)
+        Ok(())
     }
 }

@@ -15,8 +15,8 @@ struct LineIn {
     inadmissible: Vec<String>,
     #[serde(default)]
     summary: Option<Summary>,
-    /// A multi-body episode's first body–body touch (its `summary` is the fleet's headline,
-    /// whose own `first_violation` is against the obstacles only).
+    /// A multi-body episode's first body–body touch, as lines written before the summary
+    /// carried the pair certificate named it.
     #[serde(default)]
     pair_violation: Option<serde_json::Value>,
 }
@@ -77,7 +77,7 @@ impl Row {
                 seed,
                 verdict: Some(s.verdict),
                 reached: s.reached,
-                collided: s.certificate.first_violation.is_some(),
+                collided: s.collided(),
                 confinement_lost: s.confinement_lost,
                 qp_failed: s.qp_failures > 0,
                 slack: s.slack_steps > 0,

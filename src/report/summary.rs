@@ -1,9 +1,12 @@
 //! The run summary (`summary.json`); field names are part of the interface (README).
 
 // A number an older file lacks, or wrote as `null` (NaN serializes as `null`), reads as NaN.
-use crate::certify::{Certificate, Verdict, f64_or_nan, nan};
+use crate::certify::{Certificate, PairCertificate, Verdict, f64_or_nan, nan};
 use crate::world::assumptions::Assessment;
 use serde::{Deserialize, Serialize};
+
+mod whole;
+pub use whole::worse;
 
 /// Why the method's own promise (confinement, prescribed-time reach) did not hold for a run.
 /// These are facts about the controller's premises, separate from the judge's geometry.
@@ -18,6 +21,9 @@ pub enum VoidReason {
     QpFallback,
     /// A barrier reached 1: the confinement law is undefined from there on.
     ConfinementLost,
+    /// Several bodies ran with `communication = "off"`: no body honoured the others' rows
+    /// built from published zones, so the method's premise between bodies did not hold.
+    CommunicationOff,
     /// The world breaks one of the method's assumptions (run with `--unchecked`, or a sampled
     /// campaign world).
     Assumption,
@@ -31,6 +37,7 @@ impl VoidReason {
             VoidReason::Slack => "slack",
             VoidReason::QpFallback => "qp_fallback",
             VoidReason::ConfinementLost => "confinement_lost",
+            VoidReason::CommunicationOff => "communication_off",
             VoidReason::Assumption => "assumption",
         }
     }
@@ -223,6 +230,23 @@ pub struct Summary {
     /// campaign lines, which are not result folders.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub run_id: Option<String>,
+    /// Body against body: the pair judge's certificate (a world of several bodies; absent
+    /// for one, whose file is byte for byte what it was before worlds had bodies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pairs: Option<PairCertificate>,
+    /// Each body's own summary, in file order (a world of several bodies; absent for one).
+    /// The fields above are then the whole run's: see [`Summary::join`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<BodySummary>,
+}
+
+/// One body's part of a multi-body summary.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct BodySummary {
+    /// Its label (`name`, or `#i`).
+    pub label: String,
+    /// Its own summary: the certificate against the obstacles, its reach, zone and QP.
+    pub summary: Summary,
 }
 
 /// What failed in the plant, and when: kept so a failed run can still be diagnosed.
@@ -240,6 +264,9 @@ pub struct PlantFailure {
 impl Summary {
     /// A readable multi-line report.
     pub fn to_text(&self) -> String {
+        if !self.bodies.is_empty() {
+            return self.bodies_text();
+        }
         let c = &self.certificate;
         let mut s = format!(
             "world {} ({} controller, seed {})\n  verdict         {}\n  guarantee       {}\n  reached         {} (final distance {:.4}, target radius {})\n  min clearance   {:.4} at t = {:.3}{}\n  min swept bound {:.4}\n  max xi1 / xi2   {:.4} / {:.4}\n  max |u|, |F|    {:.3}, {:.3}\n  steps           {} over {} s; qp failures {}, slack steps {}, saturated steps {}\n  qp paths        {} unconstrained, {} exact, {} clarabel{}\n",

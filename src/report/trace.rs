@@ -3,7 +3,9 @@
 //! Columns: `t,x1,x2,c1,c2,u1,u2,uc1,uc2,xi,slack,qp_status,qp_path,v1,v2,f1,f2,xi2,angle,spin,torque,qp_rows`,
 //! then every obstacle's pose `o<j>_x,o<j>_y,o<j>_angle`, every debris body's pose
 //! `p<k>_x,p<k>_y,p<k>_angle`, then the judge's signed distance `d<j>` and swept bound `s<j>`
-//! per obstacle (`s<j>` bounds the step that ends at the row; the first row's is `inf`). Floats are written in Rust's shortest
+//! per obstacle (`s<j>` bounds the step that ends at the row; the first row's is `inf`).
+//! A world of several bodies has one such block of body columns per body, prefixed `b<i>_`,
+//! and `b<i>_d<j>`, `b<i>_s<j>` per body ([`Layout`]). Floats are written in Rust's shortest
 //! round-trip form, so re-reading gives the same bits.
 
 use super::ReportError;
@@ -25,12 +27,10 @@ pub const TAIL: [&str; 9] = [
 /// The most rows [`Trace::new`] reserves before any is pushed.
 pub const INITIAL_ROWS: usize = 4096;
 
-/// One sample of a run, by name: the loop fills the fields and only this module knows the
-/// column order they are written in.
-#[derive(Clone, Copy, Debug)]
-pub struct TraceRow<'a> {
-    /// Sample time `t`.
-    pub t: f64,
+/// One body's columns at one sample, by name: the loop fills the fields and only this module
+/// knows the column order they are written in.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BodyRow {
     /// The body's true position `x`.
     pub position: Vector2<f64>,
     /// The zone centre `c`.
@@ -61,21 +61,11 @@ pub struct TraceRow<'a> {
     pub torque: f64,
     /// Rows the QP kept.
     pub qp_rows: usize,
-    /// Every obstacle's true pose.
-    pub obstacles: &'a [Kinematics],
-    /// Every debris body's true pose.
-    pub debris: &'a [Kinematics],
-    /// The judge's signed distance to each obstacle.
-    pub distances: &'a [f64],
-    /// The judge's swept bound per obstacle over the step that ends here.
-    pub swept: &'a [f64],
 }
 
-impl TraceRow<'_> {
-    /// Appends the numeric columns in header order (without `qp_status` and `qp_path`).
-    pub fn extend_numeric(&self, out: &mut Vec<f64>) {
-        let head = [
-            self.t,
+impl BodyRow {
+    fn head(&self) -> [f64; 10] {
+        [
             self.position.x,
             self.position.y,
             self.zone_center.x,
@@ -86,8 +76,11 @@ impl TraceRow<'_> {
             self.zone_velocity.y,
             self.xi1,
             self.slack,
-        ];
-        let tail = [
+        ]
+    }
+
+    fn tail(&self) -> [f64; 9] {
+        [
             self.velocity.x,
             self.velocity.y,
             self.force.x,
@@ -97,9 +90,39 @@ impl TraceRow<'_> {
             self.spin,
             self.torque,
             self.qp_rows as f64,
-        ];
-        out.extend(head);
-        out.extend(tail);
+        ]
+    }
+}
+
+/// One sample of a run: every body's columns, the obstacles' and debris' poses, and the
+/// judge's distances and swept bounds (body-major: body 0's per obstacle, then body 1's).
+#[derive(Clone, Copy, Debug)]
+pub struct TraceRow<'a> {
+    /// Sample time `t`.
+    pub t: f64,
+    /// Every body's columns, in file order.
+    pub bodies: &'a [BodyRow],
+    /// Every obstacle's true pose.
+    pub obstacles: &'a [Kinematics],
+    /// Every debris body's true pose.
+    pub debris: &'a [Kinematics],
+    /// The judge's signed distance from each body to each obstacle.
+    pub distances: &'a [f64],
+    /// The judge's swept bound per body and obstacle over the step that ends here.
+    pub swept: &'a [f64],
+}
+
+/// Numeric columns of one body (`HEAD` but `t`, then `TAIL`).
+const BODY_WIDTH: usize = HEAD.len() - 1 + TAIL.len();
+
+impl TraceRow<'_> {
+    /// Appends the numeric columns in header order (without `qp_status` and `qp_path`).
+    pub fn extend_numeric(&self, out: &mut Vec<f64>) {
+        out.push(self.t);
+        for b in self.bodies {
+            out.extend(b.head());
+            out.extend(b.tail());
+        }
         let poses = self.obstacles.iter().chain(self.debris);
         out.extend(poses.flat_map(|p| [p.position.x, p.position.y, p.angle]));
         out.extend_from_slice(self.distances);
@@ -107,35 +130,72 @@ impl TraceRow<'_> {
     }
 }
 
-/// The shape of a run's trace: how many obstacles and loose bodies it poses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The shape of a run's trace: how many bodies, obstacles and loose bodies it has.
+///
+/// One body's columns are unprefixed (`x1, x2, ...`, `d<j>`, `s<j>`); with several, each
+/// body's carry `b<i>_` (`b0_x1, ..., b1_x1, ...`, `b0_d<j>`, ...), the obstacles' and
+/// debris' poses staying shared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Layout {
+    /// Controlled bodies (at least one).
+    pub bodies: usize,
     /// Obstacles (poses, `d<j>` and `s<j>`).
     pub obstacles: usize,
     /// Debris bodies (poses).
     pub debris: usize,
 }
 
+impl Default for Layout {
+    fn default() -> Layout {
+        Layout {
+            bodies: 1,
+            obstacles: 0,
+            debris: 0,
+        }
+    }
+}
+
 impl Layout {
     /// Number of numeric columns in a row.
     pub fn width(&self) -> usize {
-        HEAD.len() + TAIL.len() + 5 * self.obstacles + 3 * self.debris
+        1 + BODY_WIDTH * self.bodies
+            + 3 * (self.obstacles + self.debris)
+            + 2 * self.bodies * self.obstacles
+    }
+
+    /// Body `i`'s column prefix: none for a one-body trace, else `b<i>_`.
+    fn prefix(&self, i: usize) -> String {
+        if self.bodies == 1 {
+            String::new()
+        } else {
+            format!("b{i}_")
+        }
     }
 
     /// The header names, in order.
     pub fn header(&self) -> Vec<String> {
-        let mut h: Vec<String> = HEAD.iter().map(|s| s.to_string()).collect();
-        h.push("qp_status".into());
-        h.push("qp_path".into());
-        h.extend(TAIL.iter().map(|s| s.to_string()));
+        let mut h = vec!["t".to_string()];
+        for i in 0..self.bodies {
+            let p = self.prefix(i);
+            h.extend(HEAD[1..].iter().map(|s| format!("{p}{s}")));
+            h.push(format!("{p}qp_status"));
+            h.push(format!("{p}qp_path"));
+            h.extend(TAIL.iter().map(|s| format!("{p}{s}")));
+        }
         for j in 0..self.obstacles {
             h.extend([format!("o{j}_x"), format!("o{j}_y"), format!("o{j}_angle")]);
         }
         for k in 0..self.debris {
             h.extend([format!("p{k}_x"), format!("p{k}_y"), format!("p{k}_angle")]);
         }
-        h.extend((0..self.obstacles).map(|j| format!("d{j}")));
-        h.extend((0..self.obstacles).map(|j| format!("s{j}")));
+        for i in 0..self.bodies {
+            let p = self.prefix(i);
+            h.extend((0..self.obstacles).map(|j| format!("{p}d{j}")));
+        }
+        for i in 0..self.bodies {
+            let p = self.prefix(i);
+            h.extend((0..self.obstacles).map(|j| format!("{p}s{j}")));
+        }
         h
     }
 }
@@ -150,11 +210,15 @@ pub trait TraceSink {
     fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError>;
 }
 
-/// Appends one CSV line: the numeric values with `qp_status` and `qp_path` after the
-/// [`HEAD`] columns, in Rust's shortest round-trip float form.
-fn write_line(out: &mut String, numeric: &[f64], status: QpStatus, path: QpPath) {
+/// Appends one CSV line: the numeric values with each body's `qp_status` and `qp_path` after
+/// its [`HEAD`] columns, in Rust's shortest round-trip float form.
+fn write_line(out: &mut String, numeric: &[f64], qp: &[(QpStatus, QpPath)]) {
+    let at = |c: usize| {
+        let k = c.checked_sub(HEAD.len())?;
+        (k % BODY_WIDTH == 0).then_some(k / BODY_WIDTH)
+    };
     for (c, v) in numeric.iter().enumerate() {
-        if c == HEAD.len() {
+        if let Some(&(status, path)) = at(c).and_then(|b| qp.get(b)) {
             out.push_str(status.as_str());
             out.push(',');
             out.push_str(path.as_str());
@@ -181,6 +245,7 @@ pub struct CsvTrace<W: std::io::Write> {
     label: PathBuf,
     line: String,
     values: Vec<f64>,
+    qp: Vec<(QpStatus, QpPath)>,
     rows: usize,
 }
 
@@ -192,6 +257,7 @@ impl<W: std::io::Write> CsvTrace<W> {
             label: label.into(),
             line: String::new(),
             values: Vec::new(),
+            qp: Vec::new(),
             rows: 0,
         }
     }
@@ -235,7 +301,10 @@ impl<W: std::io::Write> TraceSink for CsvTrace<W> {
     fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError> {
         self.values.clear();
         row.extend_numeric(&mut self.values);
-        write_line(&mut self.line, &self.values, row.qp_status, row.qp_path);
+        self.qp.clear();
+        self.qp
+            .extend(row.bodies.iter().map(|b| (b.qp_status, b.qp_path)));
+        write_line(&mut self.line, &self.values, &self.qp);
         self.rows += 1;
         self.emit()
     }
@@ -244,42 +313,48 @@ impl<W: std::io::Write> TraceSink for CsvTrace<W> {
 /// A trace held in memory as a flat table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
-    obstacles: usize,
-    debris: usize,
+    layout: Layout,
     width: usize,
     values: Vec<f64>,
-    status: Vec<QpStatus>,
-    paths: Vec<QpPath>,
+    /// Each row's `(qp_status, qp_path)` per body, row-major.
+    qp: Vec<(QpStatus, QpPath)>,
 }
 
 impl Trace {
-    /// An empty trace for `obstacles` obstacles and `debris` loose bodies, expecting `rows`
-    /// rows. It reserves at most [`INITIAL_ROWS`] of them and grows as rows come: a run may
-    /// stop early, and a horizon must never turn into one huge allocation up front.
+    /// An empty one-body trace for `obstacles` obstacles and `debris` loose bodies, expecting
+    /// `rows` rows. It reserves at most [`INITIAL_ROWS`] of them and grows as rows come: a run
+    /// may stop early, and a horizon must never turn into one huge allocation up front.
     pub fn new(obstacles: usize, debris: usize, rows: usize) -> Trace {
-        let width = Layout { obstacles, debris }.width();
+        Trace::with_layout(
+            Layout {
+                bodies: 1,
+                obstacles,
+                debris,
+            },
+            rows,
+        )
+    }
+
+    /// An empty trace of `layout`'s columns, expecting `rows` rows (as [`Trace::new`]).
+    pub fn with_layout(layout: Layout, rows: usize) -> Trace {
+        let width = layout.width();
         let rows = rows.min(INITIAL_ROWS);
         Trace {
-            obstacles,
-            debris,
+            layout,
             width,
             values: Vec::with_capacity(rows.saturating_mul(width)),
-            status: Vec::with_capacity(rows),
-            paths: Vec::with_capacity(rows),
+            qp: Vec::with_capacity(rows.saturating_mul(layout.bodies)),
         }
     }
 
     /// Rows reserved now (the rest grows as pushed).
     pub fn capacity(&self) -> usize {
-        self.status.capacity()
+        self.qp.capacity() / self.layout.bodies.max(1)
     }
 
     /// The trace's shape.
     pub fn layout(&self) -> Layout {
-        Layout {
-            obstacles: self.obstacles,
-            debris: self.debris,
-        }
+        self.layout
     }
 
     /// The header names, in order.
@@ -287,13 +362,13 @@ impl Trace {
         self.layout().header()
     }
 
-    /// Appends a row: `numeric` holds every numeric column in header order (without
+    /// Appends a one-body row: `numeric` holds every numeric column in header order (without
     /// `qp_status` and `qp_path`); its length must be the trace's width.
     pub fn push(&mut self, numeric: &[f64], status: QpStatus, path: QpPath) {
         debug_assert_eq!(numeric.len(), self.width);
+        debug_assert_eq!(self.layout.bodies, 1);
         self.values.extend_from_slice(numeric);
-        self.status.push(status);
-        self.paths.push(path);
+        self.qp.push((status, path));
     }
 
     /// Number of numeric columns in a row.
@@ -303,12 +378,12 @@ impl Trace {
 
     /// Number of rows.
     pub fn len(&self) -> usize {
-        self.status.len()
+        self.values.len() / self.width.max(1)
     }
 
     /// Whether no row was pushed.
     pub fn is_empty(&self) -> bool {
-        self.status.is_empty()
+        self.values.is_empty()
     }
 
     /// Row `i`'s numeric values.
@@ -316,22 +391,23 @@ impl Trace {
         &self.values[i * self.width..(i + 1) * self.width]
     }
 
-    /// Row `i`'s QP status.
+    /// Row `i`'s QP status (body 0's).
     pub fn status(&self, i: usize) -> QpStatus {
-        self.status[i]
+        self.qp[i * self.layout.bodies].0
     }
 
-    /// Row `i`'s QP path.
+    /// Row `i`'s QP path (body 0's).
     pub fn path(&self, i: usize) -> QpPath {
-        self.paths[i]
+        self.qp[i * self.layout.bodies].1
     }
 
     /// The CSV text.
     pub fn to_csv(&self) -> String {
         let mut out = String::with_capacity(self.values.len() * 12);
         write_header(&mut out, &self.layout());
+        let n = self.layout.bodies;
         for i in 0..self.len() {
-            write_line(&mut out, self.row(i), self.status[i], self.paths[i]);
+            write_line(&mut out, self.row(i), &self.qp[i * n..(i + 1) * n]);
         }
         out
     }
@@ -340,15 +416,15 @@ impl Trace {
 impl TraceSink for Trace {
     /// Starts over with `layout`'s columns.
     fn begin(&mut self, layout: Layout, rows: usize) -> Result<(), ReportError> {
-        *self = Trace::new(layout.obstacles, layout.debris, rows);
+        *self = Trace::with_layout(layout, rows);
         Ok(())
     }
 
     fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError> {
         row.extend_numeric(&mut self.values);
-        debug_assert_eq!(self.values.len(), (self.len() + 1) * self.width);
-        self.status.push(row.qp_status);
-        self.paths.push(row.qp_path);
+        debug_assert_eq!(self.values.len(), (self.len()) * self.width);
+        self.qp
+            .extend(row.bodies.iter().map(|b| (b.qp_status, b.qp_path)));
         Ok(())
     }
 }

@@ -62,18 +62,31 @@ pub fn controller_with_solver(
     kind: ControllerKind,
     solver: QpSolver,
 ) -> Result<Box<dyn Controller>, QpError> {
+    controller_for(world, kind, solver, 0)
+}
+
+/// [`controller_with_solver`] for one body of several: the VCZ QP (and the PD twin's) get one
+/// avoid row per other body's published zone (`control::peers`). The baselines see no other
+/// body: they promise nothing, and the judge measures what follows.
+pub fn controller_for(
+    world: &World,
+    kind: ControllerKind,
+    solver: QpSolver,
+    peers: usize,
+) -> Result<Box<dyn Controller>, QpError> {
     Ok(match kind {
-        ControllerKind::Vcz => Box::new(vcz_controller_with(world, None, solver)?),
+        ControllerKind::Vcz => {
+            Box::new(vcz_controller_with(world, None, solver)?.with_peers(peers)?)
+        }
         ControllerKind::Nominal => Box::new(NominalController::new(baseline(world))),
         ControllerKind::CbfModel => Box::new(ModelCbfController::new(
             baseline(world),
             world.obstacles.len(),
         )?),
-        ControllerKind::Pd { kp, kd } => Box::new(vcz_controller_with(
-            world,
-            Some(Confinement::Pd { kp, kd }),
-            solver,
-        )?),
+        ControllerKind::Pd { kp, kd } => Box::new(
+            vcz_controller_with(world, Some(Confinement::Pd { kp, kd }), solver)?
+                .with_peers(peers)?,
+        ),
     })
 }
 
@@ -158,6 +171,33 @@ pub fn vcz_controller_with(
             };
             VczController::with_shapes(config, qp, model, world.start())
         }
+    }
+}
+
+/// Builds ONE plant driving every body of `bodies` (each body's own world, sharing the
+/// obstacles and the grid): first-order points, or rigid bodies in one rapier world.
+pub fn plant_of(bodies: &[World], seed: u64) -> Result<Box<dyn Plant>, PlantError> {
+    let first = bodies
+        .first()
+        .ok_or_else(|| PlantError::Build("a world without a body".into()))?;
+    match &first.plant {
+        PlantSpec::Ode(_) => {
+            let mut specs = Vec::with_capacity(bodies.len());
+            for w in bodies {
+                let PlantSpec::Ode(spec) = &w.plant else {
+                    return Err(PlantError::Build(
+                        "first-order points and rigid bodies in one plant".into(),
+                    ));
+                };
+                specs.push(spec.as_ref().clone());
+            }
+            Ok(Box::new(OdePlant::many(
+                &specs,
+                &first.obstacles,
+                first.time_grid(),
+            )))
+        }
+        PlantSpec::Rigid(_) => Ok(Box::new(RigidPlant::many(bodies, seed)?)),
     }
 }
 

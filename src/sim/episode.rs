@@ -1,36 +1,126 @@
 //! One episode, as named stages: sense -> act -> actuate -> record, once per sample of the
-//! world's [`TimeGrid`](crate::world::time::TimeGrid), ending at `t_f` exactly. The judge sees
-//! the truth at the sense stage; the record stage hands a typed row to the trace sink.
+//! world's [`TimeGrid`](crate::world::time::TimeGrid), ending at `t_f` exactly.
+//!
+//! A world is N bodies, and a one-body world is N = 1: the episode keeps one [`Lane`] per
+//! body (its controller, sensing, delay line, judge and counts) around ONE plant that drives
+//! them all. With several bodies, each lane's controller reads the zones the others published
+//! at the previous sample (`control::peers`, the communication model) and the pair judge
+//! measures body against body. The judges see the truth at the sense stage; the record stage
+//! hands one typed row to the trace sink.
 
 use super::record::{Tally, fail_summary, summarize};
 use super::sensing::{DelayLine, ObstacleView, Sensor};
-use super::{RunOptions, RunResult, SimError};
-use crate::certify::Judge;
+use super::{RunOptions, SimError};
+use crate::certify::{BodyGeometry, Judge, PairJudge};
+use crate::control::peers::{PeerRule, PeerZone};
 use crate::control::shape::ObstaclePose;
-use crate::control::{Action, Controller, Observation, ObstacleBall};
-use crate::plant::{Applied, Plant, PlantError};
-use crate::report::summary::{PlantFailure, Summary};
-use crate::report::trace::{Layout, Trace, TraceRow, TraceSink};
-use crate::world::{Kinematics, World, assumptions};
+use crate::control::{Action, Controller, Observation, ObstacleBall, PeerView};
+use crate::plant::{Applied, Plant};
+use crate::report::summary::{BodySummary, PlantFailure, Summary};
+use crate::report::trace::{BodyRow, Layout, TraceRow, TraceSink};
+use crate::world::bodies::{Communication, Fleet};
+use crate::world::{Kinematics, ObstacleModel, World, assumptions, fleet_checks};
 use nalgebra::Vector2;
 
-/// The per-sample buffers: the engine's truth and the controller's view.
-struct Buffers {
+/// One body's part of an episode: its world, controller, view, judge and counts.
+pub(crate) struct Lane<'w, 'c> {
+    world: &'w World,
+    controller: &'c mut dyn Controller,
+    name: String,
+    view: ObstacleView,
+    judge: Judge,
+    sensor: Sensor,
+    delay: DelayLine,
+    tally: Tally,
     balls: Vec<ObstacleBall>,
     poses: Vec<ObstaclePose>,
-    truth: Vec<Kinematics>,
     touching: Vec<bool>,
-    debris: Vec<Kinematics>,
+    /// `r_c + R_a`: what this body publishes as its zone's radius.
+    own: f64,
+    truth: Kinematics,
+    action: Action,
 }
 
-impl Buffers {
-    fn new(obstacles: usize, debris: usize) -> Buffers {
-        Buffers {
-            balls: vec![ObstacleBall::default(); obstacles],
-            poses: vec![ObstaclePose::default(); obstacles],
-            truth: vec![Kinematics::rest(); obstacles],
-            touching: vec![false; obstacles],
-            debris: vec![Kinematics::rest(); debris],
+impl<'w, 'c> Lane<'w, 'c> {
+    /// Body `index`'s lane: `world` is its world, driven by `controller` (named `name`).
+    pub(crate) fn new(
+        world: &'w World,
+        index: usize,
+        (controller, name): (&'c mut dyn Controller, &str),
+        options: &RunOptions,
+        steps: usize,
+    ) -> Result<Lane<'w, 'c>, SimError> {
+        let imperfections = options.imperfections_for(world);
+        let seed = options.seed.unwrap_or(world.seed);
+        let n = world.obstacles.len();
+        let s = world.schedule();
+        Ok(Lane {
+            world,
+            controller,
+            name: name.to_string(),
+            view: ObstacleView::new(world),
+            judge: Judge::new(world)?,
+            // Body i's noise has its own stream (body 0's is the one-body world's).
+            sensor: Sensor::new(seed.wrapping_add(index as u64), &imperfections),
+            delay: DelayLine::new(imperfections.control_delay, steps),
+            tally: Tally::default(),
+            balls: vec![ObstacleBall::default(); n],
+            poses: vec![ObstaclePose::default(); n],
+            touching: vec![false; n],
+            own: s.zone_radius + s.body_radius,
+            truth: Kinematics::rest(),
+            action: Action::default(),
+        })
+    }
+
+    /// Judges the body's truth against the obstacles' and fills its view of them.
+    fn sense(&mut self, t: f64, plant: &dyn Plant, index: usize, obstacles: &[Kinematics]) {
+        self.truth = plant.body_at(index);
+        plant.engine_contacts(index, &mut self.touching);
+        self.judge
+            .observe(t, &self.truth, obstacles, &self.touching);
+        self.view.observe(self.world, t, &mut self.balls);
+        // Only the `shape` model reads poses; the ball model's loop costs what it did.
+        if self.world.controller.obstacles == ObstacleModel::Shape {
+            super::shapes::observe_poses(self.world, t, &mut self.poses);
+        }
+    }
+
+    /// Acts on the measured state and what the other bodies published.
+    fn act(&mut self, t: f64, peers: PeerView<'_>) {
+        let (position, velocity) = self.sensor.measure(&self.truth);
+        self.action = self.controller.act(&Observation {
+            t,
+            position,
+            velocity,
+            spin: self.truth.spin,
+            obstacles: &self.balls,
+            poses: &self.poses,
+            peers,
+        });
+        self.tally.action(t, &self.action);
+    }
+
+    /// The body's trace columns at this sample (`force`: what acted over the coming step).
+    fn row(&self, force: Option<Vector2<f64>>) -> BodyRow {
+        let (a, body) = (&self.action, &self.truth);
+        let nan = Vector2::repeat(f64::NAN);
+        BodyRow {
+            position: body.position,
+            zone_center: a.zone_center,
+            input: if a.confinement_lost { nan } else { a.input },
+            zone_velocity: a.zone_velocity,
+            xi1: a.xi1,
+            slack: a.slack,
+            qp_status: a.qp_status,
+            qp_path: a.qp_path,
+            velocity: body.velocity,
+            force: force.unwrap_or(nan),
+            xi2: a.xi2,
+            angle: body.angle,
+            spin: body.spin,
+            torque: a.torque,
+            qp_rows: a.qp_rows,
         }
     }
 }
@@ -45,203 +135,229 @@ enum Flow {
     Failed(PlantFailure),
 }
 
+/// The zones every body published, and the per-sample buffers of the shared stages.
+struct Shared {
+    rule: PeerRule,
+    /// What each body published at the previous sample (at `k = 0`: its start, at rest).
+    published: Vec<PeerZone>,
+    next: Vec<PeerZone>,
+    peers: Vec<PeerZone>,
+    truth: Vec<Kinematics>,
+    obstacles: Vec<Kinematics>,
+    debris: Vec<Kinematics>,
+    engine: Vec<(usize, usize)>,
+    inputs: Vec<(Vector2<f64>, f64)>,
+    applied: Vec<Applied>,
+    rows: Vec<BodyRow>,
+    distances: Vec<f64>,
+    swept: Vec<f64>,
+}
+
 /// What one episode carries from sample to sample.
-struct Episode<'w, 's> {
-    world: &'w World,
-    view: ObstacleView,
-    judge: Judge,
+struct Episode<'w, 'c, 's> {
+    lanes: Vec<Lane<'w, 'c>>,
     plant: Box<dyn Plant>,
-    sensor: Sensor,
-    delay: DelayLine,
-    tally: Tally,
-    buf: Buffers,
+    pairs: Option<PairJudge>,
+    shared: Shared,
     sink: Option<&'s mut dyn TraceSink>,
 }
 
-impl Episode<'_, '_> {
-    /// Sense: reads the plant's truth at `t`, hands it to the judge, and fills the
-    /// controller's obstacle balls; returns the body's true state.
-    fn sense(&mut self, t: f64) -> Kinematics {
-        let body = self.plant.body();
-        self.plant.obstacles(&mut self.buf.truth);
-        self.plant.engine_contacts(&mut self.buf.touching);
-        self.judge
-            .observe(t, &body, &self.buf.truth, &self.buf.touching);
-        self.view.observe(self.world, t, &mut self.buf.balls);
-        // Only the `shape` model reads poses; the ball model's loop costs what it did.
-        if self.world.controller.obstacles == crate::world::ObstacleModel::Shape {
-            super::shapes::observe_poses(self.world, t, &mut self.buf.poses);
+impl Episode<'_, '_, '_> {
+    /// Sense: the truth at `t` to every judge, and each body's view of the obstacles.
+    fn sense(&mut self, t: f64) {
+        let sh = &mut self.shared;
+        self.plant.obstacles(&mut sh.obstacles);
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            lane.sense(t, self.plant.as_ref(), i, &sh.obstacles);
+            sh.truth[i] = lane.truth;
         }
-        body
+        if let Some(pairs) = &mut self.pairs {
+            self.plant.engine_pairs(&mut sh.engine);
+            pairs.observe(t, &sh.truth, &sh.engine);
+        }
     }
 
-    /// Actuate: holds the (delayed) command over one step. A plant error ends the run at this
-    /// sample, keeping the trace up to it as evidence, so it is handed back, not raised.
-    fn actuate(&mut self, action: &Action) -> (Option<Applied>, Option<PlantError>) {
-        let (input, torque) = self.delay.pass(action.input, action.torque);
-        match self.plant.step(input, torque) {
-            Ok(a) => {
-                self.tally.applied(&a);
-                (Some(a), None)
+    /// Act: every body on what the others published at the previous sample; returns whether
+    /// any lost confinement (the run then stops).
+    fn act(&mut self, t: f64) -> bool {
+        let sh = &mut self.shared;
+        let mut lost = false;
+        for (i, lane) in self.lanes.iter_mut().enumerate() {
+            sh.peers.clear();
+            let others = sh.published.iter().enumerate().filter(|(j, _)| *j != i);
+            sh.peers.extend(others.map(|(_, z)| *z));
+            let view = PeerView {
+                zones: &sh.peers,
+                own: lane.own,
+                rule: sh.rule,
+            };
+            lane.act(t, view);
+            let a = &lane.action;
+            lost |= a.confinement_lost;
+            if sh.rule == PeerRule::Reciprocal {
+                sh.next[i] = PeerZone {
+                    center: a.zone_center,
+                    velocity: a.zone_velocity,
+                    radius: lane.own,
+                };
             }
-            Err(e) => (None, Some(e)),
         }
+        if sh.rule == PeerRule::Reciprocal {
+            std::mem::swap(&mut sh.published, &mut sh.next);
+        }
+        lost
     }
 
-    /// Record: hands the sample to the trace sink, if any, as a typed row.
-    fn record(
-        &mut self,
-        t: f64,
-        body: &Kinematics,
-        action: &Action,
-        applied: Option<&Applied>,
-    ) -> Result<(), SimError> {
+    /// Actuate: holds every (delayed) command over one step. A plant error ends the run at
+    /// this sample, keeping the trace up to it as evidence, so it is handed back, not raised.
+    fn actuate(&mut self) -> Result<(), crate::plant::PlantError> {
+        let sh = &mut self.shared;
+        for (lane, slot) in self.lanes.iter_mut().zip(sh.inputs.iter_mut()) {
+            *slot = lane.delay.pass(lane.action.input, lane.action.torque);
+        }
+        self.plant.step_all(&sh.inputs, &mut sh.applied)?;
+        for (lane, a) in self.lanes.iter_mut().zip(&sh.applied) {
+            lane.tally.applied(a);
+        }
+        Ok(())
+    }
+
+    /// Record: hands the sample to the trace sink, if any, as one typed row.
+    fn record(&mut self, t: f64, stepped: bool) -> Result<(), SimError> {
         let Some(sink) = self.sink.as_deref_mut() else {
             return Ok(());
         };
-        self.plant.debris(&mut self.buf.debris);
-        let nan = Vector2::repeat(f64::NAN);
-        let row = TraceRow {
+        let sh = &mut self.shared;
+        self.plant.debris(&mut sh.debris);
+        sh.rows.clear();
+        sh.distances.clear();
+        sh.swept.clear();
+        for (lane, a) in self.lanes.iter().zip(&sh.applied) {
+            sh.rows.push(lane.row(stepped.then_some(a.force)));
+            sh.distances.extend_from_slice(lane.judge.distances());
+        }
+        for lane in &self.lanes {
+            sh.swept.extend_from_slice(lane.judge.swept_bounds());
+        }
+        sink.record(&TraceRow {
             t,
-            position: body.position,
-            zone_center: action.zone_center,
-            input: if action.confinement_lost {
-                nan
-            } else {
-                action.input
-            },
-            zone_velocity: action.zone_velocity,
-            xi1: action.xi1,
-            slack: action.slack,
-            qp_status: action.qp_status,
-            qp_path: action.qp_path,
-            velocity: body.velocity,
-            force: applied.map_or(nan, |a| a.force),
-            xi2: action.xi2,
-            angle: body.angle,
-            spin: body.spin,
-            torque: action.torque,
-            qp_rows: action.qp_rows,
-            obstacles: &self.buf.truth,
-            debris: &self.buf.debris,
-            distances: self.judge.distances(),
-            swept: self.judge.swept_bounds(),
-        };
-        sink.record(&row)?;
+            bodies: &sh.rows,
+            obstacles: &sh.obstacles,
+            debris: &sh.debris,
+            distances: &sh.distances,
+            swept: &sh.swept,
+        })?;
         Ok(())
     }
 
     /// One sample `k` at time `t`: observe -> act -> apply -> judge -> record.
-    fn sample(
-        &mut self,
-        controller: &mut dyn Controller,
-        (k, t, final_k): (usize, f64, usize),
-    ) -> Result<Flow, SimError> {
-        let body = self.sense(t);
-        let (position, velocity) = self.sensor.measure(&body);
-        let action = controller.act(&Observation {
-            t,
-            position,
-            velocity,
-            spin: body.spin,
-            obstacles: &self.buf.balls,
-            poses: &self.buf.poses,
-        });
-        self.tally.action(t, &action);
+    fn sample(&mut self, (k, t, final_k): (usize, f64, usize)) -> Result<Flow, SimError> {
+        self.sense(t);
+        let lost = self.act(t);
         // Actuate, unless this is the last sample or the law is undefined from here on.
-        let last = k == final_k || action.confinement_lost;
-        let (applied, failed) = if last {
-            (None, None)
+        let last = k == final_k || lost;
+        let stepped = if last {
+            Ok(false)
         } else {
-            self.actuate(&action)
+            self.actuate().map(|()| true)
         };
-        self.record(t, &body, &action, applied.as_ref())?;
-        if let Some(e) = failed {
-            return Ok(Flow::Failed(PlantFailure {
+        self.record(t, matches!(stepped, Ok(true)))?;
+        match stepped {
+            Err(e) => Ok(Flow::Failed(PlantFailure {
                 step: k,
                 time: t,
                 message: e.to_string(),
-            }));
+            })),
+            Ok(_) if last => Ok(Flow::Done),
+            Ok(_) => {
+                for lane in &mut self.lanes {
+                    lane.tally.taken += 1;
+                }
+                Ok(Flow::Go)
+            }
         }
-        if last {
-            return Ok(Flow::Done);
-        }
-        self.tally.taken += 1;
-        Ok(Flow::Go)
     }
 }
 
-/// Runs a world on a given plant (for fault injection: a test can wrap the real plant).
-pub fn run_with_plant(
-    world: &World,
-    plant: Box<dyn Plant>,
-    controller: &mut dyn Controller,
-    controller_name: &str,
-    options: &RunOptions,
-) -> Result<RunResult, SimError> {
-    if options.record_trace {
-        let mut trace = Trace::new(0, 0, 0);
-        let summary = run_episode(
-            world,
-            plant,
-            controller,
-            controller_name,
-            options,
-            Some(&mut trace),
-        )?;
-        Ok(RunResult {
-            summary,
-            trace: Some(trace),
-        })
-    } else {
-        let summary = run_episode(world, plant, controller, controller_name, options, None)?;
-        Ok(RunResult {
-            summary,
-            trace: None,
-        })
+/// The bodies of one episode: their worlds (sharing time, obstacles and seed) and, for a
+/// world of several, the file they came from (labels, communication, premises between them).
+pub(crate) struct Bodies<'a> {
+    /// Body `i`'s world.
+    pub worlds: &'a [World],
+    /// The multi-body file (`None` for a one-body world).
+    pub fleet: Option<&'a Fleet>,
+}
+
+impl<'a> Bodies<'a> {
+    /// The one body of a one-body world.
+    pub(crate) fn one(world: &'a World) -> Bodies<'a> {
+        Bodies {
+            worlds: std::slice::from_ref(world),
+            fleet: None,
+        }
+    }
+
+    /// Every body of a multi-body world.
+    pub(crate) fn of(fleet: &'a Fleet) -> Bodies<'a> {
+        Bodies {
+            worlds: &fleet.bodies,
+            fleet: Some(fleet),
+        }
+    }
+
+    fn communication(&self) -> Communication {
+        self.fleet.map_or(Communication::On, |f| f.communication)
     }
 }
 
-/// Runs one episode on `plant`, handing each sample's row to `sink` (when given) as it is
-/// made: nothing here grows with the horizon.
+/// Runs one episode of `bodies` on `plant`, body `i` driven by `controllers[i]`, handing each
+/// sample's row to `sink` (when given) as it is made: nothing here grows with the horizon.
 pub(crate) fn run_episode(
-    world: &World,
+    bodies: &Bodies<'_>,
     plant: Box<dyn Plant>,
-    controller: &mut dyn Controller,
-    controller_name: &str,
+    controllers: Vec<(&mut dyn Controller, &str)>,
     options: &RunOptions,
     mut sink: Option<&mut dyn TraceSink>,
 ) -> Result<Summary, SimError> {
-    let imperfections = options.imperfections_for(world);
-    let delay_steps = imperfections.control_delay;
-    let steps = options.limits.check(world, delay_steps)?;
-    let seed = options.seed.unwrap_or(world.seed);
-    let grid = world.time_grid();
+    let worlds = bodies.worlds;
+    let first = &worlds[0];
+    let mut steps = 0;
+    for w in worlds {
+        steps = options
+            .limits
+            .check(w, options.imperfections_for(w).control_delay)?;
+    }
+    let grid = first.time_grid();
     debug_assert_eq!(grid.steps, steps);
-    let assessed = assumptions::assess(world);
-    let judge = Judge::new(world)?;
-    let (n_obs, n_debris) = (world.obstacles.len(), plant.debris_count());
+    let n = worlds.len();
+    let mut lanes = Vec::with_capacity(n);
+    for (i, (w, c)) in worlds.iter().zip(controllers).enumerate() {
+        lanes.push(Lane::new(w, i, c, options, steps)?);
+    }
+    let pairs = if n > 1 {
+        Some(pair_judge(worlds)?)
+    } else {
+        None
+    };
+    let (n_obs, n_debris) = (first.obstacles.len(), plant.debris_count());
     if let Some(s) = sink.as_deref_mut() {
         let layout = Layout {
+            bodies: n,
             obstacles: n_obs,
             debris: n_debris,
         };
         s.begin(layout, steps.saturating_add(1))?;
     }
     let mut ep = Episode {
-        world,
-        view: ObstacleView::new(world),
-        judge,
+        shared: shared(bodies, &lanes, n_debris),
+        lanes,
         plant,
-        sensor: Sensor::new(seed, &imperfections),
-        delay: DelayLine::new(delay_steps, steps),
-        tally: Tally::default(),
-        buf: Buffers::new(n_obs, n_debris),
+        pairs,
         sink,
     };
     let mut plant_error = None;
     for k in 0..=grid.steps {
-        match ep.sample(controller, (k, grid.time(k), grid.steps))? {
+        match ep.sample((k, grid.time(k), grid.steps))? {
             Flow::Go => {}
             Flow::Done => break,
             Flow::Failed(e) => {
@@ -250,10 +366,91 @@ pub(crate) fn run_episode(
             }
         }
     }
-    let carried = (controller_name, controller.carries_guarantee());
-    let mut summary = summarize(world, carried, seed, &ep.judge, &ep.tally, assessed);
-    if let Some(e) = plant_error {
-        fail_summary(&mut summary, e);
+    Ok(finish(bodies, options, ep, plant_error))
+}
+
+/// The pair judge over the bodies' true geometry.
+fn pair_judge(worlds: &[World]) -> Result<PairJudge, SimError> {
+    let geometry: Vec<BodyGeometry> = worlds
+        .iter()
+        .map(|w| BodyGeometry {
+            shape: w.body_shape(),
+            reach: w.body_radius(),
+        })
+        .collect();
+    Ok(PairJudge::new(&geometry)?)
+}
+
+/// The shared buffers, every body's zone published at its start, at rest.
+fn shared(bodies: &Bodies<'_>, lanes: &[Lane<'_, '_>], debris: usize) -> Shared {
+    let n = lanes.len();
+    let start: Vec<PeerZone> = bodies
+        .worlds
+        .iter()
+        .zip(lanes)
+        .map(|(w, lane)| PeerZone {
+            center: w.start(),
+            velocity: Vector2::zeros(),
+            radius: lane.own,
+        })
+        .collect();
+    let obstacles = bodies.worlds[0].obstacles.len();
+    Shared {
+        rule: match bodies.communication() {
+            Communication::On => PeerRule::Reciprocal,
+            Communication::Off => PeerRule::Static,
+        },
+        published: start.clone(),
+        next: start,
+        peers: Vec::with_capacity(n.saturating_sub(1)),
+        truth: vec![Kinematics::rest(); n],
+        obstacles: vec![Kinematics::rest(); obstacles],
+        debris: vec![Kinematics::rest(); debris],
+        engine: Vec::new(),
+        inputs: vec![(Vector2::zeros(), 0.0); n],
+        applied: vec![Applied::default(); n],
+        rows: Vec::with_capacity(n),
+        distances: Vec::with_capacity(n * obstacles),
+        swept: Vec::with_capacity(n * obstacles),
     }
-    Ok(summary)
+}
+
+/// Every body's summary from its judge and counts; one body's is the run's, several are
+/// joined with the pair certificate and the premises between them.
+fn finish(
+    bodies: &Bodies<'_>,
+    options: &RunOptions,
+    ep: Episode<'_, '_, '_>,
+    plant_error: Option<PlantFailure>,
+) -> Summary {
+    let mut results = Vec::with_capacity(ep.lanes.len());
+    for lane in ep.lanes {
+        let w = lane.world;
+        let seed = options.seed.unwrap_or(w.seed);
+        let carried = (lane.name.as_str(), lane.controller.carries_guarantee());
+        let assessed = assumptions::assess(w);
+        let mut s = summarize(w, carried, seed, &lane.judge, &lane.tally, assessed);
+        if let Some(e) = &plant_error {
+            fail_summary(&mut s, e.clone());
+        }
+        results.push(s);
+    }
+    let (Some(fleet), Some(pairs)) = (bodies.fleet, ep.pairs) else {
+        return results.swap_remove(0);
+    };
+    let seed = options.seed.unwrap_or(fleet.seed());
+    let parts = fleet
+        .labels
+        .iter()
+        .cloned()
+        .zip(results)
+        .map(|(label, summary)| BodySummary { label, summary })
+        .collect();
+    Summary::join(
+        &fleet.name,
+        (seed, fleet.bodies[0].horizon.0),
+        parts,
+        pairs.certificate(),
+        fleet_checks::assess(fleet),
+    )
 }

@@ -6,14 +6,14 @@
 //!
 //! - [`assemble`]: world -> controller, QP and plant (every default named once);
 //! - [`sensing`]: the controller's view (obstacle balls, noise) and the actuation delay;
-//! - `episode`: one sample at a time, observe -> act -> apply -> judge -> record;
+//! - `episode`: one sample at a time, observe -> act -> apply -> judge -> record, one lane
+//!   per body around one plant (a one-body world is N = 1);
 //! - `record`: the counts, the notes, the guarantee and the summary;
 //! - [`limits`]: what a run may cost, checked before it starts.
 
 pub mod assemble;
 mod episode;
 mod factory;
-pub mod fleet;
 pub mod limits;
 mod record;
 pub mod sensing;
@@ -22,7 +22,7 @@ pub mod shapes;
 pub use assemble::{
     controller, controller_with_solver, plant, vcz_controller, vcz_controller_with,
 };
-pub use episode::run_with_plant;
+use episode::{Bodies, run_episode};
 pub use factory::{ControllerFactory, MakeController};
 pub use limits::{LimitError, Limits};
 pub use sensing::{ObstacleView, observe_obstacles};
@@ -30,11 +30,12 @@ pub use sensing::{ObstacleView, observe_obstacles};
 use crate::certify::CertifyError;
 use crate::control::Controller;
 use crate::control::qp::{QpError, QpSolver};
-use crate::plant::PlantError;
+use crate::plant::{Plant, PlantError};
 use crate::report::ReportError;
 use crate::report::summary::Summary;
 use crate::report::trace::{Trace, TraceSink};
 use crate::world::World;
+use crate::world::bodies::Fleet;
 
 /// Errors of a run that stop it before it starts or in the middle.
 #[derive(Debug, thiserror::Error)]
@@ -109,6 +110,17 @@ impl Imperfections {
     }
 }
 
+impl Imperfections {
+    /// These imperfections as a world file states them (`[imperfections]`).
+    pub fn spec(&self) -> crate::world::ImperfectionSpec {
+        crate::world::ImperfectionSpec {
+            position_noise: crate::world::values::Num(self.position_noise),
+            velocity_noise: crate::world::values::Num(self.velocity_noise),
+            control_delay: self.control_delay as u64,
+        }
+    }
+}
+
 impl RunOptions {
     /// The run's imperfections: these options' if they set any, else the world file's.
     pub fn imperfections_for(&self, world: &World) -> Imperfections {
@@ -159,13 +171,17 @@ impl ControllerKind {
     }
 }
 
-/// The run's controller and its name: `options.factory`'s, else the built-in
-/// `options.controller`.
-fn chosen(world: &World, options: &RunOptions) -> Result<(Box<dyn Controller>, String), SimError> {
+/// Body `world`'s controller and its name, sized for `peers` other bodies:
+/// `options.factory`'s, else the built-in `options.controller`.
+fn chosen(
+    world: &World,
+    options: &RunOptions,
+    peers: usize,
+) -> Result<(Box<dyn Controller>, String), SimError> {
     match &options.factory {
         Some(f) => Ok((f.build(world)?, f.name().to_string())),
         None => Ok((
-            controller_with_solver(world, options.controller, options.qp_solver)?,
+            assemble::controller_for(world, options.controller, options.qp_solver, peers)?,
             options.controller.name().to_string(),
         )),
     }
@@ -173,7 +189,7 @@ fn chosen(world: &World, options: &RunOptions) -> Result<(Box<dyn Controller>, S
 
 /// Runs a world with its VCZ controller (or `options.controller`, or `options.factory`'s).
 pub fn run(world: &World, options: &RunOptions) -> Result<RunResult, SimError> {
-    let (mut c, name) = chosen(world, options)?;
+    let (mut c, name) = chosen(world, options, 0)?;
     run_with(world, c.as_mut(), &name, options)
 }
 
@@ -201,11 +217,70 @@ pub fn run_into(
     options: &RunOptions,
     sink: &mut dyn TraceSink,
 ) -> Result<Summary, SimError> {
-    let (mut c, name) = chosen(world, options)?;
+    let (mut c, name) = chosen(world, options, 0)?;
     options
         .limits
         .check(world, options.imperfections_for(world).control_delay)?;
     let seed = options.seed.unwrap_or(world.seed);
     let plant = plant(world, seed)?;
-    episode::run_episode(world, plant, c.as_mut(), &name, options, Some(sink))
+    let bodies = Bodies::one(world);
+    run_episode(
+        &bodies,
+        plant,
+        vec![(c.as_mut(), &name)],
+        options,
+        Some(sink),
+    )
+}
+
+/// Runs a world on a given plant (for fault injection: a test can wrap the real plant).
+pub fn run_with_plant(
+    world: &World,
+    plant: Box<dyn Plant>,
+    controller: &mut dyn Controller,
+    controller_name: &str,
+    options: &RunOptions,
+) -> Result<RunResult, SimError> {
+    let bodies = Bodies::one(world);
+    let controllers = vec![(controller, controller_name)];
+    if options.record_trace {
+        let mut trace = Trace::new(0, 0, 0);
+        let summary = run_episode(&bodies, plant, controllers, options, Some(&mut trace))?;
+        Ok(RunResult {
+            summary,
+            trace: Some(trace),
+        })
+    } else {
+        let summary = run_episode(&bodies, plant, controllers, options, None)?;
+        Ok(RunResult {
+            summary,
+            trace: None,
+        })
+    }
+}
+
+/// Runs a world of several bodies (`[[bodies]]`) in one plant, each body driven by its own
+/// controller (the VCZ-CBF with one row per other zone, `options.controller`, or
+/// `options.factory`'s), handing every row to `sink` when given. The summary joins every
+/// body's with the pair certificate ([`Summary::join`]).
+pub fn run_fleet(
+    fleet: &Fleet,
+    options: &RunOptions,
+    sink: Option<&mut dyn TraceSink>,
+) -> Result<Summary, SimError> {
+    let peers = fleet.bodies.len().saturating_sub(1);
+    let mut built = Vec::with_capacity(fleet.bodies.len());
+    for w in &fleet.bodies {
+        options
+            .limits
+            .check(w, options.imperfections_for(w).control_delay)?;
+        built.push(chosen(w, options, peers)?);
+    }
+    let seed = options.seed.unwrap_or(fleet.seed());
+    let plant = assemble::plant_of(&fleet.bodies, seed)?;
+    let controllers = built
+        .iter_mut()
+        .map(|(c, name)| (c.as_mut() as &mut dyn Controller, name.as_str()))
+        .collect();
+    run_episode(&Bodies::of(fleet), plant, controllers, options, sink)
 }

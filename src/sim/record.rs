@@ -198,5 +198,7 @@ pub(crate) fn summarize(
         notes,
         plant_error: None,
         run_id: None,
+        pairs: None,
+        bodies: Vec::new(),
     }
 }

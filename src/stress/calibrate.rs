@@ -68,7 +68,7 @@ pub fn world_case(world: &World, limits: Limits) -> Option<Case> {
     Some(Case {
         label: world.source.display().to_string(),
         warned: rules_of(world),
-        success: crate::check_certified(&run.summary).is_ok(),
+        success: run.summary.certified(),
     })
 }
 
@@ -90,7 +90,7 @@ pub fn campaign_cases(world: &World, seed: u64, runs: u64, limits: Limits) -> Ve
             Some(Case {
                 label: format!("{}#{i}", world.source.display()),
                 warned: rules_of(&o.world),
-                success: crate::check_certified(&run.summary).is_ok(),
+                success: run.summary.certified(),
             })
         })
         .collect()

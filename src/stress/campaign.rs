@@ -89,10 +89,17 @@ pub struct Report {
 }
 
 impl Report {
-    /// Admissible episodes that were not certified: a campaign's claim holds when none is.
+    /// Admissible episodes that were not certified.
     pub fn failures(&self) -> u64 {
         let r = &self.stats.admissible_success;
         r.of.saturating_sub(r.count)
+    }
+
+    /// The campaign's claim: some episode was within the method's premises, and every such
+    /// episode was certified. A campaign whose every episode broke a premise (`--unchecked`)
+    /// proved nothing, so its claim does not hold.
+    pub fn holds(&self) -> bool {
+        self.failures() == 0 && self.stats.admissible_success.of > 0
     }
 }
 

@@ -6,20 +6,21 @@
 //! in [`fleet_stress::parameters`] order (body 0's, then body 1's, ...). So body `b`'s draws
 //! depend on `(S, i, b)` only, and sharding, merging and resuming work unchanged.
 //!
-//! An episode counts as certified only if the fleet is: every body certified with its
-//! guarantee intact, and the pair judge certified ([`FleetSummary::headline`]).
+//! An episode counts as certified only if the fleet is ([`Summary::certified`]): every body
+//! certified with its guarantee intact, every premise between bodies held, and the pair
+//! judge certified.
 
 use super::campaign::{self, Done, Options, Report, Subject, Work};
 use super::sample::{self, Outcome};
 use super::{Campaign, StressError};
 use crate::report::AtomicFile;
-use crate::report::fleet::FleetSummary;
-use crate::sim::fleet::run_fleet;
+use crate::report::summary::Summary;
+use crate::report::trace::{CsvTrace, TraceSink};
+use crate::sim::run_fleet;
 use crate::sim::{RunOptions, RunResult};
 use crate::world::bodies::Fleet;
 use crate::world::fleet_stress;
 use crate::world::stress::Parameter;
-use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One drawn point of a fleet campaign.
@@ -58,8 +59,11 @@ pub fn apply(fleet: &Fleet, point: &FleetPoint) -> Fleet {
         let ks: Vec<usize> = (0..point.params.len()).filter(mine).collect();
         let params: Vec<Parameter> = ks.iter().map(|&k| point.params[k].clone()).collect();
         let values: Vec<f64> = ks.iter().map(|&k| point.values[k]).collect();
-        let (mut sampled, _) = sample::apply(w, &params, &values);
+        let (mut sampled, imperfections) = sample::apply(w, &params, &values);
         sampled.seed = point.run_seed;
+        // The body's draws of noise and delay, stated in its world so that the sampled
+        // fleet's `world.toml` replays the episode alone.
+        sampled.imperfections = Some(imperfections.spec());
         *w = sampled;
     }
     out
@@ -79,25 +83,18 @@ pub fn inadmissible(fleet: &Fleet) -> Vec<String> {
     out.extend(
         crate::world::fleet_checks::check(fleet)
             .into_iter()
-            .map(|p| format!("Many bodies: {}", p.message)),
+            .map(|p| format!("{}: {}", p.rule, p.message)),
     );
     out
 }
 
-/// The line's summary of a fleet run: its headline (the fleet's verdict and reasons on its
-/// worst body), with the counts a campaign row keeps taken over every body.
-pub fn line_summary(s: &FleetSummary) -> Option<crate::Summary> {
-    let mut h = s.headline()?;
-    let all = s.bodies.iter().map(|b| &b.summary);
-    for b in all {
-        h.confinement_lost |= b.confinement_lost;
-        h.max_zone_error = h.max_zone_error.max(b.max_zone_error);
-        h.max_velocity_error = h.max_velocity_error.max(b.max_velocity_error);
+/// The line's summary of a fleet run: the whole run's summary, without the per-body parts
+/// (a campaign line stays one short line; the episode replays bit for bit for the rest).
+pub fn line_summary(s: &Summary) -> Summary {
+    Summary {
+        bodies: Vec::new(),
+        ..s.clone()
     }
-    h.qp_failures = s.bodies.iter().map(|b| b.summary.qp_failures).sum();
-    h.slack_steps = s.bodies.iter().map(|b| b.summary.slack_steps).sum();
-    h.saturated_steps = s.bodies.iter().map(|b| b.summary.saturated_steps).sum();
-    Some(h)
 }
 
 /// A fleet episode's outcome, as a single body's campaign writes it, and its fleet summary.
@@ -105,7 +102,7 @@ pub struct FleetOutcome {
     /// The line's fields (its `world` is body 0's sampled world).
     pub outcome: Outcome,
     /// The whole fleet's summary, when it ran.
-    pub fleet: Option<FleetSummary>,
+    pub fleet: Option<Summary>,
 }
 
 /// Runs episode `index` of `(fleet, seed)`, its trace bytes streamed to `trace` when given.
@@ -113,7 +110,7 @@ pub fn run_episode_into(
     fleet: &Fleet,
     seed: u64,
     index: u64,
-    trace: Option<&mut dyn Write>,
+    trace: Option<&mut dyn TraceSink>,
     base: &RunOptions,
 ) -> Option<FleetOutcome> {
     let point = episode_point(fleet, seed, index)?;
@@ -129,7 +126,7 @@ pub fn run_episode_into(
     let (result, summary) = match ran {
         // A loaded fleet has a body, so it has a headline.
         Ok(s) => {
-            let mut h = line_summary(&s)?;
+            let mut h = line_summary(&s);
             h.episode = Some(index);
             let r = RunResult {
                 summary: h,
@@ -164,12 +161,9 @@ pub fn run_campaign(
         .as_ref()
         .ok_or_else(|| StressError::NoStress(fleet.source.clone()))?;
     campaign::check_runs(opts.runs)?;
-    if opts.controller.is_some() {
-        return Err(StressError::Usage(
-            "a multi-body world runs its bodies' VCZ controllers only".into(),
-        ));
+    for w in &fleet.bodies {
+        campaign::preflight(w, opts.limits)?;
     }
-    campaign::preflight(&fleet.bodies[0], opts.limits)?;
     let (params, _) = crate::world::fleet_stress::parameters(spec, fleet);
     let campaign = Campaign {
         name: spec.name.clone().unwrap_or_else(|| fleet.name.clone()),
@@ -181,7 +175,7 @@ pub fn run_campaign(
         parameters: params.iter().map(|p| p.name.clone()).collect(),
         ranges: serde_json::to_value(spec).unwrap_or(serde_json::Value::Null),
         world_hash: crate::report::set::hash_hex(&std::fs::read(&fleet.source).unwrap_or_default()),
-        controller: None,
+        controller: opts.controller.as_ref().map(|f| f.name().to_string()),
     };
     campaign::run_subject(
         Subject::Many(Box::new(fleet.clone())),
@@ -197,26 +191,20 @@ pub fn run_campaign(
 pub(crate) fn episode(w: &Work, fleet: &Fleet, i: u64) -> Option<Done> {
     let o = &w.opts;
     let path = o.out.join("traces").join(format!("episode-{i}.csv"));
-    let mut file = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
-        Ok(f) => f,
+    let mut csv = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
+        Ok(f) => f.map(|f| CsvTrace::new(f, path.clone())),
         Err(e) => return Some(Err(e.into())),
     };
-    let sink = file.as_mut().map(|f| -> &mut dyn Write { f });
+    let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
     let done = run_episode_into(fleet, o.seed, i, sink, &w.base)?;
     let out = &done.outcome;
-    let touch = done
-        .fleet
-        .as_ref()
-        .and_then(|s| s.pairs.first_violation.clone());
-    let mut value = campaign::line_value(&w.params, i, out);
-    value["pair_violation"] = serde_json::to_value(&touch).unwrap_or_default();
-    let mut row = campaign::row(i, out);
-    row.collided |= row.verdict.is_some() && touch.is_some();
+    let value = campaign::line_value(&w.params, i, out);
+    let row = campaign::row(i, out);
     let mut sent = Ok((value.to_string(), row));
-    if let Some(f) = file
+    if let Some(c) = csv
         && out.result.is_ok()
         && !w.quit.load(Ordering::SeqCst)
-        && let Err(e) = f.commit()
+        && let Err(e) = c.finish().and_then(AtomicFile::commit)
     {
         sent = Err(e.into());
     }

@@ -147,16 +147,13 @@ pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicB
                         ..crate::sim::RunOptions::default()
                     };
                     let r = crate::sim::run(world, &options);
-                    return Some(r.is_ok_and(|r| crate::check_certified(&r.summary).is_ok()));
+                    return Some(r.is_ok_and(|r| r.summary.certified()));
                 }
             };
             if !o.inadmissible.is_empty() {
                 return None;
             }
-            let ok = o
-                .result
-                .as_ref()
-                .is_ok_and(|r| crate::check_certified(&r.summary).is_ok());
+            let ok = o.result.as_ref().is_ok_and(|r| r.summary.certified());
             Some(ok)
         })
         .collect();

@@ -13,7 +13,8 @@ use super::name::safe_name;
 use super::stress::StressSpec;
 use super::values::{Num, v2};
 use super::{
-    ControllerSpec, Obstacle, PlantSpec, Target, World, WorldError, line_col, range, span,
+    ControllerSpec, ImperfectionSpec, Obstacle, PlantSpec, Target, World, WorldError, line_col,
+    range, span,
 };
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -54,6 +55,10 @@ pub struct BodySpec {
     pub target: Target,
     /// Its controller (`[bodies.controller]`, as `[controller]`).
     pub controller: ControllerSpec,
+    /// Its own sensor noise and actuation delay (`[bodies.imperfections]`, as
+    /// `[imperfections]`); the file's shared `[imperfections]` when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imperfections: Option<ImperfectionSpec>,
 }
 
 /// A multi-body world file, as written.
@@ -73,6 +78,9 @@ struct FleetFile {
     communication: Communication,
     #[serde(default)]
     obstacles: Vec<Obstacle>,
+    /// Sensor noise and actuation delay of every body that states none of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    imperfections: Option<ImperfectionSpec>,
     bodies: Vec<BodySpec>,
     /// One campaign's ranges, drawn for every body on its own (`vcz stress`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -175,6 +183,7 @@ impl Fleet {
             seed: first.seed,
             communication: self.communication,
             obstacles: first.obstacles.clone(),
+            imperfections: None,
             bodies: self
                 .labels
                 .iter()
@@ -184,6 +193,7 @@ impl Fleet {
                     plant: w.plant.clone(),
                     target: w.target.clone(),
                     controller: w.controller.clone(),
+                    imperfections: w.imperfections,
                 })
                 .collect(),
             stress: None,
@@ -280,7 +290,7 @@ fn body_world(
             pin: Default::default(),
             ..s
         }),
-        imperfections: None,
+        imperfections: b.imperfections.or(file.imperfections),
         source: path.to_path_buf(),
     };
     world.validate_in(text, &["bodies", &index])?;

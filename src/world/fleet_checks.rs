@@ -1,23 +1,46 @@
-//! The pre-flight between bodies of a multi-body world. Each body's own premises (its zone
-//! clear of the obstacles at the start, its target free at its deadline, ...) are the
-//! single-body checks ([`super::assumptions::check`] on its world); here are the ones that
-//! join two bodies, each refused in words:
+//! The premises between bodies of a multi-body world, checked like every other assumption:
+//! `vcz check` refuses a world that breaks one, and a run lists each in its summary's
+//! `assumptions`, its guarantee void when one is broken (or skipped with `--unchecked`).
+//! Each body's own premises (its zone clear of the obstacles at the start, its target free
+//! at its deadline, ...) are the single-body checks ([`super::assumptions::check`] on its
+//! world). These join two bodies:
 //!
-//! - the zones fit beside each other at the start: `|x_i(0) - x_j(0)| > r_ci + r_cj + R_i + R_j`
-//!   (the zones start centred on the bodies);
-//! - the targets are far enough apart at the deadline: the zone centres must then be within
-//!   the final reach radii `r_rf` of their targets, so the two reach balls, grown by the zones
-//!   and the bodies, must not meet: `|b_i - b_j| >= r_rf,i + r_rf,j + r_ci + r_cj + R_i + R_j`.
-//!   Otherwise the reach rows and the peer row cannot all hold at `t_f`;
-//! - per body, `alpha_avoid dt <= 1`: the peer rows' between-sample argument
-//!   (`h_ij(s) >= (1 - alpha s) h_ij`, `control::peers`) needs it.
+//! - [`ZONES_APART`]: the zones fit beside each other at the start,
+//!   `|x_i(0) - x_j(0)| > r_ci + r_cj + R_i + R_j` (the zones start centred on the bodies);
+//! - [`TARGETS_APART`]: the zone centres must end within the final reach radii `r_rf` of
+//!   their targets, so the two reach balls, grown by the zones and the bodies, must not
+//!   meet: `|b_i - b_j| >= r_rf,i + r_rf,j + r_ci + r_cj + R_i + R_j`. Otherwise the reach
+//!   rows and the peer row cannot all hold at `t_f`;
+//! - [`PEER_SAMPLING`]: per body, `alpha_avoid dt <= 1`: the peer rows' between-sample
+//!   argument (`h_ij(s) >= (1 - alpha s) h_ij`, `control::peers`) needs it;
+//! - [`COMMUNICATION`]: every body honours the others' rows computed from their published
+//!   zones; with `communication = "off"` none does, whatever happens to the run.
 
-use super::bodies::Fleet;
+use super::assumptions::Assessment;
+use super::bodies::{Communication, Fleet};
+use std::borrow::Cow;
 
-/// One refused pair, in words.
+/// The rule "zones apart at the start (|x_i(0) - x_j(0)| > r_ci + r_cj + R_i + R_j)".
+pub const ZONES_APART: &str =
+    "zones apart at the start (|x_i(0) - x_j(0)| > r_ci + r_cj + R_i + R_j)";
+/// The rule "targets apart at the deadline".
+pub const TARGETS_APART: &str =
+    "targets apart at the deadline (|b_i - b_j| >= r_rf,i + r_rf,j + r_ci + r_cj + R_i + R_j)";
+/// The rule "peer rows hold between samples (alpha_avoid dt <= 1)".
+pub const PEER_SAMPLING: &str = "peer rows hold between samples (alpha_avoid dt <= 1)";
+/// The rule "communication on (each body honours the rows of the published zones)".
+pub const COMMUNICATION: &str =
+    "communication on (each body honours the rows of the published zones)";
+
+/// The rules between bodies, in the order they are checked and listed.
+pub const RULES: [&str; 4] = [ZONES_APART, TARGETS_APART, PEER_SAMPLING, COMMUNICATION];
+
+/// One refused premise between bodies, in words.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FleetProblem {
-    /// The two bodies, `i < j` (`(i, i)` for a rule on one body).
+    /// Which rule of [`RULES`].
+    pub rule: &'static str,
+    /// The two bodies, `i < j` (`(i, i)` for a rule on one body or on all).
     pub pair: (usize, usize),
     /// What is wrong, with the numbers.
     pub message: String,
@@ -29,25 +52,15 @@ impl std::fmt::Display for FleetProblem {
     }
 }
 
-/// Every pair of bodies that does not fit, in pair order (empty: the fleet may run).
+/// Every broken premise between bodies, rule by rule in [`RULES`] order, then in pair order
+/// (empty: the world may run). A world of one body has none.
 pub fn check(fleet: &Fleet) -> Vec<FleetProblem> {
     let n = fleet.bodies.len();
+    if n < 2 {
+        return Vec::new();
+    }
     let s: Vec<_> = fleet.bodies.iter().map(|w| w.schedule()).collect();
     let mut out = Vec::new();
-    let dt = fleet.dt();
-    for (i, si) in s.iter().enumerate() {
-        if si.alpha_avoid * dt > 1.0 {
-            out.push(FleetProblem {
-                pair: (i, i),
-                message: format!(
-                    "body {}: alpha_avoid dt = {:.4} exceeds 1, so the zones' mutual rows \
-                     cannot hold between samples (lower alpha_avoid or dt)",
-                    fleet.labels[i],
-                    si.alpha_avoid * dt
-                ),
-            });
-        }
-    }
     for i in 0..n {
         for j in i + 1..n {
             let (a, b) = (&fleet.labels[i], &fleet.labels[j]);
@@ -55,6 +68,7 @@ pub fn check(fleet: &Fleet) -> Vec<FleetProblem> {
             let start = (fleet.start(i) - fleet.start(j)).norm();
             if start <= zones {
                 out.push(FleetProblem {
+                    rule: ZONES_APART,
                     pair: (i, j),
                     message: format!(
                         "bodies {a} and {b} start {start:.4} m apart, but their zones and \
@@ -63,10 +77,17 @@ pub fn check(fleet: &Fleet) -> Vec<FleetProblem> {
                     ),
                 });
             }
+        }
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            let (a, b) = (&fleet.labels[i], &fleet.labels[j]);
+            let zones = s[i].zone_radius + s[j].zone_radius + s[i].body_radius + s[j].body_radius;
             let apart = (fleet.target(i) - fleet.target(j)).norm();
             let need = zones + s[i].reach_end + s[j].reach_end;
             if apart < need {
                 out.push(FleetProblem {
+                    rule: TARGETS_APART,
                     pair: (i, j),
                     message: format!(
                         "the targets of bodies {a} and {b} are {apart:.4} m apart, but at the \
@@ -79,5 +100,58 @@ pub fn check(fleet: &Fleet) -> Vec<FleetProblem> {
             }
         }
     }
+    let dt = fleet.dt();
+    for (i, si) in s.iter().enumerate() {
+        if si.alpha_avoid * dt > 1.0 {
+            out.push(FleetProblem {
+                rule: PEER_SAMPLING,
+                pair: (i, i),
+                message: format!(
+                    "body {}: alpha_avoid dt = {:.4} exceeds 1, so the zones' mutual rows \
+                     cannot hold between samples (lower alpha_avoid or dt)",
+                    fleet.labels[i],
+                    si.alpha_avoid * dt
+                ),
+            });
+        }
+    }
+    if fleet.communication == Communication::Off {
+        out.push(FleetProblem {
+            rule: COMMUNICATION,
+            pair: (0, 0),
+            message: "communication is off: each body treats the other zones as static at \
+                      their starts, so no body honours the rows of the others' published \
+                      zones and nothing keeps two bodies apart (set communication = \"on\")"
+                .to_string(),
+        });
+    }
     out
+}
+
+/// Every premise between bodies with its result (`summary.json`'s `assumptions` for a world
+/// of several bodies; none for one).
+pub fn assess(fleet: &Fleet) -> Vec<Assessment> {
+    if fleet.bodies.len() < 2 {
+        return Vec::new();
+    }
+    let problems = check(fleet);
+    RULES
+        .iter()
+        .map(|&rule| {
+            let broken: Vec<&str> = problems
+                .iter()
+                .filter(|p| p.rule == rule)
+                .map(|p| p.message.as_str())
+                .collect();
+            Assessment {
+                rule: Cow::Borrowed(rule),
+                holds: broken.is_empty(),
+                result: if broken.is_empty() {
+                    "holds".into()
+                } else {
+                    broken.join("; ")
+                },
+            }
+        })
+        .collect()
 }

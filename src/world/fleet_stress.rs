@@ -2,9 +2,9 @@
 //!
 //! A fleet campaign varies what each body's controller does not know of its own plant (mass,
 //! friction, actuator, disturbance, start), independently per body: parameter `sw.mass` is
-//! body `sw`'s mass, drawn apart from `se.mass`. What the bodies share (the step, the
-//! obstacles' motion) or what the fleet loop does not model (sensor noise, actuation delay:
-//! the bodies run without imperfections) is refused in words rather than drawn per body.
+//! body `sw`'s mass, drawn apart from `se.mass`, and so are each body's sensor noise and
+//! actuation delay (`sw.position_noise`, `sw.control_delay`). What the bodies share (the
+//! step, the obstacles' motion) is refused in words rather than drawn per body.
 
 use super::bodies::Fleet;
 use super::stress::{Parameter, StressSpec};
@@ -13,15 +13,10 @@ use super::stress::{Parameter, StressSpec};
 fn refused(spec: &StressSpec) -> Option<(&'static str, &'static str)> {
     let shared = "is shared by every body (one step, one set of obstacles), so a campaign \
                   cannot draw it per body";
-    let unmodelled = "is not modelled in a multi-body world (its bodies run without sensor \
-                      noise or actuation delay)";
     [
         ("dt", spec.dt.is_some(), shared),
         ("obstacle_speed", spec.obstacle_speed.is_some(), shared),
         ("obstacle_phase", spec.obstacle_phase.is_some(), shared),
-        ("position_noise", spec.position_noise.is_some(), unmodelled),
-        ("velocity_noise", spec.velocity_noise.is_some(), unmodelled),
-        ("control_delay", spec.control_delay.is_some(), unmodelled),
     ]
     .into_iter()
     .find(|k| k.1)

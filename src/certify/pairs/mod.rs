@@ -83,7 +83,9 @@ pub struct PairCertificate {
     pub min_clearance_time: f64,
     /// Between which bodies (`null` if no pair was ever near).
     pub min_clearance_pair: Option<(usize, usize)>,
-    /// Smallest Lipschitz lower bound over any step of a measured pair.
+    /// Smallest lower bound on the distance over any step of a measured pair, as the
+    /// body–obstacle certificate's: every judged step counts, a step in which the pair
+    /// touched at most 0, so it is positive only if no pair ever met.
     #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub min_swept_bound: f64,
     /// When (start of the step).

@@ -146,15 +146,25 @@ impl PairJudge {
                 };
                 let (outcome, checked) = step.judge((d0, d1));
                 self.toi_checks += usize::from(checked);
+                // Every step offers its lower bound, as the body–obstacle judge's do: a step
+                // with a touch in it bounds the distance by at most 0, so the run's
+                // `min_swept_bound` is positive only if no pair ever met.
+                let bound = crate::certify::lipschitz_bound(d0, d1, step.lipschitz, t - p.t);
                 match outcome {
                     Outcome::Bound { lower, unproven } => {
                         self.unproven += usize::from(unproven);
+                        let touched = d0 <= 0.0 || d1 <= 0.0;
+                        let lower = if touched { lower.min(0.0) } else { lower };
                         self.swept_min.offer(lower, p.t, (i, j));
                     }
                     Outcome::Touch(time, witness) => {
+                        self.swept_min.offer(bound.min(0.0), p.t, (i, j));
                         earliest(&mut self.first_violation, between((i, j), (time, witness)));
                     }
-                    Outcome::Entry(time) => entry = Some(time),
+                    Outcome::Entry(time) => {
+                        self.swept_min.offer(bound.min(0.0), p.t, (i, j));
+                        entry = Some(time);
+                    }
                 }
             }
             if d1 <= 0.0 {

@@ -21,11 +21,12 @@ pub struct Table {
 /// Columns that hold words, not numbers.
 const TEXT_COLUMNS: [&str; 2] = ["qp_status", "qp_path"];
 
-/// A multi-body trace's per-body QP status column, `b{i}_qp`: words too.
+/// A multi-body trace's per-body text columns, `b{i}_qp_status` and `b{i}_qp_path`: words too.
 fn is_body_qp(name: &str) -> bool {
-    name.strip_prefix('b')
-        .and_then(|rest| rest.strip_suffix("_qp"))
-        .is_some_and(|i| !i.is_empty() && i.bytes().all(|c| c.is_ascii_digit()))
+    let Some((body, column)) = name.strip_prefix('b').and_then(|r| r.split_once('_')) else {
+        return false;
+    };
+    !body.is_empty() && body.bytes().all(|c| c.is_ascii_digit()) && TEXT_COLUMNS.contains(&column)
 }
 
 impl Table {

@@ -6,7 +6,7 @@ use crate::report::trace::{Trace, TraceSink};
 use crate::sim::{self, LimitError, Limits, RunOptions, RunResult, SimError};
 use crate::world::stress::{Knob, Parameter};
 use crate::world::values::Num;
-use crate::world::{ImperfectionSpec, World, assumptions};
+use crate::world::{World, assumptions};
 
 /// Why a sampled world is outside what the method promises: every row of the assumption
 /// table ([`assumptions::TABLE`], the drawn actuator's sign condition among them) it breaks.
@@ -42,11 +42,7 @@ pub fn prepare(
 ) -> (World, RunOptions) {
     let (mut w, imperfections) = apply(world, params, values);
     w.seed = seed;
-    w.imperfections = Some(ImperfectionSpec {
-        position_noise: Num(imperfections.position_noise),
-        velocity_noise: Num(imperfections.velocity_noise),
-        control_delay: imperfections.control_delay as u64,
-    });
+    w.imperfections = Some(imperfections.spec());
     let options = RunOptions {
         record_trace: false,
         seed: Some(seed),

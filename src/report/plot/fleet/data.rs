@@ -90,11 +90,11 @@ impl FleetData {
                 reach: w.body_radius(),
                 schedule: w.schedule(),
                 target: ((c.x, c.y), w.target.radius.0),
-                x: column(format!("b{i}_x"))?,
-                y: column(format!("b{i}_y"))?,
+                x: column(format!("b{i}_x1"))?,
+                y: column(format!("b{i}_x2"))?,
                 angle: column(format!("b{i}_angle"))?,
-                cx: column(format!("b{i}_cx"))?,
-                cy: column(format!("b{i}_cy"))?,
+                cx: column(format!("b{i}_c1"))?,
+                cy: column(format!("b{i}_c2"))?,
             });
         }
         let mut obstacles = Vec::new();
@@ -136,28 +136,29 @@ impl FleetData {
         if let Some(v) = s.get("verdict").and_then(|v| v.as_str()) {
             out.push(format!("verdict: {v}"));
         }
-        if let Some(w) = s.get("worst_pair").filter(|w| !w.is_null()) {
-            let labels = w.get("labels").and_then(|l| l.as_array());
-            let name = |k: usize| {
-                labels
-                    .and_then(|l| l.get(k))
-                    .and_then(|v| v.as_str())
-                    .unwrap_or("?")
-                    .to_string()
-            };
-            let clearance = w.get("clearance").and_then(|c| c.as_f64());
-            let time = w.get("time").and_then(|c| c.as_f64());
-            if let (Some(c), Some(t)) = (clearance, time) {
-                out.push(format!(
-                    "worst pair {} & {}: {c:.3} m at t = {t:.2} s",
-                    name(0),
-                    name(1)
-                ));
-            }
+        let pair = s
+            .pointer("/pairs/min_clearance_pair")
+            .and_then(|p| p.as_array())
+            .and_then(|p| Some((p.first()?.as_u64()?, p.get(1)?.as_u64()?)));
+        let label = |k: u64| {
+            s.pointer(&format!("/bodies/{k}/label"))
+                .and_then(|v| v.as_str())
+                .unwrap_or("?")
+                .to_string()
+        };
+        let clearance = s.pointer("/pairs/min_clearance").and_then(|c| c.as_f64());
+        let time = s
+            .pointer("/pairs/min_clearance_time")
+            .and_then(|c| c.as_f64());
+        if let (Some((i, j)), Some(c), Some(t)) = (pair, clearance, time) {
+            out.push(format!(
+                "worst pair {} & {}: {c:.3} m at t = {t:.2} s",
+                label(i),
+                label(j)
+            ));
         }
         let margin = s.pointer("/pairs/prune_margin").and_then(|m| m.as_f64());
-        let no_pair = s.get("worst_pair").is_none_or(|w| w.is_null());
-        if let (Some(m), true) = (margin, no_pair && self.bodies.len() >= 2) {
+        if let (Some(m), true) = (margin, pair.is_none() && self.bodies.len() >= 2) {
             out.push(format!(
                 "no two bodies came within {m} m (the pair judge's margin)"
             ));
