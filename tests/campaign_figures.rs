@@ -8,10 +8,7 @@ use std::process::Command;
 
 const FIGURES: [&str; 3] = ["clearance_histogram", "success_rate", "clearance_scatter"];
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{s, tmp_path as temp_dir, vcz_ok};
+use crate::support::cli::{s, tmp_path as temp_dir, vcz_ok};
 
 fn png_size(path: &Path) -> (u32, u32) {
     let file = std::fs::File::open(path).expect("open png");

@@ -2,12 +2,8 @@
 //! the violations of sampling every pair, and `check` on 2,000 small static discs (once about
 //! 20 minutes) finishes in seconds.
 
-mod support {
-    pub mod crowds;
-}
-
+use crate::support::crowds::{disc_grid, random_crowd};
 use std::time::{Duration, Instant};
-use support::crowds::{disc_grid, random_crowd};
 use vcz::world::assumptions::{self, SEPARATION, separation_violations};
 
 #[test]

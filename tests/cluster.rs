@@ -13,10 +13,7 @@ const WORLD: &str = "worlds/gusts.toml";
 const RUNS: &str = "13";
 const SEED: &str = "5";
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{root, tmp};
+use crate::support::cli::{root, tmp};
 
 /// `PATH` with the built `vcz` first, as on a cluster node.
 fn path_with_vcz() -> String {
@@ -99,15 +96,38 @@ fn assert_same(out: &Path, recipe: &str) {
     assert_eq!(lines.len(), RUNS.parse::<usize>().expect("runs"));
 }
 
-#[test]
+/// The recipes' tests: GNU parallel's only where it is installed (`crate::needs`).
+pub fn trials() -> Vec<libtest_mimic::Trial> {
+    vec![
+        crate::needs(
+            "cluster::gnu_parallel_shards_merge_to_one_run",
+            gnu_parallel,
+            "GNU parallel is not installed (apt-get install parallel)",
+            |()| gnu_parallel_shards_merge_to_one_run(),
+        ),
+        crate::plain(
+            "cluster::a_slurm_job_array_merges_to_one_run",
+            a_slurm_job_array_merges_to_one_run,
+        ),
+        crate::plain(
+            "cluster::a_kubernetes_indexed_job_merges_to_one_run",
+            a_kubernetes_indexed_job_merges_to_one_run,
+        ),
+        crate::plain(
+            "cluster::a_missing_shard_is_refused_by_the_merge",
+            a_missing_shard_is_refused_by_the_merge,
+        ),
+    ]
+}
+
+/// `Some` where `parallel --version` runs and says it is GNU parallel.
+fn gnu_parallel() -> Option<()> {
+    let o = Command::new("parallel").arg("--version").output().ok()?;
+    (o.status.success() && String::from_utf8_lossy(&o.stdout).contains("GNU parallel"))
+        .then_some(())
+}
+
 fn gnu_parallel_shards_merge_to_one_run() {
-    if Command::new("parallel").arg("--version").output().is_err() {
-        let why = "GNU parallel is not installed (apt-get install parallel; .ci/run installs it)";
-        // Under CI, where .ci/run installs it, its absence is a failure.
-        assert!(std::env::var_os("CI").is_none(), "{why}");
-        eprintln!("SKIPPED: {why}");
-        return;
-    }
     let out = tmp("parallel");
     let o = command("sh", &out)
         .arg("deploy/parallel.sh")
@@ -136,7 +156,6 @@ fn slurm_tasks(script: &str) -> u64 {
     hi.trim().parse::<u64>().expect("hi") + 1
 }
 
-#[test]
 fn a_slurm_job_array_merges_to_one_run() {
     let script = std::fs::read_to_string(root().join("deploy/slurm.sbatch")).expect("script");
     let n = slurm_tasks(&script);
@@ -187,7 +206,6 @@ fn k8s_job(yaml: &str) -> (u64, u64, String) {
     (completions, shards, cmd)
 }
 
-#[test]
 fn a_kubernetes_indexed_job_merges_to_one_run() {
     let yaml = std::fs::read_to_string(root().join("deploy/k8s-job.yaml")).expect("yaml");
     let (completions, shards, cmd) = k8s_job(&yaml);
@@ -211,7 +229,6 @@ fn a_kubernetes_indexed_job_merges_to_one_run() {
     let _ = std::fs::remove_dir_all(out);
 }
 
-#[test]
 fn a_missing_shard_is_refused_by_the_merge() {
     // The recipes lean on this: a shard that never ran cannot pass for a whole campaign.
     let out = tmp("missing");
@@ -233,5 +250,17 @@ fn a_missing_shard_is_refused_by_the_merge() {
         .output()
         .expect("vcz merge");
     assert_eq!(o.status.code(), Some(2), "{o:?}");
+    // Shards 0 and 2 of 3 hold episodes 0, 3, .., 12 and 2, 5, 8, 11: 5 + 4 of 13. The
+    // refusal says so, and what to do.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("the folders hold 9 of the campaign's 13 episodes (a shard is missing")
+            && err.contains("add the missing shards, or pass --partial"),
+        "{err}"
+    );
+    assert!(
+        !out.join("merged/episodes.jsonl").exists(),
+        "a merge was written"
+    );
     let _ = std::fs::remove_dir_all(out);
 }

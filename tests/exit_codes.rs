@@ -1,11 +1,7 @@
 //! Paths from data, the shared exit codes and a plant error's evidence (issue #11), through
 //! the binary. Result folders are in tests/results.rs.
 
-mod support {
-    pub mod cli;
-}
-
-use support::cli::{code, json, root, s, stderr, tmp, vcz, vcz_in};
+use crate::support::cli::{code, json, root, s, stderr, tmp, vcz, vcz_in};
 
 const PAPER: &str = "worlds/paper.toml";
 const RIGID: &str = "worlds/paper_rigid.toml";

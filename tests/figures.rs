@@ -6,10 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{tmp, vcz_ok as vcz};
+use crate::support::cli::{tmp, vcz_ok as vcz};
 
 const FIGURES: [&str; 5] = ["trajectory", "states", "clearance", "barriers", "effort"];
 

@@ -6,10 +6,7 @@ use vcz::certify::{ContactKind, Witness};
 use vcz::sim::RunOptions;
 use vcz::world::bodies::{Communication, Fleet, is_multi_body};
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{code, root, tmp, vcz};
+use crate::support::cli::{code, root, tmp, vcz};
 
 /// One rigid body's tables, at `start` going to `target`.
 fn rigid_body(name: &str, start: [f64; 2], target: [f64; 2]) -> String {

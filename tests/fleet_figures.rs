@@ -4,10 +4,7 @@
 use serde_json::Value;
 use std::path::Path;
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{tmp, vcz_ok as vcz};
+use crate::support::cli::{tmp, vcz_ok as vcz};
 use vcz::report::plot::style;
 
 fn run(world: &str, dir: &Path) {

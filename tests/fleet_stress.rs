@@ -6,10 +6,7 @@
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{code, json, s, stderr, tmp, tmp_path, vcz, vcz_done};
+use crate::support::cli::{code, json, s, stderr, tmp, tmp_path, vcz, vcz_done};
 
 const SWAP4: &str = "worlds/swap4.toml";
 

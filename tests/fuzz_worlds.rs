@@ -4,7 +4,8 @@
 //! `sim::run`, in-process. No mutant may panic, take more than a few seconds, or hold more
 //! than a bounded amount of heap. Deterministic: ChaCha from fixed seeds.
 
-mod fuzz;
+mod support;
+use support::fuzz;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};

@@ -18,10 +18,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-mod support {
-    pub mod cli;
-}
-use support::cli;
+use crate::support::cli;
 
 const GOLDEN: &str = "tests/fixtures/golden_hashes.txt";
 
@@ -29,7 +26,7 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-use support::cli::fnv;
+use crate::support::cli::fnv;
 
 /// Hashes of the platform's transcendental functions over a fixed grid.
 fn fingerprint() -> String {

@@ -1,12 +1,8 @@
 //! `--json` on `run`, `compare`, `stress`, `falsify` and `certify` (issue #11): one JSON object
 //! on stdout that carries the same facts as the exit code, for each row of the README's table.
 
-mod support {
-    pub mod cli;
-}
-
+use crate::support::cli::{code, s, stderr, tmp, vcz};
 use serde_json::Value;
-use support::cli::{code, s, stderr, tmp, vcz};
 
 const PAPER: &str = "worlds/paper.toml";
 const RIGID: &str = "worlds/paper_rigid.toml";

@@ -9,13 +9,7 @@ use vcz::world::Kinematics;
 use vcz::world::shape::ShapeSpec;
 use vcz::world::values::Num;
 
-#[allow(dead_code)]
-mod oracle;
-#[allow(dead_code)]
-mod support {
-    pub mod script;
-}
-use support::script::*;
+use crate::support::script::*;
 
 /// A point body from (0, 0) to (2, 0) over `[5, 6]` goes through a still disc of radius 0.5
 /// at (1, 0); both samples are 0.5 clear. Time of impact dates the entry at x = 0.5:

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 use std::io::Write;
 use vcz::certify::{Judge, Verdict};
 
-mod oracle;
+use crate::support::oracle;
 use oracle::{base_world, law, point, shape, shifted, v, vec2};
 use vcz::world::motion::{MotionLaw, Waypoint};
 use vcz::world::shape::ShapeSpec;

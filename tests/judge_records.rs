@@ -8,13 +8,8 @@ use vcz::certify::{ContactKind, Judge, Verdict, Witness};
 use vcz::world::motion::MotionLaw;
 use vcz::world::values::Num;
 
-#[allow(dead_code)]
-mod oracle;
-#[allow(dead_code)]
-mod support {
-    pub mod script;
-}
-use support::script::*;
+use crate::support::oracle;
+use crate::support::script::*;
 
 /// A point body resting at the origin for three samples, 1 m from two still discs of radius
 /// 0.5 at (1.5, 0) and (-1.5, 0): every sample and every step ties. The certificate names the

@@ -19,15 +19,9 @@ use vcz::world::shape::ShapeSpec;
 use vcz::world::values::Num;
 use vcz::world::{Kinematics, ReachMode};
 
-// The oracle test's module: only its small constructors and base worlds are used here.
-#[allow(dead_code)]
-mod oracle;
+use crate::support::oracle;
+use crate::support::script::*;
 use oracle::v;
-#[allow(dead_code)]
-mod support {
-    pub mod script;
-}
-use support::script::*;
 
 /// Parry's time of impact bisects along the separating axis until the support gap is under
 /// `10 eps = 2.2e-15` m (or the time bracket under `2.2e-15` s); every contact dated here

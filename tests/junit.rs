@@ -3,13 +3,9 @@
 //! and carries what a CI reader needs: one testcase per world, the first violation, the replay
 //! command of each failing episode.
 
-mod support {
-    pub mod cli;
-}
-
+use crate::support::cli::{code, root, tmp, vcz};
 use std::path::Path;
 use std::process::Command;
-use support::cli::{code, root, tmp, vcz};
 
 /// `Some(true)` if `xmllint` accepts `file` under the schema, `None` without `xmllint`.
 fn valid(file: &Path) -> Option<(bool, String)> {

@@ -7,10 +7,7 @@ use std::path::Path;
 use vcz::World;
 use vcz::world::preflight::{self, FORCE_BUDGET, GAIN_WINDOW, SAMPLING_MARGIN};
 
-mod support {
-    pub mod cli;
-}
-use support::cli;
+use crate::support::cli;
 
 /// The README's "Writing a world" TOML block, as printed.
 fn readme_world() -> String {

@@ -291,11 +291,8 @@ fn referee_parallel(problems: &[Problem]) -> Counts {
     counts
 }
 
-#[path = "qp_referee/draw.rs"]
 mod draw;
-#[path = "qp_referee/rescale.rs"]
 mod rescale;
-#[path = "qp_referee/screened.rs"]
 mod screened;
 use rescale::rescaled;
 

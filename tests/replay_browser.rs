@@ -13,7 +13,7 @@
 //! this detector sees page requests with the installed chromium.
 //!
 //! Without chromium the test fails when `CI` is set, and is otherwise reported as ignored
-//! (libtest-mimic's ignored state), never as passed. `tests/replay_page.rs` checks the page
+//! with the reason (`tests/tools.rs`), never as passed. `tests/replay_page.rs` checks the page
 //! without a browser.
 
 use std::path::{Path, PathBuf};
@@ -23,10 +23,7 @@ use std::time::{Duration, Instant};
 /// The body's color in the page (`style::BODY` in src/report/plot/style.rs).
 const BODY: [u8; 3] = [31, 80, 220];
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{tmp as temp_dir, vcz_ok};
+use crate::support::cli::{tmp as temp_dir, vcz_ok};
 
 /// The chromium binary, if installed.
 fn chromium() -> Option<PathBuf> {
@@ -38,25 +35,14 @@ fn chromium() -> Option<PathBuf> {
     candidates.into_iter().flatten().find(|p| p.is_file())
 }
 
-fn main() {
-    let args = libtest_mimic::Arguments::from_args();
-    let chrome = chromium();
-    let name = "replay_page_renders_animates_and_stays_offline";
-    let trial = match chrome {
-        Some(chrome) => libtest_mimic::Trial::test(name, move || {
-            replay_page_renders_animates_and_stays_offline(&chrome);
-            Ok(())
-        }),
-        // Under CI a missing browser is a failure: .ci/run installs it.
-        None if std::env::var_os("CI").is_some() => {
-            libtest_mimic::Trial::test(name, || {
-                Err("chromium is not installed, and CI is set: .ci/run must install Debian's chromium".into())
-            })
-        }
-        // Elsewhere it is skipped, and says so: `ignored`, not `ok`.
-        None => libtest_mimic::Trial::test(name, || Ok(())).with_ignored_flag(true),
-    };
-    libtest_mimic::run(&args, vec![trial]).exit();
+/// The one browser test, run where chromium is installed.
+pub fn trials() -> Vec<libtest_mimic::Trial> {
+    vec![crate::needs(
+        "replay_browser::replay_page_renders_animates_and_stays_offline",
+        chromium,
+        "chromium is not installed (apt-get install chromium, or set VCZ_CHROMIUM)",
+        |chrome| replay_page_renders_animates_and_stays_offline(&chrome),
+    )]
 }
 
 fn vcz(args: &[&str]) {

@@ -4,10 +4,7 @@
 use serde_json::Value;
 use vcz::report::replay::MAX_FRAMES;
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{tmp_path as scratch, vcz_ok};
+use crate::support::cli::{tmp_path as scratch, vcz_ok};
 
 fn vcz(args: &[&str]) {
     vcz_ok(args);

@@ -5,11 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod support {
-    pub mod cli;
-}
-
-use support::cli::{code, fnv, json, root, s, stderr, tmp, vcz, vcz_in};
+use crate::support::cli::{code, fnv, json, root, s, stderr, tmp, vcz, vcz_in};
 
 const PAPER: &str = "worlds/paper.toml";
 const CROSSING: &str = "tests/fixtures/stress/crossing.toml";

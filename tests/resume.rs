@@ -12,10 +12,7 @@ use std::time::{Duration, Instant};
 
 const ODE: &str = "tests/fixtures/stress/crossing.toml";
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{root, s, tmp_path as tmp, vcz};
+use crate::support::cli::{root, s, tmp_path as tmp, vcz};
 
 fn args<'a>(runs: &'a str, seed: &'a str, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     let mut v = vec!["stress", ODE, "--runs", runs, "--seed", seed, "--jobs", "2"];

@@ -6,10 +6,7 @@ use vcz::sim::{self, ControllerKind, RunOptions};
 use vcz::world::assumptions;
 use vcz::world::{World, WorldError};
 
-mod support {
-    pub mod cli;
-}
-use support::cli::tmp;
+use crate::support::cli::tmp;
 
 fn paper_rigid_text() -> String {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_rigid.toml");

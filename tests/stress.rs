@@ -8,10 +8,7 @@ use std::process::Command;
 const RIGID: &str = "tests/fixtures/stress/rigid_crossing.toml";
 const ODE: &str = "tests/fixtures/stress/crossing.toml";
 
-mod support {
-    pub mod cli;
-}
-use support::cli::{json, root, s, tmp_path as tmp, vcz_done as vcz};
+use crate::support::cli::{json, root, s, tmp_path as tmp, vcz_done as vcz};
 
 /// `episodes.jsonl` (or `evaluations.jsonl`) lines, sorted by episode index.
 fn lines(path: &Path) -> Vec<String> {

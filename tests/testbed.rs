@@ -7,10 +7,7 @@ use vcz::sim::{self, RunOptions};
 use vcz::testbed::{Testbed, check_judged};
 use vcz::{ControllerFactory, World};
 
-mod support {
-    pub mod cli;
-}
-use support::cli::tmp_path;
+use crate::support::cli::tmp_path;
 
 /// A user's wrapper: forwards to VCZ-CBF and counts what it was shown.
 struct Wrapped {

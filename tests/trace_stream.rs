@@ -1,14 +1,11 @@
 //! The trace streams (issue #11): a run's memory does not grow with its horizon, and the
 //! streamed CSV is the in-memory trace's CSV bit for bit, for every world and through the CLI.
 
-mod support {
-    pub mod cli;
-}
-
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+mod support;
 use support::cli::{code, root, s, stderr, tmp, vcz};
 use vcz::report::trace::{CsvTrace, Trace, TraceSink};
 use vcz::sim::{self, RunOptions};

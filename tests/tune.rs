@@ -6,10 +6,7 @@ use std::sync::atomic::AtomicBool;
 use vcz::World;
 use vcz::stress::tune::{self, Options};
 
-mod support {
-    pub mod cli;
-}
-use support::cli;
+use crate::support::cli;
 
 /// `worlds/misaligned.toml` with its actuator rotated by 80 degrees: at 240 Hz the world's
 /// `k2 = 40` overshoots the velocity funnel at once (the pre-flight says so).

@@ -12,10 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use vcz::world::{World, WorldError, assumptions};
 
-mod support {
-    pub mod cli;
-}
-use support::cli::tmp_path;
+use crate::support::cli::tmp_path;
 
 fn fixture(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -270,21 +267,26 @@ fn parse_fits_in_a_default_thread_stack() {
         .expect("no panic");
         return;
     }
-    // Parent: a stack overflow aborts the process, so run the child as a subprocess.
+    // Parent: a stack overflow aborts the process, so run the child as a subprocess, this
+    // very test selected by its full name (the module path without the crate's name).
+    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
+    let name = format!("{module}::parse_fits_in_a_default_thread_stack");
     let out = Command::new(std::env::current_exe().expect("test exe"))
-        .args([
-            "--exact",
-            "parse_fits_in_a_default_thread_stack",
-            "--nocapture",
-        ])
+        .args(["--exact", &name, "--nocapture"])
         .env(PROBE, "1")
         .output()
         .expect("run child");
+    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
         "parsing bad worlds on a 2 MiB thread failed ({}): {}",
         out.status,
         String::from_utf8_lossy(&out.stderr)
+    );
+    // A name that selects no test would pass as "0 passed": the child must have run this one.
+    assert!(
+        stdout.contains("test result: ok. 1 passed"),
+        "the child ran no test named {name}:\n{stdout}"
     );
 }
 

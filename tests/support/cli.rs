@@ -1,9 +1,6 @@
 //! The one harness of the binary-level tests: scratch folders under `CARGO_TARGET_TMPDIR`, running
 //! `vcz` (from the crate root or a folder), reading its code, output and JSON results.
 
-// Each test binary uses its own part of the harness.
-#![allow(dead_code)]
-
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -12,20 +9,24 @@ pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// A scratch path for one test, under `CARGO_TARGET_TMPDIR`, named after the test binary, the
-/// process and `name`; anything left there by an earlier run is removed, and nothing is created
-/// (a command that refuses an existing folder can write it).
+/// A scratch path for one test, under `CARGO_TARGET_TMPDIR`, named after the calling test file
+/// (one binary holds many, whose `name`s may repeat), the process and `name`; anything left
+/// there by an earlier run is removed, and nothing is created (a command that refuses an
+/// existing folder can write it).
+#[track_caller]
 pub fn tmp_path(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!(
-        "{}-{}-{name}",
-        env!("CARGO_CRATE_NAME"),
-        std::process::id()
-    ));
+    let file = Path::new(std::panic::Location::caller().file());
+    let stem = file
+        .file_stem()
+        .map_or_else(|| "test".into(), |s| s.to_string_lossy());
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("{stem}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
 }
 
 /// A fresh, empty scratch folder for one test (see [`tmp_path`]).
+#[track_caller]
 pub fn tmp(name: &str) -> PathBuf {
     let d = tmp_path(name);
     std::fs::create_dir_all(&d).expect("scratch");

@@ -2,7 +2,7 @@
 //! obstacles, and a loop that feeds scripted samples straight to `Judge::observe` with no
 //! engine and no controller, so what is judged is the geometry alone.
 
-use crate::oracle::{base_world, v};
+use super::oracle::{base_world, v};
 use nalgebra::Vector2;
 use std::f64::consts::PI;
 use vcz::certify::{Certificate, Judge};

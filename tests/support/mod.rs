@@ -1,0 +1,13 @@
+//! The one module tree of helpers every test binary shares: `cli` runs the `vcz` binary in
+//! scratch folders; `script` and `oracle` feed the judge scripted motions and random shapes;
+//! `crowds` builds many-obstacle worlds (also `benches/check.rs`'s); `fuzz` mutates world text
+//! and counts heap for `tests/fuzz_worlds.rs`.
+
+// Each binary uses its own part of the tree.
+#![allow(dead_code)]
+
+pub mod cli;
+pub mod crowds;
+pub mod fuzz;
+pub mod oracle;
+pub mod script;
