@@ -285,19 +285,27 @@ fn the_library_refuses_bad_counts_with_plain_messages() {
         limits: Limits::default(),
         controller: None,
     };
-    assert!(
-        falsify::sizes(&opts(0, None)).is_err(),
-        "budget 0 ran one episode"
+    // Each refusal names the number and the range it must be in (`falsify --help` says the
+    // same); a population's bound is the budget, so raising the budget raises it.
+    let refused = |budget, population| match falsify::sizes(&opts(budget, population)) {
+        Ok(sizes) => panic!("budget {budget}, population {population:?} ran as {sizes:?}"),
+        Err(e) => e.to_string(),
+    };
+    assert_eq!(refused(0, None), "--budget 0 is outside 1..=1000000");
+    assert_eq!(
+        refused(u64::MAX, None),
+        "--budget 18446744073709551615 is outside 1..=1000000"
     );
-    assert!(falsify::sizes(&opts(u64::MAX, None)).is_err());
-    assert!(
-        falsify::sizes(&opts(10, Some(0))).is_err(),
-        "population 0 became 4"
+    assert_eq!(
+        refused(10, Some(0)),
+        "--population 0 is outside 1..=10 (at most the budget)"
     );
-    assert!(falsify::sizes(&opts(10, Some(11))).is_err());
+    assert_eq!(
+        refused(10, Some(11)),
+        "--population 11 is outside 1..=10 (at most the budget)"
+    );
     assert_eq!(falsify::sizes(&opts(10, Some(7))).ok(), Some((10, 7)));
     assert_eq!(falsify::sizes(&opts(200, None)).ok(), Some((200, 40)));
     let e = vcz::stress::campaign::pool(Some(1000)).expect_err("1000 jobs refused");
-    let msg = e.to_string();
-    assert!(msg.contains("1000") && !msg.contains("Some("), "{msg}");
+    assert_eq!(e.to_string(), "--jobs 1000 is outside 1..=256");
 }
