@@ -137,19 +137,20 @@ fn a_stress_campaign_writes_one_testcase_per_failing_episode_with_its_replay() {
     let failures = s["of"].as_u64().expect("of") - s["count"].as_u64().expect("count");
     assert_eq!(code(&o), i32::from(failures > 0));
     let xml = std::fs::read_to_string(&file).expect("written");
-    if failures == 0 {
-        assert_eq!(count(&xml, "<testcase "), 1, "{xml}");
-    } else {
-        assert_eq!(count(&xml, "<testcase "), failures as usize, "{xml}");
-        assert_eq!(
-            count(
-                &xml,
-                "replay: vcz run tests/fixtures/stress/crossing.toml --seed 3 --episode "
-            ),
-            2 * failures as usize,
-            "{xml}"
-        );
-    }
+    // The seed is chosen to fail: with no failing episode the report holds one passing
+    // testcase, and nothing below would be tested. Counted in the report itself.
+    let failing = count(&xml, "<failure ") + count(&xml, "<error ");
+    assert!(failing > 0, "seed 3 gave no failing testcase: {xml}");
+    assert_eq!(failing as u64, failures, "{xml}");
+    assert_eq!(count(&xml, "<testcase "), failures as usize, "{xml}");
+    assert_eq!(
+        count(
+            &xml,
+            "replay: vcz run tests/fixtures/stress/crossing.toml --seed 3 --episode "
+        ),
+        2 * failures as usize,
+        "{xml}"
+    );
     assert_valid(&file);
 }
 
