@@ -5,7 +5,7 @@
 use super::{Counts, captured, draw, judge, referee_parallel, report};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use vcz::control::qp::{CbfQp, QpConfig, QpSolver, ScreenStats};
+use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver, ScreenStats};
 use vcz::sim;
 use vcz::world::World;
 
@@ -96,4 +96,67 @@ fn screening_keeps_few_rows_on_the_debris_field_run() {
         "{s:?}"
     );
     assert!(s.box_dropped > 100 * s.samples as u64, "{s:?}");
+}
+
+/// `kept` and its neighbours by hand, on 20 avoid rows (22 in all: past the exact path's 16, so
+/// screening runs). `u_nom = (1, 0)`; the rows are row 0, `u1 <= 0.5` (the only one violated
+/// at `u_nom`), rows 1 to 5, `u1 <= 1 + 0.02 j`, rows 6 to 18, `u1 <= 10 + j`, and row 19,
+/// `20 u1 + 10 u2 >= 11`. The QP scales each row to a unit normal, so at `u_nom` row 19 reads
+/// `9 / sqrt(500) = 0.40`, behind rows 0 to 5 (-0.5, then 0.02 to 0.1), but at `(0.5, 0)` it
+/// reads -0.045. The optimum is `(0.5, 0.1)`: rows 0 and 19 active, multipliers 0.7 and 0.01.
+///
+/// Sample 1 starts from the two fixed rows (reach, slack) and the `SCREEN_START = 6` rows
+/// closest to violation at `u_nom` (rows 0 to 5): 8 rows, whose optimum `(0.5, 0)` breaks row
+/// 19, so a second round adds it: 9 kept, 2 rounds. Sample 2 (the same data) starts from the
+/// fixed rows, the active rows 0 and 19 carried over, and the 6 closest others (rows 1 to 6):
+/// 10 kept in 1 round. So `kept = 19` over 2 samples of 22 rows, `max_kept = 10`.
+#[test]
+fn screening_counts_the_rows_it_kept_as_computed_by_hand() {
+    assert_eq!(
+        vcz::control::qp::SCREEN_START,
+        6,
+        "the counts below assume 6"
+    );
+    let config = QpConfig {
+        cost: nalgebra::Matrix2::identity(),
+        slack_penalty: 1e4,
+        speed_limit: None,
+        solver: QpSolver::Auto,
+    };
+    let mut qp = CbfQp::new(20, config).expect("solver builds");
+    let row = |x: f64, y: f64, offset: f64| Constraint {
+        coef: nalgebra::Vector2::new(x, y),
+        offset,
+    };
+    let mut avoid = vec![row(-1.0, 0.0, 0.5)];
+    avoid.extend((1..6).map(|j| row(-1.0, 0.0, 1.0 + 0.02 * f64::from(j))));
+    avoid.extend((6..19).map(|j| row(-1.0, 0.0, 10.0 + f64::from(j))));
+    avoid.push(row(20.0, 10.0, -11.0));
+    let nominal = nalgebra::Vector2::new(1.0, 0.0);
+    let mut answers = Vec::new();
+    for _ in 0..2 {
+        let sol = qp.solve(&avoid, &Constraint::vacuous(), nominal, nominal);
+        assert_eq!(sol.path, vcz::control::QpPath::Exact, "{sol:?}");
+        assert!(
+            (sol.input - nalgebra::Vector2::new(0.5, 0.1)).norm() < 1e-12,
+            "{sol:?}"
+        );
+        answers.push(sol.rows);
+    }
+    assert_eq!(answers, [9, 10], "rows each answer saw");
+    let s = qp.screen_stats();
+    let expected = ScreenStats {
+        samples: 2,
+        rows: 44,
+        kept: 19,
+        max_kept: 10,
+        box_dropped: 0,
+        rounds: 3,
+        handed_on: 0,
+        infeasible_subsets: 0,
+        plane_infeasible: 0,
+        plane_feasible: 0,
+    };
+    assert_eq!(s, expected);
+    assert!((s.mean_kept() - 9.5).abs() < 1e-15 && (s.rate() - 25.0 / 44.0).abs() < 1e-15);
 }
