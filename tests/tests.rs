@@ -30,6 +30,7 @@ mod laws;
 mod limits;
 mod outcomes;
 mod paper;
+mod plant_faults;
 mod plants;
 mod preflight;
 mod rigid;
