@@ -6,16 +6,11 @@
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-use crate::support::cli::{code, json, s, stderr, tmp, tmp_path, vcz, vcz_done};
+use crate::support::cli::{
+    code, episode_lines as lines, json, s, stderr, tmp, tmp_path, vcz, vcz_done,
+};
 
 const SWAP4: &str = "worlds/swap4.toml";
-
-fn lines(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).expect("readable");
-    let mut v: Vec<String> = text.lines().map(str::to_string).collect();
-    v.sort_by_key(|l| serde_json::from_str::<Value>(l).expect("whole line")["episode"].as_u64());
-    v
-}
 
 fn stress(world: &str, extra: &[&str], out: &Path) -> std::process::Output {
     let mut args = vec!["stress", world, "--quiet", "--out", s(out)];

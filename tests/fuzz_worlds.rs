@@ -23,9 +23,7 @@ const PATIENCE: Duration = Duration::from_secs(3);
 /// The most heap one mutant may hold at once, above what was live before it.
 const HEAP: usize = 256 << 20;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use support::cli::root;
 
 fn tomls(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {

@@ -6,7 +6,7 @@
 //! alter a result re-records them, and says so in its commit:
 //!
 //! ```text
-//! VCZ_BLESS=1 cargo test --release --test golden
+//! VCZ_BLESS=1 cargo test --release --test integration golden::
 //! ```
 //!
 //! Bit-identity is a promise of one build on one platform: the math library's `sin`, `exp` and
@@ -16,15 +16,13 @@
 //! rounding instead: each world's verdict, steps and reach, and its minimum clearance to 1e-6.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::support::cli;
 
 const GOLDEN: &str = "tests/fixtures/golden_hashes.txt";
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use crate::support::cli::root;
 
 use crate::support::cli::fnv;
 
@@ -224,7 +222,7 @@ fn read_golden() -> Golden {
 fn write_golden(fingerprint: &str, worlds: &BTreeMap<String, Record>, campaign: &(String, String)) {
     let mut text = String::from(
         "# Bit-for-bit results of every world and one campaign; see tests/golden.rs.\n\
-         # Re-record with: VCZ_BLESS=1 cargo test --release --test golden\n",
+         # Re-record with: VCZ_BLESS=1 cargo test --release --test integration golden::\n",
     );
     text.push_str(&format!("platform {fingerprint}\n"));
     for (name, r) in worlds {
@@ -288,7 +286,7 @@ fn every_world_and_a_campaign_keep_their_results_bit_for_bit() {
     }
     assert!(
         problems.is_empty(),
-        "results changed{}:\n  {}\n(if intended: VCZ_BLESS=1 cargo test --release --test golden)",
+        "results changed{}:\n  {}\n(if intended: VCZ_BLESS=1 cargo test --release --test integration golden::)",
         if exact {
             ""
         } else {

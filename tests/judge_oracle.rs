@@ -247,7 +247,8 @@ fn judge_never_certifies_a_touch_the_oracle_sees() {
     );
 }
 
-/// The long run: 200,000 cases (`cargo test --release --test judge_oracle -- --ignored`).
+/// The long run: 200,000 cases
+/// (`cargo test --release --test integration judge_oracle:: -- --ignored`).
 #[test]
 #[ignore]
 fn judge_never_certifies_a_touch_the_oracle_sees_long() {

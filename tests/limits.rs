@@ -12,9 +12,7 @@ use vcz::stress::falsify;
 /// Longer than any refusal takes, far shorter than any of the old runs.
 const PATIENCE: Duration = Duration::from_secs(30);
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use crate::support::cli::root;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("vcz-limits-{}-{name}", std::process::id()));

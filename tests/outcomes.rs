@@ -1,15 +1,13 @@
 //! Two facts, two fields (issue #10): the judge's `verdict` is geometry alone, the method's
 //! `guarantee` is its own premises; a run ends at `t_f` exactly; `--unchecked` leaves a trace.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use vcz::report::summary::VoidReason;
 use vcz::sim::{self, RunOptions};
 use vcz::world::World;
 use vcz::{Summary, Verdict};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use crate::support::cli::root;
 
 fn text(rel: &str) -> String {
     std::fs::read_to_string(root().join(rel)).expect("world file reads")

@@ -25,9 +25,7 @@ const README_COLUMNS: [&str; 12] = [
     "qp_status",
 ];
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use crate::support::cli::root;
 
 /// Loads and runs a world with its trace (assumptions unchecked: `sim::run` does not check).
 fn run(path: PathBuf) -> (World, RunResult) {

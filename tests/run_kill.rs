@@ -10,9 +10,7 @@ use vcz::report::set;
 
 const RESULTS: [&str; 4] = ["trace.csv", "summary.json", "world.toml", "manifest.json"];
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use crate::support::cli::root;
 
 fn tmp(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))

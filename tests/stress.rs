@@ -8,15 +8,9 @@ use std::process::Command;
 const RIGID: &str = "tests/fixtures/stress/rigid_crossing.toml";
 const ODE: &str = "tests/fixtures/stress/crossing.toml";
 
-use crate::support::cli::{json, root, s, tmp_path as tmp, vcz_done as vcz};
-
-/// `episodes.jsonl` (or `evaluations.jsonl`) lines, sorted by episode index.
-fn lines(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).expect("readable");
-    let mut v: Vec<String> = text.lines().map(str::to_string).collect();
-    v.sort_by_key(|l| serde_json::from_str::<Value>(l).expect("whole line")["episode"].as_u64());
-    v
-}
+use crate::support::cli::{
+    episode_lines as lines, json, root, s, tmp_path as tmp, vcz_done as vcz,
+};
 
 /// Runs a printed replay command into `out` and returns its summary.json.
 fn replay(command: &str, out: &Path) -> Value {

@@ -86,6 +86,14 @@ pub fn json(p: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(p).expect("readable")).expect("json")
 }
 
+/// A campaign's `episodes.jsonl` (or `evaluations.jsonl`) lines, sorted by episode index.
+pub fn episode_lines(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).expect("readable");
+    let mut v: Vec<String> = text.lines().map(str::to_string).collect();
+    v.sort_by_key(|l| serde_json::from_str::<Value>(l).expect("whole line")["episode"].as_u64());
+    v
+}
+
 /// Every world file under `worlds/`, sorted.
 pub fn worlds() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("worlds"))
