@@ -4,7 +4,8 @@
 //! `sim::run`, in-process. No mutant may panic, take more than a few seconds, or hold more
 //! than a bounded amount of heap. Deterministic: ChaCha from fixed seeds.
 
-mod fuzz;
+mod support;
+use support::fuzz;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -22,9 +23,7 @@ const PATIENCE: Duration = Duration::from_secs(3);
 /// The most heap one mutant may hold at once, above what was live before it.
 const HEAP: usize = 256 << 20;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use support::cli::root;
 
 fn tomls(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 use std::io::Write;
 use vcz::certify::{Judge, Verdict};
 
-mod oracle;
+use crate::support::oracle;
 use oracle::{base_world, law, point, shape, shifted, v, vec2};
 use vcz::world::motion::{MotionLaw, Waypoint};
 use vcz::world::shape::ShapeSpec;
@@ -247,7 +247,8 @@ fn judge_never_certifies_a_touch_the_oracle_sees() {
     );
 }
 
-/// The long run: 200,000 cases (`cargo test --release --test judge_oracle -- --ignored`).
+/// The long run: 200,000 cases
+/// (`cargo test --release --test integration judge_oracle:: -- --ignored`).
 #[test]
 #[ignore]
 fn judge_never_certifies_a_touch_the_oracle_sees_long() {
