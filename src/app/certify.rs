@@ -127,7 +127,7 @@ pub fn certify_table(rows: &[CertifyRow]) -> String {
                     guarantee,
                     x.reached,
                     x.min_clearance,
-                    c.min_swept_bound,
+                    x.min_swept_bound(),
                     x.max_zone_error.max(x.max_velocity_error),
                     why
                 );

@@ -104,7 +104,7 @@ fn certify_case(r: &CertifyRow) -> Case {
                 x.guarantee.describe(),
                 x.reached,
                 x.min_clearance,
-                x.certificate.min_swept_bound
+                x.min_swept_bound()
             );
             let problem = crate::check_certified(x).err().map(|why| {
                 let message = match &x.certificate.first_violation {

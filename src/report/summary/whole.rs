@@ -117,6 +117,17 @@ impl Summary {
         s
     }
 
+    /// The smallest lower bound on the true distance over any step of the run: against the
+    /// obstacles and, with several bodies, between them (positive only if nothing touched).
+    pub fn min_swept_bound(&self) -> f64 {
+        let pairs = self.pairs.as_ref().map_or(f64::INFINITY, |p| p.min_swept_bound);
+        if pairs < self.certificate.min_swept_bound {
+            pairs
+        } else {
+            self.certificate.min_swept_bound
+        }
+    }
+
     /// Number of controlled bodies (1 for a one-body world).
     pub fn body_count(&self) -> usize {
         self.bodies.len().max(1)
