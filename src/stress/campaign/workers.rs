@@ -101,7 +101,7 @@ pub(super) fn drive(
     let (tx, rx) = mpsc::channel::<Done>();
     for _ in 0..workers {
         let (w, tx) = (Arc::clone(work), tx.clone());
-        // A world holds its expressions inline (exmex's `FlatEx`, ~20 KB each): a big stack.
+        // A world is a large value, copied and parsed through deep frames: a big stack.
         std::thread::Builder::new()
             .stack_size(32 << 20)
             .spawn(move || worker(&w, &tx))

@@ -1,39 +1,23 @@
-//! Reading an expression's text before exmex does: numbers (with exponents) and a plain-words
-//! check of its shape.
+//! Reading an expression's text: numbers (with exponents), names, and a plain-words check of
+//! its shape, with the column of a fault inside it.
 //!
-//! exmex's own errors speak of its internals ("we have 1 ops and 3 nodes"), and its default
-//! number pattern has no exponent, so `1e5` read as `1`, the constant `e`, then `5`. This
-//! module recognises numbers the way Rust's `f64::from_str` reads them (so a literal is
-//! correctly rounded, exactly as TOML reads it) and reports a malformed expression with the
-//! column of the fault inside it.
-
-use exmex::MatchLiteral;
+//! Numbers are recognised the way Rust's `f64::from_str` reads them (so a literal is
+//! correctly rounded, exactly as TOML reads it); [`super::program`] then orders the checked
+//! tokens. (exmex, used before, spoke of its internals in its errors, "we have 1 ops and 3
+//! nodes", and read `1e5` as `1`, the constant `e`, then `5`.)
 
 /// The variables an expression may name.
 const VARIABLES: [&str; 3] = ["t", "x1", "x2"];
 
-/// exmex's named constants (`FloatOpsFactory`).
+/// The named constants.
 const CONSTANTS: [&str; 6] = ["PI", "π", "E", "e", "TAU", "τ"];
 
-/// exmex's functions (`FloatOpsFactory`): unary ones, then the two-argument ones.
+/// The functions: unary ones, then the two-argument ones.
 const FUNCTIONS: &[&str] = &[
     "abs", "signum", "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
     "acosh", "atanh", "floor", "round", "ceil", "trunc", "fract", "exp", "sqrt", "cbrt", "ln",
     "log2", "log10", "log", "atan2", "min", "max",
 ];
-
-/// exmex's literal matcher for numbers: `12`, `1.5`, `.5`, `4.`, `1e5`, `2.5E-3`, `1e+20`.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct Literal;
-
-impl MatchLiteral for Literal {
-    fn is_literal(text: &str) -> Option<&str> {
-        match number(text) {
-            Number::Ok(n) => Some(&text[..n]),
-            _ => None,
-        }
-    }
-}
 
 /// What [`number`] found at the start of a text.
 enum Number {
@@ -91,9 +75,10 @@ fn is_name_char(c: char) -> bool {
 }
 
 /// One token: what it is and its 1-based column (in characters).
-#[derive(Clone, Copy, PartialEq)]
-enum Tok<'a> {
-    Operand,
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Tok<'a> {
+    /// A number, variable or constant, as written.
+    Operand(&'a str),
     Function(&'a str),
     Op(char),
     Open,
@@ -104,9 +89,10 @@ enum Tok<'a> {
 /// Splits `text` into tokens with their columns, or says what cannot be read.
 fn tokens(text: &str) -> Result<Vec<(Tok<'_>, usize)>, String> {
     let mut out = Vec::new();
-    let mut i = 0;
+    // `i` in bytes, `col` in characters, both advanced together: counting the characters
+    // before each token again made a long expression quadratic (issue #25).
+    let (mut i, mut col) = (0, 1);
     while let Some(c) = text[i..].chars().next() {
-        let col = text[..i].chars().count() + 1;
         let rest = &text[i..];
         let (tok, len) = match c {
             ' ' | '\t' => (None, 1),
@@ -115,7 +101,7 @@ fn tokens(text: &str) -> Result<Vec<(Tok<'_>, usize)>, String> {
             ',' => (Some(Tok::Comma), 1),
             '+' | '-' | '*' | '/' | '^' => (Some(Tok::Op(c)), 1),
             _ if c.is_ascii_digit() || c == '.' => match number(rest) {
-                Number::Ok(n) => (Some(Tok::Operand), n),
+                Number::Ok(n) => (Some(Tok::Operand(&rest[..n])), n),
                 Number::Bad(why) => return Err(format!("the number at column {col} {why}")),
                 Number::None => return Err(format!("a lone `.` at column {col}")),
             },
@@ -127,7 +113,7 @@ fn tokens(text: &str) -> Result<Vec<(Tok<'_>, usize)>, String> {
                     .sum();
                 let name = &rest[..len];
                 if VARIABLES.contains(&name) || CONSTANTS.contains(&name) {
-                    (Some(Tok::Operand), len)
+                    (Some(Tok::Operand(name)), len)
                 } else if FUNCTIONS.contains(&name) {
                     (Some(Tok::Function(name)), len)
                 } else {
@@ -141,13 +127,15 @@ fn tokens(text: &str) -> Result<Vec<(Tok<'_>, usize)>, String> {
         if let Some(t) = tok {
             out.push((t, col));
         }
+        col += rest[..len].chars().count();
         i += len;
     }
     Ok(out)
 }
 
-/// Checks the expression's shape; the error completes "the expression `...` ".
-pub fn check(text: &str) -> Result<(), String> {
+/// Checks the expression's shape and returns its tokens; the error completes "the expression
+/// `...` ".
+pub(super) fn check(text: &str) -> Result<Vec<(Tok<'_>, usize)>, String> {
     let toks = tokens(text)?;
     let mut open: Vec<usize> = Vec::new();
     // Whether the last token ends an operand (a number, name or `)`), and the previous token.
@@ -155,7 +143,7 @@ pub fn check(text: &str) -> Result<(), String> {
     let mut prev: Option<(Tok, usize)> = None;
     for &(tok, col) in &toks {
         match (tok, after_operand) {
-            (Tok::Operand | Tok::Function(_) | Tok::Open, true) => {
+            (Tok::Operand(_) | Tok::Function(_) | Tok::Open, true) => {
                 return Err(format!(
                     "does not parse: an operator is missing before column {col}"
                 ));
@@ -191,7 +179,7 @@ pub fn check(text: &str) -> Result<(), String> {
         if tok == Tok::Open {
             open.push(col);
         }
-        after_operand = matches!(tok, Tok::Operand | Tok::Close);
+        after_operand = matches!(tok, Tok::Operand(_) | Tok::Close);
         prev = Some((tok, col));
     }
     match prev {
@@ -206,7 +194,7 @@ pub fn check(text: &str) -> Result<(), String> {
             Some(col) => Err(format!(
                 "does not parse: the `(` at column {col} is never closed"
             )),
-            None => Ok(()),
+            None => Ok(toks),
         },
     }
 }
@@ -215,15 +203,22 @@ pub fn check(text: &str) -> Result<(), String> {
 mod tests {
     use super::*;
 
+    fn literal(text: &str) -> Option<&str> {
+        match number(text) {
+            Number::Ok(n) => Some(&text[..n]),
+            _ => None,
+        }
+    }
+
     #[test]
     fn numbers_take_exponents_and_read_as_rust_does() {
         for s in ["12", "1.5", ".5", "4.", "1e5", "2.5E-3", "1e+20", "5e-324"] {
-            assert_eq!(Literal::is_literal(s), Some(s), "{s}");
+            assert_eq!(literal(s), Some(s), "{s}");
         }
-        assert_eq!(Literal::is_literal("2e*x1"), None);
-        assert_eq!(Literal::is_literal("3*x1"), Some("3"));
-        assert_eq!(Literal::is_literal("1e5+t"), Some("1e5"));
-        assert_eq!(Literal::is_literal("x1"), None);
+        assert_eq!(literal("2e*x1"), None);
+        assert_eq!(literal("3*x1"), Some("3"));
+        assert_eq!(literal("1e5+t"), Some("1e5"));
+        assert_eq!(literal("x1"), None);
         // What the matcher accepts, Rust reads.
         for s in ["4.", ".5", "1e+20", "2.5E-3"] {
             assert!(s.parse::<f64>().is_ok(), "{s}");
