@@ -133,16 +133,37 @@ pub fn run_world_into(
     })
 }
 
-/// Refuses a run past its limits before anything is written (the run checks again).
+/// Refuses a run with a trace past its limits before anything is written (the run checks
+/// again).
 pub fn preflight(world: &World, options: &RunOptions) -> Result<(), AppError> {
     let delay = options.imperfections_for(world).control_delay;
-    match options.limits.check(world, delay) {
-        Ok(_) => Ok(()),
+    let limits = options.limits;
+    match limits
+        .check(world, delay)
+        .and_then(|n| limits.trace(world, n))
+    {
+        Ok(()) => Ok(()),
         Err(e) => Err(AppError::Sim {
             path: world.source.clone(),
             source: e.into(),
         }),
     }
+}
+
+/// `vcz run`'s limits on `world` (its trace included), as `vcz check` reports them.
+fn run_limits(world: &World, limits: crate::sim::Limits) -> Result<(), WorldError> {
+    let options = RunOptions {
+        limits,
+        ..RunOptions::default()
+    };
+    let delay = options.imperfections_for(world).control_delay;
+    limits
+        .check(world, delay)
+        .and_then(|n| limits.trace(world, n))
+        .map_err(|e| WorldError::Invalid {
+            path: world.source.clone(),
+            message: format!("`vcz run` would refuse it: {e}"),
+        })
 }
 
 /// What `vcz check` finds in one world: the violated assumptions (the method does not apply)
@@ -155,17 +176,24 @@ pub struct CheckReport {
     pub warnings: Vec<crate::world::preflight::Warning>,
 }
 
-/// `vcz check`: every violation and warning of every world, in words.
-pub fn check(paths: &[PathBuf]) -> Vec<(PathBuf, Result<CheckReport, WorldError>)> {
+/// `vcz check`: every violation and warning of every world, in words; a world that `vcz run`
+/// would refuse on `limits` is an error, as it is there.
+pub fn check(
+    paths: &[PathBuf],
+    limits: crate::sim::Limits,
+) -> Vec<(PathBuf, Result<CheckReport, WorldError>)> {
     paths
         .iter()
         .map(|p| {
             if crate::world::bodies::is_multi_body_file(p) {
-                return (p.clone(), fleet::check(p));
+                return (p.clone(), fleet::check(p, limits));
             }
-            let report = World::load(p).map(|w| CheckReport {
-                violations: assumptions::check(&w),
-                warnings: crate::world::preflight::warnings(&w),
+            let report = World::load(p).and_then(|w| {
+                run_limits(&w, limits)?;
+                Ok(CheckReport {
+                    violations: assumptions::check(&w),
+                    warnings: crate::world::preflight::warnings(&w),
+                })
             });
             (p.clone(), report)
         })

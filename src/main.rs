@@ -128,7 +128,8 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
-    /// Parse, validate and check the paper's assumptions; non-zero exit on any violation.
+    /// Parse, validate and check the paper's assumptions and `vcz run`'s limits; non-zero
+    /// exit on any violation.
     Check {
         /// World files.
         #[arg(required = true)]
@@ -137,6 +138,8 @@ enum Command {
         /// errors.
         #[arg(long)]
         strict: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
 }
 
@@ -262,6 +265,10 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             gaps,
             limits,
         } => cli::world::calibrate(&worlds, &campaign, runs, seed, gaps, limits),
-        Command::Check { worlds, strict } => Ok(cli::world::check(&worlds, strict)),
+        Command::Check {
+            worlds,
+            strict,
+            limits,
+        } => Ok(cli::world::check(&worlds, strict, &limits)),
     }
 }

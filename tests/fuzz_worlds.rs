@@ -71,7 +71,10 @@ fn exercise(text: &str) -> Outcome {
     let _ = assumptions::check(&world);
     let options = RunOptions {
         record_trace: true,
-        limits: Limits { max_steps: STEPS },
+        limits: Limits {
+            max_steps: STEPS,
+            ..Limits::default()
+        },
         ..RunOptions::default()
     };
     let mut r = vz_run(&world, &options);

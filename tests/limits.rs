@@ -253,7 +253,10 @@ fn the_library_refuses_before_running_and_never_preallocates() {
         Err(SimError::Limit(LimitError::Delay { .. }))
     ));
     let tight = RunOptions {
-        limits: Limits { max_steps: 9_999 },
+        limits: Limits {
+            max_steps: 9_999,
+            ..Limits::default()
+        },
         ..RunOptions::default()
     };
     assert!(matches!(
@@ -261,7 +264,10 @@ fn the_library_refuses_before_running_and_never_preallocates() {
         Err(SimError::Limit(LimitError::Steps { max: 9_999, .. }))
     ));
     let exact = RunOptions {
-        limits: Limits { max_steps: 10_000 },
+        limits: Limits {
+            max_steps: 10_000,
+            ..Limits::default()
+        },
         ..RunOptions::default()
     };
     assert!(

@@ -36,9 +36,22 @@ fn two_runs_at_once_into_one_folder_leave_one_whole_set() {
             let b = sc.spawn(|| spawn(CROSSING));
             (a.join().unwrap(), b.join().unwrap())
         });
-        for o in [a.expect("ran"), b.expect("ran")] {
-            assert!([0, 1].contains(&code(&o)), "round {round}: {}", stderr(&o));
+        // One writer at a time (issue #25): a run that finds the other writing is refused
+        // with exit 2, naming it; at least one runs to a verdict.
+        let (a, b) = (a.expect("ran"), b.expect("ran"));
+        let mut ran = 0;
+        for o in [&a, &b] {
+            match code(o) {
+                0 | 1 => ran += 1,
+                2 => assert!(
+                    stderr(o).contains("another vcz is writing this folder (pid "),
+                    "round {round}: {}",
+                    stderr(o)
+                ),
+                _ => panic!("round {round}: {}", stderr(o)),
+            }
         }
+        assert!(ran >= 1, "round {round}: neither ran");
         // Whichever won, the folder is one run: its summary, world and manifest agree.
         let summary = json(&dir.join("summary.json"));
         let manifest = json(&dir.join("manifest.json"));

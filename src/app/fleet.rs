@@ -66,8 +66,15 @@ pub fn load_checked(path: &Path, unchecked: bool) -> Result<Fleet, AppError> {
 }
 
 /// `vcz check` on a multi-body world: its violations and every body's warnings.
-pub fn check(path: &Path) -> Result<CheckReport, WorldError> {
+pub fn check(path: &Path, limits: crate::sim::Limits) -> Result<CheckReport, WorldError> {
     let fleet = Fleet::load(path)?;
+    // The limits `vcz run` applies to a fleet (`sim::fleet`): its first body's.
+    limits
+        .check(&fleet.bodies[0], 0)
+        .map_err(|e| WorldError::Invalid {
+            path: path.to_path_buf(),
+            message: format!("`vcz run` would refuse it: {e}"),
+        })?;
     let mut warnings = Vec::new();
     for w in &fleet.bodies {
         warnings.extend(preflight::warnings(w));

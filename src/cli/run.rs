@@ -4,8 +4,63 @@
 use super::stress::LimitArgs;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use vcz::app::{self, AppError};
+use vcz::report::ReportError;
+use vcz::report::trace::{Layout, TraceRow, TraceSink};
 use vcz::sim::{ControllerKind, RunOptions};
+
+/// Raised by Ctrl-C or SIGTERM during `vcz run`.
+static STOP: AtomicBool = AtomicBool::new(false);
+/// Set while a one-body run streams its trace through [`Stoppable`], which ends it cleanly;
+/// otherwise (a fleet, a replay, a second signal) the handler exits at once, and the next run
+/// cleans the temporary folder, as after a kill.
+static WATCHED: AtomicBool = AtomicBool::new(false);
+
+/// Ctrl-C and SIGTERM end `vcz run` with exit code 130, its folder whole (README, exit codes).
+fn install_stop() {
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) || !WATCHED.load(Ordering::SeqCst) {
+            std::process::exit(i32::from(app::exit::INTERRUPTED));
+        }
+    });
+}
+
+/// A trace sink that fails its next row once [`STOP`] is raised: the run then ends with an
+/// error, its set writer removes the partial trace, and the folder keeps its older set.
+struct Stoppable<'a>(&'a mut dyn TraceSink);
+
+impl TraceSink for Stoppable<'_> {
+    fn begin(&mut self, layout: Layout, rows: usize) -> Result<(), ReportError> {
+        self.0.begin(layout, rows)
+    }
+
+    fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError> {
+        if STOP.load(Ordering::SeqCst) {
+            return Err(ReportError::Io {
+                path: "trace.csv".into(),
+                source: std::io::ErrorKind::Interrupted.into(),
+            });
+        }
+        self.0.record(row)
+    }
+}
+
+/// Exit code 130 and what the folder holds, once stopped (`placed`: the new set made it).
+fn stopped(dir: &std::path::Path, placed: bool) -> ExitCode {
+    if placed {
+        eprintln!(
+            "stopped after the run: {} holds its whole new set",
+            dir.display()
+        );
+    } else {
+        eprintln!(
+            "stopped: the partial trace was removed; {} keeps what it held",
+            dir.display()
+        );
+    }
+    ExitCode::from(app::exit::INTERRUPTED)
+}
 
 /// `vcz run`.
 #[derive(clap::Args)]
@@ -96,6 +151,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         limits,
     } = a;
     let limits = limits.limits();
+    install_stop();
     let origin = match (episode, eval) {
         (Some(i), _) => Some(app::Origin::StressEpisode(i)),
         (None, Some(k)) => Some(app::Origin::FalsifyEval(k)),
@@ -132,9 +188,14 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
     let seed = options.seed.unwrap_or(w.seed);
     let id = app::run_id(&bytes, seed, app::Origin::Run, &options);
     app::preflight(&w, &options)?;
-    let run =
-        |sink: &mut dyn vcz::report::trace::TraceSink| app::run_world_into(&w, &options, sink);
-    let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new())?;
+    let run = |sink: &mut dyn TraceSink| app::run_world_into(&w, &options, &mut Stoppable(sink));
+    WATCHED.store(true, Ordering::SeqCst);
+    let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new());
+    WATCHED.store(false, Ordering::SeqCst);
+    if STOP.load(Ordering::SeqCst) {
+        return Ok(stopped(&dir, result.is_ok()));
+    }
+    let result = result?;
     let figures = if plot {
         vcz::report::plot::plot_dir(&dir)?
     } else {
@@ -160,6 +221,8 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
 /// `vcz plot`: a campaign folder (it has campaign.json) or a single run's result set.
 pub fn plot(dir: &std::path::Path) -> Result<ExitCode, AppError> {
     let files = if dir.join("campaign.json").is_file() {
+        // A folder whose lines are not all its campaign's is no campaign to draw.
+        vcz::stress::folder::check_lines(dir)?;
         vcz::report::plot::plot_campaign(dir)?
     } else {
         vcz::report::plot::plot_dir(dir)?
@@ -172,6 +235,9 @@ pub fn plot(dir: &std::path::Path) -> Result<ExitCode, AppError> {
 
 /// `vcz replay`: the replay page of a finished run.
 pub fn replay(dir: &std::path::Path) -> Result<ExitCode, AppError> {
+    if dir.join("campaign.json").is_file() {
+        vcz::stress::folder::check_lines(dir)?;
+    }
     let f = vcz::report::replay::write_replay(dir)?;
     println!("wrote {}", f.display());
     Ok(ExitCode::SUCCESS)

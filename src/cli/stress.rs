@@ -92,7 +92,8 @@ impl Subject {
     }
 }
 
-/// `--max-steps`, shared by every command that runs a world.
+/// `--max-steps`, `--max-work` and `--max-trace-bytes`, shared by every command that runs
+/// (or checks) a world.
 #[derive(Debug, Clone, Copy, clap::Args)]
 pub struct LimitArgs {
     /// Refuse, before starting, any run of more than N steps (horizon / dt) or with a delay
@@ -100,6 +101,16 @@ pub struct LimitArgs {
     #[arg(long, value_name = "N", default_value_t = limits::DEFAULT_MAX_STEPS,
           value_parser = clap::value_parser!(u64).range(1..=limits::MAX_STEPS_CEILING))]
     pub max_steps: u64,
+    /// Refuse, before starting, any run of more than N part-steps: steps x (1 + convex
+    /// obstacle parts + debris bodies) (1..=10^15).
+    #[arg(long, value_name = "N", default_value_t = limits::DEFAULT_MAX_WORK,
+          value_parser = clap::value_parser!(u64).range(1..=limits::MAX_WORK_CEILING))]
+    pub max_work: u64,
+    /// Refuse, before starting, any run whose trace.csv is estimated at more than N bytes
+    /// (rows x columns x 18) (1..=10^15).
+    #[arg(long, value_name = "N", default_value_t = limits::DEFAULT_MAX_TRACE_BYTES,
+          value_parser = clap::value_parser!(u64).range(1..=limits::MAX_TRACE_BYTES_CEILING))]
+    pub max_trace_bytes: u64,
 }
 
 impl LimitArgs {
@@ -107,6 +118,8 @@ impl LimitArgs {
     pub fn limits(&self) -> Limits {
         Limits {
             max_steps: self.max_steps,
+            max_work: self.max_work,
+            max_trace_bytes: self.max_trace_bytes,
         }
     }
 }

@@ -8,9 +8,9 @@ use vcz::app::{self, AppError};
 
 /// `vcz check`: each world's violations and warnings in words; non-zero exit on a
 /// violation (or, with `--strict`, a warning).
-pub fn check(worlds: &[PathBuf], strict: bool) -> ExitCode {
+pub fn check(worlds: &[PathBuf], strict: bool, limits: &LimitArgs) -> ExitCode {
     let mut bad = false;
-    for (path, res) in app::check(worlds) {
+    for (path, res) in app::check(worlds, limits.limits()) {
         match res {
             Ok(r) => {
                 let n = r.violations.len();
@@ -68,6 +68,17 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
         return Err(input(
             "exists; tune never writes over a file (choose another --out)".into(),
         ));
+    }
+    // Checked before the search, not found out after it.
+    let folder = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !folder.is_dir() {
+        return Err(input(format!(
+            "cannot be written: the folder {} does not exist (create it, or choose another --out)",
+            folder.display()
+        )));
     }
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
     let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
@@ -141,19 +152,45 @@ pub fn calibrate(
     let limits = limits.limits();
     let mut cases = Vec::new();
     let mut skipped = 0;
+    // Why each left-out world predicts nothing, said when no case at all is left.
+    let mut why = Vec::new();
     for p in worlds {
-        // A file that does not load or violates an assumption predicts nothing.
-        match vcz::World::load(p)
-            .ok()
-            .and_then(|w| calibrate::world_case(&w, limits))
-        {
+        // A file that does not load, violates an assumption or passes a limit predicts nothing.
+        let w = match vcz::World::load(p) {
+            Ok(w) => w,
+            Err(e) => {
+                skipped += 1;
+                why.push(e.to_string());
+                continue;
+            }
+        };
+        if let Err(e) = vcz::stress::campaign::preflight(&w, limits) {
+            skipped += 1;
+            why.push(e.to_string());
+            continue;
+        }
+        match calibrate::world_case(&w, limits) {
             Some(c) => cases.push(c),
-            None => skipped += 1,
+            None => {
+                skipped += 1;
+                why.push(format!(
+                    "{}: violates an assumption or cannot run",
+                    p.display()
+                ));
+            }
         }
     }
     for p in campaign {
         let w = vcz::World::load(p)?;
+        vcz::stress::campaign::preflight(&w, limits)?;
         cases.extend(calibrate::campaign_cases(&w, seed, runs, limits));
+    }
+    if cases.is_empty() {
+        return Err(vcz::stress::StressError::Usage(format!(
+            "calibrate ran no case, so it has nothing to tabulate{}",
+            why.iter().map(|w| format!("\n  - {w}")).collect::<String>()
+        ))
+        .into());
     }
     let rows = calibrate::tabulate(&cases);
     print!("{}", calibrate::markdown(&rows, cases.len()));

@@ -3,6 +3,7 @@
 pub mod episode;
 pub mod fleet;
 pub mod junit;
+pub mod lock;
 pub mod plot;
 pub mod replay;
 pub mod set;
@@ -22,6 +23,17 @@ pub enum ReportError {
         path: PathBuf,
         /// What failed.
         source: std::io::Error,
+    },
+    /// Another process writes the result folder (one writer at a time).
+    #[error(
+        "{path}: another vcz is writing this folder ({holder}); wait for it to finish, or \
+         choose another --out"
+    )]
+    Locked {
+        /// The folder.
+        path: PathBuf,
+        /// The holder, as its lock file names it.
+        holder: String,
     },
     /// A results file could not be read back.
     #[error("{path}: {message}")]

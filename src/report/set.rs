@@ -87,7 +87,7 @@ fn bad(path: &Path, message: impl Into<String>) -> ReportError {
 }
 
 /// The folder's parent (`.` when none is given) and its own name.
-fn split(dir: &Path) -> Result<(PathBuf, String), ReportError> {
+pub(crate) fn split(dir: &Path) -> Result<(PathBuf, String), ReportError> {
     let name = dir
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -163,6 +163,7 @@ fn replaceable(dir: &Path) -> bool {
         let ext = Path::new(&n).extension().and_then(|x| x.to_str());
         e.path().is_dir()
             || n.contains(".tmp-")
+            || super::lock::is_lock_name(&n)
             || matches!(ext, Some("json" | "csv" | "toml" | "png" | "svg" | "html"))
     })
 }
@@ -209,14 +210,16 @@ fn place(dir: &Path, tmp: &Path, parent: &Path, name: &str) -> Result<(), Report
     ))
 }
 
-/// Moves every sub-folder of `old` into `new` (other results that live inside this one).
+/// Moves every sub-folder of `old` into `new` (other results that live inside this one),
+/// with their lock files (moved, a held lock stays held and at its path).
 fn carry_folders(old: &Path, new: &Path) {
     let Ok(entries) = std::fs::read_dir(old) else {
         return;
     };
     for e in entries.flatten() {
         let target = new.join(e.file_name());
-        if e.path().is_dir() && !target.exists() {
+        let lock = super::lock::is_lock_name(&e.file_name().to_string_lossy());
+        if (e.path().is_dir() || lock) && !target.exists() {
             let _ = std::fs::rename(e.path(), target);
         }
     }

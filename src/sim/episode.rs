@@ -215,6 +215,9 @@ pub(crate) fn run_episode(
     let imperfections = options.imperfections_for(world);
     let delay_steps = imperfections.control_delay;
     let steps = options.limits.check(world, delay_steps)?;
+    if sink.is_some() {
+        options.limits.trace(world, steps)?;
+    }
     let seed = options.seed.unwrap_or(world.seed);
     let grid = world.time_grid();
     debug_assert_eq!(grid.steps, steps);

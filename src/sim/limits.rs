@@ -1,6 +1,11 @@
 //! Work limits, checked before a run starts: a world that passes `vcz check` can still ask for
 //! more steps, a longer delay line or more gusts than a machine can hold. Each is refused here,
 //! with the number asked for and how to raise the limit, never found out by running.
+//!
+//! Steps alone do not bound a run: each step costs one unit per convex obstacle part (an avoid
+//! row, a judge query) and the trace is a column group per obstacle. So the work (steps times
+//! parts) and the trace's bytes (estimated from its rows and columns) are limited as well
+//! (issue #25: 10,000 wall parts once wrote a 1.1 GB trace).
 
 use crate::world::{PlantSpec, World};
 
@@ -11,18 +16,38 @@ pub const MAX_STEPS_CEILING: u64 = 1_000_000_000;
 /// The most gusts a run may expect (`rate * horizon`); the schedule is drawn before the run.
 pub const MAX_GUSTS: f64 = 1_000_000.0;
 
+/// Default `--max-work`: part-steps (steps times one plus the convex obstacle parts and
+/// debris bodies), about ten minutes of one core (BENCHMARKS.md, "Work limits").
+pub const DEFAULT_MAX_WORK: u64 = 2_000_000_000;
+/// The largest `--max-work` the command line accepts.
+pub const MAX_WORK_CEILING: u64 = 1_000_000_000_000_000;
+/// Default `--max-trace-bytes`: 1 GB of `trace.csv`.
+pub const DEFAULT_MAX_TRACE_BYTES: u64 = 1_000_000_000;
+/// The largest `--max-trace-bytes` the command line accepts (1 PB).
+pub const MAX_TRACE_BYTES_CEILING: u64 = 1_000_000_000_000_000;
+/// Bytes a trace value takes on average, comma included (measured on the worlds' traces:
+/// TESTING.md, "Work limits"); the estimate is the rows times the columns times this.
+pub const TRACE_BYTES_PER_VALUE: u64 = 18;
+
 /// What a run may cost, known before it starts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Limits {
     /// The most steps one run may take (`horizon / dt`, rounded up); also the longest
     /// actuation delay, in steps.
     pub max_steps: u64,
+    /// The most part-steps one run may take: steps times (1 + convex obstacle parts +
+    /// debris bodies).
+    pub max_work: u64,
+    /// The most bytes a run's `trace.csv` may take, as estimated before it starts.
+    pub max_trace_bytes: u64,
 }
 
 impl Default for Limits {
     fn default() -> Limits {
         Limits {
             max_steps: DEFAULT_MAX_STEPS,
+            max_work: DEFAULT_MAX_WORK,
+            max_trace_bytes: DEFAULT_MAX_TRACE_BYTES,
         }
     }
 }
@@ -72,6 +97,59 @@ pub enum LimitError {
         /// Gusts expected over the horizon (`rate t_f`).
         expected: f64,
     },
+    /// Steps times parts is more work than allowed.
+    #[error(
+        "{steps} steps with {parts} convex obstacle parts and debris bodies is {} part-steps \
+         of work (steps x (1 + parts)), more than the limit of {max} (raise it with \
+         --max-work N, at most {MAX_WORK_CEILING}, or use fewer parts, a larger dt or a \
+         shorter horizon)",
+        num(*.work)
+    )]
+    Work {
+        /// Steps of the run.
+        steps: u64,
+        /// Convex obstacle parts and debris bodies.
+        parts: u64,
+        /// `steps (1 + parts)`, as a float (it may pass any integer type).
+        work: f64,
+        /// The limit, in part-steps.
+        max: u64,
+    },
+    /// The trace would be larger than allowed.
+    #[error(
+        "the trace would be about {} bytes ({rows} rows of {columns} columns, about \
+         {TRACE_BYTES_PER_VALUE} bytes a value), more than the limit of {max} bytes (raise it \
+         with --max-trace-bytes N, at most {MAX_TRACE_BYTES_CEILING}, or use fewer obstacles, \
+         a larger dt or a shorter horizon)",
+        num(*.bytes)
+    )]
+    TraceBytes {
+        /// Rows of the trace (samples).
+        rows: u64,
+        /// Columns of a row.
+        columns: u64,
+        /// The estimate.
+        bytes: f64,
+        /// The limit, in bytes.
+        max: u64,
+    },
+}
+
+/// Convex obstacle parts and debris bodies of `world`: what each step costs beyond the body.
+pub fn parts(world: &World) -> u64 {
+    let obstacles: usize = world
+        .obstacles
+        .iter()
+        .map(|o| o.shape.convex_parts().len())
+        .sum();
+    (obstacles + debris(world)) as u64
+}
+
+fn debris(world: &World) -> usize {
+    match &world.plant {
+        PlantSpec::Rigid(r) => r.debris.len(),
+        PlantSpec::Ode(_) => 0,
+    }
 }
 
 /// A number as a reader wants it: plain when short, else in scientific form (`1e308`, not
@@ -122,11 +200,48 @@ impl Limits {
         Ok(())
     }
 
-    /// Every limit of one run of `world` with an actuation delay of `delay` steps; returns
-    /// the step count.
+    /// `steps` with `parts` parts within the work limit.
+    pub fn work(&self, steps: usize, parts: u64) -> Result<(), LimitError> {
+        let work = steps as f64 * (1.0 + parts as f64);
+        if !within(work, self.max_work as f64) {
+            return Err(LimitError::Work {
+                steps: steps as u64,
+                parts,
+                work,
+                max: self.max_work,
+            });
+        }
+        Ok(())
+    }
+
+    /// The trace of a run of `world` over `steps` steps within the byte limit (a run with a
+    /// trace checks this before its first step; `vcz check` does too).
+    pub fn trace(&self, world: &World, steps: usize) -> Result<(), LimitError> {
+        let layout = crate::report::trace::Layout {
+            obstacles: world.obstacles.len(),
+            debris: debris(world),
+        };
+        // The numeric columns and the two words (`qp_status`, `qp_path`).
+        let columns = layout.width() as u64 + 2;
+        let rows = steps as u64 + 1;
+        let bytes = rows as f64 * columns as f64 * TRACE_BYTES_PER_VALUE as f64;
+        if !within(bytes, self.max_trace_bytes as f64) {
+            return Err(LimitError::TraceBytes {
+                rows,
+                columns,
+                bytes,
+                max: self.max_trace_bytes,
+            });
+        }
+        Ok(())
+    }
+
+    /// Every limit of one run of `world` with an actuation delay of `delay` steps (the
+    /// trace's apart: [`Limits::trace`]); returns the step count.
     pub fn check(&self, world: &World, delay: usize) -> Result<usize, LimitError> {
         let steps = self.steps(world.horizon.0, world.dt())?;
         self.delay(delay as f64)?;
+        self.work(steps, parts(world))?;
         if let PlantSpec::Rigid(r) = &world.plant
             && let Some(g) = &r.disturbance.gusts
         {
@@ -151,7 +266,10 @@ mod tests {
 
     #[test]
     fn step_counts_past_the_limit_or_past_any_integer_are_refused() {
-        let l = Limits { max_steps: 1000 };
+        let l = Limits {
+            max_steps: 1000,
+            ..Limits::default()
+        };
         assert_eq!(l.steps(1.0, 1e-3), Ok(1000));
         for (tf, dt) in [(1.0, 9.99e-4), (1e308, 1e-320), (1e16, 1e-3), (1.0, 5e-324)] {
             assert!(
@@ -163,11 +281,31 @@ mod tests {
 
     #[test]
     fn delays_past_the_limit_are_refused() {
-        let l = Limits { max_steps: 10 };
+        let l = Limits {
+            max_steps: 10,
+            ..Limits::default()
+        };
         assert_eq!(l.delay(10.0), Ok(()));
         assert!(l.delay(11.0).is_err());
         assert!(l.delay(f64::NAN).is_err());
         let msg = l.delay(1e15).unwrap_err().to_string();
         assert!(msg.contains("1e15") && msg.contains("--max-steps"), "{msg}");
+    }
+
+    #[test]
+    fn work_past_the_limit_is_refused_with_the_flag_to_raise_it() {
+        let l = Limits {
+            max_work: 1000,
+            ..Limits::default()
+        };
+        assert_eq!(l.work(100, 9), Ok(()));
+        let msg = l.work(100, 10).unwrap_err().to_string();
+        assert!(
+            msg.contains("1100 part-steps")
+                && msg.contains("limit of 1000 ")
+                && msg.contains("--max-work"),
+            "{msg}"
+        );
+        assert!(l.work(usize::MAX, u64::MAX).is_err());
     }
 }

@@ -160,8 +160,8 @@ fn check_jobs(jobs: Option<usize>) -> Result<(), StressError> {
 /// A thread pool of `jobs` workers (all cores when `None`); `jobs` must be in `1..=MAX_JOBS`.
 pub fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, StressError> {
     check_jobs(jobs)?;
-    // A world holds its expressions inline (exmex's `FlatEx`, ~20 KB each), so copying and
-    // parsing one needs more than rayon's default 2 MiB stack.
+    // Generous: a world is a large value, copied and parsed through deep serde frames (it
+    // once held exmex's ~20 KB `FlatEx` inline), more than rayon's default 2 MiB stack.
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .stack_size(32 << 20)
@@ -228,7 +228,18 @@ pub(super) fn run_subject(
 ) -> Result<Report, StressError> {
     check_jobs(opts.jobs)?;
     let planned = planned(opts.runs, opts.shard);
-    let prior = folder::prepare(&opts.out, &campaign, opts.shard, planned, opts.start)?;
+    if let (0, Some(s)) = (planned, opts.shard) {
+        // A shard past the last episode would "pass" having run nothing.
+        return Err(StressError::Usage(format!(
+            "--shard {s} selects no episode of 0..{} (an index K below {} selects some; \
+             use fewer shards or more --runs)",
+            opts.runs,
+            opts.runs.min(s.count)
+        )));
+    }
+    let mut prior = folder::prepare(&opts.out, &campaign, opts.shard, planned, opts.start)?;
+    // Held to the last write of `campaign.json`: one writer per folder.
+    let _lock = prior.lock.take();
     let resumed = prior.rows.len() as u64;
     let mut report = Report {
         shard: opts.shard.map(|s| s.to_string()),

@@ -311,6 +311,12 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
         campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
     campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
     let elite = pop.div_ceil(5).max(2).min(pop);
+    std::fs::create_dir_all(&opts.out).map_err(|source| StressError::Io {
+        path: opts.out.clone(),
+        source,
+    })?;
+    // One writer per folder, held to the last write.
+    let _lock = crate::report::lock::FolderLock::acquire(&opts.out)?;
     let file = Mutex::new(open_log(&opts.out)?);
     let bar = progress_bar(2 * budget - pop as u64, opts.progress);
     let jobs = pool(opts.jobs)?;

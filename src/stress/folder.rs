@@ -5,9 +5,16 @@
 //! holds results; `--force` removes them all first (summary, lines, traces, figures), so two
 //! campaigns never mix; `--resume` checks the folder holds this very campaign, drops a torn
 //! last line and reports which episodes are already done.
+//!
+//! One writer at a time: [`prepare`] takes the folder's lock ([`FolderLock`]) and the campaign
+//! holds it to its end, so a second campaign into the same folder is refused with the holder's
+//! pid. Readers ([`check_lines`], `--resume`, `vcz merge`) refuse a folder with a line that is
+//! not its `campaign.json`'s: each line's run seed is a function of the campaign seed and the
+//! episode index, so a line of another seed shows.
 
 use super::stats::Row;
 use super::{Campaign, Shard, StressError};
+use crate::report::lock::FolderLock;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
@@ -37,6 +44,8 @@ pub struct Prior {
     pub rows: Vec<Row>,
     /// `done[k]`: the shard's `k`-th episode is done.
     pub done: Vec<bool>,
+    /// The folder's lock: hold it until the campaign's last write.
+    pub lock: Option<FolderLock>,
 }
 
 /// The shard's `k`-th episode.
@@ -72,13 +81,15 @@ pub fn prepare(
     start: Start,
 ) -> Result<Prior, StressError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
+    let lock = FolderLock::acquire(out)?;
     let summary = out.join(SUMMARY);
     let holds = summary.exists() || out.join(EPISODES).exists();
     let fresh = || Prior {
         rows: Vec::new(),
         done: vec![false; planned as usize],
+        lock: None,
     };
-    match start {
+    let prior = match start {
         Start::Resume if !summary.exists() => Err(usage(
             out,
             format!("nothing to resume: no {SUMMARY} (start the campaign without --resume)"),
@@ -96,7 +107,92 @@ pub fn prepare(
             clear(out)?;
             Ok(fresh())
         }
+    };
+    prior.map(|p| Prior {
+        lock: Some(lock),
+        ..p
+    })
+}
+
+/// Why `row` is not a line of the campaign `(seed, runs)` in `shard`, if it is not.
+pub fn foreign(row: &Row, seed: u64, runs: u64, shard: &[Shard]) -> Option<String> {
+    if row.episode >= runs {
+        return Some(format!(
+            "episode {} is past the campaign's {runs} runs",
+            row.episode
+        ));
     }
+    if !shard.is_empty() && !shard.iter().any(|s| s.contains(row.episode)) {
+        let names: Vec<String> = shard.iter().map(Shard::to_string).collect();
+        return Some(format!(
+            "episode {} is not in the shard(s) {}",
+            row.episode,
+            names.join("+")
+        ));
+    }
+    let want = super::sample::run_seed(seed, row.episode);
+    (row.seed != want).then(|| {
+        format!(
+            "episode {} has run seed {}, but campaign seed {seed} gives it {want}: the line \
+             is another campaign's",
+            row.episode, row.seed
+        )
+    })
+}
+
+/// The shards a `campaign.json` names (`K/N`, several joined by `+`; empty: all).
+pub fn shards(text: Option<&str>) -> Result<Vec<Shard>, String> {
+    text.map_or(Ok(Vec::new()), |s| s.split('+').map(str::parse).collect())
+}
+
+/// Checks that every line of `dir/episodes.jsonl` is one of `dir/campaign.json`'s episodes,
+/// once, and that a finished campaign has no more lines than it counted. A torn last line
+/// (a killed writer) is left to the readers that skip it.
+pub fn check_lines(dir: &Path) -> Result<(), StressError> {
+    let summary = dir.join(SUMMARY);
+    let (campaign, shard, finished) = header(&summary)?;
+    let text = std::fs::read_to_string(&summary).map_err(io(&summary))?;
+    let interrupted = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v["interrupted"].as_bool())
+        .unwrap_or(true);
+    let shard = shards(shard.as_deref()).map_err(|e| usage(&summary, e))?;
+    let path = dir.join(EPISODES);
+    let file = std::fs::File::open(&path).map_err(io(&path))?;
+    let mut seen = std::collections::HashSet::new();
+    let mut lines = 0u64;
+    for (n, l) in std::io::BufReader::new(file).lines().enumerate() {
+        let l = l.map_err(io(&path))?;
+        let Ok(row) = Row::parse(&l) else {
+            continue;
+        };
+        let at = |m: String| {
+            usage(
+                &path,
+                format!(
+                    "line {}: {m}; the folder mixes campaigns (rerun it with --force)",
+                    n + 1
+                ),
+            )
+        };
+        if let Some(why) = foreign(&row, campaign.seed, campaign.runs, &shard) {
+            return Err(at(why));
+        }
+        if !seen.insert(row.episode) {
+            return Err(at(format!("episode {} appears twice", row.episode)));
+        }
+        lines += 1;
+    }
+    if !interrupted && lines > finished {
+        return Err(usage(
+            &path,
+            format!(
+                "holds {lines} episodes but {SUMMARY} counts {finished} finished: the folder \
+                 mixes campaigns (rerun it with --force)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A few words on the campaign `summary` describes.
@@ -187,13 +283,13 @@ fn resume(
             ),
         ));
     }
-    read_done(out, campaign.runs, shard, planned)
+    read_done(out, campaign, shard, planned)
 }
 
 /// Reads the whole lines of `episodes.jsonl`, cutting off a torn last one.
 fn read_done(
     out: &Path,
-    runs: u64,
+    campaign: &Campaign,
     shard: Option<Shard>,
     planned: u64,
 ) -> Result<Prior, StressError> {
@@ -201,7 +297,9 @@ fn read_done(
     let mut prior = Prior {
         rows: Vec::new(),
         done: vec![false; planned as usize],
+        lock: None,
     };
+    let shard_list: Vec<Shard> = shard.into_iter().collect();
     let Ok(file) = std::fs::File::open(&path) else {
         return Ok(prior);
     };
@@ -218,8 +316,11 @@ fn read_done(
         let at = |m: String| usage(&path, format!("line {n}: {m}; cannot resume (use --force)"));
         let text = std::str::from_utf8(&buf).map_err(|e| at(e.to_string()))?;
         let row = Row::parse(text.trim_end()).map_err(at)?;
+        if let Some(why) = foreign(&row, campaign.seed, campaign.runs, &shard_list) {
+            return Err(at(why));
+        }
         let k = position(row.episode, shard)
-            .filter(|&k| k < planned && row.episode < runs)
+            .filter(|&k| k < planned)
             .ok_or_else(|| at(format!("episode {} is not in this campaign", row.episode)))?;
         if std::mem::replace(&mut prior.done[k as usize], true) {
             return Err(at(format!("episode {} appears twice", row.episode)));

@@ -96,6 +96,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, partial: bool) -> Result<Report, Stre
     let merged = out.join("episodes.jsonl");
     let tmp = out.join(format!(".episodes.jsonl.merge-{}", std::process::id()));
     std::fs::create_dir_all(out).map_err(io(out))?;
+    let _lock = crate::report::lock::FolderLock::acquire(out)?;
     let mut sink = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
     let rows = copy_lines(dirs, &campaign, &mut sink, &tmp)?;
     sink.into_inner()
@@ -161,22 +162,8 @@ fn copy_lines(
             }
             let at = |m: String| bad(format!("{}:{}: {m}", path.display(), n + 1));
             let row = Row::parse(&l).map_err(at)?;
-            if row.episode >= campaign.runs {
-                return Err(at(format!(
-                    "episode {} is past the campaign's {} runs",
-                    row.episode, campaign.runs
-                )));
-            }
-            if !shards.is_empty() && !shards.iter().any(|s| s.contains(row.episode)) {
-                return Err(at(format!(
-                    "episode {} is not in the folder's shard(s) {}",
-                    row.episode,
-                    shards
-                        .iter()
-                        .map(Shard::to_string)
-                        .collect::<Vec<_>>()
-                        .join("+")
-                )));
+            if let Some(why) = super::folder::foreign(&row, campaign.seed, campaign.runs, &shards) {
+                return Err(at(why));
             }
             let mut h = std::collections::hash_map::DefaultHasher::new();
             l.hash(&mut h);

@@ -190,6 +190,8 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
                 .into(),
         ));
     }
+    // A campaign every episode of which the limits refuse would "tune" by running nothing.
+    super::campaign::preflight(world, opts.limits)?;
     let original = gains_of(world)?;
     let names = original.names.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7475_6e65);

@@ -147,6 +147,7 @@ impl Fleet {
             bodies.push(body_world(&file, i, (text, path), &at)?);
             labels.push(b.name.clone().unwrap_or_else(|| format!("#{i}")));
         }
+        same_labels(&labels, (text, path))?;
         let fleet = Fleet {
             name: file.name,
             description: file.description,
@@ -287,6 +288,35 @@ fn body_world(
     let mut world = world;
     world.stress = None;
     Ok(world)
+}
+
+/// Refuses two bodies of one label (tables, traces and campaigns name a body by it), with
+/// the position of each.
+fn same_labels(labels: &[String], (text, path): (&str, &Path)) -> Result<(), WorldError> {
+    let mut first = std::collections::HashMap::with_capacity(labels.len());
+    for (i, label) in labels.iter().enumerate() {
+        let Some(&j) = first.get(label.as_str()) else {
+            first.insert(label.as_str(), i);
+            continue;
+        };
+        let place = |k: usize| {
+            let index = k.to_string();
+            line_col(text, span::offset(text, &["bodies", &index, "name"]))
+        };
+        let ((l0, c0), (line, column)) = (place(j), place(i));
+        return Err(WorldError::Parse {
+            path: path.to_path_buf(),
+            line,
+            column,
+            message: format!(
+                "body {i} has the label `{label}` of body {j} (at {}:{l0}:{c0}): two bodies \
+                 of one label cannot be told apart in tables, traces and campaigns; name \
+                 each body differently",
+                path.display()
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn plant_kind(p: &PlantSpec) -> &'static str {

@@ -6,6 +6,7 @@ use super::{
     write_file,
 };
 use crate::report::ReportError;
+use crate::report::lock::FolderLock;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -21,13 +22,16 @@ pub struct SetWriter {
     tmp: PathBuf,
     manifest: Manifest,
     placed: bool,
+    /// Held from [`SetWriter::begin`] until the set is placed or abandoned: one writer.
+    _lock: FolderLock,
 }
 
 impl SetWriter {
-    /// Cleans what killed runs left, refuses a folder that is not a run's results, and
-    /// creates the fresh temporary folder.
+    /// Takes the folder's lock (refusing a second writer), cleans what killed runs left,
+    /// refuses a folder that is not a run's results, and creates the fresh temporary folder.
     pub fn begin(dir: &Path, run_id: &str) -> Result<SetWriter, ReportError> {
         let (parent, name) = split(dir)?;
+        let lock = FolderLock::acquire(dir)?;
         std::fs::create_dir_all(&parent).map_err(io(&parent))?;
         clean_stale(dir)?;
         if dir.exists() && !(dir.is_dir() && replaceable(dir)) {
@@ -51,6 +55,7 @@ impl SetWriter {
                 files: Vec::new(),
             },
             placed: false,
+            _lock: lock,
         })
     }
 
