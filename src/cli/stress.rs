@@ -101,8 +101,8 @@ pub struct LimitArgs {
     #[arg(long, value_name = "N", default_value_t = limits::DEFAULT_MAX_STEPS,
           value_parser = clap::value_parser!(u64).range(1..=limits::MAX_STEPS_CEILING))]
     pub max_steps: u64,
-    /// Refuse, before starting, any run of more than N part-steps: steps x (1 + convex
-    /// obstacle parts + debris bodies) (1..=10^15).
+    /// Refuse, before starting, any run of more than N units of work: steps x (1 + convex
+    /// obstacle parts + debris bodies + expression instructions a step) (1..=10^15).
     #[arg(long, value_name = "N", default_value_t = limits::DEFAULT_MAX_WORK,
           value_parser = clap::value_parser!(u64).range(1..=limits::MAX_WORK_CEILING))]
     pub max_work: u64,

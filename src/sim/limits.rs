@@ -3,9 +3,10 @@
 //! with the number asked for and how to raise the limit, never found out by running.
 //!
 //! Steps alone do not bound a run: each step costs one unit per convex obstacle part (an avoid
-//! row, a judge query) and the trace is a column group per obstacle. So the work (steps times
-//! parts) and the trace's bytes (estimated from its rows and columns) are limited as well
-//! (issue #25: 10,000 wall parts once wrote a 1.1 GB trace).
+//! row, a judge query) and per expression instruction, and the trace is a column group per
+//! obstacle. So the work (steps times the units of a step) and the trace's bytes (estimated
+//! from its rows and columns) are limited as well (issue #25: 10,000 wall parts once wrote a
+//! 1.1 GB trace).
 
 use crate::world::{PlantSpec, World};
 
@@ -16,8 +17,9 @@ pub const MAX_STEPS_CEILING: u64 = 1_000_000_000;
 /// The most gusts a run may expect (`rate * horizon`); the schedule is drawn before the run.
 pub const MAX_GUSTS: f64 = 1_000_000.0;
 
-/// Default `--max-work`: part-steps (steps times one plus the convex obstacle parts and
-/// debris bodies), about ten minutes of one core (BENCHMARKS.md, "Work limits").
+/// Default `--max-work`: units of work, a step costing 1 + its convex obstacle parts and
+/// debris bodies + its expression instructions; about ten minutes of one core
+/// (BENCHMARKS.md, "Work limits").
 pub const DEFAULT_MAX_WORK: u64 = 2_000_000_000;
 /// The largest `--max-work` the command line accepts.
 pub const MAX_WORK_CEILING: u64 = 1_000_000_000_000_000;
@@ -35,8 +37,8 @@ pub struct Limits {
     /// The most steps one run may take (`horizon / dt`, rounded up); also the longest
     /// actuation delay, in steps.
     pub max_steps: u64,
-    /// The most part-steps one run may take: steps times (1 + convex obstacle parts +
-    /// debris bodies).
+    /// The most work one run may take: steps times (1 + convex obstacle parts + debris
+    /// bodies + expression instructions a step).
     pub max_work: u64,
     /// The most bytes a run's `trace.csv` may take, as estimated before it starts.
     pub max_trace_bytes: u64,
@@ -97,12 +99,12 @@ pub enum LimitError {
         /// Gusts expected over the horizon (`rate t_f`).
         expected: f64,
     },
-    /// Steps times parts is more work than allowed.
+    /// Steps times the work of a step is more than allowed.
     #[error(
-        "{steps} steps with {parts} convex obstacle parts and debris bodies is {} part-steps \
-         of work (steps x (1 + parts)), more than the limit of {max} (raise it with \
-         --max-work N, at most {MAX_WORK_CEILING}, or use fewer parts, a larger dt or a \
-         shorter horizon)",
+        "{steps} steps of {per_step} units each (1 + {parts} convex obstacle parts and debris \
+         bodies + {ops} expression instructions) is {} units of work, more than the limit of \
+         {max} (raise it with --max-work N, at most {MAX_WORK_CEILING}, or use fewer parts, \
+         shorter expressions, a larger dt or a shorter horizon)",
         num(*.work)
     )]
     Work {
@@ -110,9 +112,13 @@ pub enum LimitError {
         steps: u64,
         /// Convex obstacle parts and debris bodies.
         parts: u64,
-        /// `steps (1 + parts)`, as a float (it may pass any integer type).
+        /// Expression instructions per step (each evaluated at RK4's four stages).
+        ops: u64,
+        /// `1 + parts + ops`.
+        per_step: u64,
+        /// `steps per_step`, as a float (it may pass any integer type).
         work: f64,
-        /// The limit, in part-steps.
+        /// The limit.
         max: u64,
     },
     /// The trace would be larger than allowed.
@@ -135,7 +141,8 @@ pub enum LimitError {
     },
 }
 
-/// Convex obstacle parts and debris bodies of `world`: what each step costs beyond the body.
+/// Convex obstacle parts and debris bodies of `world`: what each step costs beyond the body
+/// (an avoid row and a judge query each).
 pub fn parts(world: &World) -> u64 {
     let obstacles: usize = world
         .obstacles
@@ -143,6 +150,12 @@ pub fn parts(world: &World) -> u64 {
         .map(|o| o.shape.convex_parts().len())
         .sum();
     (obstacles + debris(world)) as u64
+}
+
+/// Expression instructions a step evaluates: the plant's, at RK4's four stages (an upper
+/// bound for a rigid body's field).
+pub fn expression_ops(world: &World) -> u64 {
+    4 * world.expression_ops() as u64
 }
 
 fn debris(world: &World) -> usize {
@@ -200,13 +213,17 @@ impl Limits {
         Ok(())
     }
 
-    /// `steps` with `parts` parts within the work limit.
-    pub fn work(&self, steps: usize, parts: u64) -> Result<(), LimitError> {
-        let work = steps as f64 * (1.0 + parts as f64);
+    /// `steps` with `parts` parts and `ops` expression instructions a step within the work
+    /// limit.
+    pub fn work(&self, steps: usize, parts: u64, ops: u64) -> Result<(), LimitError> {
+        let per_step = 1 + parts.saturating_add(ops);
+        let work = steps as f64 * per_step as f64;
         if !within(work, self.max_work as f64) {
             return Err(LimitError::Work {
                 steps: steps as u64,
                 parts,
+                ops,
+                per_step,
                 work,
                 max: self.max_work,
             });
@@ -241,7 +258,7 @@ impl Limits {
     pub fn check(&self, world: &World, delay: usize) -> Result<usize, LimitError> {
         let steps = self.steps(world.horizon.0, world.dt())?;
         self.delay(delay as f64)?;
-        self.work(steps, parts(world))?;
+        self.work(steps, parts(world), expression_ops(world))?;
         if let PlantSpec::Rigid(r) = &world.plant
             && let Some(g) = &r.disturbance.gusts
         {
@@ -298,14 +315,15 @@ mod tests {
             max_work: 1000,
             ..Limits::default()
         };
-        assert_eq!(l.work(100, 9), Ok(()));
-        let msg = l.work(100, 10).unwrap_err().to_string();
+        assert_eq!(l.work(100, 5, 4), Ok(()));
+        let msg = l.work(100, 6, 4).unwrap_err().to_string();
         assert!(
-            msg.contains("1100 part-steps")
+            msg.contains("100 steps of 11 units")
+                && msg.contains("1100 units of work")
                 && msg.contains("limit of 1000 ")
                 && msg.contains("--max-work"),
             "{msg}"
         );
-        assert!(l.work(usize::MAX, u64::MAX).is_err());
+        assert!(l.work(usize::MAX, u64::MAX, u64::MAX).is_err());
     }
 }

@@ -114,6 +114,16 @@ impl Expr {
         }
     }
 
+    /// What one evaluation costs, in instructions (a constant costs 1): the work limit and
+    /// the pre-flight's sampling budget count it.
+    pub fn ops(&self) -> usize {
+        match &self.form {
+            Form::Constant(_) => 1,
+            Form::Parsed(p) => p.len(),
+            Form::Combination(terms) => terms.iter().map(|(_, e)| 2 + e.ops()).sum(),
+        }
+    }
+
     /// The text as written.
     pub fn text(&self) -> &str {
         &self.text

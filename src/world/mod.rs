@@ -385,6 +385,20 @@ impl ObstacleModel {
 }
 
 impl World {
+    /// Instructions of one evaluation of every expression of the plant (`f`, `g`, `w`, a
+    /// rigid body's `field`): what the dynamics cost per evaluation.
+    pub fn expression_ops(&self) -> usize {
+        let sum = |v: &[&expr::Expr]| v.iter().map(|e| e.ops()).sum::<usize>();
+        match &self.plant {
+            PlantSpec::Ode(o) => {
+                let mut v: Vec<&expr::Expr> = o.f.iter().chain(o.g.iter().flatten()).collect();
+                v.extend(o.w.iter().flatten());
+                sum(&v)
+            }
+            PlantSpec::Rigid(r) => sum(&r.disturbance.field.iter().flatten().collect::<Vec<_>>()),
+        }
+    }
+
     /// The step `dt`: as written, or 1 ms for an ODE and 1/240 s for a rigid body.
     pub fn dt(&self) -> f64 {
         match (&self.dt, &self.plant) {

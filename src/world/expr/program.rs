@@ -203,6 +203,11 @@ impl Program {
         Ok(Program { ops, depth })
     }
 
+    /// Instructions in the program: what one evaluation costs.
+    pub fn len(&self) -> usize {
+        self.ops.len()
+    }
+
     /// The value at `args = [t, x1, x2]`.
     pub fn eval(&self, args: [f64; 3]) -> f64 {
         const SMALL: usize = 32;

@@ -192,19 +192,36 @@ fn region(world: &World) -> (Vector2<f64>, f64) {
     (world.target_center(), half)
 }
 
-/// `max |field(t, x)|` over a grid on the region and `[0, t_f]`.
+/// Expression instructions one sweep of [`sup_over_region`] may evaluate: far above any
+/// written world's (14,157 points of a few dozen instructions), so their grids stay whole;
+/// a generated expression of a million bytes gets a coarser grid and `check` stays linear
+/// in its length and under a second (issue #25).
+const SWEEP_BUDGET: f64 = 2e7;
+
+/// The grid's cells across (`N`) and in time (`T`): 32 and 12, shrunk together so that
+/// one sweep of the world's expressions stays within [`SWEEP_BUDGET`].
+fn grid(world: &World) -> (usize, usize) {
+    let points = 33.0 * 33.0 * 13.0;
+    let cost = points * world.expression_ops().max(1) as f64;
+    if cost <= SWEEP_BUDGET {
+        return (32, 12);
+    }
+    let r = (SWEEP_BUDGET / cost).cbrt();
+    (((32.0 * r) as usize).max(2), ((12.0 * r) as usize).max(1))
+}
+
+/// `max |field(t, x)|` over a grid on the region and `[0, t_f]` (see [`grid`]).
 fn sup_over_region(world: &World, value: impl Fn(f64, f64, f64) -> f64) -> f64 {
-    const N: usize = 32;
-    const T: usize = 12;
+    let (n, t_cells) = grid(world);
     let (c, half) = region(world);
     let tf = world.horizon.0;
     let mut worst: f64 = 0.0;
-    for a in 0..=T {
-        let t = tf * a as f64 / T as f64;
-        for i in 0..=N {
-            for j in 0..=N {
-                let x1 = c.x - half + 2.0 * half * i as f64 / N as f64;
-                let x2 = c.y - half + 2.0 * half * j as f64 / N as f64;
+    for a in 0..=t_cells {
+        let t = tf * a as f64 / t_cells as f64;
+        for i in 0..=n {
+            for j in 0..=n {
+                let x1 = c.x - half + 2.0 * half * i as f64 / n as f64;
+                let x2 = c.y - half + 2.0 * half * j as f64 / n as f64;
                 let v = value(t, x1, x2);
                 if v.is_finite() {
                     worst = worst.max(v);
