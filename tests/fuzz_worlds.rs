@@ -1,8 +1,10 @@
 //! The world fuzz harness (issue #11): every world in `worlds/` and every fixture under
 //! `tests/fixtures/` is mutated (numbers to extremes, deleted lines, duplicated tables, swapped
-//! types), and each mutant goes through `World::parse`, `assumptions::check` and a bounded
-//! `sim::run`, in-process. No mutant may panic, take more than a few seconds, or hold more
-//! than a bounded amount of heap. Deterministic: ChaCha from fixed seeds.
+//! types, expressions grown up to and past their length limit), and each mutant goes through
+//! `World::parse`, `assumptions::check`, the pre-flight warnings and a bounded `sim::run`, or,
+//! for a multi-body world (issue #25), `Fleet::parse`, its checks and a bounded fleet run,
+//! in-process. No mutant may panic, take more than a few seconds, or hold more than a bounded
+//! amount of heap. Deterministic: ChaCha from fixed seeds.
 
 mod fuzz;
 
@@ -10,6 +12,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use vcz::sim::{LimitError, Limits, RunOptions, SimError};
+use vcz::world::bodies::{Fleet, is_multi_body};
 use vcz::world::{World, assumptions};
 
 #[global_allocator]
@@ -63,20 +66,56 @@ struct Outcome {
     ran: bool,
 }
 
+fn options() -> RunOptions {
+    RunOptions {
+        record_trace: true,
+        // A long expression past this much work is refused (that path is fuzzed too); one
+        // within it runs its bounded steps in well under the patience.
+        limits: Limits {
+            max_steps: STEPS,
+            max_work: 100_000_000,
+            ..Limits::default()
+        },
+        ..RunOptions::default()
+    }
+}
+
+/// A fleet's parse, checks, and a run bounded to [`STEPS`] steps (the horizon cut).
+fn exercise_fleet(text: &str) -> Outcome {
+    let Ok(mut fleet) = Fleet::parse(text, Path::new("fuzz.toml")) else {
+        return Outcome::default();
+    };
+    let _ = vcz::app::fleet::violations(&fleet);
+    let options = options();
+    let mut r = vcz::app::fleet::run(&fleet, &options);
+    if let Err(vcz::app::AppError::Sim {
+        source: SimError::Limit(LimitError::Steps { .. }),
+        ..
+    }) = r
+    {
+        let horizon = fleet.dt() * (STEPS as f64 / 2.0);
+        for w in &mut fleet.bodies {
+            w.horizon.0 = horizon;
+        }
+        r = vcz::app::fleet::run(&fleet, &options);
+    }
+    Outcome {
+        parsed: true,
+        ran: r.is_ok(),
+    }
+}
+
 /// Parse, check, and a run bounded to [`STEPS`] steps (the horizon cut when it is longer).
 fn exercise(text: &str) -> Outcome {
+    if is_multi_body(text) {
+        return exercise_fleet(text);
+    }
     let Ok(mut world) = World::parse(text, Path::new("fuzz.toml")) else {
         return Outcome::default();
     };
     let _ = assumptions::check(&world);
-    let options = RunOptions {
-        record_trace: true,
-        limits: Limits {
-            max_steps: STEPS,
-            ..Limits::default()
-        },
-        ..RunOptions::default()
-    };
+    let _ = vcz::world::preflight::warnings(&world);
+    let options = options();
     let mut r = vz_run(&world, &options);
     if let Err(SimError::Limit(LimitError::Steps { .. })) = r {
         let dt = world.dt();
@@ -122,15 +161,22 @@ fn campaign(seed: u64, count: usize, within: Duration) {
     let mutants = fuzz::mutants(&corpus, seed, count);
     assert_eq!(mutants.len(), count);
     let (mut parsed, mut ran, mut bad) = (0, 0, Vec::new());
+    let (mut fleets, mut fleets_ran, mut long) = (0, 0, 0);
     for m in &mutants {
+        let fleet = is_multi_body(&m.text);
+        long += usize::from(m.text.len() > 100_000);
         match guarded(&m.name, &m.text) {
             Ok(o) => {
                 parsed += usize::from(o.parsed);
                 ran += usize::from(o.ran);
+                fleets += usize::from(fleet && o.parsed);
+                fleets_ran += usize::from(fleet && o.ran);
             }
-            Err(e) => bad.push(format!("{e}\n----\n{}----", m.text)),
+            // A long expression's text is cut: its start shows which it was.
+            Err(e) => bad.push(format!("{e}\n----\n{:.2000}----", m.text)),
         }
     }
+    eprintln!("{fleets} fleets parsed, {fleets_ran} ran; {long} mutants over 100 kB");
     let _ = std::panic::take_hook();
     let took = t0.elapsed();
     eprintln!(
@@ -147,6 +193,11 @@ fn campaign(seed: u64, count: usize, within: Duration) {
     assert!(
         parsed * 20 >= count && ran * 40 >= count,
         "{parsed} parsed, {ran} ran"
+    );
+    // Fleets and long expressions are exercised too, not only generated.
+    assert!(
+        fleets * 200 >= count && fleets_ran * 400 >= count && long * 500 >= count,
+        "{fleets} fleets parsed, {fleets_ran} ran, {long} long"
     );
     assert!(took < within, "{count} mutants took {took:?}");
 }

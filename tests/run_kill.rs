@@ -152,3 +152,43 @@ fn sigkill_of_run_at_random_moments_leaves_a_whole_set_or_none() {
 fn sigkill_of_run_fifty_times() {
     kill_loop(50, 22);
 }
+
+/// `vcz run` has a signal handler (issue #25; it once ended with 143, the shell's code for a
+/// SIGTERM): SIGTERM while the trace streams ends it with 130, the partial trace removed, the
+/// folder's older set kept whole, and no temporary or lock file left.
+#[test]
+fn sigterm_of_run_exits_130_and_keeps_the_folder_whole() {
+    let base = tmp("sigterm");
+    let world = long_world(&base);
+    let reference = base.join("whole");
+    finished(&world, &reference);
+    let reference = std::fs::read(reference.join("trace.csv")).expect("reference trace");
+    for with_old_set in [false, true] {
+        let parent = base.join(format!("old-{with_old_set}"));
+        let dir = parent.join("paper");
+        if with_old_set {
+            finished(&world, &dir);
+        }
+        let mut child = run(&world, &dir).spawn().expect("vcz starts");
+        // Signalled once the trace streams: its temporary folder is there.
+        let started = Instant::now();
+        while temporaries(&parent, &dir).is_empty() {
+            assert!(
+                started.elapsed() < Duration::from_secs(30),
+                "never streamed"
+            );
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        // SAFETY: `kill` with the id of a child this test spawned and has not yet waited on.
+        let sent = unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+        assert_eq!(sent, 0, "SIGTERM sent");
+        let status = child.wait().expect("vcz ends");
+        assert_eq!(status.code(), Some(130), "{status:?}");
+        assert_eq!(whole_or_empty(&dir, &reference), with_old_set);
+        let left = temporaries(&parent, &dir);
+        assert!(left.is_empty(), "left behind {left:?}");
+        let lock = vcz::report::lock::lock_path(&dir).expect("a lock path");
+        assert!(!lock.exists(), "left its lock file");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

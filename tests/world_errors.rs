@@ -430,3 +430,44 @@ fn vcz_check_refuses_an_obstacle_covering_the_start() {
         &["initial zone clear", "overlaps obstacle rock"],
     );
 }
+
+/// Two bodies of one label are refused where the world is read (issue #25), for `check` and
+/// `run` alike, with the position of each; once only a fleet's `[stress]` refused them.
+#[test]
+fn two_bodies_of_one_label_are_refused_with_both_positions() {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/swap4.toml"))
+            .expect("swap4");
+    let text = text.replacen("name = \"se\"", "name = \"sw\"", 1);
+    let dir = tmp_path("labels");
+    std::fs::create_dir_all(&dir).expect("scratch");
+    let path = dir.join("twins.toml");
+    std::fs::write(&path, &text).expect("written");
+    let first = line_col(&text, text.find("name = \"sw\"").unwrap());
+    let second = line_col(&text, text.rfind("name = \"sw\"").unwrap());
+    assert_ne!(first, second);
+    let p = path.display().to_string();
+    let want = [
+        format!("{p}:{}:{}:", second.0, second.1),
+        format!("at {p}:{}:{}", first.0, first.1),
+        "body 1 has the label `sw` of body 0".to_string(),
+    ];
+    for (args, code) in [(vec!["check"], 1), (vec!["run", "--out"], 2)] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_vcz"));
+        cmd.args(&args);
+        if args.len() > 1 {
+            cmd.arg(dir.join("out"));
+        }
+        let o = cmd.arg(&path).output().expect("vcz runs");
+        let said = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {said}");
+        for w in &want {
+            assert!(said.contains(w.as_str()), "{args:?}: no `{w}` in {said}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -93,9 +93,15 @@ fn two_campaigns_into_one_folder_twenty_times_one_runs_the_other_is_refused() {
     // A killed holder's lock dies with it: the next campaign takes the folder at once.
     let out = base.join("round-0");
     assert!(lock_path(&out).unwrap().exists(), "a killed holder's file");
-    let o = campaign("3", "2", &out).arg("--force").output().expect("ran");
+    let o = campaign("3", "2", &out)
+        .arg("--force")
+        .output()
+        .expect("ran");
     assert!([0, 1].contains(&code(&o)), "{}", stderr(&o));
-    assert!(!lock_path(&out).unwrap().exists(), "a finished writer's lock");
+    assert!(
+        !lock_path(&out).unwrap().exists(),
+        "a finished writer's lock"
+    );
     let o = vcz(&["plot", s(&out)]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&base);
@@ -128,7 +134,15 @@ fn run_falsify_stress_and_merge_refuse_a_held_folder() {
     }
     // `vcz merge` writes its folder under the same rule.
     let shard = base.join("shard");
-    let o = vcz(&["stress", CROSSING, "--runs", "2", "--quiet", "--out", s(&shard)]);
+    let o = vcz(&[
+        "stress",
+        CROSSING,
+        "--runs",
+        "2",
+        "--quiet",
+        "--out",
+        s(&shard),
+    ]);
     assert!([0, 1].contains(&code(&o)), "{}", stderr(&o));
     let lock = FolderLock::acquire(&out).expect("the test takes the folder");
     let o = vcz(&["merge", s(&shard), "--out", s(&out)]);
@@ -151,14 +165,22 @@ fn readers_refuse(dir: &Path, why: &str) {
     let plot = vcz(&["plot", s(dir)]);
     let replay = vcz(&["replay", s(dir)]);
     let merge = vcz(&["merge", s(dir), "--partial", "--out", s(&scratch)]);
-    let resume = campaign("1", "6", dir).arg("--resume").output().expect("ran");
+    let resume = campaign("1", "6", dir)
+        .arg("--resume")
+        .output()
+        .expect("ran");
     for (name, o) in [
         ("plot", plot),
         ("replay", replay),
         ("merge", merge),
         ("--resume", resume),
     ] {
-        assert_eq!(code(&o), 2, "{name} accepted a mixed folder: {}", stderr(&o));
+        assert_eq!(
+            code(&o),
+            2,
+            "{name} accepted a mixed folder: {}",
+            stderr(&o)
+        );
         assert!(stderr(&o).contains(why), "{name}: {}", stderr(&o));
     }
 }
@@ -180,10 +202,7 @@ fn no_reader_accepts_a_folder_with_foreign_lines() {
     let first = theirs.lines().next().unwrap();
     // `{"episode":I,`: the keys are sorted, the episode first.
     let episode = &first[..=first.find(',').expect("a line of fields")];
-    let keep: Vec<&str> = lines
-        .lines()
-        .filter(|l| !l.starts_with(episode))
-        .collect();
+    let keep: Vec<&str> = lines.lines().filter(|l| !l.starts_with(episode)).collect();
     assert_eq!(keep.len() + 1, lines.lines().count(), "{episode}");
     std::fs::write(
         mine.join("episodes.jsonl"),

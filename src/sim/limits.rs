@@ -216,8 +216,9 @@ impl Limits {
     /// `steps` with `parts` parts and `ops` expression instructions a step within the work
     /// limit.
     pub fn work(&self, steps: usize, parts: u64, ops: u64) -> Result<(), LimitError> {
-        let per_step = 1 + parts.saturating_add(ops);
-        let work = steps as f64 * per_step as f64;
+        let per_step = parts.saturating_add(ops).saturating_add(1);
+        // In floats from the parts: no count wraps, however large.
+        let work = steps as f64 * (1.0 + parts as f64 + ops as f64);
         if !within(work, self.max_work as f64) {
             return Err(LimitError::Work {
                 steps: steps as u64,

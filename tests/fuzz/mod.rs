@@ -52,6 +52,9 @@ fn mutate_once(text: &str, rng: &mut ChaCha8Rng) -> Option<String> {
         return None;
     }
     let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    if rng.random_bool(0.01) {
+        return long_expression(text, rng);
+    }
     match rng.random_range(0..10) {
         0..=4 => {
             let spans = number_spans(text);
@@ -94,6 +97,45 @@ fn mutate_once(text: &str, rng: &mut ChaCha8Rng) -> Option<String> {
         }
     }
     Some(out.join("\n") + "\n")
+}
+
+/// The longest expression text a world may hold (`vcz::world::expr::MAX_LENGTH`).
+const LIMIT: usize = vcz::world::expr::MAX_LENGTH;
+
+/// An expression string (`"...x1..."`) grown to a sum of copies of itself: a length drawn up
+/// to the limit (log-uniformly), at the limit, or just past it.
+fn long_expression(text: &str, rng: &mut ChaCha8Rng) -> Option<String> {
+    let quoted: Vec<(usize, usize)> = text
+        .match_indices('"')
+        .map(|(i, _)| i)
+        .collect::<Vec<_>>()
+        .chunks_exact(2)
+        .map(|p| (p[0] + 1, p[1]))
+        .filter(|&(a, b)| {
+            let e = &text[a..b];
+            ["x1", "x2", "t"].iter().any(|v| e.contains(v)) && !e.contains(' ')
+        })
+        .collect();
+    if quoted.is_empty() {
+        return None;
+    }
+    let (a, b) = quoted[rng.random_range(0..quoted.len())];
+    let term = format!("({})", &text[a..b]);
+    let target = match rng.random_range(0..4) {
+        0 => LIMIT,
+        1 => LIMIT + 1,
+        _ => 10f64.powf(rng.random_range(2.0..LIMIT.ilog10() as f64)) as usize,
+    };
+    // `n` terms joined by `+` fit in `target`; `+0`s and a space make it exactly that long.
+    let n = 1.max((target + 1) / (term.len() + 1));
+    let mut grown = vec![term.as_str(); n].join("+");
+    while grown.len() + 2 <= target {
+        grown.push_str("+0");
+    }
+    if grown.len() < target {
+        grown.push(' ');
+    }
+    Some(format!("{}{grown}{}", &text[..a], &text[b..]))
 }
 
 /// Byte spans of the number literals in `text` (digits with sign, point and exponent).
