@@ -46,7 +46,7 @@ fn a_ten_thousand_wall_world_is_refused_before_it_starts() {
     let err = stderr(&o);
     assert_eq!(code(&o), 2, "{err}");
     for needle in [
-        "the trace would be about 9.006",
+        "the trace would be about 6.504810416e9 bytes",
         "10001 rows of 50032 columns",
         "limit of 1000000000 bytes",
         "--max-trace-bytes",
@@ -186,6 +186,7 @@ fn a_hundred_thousand_term_expression_checks_in_linear_time_under_a_second() {
     let big = check_time(100_000);
     // Ten times the terms: about ten times the time when linear, a hundred when quadratic.
     let ratio = big.as_secs_f64() / small.as_secs_f64().max(1e-4);
+    eprintln!("check: 10k terms {small:?}, 100k terms {big:?}, ratio {ratio:.1}");
     assert!(ratio < 40.0, "10k terms {small:?}, 100k terms {big:?}");
     assert!(big < Duration::from_secs(1), "100k terms took {big:?}");
 }

@@ -107,7 +107,7 @@ pub struct LimitArgs {
           value_parser = clap::value_parser!(u64).range(1..=limits::MAX_WORK_CEILING))]
     pub max_work: u64,
     /// Refuse, before starting, any run whose trace.csv is estimated at more than N bytes
-    /// (rows x columns x 18) (1..=10^15).
+    /// (rows x columns x 13) (1..=10^15).
     #[arg(long, value_name = "N", default_value_t = limits::DEFAULT_MAX_TRACE_BYTES,
           value_parser = clap::value_parser!(u64).range(1..=limits::MAX_TRACE_BYTES_CEILING))]
     pub max_trace_bytes: u64,

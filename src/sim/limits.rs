@@ -27,9 +27,10 @@ pub const MAX_WORK_CEILING: u64 = 1_000_000_000_000_000;
 pub const DEFAULT_MAX_TRACE_BYTES: u64 = 1_000_000_000;
 /// The largest `--max-trace-bytes` the command line accepts (1 PB).
 pub const MAX_TRACE_BYTES_CEILING: u64 = 1_000_000_000_000_000;
-/// Bytes a trace value takes on average, comma included (measured on the worlds' traces:
-/// TESTING.md, "Work limits"); the estimate is the rows times the columns times this.
-pub const TRACE_BYTES_PER_VALUE: u64 = 18;
+/// Bytes a trace value takes on average, comma included: the largest mean over the traces of
+/// `worlds/` (12.1 to 13.2; BENCHMARKS.md, "Work limits"). The estimate is the rows times the
+/// columns times this.
+pub const TRACE_BYTES_PER_VALUE: u64 = 13;
 
 /// What a run may cost, known before it starts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
