@@ -35,6 +35,7 @@ mod plants;
 mod preflight;
 mod rigid;
 mod shapes_worlds;
+mod work_limits;
 mod world_errors;
 
 // Several bodies.
@@ -63,6 +64,7 @@ mod run_kill;
 mod stress;
 mod stress_spec;
 mod tune;
+mod writers;
 
 /// With `autotests = false` a file in `tests/` that no binary declares is never compiled, so
 /// its tests would vanish without a word: every `tests/*.rs` must be a module of this file or

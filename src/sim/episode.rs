@@ -327,6 +327,9 @@ pub(crate) fn run_episode(
             .limits
             .check(w, options.imperfections_for(w).control_delay)?;
     }
+    if sink.is_some() {
+        options.limits.trace_of(worlds, steps)?;
+    }
     let grid = first.time_grid();
     debug_assert_eq!(grid.steps, steps);
     let n = worlds.len();

@@ -120,7 +120,10 @@ impl Summary {
     /// The smallest lower bound on the true distance over any step of the run: against the
     /// obstacles and, with several bodies, between them (positive only if nothing touched).
     pub fn min_swept_bound(&self) -> f64 {
-        let pairs = self.pairs.as_ref().map_or(f64::INFINITY, |p| p.min_swept_bound);
+        let pairs = self
+            .pairs
+            .as_ref()
+            .map_or(f64::INFINITY, |p| p.min_swept_bound);
         if pairs < self.certificate.min_swept_bound {
             pairs
         } else {
