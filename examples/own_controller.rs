@@ -9,17 +9,32 @@
 mod sampler;
 
 use std::path::Path;
+use std::process::ExitCode;
 use vcz::Testbed;
 use vcz::testbed::check_judged;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> ExitCode {
+    match main_text() {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            // In words (`Display`), as the `vcz` binary prints its errors, not `Debug`.
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The command line's world and runs, then [`run`].
+fn main_text() -> Result<String, Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let world = args.next().unwrap_or_else(|| "worlds/gusts.toml".into());
     let runs = args.next().map_or(Ok(20), |r| r.parse())?;
     let bed = Testbed::load(&world, sampler::factory(sampler::TUNING))?;
     let dir = vcz::app::default_out(bed.world())?.join("stress-sampler");
-    print!("{}", run(&world, runs, &dir)?);
-    Ok(())
+    run(&world, runs, &dir)
 }
 
 /// Everything the example prints (the test calls this too).

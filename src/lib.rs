@@ -61,6 +61,10 @@ pub use sim::ControllerFactory;
 pub use testbed::Testbed;
 pub use world::World;
 
+/// nalgebra, the linear algebra of [`control::Observation`] and [`control::Action`]: a crate
+/// with its own controller can use `vcz::na::Vector2` and need no dependency of its own.
+pub use nalgebra as na;
+
 /// Runs the world file at `path` with its VCZ-CBF controller (after checking the method's
 /// assumptions) and returns the summary: `verdict` is the judge's, `guarantee` the method's.
 ///

@@ -133,7 +133,7 @@ enum Command {
         /// World files.
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
-        /// Treat pre-flight warnings (force budget, gain window, sampling margin, rate) as
+        /// Treat pre-flight warnings (force budget, gain window, sampling margin, rate, detour) as
         /// errors.
         #[arg(long)]
         strict: bool,

@@ -26,6 +26,14 @@ fn png_size(path: &Path) -> (u32, u32) {
     (info.width, info.height)
 }
 
+/// The text of every `<text>` element of an SVG, in order.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t[t.find('>')? + 1..t.find("</text>")?].to_string()))
+        .collect()
+}
+
 #[test]
 fn stress_plot_writes_campaign_figures_deterministically() {
     let dir = temp_dir("run");
@@ -90,7 +98,6 @@ fn stress_plot_writes_campaign_figures_deterministically() {
     );
     assert!(first[1].contains("Wilson 95%"));
     assert!(first[0].contains("certified: "));
-
     let again = vcz::report::plot::plot_campaign(&dir).expect("re-plot");
     assert_eq!(again.len(), 6);
     for (name, before) in FIGURES.iter().zip(&first) {
@@ -115,6 +122,69 @@ fn stress_plot_writes_campaign_figures_deterministically() {
             after == *before,
             "{name}.svg differs when redrawn by vcz plot"
         );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A campaign and a world with long names: every figure's legend holds both whole, wrapped
+/// onto lines that fit the column (each under 46 characters, about the column's width),
+/// never cut at its edge as they were.
+#[test]
+fn campaign_legends_wrap_long_names_instead_of_cutting_them() {
+    let dir = temp_dir("long-names");
+    std::fs::create_dir_all(&dir).expect("scratch");
+    let world = "crossing_with_a_name_long_enough_to_fill_the_legend_column";
+    let campaign = "fast crossers, heavier bodies, gusts, and a name that runs on";
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/stress/crossing.toml"),
+    )
+    .expect("fixture")
+    .replace("name = \"crossing\"", &format!("name = \"{world}\""))
+    .replace(
+        "name = \"fast crossers\"",
+        &format!("name = \"{campaign}\""),
+    );
+    let file = dir.join("long.toml");
+    std::fs::write(&file, text).expect("written");
+    let out = dir.join("out");
+    let run = Command::new(env!("CARGO_BIN_EXE_vcz"))
+        .args([
+            "stress",
+            s(&file),
+            "--runs",
+            "2",
+            "--seed",
+            "3",
+            "--quiet",
+            "--plot",
+        ])
+        .args(["--out", s(&out)])
+        .output()
+        .expect("vcz runs");
+    assert!(matches!(run.status.code(), Some(0 | 1)), "{run:?}");
+    for name in FIGURES {
+        let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).expect("svg");
+        let texts = svg_texts(&svg);
+        let joined: String = texts.concat().split_whitespace().collect();
+        for whole in [format!("world: {world}"), format!("campaign: {campaign}")] {
+            let squeezed: String = whole.split_whitespace().collect();
+            assert!(
+                joined.contains(&squeezed),
+                "{name}: no `{whole}` in {texts:?}"
+            );
+        }
+        // The lines that carry the two names (the chart's own title is not the legend's).
+        let pieces = ["crossing", "column", "crossers", "runs on", "heavier"];
+        for t in texts
+            .iter()
+            .filter(|t| pieces.iter().any(|p| t.contains(p)))
+        {
+            assert!(
+                t.trim().chars().count() < 46,
+                "{name}: `{}` runs past the legend",
+                t.trim()
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

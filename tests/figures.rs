@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 mod support {
     pub mod cli;
 }
+use support::cli;
 use support::cli::{tmp, vcz_ok as vcz};
 
 const FIGURES: [&str; 5] = ["trajectory", "states", "clearance", "barriers", "effort"];
@@ -155,4 +156,40 @@ fn plot_dir_reports_a_missing_run() {
         .expect("no panic");
     let err = res.expect_err("an empty folder has nothing to plot");
     assert!(err.contains("trace.csv"), "{err}");
+}
+
+/// `worlds/doorway.toml` moved 20 m east, its walls still at the static position (0, 0): the
+/// walls' names are drawn on the walls, not at their reference point (the origin, here out
+/// of view, where the label used to go and so was left out).
+#[test]
+fn wall_names_are_drawn_on_the_walls() {
+    let text = std::fs::read_to_string(cli::root().join("worlds/doorway.toml")).expect("world");
+    let moved = text
+        .replace("start = [0.0, -3.0]", "start = [20.0, -3.0]")
+        .replace(
+            "[[3.0, -6.0], [3.0, -0.5625]]",
+            "[[23.0, -6.0], [23.0, -0.5625]]",
+        )
+        .replace(
+            "[[3.0, 0.5625], [3.0, 6.0]]",
+            "[[23.0, 0.5625], [23.0, 6.0]]",
+        )
+        .replace("start = [5.0, -6.0]", "start = [25.0, -6.0]")
+        .replace("center = [7.0, 0.5]", "center = [27.0, 0.5]");
+    assert_eq!(moved.matches("23.0").count(), 4, "{moved}");
+    let dir = cli::tmp("wall-labels");
+    let world = dir.join("far.toml");
+    std::fs::write(&world, moved).expect("written");
+    let out = dir.join("out");
+    let run = cli::vcz(&["run", cli::s(&world), "--plot", "--out", cli::s(&out)]);
+    assert_eq!(cli::code(&run), 0, "{}", cli::stderr(&run));
+    let svg = std::fs::read_to_string(out.join("trajectory.svg")).expect("svg");
+    // plotters writes each text on a line of its own between its tags.
+    for name in ["wall_south", "wall_north"] {
+        assert!(
+            svg.contains(&format!(">\n{name}\n</text>")),
+            "no label {name}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 use vcz::World;
-use vcz::world::preflight::{self, FORCE_BUDGET, GAIN_WINDOW, SAMPLING_MARGIN};
+use vcz::world::preflight::{self, DETOUR, FORCE_BUDGET, GAIN_WINDOW, SAMPLING_MARGIN};
 
 mod support {
     pub mod cli;
@@ -184,4 +184,44 @@ fn strict_check_refuses_warnings_and_plain_check_does_not() {
     let ok = cli::vcz(&["check", "--strict", "worlds/paper.toml"]);
     assert_eq!(cli::code(&ok), 0);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Two doors in a row, the default reach start radius: `vcz check` warns before the run that
+/// the reach ball catches the zone on its way, with the start radius that holds, and the run
+/// does take reach slack. The twin in `worlds/` has a larger `reach_radius_start`: silent,
+/// and certified with its guarantee intact.
+#[test]
+fn a_detour_the_reach_ball_cannot_wait_for_is_warned_and_takes_slack() {
+    let tight = World::load(cli::root().join("tests/fixtures/worlds/two_doors.toml")).expect("w");
+    let fixed = World::load(cli::root().join("worlds/two_doors.toml")).expect("twin");
+    let w = preflight::warnings(&tight);
+    assert_eq!(rules(&tight), vec![DETOUR], "{w:?}");
+    let m = &w[0].message;
+    assert!(m.contains("reach_radius_start to at least 14.6"), "{m}");
+    assert!(m.contains("m against 10.40 m straight"), "{m}");
+    let run = vcz::sim::run(&tight, &vcz::sim::RunOptions::default()).expect("runs");
+    assert!(run.summary.slack_steps > 0, "the warned run takes slack");
+    assert!(!certified(&tight));
+    assert!(
+        rules(&fixed).is_empty(),
+        "{:?}",
+        preflight::warnings(&fixed)
+    );
+    assert!(certified(&fixed));
+    // The CLI says so before anything runs.
+    let out = cli::vcz(&["check", "tests/fixtures/worlds/two_doors.toml"]);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(text.contains("warning: detour:"), "{text}");
+}
+
+/// The same room with the fence and the partition taken away is a straight way: silent at
+/// the default start radius (the warning is about the way, not the distance).
+#[test]
+fn a_straight_way_is_not_a_detour() {
+    let text = std::fs::read_to_string(cli::root().join("tests/fixtures/worlds/two_doors.toml"))
+        .expect("fixture");
+    let from = text.find("[[obstacles]]").expect("obstacles");
+    let to = text.find("[target]").expect("target");
+    let open = format!("{}{}", &text[..from], &text[to..]);
+    assert!(rules(&parse(&open)).is_empty());
 }

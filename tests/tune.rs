@@ -104,3 +104,112 @@ fn the_cli_writes_a_new_file_and_never_over_one() {
     assert_eq!(std::fs::read_to_string(&out).expect("kept"), text);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Two worlds whose own gains certify every tuning episode: the old search kept the first
+/// candidate at the top fraction, here the original, so both got the multipliers 1 (and two
+/// worlds tuned from one seed always got the same multipliers). The margins now tell the
+/// tied candidates apart: `room`'s own gains keep the widest funnel margin, `heavy` (a 4 kg
+/// body) gets new ones, and each reports its tie.
+#[test]
+fn two_worlds_get_their_own_gains_and_ties_are_reported() {
+    let stop = AtomicBool::new(false);
+    let o = Options {
+        budget: 8,
+        runs: 1,
+        seed: 5,
+        eval_seed: 6,
+        eval_runs: 1,
+        limits: vcz::sim::Limits::default(),
+    };
+    let tuned = |name: &str| {
+        let w = World::load(cli::root().join(format!("worlds/{name}.toml"))).expect("world");
+        tune::tune(&w, &o, &stop).expect("tunes")
+    };
+    let (room, heavy) = (tuned("room"), tuned("heavy"));
+    let multipliers = |r: &tune::Report| -> Vec<f64> {
+        r.tuned
+            .values
+            .iter()
+            .zip(&r.original.values)
+            .map(|(t, o)| t / o)
+            .collect()
+    };
+    assert_ne!(
+        multipliers(&room),
+        multipliers(&heavy),
+        "each world its own gains"
+    );
+    for r in [&room, &heavy] {
+        assert!(r.tied >= 2 && r.tied <= r.candidates, "tied {}", r.tied);
+        assert_eq!(r.tuned_tuning.rate.rate, Some(1.0));
+        assert!(r.tuned_tuning.xi_margin.is_some() && r.tuned_tuning.clearance.is_some());
+    }
+    assert_ne!(
+        heavy.tuned, heavy.original,
+        "the margin, not the draw order, chose"
+    );
+}
+
+/// `worlds/heavy.toml` with comments of the user's own (its gains are retuned at this seed,
+/// as above): the tuned file is the source line for line, but for a header comment and the
+/// numbers of the tuned keys (each line's key, layout and comment kept).
+#[test]
+fn a_tuned_file_differs_from_its_source_only_in_the_tuned_numbers() {
+    let dir = cli::tmp("tune-diff");
+    let source = std::fs::read_to_string(cli::root().join("worlds/heavy.toml"))
+        .expect("world")
+        .replace(
+            "[controller.cascade]\n",
+            "# my gains\n[controller.cascade]\n",
+        )
+        .replace("k1 = 2.0", "k1   =  2.0 # the outer gain");
+    assert!(source.contains("# the outer gain"), "{source}");
+    let (src, out) = (dir.join("heavy.toml"), dir.join("heavy.tuned.toml"));
+    std::fs::write(&src, &source).expect("written");
+    let args = [
+        "tune",
+        cli::s(&src),
+        "--budget",
+        "6",
+        "--runs",
+        "1",
+        "--eval-runs",
+        "1",
+        "--out",
+        cli::s(&out),
+    ];
+    let run = cli::vcz(&args);
+    assert_eq!(cli::code(&run), 0, "{}", cli::stderr(&run));
+    let tuned = std::fs::read_to_string(&out).expect("tuned");
+    let printed = String::from_utf8_lossy(&run.stdout).into_owned();
+    assert!(printed.contains("tied "), "{printed}");
+    let (a, b): (Vec<&str>, Vec<&str>) = (source.lines().collect(), tuned.lines().collect());
+    assert_eq!(b.len(), a.len() + 1, "{tuned}");
+    assert!(b[0].starts_with("# Tuned by `vcz tune"), "{}", b[0]);
+    let keys = ["k1", "k2", "rho0", "rho_inf", "decay"];
+    let mut changed = Vec::new();
+    for (x, y) in a.iter().zip(&b[1..]) {
+        if x == y {
+            continue;
+        }
+        // The same line but for one number: what precedes and follows it is kept.
+        let number = |l: &str| {
+            let i = l.find('=').expect("a key line") + 1;
+            let rest = &l[i..];
+            let start = rest.len() - rest.trim_start().len();
+            let len = rest[start..]
+                .find(|c: char| !(c.is_ascii_digit() || ".-+eE".contains(c)))
+                .unwrap_or(rest.len() - start);
+            (l[..i + start].to_string(), l[i + start + len..].to_string())
+        };
+        assert_eq!(number(x), number(y), "`{x}` -> `{y}`");
+        let key = x.split('=').next().expect("key").trim();
+        assert!(keys.contains(&key), "`{x}` -> `{y}` is not a tuned key");
+        changed.push(key.to_string());
+    }
+    assert!(
+        !changed.is_empty(),
+        "the failing gains were changed:\n{tuned}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

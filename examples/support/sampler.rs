@@ -3,8 +3,8 @@
 //! closest that satisfies a control barrier condition on every obstacle ball, then tracks it
 //! with an integral velocity loop (no model of the plant: the loop learns the input it needs).
 
-use nalgebra::Vector2;
 use vcz::control::{Action, Controller, Observation, QpPath, QpStatus};
+use vcz::na::Vector2;
 use vcz::world::World;
 
 /// The sampler's tuning.
@@ -72,7 +72,7 @@ impl Sampler {
         let mut best = (f64::INFINITY, f64::NEG_INFINITY, Vector2::zeros());
         for k in 0..24 {
             let angle = std::f64::consts::PI * f64::from(k) / 12.0;
-            let rot = nalgebra::Rotation2::new(angle);
+            let rot = vcz::na::Rotation2::new(angle);
             for scale in [1.0, 0.75, 0.5, 0.25] {
                 let v = rot * nominal * scale;
                 let slack = self.slack(obs, v);

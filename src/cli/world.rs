@@ -71,7 +71,17 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
     }
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
     let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
-    let text = toml::to_string(&r.world).map_err(|e| input(e.to_string()))?;
+    // The source file with the tuned numbers replaced in place (comments and layout kept),
+    // checked to load as the very world the search tuned.
+    let source = std::fs::read_to_string(&a.world).map_err(|e| input(e.to_string()))?;
+    let gains = vcz::stress::tune::gains_of(&r.world).map_err(|e| input(e.to_string()))?;
+    let text = vcz::stress::tune::with_gains_text(&source, &gains).map_err(input)?;
+    let reread = vcz::World::parse(&text, &out).map_err(|e| input(e.to_string()))?;
+    if vcz::stress::tune::gains_of(&reread).ok().as_ref() != Some(&gains) {
+        return Err(input(
+            "the edited file does not hold the tuned gains".into(),
+        ));
+    }
     let header = format!(
         "# Tuned by `vcz tune {}` (seed {}, {} candidates x {} episodes); evaluated on seed {}.\n",
         a.world.display(),
@@ -105,9 +115,10 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
     println!(
         "tuning seed {}:   before {}",
         a.opts.seed,
-        rate(&r.original_tuning)
+        rate(&r.original_tuning.rate)
     );
-    println!("                  after  {}", rate(&r.tuned_tuning));
+    println!("                  after  {}", rate(&r.tuned_tuning.rate));
+    println!("{}", ties(&r));
     println!(
         "evaluation seed {}: before {}",
         a.opts.eval_seed,
@@ -126,6 +137,27 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The line on ties: how many candidates certified the winner's fraction, and the margins
+/// that chose among them.
+fn ties(r: &vcz::stress::tune::Report) -> String {
+    let s = &r.tuned_tuning;
+    let pc = s
+        .rate
+        .rate
+        .map_or("no".into(), |p| format!("{:.1} %", 100.0 * p));
+    let margin = match (s.xi_margin, s.clearance) {
+        (Some(x), Some(c)) => {
+            format!("worst 1 - max(xi1, xi2) {x:.4}, then smallest clearance {c:.4} m")
+        }
+        _ => "no certified episode to measure".into(),
+    };
+    format!(
+        "tied              {} of {} candidates certified {pc}; the winner has the larger \
+         margin ({margin})",
+        r.tied, r.candidates
+    )
 }
 
 /// `vcz calibrate`: how often each pre-flight warning foretold a failure, as a Markdown table.

@@ -4,7 +4,7 @@
 
 use crate::sim::{Limits, RunOptions};
 use crate::world::World;
-use crate::world::preflight::{self, FORCE_BUDGET, GAIN_WINDOW, RATE, SAMPLING_MARGIN};
+use crate::world::preflight::{self, DETOUR, FORCE_BUDGET, GAIN_WINDOW, RATE, SAMPLING_MARGIN};
 use rayon::prelude::*;
 
 /// One case: its warnings and whether its run was certified with the guarantee intact.
@@ -19,7 +19,7 @@ pub struct Case {
 }
 
 /// The rules tabulated, in order; "any" is the union.
-pub const RULES: [&str; 4] = [FORCE_BUDGET, GAIN_WINDOW, SAMPLING_MARGIN, RATE];
+pub const RULES: [&str; 5] = [FORCE_BUDGET, GAIN_WINDOW, SAMPLING_MARGIN, RATE, DETOUR];
 
 /// Counts for one rule: `[warned and failed, warned and certified, silent and failed, silent
 /// and certified]`.

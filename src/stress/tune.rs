@@ -6,6 +6,12 @@
 //! method in log-gain space (as in [`super::falsify`], here maximising). The winner and the
 //! original are then evaluated on a different seed, so the rate printed is not fitted to its
 //! own test.
+//!
+//! Candidates are ranked by [`Score::rank`]: the certified fraction, then at an equal fraction
+//! the worst `1 - max(xi1, xi2)` and then the smallest clearance over the certified episodes.
+//! Before, the first candidate to reach the top fraction won, so two worlds tuned from the same
+//! seed got the same gain multipliers; [`Report::tied`] says how many shared the winner's
+//! fraction.
 
 use super::StressError;
 use super::stats::Rate;
@@ -16,6 +22,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+mod edit;
+mod score;
+
+pub use edit::with_gains_text;
+
+use score::Outcome;
+pub use score::Score;
 
 /// How to tune.
 #[derive(Clone, Copy, Debug)]
@@ -50,10 +64,13 @@ pub struct Report {
     pub original: Gains,
     /// The best gains found.
     pub tuned: Gains,
-    /// The original's rate on the tuning seed.
-    pub original_tuning: Rate,
-    /// The winner's rate on the tuning seed.
-    pub tuned_tuning: Rate,
+    /// The original's score on the tuning seed.
+    pub original_tuning: Score,
+    /// The winner's score on the tuning seed.
+    pub tuned_tuning: Score,
+    /// Candidates (the original included) that certified the winner's fraction: more than
+    /// one means the margins chose.
+    pub tied: usize,
     /// The original's rate on the evaluation seed.
     pub before: Rate,
     /// The winner's rate on the evaluation seed.
@@ -125,14 +142,24 @@ pub fn with_gains(world: &World, gains: &Gains) -> Option<World> {
 }
 
 /// The certified fraction (guarantee intact) over the admissible episodes `0..runs` of
-/// `world`'s campaign at `seed`; a world without `[stress]` is run as written, seeded per
-/// episode.
-pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicBool) -> Rate {
+/// `world`'s campaign at `seed`, with the margins of the certified ones; a world without
+/// `[stress]` is run as written, seeded per episode.
+pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicBool) -> Score {
     let base = crate::sim::RunOptions {
         limits,
         ..crate::sim::RunOptions::default()
     };
-    let outcomes: Vec<Option<bool>> = (0..runs)
+    let outcome = |r: &crate::sim::RunResult| Outcome {
+        ok: crate::check_certified(&r.summary).is_ok(),
+        xi: r.summary.max_zone_error.max(r.summary.max_velocity_error),
+        clearance: r.summary.min_clearance,
+    };
+    let failed = Outcome {
+        ok: false,
+        xi: f64::NAN,
+        clearance: f64::NAN,
+    };
+    let outcomes: Vec<Option<Outcome>> = (0..runs)
         .into_par_iter()
         .map(|i| {
             if stop.load(Ordering::Relaxed) {
@@ -147,22 +174,17 @@ pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicB
                         ..crate::sim::RunOptions::default()
                     };
                     let r = crate::sim::run(world, &options);
-                    return Some(r.is_ok_and(|r| crate::check_certified(&r.summary).is_ok()));
+                    return Some(r.as_ref().map_or(failed, outcome));
                 }
             };
             if !o.inadmissible.is_empty() {
                 return None;
             }
-            let ok = o
-                .result
-                .as_ref()
-                .is_ok_and(|r| crate::check_certified(&r.summary).is_ok());
-            Some(ok)
+            Some(o.result.as_ref().map_or(failed, outcome))
         })
         .collect();
-    let of = outcomes.iter().flatten().count() as u64;
-    let count = outcomes.iter().flatten().filter(|ok| **ok).count() as u64;
-    Rate::new(count, of)
+    let admissible: Vec<Outcome> = outcomes.into_iter().flatten().collect();
+    Score::of(&admissible)
 }
 
 fn sample(rng: &mut ChaCha8Rng, mean: &[f64], sd: &[f64], names: &[&'static str]) -> Gains {
@@ -196,14 +218,14 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
     let mut mean: Vec<f64> = original.values.iter().map(|v| v.abs().ln()).collect();
     let mut sd = vec![0.7; names.len()];
     let original_tuning = score(world, opts.seed, opts.runs, opts.limits, stop);
-    let key = |r: &Rate| r.rate.unwrap_or(0.0);
     let mut best = (original.clone(), original_tuning.clone());
+    let mut scores = vec![original_tuning.clone()];
     let mut scored = 1;
     let mut episodes = opts.runs;
     let population = 12.min(opts.budget.saturating_sub(1)).max(1);
     while scored < opts.budget && !stop.load(Ordering::Relaxed) {
         let n = population.min(opts.budget - scored);
-        let mut generation: Vec<(Gains, Rate)> = Vec::with_capacity(n);
+        let mut generation: Vec<(Gains, Score)> = Vec::with_capacity(n);
         for _ in 0..n {
             let g = sample(&mut rng, &mean, &sd, &names);
             let Some(w) = with_gains(world, &g) else {
@@ -211,14 +233,16 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
             };
             let r = score(&w, opts.seed, opts.runs, opts.limits, stop);
             episodes += opts.runs;
-            if key(&r) > key(&best.1) {
+            // Strictly better only: at a full tie the earlier candidate stays.
+            if r.rank(&best.1).is_gt() {
                 best = (g.clone(), r.clone());
             }
+            scores.push(r.clone());
             generation.push((g, r));
         }
         scored += n;
         // Refit to the best quarter (the cross-entropy update), keeping some spread.
-        generation.sort_by(|a, b| key(&b.1).total_cmp(&key(&a.1)));
+        generation.sort_by(|a, b| b.1.rank(&a.1));
         let elite: Vec<&Gains> = generation
             .iter()
             .take((n / 4).max(1))
@@ -239,21 +263,24 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
         }
     }
     let interrupted = stop.load(Ordering::Relaxed);
+    let tied = scores.iter().filter(|s| s.same_fraction(&best.1)).count();
     let tuned_world = with_gains(world, &best.0).unwrap_or_else(|| world.clone());
-    let before = score(world, opts.eval_seed, opts.eval_runs, opts.limits, stop);
+    let before = score(world, opts.eval_seed, opts.eval_runs, opts.limits, stop).rate;
     let after = score(
         &tuned_world,
         opts.eval_seed,
         opts.eval_runs,
         opts.limits,
         stop,
-    );
+    )
+    .rate;
     episodes += 2 * opts.eval_runs;
     Ok(Report {
         original,
         tuned: best.0,
         original_tuning,
         tuned_tuning: best.1,
+        tied,
         before,
         after,
         candidates: scored,

@@ -97,10 +97,22 @@ impl<DB: Backend> Canvas<'_, DB> {
     /// time written at its reference point.
     pub fn mover(&mut self, o: &Mover, m: &Marks, color: RGBColor) -> DrawResult {
         if !o.moves() {
-            for poly in outlines(&o.shape, o.x[0], o.y[0], o.angle[0]) {
-                self.shape(&poly, color, 0.35, 2)?;
+            let polys = outlines(&o.shape, o.x[0], o.y[0], o.angle[0]);
+            for poly in &polys {
+                self.shape(poly, color, 0.35, 2)?;
             }
-            return self.label((o.x[0], o.y[0]), (-14, -6), o.label.clone(), BLACK);
+            // On the shape itself (its first part's centre): a wall's or compound's reference
+            // point is often the origin, far from any of its parts.
+            let at = polys
+                .first()
+                .filter(|p| !p.is_empty())
+                .map_or((o.x[0], o.y[0]), |p| {
+                    let n = p.len() as f64;
+                    let sx: f64 = p.iter().map(|q| q.0).sum();
+                    let sy: f64 = p.iter().map(|q| q.1).sum();
+                    (sx / n, sy / n)
+                });
+            return self.label(at, (-14, -6), o.label.clone(), BLACK);
         }
         let unit = view_unit(&self.view);
         self.path(&pts(&o.x, &o.y), style_of(color, 1), Some(unit * 0.6))?;

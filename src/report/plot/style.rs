@@ -177,66 +177,154 @@ pub fn chart<'a, 'b, DB: DrawingBackend>(
     b
 }
 
-/// Draws the legend column: a framed box titled "legend", one row per entry.
+/// Draws the legend column: a framed box titled "legend", one row per entry; a label too
+/// long for the column is wrapped onto further lines (at spaces, or inside a word longer than
+/// a line) rather than cut at the column's edge.
 pub fn legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[Entry],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (w, _) = area.dim_in_pixel();
     let w = w as i32;
-    let row = 24;
-    let top = 40;
-    let h = top + row * entries.len() as i32 + 8;
+    let (row, more, top) = (24, 17, 40);
+    let text = font(13.0).pos(Pos::new(HPos::Left, VPos::Center));
+    let x = 14;
+    let indent = |e: &Entry| {
+        if matches!(e.key, Key::Note) {
+            x
+        } else {
+            x + 38
+        }
+    };
+    let measure = |s: &str| {
+        area.estimate_text_size(s, &text)
+            .map_or(8 * s.chars().count() as i32, |(tw, _)| tw as i32)
+    };
+    let lines: Vec<Vec<String>> = entries
+        .iter()
+        .map(|e| wrap(&e.label, w - 12 - indent(e), &measure))
+        .collect();
+    let tall: i32 = lines
+        .iter()
+        .map(|l| row + more * (l.len() as i32 - 1))
+        .sum();
+    let h = top + tall + 8;
     area.draw(&Rectangle::new([(4, 16), (w - 8, h)], WHITE.filled()))?;
     area.draw(&Rectangle::new(
         [(4, 16), (w - 8, h)],
         BLACK.mix(0.5).stroke_width(1),
     ))?;
     area.draw(&Text::new("legend", (12, 22), font(14.0)))?;
-    let text = font(13.0).pos(Pos::new(HPos::Left, VPos::Center));
-    for (i, e) in entries.iter().enumerate() {
-        let y = top + 12 + row * i as i32;
-        let x = 14;
-        match e.key {
-            Key::Line {
-                color,
-                width,
-                dashed,
-            } => {
-                let style = color.stroke_width(width);
-                if dashed {
-                    for k in 0..3 {
-                        let a = x + k * 11;
-                        area.draw(&PathElement::new(vec![(a, y), (a + 6, y)], style))?;
-                    }
-                } else {
-                    area.draw(&PathElement::new(vec![(x, y), (x + 28, y)], style))?;
-                }
-            }
-            Key::Fill(color) => {
-                area.draw(&Rectangle::new(
-                    [(x, y - 6), (x + 28, y + 6)],
-                    color.mix(0.3).filled(),
-                ))?;
-                area.draw(&Rectangle::new(
-                    [(x, y - 6), (x + 28, y + 6)],
-                    color.stroke_width(1),
-                ))?;
-            }
-            Key::Marker(color) => {
-                area.draw(&Rectangle::new(
-                    [(x + 9, y - 5), (x + 19, y + 5)],
-                    color.filled(),
-                ))?;
-            }
-            Key::Note => {}
+    let mut y = top + 12;
+    for (e, label) in entries.iter().zip(&lines) {
+        key(area, e.key, x, y)?;
+        for (k, l) in label.iter().enumerate() {
+            area.draw(&Text::new(
+                l.clone(),
+                (indent(e), y + more * k as i32),
+                text.clone(),
+            ))?;
         }
-        let tx = if matches!(e.key, Key::Note) {
-            x
-        } else {
-            x + 38
-        };
-        area.draw(&Text::new(e.label.clone(), (tx, y), text.clone()))?;
+        y += row + more * (label.len() as i32 - 1);
     }
     Ok(())
+}
+
+/// An entry's key (line, swatch or marker) at the row centred on `y`.
+fn key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    key: Key,
+    x: i32,
+    y: i32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    match key {
+        Key::Line {
+            color,
+            width,
+            dashed,
+        } => {
+            let style = color.stroke_width(width);
+            if dashed {
+                for k in 0..3 {
+                    let a = x + k * 11;
+                    area.draw(&PathElement::new(vec![(a, y), (a + 6, y)], style))?;
+                }
+            } else {
+                area.draw(&PathElement::new(vec![(x, y), (x + 28, y)], style))?;
+            }
+        }
+        Key::Fill(color) => {
+            area.draw(&Rectangle::new(
+                [(x, y - 6), (x + 28, y + 6)],
+                color.mix(0.3).filled(),
+            ))?;
+            area.draw(&Rectangle::new(
+                [(x, y - 6), (x + 28, y + 6)],
+                color.stroke_width(1),
+            ))?;
+        }
+        Key::Marker(color) => {
+            area.draw(&Rectangle::new(
+                [(x + 9, y - 5), (x + 19, y + 5)],
+                color.filled(),
+            ))?;
+        }
+        Key::Note => {}
+    }
+    Ok(())
+}
+
+/// `label` in lines of at most `width` pixels as `measure` counts them: broken at spaces,
+/// and a word wider than a line broken inside it. Never an empty list.
+pub fn wrap(label: &str, width: i32, measure: &dyn Fn(&str) -> i32) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in label.split(' ') {
+        let joined = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        if measure(&joined) <= width {
+            line = joined;
+            continue;
+        }
+        if !line.is_empty() {
+            out.push(std::mem::take(&mut line));
+        }
+        // The word alone: cut it where it no longer fits.
+        for c in word.chars() {
+            line.push(c);
+            if measure(&line) > width && line.chars().count() > 1 {
+                line.pop();
+                out.push(std::mem::take(&mut line));
+                line.push(c);
+            }
+        }
+    }
+    out.push(line);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap;
+
+    #[test]
+    fn a_long_label_wraps_at_spaces_and_inside_a_long_word() {
+        let px = |s: &str| 10 * s.chars().count() as i32;
+        assert_eq!(wrap("world: a, seed 1", 200, &px), vec!["world: a, seed 1"]);
+        assert_eq!(
+            wrap("world: tests/fixtures/x.toml, seed 1", 160, &px),
+            vec!["world:", "tests/fixtures/x", ".toml, seed 1"]
+        );
+        for l in wrap(
+            "campaign: heavier bodies, gusts up to 20 N, shifted",
+            120,
+            &px,
+        ) {
+            assert!(px(&l) <= 120, "{l}");
+        }
+        assert_eq!(wrap("", 100, &px), vec![""]);
+    }
 }

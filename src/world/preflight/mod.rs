@@ -3,7 +3,8 @@
 //! The assumptions ([`super::assumptions`]) say whether the method applies at all. These say
 //! whether its continuous-time guarantee survives what the run adds: a force limit, a sample
 //! and hold at the physics step, and obstacles that move between samples (DESIGN §2.4,
-//! theory notes §3). The testbed knows the true plant, so the check may read it; the
+//! theory notes §3), and whether the reach schedule leaves the zone time for its way round
+//! the walls ([`detour`]). The testbed knows the true plant, so the check may read it; the
 //! controller never does.
 //!
 //! Each warning names a rule and gives the numbers: what the world asks, what it has, and
@@ -12,10 +13,13 @@
 use super::{PlantSpec, World};
 use nalgebra::{Matrix2, Vector2};
 
+mod detour;
 mod margin;
 mod ode;
+mod path;
 mod rigid;
 
+use detour::detour;
 use margin::sampling_margin;
 use ode::ode;
 use rigid::rigid;
@@ -28,6 +32,8 @@ pub const GAIN_WINDOW: &str = "gain window";
 pub const SAMPLING_MARGIN: &str = "sampling margin";
 /// The rule "rate": the physics step at which the inner gain window closes.
 pub const RATE: &str = "rate";
+/// The rule "detour": the reach ball against the zone's shortest way round static obstacles.
+pub const DETOUR: &str = "detour";
 
 /// One pre-flight warning, with its numbers.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -179,6 +185,7 @@ pub fn warnings(world: &World) -> Vec<Warning> {
         PlantSpec::Ode(o) => ode(world, o, cbar, h, &mut out),
     }
     sampling_margin(world, &speeds, cbar, h, &mut out);
+    detour(world, &mut out);
     out
 }
 

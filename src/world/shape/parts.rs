@@ -102,16 +102,20 @@ fn v(p: &Vec2) -> Vector2<f64> {
 }
 
 /// One box per segment, `thickness` wide, lengthened by `thickness / 2` past each inner joint
-/// (so a corner of any angle up to a right angle is closed), flush at the wall's two ends.
+/// (so a corner of any angle up to a right angle is closed), flush at the wall's two ends. A
+/// closed wall (last point on the first) has no ends: its closing joint is an inner joint too,
+/// or the corner there would keep a `thickness / 2` square notch that the engine, the judge and
+/// the controller would all see as free space.
 fn wall_boxes(points: &[Vec2], thickness: f64) -> Vec<LocalPart> {
     let n = points.len();
     let half_t = thickness / 2.0;
+    let closed = n >= 4 && (v(&points[n - 1]) - v(&points[0])).norm() < MIN_SEGMENT;
     (0..n.saturating_sub(1))
         .map(|i| {
             let (a, b) = (v(&points[i]), v(&points[i + 1]));
             let dir = (b - a).normalize();
-            let back = if i > 0 { half_t } else { 0.0 };
-            let ahead = if i + 2 < n { half_t } else { 0.0 };
+            let back = if i > 0 || closed { half_t } else { 0.0 };
+            let ahead = if i + 2 < n || closed { half_t } else { 0.0 };
             let (a, b) = (a - dir * back, b + dir * ahead);
             LocalPart {
                 offset: (a + b) / 2.0,

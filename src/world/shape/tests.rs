@@ -81,3 +81,31 @@ fn enclosing_circle_contains_vertices_and_is_tight() {
         .fold(0.0, f64::max);
     assert!(r < loose);
 }
+
+fn wall(points: &[[f64; 2]], thickness: f64) -> ShapeSpec {
+    ShapeSpec::Wall {
+        points: points.iter().map(|p| [Num(p[0]), Num(p[1])]).collect(),
+        thickness: Num(thickness),
+    }
+}
+
+/// A closed wall's last joint is closed as its inner ones are: the outer corner point where
+/// the polyline starts and ends is solid for parry (the engine and the judge), as the other
+/// three corners are, and an open wall's two ends stay flush.
+#[test]
+fn a_closed_wall_has_no_notch_at_its_closing_corner() {
+    let square = [[0., 0.], [4., 0.], [4., 4.], [0., 4.], [0., 0.]];
+    let closed = wall(&square, 0.2).to_parry().expect("builds");
+    let open = wall(&square[..4], 0.2).to_parry().expect("builds");
+    let inside = |s: &parry2d_f64::shape::SharedShape, x: f64, y: f64| {
+        s.contains_point(&Pose::IDENTITY, Vector::new(x, y))
+    };
+    // Every outer corner, 0.09 out along both axes: the closing one at (0, 0) too.
+    for (x, y) in [(-0.09, -0.09), (4.09, -0.09), (4.09, 4.09), (-0.09, 4.09)] {
+        assert!(inside(&closed, x, y), "({x}, {y}) is in the notch");
+    }
+    // The open wall (three segments) ends flush at (0, 0) and (0, 4): no corner there.
+    assert!(!inside(&open, -0.09, -0.09));
+    assert!(!inside(&open, -0.09, 4.09));
+    assert!(inside(&open, 4.09, -0.09));
+}

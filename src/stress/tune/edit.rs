@@ -1,0 +1,79 @@
+//! The tuned world file: the source file with only the tuned numbers replaced, so its comments,
+//! layout and every other line stay the user's (`toml_edit` keeps each value's decoration).
+
+use super::Gains;
+use toml_edit::{DocumentMut, Item, Value};
+
+/// Where each tuned gain lives in a world file.
+fn path_of(name: &str) -> [&'static str; 3] {
+    match name {
+        "k1" => ["controller", "cascade", "k1"],
+        "k2" => ["controller", "cascade", "k2"],
+        "rho0" => ["controller", "cascade", "rho0"],
+        "rho_inf" => ["controller", "cascade", "rho_inf"],
+        "decay" => ["controller", "cascade", "decay"],
+        _ => ["controller", "gain", ""],
+    }
+}
+
+/// `text` (a world file) with each of `gains` written in place of the number it holds; an
+/// unchanged value keeps its text. `Err` names a gain the file does not hold as a number.
+pub fn with_gains_text(text: &str, gains: &Gains) -> Result<String, String> {
+    let mut doc: DocumentMut = text
+        .parse()
+        .map_err(|e: toml_edit::TomlError| e.to_string())?;
+    for (name, &value) in gains.names.iter().zip(&gains.values) {
+        let [a, b, c] = path_of(name);
+        let mut item: &mut Item = doc.as_item_mut();
+        for key in [a, b, c].into_iter().filter(|k| !k.is_empty()) {
+            item = item
+                .get_mut(key)
+                .ok_or_else(|| format!("the world file has no `{a}.{b}` key `{name}`"))?;
+        }
+        let slot = item
+            .as_value_mut()
+            .ok_or_else(|| format!("`{name}` in the world file is not a value"))?;
+        let old = slot
+            .as_float()
+            .or_else(|| slot.as_integer().map(|i| i as f64));
+        if old == Some(value) {
+            continue;
+        }
+        let decor = slot.decor().clone();
+        *slot = Value::from(value);
+        *slot.decor_mut() = decor;
+    }
+    Ok(doc.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_tuned_numbers_change() {
+        let text = "# a world\n[controller]\nzone_radius = 0.3 # r_c\n\n[controller.cascade]\n\
+                    k1 = 2.0   # outer\nk2 = 20\nrho0 = 1.0\nrho_inf = 0.3\ndecay = 1.0\n";
+        let gains = Gains {
+            names: vec!["k1", "k2", "rho0", "rho_inf", "decay"],
+            values: vec![0.8, 43.5, 1.0, 0.3, 1.5],
+        };
+        let out = with_gains_text(text, &gains).expect("edits");
+        assert_eq!(
+            out,
+            "# a world\n[controller]\nzone_radius = 0.3 # r_c\n\n[controller.cascade]\n\
+             k1 = 0.8   # outer\nk2 = 43.5\nrho0 = 1.0\nrho_inf = 0.3\ndecay = 1.5\n"
+        );
+        let inline = "[controller]\ngain = -2.0 # k\n";
+        let one = Gains {
+            names: vec!["gain"],
+            values: vec![-3.25],
+        };
+        assert_eq!(
+            with_gains_text(inline, &one).expect("edits"),
+            "[controller]\ngain = -3.25 # k\n"
+        );
+        let e = with_gains_text("[controller]\n", &gains).expect_err("no cascade");
+        assert!(e.contains("k1"), "{e}");
+    }
+}
