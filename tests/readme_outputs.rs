@@ -96,19 +96,44 @@ fn scratch() -> PathBuf {
     dir
 }
 
-/// `arg` expanded as a shell glob of one `*` in its last component (sorted), or itself.
+/// `arg` expanded as a shell glob (at most one `*` a component, in any component; sorted),
+/// or itself when it has none.
 fn expand(dir: &Path, arg: &str) -> Vec<String> {
-    let Some((folder, pattern)) = arg.rsplit_once('/').filter(|(_, p)| p.contains('*')) else {
+    if !arg.contains('*') {
         return vec![arg.to_string()];
-    };
-    let (pre, post) = pattern.split_once('*').expect("one star");
-    let mut found: Vec<String> = std::fs::read_dir(dir.join(folder))
-        .expect("the glob's folder")
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.starts_with(pre) && n.ends_with(post) && n.len() >= pre.len() + post.len())
-        .map(|n| format!("{folder}/{n}"))
-        .collect();
-    found.sort();
+    }
+    let mut found = vec![String::new()];
+    for part in arg.split('/') {
+        let mut next = Vec::new();
+        for base in &found {
+            let join = |n: &str| {
+                if base.is_empty() {
+                    n.to_string()
+                } else {
+                    format!("{base}/{n}")
+                }
+            };
+            let Some((pre, post)) = part.split_once('*') else {
+                // A literal component names what exists, as a shell's match does.
+                if dir.join(join(part)).exists() {
+                    next.push(join(part));
+                }
+                continue;
+            };
+            let Ok(entries) = std::fs::read_dir(dir.join(base)) else {
+                continue;
+            };
+            let mut names: Vec<String> = entries
+                .filter_map(|e| e.ok()?.file_name().into_string().ok())
+                .filter(|n| {
+                    n.starts_with(pre) && n.ends_with(post) && n.len() >= pre.len() + post.len()
+                })
+                .collect();
+            names.sort();
+            next.extend(names.iter().map(|n| join(n)));
+        }
+        found = next;
+    }
     found
 }
 
@@ -293,6 +318,10 @@ fn a_stale_block_is_caught() {
         None
     );
     assert!(differ(&block("20 of 20\nrow one", true, false), output).is_some());
+    // Globs expand as a shell's would, in a folder component too.
+    let both = expand(cli::root(), "tests/fixtures/*/two_doors.toml");
+    assert_eq!(both, ["tests/fixtures/worlds/two_doors.toml"]);
+    assert!(expand(cli::root(), "worlds/*.toml").contains(&"worlds/two_doors.toml".to_string()));
     // A marker's block is found and its flags read.
     let readme = "x\n<!-- output excerpt slow: vcz run w.toml -->\n```text\na\nb\n```\n";
     let b = blocks(readme);

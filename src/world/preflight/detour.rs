@@ -48,10 +48,7 @@ type Timeline = Vec<(f64, Vector2<f64>)>;
 /// The zone going along `path` at the part of its nominal velocity that points along the way
 /// (what is left of it when a wall's row takes the rest: the zone slides): `(t, place)` at
 /// each step, or `Err(place)` where the nominal does not lead along the way at all.
-fn timeline(
-    world: &World,
-    path: &[Vector2<f64>],
-) -> Option<Result<Timeline, Vector2<f64>>> {
+fn timeline(world: &World, path: &[Vector2<f64>]) -> Option<Result<Timeline, Vector2<f64>>> {
     let len = length(path);
     let ds = len / STEPS as f64;
     let mut out = vec![(0.0, path[0])];
