@@ -34,7 +34,17 @@ fn certify(dir: &str) -> Result<(String, bool), Box<dyn std::error::Error>> {
     let mut text = String::new();
     let worlds = worlds_in(dir)?;
     let mut passed = 0;
+    let mut skipped = 0;
     for path in &worlds {
+        // A `Testbed` runs one body; a fleet file is said to be left out, not an error.
+        if vcz::world::bodies::is_multi_body_file(path) {
+            skipped += 1;
+            text.push_str(&format!(
+                "{:<34} skipped: a multi-body world (the Testbed runs one body)\n",
+                path.display()
+            ));
+            continue;
+        }
         let bed = Testbed::load(path, sampler::factory(sampler::TUNING))?;
         let summary = bed.certify()?;
         let why = match check_judged(&summary) {
@@ -59,11 +69,11 @@ fn certify(dir: &str) -> Result<(String, bool), Box<dyn std::error::Error>> {
             summary.min_clearance,
         ));
     }
+    let judged = worlds.len() - skipped;
     text.push_str(&format!(
-        "{passed} of {} worlds collision-certified\n",
-        worlds.len()
+        "{passed} of {judged} worlds collision-certified ({skipped} multi-body skipped)\n"
     ));
-    Ok((text, passed == worlds.len()))
+    Ok((text, passed == judged))
 }
 
 #[cfg(test)]
@@ -88,6 +98,21 @@ mod tests {
         let (text, all) = super::certify(dir.to_str().expect("utf-8")).expect("the folder runs");
         assert!(all, "{text}");
         assert!(text.contains("3 of 3 worlds collision-certified"), "{text}");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    /// A fleet file in the folder is left out and said so; it neither fails the folder nor
+    /// stops it (it used to end the example with an error at `worlds/aisle.toml`).
+    #[test]
+    fn a_multi_body_world_is_skipped_with_words() {
+        let dir = folder("fleet", &["paper", "swap4"]);
+        let (text, all) = super::certify(dir.to_str().expect("utf-8")).expect("the folder runs");
+        assert!(all, "{text}");
+        assert!(
+            text.contains("swap4.toml") && text.contains("skipped: a multi-body"),
+            "{text}"
+        );
+        assert!(text.contains("1 of 1 worlds collision-certified (1 multi-body skipped)"));
         let _ = std::fs::remove_dir_all(dir);
     }
 
