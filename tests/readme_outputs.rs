@@ -87,8 +87,8 @@ fn blocks(text: &str) -> Vec<Block> {
 
 /// A scratch folder where `worlds` and `tests` are the crate's, so commands print the
 /// README's paths and write their `out/` there.
-fn scratch() -> PathBuf {
-    let dir = cli::tmp("readme");
+fn scratch(name: &str) -> PathBuf {
+    let dir = cli::tmp(name);
     for name in ["worlds", "tests"] {
         std::os::unix::fs::symlink(cli::root().join(name), dir.join(name)).expect("link");
     }
@@ -149,9 +149,24 @@ fn run(dir: &Path, command: &str) -> String {
                 .output()
         }
         ["cargo", "run", "--release", "--example", name, rest @ ..] => {
+            // The example built as this test was (`--release`, or another profile: floating
+            // point is the same at every opt-level), so no second build of the crate is made.
             let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let profile = Path::new(env!("CARGO_BIN_EXE_vcz"))
+                .parent()
+                .and_then(|d| d.file_name())
+                .and_then(|d| d.to_str())
+                .map_or("release", |d| if d == "debug" { "dev" } else { d });
             Command::new(cargo)
-                .args(["run", "--quiet", "--release", "--example", name])
+                .args([
+                    "run",
+                    "--quiet",
+                    "--offline",
+                    "--profile",
+                    profile,
+                    "--example",
+                    name,
+                ])
                 .args(rest)
                 .current_dir(cli::root())
                 .output()
@@ -175,8 +190,9 @@ fn normalise(text: &str, timed: bool) -> Vec<String> {
             let l = l.trim_end();
             let row = l.split_whitespace().count() >= 3;
             match l.rsplit_once(' ') {
+                // The padding before a right-aligned time grows and shrinks with it.
                 Some((head, last)) if timed && row && last.parse::<f64>().is_ok() => {
-                    format!("{head} #")
+                    format!("{} #", head.trim_end())
                 }
                 _ => l.to_string(),
             }
@@ -217,7 +233,8 @@ fn differ(block: &Block, output: &str) -> Option<String> {
 }
 
 fn check(slow: bool) {
-    let dir = scratch();
+    // One folder a test: the two may run at once.
+    let dir = scratch(if slow { "readme-slow" } else { "readme" });
     let mut stale = Vec::new();
     let marked: Vec<Block> = blocks(&readme())
         .into_iter()
@@ -307,7 +324,7 @@ fn a_stale_block_is_caught() {
     );
     assert!(differ(&changed, output).is_some());
     let timed = block(
-        "world a\nrow one 9.0\nrow two 7.0\n20 of 20 certified",
+        "world a\nrow one   19.0\nrow two 7.0\n20 of 20 certified",
         false,
         true,
     );
