@@ -76,17 +76,34 @@ fn the_reexport_is_the_trait_s_linear_algebra() {
 /// A crate of its own: `[dependencies] vcz = { path = ... }` only, the example as `main.rs`
 /// and its sampler beside it, built offline in this build's target folder.
 #[test]
-#[ignore = "builds vcz as another crate's dependency: about a minute"]
+#[ignore = "builds vcz as another crate's dependency: minutes"]
 fn the_example_builds_in_a_crate_that_depends_on_vcz_alone() {
     let dir = cli::tmp("own-crate");
     let src = dir.join("src");
     std::fs::create_dir_all(src.join("support")).expect("src");
     let root = cli::root();
+    // The test's own profile (its binary's folder), with vcz's definition of it when it is
+    // the custom `mutants`, so the dependencies already built are reused.
+    let profile = Path::new(env!("CARGO_BIN_EXE_vcz"))
+        .parent()
+        .and_then(|d| d.file_name())
+        .and_then(|d| d.to_str())
+        .map_or("release".to_string(), |d| {
+            if d == "debug" {
+                "dev".into()
+            } else {
+                d.to_string()
+            }
+        });
+    let manifest = std::fs::read_to_string(root.join("Cargo.toml")).expect("manifest");
+    let profiles = manifest
+        .find("[profile.mutants]")
+        .map_or("", |i| &manifest[i..]);
     std::fs::write(
         dir.join("Cargo.toml"),
         format!(
             "[package]\nname = \"mine\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n\
-             [dependencies]\nvcz = {{ path = {:?} }}\n\n[workspace]\n",
+             [dependencies]\nvcz = {{ path = {:?} }}\n\n[workspace]\n\n{profiles}",
             root.display().to_string()
         ),
     )
@@ -100,7 +117,7 @@ fn the_example_builds_in_a_crate_that_depends_on_vcz_alone() {
         .map_or_else(|_| root.join("target"), std::path::PathBuf::from);
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
-        .args(["build", "--offline", "--release", "--quiet"])
+        .args(["build", "--offline", "--quiet", "--profile", &profile])
         .env("CARGO_TARGET_DIR", &target)
         .current_dir(&dir)
         .output()
@@ -110,6 +127,11 @@ fn the_example_builds_in_a_crate_that_depends_on_vcz_alone() {
         "the own crate does not build:\n{}",
         cli::stderr(&out)
     );
-    assert!(Path::new(&target).join("release/mine").exists());
+    let folder = if profile == "dev" {
+        "debug"
+    } else {
+        profile.as_str()
+    };
+    assert!(Path::new(&target).join(folder).join("mine").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
