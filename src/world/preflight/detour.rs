@@ -144,7 +144,6 @@ pub(super) fn detour(world: &World, out: &mut Vec<Warning>) {
         return;
     };
     let len = length(&path);
-    let radius = |t: f64| r0 + (rf - r0) * (t / tf).min(1.0);
     let way = format!(
         "the zone's shortest free way to the target (round the static obstacles grown by r_c + \
          R_a = {need:.3}) is {len:.2} m against {straight:.2} m straight"
@@ -177,16 +176,57 @@ pub(super) fn detour(world: &World, out: &mut Vec<Warning>) {
         }
         Some(Ok(line)) => line,
     };
-    // The first instant at which the zone, on its way, is outside the ball, and the start
-    // radius that would have held it at every step before t_f.
+    let Some(c) = catch(&line, b, r0, rf, tf) else {
+        return;
+    };
+    let remedy = if c.late {
+        format!(
+            "at that pace the zone comes within reach_radius_end = {rf:.3} of the target only \
+             at t = {:.2} s, after t_f = {tf}: no start radius holds it; lengthen the horizon \
+             past {:.2} s, speed the nominal up or shorten the way",
+            c.arrive, c.arrive
+        )
+    } else {
+        format!(
+            "raise reach_radius_start to at least {:.3} (now {r0:.3}), or lengthen the horizon",
+            c.needed * (1.0 + 1e-6)
+        )
+    };
+    out.push(warn(format!(
+        "{way}; going along it at its nominal's pace (sliding where a wall takes part of it), \
+         the zone is at ({:.3}, {:.3}) at t = {:.3} s, {:.3} m from the target, but the reach \
+         radius is then {:.3}: the reach ball catches it on its way and the run takes reach \
+         slack; {remedy}",
+        c.at.x, c.at.y, c.t, c.distance, c.radius
+    )));
+}
+
+/// Where the reach ball first catches the zone on its way, and what would have held it.
+struct Catch {
+    /// When (at most `t_f`) and where, how far from the target, and the ball's radius then.
+    t: f64,
+    at: Vector2<f64>,
+    distance: f64,
+    radius: f64,
+    /// The smallest start radius that keeps the zone inside at every step before `t_f`.
+    needed: f64,
+    /// The zone is still outside `r_rf` at `t_f`: no start radius helps.
+    late: bool,
+    /// When the zone first comes within `r_rf` (infinite if never).
+    arrive: f64,
+}
+
+/// The ball `r_r(t) = r0 + (rf - r0) t / tf` (then `rf`) about `b` against the zone's `line`;
+/// `None` when the ball holds the zone all along.
+fn catch(line: &Timeline, b: Vector2<f64>, r0: f64, rf: f64, tf: f64) -> Option<Catch> {
+    let radius = |t: f64| r0 + (rf - r0) * (t / tf).min(1.0);
     let mut first: Option<(f64, Vector2<f64>, f64)> = None;
     let mut needed: f64 = r0;
     let mut late = false;
-    let at_end = |t: f64| t.min(tf);
-    for &(t, p) in &line {
+    for &(t, p) in line {
         let d = (p - b).norm();
         if d > radius(t) + 1e-9 && first.is_none() {
-            first = Some((at_end(t), p, d));
+            first = Some((t.min(tf), p, d));
         }
         if t < tf {
             let f = t / tf;
@@ -199,26 +239,56 @@ pub(super) fn detour(world: &World, out: &mut Vec<Warning>) {
         .iter()
         .find(|(_, p)| (p - b).norm() <= rf)
         .map_or(f64::INFINITY, |(t, _)| *t);
-    let Some((t, p, d)) = first else { return };
-    let remedy = if late {
-        format!(
-            "at that pace the zone comes within reach_radius_end = {rf:.3} of the target only \
-             at t = {arrive:.2} s, after t_f = {tf}: no start radius holds it; lengthen the \
-             horizon past {arrive:.2} s, speed the nominal up or shorten the way"
-        )
-    } else {
-        format!(
-            "raise reach_radius_start to at least {:.3} (now {r0:.3}), or lengthen the horizon",
-            needed * (1.0 + 1e-6)
-        )
-    };
-    out.push(warn(format!(
-        "{way}; going along it at its nominal's pace (sliding where a wall takes part of it), \
-         the zone is at ({:.3}, {:.3}) at t = {t:.3} s, {d:.3} m from the target, but the \
-         reach radius is then {:.3}: the reach ball catches it on its way and the run takes \
-         reach slack; {remedy}",
-        p.x,
-        p.y,
-        radius(t)
-    )));
+    let (t, at, distance) = first?;
+    Some(Catch {
+        t,
+        at,
+        distance,
+        radius: radius(t),
+        needed,
+        late,
+        arrive,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A zone going at 1 m/s along `corners` (straight lines), sampled every 0.01 s.
+    fn at_one_metre_a_second(corners: &[Vector2<f64>]) -> Timeline {
+        let mut out = vec![(0.0, corners[0])];
+        let mut t = 0.0;
+        for w in corners.windows(2) {
+            let n = ((w[1] - w[0]).norm() * 100.0).ceil() as usize;
+            for k in 1..=n {
+                t += (w[1] - w[0]).norm() / n as f64;
+                out.push((t, w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_ball_holds_a_straight_way_it_shrinks_slower_than() {
+        let b = Vector2::zeros();
+        let line = at_one_metre_a_second(&[Vector2::new(10.0, 0.0), b]);
+        // 10.3 m to 0.45 m in 20 s: 0.49 m/s, slower than the zone.
+        assert!(catch(&line, b, 10.3, 0.45, 20.0).is_none());
+        // In 5 s the zone cannot arrive: caught, and no start radius helps.
+        let c = catch(&line, b, 10.3, 0.45, 5.0).expect("caught");
+        assert!(c.late && (c.arrive - 9.55).abs() < 0.02, "{}", c.arrive);
+    }
+
+    /// Sideways first (a door to one side): the ball catches the zone there, and the start
+    /// radius it names holds the same way.
+    #[test]
+    fn a_sideways_start_is_caught_and_the_named_radius_holds_it() {
+        let b = Vector2::zeros();
+        let line = at_one_metre_a_second(&[Vector2::new(6.0, 0.0), Vector2::new(6.0, 4.0), b]);
+        let c = catch(&line, b, 6.3, 0.45, 14.0).expect("caught");
+        assert!(!c.late && c.distance > c.radius && c.t < 4.0, "at {}", c.t);
+        assert!(catch(&line, b, c.needed * (1.0 + 1e-6), 0.45, 14.0).is_none());
+        assert!(catch(&line, b, c.needed * 0.99, 0.45, 14.0).is_some());
+    }
 }
