@@ -64,14 +64,22 @@ mod tests {
             "# a world\n[controller]\nzone_radius = 0.3 # r_c\n\n[controller.cascade]\n\
              k1 = 0.8   # outer\nk2 = 43.5\nrho0 = 1.0\nrho_inf = 0.3\ndecay = 1.5\n"
         );
-        let inline = "[controller]\ngain = -2.0 # k\n";
+        let ode = "[controller]\ngain = -2.0 # k\n";
         let one = Gains {
             names: vec!["gain"],
             values: vec![-3.25],
         };
         assert_eq!(
-            with_gains_text(inline, &one).expect("edits"),
+            with_gains_text(ode, &one).expect("edits"),
             "[controller]\ngain = -3.25 # k\n"
+        );
+        // An inline cascade table is edited in place too.
+        let inline = "[controller]\ncascade = { k1 = 2.0, k2 = 20, rho0 = 1.0, rho_inf = 0.3, \
+                      decay = 1.0 } # mine\n";
+        assert_eq!(
+            with_gains_text(inline, &gains).expect("edits"),
+            "[controller]\ncascade = { k1 = 0.8, k2 = 43.5, rho0 = 1.0, rho_inf = 0.3, \
+             decay = 1.5 } # mine\n"
         );
         let e = with_gains_text("[controller]\n", &gains).expect_err("no cascade");
         assert!(e.contains("k1"), "{e}");
