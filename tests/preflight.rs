@@ -225,3 +225,60 @@ fn a_straight_way_is_not_a_detour() {
     let open = format!("{}{}", &text[..from], &text[to..]);
     assert!(rules(&parse(&open)).is_empty());
 }
+
+/// The detour warning against runs over a sweep of the two-door room: the horizon (16 and
+/// 20 s) by the reach start radius (the default 10.7, 12, 14, 16, 18, 22 m). Prints the
+/// table the README quotes; asserts what it claims there: no warned case is certified, and at
+/// 20 s the warning and the outcome agree in every case.
+#[test]
+#[ignore = "twelve runs of the two-door room: cargo test --release --test preflight -- --ignored --nocapture"]
+fn the_detour_warning_against_a_sweep_of_the_two_door_room() {
+    let text = std::fs::read_to_string(cli::root().join("tests/fixtures/worlds/two_doors.toml"))
+        .expect("fixture");
+    let mut table = String::from("| horizon | reach_radius_start | detour warning | outcome |\n");
+    table.push_str("|---|---|---|---|\n");
+    for horizon in [16.0, 20.0] {
+        for r0 in [
+            None,
+            Some(12.0),
+            Some(14.0),
+            Some(16.0),
+            Some(18.0),
+            Some(22.0),
+        ] {
+            let mut t = replace(&text, "horizon = 20.0", &format!("horizon = {horizon:.1}"));
+            if let Some(r) = r0 {
+                t = replace(
+                    &t,
+                    "alpha_avoid = 3.0\n",
+                    &format!("alpha_avoid = 3.0\nreach_radius_start = {r:.1}\n"),
+                );
+            }
+            let w = parse(&t);
+            let warned = rules(&w).contains(&DETOUR);
+            let run = vcz::sim::run(&w, &vcz::sim::RunOptions::default()).expect("runs");
+            let ok = vcz::check_certified(&run.summary).is_ok();
+            assert!(!(warned && ok), "a false alarm at {horizon} s, {r0:?}");
+            if horizon == 20.0 {
+                assert_eq!(
+                    warned, !ok,
+                    "the warning and the run disagree at 20 s, {r0:?}"
+                );
+            }
+            let start = r0.map_or("default".to_string(), |r| format!("{r:.0}"));
+            let outcome = if ok {
+                "certified".to_string()
+            } else {
+                format!(
+                    "not certified, slack at {} samples",
+                    run.summary.slack_steps
+                )
+            };
+            let said = if warned { "warns" } else { "silent" };
+            table.push_str(&format!(
+                "| {horizon:.0} s | {start} | {said} | {outcome} |\n"
+            ));
+        }
+    }
+    println!("{table}");
+}
