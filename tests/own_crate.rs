@@ -135,3 +135,31 @@ fn the_example_builds_in_a_crate_that_depends_on_vcz_alone() {
     assert!(Path::new(&target).join(folder).join("mine").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An example's errors reach the terminal in words: no `fn main` returns a `Result` (whose
+/// `Err` Rust prints with `Debug`), and no `main` unwraps one (an `expect` panics with the
+/// error's `Debug`); `episode` and `own_controller` did both.
+#[test]
+fn no_example_prints_an_error_in_debug_form() {
+    let mut bad = Vec::new();
+    for entry in std::fs::read_dir(cli::root().join("examples")).expect("examples") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|x| x != "rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("source");
+        let body = text.split("#[cfg(test)]").next().unwrap_or("");
+        if body.contains("fn main() -> Result") {
+            bad.push(format!("{}: main returns a Result", path.display()));
+        }
+        // `main` itself (up to its closing brace at the line's start).
+        let main = body.find("fn main").map_or("", |i| {
+            &body[i..body[i..].find("\n}\n").map_or(body.len(), |j| i + j)]
+        });
+        if main.contains(".expect(") || main.contains(".unwrap()") {
+            bad.push(format!("{}: main unwraps an error", path.display()));
+        }
+    }
+    assert!(bad.is_empty(), "{bad:?}");
+    assert!("fn main() -> Result<(), E>".contains("fn main() -> Result"));
+}
