@@ -104,6 +104,15 @@ fn a_closed_wall_has_no_notch_at_its_closing_corner() {
     for (x, y) in [(-0.09, -0.09), (4.09, -0.09), (4.09, 4.09), (-0.09, 4.09)] {
         assert!(inside(&closed, x, y), "({x}, {y}) is in the notch");
     }
+    // The figures draw the same parts: an outline now has a vertex at the closed corner.
+    let corner = |w: &ShapeSpec| {
+        w.outlines()
+            .iter()
+            .flatten()
+            .any(|p| (p - Vector2::new(-0.1, -0.1)).norm() < 1e-12)
+    };
+    assert!(corner(&wall(&square, 0.2)));
+    assert!(!corner(&wall(&square[..4], 0.2)));
     // The open wall (three segments) ends flush at (0, 0) and (0, 4): no corner there.
     assert!(!inside(&open, -0.09, -0.09));
     assert!(!inside(&open, -0.09, 4.09));
