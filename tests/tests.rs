@@ -47,6 +47,7 @@ mod fleet_stress;
 mod api;
 mod golden;
 mod independence;
+mod own_crate;
 mod testbed;
 
 // Through the binary: results, exit codes, campaigns, reports.
@@ -57,6 +58,7 @@ mod exit_codes;
 mod figures;
 mod json_output;
 mod junit;
+mod readme_outputs;
 mod replay_page;
 mod results;
 mod resume;
