@@ -13,7 +13,10 @@ pub use certify::{
     CertifyOutcome, CertifyRow, certify_all, certify_all_with, certify_holds, certify_json,
     certify_table,
 };
-pub use compare::{CompareRow, compare, compare_holds, compare_json, compare_table};
+pub use compare::{
+    CompareRow, compare, compare_fleet, compare_holds, compare_json, compare_table,
+    compare_table_of,
+};
 
 pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
 

@@ -502,3 +502,26 @@ fn bodies_that_break_the_same_premise_are_named_in_one_line() {
         "{v:?}"
     );
 }
+
+/// Issue #23: `vcz compare` runs on a world of several bodies, each controller driving every
+/// body: the VCZ-CBF row is certified with its guarantee intact (the claim, exit 0), and the
+/// baselines, which see no other body, are not certified and say where the bodies met.
+#[test]
+fn compare_runs_on_a_fleet_and_only_the_method_is_certified() {
+    let o = vcz(&["compare", "worlds/swap4.toml"]);
+    let table = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(code(&o), 0, "{table}");
+    let row = |name: &str| {
+        table
+            .lines()
+            .find(|l| l.starts_with(&format!("{name} ")))
+            .unwrap_or_else(|| panic!("no {name} row: {table}"))
+            .to_string()
+    };
+    assert!(row("vcz").contains("certified     intact"), "{table}");
+    for baseline in ["cbf-model", "nominal"] {
+        let r = row(baseline);
+        assert!(!r.contains(" certified "), "{r}");
+        assert!(r.contains("bodies #"), "the pair met: {r}");
+    }
+}

@@ -3,6 +3,7 @@
 use super::{AppError, json, run_world};
 use crate::sim::{self, RunOptions};
 use crate::world::World;
+use crate::world::bodies::Fleet;
 
 /// One controller's row in `vcz compare` (in the spirit of the paper's Table 1).
 #[derive(Debug, serde::Serialize)]
@@ -13,27 +14,53 @@ pub struct CompareRow {
     pub summary: crate::Summary,
 }
 
+/// The controllers `vcz compare` runs, in its rows' order.
+const KINDS: [sim::ControllerKind; 3] = [
+    sim::ControllerKind::Vcz,
+    sim::ControllerKind::CbfModel,
+    sim::ControllerKind::Nominal,
+];
+
+/// Runs a world of several bodies with each controller (every body driven by that kind; the
+/// baselines see no other body), within `limits`: the same rows as a one-body world's.
+pub fn compare_fleet(fleet: &Fleet, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
+    KINDS
+        .into_iter()
+        .map(|kind| {
+            let options = RunOptions {
+                controller: kind,
+                limits,
+                ..RunOptions::default()
+            };
+            let summary =
+                sim::run_fleet(fleet, &options, None).map_err(|source| AppError::Sim {
+                    path: fleet.source.clone(),
+                    source,
+                })?;
+            Ok(CompareRow {
+                controller: kind.name().to_string(),
+                summary,
+            })
+        })
+        .collect()
+}
+
 /// Runs the world with each controller, within `limits`.
 pub fn compare(world: &World, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
-    use crate::sim::ControllerKind;
-    [
-        ControllerKind::Vcz,
-        ControllerKind::CbfModel,
-        ControllerKind::Nominal,
-    ]
-    .into_iter()
-    .map(|kind| {
-        let options = RunOptions {
-            controller: kind,
-            limits,
-            ..RunOptions::default()
-        };
-        run_world(world, &options).map(|r| CompareRow {
-            controller: kind.name().to_string(),
-            summary: r.summary,
+    KINDS
+        .into_iter()
+        .map(|kind| {
+            let options = RunOptions {
+                controller: kind,
+                limits,
+                ..RunOptions::default()
+            };
+            run_world(world, &options).map(|r| CompareRow {
+                controller: kind.name().to_string(),
+                summary: r.summary,
+            })
         })
-    })
-    .collect()
+        .collect()
 }
 
 /// `compare`'s claim is the method's: the `vcz` row is certified.
@@ -57,15 +84,34 @@ pub fn compare_json(rows: &[CompareRow]) -> String {
     json::object("compare", code, fields)
 }
 
-/// The first true touch, else the first engine-only contact with its true gap, else why the
-/// run is not certified (a missed target), in a few words.
-fn first_contact(c: &crate::Certificate) -> String {
-    if let Some(v) = &c.first_violation {
+/// The first true touch (with an obstacle, or between two bodies, whichever came first),
+/// else the first engine-only contact with its true gap, else why the run is not certified
+/// (a missed target), in a few words.
+fn first_contact(s: &crate::Summary) -> String {
+    let c = &s.certificate;
+    let pair = s.pairs.as_ref().and_then(|p| p.first_violation.as_ref());
+    if let Some(p) = pair
+        && c.first_violation.as_ref().is_none_or(|v| p.time < v.time)
+    {
+        format!(
+            "bodies #{} and #{} at t = {:.3}",
+            p.pair.0, p.pair.1, p.time
+        )
+    } else if let Some(v) = &c.first_violation {
         format!("obstacle #{} at t = {:.3}", v.obstacle, v.time)
     } else if let Some(e) = &c.first_engine_contact {
         format!(
             "engine only: obstacle #{} at t = {:.3}, true gap {:.1e}",
             e.obstacle, e.time, e.gap
+        )
+    } else if let Some(e) = s
+        .pairs
+        .as_ref()
+        .and_then(|p| p.first_engine_contact.as_ref())
+    {
+        format!(
+            "engine only: bodies #{} and #{} at t = {:.3}, true gap {:.1e}",
+            e.pair.0, e.pair.1, e.time, e.gap
         )
     } else if c.completed && !c.reached {
         "none (missed the target)".into()
@@ -76,10 +122,15 @@ fn first_contact(c: &crate::Certificate) -> String {
 
 /// The `vcz compare` table.
 pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
+    compare_table_of((&world.name, &world.description), rows)
+}
+
+/// The `vcz compare` table of a world named `name`, described by `description`.
+pub fn compare_table_of((name, description): (&str, &str), rows: &[CompareRow]) -> String {
     let mut s = format!(
         "world {}: {}\n{:<10} {:<13} {:<24} {:>8} {:>10} {:>11} {:>9}  {}\n",
-        world.name,
-        world.description.lines().next().unwrap_or(""),
+        name,
+        description.lines().next().unwrap_or(""),
         "controller",
         "verdict",
         "guarantee",
@@ -91,7 +142,7 @@ pub fn compare_table(world: &World, rows: &[CompareRow]) -> String {
     );
     for r in rows {
         let x = &r.summary;
-        let contact = first_contact(&x.certificate);
+        let contact = first_contact(x);
         s.push_str(&format!(
             "{:<10} {:<13} {:<24} {:>8} {:>10.4} {:>11.4} {:>9.3}  {}\n",
             r.controller,

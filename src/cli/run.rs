@@ -295,12 +295,19 @@ pub fn compare(
     unchecked: bool,
     limits: &LimitArgs,
 ) -> Result<ExitCode, AppError> {
-    let w = app::load_checked(world, unchecked)?;
-    let rows = app::compare(&w, limits.limits())?;
+    let (rows, named) = if vcz::world::bodies::is_multi_body_file(world) {
+        let fleet = app::fleet::load_checked(world, unchecked)?;
+        let rows = app::compare_fleet(&fleet, limits.limits())?;
+        (rows, (fleet.name, fleet.description))
+    } else {
+        let w = app::load_checked(world, unchecked)?;
+        let rows = app::compare(&w, limits.limits())?;
+        (rows, (w.name, w.description))
+    };
     if json {
         println!("{}", app::compare_json(&rows));
     } else {
-        print!("{}", app::compare_table(&w, &rows));
+        print!("{}", app::compare_table_of((&named.0, &named.1), &rows));
     }
     Ok(app::claim(app::compare_holds(&rows)))
 }
