@@ -228,7 +228,7 @@ fn a_straight_way_is_not_a_detour() {
 /// table the README quotes; asserts what it claims there: no warned case is certified, and at
 /// 20 s the warning and the outcome agree in every case.
 #[test]
-#[ignore = "twelve runs of the two-door room: cargo test --release --test preflight -- --ignored --nocapture"]
+#[ignore = "twelve runs of the two-door room: cargo test --release --test integration preflight:: -- --ignored --nocapture"]
 fn the_detour_warning_against_a_sweep_of_the_two_door_room() {
     let text = std::fs::read_to_string(cli::root().join("tests/fixtures/worlds/two_doors.toml"))
         .expect("fixture");

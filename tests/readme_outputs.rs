@@ -10,7 +10,7 @@
 //!   commands run in a scratch folder where `worlds` and `tests` are links to the crate's, so
 //!   the paths printed are the README's);
 //! - `slow`: too long for the default suite (a campaign, a tuning, a calibration, an example
-//!   built in release); checked by `cargo test --release --test readme_outputs -- --ignored`.
+//!   built in release); checked by `cargo test --release --test integration readme_outputs:: -- --ignored`.
 //!
 //! Several commands joined by ` && ` print one block, their outputs in order. A command is
 //! `vcz ARGS` (this build's binary, globs expanded as a shell would, sorted) or `cargo run
