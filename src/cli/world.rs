@@ -2,7 +2,7 @@
 //! codes.
 
 use super::stress::LimitArgs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use vcz::app::{self, AppError};
 
@@ -59,42 +59,60 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
     let w = app::load_checked(&a.world, a.unchecked)?;
     let out = a
         .out
+        .clone()
         .unwrap_or_else(|| a.world.with_extension("tuned.toml"));
     let input = |message: String| AppError::Input {
         path: out.clone(),
         message,
     };
+    writable(&out).map_err(input)?;
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
+    write_tuned(&a.world, &out, &r).map_err(input)?;
+    print_tuned(&a, &r);
+    println!("  wrote {}", out.display());
+    Ok(if r.interrupted {
+        ExitCode::from(super::exit::INTERRUPTED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Whether the tuned file can be written at `out`: checked before the search, not found out
+/// after it (tune never writes over a file).
+fn writable(out: &Path) -> Result<(), String> {
     if out.exists() {
-        return Err(input(
-            "exists; tune never writes over a file (choose another --out)".into(),
-        ));
+        return Err("exists; tune never writes over a file (choose another --out)".into());
     }
-    // Checked before the search, not found out after it.
     let folder = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     if !folder.is_dir() {
-        return Err(input(format!(
+        return Err(format!(
             "cannot be written: the folder {} does not exist (create it, or choose another --out)",
             folder.display()
-        )));
-    }
-    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
-    let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
-    // The source file with the tuned numbers replaced in place (comments and layout kept),
-    // checked to load as the very world the search tuned.
-    let source = std::fs::read_to_string(&a.world).map_err(|e| input(e.to_string()))?;
-    let gains = vcz::stress::tune::gains_of(&r.world).map_err(|e| input(e.to_string()))?;
-    let text = vcz::stress::tune::with_gains_text(&source, &gains).map_err(input)?;
-    let reread = vcz::World::parse(&text, &out).map_err(|e| input(e.to_string()))?;
-    if vcz::stress::tune::gains_of(&reread).ok().as_ref() != Some(&gains) {
-        return Err(input(
-            "the edited file does not hold the tuned gains".into(),
         ));
     }
-    // Nothing but the tuned numbers changes (issue #26): how the file was tuned is printed.
-    std::fs::write(&out, &text).map_err(|e| input(e.to_string()))?;
+    Ok(())
+}
+
+/// Writes the source file with the tuned numbers replaced in place (comments and layout
+/// kept), checked to load as the very world the search tuned. Nothing but the tuned numbers
+/// changes (issue #26): how the file was tuned is printed, not written.
+fn write_tuned(world: &Path, out: &Path, r: &vcz::stress::tune::Report) -> Result<(), String> {
+    let source = std::fs::read_to_string(world).map_err(|e| e.to_string())?;
+    let gains = vcz::stress::tune::gains_of(&r.world).map_err(|e| e.to_string())?;
+    let text = vcz::stress::tune::with_gains_text(&source, &gains)?;
+    let reread = vcz::World::parse(&text, out).map_err(|e| e.to_string())?;
+    if vcz::stress::tune::gains_of(&reread).ok().as_ref() != Some(&gains) {
+        return Err("the edited file does not hold the tuned gains".into());
+    }
+    std::fs::write(out, &text).map_err(|e| e.to_string())
+}
+
+/// The gains before and after, and the certified rates on both seeds.
+fn print_tuned(a: &TuneArgs, r: &vcz::stress::tune::Report) {
     let show = |g: &vcz::stress::tune::Gains| {
         g.names
             .iter()
@@ -122,7 +140,7 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
         rate(&r.original_tuning.rate)
     );
     println!("                  after  {}", rate(&r.tuned_tuning.rate));
-    println!("{}", ties(&r));
+    println!("{}", ties(r));
     println!(
         "evaluation seed {}: before {}",
         a.opts.eval_seed,
@@ -135,12 +153,6 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
         r.episodes,
         if r.interrupted { " (interrupted)" } else { "" }
     );
-    println!("  wrote {}", out.display());
-    Ok(if r.interrupted {
-        ExitCode::from(super::exit::INTERRUPTED)
-    } else {
-        ExitCode::SUCCESS
-    })
 }
 
 /// The line on ties: how many candidates certified the winner's fraction, and the margins

@@ -5,6 +5,7 @@ use crate::certify::{Certificate, PairCertificate, Verdict, f64_or_nan, nan};
 use crate::world::assumptions::Assessment;
 use serde::{Deserialize, Serialize};
 
+mod join;
 mod whole;
 pub use whole::worse;
 

@@ -8,122 +8,18 @@
 //! measures body against body. The judges see the truth at the sense stage; the record stage
 //! hands one typed row to the trace sink.
 
-use super::record::{Tally, fail_summary, summarize};
-use super::sensing::{DelayLine, ObstacleView, Sensor};
+use super::lane::Lane;
+use super::record::{fail_summary, summarize};
 use super::{RunOptions, SimError};
-use crate::certify::{BodyGeometry, Judge, PairJudge};
+use crate::certify::{BodyGeometry, PairJudge};
 use crate::control::peers::{PeerRule, PeerZone};
-use crate::control::shape::ObstaclePose;
-use crate::control::{Action, Controller, Observation, ObstacleBall, PeerView};
+use crate::control::{Controller, PeerView};
 use crate::plant::{Applied, Plant};
 use crate::report::summary::{BodySummary, PlantFailure, Summary};
 use crate::report::trace::{BodyRow, Layout, TraceRow, TraceSink};
 use crate::world::bodies::{Communication, Fleet};
-use crate::world::{Kinematics, ObstacleModel, World, assumptions, fleet_checks};
+use crate::world::{Kinematics, World, assumptions, fleet_checks};
 use nalgebra::Vector2;
-
-/// One body's part of an episode: its world, controller, view, judge and counts.
-pub(crate) struct Lane<'w, 'c> {
-    world: &'w World,
-    controller: &'c mut dyn Controller,
-    name: String,
-    view: ObstacleView,
-    judge: Judge,
-    sensor: Sensor,
-    delay: DelayLine,
-    tally: Tally,
-    balls: Vec<ObstacleBall>,
-    poses: Vec<ObstaclePose>,
-    touching: Vec<bool>,
-    /// `r_c + R_a`: what this body publishes as its zone's radius.
-    own: f64,
-    truth: Kinematics,
-    action: Action,
-}
-
-impl<'w, 'c> Lane<'w, 'c> {
-    /// Body `index`'s lane: `world` is its world, driven by `controller` (named `name`).
-    pub(crate) fn new(
-        world: &'w World,
-        index: usize,
-        (controller, name): (&'c mut dyn Controller, &str),
-        options: &RunOptions,
-        steps: usize,
-    ) -> Result<Lane<'w, 'c>, SimError> {
-        let imperfections = options.imperfections_for(world);
-        let seed = options.seed.unwrap_or(world.seed);
-        let n = world.obstacles.len();
-        let s = world.schedule();
-        Ok(Lane {
-            world,
-            controller,
-            name: name.to_string(),
-            view: ObstacleView::new(world),
-            judge: Judge::new(world)?,
-            // Body i's noise has its own stream (body 0's is the one-body world's).
-            sensor: Sensor::new(seed.wrapping_add(index as u64), &imperfections),
-            delay: DelayLine::new(imperfections.control_delay, steps),
-            tally: Tally::default(),
-            balls: vec![ObstacleBall::default(); n],
-            poses: vec![ObstaclePose::default(); n],
-            touching: vec![false; n],
-            own: s.zone_radius + s.body_radius,
-            truth: Kinematics::rest(),
-            action: Action::default(),
-        })
-    }
-
-    /// Judges the body's truth against the obstacles' and fills its view of them.
-    fn sense(&mut self, t: f64, plant: &dyn Plant, index: usize, obstacles: &[Kinematics]) {
-        self.truth = plant.body_at(index);
-        plant.engine_contacts(index, &mut self.touching);
-        self.judge
-            .observe(t, &self.truth, obstacles, &self.touching);
-        self.view.observe(self.world, t, &mut self.balls);
-        // Only the `shape` model reads poses; the ball model's loop costs what it did.
-        if self.world.controller.obstacles == ObstacleModel::Shape {
-            super::shapes::observe_poses(self.world, t, &mut self.poses);
-        }
-    }
-
-    /// Acts on the measured state and what the other bodies published.
-    fn act(&mut self, t: f64, peers: PeerView<'_>) {
-        let (position, velocity) = self.sensor.measure(&self.truth);
-        self.action = self.controller.act(&Observation {
-            t,
-            position,
-            velocity,
-            spin: self.truth.spin,
-            obstacles: &self.balls,
-            poses: &self.poses,
-            peers,
-        });
-        self.tally.action(t, &self.action);
-    }
-
-    /// The body's trace columns at this sample (`force`: what acted over the coming step).
-    fn row(&self, force: Option<Vector2<f64>>) -> BodyRow {
-        let (a, body) = (&self.action, &self.truth);
-        let nan = Vector2::repeat(f64::NAN);
-        BodyRow {
-            position: body.position,
-            zone_center: a.zone_center,
-            input: if a.confinement_lost { nan } else { a.input },
-            zone_velocity: a.zone_velocity,
-            xi1: a.xi1,
-            slack: a.slack,
-            qp_status: a.qp_status,
-            qp_path: a.qp_path,
-            velocity: body.velocity,
-            force: force.unwrap_or(nan),
-            xi2: a.xi2,
-            angle: body.angle,
-            spin: body.spin,
-            torque: a.torque,
-            qp_rows: a.qp_rows,
-        }
-    }
-}
 
 /// How a sample ended.
 enum Flow {

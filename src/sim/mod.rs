@@ -14,6 +14,7 @@
 pub mod assemble;
 mod episode;
 mod factory;
+mod lane;
 pub mod limits;
 mod record;
 pub mod sensing;

@@ -203,6 +203,27 @@ fn sample(rng: &mut ChaCha8Rng, mean: &[f64], sd: &[f64], names: &[&'static str]
     }
 }
 
+/// The cross-entropy update: the sampling law refitted to the best quarter of a generation
+/// of `n` (in log space), keeping some spread.
+fn refit(generation: &mut [(Gains, Score)], n: usize, (mean, sd): (&mut [f64], &mut [f64])) {
+    generation.sort_by(|a, b| b.1.rank(&a.1));
+    let elite: Vec<&Gains> = generation
+        .iter()
+        .take((n / 4).max(1))
+        .map(|e| &e.0)
+        .collect();
+    if elite.is_empty() {
+        return;
+    }
+    for i in 0..mean.len() {
+        let logs: Vec<f64> = elite.iter().map(|g| g.values[i].ln()).collect();
+        let m = logs.iter().sum::<f64>() / logs.len() as f64;
+        let var = logs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / logs.len() as f64;
+        mean[i] = m;
+        sd[i] = var.sqrt().max(0.1);
+    }
+}
+
 /// Runs the search and both evaluations.
 pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
     if opts.seed == opts.eval_seed {
@@ -243,22 +264,7 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
             generation.push((g, r));
         }
         scored += n;
-        // Refit to the best quarter (the cross-entropy update), keeping some spread.
-        generation.sort_by(|a, b| b.1.rank(&a.1));
-        let elite: Vec<&Gains> = generation
-            .iter()
-            .take((n / 4).max(1))
-            .map(|e| &e.0)
-            .collect();
-        if !elite.is_empty() {
-            for i in 0..names.len() {
-                let logs: Vec<f64> = elite.iter().map(|g| g.values[i].ln()).collect();
-                let m = logs.iter().sum::<f64>() / logs.len() as f64;
-                let var = logs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / logs.len() as f64;
-                mean[i] = m;
-                sd[i] = var.sqrt().max(0.1);
-            }
-        }
+        refit(&mut generation, n, (&mut mean, &mut sd));
         // Keep drawing near the best so far as well as the elite's mean.
         if rng.random_bool(0.5) {
             mean = best.0.values.iter().map(|v| v.ln()).collect();

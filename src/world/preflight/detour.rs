@@ -176,9 +176,13 @@ pub(super) fn detour(world: &World, out: &mut Vec<Warning>) {
         }
         Some(Ok(line)) => line,
     };
-    let Some(c) = catch(&line, b, r0, rf, tf) else {
-        return;
-    };
+    if let Some(c) = catch(&line, b, r0, rf, tf) {
+        out.push(warn(caught(&way, &c, (r0, rf, tf))));
+    }
+}
+
+/// The warning's words for a zone the reach ball catches on its way, with the remedy.
+fn caught(way: &str, c: &Catch, (r0, rf, tf): (f64, f64, f64)) -> String {
     let remedy = if c.late {
         format!(
             "at that pace the zone comes within reach_radius_end = {rf:.3} of the target only \
@@ -192,13 +196,13 @@ pub(super) fn detour(world: &World, out: &mut Vec<Warning>) {
             c.needed * (1.0 + 1e-6)
         )
     };
-    out.push(warn(format!(
+    format!(
         "{way}; going along it at its nominal's pace (sliding where a wall takes part of it), \
          the zone is at ({:.3}, {:.3}) at t = {:.3} s, {:.3} m from the target, but the reach \
          radius is then {:.3}: the reach ball catches it on its way and the run takes reach \
          slack; {remedy}",
         c.at.x, c.at.y, c.t, c.distance, c.radius
-    )));
+    )
 }
 
 /// Where the reach ball first catches the zone on its way, and what would have held it.

@@ -1,0 +1,123 @@
+//! One body's lane of an episode: its world, its controller, its view of the obstacles with
+//! its own sensor noise, its actuation delay line, its judge against the obstacles and its
+//! counts. The episode (`episode.rs`) keeps one lane per body around the one plant.
+
+use super::record::Tally;
+use super::sensing::{DelayLine, ObstacleView, Sensor};
+use super::{RunOptions, SimError};
+use crate::certify::Judge;
+use crate::control::shape::ObstaclePose;
+use crate::control::{Action, Controller, Observation, ObstacleBall, PeerView};
+use crate::plant::Plant;
+use crate::report::trace::BodyRow;
+use crate::world::{Kinematics, ObstacleModel, World};
+use nalgebra::Vector2;
+
+/// One body's part of an episode: its world, controller, view, judge and counts.
+pub(crate) struct Lane<'w, 'c> {
+    pub(super) world: &'w World,
+    pub(super) controller: &'c mut dyn Controller,
+    pub(super) name: String,
+    view: ObstacleView,
+    pub(super) judge: Judge,
+    sensor: Sensor,
+    pub(super) delay: DelayLine,
+    pub(super) tally: Tally,
+    balls: Vec<ObstacleBall>,
+    poses: Vec<ObstaclePose>,
+    touching: Vec<bool>,
+    /// `r_c + R_a`: what this body publishes as its zone's radius.
+    pub(super) own: f64,
+    pub(super) truth: Kinematics,
+    pub(super) action: Action,
+}
+
+impl<'w, 'c> Lane<'w, 'c> {
+    /// Body `index`'s lane: `world` is its world, driven by `controller` (named `name`).
+    pub(crate) fn new(
+        world: &'w World,
+        index: usize,
+        (controller, name): (&'c mut dyn Controller, &str),
+        options: &RunOptions,
+        steps: usize,
+    ) -> Result<Lane<'w, 'c>, SimError> {
+        let imperfections = options.imperfections_for(world);
+        let seed = options.seed.unwrap_or(world.seed);
+        let n = world.obstacles.len();
+        let s = world.schedule();
+        Ok(Lane {
+            world,
+            controller,
+            name: name.to_string(),
+            view: ObstacleView::new(world),
+            judge: Judge::new(world)?,
+            // Body i's noise has its own stream (body 0's is the one-body world's).
+            sensor: Sensor::new(seed.wrapping_add(index as u64), &imperfections),
+            delay: DelayLine::new(imperfections.control_delay, steps),
+            tally: Tally::default(),
+            balls: vec![ObstacleBall::default(); n],
+            poses: vec![ObstaclePose::default(); n],
+            touching: vec![false; n],
+            own: s.zone_radius + s.body_radius,
+            truth: Kinematics::rest(),
+            action: Action::default(),
+        })
+    }
+
+    /// Judges the body's truth against the obstacles' and fills its view of them.
+    pub(super) fn sense(
+        &mut self,
+        t: f64,
+        plant: &dyn Plant,
+        index: usize,
+        obstacles: &[Kinematics],
+    ) {
+        self.truth = plant.body_at(index);
+        plant.engine_contacts(index, &mut self.touching);
+        self.judge
+            .observe(t, &self.truth, obstacles, &self.touching);
+        self.view.observe(self.world, t, &mut self.balls);
+        // Only the `shape` model reads poses; the ball model's loop costs what it did.
+        if self.world.controller.obstacles == ObstacleModel::Shape {
+            super::shapes::observe_poses(self.world, t, &mut self.poses);
+        }
+    }
+
+    /// Acts on the measured state and what the other bodies published.
+    pub(super) fn act(&mut self, t: f64, peers: PeerView<'_>) {
+        let (position, velocity) = self.sensor.measure(&self.truth);
+        self.action = self.controller.act(&Observation {
+            t,
+            position,
+            velocity,
+            spin: self.truth.spin,
+            obstacles: &self.balls,
+            poses: &self.poses,
+            peers,
+        });
+        self.tally.action(t, &self.action);
+    }
+
+    /// The body's trace columns at this sample (`force`: what acted over the coming step).
+    pub(super) fn row(&self, force: Option<Vector2<f64>>) -> BodyRow {
+        let (a, body) = (&self.action, &self.truth);
+        let nan = Vector2::repeat(f64::NAN);
+        BodyRow {
+            position: body.position,
+            zone_center: a.zone_center,
+            input: if a.confinement_lost { nan } else { a.input },
+            zone_velocity: a.zone_velocity,
+            xi1: a.xi1,
+            slack: a.slack,
+            qp_status: a.qp_status,
+            qp_path: a.qp_path,
+            velocity: body.velocity,
+            force: force.unwrap_or(nan),
+            xi2: a.xi2,
+            angle: body.angle,
+            spin: body.spin,
+            torque: a.torque,
+            qp_rows: a.qp_rows,
+        }
+    }
+}
