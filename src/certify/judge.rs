@@ -1,6 +1,6 @@
 //! The judge's per-sample work: distances, the step that just ended, and contacts.
 
-use super::refine::{Pair, Refined, refine};
+use super::refine::{Pair, Refined, dated, refine};
 use super::swept::{self, Step, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
 use super::{CertifyError, Contact, ContactKind, TOLERANCE, Witness, signed_distance};
 use crate::world::shape::ShapeSpec;
@@ -207,10 +207,7 @@ impl Judge {
                     match refine(&pair, &step, (d0, d1), candidate) {
                         Refined::Proven(lb) => lower = bound.max(lb),
                         Refined::Touch(tm) => {
-                            let found = match candidate {
-                                Some(c) if c <= tm => (c, Witness::TimeOfImpact),
-                                _ => (tm, Witness::Between),
-                            };
+                            let found = dated(tm, candidate, h);
                             earliest(&mut self.first_violation, between(j, found));
                         }
                         Refined::Unproven(lb) => {

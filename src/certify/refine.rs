@@ -3,13 +3,26 @@
 //! its law). It either proves the step, finds the shapes overlapping between the samples, or
 //! gives up within a budget (the step stays unproven).
 
-use super::swept::{Step, interpolate, lipschitz_bound};
-use super::{TOLERANCE, signed_distance};
+use super::swept::{Step, interpolate, lipschitz_bound, wrapped};
+use super::{TOLERANCE, Witness, signed_distance};
 use crate::world::{Kinematics, Obstacle};
 use parry2d_f64::shape::Shape;
 
 /// Distance evaluations allowed per step and obstacle.
 pub const BUDGET: usize = 256;
+
+/// Where a time-of-impact hint is probed: just after it, at these fractions of the step.
+const PROBES: [f64; 4] = [0.0, 1e-9, 1e-7, 1e-5];
+
+/// Dates a touch that bisection confirmed at `tm` (an exact distance `<= 0` there): at `tm`
+/// itself, never at parry's time of impact, which stops a hair short of contact (1e-13 m
+/// clear was seen). The witness is the time of impact when `tm` is one of its probes.
+pub fn dated(tm: f64, hint: Option<f64>, h: f64) -> (f64, Witness) {
+    match hint {
+        Some(c) if c <= tm && tm <= c + PROBES[3] * h => (tm, Witness::TimeOfImpact),
+        _ => (tm, Witness::Between),
+    }
+}
 
 /// What bisection found.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,15 +50,19 @@ pub struct Pair<'a> {
 }
 
 /// Whether the sampled obstacle pose is the law's (interior points come from the law, so the
-/// pieces only join up if the ends do).
+/// pieces only join up if the ends do). Angles are compared modulo a turn: the engine keeps a
+/// rotation as a unit complex number and gives its angle back in `(-pi, pi]`, while the law's
+/// `angle + spin t` grows without end.
 fn on_law(law: &Obstacle, t: f64, k: &Kinematics) -> bool {
     let l = law.kinematics(t);
     let scale = 1.0 + l.position.norm();
-    (l.position - k.position).norm() <= 1e-9 * scale && (l.angle - k.angle).abs() <= 1e-9
+    (l.position - k.position).norm() <= 1e-9 * scale && wrapped(l.angle - k.angle).abs() <= 1e-9
 }
 
 /// Bisects `step` (signed distances `d0`, `d1 > 0` at its ends) until every piece is proven,
-/// an overlap is found, or [`BUDGET`] runs out. Pieces are taken earliest first.
+/// an overlap is found, or [`BUDGET`] runs out. Pieces are taken earliest first. A sample off
+/// the law is still bisected on the law (an overlap there is a touch on the obstacle's own
+/// path), but its pieces cannot prove the step: they do not join the sampled ends.
 ///
 /// `hint` is a time of impact inside the step, if one was found: the exact distance is first
 /// probed just after it, since a first contact that falls on a cut point (distance exactly 0
@@ -56,14 +73,15 @@ pub fn refine(pair: &Pair, step: &Step, (d0, d1): (f64, f64), hint: Option<f64>)
     let spin = pair.law.spin.0.abs() * pair.reach;
     let speed = |a: f64, b: f64| pair.body_speed + pair.law.motion.max_speed_over(a, b) + spin;
     let whole = lipschitz_bound(d0, d1, speed(t0, t1), h);
-    if !on_law(pair.law, t0, step.obstacle.0) || !on_law(pair.law, t1, step.obstacle.1) {
-        return Refined::Unproven(whole);
-    }
+    let joined = on_law(pair.law, t0, step.obstacle.0) && on_law(pair.law, t1, step.obstacle.1);
     let distance = |t: f64| {
         let b = interpolate(step.body.0, step.body.1, (t - t0) / h);
         signed_distance(pair.body, &b, pair.obstacle, &pair.law.kinematics(t))
     };
-    bisect(step.span, (d0, d1), &speed, &distance, hint)
+    match bisect(step.span, (d0, d1), &speed, &distance, hint) {
+        Refined::Proven(_) if !joined => Refined::Unproven(whole),
+        found => found,
+    }
 }
 
 /// The bisection itself, for any pair of paths: `speed(a, b)` bounds how fast the distance
@@ -78,7 +96,7 @@ pub(super) fn bisect(
 ) -> Refined {
     let h = t1 - t0;
     if let Some(c) = hint {
-        let probes = [0.0, 1e-9, 1e-7, 1e-5].map(|f| c + f * h);
+        let probes = PROBES.map(|f| c + f * h);
         if let Some(&t) = probes
             .iter()
             .find(|&&t| t > t0 && t < t1 && distance(t) <= 0.0)

@@ -37,7 +37,7 @@ pub fn lipschitz_bound(d0: f64, d1: f64, lipschitz: f64, h: f64) -> f64 {
 }
 
 /// Angle difference wrapped to `(-pi, pi]`.
-fn wrapped(d: f64) -> f64 {
+pub(super) fn wrapped(d: f64) -> f64 {
     (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
 

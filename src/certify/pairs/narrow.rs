@@ -3,7 +3,7 @@
 //! straight-line paths), and the engine's reports.
 
 use super::{PairContact, PairJudge, Previous};
-use crate::certify::refine::{Refined, bisect};
+use crate::certify::refine::{Refined, bisect, dated};
 use crate::certify::swept::{cast, interpolate, lipschitz_bound};
 use crate::certify::{ContactKind, TOLERANCE, Witness, signed_distance};
 use crate::world::Kinematics;
@@ -96,10 +96,10 @@ impl PairStep<'_> {
                     lower: bound.max(lb),
                     unproven: true,
                 },
-                Refined::Touch(tm) => match candidate {
-                    Some(c) if c <= tm => Outcome::Touch(c, Witness::TimeOfImpact),
-                    _ => Outcome::Touch(tm, Witness::Between),
-                },
+                Refined::Touch(tm) => {
+                    let (time, witness) = dated(tm, candidate, h);
+                    Outcome::Touch(time, witness)
+                }
             };
             (outcome, checked)
         } else if d0 > 0.0 {
