@@ -6,6 +6,9 @@
 //! - `episode_rigid`: the whole `paper_rigid` run (2400 steps), judge included, no trace.
 //! - `judge_episode_rigid`: the judge alone over the same run's 2401 true samples, so its share
 //!   of an episode is the ratio of the two medians.
+//! - `episode_shapes/<world>`, `judge_episode_shapes/<world>`: the same pair on the worlds whose
+//!   obstacles are boxes, polygons, capsules and compounds (`rotating`, `shapes`, `maze`), where
+//!   the judge's rounding-safe bound has the most points to measure (issue #24).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
@@ -69,16 +72,39 @@ fn controller_episode_rigid(c: &mut Criterion) {
 
 fn episode_rigid(c: &mut Criterion) {
     let w = world("paper_rigid.toml");
-    c.bench_function("episode_rigid", |b| {
-        b.iter(|| {
-            black_box(
-                sim::run(&w, &RunOptions::default())
-                    .expect("run")
-                    .summary
-                    .verdict,
-            )
-        })
-    });
+    c.bench_function("episode_rigid", |b| b.iter(|| black_box(episode(&w))));
+}
+
+/// One whole run, judge included, no trace.
+fn episode(w: &World) -> vcz::Verdict {
+    sim::run(w, &RunOptions::default())
+        .expect("run")
+        .summary
+        .verdict
+}
+
+/// The judge alone over a run's true samples.
+fn judge_alone(w: &World, samples: &[(f64, Kinematics, Vec<Kinematics>)]) -> vcz::Verdict {
+    let none = vec![false; w.obstacles.len()];
+    let mut judge = Judge::new(w).expect("judge");
+    for (t, body, obstacles) in samples {
+        judge.observe(*t, body, obstacles, &none);
+    }
+    judge.finish().verdict
+}
+
+/// The episode and judge pair on the shape worlds.
+fn shape_episodes(c: &mut Criterion) {
+    for name in ["rotating", "shapes", "maze"] {
+        let w = world(&format!("{name}.toml"));
+        let samples = samples(&w);
+        c.bench_function(&format!("episode_shapes/{name}"), |b| {
+            b.iter(|| black_box(episode(&w)))
+        });
+        c.bench_function(&format!("judge_episode_shapes/{name}"), |b| {
+            b.iter(|| black_box(judge_alone(&w, &samples)))
+        });
+    }
 }
 
 /// The run's true samples, rebuilt from its trace and the motion laws.
@@ -130,15 +156,8 @@ fn samples(w: &World) -> Vec<(f64, Kinematics, Vec<Kinematics>)> {
 fn judge_episode_rigid(c: &mut Criterion) {
     let w = world("paper_rigid.toml");
     let samples = samples(&w);
-    let none = vec![false; w.obstacles.len()];
     c.bench_function("judge_episode_rigid", |b| {
-        b.iter(|| {
-            let mut judge = Judge::new(&w).expect("judge");
-            for (t, body, obstacles) in &samples {
-                judge.observe(*t, body, obstacles, &none);
-            }
-            black_box(judge.finish().verdict)
-        })
+        b.iter(|| black_box(judge_alone(&w, &samples)))
     });
 }
 
@@ -150,6 +169,7 @@ criterion_group! {
         .sample_size(20)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(4));
-    targets = engine_step, controller_episode_rigid, episode_rigid, judge_episode_rigid
+    targets = engine_step, controller_episode_rigid, episode_rigid, judge_episode_rigid,
+        shape_episodes
 }
 criterion_main!(benches);

@@ -1,5 +1,6 @@
 //! The judge's per-sample work: distances, the step that just ended, and contacts.
 
+use super::bound::{Hull, join_error, lipschitz_lower, lower_bound};
 use super::refine::{Pair, Refined, dated, refine};
 use super::swept::{self, Step, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
 use super::{CertifyError, Contact, ContactKind, TOLERANCE, Witness, signed_distance};
@@ -41,6 +42,9 @@ struct Previous {
     body: Kinematics,
     obstacles: Vec<Kinematics>,
     distances: Vec<f64>,
+    /// Rounding-safe lower bounds on the law's distance there (the sample's bound less the
+    /// gap from the sampled pose to the law's).
+    joined: Vec<f64>,
 }
 
 /// Keeps the earliest contact (the first offered on ties).
@@ -67,6 +71,7 @@ fn between(obstacle: usize, (time, witness): (f64, Witness)) -> Contact {
 /// motion law (the world's true path between samples).
 pub(super) struct Known {
     shape: SharedShape,
+    hull: Hull,
     reach: f64,
     law: Obstacle,
 }
@@ -74,6 +79,7 @@ pub(super) struct Known {
 /// One run's judge.
 pub struct Judge {
     body: SharedShape,
+    body_hull: Hull,
     pub(super) body_spec: Option<ShapeSpec>,
     body_reach: f64,
     obstacles: Vec<Known>,
@@ -81,12 +87,22 @@ pub struct Judge {
     pub(super) horizon: f64,
     prev: Option<Previous>,
     distances: Vec<f64>,
+    /// Per obstacle, the rounding-safe lower bound at the last sample, and the same less the
+    /// gap from the sampled pose to the law's (what a proof along the law starts from).
+    proven: Vec<f64>,
+    joined: Vec<f64>,
     swept: Vec<f64>,
     /// Per obstacle, the first-contact time found in the step that just ended, if it started
     /// clear and ended in overlap.
     entry: Vec<Option<f64>>,
     pub(super) clearance: Best,
     pub(super) swept_min: Best,
+    /// The smallest rounding-safe bounds at a sample and over a step.
+    pub(super) proven_clearance: Best,
+    pub(super) proven_swept: Best,
+    /// Samples and steps proven in f64 whose rounding-safe bound is not positive.
+    pub(super) band_samples: usize,
+    pub(super) band_steps: usize,
     pub(super) unproven: usize,
     pub(super) toi_checks: usize,
     pub(super) engine_contacts: usize,
@@ -109,19 +125,22 @@ impl Judge {
             .iter()
             .enumerate()
             .map(|(j, o)| {
-                o.shape
+                let shape = o
+                    .shape
                     .to_parry()
-                    .map(|shape| Known {
-                        shape,
-                        reach: o.shape.reach_from_origin(),
-                        law: o.clone(),
-                    })
-                    .map_err(|e| CertifyError::Shape(format!("obstacle {}: {e}", o.label(j))))
+                    .map_err(|e| CertifyError::Shape(format!("obstacle {}: {e}", o.label(j))))?;
+                Ok(Known {
+                    shape,
+                    hull: Hull::new(Some(&o.shape))?,
+                    reach: o.shape.reach_from_origin(),
+                    law: o.clone(),
+                })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let n = obstacles.len();
         Ok(Judge {
             body,
+            body_hull: Hull::new(world.body_shape().as_ref())?,
             body_spec: world.body_shape(),
             body_reach: world.body_radius(),
             obstacles,
@@ -133,10 +152,16 @@ impl Judge {
             horizon: world.horizon.0,
             prev: None,
             distances: vec![f64::INFINITY; n],
+            proven: vec![f64::INFINITY; n],
+            joined: vec![f64::INFINITY; n],
             swept: vec![f64::INFINITY; n],
             entry: vec![None; n],
             clearance: Best::new(),
             swept_min: Best::new(),
+            proven_clearance: Best::new(),
+            proven_swept: Best::new(),
+            band_samples: 0,
+            band_steps: 0,
             unproven: 0,
             toi_checks: 0,
             engine_contacts: 0,
@@ -159,6 +184,16 @@ impl Judge {
             let d = signed_distance(self.body.as_ref(), body, o.shape.as_ref(), k);
             self.distances[j] = d;
             self.clearance.offer(d, t, j);
+            // The proof needs a bound only where the f64 distance says clear.
+            let lb = if d > 0.0 {
+                lower_bound(&self.body_hull, body, &o.hull, k)
+            } else {
+                d
+            };
+            self.band_samples += usize::from(d > 0.0 && lb <= 0.0);
+            self.proven[j] = lb;
+            self.joined[j] = lb - join_error(&o.law, t, k, o.reach);
+            self.proven_clearance.offer(lb, t, j);
         }
         self.entry.fill(None);
         if let Some(prev) = self.prev.take() {
@@ -186,9 +221,11 @@ impl Judge {
             let (o0, o1) = step.obstacle;
             let l = body_speed + obstacle_speed_bound(&o.law, o0, o1, step.span, o.reach);
             let (d0, d1) = (prev.distances[j], self.distances[j]);
+            let ends = ((d0, prev.joined[j]), (d1, self.joined[j]));
             let bound = lipschitz_bound(d0, d1, l, h);
+            let safe = lipschitz_lower(ends.0.1, ends.1.1, l, h);
             let toi = || swept::time_of_impact(self.body.as_ref(), o.shape.as_ref(), &o.law, &step);
-            let mut lower = bound;
+            let (mut lower, mut proven) = (bound, safe);
             if d0 > 0.0 && d1 > 0.0 {
                 // Cross-check only where the bound is within a step's travel of failing.
                 let candidate = (bound <= l * h).then(|| {
@@ -196,26 +233,35 @@ impl Judge {
                     toi().map(|s| prev.t + s)
                 });
                 let candidate = candidate.flatten();
-                if bound <= TOLERANCE || candidate.is_some() {
+                if bound <= TOLERANCE || safe <= 0.0 || candidate.is_some() {
                     let pair = Pair {
                         body: self.body.as_ref(),
                         obstacle: o.shape.as_ref(),
+                        hulls: (&self.body_hull, &o.hull),
                         law: &o.law,
                         body_speed,
+                        body_reach: self.body_reach,
                         reach: o.reach,
                     };
-                    match refine(&pair, &step, (d0, d1), candidate) {
-                        Refined::Proven(lb) => lower = bound.max(lb),
+                    match refine(&pair, &step, ends, candidate) {
+                        Refined::Proven(lb, plb) => {
+                            (lower, proven) = (bound.max(lb), safe.max(plb))
+                        }
                         Refined::Touch(tm) => {
                             let found = dated(tm, candidate, h);
                             earliest(&mut self.first_violation, between(j, found));
                         }
-                        Refined::Unproven(lb) => {
-                            lower = bound.max(lb);
-                            self.unproven += 1;
+                        Refined::Unproven(lb, plb, band) => {
+                            (lower, proven) = (bound.max(lb), safe.max(plb));
+                            if band {
+                                self.band_steps += 1;
+                            } else {
+                                self.unproven += 1;
+                            }
                         }
                     }
                 }
+                self.proven_swept.offer(proven, prev.t, j);
             } else if d0 > 0.0 {
                 self.toi_checks += 1;
                 self.entry[j] = Some(toi().map_or(t, |s| (prev.t + s).min(t)));
@@ -267,6 +313,7 @@ impl Judge {
                 p.body = *body;
                 p.obstacles.copy_from_slice(obstacles);
                 p.distances.copy_from_slice(&self.distances);
+                p.joined.copy_from_slice(&self.joined);
             }
             None => {
                 self.prev = Some(Previous {
@@ -274,6 +321,7 @@ impl Judge {
                     body: *body,
                     obstacles: obstacles.to_vec(),
                     distances: self.distances.clone(),
+                    joined: self.joined.clone(),
                 })
             }
         }
@@ -283,6 +331,12 @@ impl Judge {
     /// Signed distances of the last sample, one per obstacle.
     pub fn distances(&self) -> &[f64] {
         &self.distances
+    }
+
+    /// Rounding-safe lower bounds on the signed distances of the last sample, one per obstacle
+    /// (the f64 distance itself where that is not positive).
+    pub fn proven_distances(&self) -> &[f64] {
+        &self.proven
     }
 
     /// Swept lower bounds over the step that ended at the last sample.

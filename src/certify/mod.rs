@@ -10,6 +10,7 @@
 //! path where that bound is not comfortable (the cross-check), and takes the engine's own
 //! contacts, told apart from true touches.
 
+pub mod bound;
 mod geometry;
 mod judge;
 pub mod pairs;
@@ -43,8 +44,12 @@ pub enum CertifyError {
     Shape(String),
 }
 
-/// Margin below which a swept bound does not certify a step (float and GJK tolerance).
+/// Margin below which an f64 swept bound does not certify a step. The proof itself is the
+/// rounding-safe bound ([`bound`]), which must be above 0 as well.
 pub const TOLERANCE: f64 = 1e-9;
+
+/// The name of the bound that certifies a run, as `summary.json` gives it.
+pub const PROOF_BOUND: &str = "separating_axis_f64_error_terms";
 
 /// The judge's verdict.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -159,6 +164,22 @@ pub struct Certificate {
     /// Steps between clear samples whose swept bound was not above [`TOLERANCE`], even on
     /// bisected pieces, and in which no overlap was found.
     pub unproven_steps: usize,
+    /// Which bound the proof rests on ([`PROOF_BOUND`]): parry's f64 distances decide touches
+    /// and guide bisection, and a separating-axis lower bound with explicit f64 error terms
+    /// (`certify::bound`) proves every sample and step clear.
+    pub bound: String,
+    /// Smallest rounding-safe lower bound on a sampled distance.
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
+    pub min_proven_clearance: f64,
+    /// Smallest rounding-safe lower bound over a step (between clear samples).
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
+    pub min_proven_swept_bound: f64,
+    /// Samples whose f64 distance is positive but whose rounding-safe bound is not: inside
+    /// the rounding band, so not proven clear (the run is inconclusive).
+    pub rounding_band_samples: usize,
+    /// Steps proven clear by their f64 bound but not by the rounding-safe one (the run is
+    /// inconclusive).
+    pub rounding_band_steps: usize,
     /// Steps checked with parry's time of impact (those without a comfortable swept bound, and
     /// those that started clear and ended in overlap).
     pub toi_checks: usize,
@@ -191,6 +212,11 @@ impl Default for Certificate {
             min_swept_time: f64::NAN,
             min_swept_obstacle: None,
             unproven_steps: 0,
+            bound: String::new(),
+            min_proven_clearance: f64::NAN,
+            min_proven_swept_bound: f64::NAN,
+            rounding_band_samples: 0,
+            rounding_band_steps: 0,
             toi_checks: 0,
             engine_contacts: 0,
             first_violation: None,
@@ -219,6 +245,8 @@ mod tests {
             ("min_swept_bound", c.min_swept_bound),
             ("min_swept_time", c.min_swept_time),
             ("final_distance", c.final_distance),
+            ("min_proven_clearance", c.min_proven_clearance),
+            ("min_proven_swept_bound", c.min_proven_swept_bound),
         ] {
             assert!(x.is_nan(), "{name} read as {x}, not unknown");
         }

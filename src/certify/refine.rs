@@ -3,6 +3,7 @@
 //! its law). It either proves the step, finds the shapes overlapping between the samples, or
 //! gives up within a budget (the step stays unproven).
 
+use super::bound::{Hull, interpolation_error, law_error, lipschitz_lower, lower_bound};
 use super::swept::{Step, interpolate, lipschitz_bound, wrapped};
 use super::{TOLERANCE, Witness, signed_distance};
 use crate::world::{Kinematics, Obstacle};
@@ -27,12 +28,14 @@ pub fn dated(tm: f64, hint: Option<f64>, h: f64) -> (f64, Witness) {
 /// What bisection found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Refined {
-    /// Every piece's bound is above [`TOLERANCE`]; the smallest piece bound.
-    Proven(f64),
+    /// Every piece is proven (its f64 bound above [`TOLERANCE`], its rounding-safe bound
+    /// above 0); the smallest piece bounds, f64 and rounding-safe.
+    Proven(f64, f64),
     /// An exact distance `<= 0` at this time between the samples.
     Touch(f64),
-    /// The budget ran out; the smallest piece bound so far.
-    Unproven(f64),
+    /// The budget ran out; the smallest piece bounds so far, and whether the piece it stopped
+    /// at was proven by its f64 bound alone (the step is then in the rounding band).
+    Unproven(f64, f64, bool),
 }
 
 /// What bisection needs to know about a step and one obstacle.
@@ -41,10 +44,14 @@ pub struct Pair<'a> {
     pub body: &'a dyn Shape,
     /// The obstacle's true shape.
     pub obstacle: &'a dyn Shape,
+    /// Both shapes as the rounding-safe bound sees them (body, obstacle).
+    pub hulls: (&'a Hull, &'a Hull),
     /// The obstacle's law (its path between samples).
     pub law: &'a Obstacle,
     /// Speed bound of any body point over the whole step.
     pub body_speed: f64,
+    /// The body's reach about its reference point.
+    pub body_reach: f64,
     /// The obstacle's reach about its reference point.
     pub reach: f64,
 }
@@ -59,39 +66,56 @@ fn on_law(law: &Obstacle, t: f64, k: &Kinematics) -> bool {
     (l.position - k.position).norm() <= 1e-9 * scale && wrapped(l.angle - k.angle).abs() <= 1e-9
 }
 
-/// Bisects `step` (signed distances `d0`, `d1 > 0` at its ends) until every piece is proven,
-/// an overlap is found, or [`BUDGET`] runs out. Pieces are taken earliest first. A sample off
-/// the law is still bisected on the law (an overlap there is a touch on the obstacle's own
-/// path), but its pieces cannot prove the step: they do not join the sampled ends.
+/// Bisects `step` (at each end the signed distance `> 0` and a rounding-safe lower bound on
+/// the law's distance there) until every piece is proven, an overlap is found, or [`BUDGET`]
+/// runs out. Pieces are taken earliest first. A sample off the law is still bisected on the
+/// law (an overlap there is a touch on the obstacle's own path), but its pieces cannot prove
+/// the step: they do not join the sampled ends.
 ///
 /// `hint` is a time of impact inside the step, if one was found: the exact distance is first
 /// probed just after it, since a first contact that falls on a cut point (distance exactly 0
 /// there) would otherwise leave its half-pieces with a bound of 0 at every depth.
-pub fn refine(pair: &Pair, step: &Step, (d0, d1): (f64, f64), hint: Option<f64>) -> Refined {
+pub fn refine(pair: &Pair, step: &Step, ends: (End, End), hint: Option<f64>) -> Refined {
     let (t0, t1) = step.span;
     let h = t1 - t0;
     let spin = pair.law.spin.0.abs() * pair.reach;
     let speed = |a: f64, b: f64| pair.body_speed + pair.law.motion.max_speed_over(a, b) + spin;
-    let whole = lipschitz_bound(d0, d1, speed(t0, t1), h);
+    let whole = lipschitz_bound(ends.0.0, ends.1.0, speed(t0, t1), h);
+    let proven = lipschitz_lower(ends.0.1, ends.1.1, speed(t0, t1), h);
     let joined = on_law(pair.law, t0, step.obstacle.0) && on_law(pair.law, t1, step.obstacle.1);
+    let slack = interpolation_error(step.body.0, step.body.1, pair.body_reach);
     let distance = |t: f64| {
         let b = interpolate(step.body.0, step.body.1, (t - t0) / h);
-        signed_distance(pair.body, &b, pair.obstacle, &pair.law.kinematics(t))
+        let o = pair.law.kinematics(t);
+        let d = signed_distance(pair.body, &b, pair.obstacle, &o);
+        let lb = if d > 0.0 {
+            lower_bound(pair.hulls.0, &b, pair.hulls.1, &o)
+                - slack
+                - law_error(pair.law, t, pair.reach)
+        } else {
+            d
+        };
+        (d, lb)
     };
-    match bisect(step.span, (d0, d1), &speed, &distance, hint) {
-        Refined::Proven(_) if !joined => Refined::Unproven(whole),
+    match bisect(step.span, ends, &speed, &distance, hint) {
+        Refined::Proven(..) if !joined => Refined::Unproven(whole, proven, false),
         found => found,
     }
 }
 
+/// One end of a piece: the f64 signed distance there and a rounding-safe lower bound.
+pub type End = (f64, f64);
+
 /// The bisection itself, for any pair of paths: `speed(a, b)` bounds how fast the distance
-/// can change over `[a, b]`, `distance(t)` is the exact signed distance at `t` on both paths.
-/// The body–obstacle judge and the body–body judge share it.
+/// can change over `[a, b]`, `distance(t)` is the exact signed distance at `t` on both paths
+/// with a rounding-safe lower bound on it. A piece is proven when its f64 bound is above
+/// [`TOLERANCE`] and its rounding-safe bound above 0. The body–obstacle judge and the
+/// body–body judge share it.
 pub(super) fn bisect(
     (t0, t1): (f64, f64),
-    (d0, d1): (f64, f64),
+    ends: (End, End),
     speed: &dyn Fn(f64, f64) -> f64,
-    distance: &dyn Fn(f64) -> f64,
+    distance: &dyn Fn(f64) -> End,
     hint: Option<f64>,
 ) -> Refined {
     let h = t1 - t0;
@@ -99,33 +123,36 @@ pub(super) fn bisect(
         let probes = PROBES.map(|f| c + f * h);
         if let Some(&t) = probes
             .iter()
-            .find(|&&t| t > t0 && t < t1 && distance(t) <= 0.0)
+            .find(|&&t| t > t0 && t < t1 && distance(t).0 <= 0.0)
         {
             return Refined::Touch(t);
         }
     }
-    let mut lowest = f64::INFINITY;
-    let mut stack = vec![(t0, t1, d0, d1)];
+    let (mut lowest, mut safest) = (f64::INFINITY, f64::INFINITY);
+    let mut stack = vec![(t0, t1, ends.0, ends.1)];
     let mut spent = 0;
-    while let Some((a, b, da, db)) = stack.pop() {
-        let bound = lipschitz_bound(da, db, speed(a, b), b - a);
-        if bound > TOLERANCE {
+    while let Some((a, b, ea, eb)) = stack.pop() {
+        let l = speed(a, b);
+        let bound = lipschitz_bound(ea.0, eb.0, l, b - a);
+        let proven = lipschitz_lower(ea.1, eb.1, l, b - a);
+        if bound > TOLERANCE && proven > 0.0 {
             lowest = lowest.min(bound);
+            safest = safest.min(proven);
             continue;
         }
         if spent == BUDGET {
-            return Refined::Unproven(lowest.min(bound));
+            return Refined::Unproven(lowest.min(bound), safest.min(proven), bound > TOLERANCE);
         }
         spent += 1;
         let m = 0.5 * (a + b);
-        let dm = distance(m);
-        if dm <= 0.0 {
+        let em = distance(m);
+        if em.0 <= 0.0 {
             return Refined::Touch(m);
         }
-        stack.push((m, b, dm, db));
-        stack.push((a, m, da, dm));
+        stack.push((m, b, em, eb));
+        stack.push((a, m, ea, em));
     }
-    Refined::Proven(lowest)
+    Refined::Proven(lowest, safest)
 }
 
 #[cfg(test)]
@@ -136,6 +163,19 @@ mod tests {
     use crate::world::values::Num;
     use nalgebra::Vector2;
     use parry2d_f64::shape::Ball;
+
+    /// The point body's and the law's shape's hulls.
+    fn hulls(law: &Obstacle) -> (Hull, Hull) {
+        (
+            Hull::new(None).expect("point"),
+            Hull::new(Some(&law.shape)).expect("shape"),
+        )
+    }
+
+    /// Both ends of a step, each distance with itself as its bound (these are exact here).
+    fn ends(d0: f64, d1: f64) -> (End, End) {
+        ((d0, d0 - 1e-15), (d1, d1 - 1e-15))
+    }
 
     fn passing(y: f64) -> Obstacle {
         Obstacle {
@@ -160,15 +200,18 @@ mod tests {
             body: (&still, &still),
             obstacle: (&o0, &o1),
         };
+        let hulls = hulls(&law);
         let pair = Pair {
             body: &point,
             obstacle: &ball,
+            hulls: (&hulls.0, &hulls.1),
             law: &law,
             body_speed: 0.0,
+            body_reach: 0.0,
             reach: 0.1,
         };
         let d = |k: &Kinematics| (k.position - Vector2::zeros()).norm() - 0.1;
-        refine(&pair, &step, (d(&o0), d(&o1)), None)
+        refine(&pair, &step, ends(d(&o0), d(&o1)), None)
     }
 
     /// The cut-point case on the step `[t0, t0 + 0.01]`: a box of half-width 0.1 moving at
@@ -199,14 +242,17 @@ mod tests {
             body: (&still, &still),
             obstacle: (&o0, &o1),
         };
+        let hulls = hulls(&law);
         let pair = Pair {
             body: &point,
             obstacle: &cube,
+            hulls: (&hulls.0, &hulls.1),
             law: &law,
             body_speed: 0.0,
+            body_reach: 0.0,
             reach: 0.1 * std::f64::consts::SQRT_2,
         };
-        refine(&pair, &step, (0.3, 0.1), hint)
+        refine(&pair, &step, ends(0.3, 0.1), hint)
     }
 
     /// A box whose front face reaches a still point exactly at the step's midpoint (x from
@@ -215,7 +261,7 @@ mod tests {
     /// the time-of-impact hint, probed just after, finds the overlap.
     #[test]
     fn a_contact_on_a_cut_point_is_found_from_the_hint() {
-        assert!(matches!(cut_point(0.0, None), Refined::Unproven(_)));
+        assert!(matches!(cut_point(0.0, None), Refined::Unproven(..)));
         match cut_point(0.0, Some(0.005)) {
             Refined::Touch(t) => assert!((t - 0.005).abs() < 1e-6, "{t}"),
             other => panic!("{other:?}"),
@@ -227,7 +273,10 @@ mod tests {
     #[test]
     fn bisection_proves_a_near_miss_and_finds_a_pass_through() {
         match run(0.101) {
-            Refined::Proven(lb) => assert!(lb > 0.0 && lb <= 1e-3 + 1e-12, "{lb}"),
+            Refined::Proven(lb, safe) => {
+                assert!(lb > 0.0 && lb <= 1e-3 + 1e-12, "{lb}");
+                assert!(safe > 0.0 && safe <= lb, "{safe}");
+            }
             other => panic!("{other:?}"),
         }
         match run(0.05) {
@@ -235,7 +284,7 @@ mod tests {
             other => panic!("{other:?}"),
         }
         // A graze within 1e-12 cannot be proven within the budget.
-        assert!(matches!(run(0.1 + 1e-12), Refined::Unproven(_)));
+        assert!(matches!(run(0.1 + 1e-12), Refined::Unproven(..)));
     }
 
     /// A bar 4 m long (half-extents 2 x 0.05) spinning at 10 rad/s about its still centre
@@ -269,17 +318,20 @@ mod tests {
             body: (&body, &body),
             obstacle: (&o0, &o1),
         };
+        let hulls = hulls(&law);
         let pair = Pair {
             body: &point,
             obstacle: &bar,
+            hulls: (&hulls.0, &hulls.1),
             law: &law,
             body_speed: 0.0,
+            body_reach: 0.0,
             reach: 2f64.hypot(0.05),
         };
         let d = |k: &Kinematics| signed_distance(&point, &body, &bar, k);
-        let ends = (d(&o0), d(&o1));
-        assert!(ends.0 > 0.5 && ends.1 > 1.9, "{ends:?}");
-        match refine(&pair, &step, ends, None) {
+        let at = (d(&o0), d(&o1));
+        assert!(at.0 > 0.5 && at.1 > 1.9, "{at:?}");
+        match refine(&pair, &step, ends(at.0, at.1), None) {
             Refined::Touch(t) => {
                 assert!(d(&law.kinematics(t)) <= 0.0);
                 assert!((t - 0.03).abs() < 0.003, "{t}");

@@ -1,6 +1,6 @@
 //! Closing a run: reach at `t_f`, the verdict and its reasons in words.
 
-use super::{Certificate, Contact, Judge, Verdict, Witness, farthest_distance};
+use super::{Certificate, Contact, Judge, PROOF_BOUND, Verdict, Witness, farthest_distance};
 use crate::world::{Kinematics, ReachMode};
 use nalgebra::Vector2;
 
@@ -16,6 +16,15 @@ pub(super) fn witness_words(witness: Witness, witness_time: f64, time: f64) -> &
         Witness::Between => "between samples (found by bisection)",
         Witness::Engine => "by the engine",
     }
+}
+
+/// Samples and steps clear in f64 but not by the rounding-safe bound, in words: the body–
+/// obstacle and the body–body judges say it alike.
+pub(super) fn band_reason(samples: usize, steps: usize) -> String {
+    format!(
+        "{samples} sample(s) and {steps} step(s) are clear in f64 but inside the rounding band: \
+         their rounding-safe lower bound is not positive, so they are not proven clear"
+    )
 }
 
 /// How a true touch was seen, in words.
@@ -73,9 +82,14 @@ impl Judge {
                 self.unproven, self.swept_min.value, self.swept_min.time
             ));
         }
+        let band = self.band_samples + self.band_steps;
+        if band > 0 {
+            reasons.push(band_reason(self.band_samples, self.band_steps));
+        }
         let verdict = if self.first_violation.is_some() || (completed && !reached) {
             Verdict::Violated
-        } else if !completed || self.unproven > 0 || self.first_engine_contact.is_some() {
+        } else if !completed || self.unproven > 0 || band > 0 || self.first_engine_contact.is_some()
+        {
             Verdict::Inconclusive
         } else {
             Verdict::Certified
@@ -89,6 +103,11 @@ impl Judge {
             min_swept_time: self.swept_min.time,
             min_swept_obstacle: self.swept_min.obstacle,
             unproven_steps: self.unproven,
+            bound: PROOF_BOUND.into(),
+            min_proven_clearance: self.proven_clearance.value,
+            min_proven_swept_bound: self.proven_swept.value,
+            rounding_band_samples: self.band_samples,
+            rounding_band_steps: self.band_steps,
             toi_checks: self.toi_checks,
             engine_contacts: self.engine_contacts,
             first_violation: self.first_violation.clone(),

@@ -21,6 +21,7 @@ mod verdict;
 
 pub use broad::{SweptBall, candidates};
 
+use super::bound::Hull;
 use super::{CertifyError, ContactKind, Verdict, Witness, f64_or_nan, nan};
 use crate::world::Kinematics;
 use crate::world::shape::ShapeSpec;
@@ -96,6 +97,18 @@ pub struct PairCertificate {
     pub prune_margin: f64,
     /// Pair-steps between clear samples that could not be proven clear, even bisected.
     pub unproven_steps: usize,
+    /// Which bound the proof rests on, as in [`super::Certificate::bound`].
+    pub bound: String,
+    /// Smallest rounding-safe lower bound on a measured pair's sampled distance.
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
+    pub min_proven_clearance: f64,
+    /// Smallest rounding-safe lower bound over a measured pair's step.
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
+    pub min_proven_swept_bound: f64,
+    /// Pair-samples clear in f64 but not by the rounding-safe bound (inconclusive).
+    pub rounding_band_samples: usize,
+    /// Pair-steps proven by their f64 bound but not by the rounding-safe one (inconclusive).
+    pub rounding_band_steps: usize,
     /// Pair-steps checked with parry's time of impact.
     pub toi_checks: usize,
     /// Pair-samples at which rapier reported the two bodies touching (true touch or not).
@@ -127,6 +140,11 @@ impl Default for PairCertificate {
             min_swept_pair: None,
             prune_margin: f64::NAN,
             unproven_steps: 0,
+            bound: String::new(),
+            min_proven_clearance: f64::NAN,
+            min_proven_swept_bound: f64::NAN,
+            rounding_band_samples: 0,
+            rounding_band_steps: 0,
             toi_checks: 0,
             engine_contacts: 0,
             narrow_pairs: 0,
@@ -165,18 +183,23 @@ impl PairBest {
     }
 }
 
-/// One body: its parry shape and reach.
+/// One body: its parry shape, its hull for the rounding-safe bound, and its reach.
 struct Member {
     shape: SharedShape,
+    hull: Hull,
     reach: f64,
 }
+
+/// A measured pair at one sample: the pair, its f64 signed distance, a rounding-safe lower
+/// bound on it.
+type Measured = ((usize, usize), f64, f64);
 
 /// The last sample, kept to judge the step that follows it.
 struct Previous {
     t: f64,
     bodies: Vec<Kinematics>,
     /// Exact distances of the pairs measured at that sample, sorted by pair.
-    distances: Vec<((usize, usize), f64)>,
+    distances: Vec<Measured>,
 }
 
 /// One run's body–body judge.
@@ -188,13 +211,19 @@ pub struct PairJudge {
     balls: Vec<SweptBall>,
     order: Vec<usize>,
     near: Vec<(usize, usize)>,
-    distances: Vec<((usize, usize), f64)>,
+    distances: Vec<Measured>,
     speeds: Vec<f64>,
     engine: Vec<(usize, usize)>,
     /// Whether any sample was judged (a certificate of no sample proves nothing).
     judged: bool,
     clearance: PairBest,
     swept_min: PairBest,
+    /// The smallest rounding-safe bounds at a sample and over a step.
+    proven_clearance: PairBest,
+    proven_swept: PairBest,
+    /// Pair-samples and pair-steps proven in f64 whose rounding-safe bound is not positive.
+    band_samples: usize,
+    band_steps: usize,
     unproven: usize,
     toi_checks: usize,
     engine_contacts: usize,
@@ -225,6 +254,7 @@ impl PairJudge {
                 }
                 Ok(Member {
                     shape,
+                    hull: Hull::new(b.shape.as_ref())?,
                     reach: b.reach,
                 })
             })
@@ -242,6 +272,10 @@ impl PairJudge {
             judged: false,
             clearance: PairBest::new(),
             swept_min: PairBest::new(),
+            proven_clearance: PairBest::new(),
+            proven_swept: PairBest::new(),
+            band_samples: 0,
+            band_steps: 0,
             unproven: 0,
             toi_checks: 0,
             engine_contacts: 0,

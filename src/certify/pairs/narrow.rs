@@ -3,7 +3,8 @@
 //! straight-line paths), and the engine's reports.
 
 use super::{PairContact, PairJudge, Previous};
-use crate::certify::refine::{Refined, bisect, dated};
+use crate::certify::bound::{Hull, interpolation_error, lipschitz_lower, lower_bound};
+use crate::certify::refine::{End, Refined, bisect, dated};
 use crate::certify::swept::{cast, interpolate, lipschitz_bound};
 use crate::certify::{ContactKind, TOLERANCE, Witness, signed_distance};
 use crate::world::Kinematics;
@@ -32,17 +33,27 @@ fn between(pair: (usize, usize), (time, witness): (f64, Witness)) -> PairContact
 /// One pair over one step `[t0, t1]`: shapes, sampled ends, and the Lipschitz constant.
 struct PairStep<'a> {
     shapes: (&'a dyn Shape, &'a dyn Shape),
+    hulls: (&'a Hull, &'a Hull),
     a: (&'a Kinematics, &'a Kinematics),
     b: (&'a Kinematics, &'a Kinematics),
     span: (f64, f64),
     lipschitz: f64,
+    /// How far the f64 interpolated poses may be from both straight lines (the bodies' reaches
+    /// taken into account).
+    slack: f64,
 }
 
 /// What one pair's step showed.
 #[derive(Debug, PartialEq)]
 enum Outcome {
-    /// A lower bound on the distance over the step (proven, or the best found if unproven).
-    Bound { lower: f64, unproven: bool },
+    /// Lower bounds on the distance over the step, f64 and rounding-safe (proven, or the best
+    /// found if unproven, or in the rounding band).
+    Bound {
+        lower: f64,
+        proven: f64,
+        unproven: bool,
+        band: bool,
+    },
     /// The shapes met between clear samples.
     Touch(f64, Witness),
     /// The step ended in overlap; the first instant of contact within it.
@@ -54,12 +65,21 @@ impl PairStep<'_> {
         self.span.1 - self.span.0
     }
 
-    /// The exact distance at `t`, both bodies on their chords.
-    fn distance(&self, t: f64) -> f64 {
+    /// The exact distance at `t`, both bodies on their chords, and a rounding-safe lower
+    /// bound on it (where it is positive).
+    fn distance(&self, t: f64) -> End {
         let s = (t - self.span.0) / self.h();
         let ka = interpolate(self.a.0, self.a.1, s);
         let kb = interpolate(self.b.0, self.b.1, s);
-        signed_distance(self.shapes.0, &ka, self.shapes.1, &kb)
+        let d = signed_distance(self.shapes.0, &ka, self.shapes.1, &kb);
+        if d > 0.0 {
+            (
+                d,
+                lower_bound(self.hulls.0, &ka, self.hulls.1, &kb) - self.slack,
+            )
+        } else {
+            (d, d)
+        }
     }
 
     /// Parry's time of impact over the step (offset into it), both on their chords.
@@ -69,32 +89,33 @@ impl PairStep<'_> {
 
     /// The body–obstacle judge's step logic (`Judge::judge_step`) for two moving bodies; the
     /// `bool` says whether a time of impact was computed.
-    fn judge(&self, (d0, d1): (f64, f64)) -> (Outcome, bool) {
+    fn judge(&self, ends: (End, End)) -> (Outcome, bool) {
+        let ((d0, p0), (d1, p1)) = ends;
         let (t0, t1) = self.span;
         let (l, h) = (self.lipschitz, self.h());
         let bound = lipschitz_bound(d0, d1, l, h);
+        let safe = lipschitz_lower(p0, p1, l, h);
+        let clear = |lower: f64, proven: f64| Outcome::Bound {
+            lower,
+            proven,
+            unproven: false,
+            band: false,
+        };
         if d0 > 0.0 && d1 > 0.0 {
             let checked = bound <= l * h;
             let candidate = checked.then(|| self.toi().map(|s| t0 + s)).flatten();
-            if !(bound <= TOLERANCE || candidate.is_some()) {
-                return (
-                    Outcome::Bound {
-                        lower: bound,
-                        unproven: false,
-                    },
-                    checked,
-                );
+            if !(bound <= TOLERANCE || safe <= 0.0 || candidate.is_some()) {
+                return (clear(bound, safe), checked);
             }
             let speed = |_: f64, _: f64| l;
             let distance = |t: f64| self.distance(t);
-            let outcome = match bisect(self.span, (d0, d1), &speed, &distance, candidate) {
-                Refined::Proven(lb) => Outcome::Bound {
+            let outcome = match bisect(self.span, ends, &speed, &distance, candidate) {
+                Refined::Proven(lb, plb) => clear(bound.max(lb), safe.max(plb)),
+                Refined::Unproven(lb, plb, band) => Outcome::Bound {
                     lower: bound.max(lb),
-                    unproven: false,
-                },
-                Refined::Unproven(lb) => Outcome::Bound {
-                    lower: bound.max(lb),
-                    unproven: true,
+                    proven: safe.max(plb),
+                    unproven: !band,
+                    band,
                 },
                 Refined::Touch(tm) => {
                     let (time, witness) = dated(tm, candidate, h);
@@ -106,13 +127,7 @@ impl PairStep<'_> {
             let entry = self.toi().map_or(t1, |s| (t0 + s).min(t1));
             (Outcome::Entry(entry), true)
         } else {
-            (
-                Outcome::Bound {
-                    lower: bound,
-                    unproven: false,
-                },
-                false,
-            )
+            (clear(bound, f64::NEG_INFINITY), false)
         }
     }
 }
@@ -127,29 +142,46 @@ impl PairJudge {
                 self.members[i].shape.as_ref(),
                 self.members[j].shape.as_ref(),
             );
-            let d1 = signed_distance(si, &bodies[i], sj, &bodies[j]);
-            self.distances.push(((i, j), d1));
+            let hulls = (&self.members[i].hull, &self.members[j].hull);
+            let e1 = self.measured((si, sj), hulls, (&bodies[i], &bodies[j]));
+            let d1 = e1.0;
+            self.distances.push(((i, j), e1.0, e1.1));
             self.clearance.offer(d1, t, (i, j));
+            self.proven_clearance.offer(e1.1, t, (i, j));
+            self.band_samples += usize::from(e1.0 > 0.0 && e1.1 <= 0.0);
             self.narrow_pairs += 1;
             let mut entry = None;
             if let Some(p) = prev {
-                let d0 = match p.distances.binary_search_by(|(q, _)| q.cmp(&(i, j))) {
-                    Ok(at) => p.distances[at].1,
-                    Err(_) => signed_distance(si, &p.bodies[i], sj, &p.bodies[j]),
+                let e0 = match p.distances.binary_search_by(|(q, ..)| q.cmp(&(i, j))) {
+                    Ok(at) => (p.distances[at].1, p.distances[at].2),
+                    Err(_) => self.measured((si, sj), hulls, (&p.bodies[i], &p.bodies[j])),
                 };
+                let (a, b) = ((&p.bodies[i], &bodies[i]), (&p.bodies[j], &bodies[j]));
                 let step = PairStep {
                     shapes: (si, sj),
-                    a: (&p.bodies[i], &bodies[i]),
-                    b: (&p.bodies[j], &bodies[j]),
+                    hulls,
+                    a,
+                    b,
                     span: (p.t, t),
                     lipschitz: self.speeds[i] + self.speeds[j],
+                    slack: interpolation_error(a.0, a.1, self.members[i].reach)
+                        + interpolation_error(b.0, b.1, self.members[j].reach),
                 };
-                let (outcome, checked) = step.judge((d0, d1));
+                let (outcome, checked) = step.judge((e0, e1));
                 self.toi_checks += usize::from(checked);
                 match outcome {
-                    Outcome::Bound { lower, unproven } => {
+                    Outcome::Bound {
+                        lower,
+                        proven,
+                        unproven,
+                        band,
+                    } => {
                         self.unproven += usize::from(unproven);
+                        self.band_steps += usize::from(band);
                         self.swept_min.offer(lower, p.t, (i, j));
+                        if e0.0 > 0.0 && e1.0 > 0.0 {
+                            self.proven_swept.offer(proven, p.t, (i, j));
+                        }
                     }
                     Outcome::Touch(time, witness) => {
                         earliest(&mut self.first_violation, between((i, j), (time, witness)));
@@ -170,6 +202,25 @@ impl PairJudge {
                 earliest(&mut self.first_violation, contact);
             }
         }
+    }
+
+    /// The f64 signed distance of two posed bodies, and a rounding-safe lower bound on it
+    /// (the f64 distance itself where that is not positive).
+    fn measured(
+        &self,
+        (si, sj): (&dyn Shape, &dyn Shape),
+        (hi, hj): (&Hull, &Hull),
+        (ki, kj): (&Kinematics, &Kinematics),
+    ) -> End {
+        let d = signed_distance(si, ki, sj, kj);
+        (
+            d,
+            if d > 0.0 {
+                lower_bound(hi, ki, hj, kj)
+            } else {
+                d
+            },
+        )
     }
 
     /// The engine's reports at `t`: counted, and an engine-only contact where the true shapes
@@ -193,7 +244,7 @@ impl PairJudge {
         self.engine_contacts += self.engine.len();
         for k in 0..self.engine.len() {
             let (i, j) = self.engine[k];
-            let d = match self.distances.binary_search_by(|(q, _)| q.cmp(&(i, j))) {
+            let d = match self.distances.binary_search_by(|(q, ..)| q.cmp(&(i, j))) {
                 Ok(at) => self.distances[at].1,
                 Err(_) => {
                     let (si, sj) = (

@@ -1,8 +1,8 @@
 //! Closing a run of the body–body judge: the verdict and its reasons in words.
 
 use super::{PairCertificate, PairContact, PairJudge};
-use crate::certify::Verdict;
-use crate::certify::verdict::witness_words;
+use crate::certify::verdict::{band_reason, witness_words};
+use crate::certify::{PROOF_BOUND, Verdict};
 
 /// How a true touch between two bodies was seen, in words.
 fn touch_reason(c: &PairContact) -> String {
@@ -34,6 +34,9 @@ pub(super) fn certificate(j: &PairJudge) -> PairCertificate {
             j.unproven, j.swept_min.value, j.swept_min.time
         ));
     }
+    if j.band_samples + j.band_steps > 0 {
+        reasons.push(band_reason(j.band_samples, j.band_steps));
+    }
     if n >= 2 && !j.judged {
         reasons.push("no sample was judged".to_string());
     }
@@ -55,6 +58,11 @@ pub(super) fn certificate(j: &PairJudge) -> PairCertificate {
         min_swept_pair: j.swept_min.pair,
         prune_margin: j.margin,
         unproven_steps: j.unproven,
+        bound: PROOF_BOUND.into(),
+        min_proven_clearance: j.proven_clearance.value,
+        min_proven_swept_bound: j.proven_swept.value,
+        rounding_band_samples: j.band_samples,
+        rounding_band_steps: j.band_steps,
         toi_checks: j.toi_checks,
         engine_contacts: j.engine_contacts,
         narrow_pairs: j.narrow_pairs,

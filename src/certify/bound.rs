@@ -1,0 +1,377 @@
+//! Rounding-safe lower bounds on the judge's distances (issue #24).
+//!
+//! Parry's distance is an f64 answer of GJK/EPA: close, but with no sign guarantee near zero.
+//! The proof does not use it. For two convex pieces, each a set of *core points* (a circle's
+//! centre, a capsule's segment ends, a box's or polygon's vertices) grown by a radius, and any
+//! direction `n`, the signed distance is at least
+//!
+//! ```text
+//! (min over B's points of n.q  -  max over A's points of n.p) / |n|  -  r_A - r_B
+//! ```
+//!
+//! (a separating-axis bound: it holds for every `n`, apart or overlapping, and is the distance
+//! itself for the best `n`). Parry only proposes `n` (its contact normal); a poor `n` loosens
+//! the bound, never breaks it. Each f64 operation's error is bounded explicitly (unit roundoff
+//! `u = 2^-53`, cos/sin within one ulp), and the sum is subtracted: the result is a lower bound
+//! on the exact distance of the exact shapes at the f64 poses, and on the exact distance of the
+//! f64 world-frame points [`world_points`] computes (the oracle's inputs). No directed
+//! rounding and no CPU features are needed.
+
+use super::CertifyError;
+use crate::world::motion::MotionLaw;
+use crate::world::shape::ShapeSpec;
+use crate::world::{Kinematics, Obstacle};
+use nalgebra::{Rotation2, Vector2};
+use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::query;
+use parry2d_f64::shape::{Ball, SharedShape};
+
+/// Unit roundoff of f64.
+pub const U: f64 = f64::EPSILON / 2.0;
+
+/// An absolute floor for every error term (underflow of products of tiny numbers).
+const FLOOR: f64 = 1e-300;
+
+/// One convex piece of a shape, as the bound sees it.
+pub struct Piece {
+    /// Core points in the shape's frame (f64, as composed once here).
+    points: Vec<Vector2<f64>>,
+    /// Radius grown around the core.
+    radius: f64,
+    /// How far each stored point may be from its exact composition `offset + R(angle) p`.
+    slack: f64,
+    /// Largest `|q|_1` of the stored points.
+    extent: f64,
+    /// A ball in the shape's frame that holds the whole piece: centre and radius.
+    ball: (Vector2<f64>, f64),
+    /// The piece's pose in the shape's frame and its parry shape (for the direction only).
+    pose: Pose,
+    shape: SharedShape,
+}
+
+/// A shape as the bound sees it: its convex pieces (one unless a wall or a compound).
+pub struct Hull {
+    pieces: Vec<Piece>,
+}
+
+/// Core points and radius of a convex shape in its own frame.
+fn core(spec: &ShapeSpec) -> Option<(Vec<Vector2<f64>>, f64)> {
+    Some(match spec {
+        ShapeSpec::Circle { radius } => (vec![Vector2::zeros()], radius.0),
+        ShapeSpec::Box { half_extents } => {
+            let (x, y) = (half_extents[0].0, half_extents[1].0);
+            let pts = [(x, y), (-x, y), (-x, -y), (x, -y)];
+            (pts.iter().map(|&(a, b)| Vector2::new(a, b)).collect(), 0.0)
+        }
+        ShapeSpec::Capsule {
+            half_length,
+            radius,
+        } => {
+            let l = half_length.0;
+            (vec![Vector2::new(-l, 0.0), Vector2::new(l, 0.0)], radius.0)
+        }
+        ShapeSpec::Polygon { vertices } => (vertices.points(), 0.0),
+        ShapeSpec::Wall { .. } | ShapeSpec::Compound { .. } => return None,
+    })
+}
+
+fn l1(v: Vector2<f64>) -> f64 {
+    v.x.abs() + v.y.abs()
+}
+
+impl Piece {
+    /// The piece `spec` placed at `offset`, turned by `angle`, in its shape's frame.
+    fn new(spec: &ShapeSpec, offset: Vector2<f64>, angle: f64) -> Result<Piece, CertifyError> {
+        let (local, radius) =
+            core(spec).ok_or_else(|| CertifyError::Shape("a part is not convex".into()))?;
+        let rot = Rotation2::new(angle);
+        let points: Vec<Vector2<f64>> = local.iter().map(|p| offset + rot * p).collect();
+        // Exact when the piece is not moved; else a sum and a rotation per coordinate.
+        let slack = if angle == 0.0 && offset == Vector2::zeros() {
+            0.0
+        } else {
+            let worst = local.iter().map(|p| l1(*p)).fold(0.0, f64::max);
+            16.0 * U * (l1(offset) + 2.0 * worst) + FLOOR
+        };
+        let extent = points.iter().map(|q| l1(*q)).fold(0.0, f64::max);
+        let centre = points.iter().sum::<Vector2<f64>>() / points.len() as f64;
+        let spread = points
+            .iter()
+            .map(|q| (q - centre).norm())
+            .fold(0.0, f64::max);
+        let ball_radius =
+            (spread + radius) * (1.0 + 16.0 * U) + 16.0 * U * (l1(centre) + extent) + slack;
+        Ok(Piece {
+            points,
+            radius,
+            slack,
+            extent,
+            ball: (centre, ball_radius),
+            pose: Pose::new(Vector::new(offset.x, offset.y), angle),
+            shape: spec
+                .to_parry()
+                .map_err(|e| CertifyError::Shape(e.to_string()))?,
+        })
+    }
+}
+
+impl Hull {
+    /// The hull of a world shape (`None`: a point).
+    pub fn new(spec: Option<&ShapeSpec>) -> Result<Hull, CertifyError> {
+        let pieces = match spec {
+            None => vec![Piece {
+                points: vec![Vector2::zeros()],
+                radius: 0.0,
+                slack: 0.0,
+                extent: 0.0,
+                ball: (Vector2::zeros(), 0.0),
+                pose: Pose::IDENTITY,
+                shape: SharedShape::new(Ball::new(0.0)),
+            }],
+            Some(s) => s
+                .convex_parts()
+                .iter()
+                .map(|p| Piece::new(&p.shape, p.offset, p.angle))
+                .collect::<Result<_, _>>()?,
+        };
+        if pieces.is_empty() {
+            return Err(CertifyError::Shape("a shape with no parts".into()));
+        }
+        Ok(Hull { pieces })
+    }
+
+    /// Each piece's core points in the world frame at `k`, computed in f64 as
+    /// `x + (cos a qx - sin a qy)`, `y + (sin a qx + cos a qy)`, with its radius: the inputs on
+    /// which the exact oracle measures, and on which [`lower_bound`] is also a lower bound.
+    pub fn world_points(&self, k: &Kinematics) -> Vec<(Vec<Vector2<f64>>, f64)> {
+        let (s, c) = k.angle.sin_cos();
+        self.pieces
+            .iter()
+            .map(|p| {
+                let pts = p
+                    .points
+                    .iter()
+                    .map(|q| {
+                        Vector2::new(
+                            k.position.x + (c * q.x - s * q.y),
+                            k.position.y + (s * q.x + c * q.y),
+                        )
+                    })
+                    .collect();
+                (pts, p.radius)
+            })
+            .collect()
+    }
+}
+
+/// A piece at its world pose: the rotation, translation, and the error terms that go with it.
+struct Posed<'a> {
+    piece: &'a Piece,
+    x: Vector2<f64>,
+    angle: f64,
+    cos: f64,
+    sin: f64,
+    /// Error of one computed support value, before its own size's share.
+    err: f64,
+}
+
+impl<'a> Posed<'a> {
+    fn new(piece: &'a Piece, k: &Kinematics) -> Posed<'a> {
+        let (sin, cos) = k.angle.sin_cos();
+        // n.x (two products, a sum), R^T n (cos/sin within an ulp, two products and a sum per
+        // coordinate), (R^T n).q (the same), and the distance to the f64 world points of
+        // `world_points` (their own rounding): each under 16 u times the sizes, summed.
+        let err = 24.0 * U * (l1(k.position) + 2.0 * piece.extent) + piece.slack + FLOOR;
+        Posed {
+            piece,
+            x: k.position,
+            angle: k.angle,
+            cos,
+            sin,
+            err,
+        }
+    }
+
+    /// `max over the piece's points of n . (x + R q)` (`sign = 1`) or `min` (`sign = -1`, as
+    /// `-max of -n`), with its error bound.
+    fn support(&self, n: Vector2<f64>, sign: f64) -> (f64, f64) {
+        let n = n * sign;
+        let m = Vector2::new(
+            self.cos * n.x + self.sin * n.y,
+            -self.sin * n.x + self.cos * n.y,
+        );
+        let best = self
+            .piece
+            .points
+            .iter()
+            .map(|q| m.x * q.x + m.y * q.y)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let value = n.x * self.x.x + n.y * self.x.y + best;
+        (sign * value, self.err + 4.0 * U * value.abs())
+    }
+
+    /// Parry's pose of the piece.
+    fn pose(&self) -> Pose {
+        Pose::new(Vector::new(self.x.x, self.x.y), self.angle) * self.piece.pose
+    }
+
+    /// The piece's ball centre in the world frame, with its radius.
+    fn ball(&self) -> (Vector2<f64>, f64) {
+        let (c, r) = self.piece.ball;
+        let centre = self.x
+            + Vector2::new(
+                self.cos * c.x - self.sin * c.y,
+                self.sin * c.x + self.cos * c.y,
+            );
+        (centre, r + self.err)
+    }
+}
+
+/// The direction from `a` toward `b` to bound along: between the centres when both cores are
+/// single points (then it is the best), else parry's contact normal, else between the balls.
+fn direction(a: &Posed, b: &Posed) -> Option<Vector2<f64>> {
+    let centres = || {
+        let d = b.ball().0 - a.ball().0;
+        let n = d.norm();
+        (n > 0.0 && n.is_finite()).then(|| d / n)
+    };
+    if a.piece.points.len() == 1 && b.piece.points.len() == 1 {
+        return centres();
+    }
+    let (pa, pb) = (a.pose(), b.pose());
+    match query::contact(
+        &pa,
+        a.piece.shape.as_ref(),
+        &pb,
+        b.piece.shape.as_ref(),
+        f64::MAX / 4.0,
+    ) {
+        Ok(Some(c)) => {
+            let n = Vector2::new(c.normal1.x, c.normal1.y);
+            let len = n.norm();
+            (len > 0.5 && len < 2.0).then(|| n / len).or_else(centres)
+        }
+        _ => centres(),
+    }
+}
+
+/// `x` minus its rounding share and the floor: what an f64 result proves at least.
+fn down(x: f64, scale: f64) -> f64 {
+    x - 4.0 * U * (x.abs() + scale) - FLOOR
+}
+
+/// The separating-axis bound of two posed pieces along `n` (unit in f64).
+fn along(a: &Posed, b: &Posed, n: Vector2<f64>) -> f64 {
+    let (top_a, err_a) = a.support(n, 1.0);
+    let (low_b, err_b) = b.support(n, -1.0);
+    let gap = down(low_b - top_a, err_a + err_b + top_a.abs() + low_b.abs()) - err_a - err_b;
+    // `|n|` is within 4 u of 1 after the f64 normalisation.
+    let core = if gap >= 0.0 {
+        gap * (1.0 - 8.0 * U)
+    } else {
+        gap * (1.0 + 8.0 * U)
+    };
+    let radii = a.piece.radius + b.piece.radius;
+    down(core - radii, radii + core.abs())
+}
+
+/// The ball bound of two posed pieces: centre distance minus both radii.
+fn balls(a: &Posed, b: &Posed) -> f64 {
+    let ((ca, ra), (cb, rb)) = (a.ball(), b.ball());
+    let d = (cb - ca).norm();
+    down(d - ra - rb, d + ra + rb + l1(ca) + l1(cb))
+}
+
+/// A rounding-safe lower bound on the signed distance between `a` at `ka` and `b` at `kb`:
+/// the smallest over piece pairs of each pair's separating-axis bound. With several pieces the
+/// pair whose balls are nearest is bounded first, and a pair whose ball bound is already above
+/// the best so far keeps that ball bound (it cannot be the smallest).
+pub fn lower_bound(a: &Hull, ka: &Kinematics, b: &Hull, kb: &Kinematics) -> f64 {
+    let exact =
+        |pa: &Posed, pb: &Posed| direction(pa, pb).map_or(f64::NEG_INFINITY, |n| along(pa, pb, n));
+    let best = if let ([pa], [pb]) = (a.pieces.as_slice(), b.pieces.as_slice()) {
+        exact(&Posed::new(pa, ka), &Posed::new(pb, kb))
+    } else {
+        let pairs = || {
+            a.pieces.iter().flat_map(move |pa| {
+                b.pieces
+                    .iter()
+                    .map(move |pb| (Posed::new(pa, ka), Posed::new(pb, kb)))
+            })
+        };
+        let (first, _) = pairs().map(|(pa, pb)| balls(&pa, &pb)).enumerate().fold(
+            (0, f64::INFINITY),
+            |m, (i, c)| if c < m.1 { (i, c) } else { m },
+        );
+        let mut best = pairs()
+            .nth(first)
+            .map_or(f64::NEG_INFINITY, |(pa, pb)| exact(&pa, &pb));
+        for (i, (pa, pb)) in pairs().enumerate() {
+            let cheap = balls(&pa, &pb);
+            if i != first && cheap < best {
+                best = best.min(exact(&pa, &pb).max(cheap));
+            }
+        }
+        best
+    };
+    if best.is_nan() {
+        f64::NEG_INFINITY
+    } else {
+        best
+    }
+}
+
+/// The rounding-safe twin of [`super::lipschitz_bound`]: `(lb0 + lb1 - L h) / 2` from lower
+/// bounds at the ends, with `L h` taken up by `64 u` (each speed term is a handful of f64
+/// operations, each within `u`) and the result's own rounding taken off.
+pub fn lipschitz_lower(lb0: f64, lb1: f64, lipschitz: f64, h: f64) -> f64 {
+    let travel = lipschitz * h * (1.0 + 64.0 * U);
+    let x = (lb0 + lb1 - travel) / 2.0;
+    let x = down(x, lb0.abs() + lb1.abs() + travel);
+    if x.is_nan() { f64::NEG_INFINITY } else { x }
+}
+
+/// How far a pose computed in f64 from a straight line between two samples may be from the
+/// exact line's point (position and angle, the angle's share times `reach`).
+pub fn interpolation_error(a: &Kinematics, b: &Kinematics, reach: f64) -> f64 {
+    let pos = l1(a.position) + l1(b.position - a.position);
+    let ang = a.angle.abs() + (b.angle - a.angle).abs() + 8.0;
+    16.0 * U * (pos + ang * reach) + FLOOR
+}
+
+/// How far the f64 pose `law.kinematics(t)` may be from the exact law's pose at `t` (position,
+/// and the angle's share times `reach`): a few operations on the law's own sizes.
+pub fn law_error(law: &Obstacle, t: f64, reach: f64) -> f64 {
+    let scale = match &law.motion {
+        MotionLaw::Static { position } => l1(v2(position)),
+        MotionLaw::Linear { start, velocity } => l1(v2(start)) + l1(v2(velocity)) * t.abs(),
+        MotionLaw::Circular {
+            center,
+            radius,
+            angular_speed,
+            phase,
+        } => l1(v2(center)) + radius.0 * (4.0 + (angular_speed.0 * t).abs() + phase.0.abs()),
+        MotionLaw::Waypoints { points } => {
+            4.0 * points
+                .iter()
+                .map(|p| l1(v2(&p.position)))
+                .fold(0.0, f64::max)
+        }
+    };
+    let angle = law.angle.0.abs() + (law.spin.0 * t).abs() + 8.0;
+    16.0 * U * (scale + angle * reach) + FLOOR
+}
+
+/// How far the sampled obstacle pose `k` at `t` is from the exact law's pose there: the gap a
+/// proof on the law must bridge to join the sample (angles compared modulo a turn).
+pub fn join_error(law: &Obstacle, t: f64, k: &Kinematics, reach: f64) -> f64 {
+    let l = law.kinematics(t);
+    let moved = (l.position - k.position).norm();
+    let turned = super::swept::wrapped(l.angle - k.angle).abs();
+    let wrap = 16.0 * U * (l.angle.abs() + k.angle.abs() + 8.0) * reach;
+    (moved + turned * reach) * (1.0 + 16.0 * U) + wrap + law_error(law, t, reach)
+}
+
+fn v2<const Q: usize>(p: &crate::world::values::Vec2<Q>) -> Vector2<f64> {
+    Vector2::new(p[0].0, p[1].0)
+}
