@@ -210,6 +210,15 @@ impl<'a> Posed<'a> {
         (sign * value, self.err + 4.0 * U * value.abs())
     }
 
+    /// A core point in the world frame (f64; for choosing directions only).
+    fn world(&self, q: Vector2<f64>) -> Vector2<f64> {
+        self.x
+            + Vector2::new(
+                self.cos * q.x - self.sin * q.y,
+                self.sin * q.x + self.cos * q.y,
+            )
+    }
+
     /// Parry's pose of the piece.
     fn pose(&self) -> Pose {
         Pose::new(Vector::new(self.x.x, self.x.y), self.angle) * self.piece.pose
@@ -227,13 +236,14 @@ impl<'a> Posed<'a> {
     }
 }
 
-/// The direction from `a` toward `b` to bound along: between the centres when both cores are
-/// single points (then it is the best), else parry's contact normal, else between the balls.
-fn direction(a: &Posed, b: &Posed) -> Option<Vector2<f64>> {
+/// The direction from `a` toward `b` to bound along, with parry's f64 distance of the pair
+/// when it was asked: between the centres when both cores are single points (then it is the
+/// best), else parry's contact normal, else between the balls.
+fn direction(a: &Posed, b: &Posed) -> Option<(Vector2<f64>, f64)> {
     let centres = || {
         let d = b.ball().0 - a.ball().0;
         let n = d.norm();
-        (n > 0.0 && n.is_finite()).then(|| d / n)
+        (n > 0.0 && n.is_finite()).then(|| (d / n, f64::NAN))
     };
     if a.piece.points.len() == 1 && b.piece.points.len() == 1 {
         return centres();
@@ -249,10 +259,50 @@ fn direction(a: &Posed, b: &Posed) -> Option<Vector2<f64>> {
         Ok(Some(c)) => {
             let n = Vector2::new(c.normal1.x, c.normal1.y);
             let len = n.norm();
-            (len > 0.5 && len < 2.0).then(|| n / len).or_else(centres)
+            (len > 0.5 && len < 2.0)
+                .then(|| (n / len, c.dist))
+                .or_else(centres)
         }
         _ => centres(),
     }
+}
+
+/// Where parry's normal is loose (a graze: GJK's normal is only as good as its distance
+/// tolerance allows), the best of the directions the exact answer is among: the normals of the
+/// edges at the few core points most extreme along `n`, and the differences of those points.
+fn polish(a: &Posed, b: &Posed, n: Vector2<f64>, first: f64) -> f64 {
+    let top = |p: &Posed, dir: Vector2<f64>| {
+        let mut idx: Vec<usize> = (0..p.piece.points.len()).collect();
+        let key = |i: &usize| dir.dot(&p.world(p.piece.points[*i]));
+        idx.sort_by(|i, j| key(j).total_cmp(&key(i)));
+        idx.truncate(3);
+        idx
+    };
+    let (ta, tb) = (top(a, n), top(b, -n));
+    let mut dirs: Vec<Vector2<f64>> = Vec::new();
+    for (p, t) in [(a, &ta), (b, &tb)] {
+        let k = p.piece.points.len();
+        for &i in t.iter() {
+            for j in [(i + 1) % k, (i + k - 1) % k] {
+                if k >= 2 && j != i {
+                    let e = p.world(p.piece.points[j]) - p.world(p.piece.points[i]);
+                    dirs.push(Vector2::new(-e.y, e.x));
+                    dirs.push(Vector2::new(e.y, -e.x));
+                }
+            }
+        }
+    }
+    for &i in &ta {
+        for &j in &tb {
+            dirs.push(b.world(b.piece.points[j]) - a.world(a.piece.points[i]));
+        }
+    }
+    dirs.into_iter()
+        .filter_map(|d| {
+            let len = d.norm();
+            (len > 0.0 && len.is_finite()).then(|| along(a, b, d / len))
+        })
+        .fold(first, f64::max)
 }
 
 /// `x` minus its rounding share and the floor: what an f64 result proves at least.
@@ -287,8 +337,18 @@ fn balls(a: &Posed, b: &Posed) -> f64 {
 /// pair whose balls are nearest is bounded first, and a pair whose ball bound is already above
 /// the best so far keeps that ball bound (it cannot be the smallest).
 pub fn lower_bound(a: &Hull, ka: &Kinematics, b: &Hull, kb: &Kinematics) -> f64 {
-    let exact =
-        |pa: &Posed, pb: &Posed| direction(pa, pb).map_or(f64::NEG_INFINITY, |n| along(pa, pb, n));
+    let exact = |pa: &Posed, pb: &Posed| match direction(pa, pb) {
+        None => f64::NEG_INFINITY,
+        Some((n, dist)) => {
+            let first = along(pa, pb, n);
+            // `dist` is NaN for two discs, whose centre line is already the best direction.
+            if first <= 0.0 || first < dist - 1e-10 * (1.0 + dist.abs()) {
+                polish(pa, pb, n, first)
+            } else {
+                first
+            }
+        }
+    };
     let best = if let ([pa], [pb]) = (a.pieces.as_slice(), b.pieces.as_slice()) {
         exact(&Posed::new(pa, ka), &Posed::new(pb, kb))
     } else {
