@@ -22,7 +22,7 @@ use crate::world::motion::MotionLaw;
 use crate::world::shape::ShapeSpec;
 use crate::world::{Kinematics, Obstacle};
 use nalgebra::{Rotation2, Vector2};
-use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::math::{Pose, Rot2, Vector};
 use parry2d_f64::query;
 use parry2d_f64::shape::{Ball, SharedShape};
 
@@ -46,12 +46,16 @@ pub struct Piece {
     ball: (Vector2<f64>, f64),
     /// The piece's pose in the shape's frame and its parry shape (for the direction only).
     pose: Pose,
+    moved: bool,
     shape: SharedShape,
 }
 
 /// A shape as the bound sees it: its convex pieces (one unless a wall or a compound).
 pub struct Hull {
     pieces: Vec<Piece>,
+    /// Whether any core point is off the reference point (else the rotation is not needed:
+    /// a disc or a point is the same at every angle, exactly).
+    turns: bool,
 }
 
 /// Core points and radius of a convex shape in its own frame.
@@ -108,6 +112,7 @@ impl Piece {
             extent,
             ball: (centre, ball_radius),
             pose: Pose::new(Vector::new(offset.x, offset.y), angle),
+            moved: angle != 0.0 || offset != Vector2::zeros(),
             shape: spec
                 .to_parry()
                 .map_err(|e| CertifyError::Shape(e.to_string()))?,
@@ -126,6 +131,7 @@ impl Hull {
                 extent: 0.0,
                 ball: (Vector2::zeros(), 0.0),
                 pose: Pose::IDENTITY,
+                moved: false,
                 shape: SharedShape::new(Ball::new(0.0)),
             }],
             Some(s) => s
@@ -137,7 +143,10 @@ impl Hull {
         if pieces.is_empty() {
             return Err(CertifyError::Shape("a shape with no parts".into()));
         }
-        Ok(Hull { pieces })
+        let turns = pieces
+            .iter()
+            .any(|p| p.points.iter().any(|q| *q != Vector2::zeros()));
+        Ok(Hull { pieces, turns })
     }
 
     /// Each piece's core points in the world frame at `k`, computed in f64 as
@@ -164,30 +173,68 @@ impl Hull {
     }
 }
 
+/// A pose computed once for all of a shape's pieces: translation, `sin`/`cos` of the angle
+/// (the same `sin_cos` parry's own rotation uses), and parry's pose from them.
+pub struct Frame {
+    x: Vector2<f64>,
+    cos: f64,
+    sin: f64,
+    pose: Pose,
+}
+
+impl Frame {
+    /// The frame of `hull` posed at `k` (the angle's `sin_cos` only where the hull turns).
+    pub fn new(hull: &Hull, k: &Kinematics) -> Frame {
+        Frame::cached(hull, k, &mut (f64::NAN, 0.0, 1.0))
+    }
+
+    /// [`Frame::new`] reusing `(angle, sin, cos)` from the last call when the angle is the
+    /// same (a still obstacle's, at every sample), and keeping this call's.
+    pub fn cached(hull: &Hull, k: &Kinematics, last: &mut (f64, f64, f64)) -> Frame {
+        let (sin, cos) = if !hull.turns {
+            (0.0, 1.0)
+        } else if last.0 == k.angle {
+            (last.1, last.2)
+        } else {
+            let (sin, cos) = k.angle.sin_cos();
+            *last = (k.angle, sin, cos);
+            (sin, cos)
+        };
+        Frame {
+            x: k.position,
+            cos,
+            sin,
+            pose: Pose::from_parts(
+                Vector::new(k.position.x, k.position.y),
+                Rot2::from_cos_sin_unchecked(cos, sin),
+            ),
+        }
+    }
+}
+
 /// A piece at its world pose: the rotation, translation, and the error terms that go with it.
 struct Posed<'a> {
     piece: &'a Piece,
     x: Vector2<f64>,
-    angle: f64,
     cos: f64,
     sin: f64,
+    frame: &'a Frame,
     /// Error of one computed support value, before its own size's share.
     err: f64,
 }
 
 impl<'a> Posed<'a> {
-    fn new(piece: &'a Piece, k: &Kinematics) -> Posed<'a> {
-        let (sin, cos) = k.angle.sin_cos();
+    fn new(piece: &'a Piece, frame: &'a Frame) -> Posed<'a> {
         // n.x (two products, a sum), R^T n (cos/sin within an ulp, two products and a sum per
         // coordinate), (R^T n).q (the same), and the distance to the f64 world points of
         // `world_points` (their own rounding): each under 16 u times the sizes, summed.
-        let err = 24.0 * U * (l1(k.position) + 2.0 * piece.extent) + piece.slack + FLOOR;
+        let err = 24.0 * U * (l1(frame.x) + 2.0 * piece.extent) + piece.slack + FLOOR;
         Posed {
             piece,
-            x: k.position,
-            angle: k.angle,
-            cos,
-            sin,
+            x: frame.x,
+            cos: frame.cos,
+            sin: frame.sin,
+            frame,
             err,
         }
     }
@@ -221,7 +268,11 @@ impl<'a> Posed<'a> {
 
     /// Parry's pose of the piece.
     fn pose(&self) -> Pose {
-        Pose::new(Vector::new(self.x.x, self.x.y), self.angle) * self.piece.pose
+        if self.piece.moved {
+            self.frame.pose * self.piece.pose
+        } else {
+            self.frame.pose
+        }
     }
 
     /// The piece's ball centre in the world frame, with its radius.
@@ -240,13 +291,28 @@ impl<'a> Posed<'a> {
 /// when it was asked: between the centres when both cores are single points (then it is the
 /// best), else parry's contact normal, else between the balls.
 fn direction(a: &Posed, b: &Posed) -> Option<(Vector2<f64>, f64)> {
-    let centres = || {
-        let d = b.ball().0 - a.ball().0;
+    let unit = |d: Vector2<f64>| {
         let n = d.norm();
-        (n > 0.0 && n.is_finite()).then(|| (d / n, f64::NAN))
+        (n > 0.0 && n.is_finite()).then(|| d / n)
     };
-    if a.piece.points.len() == 1 && b.piece.points.len() == 1 {
-        return centres();
+    let centres = || unit(b.ball().0 - a.ball().0).map(|n| (n, f64::NAN));
+    match (a.piece.points.len(), b.piece.points.len()) {
+        (1, 1) => return centres(),
+        // A point core against a segment or a polygon: toward its nearest boundary point
+        // (outside the core; inside, the bound is not positive whichever way).
+        (1, _) => {
+            let c = a.world(a.piece.points[0]);
+            return unit(nearest(b, c) - c)
+                .map(|n| (n, f64::NAN))
+                .or_else(centres);
+        }
+        (_, 1) => {
+            let c = b.world(b.piece.points[0]);
+            return unit(c - nearest(a, c))
+                .map(|n| (n, f64::NAN))
+                .or_else(centres);
+        }
+        _ => {}
     }
     let (pa, pb) = (a.pose(), b.pose());
     match query::contact(
@@ -258,13 +324,29 @@ fn direction(a: &Posed, b: &Posed) -> Option<(Vector2<f64>, f64)> {
     ) {
         Ok(Some(c)) => {
             let n = Vector2::new(c.normal1.x, c.normal1.y);
-            let len = n.norm();
-            (len > 0.5 && len < 2.0)
-                .then(|| (n / len, c.dist))
-                .or_else(centres)
+            unit(n).map(|n| (n, c.dist)).or_else(centres)
         }
         _ => centres(),
     }
+}
+
+/// The nearest point to `c` on the boundary of a posed core (its edges; f64, for choosing a
+/// direction only).
+fn nearest(p: &Posed, c: Vector2<f64>) -> Vector2<f64> {
+    let k = p.piece.points.len();
+    let edges = if k == 2 { 1 } else { k };
+    (0..edges)
+        .map(|i| {
+            let (a, b) = (
+                p.world(p.piece.points[i]),
+                p.world(p.piece.points[(i + 1) % k]),
+            );
+            let e = b - a;
+            let t = ((c - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
+            if t.is_finite() { a + e * t } else { a }
+        })
+        .min_by(|x, y| (x - c).norm_squared().total_cmp(&(y - c).norm_squared()))
+        .unwrap_or(c)
 }
 
 /// Where parry's normal is loose (a graze: GJK's normal is only as good as its distance
@@ -337,11 +419,16 @@ fn balls(a: &Posed, b: &Posed) -> f64 {
 /// pair whose balls are nearest is bounded first, and a pair whose ball bound is already above
 /// the best so far keeps that ball bound (it cannot be the smallest).
 pub fn lower_bound(a: &Hull, ka: &Kinematics, b: &Hull, kb: &Kinematics) -> f64 {
+    lower_bound_in(a, &Frame::new(a, ka), b, &Frame::new(b, kb))
+}
+
+/// [`lower_bound`] with both frames computed beforehand (a body's, once for all obstacles).
+pub fn lower_bound_in(a: &Hull, fa: &Frame, b: &Hull, fb: &Frame) -> f64 {
     let exact = |pa: &Posed, pb: &Posed| match direction(pa, pb) {
         None => f64::NEG_INFINITY,
         Some((n, dist)) => {
             let first = along(pa, pb, n);
-            // `dist` is NaN for two discs, whose centre line is already the best direction.
+            // `dist` is NaN where parry was not asked, whose direction is already the best.
             if first <= 0.0 || first < dist - 1e-10 * (1.0 + dist.abs()) {
                 polish(pa, pb, n, first)
             } else {
@@ -350,13 +437,13 @@ pub fn lower_bound(a: &Hull, ka: &Kinematics, b: &Hull, kb: &Kinematics) -> f64 
         }
     };
     let best = if let ([pa], [pb]) = (a.pieces.as_slice(), b.pieces.as_slice()) {
-        exact(&Posed::new(pa, ka), &Posed::new(pb, kb))
+        exact(&Posed::new(pa, fa), &Posed::new(pb, fb))
     } else {
         let pairs = || {
             a.pieces.iter().flat_map(move |pa| {
                 b.pieces
                     .iter()
-                    .map(move |pb| (Posed::new(pa, ka), Posed::new(pb, kb)))
+                    .map(move |pb| (Posed::new(pa, fa), Posed::new(pb, fb)))
             })
         };
         let (first, _) = pairs().map(|(pa, pb)| balls(&pa, &pb)).enumerate().fold(
@@ -427,7 +514,11 @@ pub fn law_error(law: &Obstacle, t: f64, reach: f64) -> f64 {
 pub fn join_error(law: &Obstacle, t: f64, k: &Kinematics, reach: f64) -> f64 {
     let l = law.kinematics(t);
     let moved = (l.position - k.position).norm();
-    let turned = super::swept::wrapped(l.angle - k.angle).abs();
+    let turned = if l.angle == k.angle {
+        0.0
+    } else {
+        super::swept::wrapped(l.angle - k.angle).abs()
+    };
     let wrap = 16.0 * U * (l.angle.abs() + k.angle.abs() + 8.0) * reach;
     (moved + turned * reach) * (1.0 + 16.0 * U) + wrap + law_error(law, t, reach)
 }

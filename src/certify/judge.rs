@@ -1,6 +1,6 @@
 //! The judge's per-sample work: distances, the step that just ended, and contacts.
 
-use super::bound::{Hull, join_error, lipschitz_lower, lower_bound};
+use super::bound::{Frame, Hull, join_error, lipschitz_lower, lower_bound_in};
 use super::refine::{Pair, Refined, dated, refine};
 use super::swept::{self, Step, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
 use super::{CertifyError, Contact, ContactKind, TOLERANCE, Witness, signed_distance};
@@ -91,6 +91,8 @@ pub struct Judge {
     /// gap from the sampled pose to the law's (what a proof along the law starts from).
     proven: Vec<f64>,
     joined: Vec<f64>,
+    /// Per obstacle, the last angle seen with its `sin` and `cos` (a still one's, reused).
+    trig: Vec<(f64, f64, f64)>,
     swept: Vec<f64>,
     /// Per obstacle, the first-contact time found in the step that just ended, if it started
     /// clear and ended in overlap.
@@ -154,6 +156,7 @@ impl Judge {
             distances: vec![f64::INFINITY; n],
             proven: vec![f64::INFINITY; n],
             joined: vec![f64::INFINITY; n],
+            trig: vec![(f64::NAN, 0.0, 1.0); n],
             swept: vec![f64::INFINITY; n],
             entry: vec![None; n],
             clearance: Best::new(),
@@ -180,13 +183,15 @@ impl Judge {
         obstacles: &[Kinematics],
         engine: &[bool],
     ) {
+        let frame = Frame::new(&self.body_hull, body);
         for (j, (o, k)) in self.obstacles.iter().zip(obstacles).enumerate() {
+            let of = Frame::cached(&o.hull, k, &mut self.trig[j]);
             let d = signed_distance(self.body.as_ref(), body, o.shape.as_ref(), k);
             self.distances[j] = d;
             self.clearance.offer(d, t, j);
             // The proof needs a bound only where the f64 distance says clear.
             let lb = if d > 0.0 {
-                lower_bound(&self.body_hull, body, &o.hull, k)
+                lower_bound_in(&self.body_hull, &frame, &o.hull, &of)
             } else {
                 d
             };
