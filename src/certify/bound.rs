@@ -407,6 +407,14 @@ fn along(a: &Posed, b: &Posed, n: Vector2<f64>) -> f64 {
     down(core - radii, radii + core.abs())
 }
 
+/// Two discs (or points) at their centres, in closed form: `|xb - xa| - ra - rb`. The
+/// difference and the norm are each within a few `u` of exact; the centres are the inputs.
+fn discs(xa: Vector2<f64>, ra: f64, xb: Vector2<f64>, rb: f64) -> f64 {
+    let d = (xb - xa).norm() * (1.0 - 8.0 * U);
+    let x = down(d - ra - rb, d + ra + rb);
+    if x.is_nan() { f64::NEG_INFINITY } else { x }
+}
+
 /// The ball bound of two posed pieces: centre distance minus both radii.
 fn balls(a: &Posed, b: &Posed) -> f64 {
     let ((ca, ra), (cb, rb)) = (a.ball(), b.ball());
@@ -437,7 +445,11 @@ pub fn lower_bound_in(a: &Hull, fa: &Frame, b: &Hull, fb: &Frame) -> f64 {
         }
     };
     let best = if let ([pa], [pb]) = (a.pieces.as_slice(), b.pieces.as_slice()) {
-        exact(&Posed::new(pa, fa), &Posed::new(pb, fb))
+        if !a.turns && !b.turns {
+            discs(fa.x, pa.radius, fb.x, pb.radius)
+        } else {
+            exact(&Posed::new(pa, fa), &Posed::new(pb, fb))
+        }
     } else {
         let pairs = || {
             a.pieces.iter().flat_map(move |pa| {
