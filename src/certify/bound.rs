@@ -56,6 +56,8 @@ pub struct Hull {
     /// Whether any core point is off the reference point (else the rotation is not needed:
     /// a disc or a point is the same at every angle, exactly).
     turns: bool,
+    /// A ball in the shape's frame that holds every piece: centre and radius.
+    ball: (Vector2<f64>, f64),
 }
 
 /// Core points and radius of a convex shape in its own frame.
@@ -146,7 +148,17 @@ impl Hull {
         let turns = pieces
             .iter()
             .any(|p| p.points.iter().any(|q| *q != Vector2::zeros()));
-        Ok(Hull { pieces, turns })
+        let centre = pieces.iter().map(|p| p.ball.0).sum::<Vector2<f64>>() / pieces.len() as f64;
+        let radius = pieces
+            .iter()
+            .map(|p| (p.ball.0 - centre).norm() + p.ball.1)
+            .fold(0.0, f64::max);
+        let radius = radius * (1.0 + 16.0 * U) + 16.0 * U * l1(centre) + FLOOR;
+        Ok(Hull {
+            pieces,
+            turns,
+            ball: (centre, radius),
+        })
     }
 
     /// Each piece's core points in the world frame at `k`, computed in f64 as
@@ -405,6 +417,18 @@ fn along(a: &Posed, b: &Posed, n: Vector2<f64>) -> f64 {
     };
     let radii = a.piece.radius + b.piece.radius;
     down(core - radii, radii + core.abs())
+}
+
+/// A cheap rounding-safe lower bound: the distance between balls that hold the two shapes.
+/// Loose (a bar's ball is mostly empty), but enough to prove a far sample or step clear.
+pub fn ball_bound(a: &Hull, fa: &Frame, b: &Hull, fb: &Frame) -> f64 {
+    let world = |h: &Hull, f: &Frame| {
+        let c = h.ball.0;
+        let at = f.x + Vector2::new(f.cos * c.x - f.sin * c.y, f.sin * c.x + f.cos * c.y);
+        (at, h.ball.1 + 24.0 * U * (l1(f.x) + l1(c)) + FLOOR)
+    };
+    let ((ca, ra), (cb, rb)) = (world(a, fa), world(b, fb));
+    discs(ca, ra, cb, rb)
 }
 
 /// Two discs (or points) at their centres, in closed form: `|xb - xa| - ra - rb`. The

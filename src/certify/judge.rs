@@ -1,6 +1,8 @@
 //! The judge's per-sample work: distances, the step that just ended, and contacts.
 
-use super::bound::{Frame, Hull, join_error, lipschitz_lower, lower_bound_in};
+use super::bound::{
+    Frame, Hull, ball_bound, join_error, lipschitz_lower, lower_bound, lower_bound_in,
+};
 use super::refine::{Pair, Refined, dated, refine};
 use super::swept::{self, Step, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
 use super::{CertifyError, Contact, ContactKind, TOLERANCE, Witness, signed_distance};
@@ -45,6 +47,8 @@ struct Previous {
     /// Rounding-safe lower bounds on the law's distance there (the sample's bound less the
     /// gap from the sampled pose to the law's).
     joined: Vec<f64>,
+    /// Whether that bound is only the cheap ball bound.
+    cheap: Vec<bool>,
 }
 
 /// Keeps the earliest contact (the first offered on ties).
@@ -93,6 +97,9 @@ pub struct Judge {
     joined: Vec<f64>,
     /// Per obstacle, the last angle seen with its `sin` and `cos` (a still one's, reused).
     trig: Vec<(f64, f64, f64)>,
+    /// Per obstacle, whether the last sample's bound is only the ball bound (a far sample:
+    /// sharpened when a step needs it).
+    cheap: Vec<bool>,
     swept: Vec<f64>,
     /// Per obstacle, the first-contact time found in the step that just ended, if it started
     /// clear and ended in overlap.
@@ -157,6 +164,7 @@ impl Judge {
             proven: vec![f64::INFINITY; n],
             joined: vec![f64::INFINITY; n],
             trig: vec![(f64::NAN, 0.0, 1.0); n],
+            cheap: vec![false; n],
             swept: vec![f64::INFINITY; n],
             entry: vec![None; n],
             clearance: Best::new(),
@@ -189,11 +197,18 @@ impl Judge {
             let d = signed_distance(self.body.as_ref(), body, o.shape.as_ref(), k);
             self.distances[j] = d;
             self.clearance.offer(d, t, j);
-            // The proof needs a bound only where the f64 distance says clear.
-            let lb = if d > 0.0 {
-                lower_bound_in(&self.body_hull, &frame, &o.hull, &of)
+            // The proof needs a bound only where the f64 distance says clear; the ball bound
+            // where it is already above every bound so far (it cannot be the smallest).
+            let ball = if d > 0.0 {
+                ball_bound(&self.body_hull, &frame, &o.hull, &of)
             } else {
                 d
+            };
+            self.cheap[j] = ball > 0.0 && ball > self.proven_clearance.value;
+            let lb = if d > 0.0 && !self.cheap[j] {
+                lower_bound_in(&self.body_hull, &frame, &o.hull, &of)
+            } else {
+                ball
             };
             self.band_samples += usize::from(d > 0.0 && lb <= 0.0);
             self.proven[j] = lb;
@@ -226,9 +241,29 @@ impl Judge {
             let (o0, o1) = step.obstacle;
             let l = body_speed + obstacle_speed_bound(&o.law, o0, o1, step.span, o.reach);
             let (d0, d1) = (prev.distances[j], self.distances[j]);
-            let ends = ((d0, prev.joined[j]), (d1, self.joined[j]));
             let bound = lipschitz_bound(d0, d1, l, h);
-            let safe = lipschitz_lower(ends.0.1, ends.1.1, l, h);
+            let mut ends = ((d0, prev.joined[j]), (d1, self.joined[j]));
+            let mut safe = lipschitz_lower(ends.0.1, ends.1.1, l, h);
+            // A ball bound at either end is sharpened where this step could be the smallest,
+            // fail, or be bisected.
+            let sharpen =
+                safe <= 0.0 || safe < self.proven_swept.value || bound <= (l * h).max(TOLERANCE);
+            if sharpen && (prev.cheap[j] || self.cheap[j]) {
+                if prev.cheap[j] {
+                    let (lb, joined) = self.sharp(j, prev.t, &prev.body, &prev.obstacles[j]);
+                    self.band_samples += usize::from(lb <= 0.0);
+                    self.proven_clearance.offer(lb, prev.t, j);
+                    ends.0.1 = joined;
+                }
+                if self.cheap[j] {
+                    let (lb, joined) = self.sharp(j, t, body, &obstacles[j]);
+                    self.band_samples += usize::from(lb <= 0.0);
+                    self.proven_clearance.offer(lb, t, j);
+                    (self.proven[j], self.joined[j], self.cheap[j]) = (lb, joined, false);
+                    ends.1.1 = joined;
+                }
+                safe = lipschitz_lower(ends.0.1, ends.1.1, l, h);
+            }
             let toi = || swept::time_of_impact(self.body.as_ref(), o.shape.as_ref(), &o.law, &step);
             let (mut lower, mut proven) = (bound, safe);
             if d0 > 0.0 && d1 > 0.0 {
@@ -276,6 +311,14 @@ impl Judge {
         }
     }
 
+    /// The full rounding-safe bound at a sample of obstacle `j` where only the ball bound was
+    /// kept, and the same less the gap from the sampled pose to the law's.
+    fn sharp(&self, j: usize, t: f64, body: &Kinematics, k: &Kinematics) -> (f64, f64) {
+        let o = &self.obstacles[j];
+        let lb = lower_bound(&self.body_hull, body, &o.hull, k);
+        (lb, lb - join_error(&o.law, t, k, o.reach))
+    }
+
     /// Contacts at the sample `t`: true touches (`d <= 0`), else the engine's reports.
     fn sample_contacts(&mut self, t: f64, engine: &[bool]) {
         for (j, &d) in self.distances.iter().enumerate() {
@@ -319,6 +362,7 @@ impl Judge {
                 p.obstacles.copy_from_slice(obstacles);
                 p.distances.copy_from_slice(&self.distances);
                 p.joined.copy_from_slice(&self.joined);
+                p.cheap.copy_from_slice(&self.cheap);
             }
             None => {
                 self.prev = Some(Previous {
@@ -327,6 +371,7 @@ impl Judge {
                     obstacles: obstacles.to_vec(),
                     distances: self.distances.clone(),
                     joined: self.joined.clone(),
+                    cheap: self.cheap.clone(),
                 })
             }
         }
