@@ -123,6 +123,11 @@ impl Piece {
 }
 
 impl Hull {
+    /// Whether the hull is one disc (or a point): its bound is already the closed form.
+    pub fn is_disc(&self) -> bool {
+        !self.turns && self.pieces.len() == 1
+    }
+
     /// The hull of a world shape (`None`: a point).
     pub fn new(spec: Option<&ShapeSpec>) -> Result<Hull, CertifyError> {
         let pieces = match spec {

@@ -199,16 +199,19 @@ impl Judge {
             self.clearance.offer(d, t, j);
             // The proof needs a bound only where the f64 distance says clear; the ball bound
             // where it is already above every bound so far (it cannot be the smallest).
-            let ball = if d > 0.0 {
+            let discs = self.body_hull.is_disc() && o.hull.is_disc();
+            let ball = if d > 0.0 && !discs {
                 ball_bound(&self.body_hull, &frame, &o.hull, &of)
             } else {
-                d
+                f64::NEG_INFINITY
             };
             self.cheap[j] = ball > 0.0 && ball > self.proven_clearance.value;
-            let lb = if d > 0.0 && !self.cheap[j] {
-                lower_bound_in(&self.body_hull, &frame, &o.hull, &of)
-            } else {
+            let lb = if d <= 0.0 {
+                d
+            } else if self.cheap[j] {
                 ball
+            } else {
+                lower_bound_in(&self.body_hull, &frame, &o.hull, &of)
             };
             self.band_samples += usize::from(d > 0.0 && lb <= 0.0);
             self.proven[j] = lb;
