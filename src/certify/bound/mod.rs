@@ -17,13 +17,18 @@
 //! f64 world-frame points [`world_points`] computes (the oracle's inputs). No directed
 //! rounding and no CPU features are needed.
 
+mod direction;
+mod path;
+
+use direction::{direction, polish};
+
+pub use path::{interpolation_error, join_error, law_error, lipschitz_lower};
+
 use super::CertifyError;
-use crate::world::motion::MotionLaw;
+use crate::world::Kinematics;
 use crate::world::shape::ShapeSpec;
-use crate::world::{Kinematics, Obstacle};
 use nalgebra::{Rotation2, Vector2};
 use parry2d_f64::math::{Pose, Rot2, Vector};
-use parry2d_f64::query;
 use parry2d_f64::shape::{Ball, SharedShape};
 
 /// Unit roundoff of f64.
@@ -304,106 +309,6 @@ impl<'a> Posed<'a> {
     }
 }
 
-/// The direction from `a` toward `b` to bound along, with parry's f64 distance of the pair
-/// when it was asked: between the centres when both cores are single points (then it is the
-/// best), else parry's contact normal, else between the balls.
-fn direction(a: &Posed, b: &Posed) -> Option<(Vector2<f64>, f64)> {
-    let unit = |d: Vector2<f64>| {
-        let n = d.norm();
-        (n > 0.0 && n.is_finite()).then(|| d / n)
-    };
-    let centres = || unit(b.ball().0 - a.ball().0).map(|n| (n, f64::NAN));
-    match (a.piece.points.len(), b.piece.points.len()) {
-        (1, 1) => return centres(),
-        // A point core against a segment or a polygon: toward its nearest boundary point
-        // (outside the core; inside, the bound is not positive whichever way).
-        (1, _) => {
-            let c = a.world(a.piece.points[0]);
-            return unit(nearest(b, c) - c)
-                .map(|n| (n, f64::NAN))
-                .or_else(centres);
-        }
-        (_, 1) => {
-            let c = b.world(b.piece.points[0]);
-            return unit(c - nearest(a, c))
-                .map(|n| (n, f64::NAN))
-                .or_else(centres);
-        }
-        _ => {}
-    }
-    let (pa, pb) = (a.pose(), b.pose());
-    match query::contact(
-        &pa,
-        a.piece.shape.as_ref(),
-        &pb,
-        b.piece.shape.as_ref(),
-        f64::MAX / 4.0,
-    ) {
-        Ok(Some(c)) => {
-            let n = Vector2::new(c.normal1.x, c.normal1.y);
-            unit(n).map(|n| (n, c.dist)).or_else(centres)
-        }
-        _ => centres(),
-    }
-}
-
-/// The nearest point to `c` on the boundary of a posed core (its edges; f64, for choosing a
-/// direction only).
-fn nearest(p: &Posed, c: Vector2<f64>) -> Vector2<f64> {
-    let k = p.piece.points.len();
-    let edges = if k == 2 { 1 } else { k };
-    (0..edges)
-        .map(|i| {
-            let (a, b) = (
-                p.world(p.piece.points[i]),
-                p.world(p.piece.points[(i + 1) % k]),
-            );
-            let e = b - a;
-            let t = ((c - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-            if t.is_finite() { a + e * t } else { a }
-        })
-        .min_by(|x, y| (x - c).norm_squared().total_cmp(&(y - c).norm_squared()))
-        .unwrap_or(c)
-}
-
-/// Where parry's normal is loose (a graze: GJK's normal is only as good as its distance
-/// tolerance allows), the best of the directions the exact answer is among: the normals of the
-/// edges at the few core points most extreme along `n`, and the differences of those points.
-fn polish(a: &Posed, b: &Posed, n: Vector2<f64>, first: f64) -> f64 {
-    let top = |p: &Posed, dir: Vector2<f64>| {
-        let mut idx: Vec<usize> = (0..p.piece.points.len()).collect();
-        let key = |i: &usize| dir.dot(&p.world(p.piece.points[*i]));
-        idx.sort_by(|i, j| key(j).total_cmp(&key(i)));
-        idx.truncate(3);
-        idx
-    };
-    let (ta, tb) = (top(a, n), top(b, -n));
-    let mut dirs: Vec<Vector2<f64>> = Vec::new();
-    for (p, t) in [(a, &ta), (b, &tb)] {
-        let k = p.piece.points.len();
-        for &i in t.iter() {
-            for j in [(i + 1) % k, (i + k - 1) % k] {
-                if k >= 2 && j != i {
-                    let e = p.world(p.piece.points[j]) - p.world(p.piece.points[i]);
-                    dirs.push(Vector2::new(-e.y, e.x));
-                    dirs.push(Vector2::new(e.y, -e.x));
-                }
-            }
-        }
-    }
-    for &i in &ta {
-        for &j in &tb {
-            dirs.push(b.world(b.piece.points[j]) - a.world(a.piece.points[i]));
-        }
-    }
-    dirs.into_iter()
-        .filter_map(|d| {
-            let len = d.norm();
-            (len > 0.0 && len.is_finite()).then(|| along(a, b, d / len))
-        })
-        .fold(first, f64::max)
-}
-
 /// `x` minus its rounding share and the floor: what an f64 result proves at least.
 fn down(x: f64, scale: f64) -> f64 {
     x - 4.0 * U * (x.abs() + scale) - FLOOR
@@ -507,63 +412,4 @@ pub fn lower_bound_in(a: &Hull, fa: &Frame, b: &Hull, fb: &Frame) -> f64 {
     } else {
         best
     }
-}
-
-/// The rounding-safe twin of [`super::lipschitz_bound`]: `(lb0 + lb1 - L h) / 2` from lower
-/// bounds at the ends, with `L h` taken up by `64 u` (each speed term is a handful of f64
-/// operations, each within `u`) and the result's own rounding taken off.
-pub fn lipschitz_lower(lb0: f64, lb1: f64, lipschitz: f64, h: f64) -> f64 {
-    let travel = lipschitz * h * (1.0 + 64.0 * U);
-    let x = (lb0 + lb1 - travel) / 2.0;
-    let x = down(x, lb0.abs() + lb1.abs() + travel);
-    if x.is_nan() { f64::NEG_INFINITY } else { x }
-}
-
-/// How far a pose computed in f64 from a straight line between two samples may be from the
-/// exact line's point (position and angle, the angle's share times `reach`).
-pub fn interpolation_error(a: &Kinematics, b: &Kinematics, reach: f64) -> f64 {
-    let pos = l1(a.position) + l1(b.position - a.position);
-    let ang = a.angle.abs() + (b.angle - a.angle).abs() + 8.0;
-    16.0 * U * (pos + ang * reach) + FLOOR
-}
-
-/// How far the f64 pose `law.kinematics(t)` may be from the exact law's pose at `t` (position,
-/// and the angle's share times `reach`): a few operations on the law's own sizes.
-pub fn law_error(law: &Obstacle, t: f64, reach: f64) -> f64 {
-    let scale = match &law.motion {
-        MotionLaw::Static { position } => l1(v2(position)),
-        MotionLaw::Linear { start, velocity } => l1(v2(start)) + l1(v2(velocity)) * t.abs(),
-        MotionLaw::Circular {
-            center,
-            radius,
-            angular_speed,
-            phase,
-        } => l1(v2(center)) + radius.0 * (4.0 + (angular_speed.0 * t).abs() + phase.0.abs()),
-        MotionLaw::Waypoints { points } => {
-            4.0 * points
-                .iter()
-                .map(|p| l1(v2(&p.position)))
-                .fold(0.0, f64::max)
-        }
-    };
-    let angle = law.angle.0.abs() + (law.spin.0 * t).abs() + 8.0;
-    16.0 * U * (scale + angle * reach) + FLOOR
-}
-
-/// How far the sampled obstacle pose `k` at `t` is from the exact law's pose there: the gap a
-/// proof on the law must bridge to join the sample (angles compared modulo a turn).
-pub fn join_error(law: &Obstacle, t: f64, k: &Kinematics, reach: f64) -> f64 {
-    let l = law.kinematics(t);
-    let moved = (l.position - k.position).norm();
-    let turned = if l.angle == k.angle {
-        0.0
-    } else {
-        super::swept::wrapped(l.angle - k.angle).abs()
-    };
-    let wrap = 16.0 * U * (l.angle.abs() + k.angle.abs() + 8.0) * reach;
-    (moved + turned * reach) * (1.0 + 16.0 * U) + wrap + law_error(law, t, reach)
-}
-
-fn v2<const Q: usize>(p: &crate::world::values::Vec2<Q>) -> Vector2<f64> {
-    Vector2::new(p[0].0, p[1].0)
 }
