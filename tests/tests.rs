@@ -12,10 +12,12 @@ mod support;
 // The judge (`src/certify/`).
 mod judge;
 mod judge_clock;
+mod judge_exact;
 mod judge_oracle;
 mod judge_pairs;
 mod judge_records;
 mod judge_terms;
+mod judge_turning;
 
 // The control math (`src/control/`).
 mod control_barriers;

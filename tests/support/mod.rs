@@ -1,5 +1,6 @@
 //! The one module tree of helpers every test binary shares: `cli` runs the `vcz` binary in
-//! scratch folders; `script` and `oracle` feed the judge scripted motions and random shapes;
+//! scratch folders; `script` and `oracle` feed the judge scripted motions and random shapes; `exact`
+//! is the graze suite's exact distance oracle (integer arithmetic on f64 inputs);
 //! `crowds` builds many-obstacle worlds (also `benches/check.rs`'s); `fuzz` mutates world text
 //! and counts heap for `tests/fuzz_worlds.rs`.
 
@@ -8,6 +9,7 @@
 
 pub mod cli;
 pub mod crowds;
+pub mod exact;
 pub mod fuzz;
 pub mod oracle;
 pub mod script;
