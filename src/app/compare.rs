@@ -21,9 +21,11 @@ const KINDS: [sim::ControllerKind; 3] = [
     sim::ControllerKind::Nominal,
 ];
 
-/// Runs a world of several bodies with each controller (every body driven by that kind; the
-/// baselines see no other body), within `limits`: the same rows as a one-body world's.
-pub fn compare_fleet(fleet: &Fleet, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
+/// One row per controller of [`KINDS`], each run by `run` under options that name it.
+fn rows(
+    limits: sim::Limits,
+    run: impl Fn(&RunOptions) -> Result<crate::Summary, AppError>,
+) -> Result<Vec<CompareRow>, AppError> {
     KINDS
         .into_iter()
         .map(|kind| {
@@ -32,35 +34,28 @@ pub fn compare_fleet(fleet: &Fleet, limits: sim::Limits) -> Result<Vec<CompareRo
                 limits,
                 ..RunOptions::default()
             };
-            let summary =
-                sim::run_fleet(fleet, &options, None).map_err(|source| AppError::Sim {
-                    path: fleet.source.clone(),
-                    source,
-                })?;
             Ok(CompareRow {
                 controller: kind.name().to_string(),
-                summary,
+                summary: run(&options)?,
             })
         })
         .collect()
 }
 
+/// Runs a world of several bodies with each controller (every body driven by that kind; the
+/// baselines see no other body), within `limits`: the same rows as a one-body world's.
+pub fn compare_fleet(fleet: &Fleet, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
+    rows(limits, |options| {
+        sim::run_fleet(fleet, options, None).map_err(|source| AppError::Sim {
+            path: fleet.source.clone(),
+            source,
+        })
+    })
+}
+
 /// Runs the world with each controller, within `limits`.
 pub fn compare(world: &World, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
-    KINDS
-        .into_iter()
-        .map(|kind| {
-            let options = RunOptions {
-                controller: kind,
-                limits,
-                ..RunOptions::default()
-            };
-            run_world(world, &options).map(|r| CompareRow {
-                controller: kind.name().to_string(),
-                summary: r.summary,
-            })
-        })
-        .collect()
+    rows(limits, |options| Ok(run_world(world, options)?.summary))
 }
 
 /// `compare`'s claim is the method's: the `vcz` row is certified.

@@ -232,6 +232,8 @@ impl Judge {
     /// either fails, bisection (a proof on shorter pieces, or an overlap found between the
     /// samples, which a time of impact before it dates); for a step that started clear and
     /// ended in overlap, the instant of first contact.
+    // About 85 lines on purpose: one step's proof read in the order it is tried (bound, time
+    // of impact, bisection, entry), each branch writing the same per-obstacle records.
     fn judge_step(&mut self, prev: &Previous, t: f64, body: &Kinematics, obstacles: &[Kinematics]) {
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);

@@ -150,13 +150,23 @@ pub struct Assessment {
 /// Every applicable assumption with its result: the premise a run's guarantee rests on.
 pub fn assess(world: &World) -> Vec<Assessment> {
     let violations = check(world);
-    rules(world)
-        .into_iter()
-        .map(|rule| {
+    let broken = violations.iter().map(|v| (v.rule, v.message.as_str()));
+    assessments(&rules(world), broken)
+}
+
+/// One [`Assessment`] per rule of `rules`, in order, from the `(rule, message)` of every
+/// violation: `holds` where none names the rule, else its messages joined.
+pub fn assessments<'a>(
+    rules: &[&'static str],
+    violations: impl Iterator<Item = (&'static str, &'a str)> + Clone,
+) -> Vec<Assessment> {
+    rules
+        .iter()
+        .map(|&rule| {
             let broken: Vec<&str> = violations
-                .iter()
-                .filter(|v| v.rule == rule)
-                .map(|v| v.message.as_str())
+                .clone()
+                .filter(|(r, _)| *r == rule)
+                .map(|(_, m)| m)
                 .collect();
             Assessment {
                 rule: Cow::Borrowed(rule),

@@ -18,7 +18,6 @@
 
 use super::assumptions::Assessment;
 use super::bodies::{Communication, Fleet};
-use std::borrow::Cow;
 
 /// The rule "zones apart at the start (|x_i(0) - x_j(0)| > r_ci + r_cj + R_i + R_j)".
 pub const ZONES_APART: &str =
@@ -135,23 +134,6 @@ pub fn assess(fleet: &Fleet) -> Vec<Assessment> {
         return Vec::new();
     }
     let problems = check(fleet);
-    RULES
-        .iter()
-        .map(|&rule| {
-            let broken: Vec<&str> = problems
-                .iter()
-                .filter(|p| p.rule == rule)
-                .map(|p| p.message.as_str())
-                .collect();
-            Assessment {
-                rule: Cow::Borrowed(rule),
-                holds: broken.is_empty(),
-                result: if broken.is_empty() {
-                    "holds".into()
-                } else {
-                    broken.join("; ")
-                },
-            }
-        })
-        .collect()
+    let broken = problems.iter().map(|p| (p.rule, p.message.as_str()));
+    super::assumptions::assessments(&RULES, broken)
 }
