@@ -34,17 +34,8 @@ fn certify(dir: &str) -> Result<(String, bool), Box<dyn std::error::Error>> {
     let mut text = String::new();
     let worlds = worlds_in(dir)?;
     let mut passed = 0;
-    let mut skipped = 0;
     for path in &worlds {
-        // A `Testbed` runs one body; a fleet file is said to be left out, not an error.
-        if vcz::world::bodies::is_multi_body_file(path) {
-            skipped += 1;
-            text.push_str(&format!(
-                "{:<34} skipped: a multi-body world (the Testbed runs one body)\n",
-                path.display()
-            ));
-            continue;
-        }
+        // One body or several: a `Testbed` builds one sampler per body.
         let bed = Testbed::load(path, sampler::factory(sampler::TUNING))?;
         let summary = bed.certify()?;
         let why = match check_judged(&summary) {
@@ -69,9 +60,9 @@ fn certify(dir: &str) -> Result<(String, bool), Box<dyn std::error::Error>> {
             summary.min_clearance,
         ));
     }
-    let judged = worlds.len() - skipped;
+    let judged = worlds.len();
     text.push_str(&format!(
-        "{passed} of {judged} worlds collision-certified ({skipped} multi-body skipped)\n"
+        "{passed} of {judged} worlds collision-certified\n"
     ));
     Ok((text, passed == judged))
 }
@@ -101,18 +92,18 @@ mod tests {
         let _ = std::fs::remove_dir_all(dir);
     }
 
-    /// A fleet file in the folder is left out and said so; it neither fails the folder nor
-    /// stops it (it used to end the example with an error at `worlds/aisle.toml`).
+    /// A fleet file in the folder is run like any other, one sampler per body (it used to
+    /// be skipped, and before that to end the example with an error).
     #[test]
-    fn a_multi_body_world_is_skipped_with_words() {
+    fn a_multi_body_world_is_run_body_by_body() {
         let dir = folder("fleet", &["paper", "swap4"]);
-        let (text, all) = super::certify(dir.to_str().expect("utf-8")).expect("the folder runs");
-        assert!(all, "{text}");
-        assert!(
-            text.contains("swap4.toml") && text.contains("skipped: a multi-body"),
-            "{text}"
-        );
-        assert!(text.contains("1 of 1 worlds collision-certified (1 multi-body skipped)"));
+        let (text, _) = super::certify(dir.to_str().expect("utf-8")).expect("the folder runs");
+        let line = text
+            .lines()
+            .find(|l| l.contains("swap4.toml"))
+            .unwrap_or_else(|| panic!("no swap4 line: {text}"));
+        assert!(!line.contains("skipped"), "{line}");
+        assert!(text.contains("of 2 worlds collision-certified"), "{text}");
         let _ = std::fs::remove_dir_all(dir);
     }
 

@@ -3,7 +3,9 @@
 //! world's `[stress]` ranges, all through `vcz::Testbed`.
 //!
 //! `cargo run --release --example own_controller [-- WORLD RUNS]` (default `worlds/gusts.toml`,
-//! 20 episodes; the campaign lands in `out/<world>/stress-sampler/`).
+//! 20 episodes; the campaign lands in `out/<world>/stress-sampler/`). A world of several
+//! bodies works alike: `-- worlds/swap4.toml 4` drives each body with its own sampler, which
+//! reads the other bodies' published zones.
 
 #[path = "support/sampler.rs"]
 mod sampler;
@@ -70,5 +72,23 @@ mod tests {
         assert!(text.contains("certify worlds/gusts.toml"), "{text}");
         assert!(text.contains("sampler"), "{text}");
         assert!(text.contains("episodes"), "{text}");
+    }
+
+    /// Issue #23: the same example drives a world of several bodies, one sampler per body,
+    /// each reading the others' published zones; judged, compared and stressed alike.
+    #[test]
+    fn the_example_drives_a_fleet() {
+        let dir = std::env::temp_dir().join(format!("vcz-own-fleet-{}", std::process::id()));
+        let text = super::run("worlds/swap4.toml", 2, &dir).expect("the example runs a fleet");
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(text.contains("certify worlds/swap4.toml"), "{text}");
+        let row = |name: &str| text.lines().any(|l| l.starts_with(&format!("{name} ")));
+        for name in ["sampler", "vcz", "cbf-model", "nominal"] {
+            assert!(row(name), "no {name} row: {text}");
+        }
+        assert!(
+            text.contains("2 episodes") || text.contains("of 2"),
+            "{text}"
+        );
     }
 }

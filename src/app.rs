@@ -2,9 +2,8 @@
 
 mod certify;
 mod compare;
-pub mod fleet;
-pub mod fleet_replay;
 pub mod json;
+mod load;
 pub mod models;
 pub mod replay;
 pub mod results;
@@ -18,6 +17,9 @@ pub use compare::{
     compare_table_of,
 };
 
+pub use load::{
+    certify as certify_file, check_file, load, run, run_limits, run_world_to_set, violations,
+};
 pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
 
 use crate::report::ReportError;
@@ -101,7 +103,8 @@ fn list(v: &[Violation]) -> String {
         .join("\n")
 }
 
-/// Loads a world and refuses it if it violates an assumption (unless `unchecked`).
+/// Loads a one-body world and refuses it if it violates an assumption (unless `unchecked`);
+/// [`load`] takes any world file.
 pub fn load_checked(path: &Path, unchecked: bool) -> Result<World, AppError> {
     let world = World::load(path)?;
     if !unchecked {
@@ -153,22 +156,6 @@ pub fn preflight(world: &World, options: &RunOptions) -> Result<(), AppError> {
     }
 }
 
-/// `vcz run`'s limits on `world` (its trace included), as `vcz check` reports them.
-fn run_limits(world: &World, limits: crate::sim::Limits) -> Result<(), WorldError> {
-    let options = RunOptions {
-        limits,
-        ..RunOptions::default()
-    };
-    let delay = options.imperfections_for(world).control_delay;
-    limits
-        .check(world, delay)
-        .and_then(|n| limits.trace(world, n))
-        .map_err(|e| WorldError::Invalid {
-            path: world.source.clone(),
-            message: format!("`vcz run` would refuse it: {e}"),
-        })
-}
-
 /// What `vcz check` finds in one world: the violated assumptions (the method does not apply)
 /// and the pre-flight warnings (it applies, but the run is predicted to fail).
 #[derive(Clone, Debug)]
@@ -187,18 +174,6 @@ pub fn check(
 ) -> Vec<(PathBuf, Result<CheckReport, WorldError>)> {
     paths
         .iter()
-        .map(|p| {
-            if crate::world::bodies::is_multi_body_file(p) {
-                return (p.clone(), fleet::check(p, limits));
-            }
-            let report = World::load(p).and_then(|w| {
-                run_limits(&w, limits)?;
-                Ok(CheckReport {
-                    violations: assumptions::check(&w),
-                    warnings: crate::world::preflight::warnings(&w),
-                })
-            });
-            (p.clone(), report)
-        })
+        .map(|p| (p.clone(), check_file(p, limits)))
         .collect()
 }

@@ -65,24 +65,23 @@ pub use world::World;
 /// with its own controller can use `vcz::na::Vector2` and need no dependency of its own.
 pub use nalgebra as na;
 
-/// Runs the world file at `path` with its VCZ-CBF controller (after checking the method's
-/// assumptions) and returns the summary: `verdict` is the judge's, `guarantee` the method's.
+/// Runs the world file at `path` (one body or several) with its VCZ-CBF controller (after
+/// checking the method's assumptions) and returns the summary: `verdict` is the judge's,
+/// `guarantee` the method's; [`Summary::certified`] joins both, and every body's and the
+/// pairs' for several.
 ///
 /// ```no_run
 /// let summary = vcz::certify_world("worlds/paper.toml").unwrap();
 /// assert_eq!(summary.verdict, vcz::Verdict::Certified);
 /// ```
 pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::AppError> {
-    let world = app::load_checked(path.as_ref(), false)?;
-    Ok(app::run_world(&world, &sim::RunOptions::default())?.summary)
+    app::certify_file(path.as_ref(), &sim::RunOptions::default(), false)
 }
 
-/// Runs the multi-body world file at `path` (`[[bodies]]`, after checking each body's and
-/// each pair's premises) and returns its summary: certified only if every body's certificate,
-/// guarantee and the pair certificate are ([`Summary::certified`]).
+/// [`certify_world`], under the name earlier releases gave it for `[[bodies]]` files: every
+/// world file is one type now.
 pub fn certify_fleet(path: impl AsRef<std::path::Path>) -> Result<Summary, app::AppError> {
-    let fleet = app::fleet::load_checked(path.as_ref(), false)?;
-    app::fleet::run(&fleet, &sim::RunOptions::default())
+    certify_world(path)
 }
 
 /// `Ok` when both facts hold: the judge certified the geometry (`verdict`), and the method's

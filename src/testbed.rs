@@ -32,17 +32,23 @@
 use crate::Verdict;
 use crate::app::{self, AppError, CompareRow};
 use crate::report::summary::Summary;
+use crate::report::trace::Trace;
 use crate::sim::{self, ControllerFactory, Limits, RunOptions, RunResult, SimError};
-use crate::stress::sample::{self, Outcome};
-use crate::stress::{StressError, campaign, falsify, folder::Start};
+use crate::stress::sample::Outcome;
+use crate::stress::{StressError, Subject, campaign, falsify, folder::Start};
 use crate::world::World;
+use crate::world::bodies::Fleet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-/// One world and one user's controller: the stable entry point for library users.
+/// One world (one body or several) and one user's controller: the stable entry point for
+/// library users. In a world of several bodies the factory builds one controller per body
+/// (it gets that body's world); each sees the others' published zones in
+/// [`Observation::peers`](crate::control::Observation::peers), and what it publishes is its
+/// [`Action`](crate::control::Action)'s `zone_center` and `zone_velocity`.
 #[derive(Clone, Debug)]
 pub struct Testbed {
-    world: World,
+    subject: Subject,
     factory: ControllerFactory,
     limits: Limits,
     world_file: String,
@@ -52,22 +58,28 @@ pub struct Testbed {
 static NEVER: AtomicBool = AtomicBool::new(false);
 
 impl Testbed {
-    /// A testbed on a world already in memory (built in code or loaded), driven by `factory`.
+    /// A testbed on a one-body world already in memory (built in code or loaded), driven by
+    /// `factory`.
     pub fn new(world: World, factory: ControllerFactory) -> Testbed {
-        let world_file = world.source.display().to_string();
+        Testbed::of(Fleet::of_one(world), factory)
+    }
+
+    /// A testbed on any loaded world (one body or several), driven by `factory`.
+    pub fn of(fleet: Fleet, factory: ControllerFactory) -> Testbed {
+        let world_file = fleet.source.display().to_string();
         Testbed {
-            world,
+            subject: Subject::of(fleet),
             factory,
             limits: Limits::default(),
             world_file,
         }
     }
 
-    /// Loads the world file at `path`, refusing it if it breaks the method's assumptions (as
-    /// `vcz run` does); `factory` builds the controller for each run.
+    /// Loads the world file at `path` (one body or several), refusing it if it breaks the
+    /// method's premises (as `vcz run` does); `factory` builds each body's controller for
+    /// each run.
     pub fn load(path: impl AsRef<Path>, factory: ControllerFactory) -> Result<Testbed, AppError> {
-        let world = app::load_checked(path.as_ref(), false)?;
-        Ok(Testbed::new(world, factory))
+        Ok(Testbed::of(app::load(path.as_ref(), false)?, factory))
     }
 
     /// The same testbed under other limits (the CLI's `--max-steps`).
@@ -76,9 +88,19 @@ impl Testbed {
         self
     }
 
-    /// The world.
+    /// The (first) body's world: its name, seed, time and obstacles are the run's.
     pub fn world(&self) -> &World {
-        &self.world
+        self.subject.first()
+    }
+
+    /// Every body's world.
+    pub fn worlds(&self) -> &[World] {
+        self.subject.worlds()
+    }
+
+    /// The world as the stress tools see it.
+    pub fn subject(&self) -> &Subject {
+        &self.subject
     }
 
     /// The controller's factory.
@@ -97,18 +119,35 @@ impl Testbed {
         }
     }
 
+    /// The world as one loaded file.
+    fn fleet(&self) -> Fleet {
+        match &self.subject {
+            Subject::One(w) => Fleet::of_one(w.as_ref().clone()),
+            Subject::Many(f) => f.as_ref().clone(),
+        }
+    }
+
     /// One run with its trace (`vcz run`); `seed` overrides the world's.
     pub fn run(&self, seed: Option<u64>) -> Result<RunResult, SimError> {
-        sim::run(&self.world, &self.options(true, seed))
+        let options = self.options(true, seed);
+        let mut trace = Trace::new(0, 0, 0);
+        let summary = sim::run_fleet(&self.fleet(), &options, Some(&mut trace))?;
+        Ok(RunResult {
+            summary,
+            trace: Some(trace),
+        })
     }
 
     /// Writes `result` into `dir` as `vcz run` does (`trace.csv`, `summary.json`,
     /// `world.toml`, `manifest.json`), so `vcz plot DIR` and `vcz replay DIR` read it.
     pub fn write(&self, dir: &Path, result: &mut RunResult) -> Result<(), AppError> {
-        let bytes = match app::world_bytes(&self.world) {
+        let bytes = match app::world_bytes(self.world()) {
             Ok(b) => b,
             // A world built in code has no file: its TOML form stands for it.
-            Err(e) => toml::to_string(&self.world).map_err(|_| e)?.into_bytes(),
+            Err(e) => match &self.subject {
+                Subject::One(w) => toml::to_string(w.as_ref()).map_err(|_| e)?.into_bytes(),
+                Subject::Many(f) => f.to_toml().map_err(|_| e)?.into_bytes(),
+            },
         };
         let options = self.options(result.trace.is_some(), Some(result.summary.seed));
         let id = app::run_id(&bytes, result.summary.seed, app::Origin::Run, &options);
@@ -118,22 +157,21 @@ impl Testbed {
     /// Runs without a trace and returns the judge's summary (one row of `vcz certify`); pass
     /// it to [`check_judged`].
     pub fn certify(&self) -> Result<Summary, SimError> {
-        Ok(sim::run(&self.world, &self.options(false, None))?.summary)
+        sim::run_fleet(&self.fleet(), &self.options(false, None), None)
     }
 
     /// `vcz compare` with this controller added: its row first, then `vcz`, `cbf-model` and
     /// `nominal`, all on the same world and seed; [`app::compare_table`] prints them.
     pub fn compare(&self) -> Result<Vec<CompareRow>, AppError> {
-        let mine =
-            sim::run(&self.world, &self.options(false, None)).map_err(|source| AppError::Sim {
-                path: self.world.source.clone(),
-                source,
-            })?;
+        let mine = self.certify().map_err(|source| AppError::Sim {
+            path: self.world().source.clone(),
+            source,
+        })?;
         let mut rows = vec![CompareRow {
             controller: self.factory.name().to_string(),
-            summary: mine.summary,
+            summary: mine,
         }];
-        rows.extend(app::compare(&self.world, self.limits)?);
+        rows.extend(app::compare_fleet(&self.fleet(), self.limits)?);
         Ok(rows)
     }
 
@@ -161,7 +199,7 @@ impl Testbed {
     pub fn stress(&self, opts: &campaign::Options) -> Result<campaign::Report, StressError> {
         let mut opts = opts.clone();
         opts.controller = Some(self.factory.clone());
-        campaign::run(&self.world, &opts, &NEVER)
+        campaign::run_subject(&self.subject, &opts, &NEVER)
     }
 
     /// Search options for `budget` evaluations per method of seed `seed` into `out`.
@@ -185,13 +223,21 @@ impl Testbed {
     pub fn falsify(&self, opts: &falsify::Options) -> Result<falsify::Report, StressError> {
         let mut opts = opts.clone();
         opts.controller = Some(self.factory.clone());
-        falsify::run(&self.world, &opts, &NEVER)
+        falsify::run_subject(&self.subject, &opts, &NEVER)
     }
 
     /// Episode `i` of the campaign of seed `seed`, with its trace: what `vcz run --episode`
     /// replays for a built-in controller. `None` if the world has no `[stress]` table.
     pub fn episode(&self, seed: u64, i: u64) -> Option<Outcome> {
-        sample::run_episode(&self.world, seed, i, true, &self.options(true, None))
+        let mut trace = Trace::new(0, 0, 0);
+        let options = self.options(true, None);
+        let mut o = self
+            .subject
+            .run_episode_into(seed, i, Some(&mut trace), &options)?;
+        if let Ok(r) = o.result.as_mut() {
+            r.trace = Some(trace);
+        }
+        Some(o)
     }
 }
 

@@ -167,17 +167,10 @@ fn accepted(base: &toml::Value, at: &[PathStep]) -> Option<BTreeSet<String>> {
     t.insert("zz_probe".into(), toml::Value::Integer(1));
     let text = toml::to_string(&v).expect("toml");
     // A multi-body file is its own schema; its bodies' tables are the single-body ones.
-    let e = if vcz::world::bodies::is_multi_body(&text) {
-        vcz::world::bodies::Fleet::parse(&text, Path::new("probe.toml"))
-            .map(|_| ())
-            .expect_err("an unknown key is refused")
-            .to_string()
-    } else {
-        vcz::World::parse(&text, Path::new("probe.toml"))
-            .map(|_| ())
-            .expect_err("an unknown key is refused")
-            .to_string()
-    };
+    let e = vcz::world::bodies::Fleet::parse(&text, Path::new("probe.toml"))
+        .map(|_| ())
+        .expect_err("an unknown key is refused")
+        .to_string();
     let list = &e[e.find("expected")?..];
     Some(
         list.split('`')
@@ -212,7 +205,7 @@ fn schema() -> BTreeMap<String, BTreeSet<String>> {
         // A multi-body world has no `[imperfections]`.
         if let Some(t) = base.as_table_mut()
             && !t.contains_key("imperfections")
-            && !vcz::world::bodies::is_multi_body(&text)
+            && !t.contains_key("bodies")
         {
             let imp = "position_noise = 0.0\nvelocity_noise = 0.0\ncontrol_delay = 0\n";
             t.insert("imperfections".into(), toml::from_str(imp).expect("toml"));

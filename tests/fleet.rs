@@ -4,7 +4,7 @@
 use std::path::Path;
 use vcz::certify::{ContactKind, Witness};
 use vcz::sim::RunOptions;
-use vcz::world::bodies::{Communication, Fleet, is_multi_body};
+use vcz::world::bodies::{Communication, Fleet};
 
 use crate::support::cli::{code, root, tmp, vcz};
 
@@ -80,15 +80,24 @@ fn line_of(text: &str, needle: &str) -> usize {
 }
 
 #[test]
-fn a_single_body_file_is_not_a_fleet_and_a_bodies_file_is() {
-    let paper = std::fs::read_to_string(root().join("worlds/paper.toml")).expect("paper");
-    assert!(!is_multi_body(&paper));
+fn a_one_body_file_is_a_fleet_of_one_and_a_bodies_file_has_each_body() {
+    let path = root().join("worlds/paper.toml");
+    let one = Fleet::load(&path).expect("a one-body file loads as one type");
+    let world = vcz::World::load(&path).expect("and as one body");
+    assert_eq!(one.body_count(), 1);
+    assert_eq!(one.labels, [world.name.clone()]);
+    assert_eq!(one.name, world.name);
+    assert_eq!(
+        toml::to_string(&one.bodies[0]).expect("toml"),
+        toml::to_string(&world).expect("toml"),
+        "the fleet's one body is the world as written"
+    );
+    assert_eq!(one.stress.is_some(), world.stress.is_some());
     let text = format!(
         "{HEAD}{}{}",
         rigid_body("a", [0.0, 0.0], [5.0, 0.0]),
         rigid_body("b", [0.0, 3.0], [5.0, 3.0])
     );
-    assert!(is_multi_body(&text));
     let fleet = parse(&text).expect("a valid fleet");
     assert_eq!(fleet.bodies.len(), 2);
     assert_eq!(fleet.labels, ["a", "b"]);
@@ -162,7 +171,7 @@ fn unknown_keys_empty_lists_and_debris_are_refused() {
 
 fn problems(text: &str) -> Vec<String> {
     let fleet = parse(text).expect("parses");
-    vcz::world::fleet_checks::check(&fleet)
+    vcz::world::pair_premises::check(&fleet)
         .into_iter()
         .map(|p| p.message)
         .collect()
@@ -308,7 +317,7 @@ fn zones_overlapping_at_the_start_run_unchecked_void_the_guarantee() {
         .as_array()
         .and_then(|a| {
             a.iter()
-                .find(|x| x["rule"] == vcz::world::fleet_checks::ZONES_APART)
+                .find(|x| x["rule"] == vcz::world::pair_premises::ZONES_APART)
         })
         .expect("the pair premise is listed");
     assert_eq!(premise["holds"], false, "{premise}");
@@ -471,7 +480,7 @@ fn vcz_run_writes_one_result_set_and_certify_reads_fleets_beside_single_bodies()
 }
 
 #[test]
-fn a_one_body_command_refuses_a_fleet_in_words_at_its_bodies() {
+fn one_body_s_world_type_refuses_a_fleet_in_words_at_its_bodies() {
     let text = std::fs::read_to_string(root().join("worlds/swap4.toml")).expect("swap4");
     let e = vcz::World::parse(&text, Path::new("swap4.toml"))
         .map(|_| ())
@@ -480,10 +489,7 @@ fn a_one_body_command_refuses_a_fleet_in_words_at_its_bodies() {
     let e = e.to_string();
     assert!(e.starts_with(&format!("swap4.toml:{line}:")), "{e}");
     assert!(e.contains("a multi-body world (`[[bodies]]`)"), "{e}");
-    // `vcz stress` takes a fleet (tests/fleet_stress.rs); `vcz falsify` does not.
-    let o = vcz(&["falsify", "worlds/swap4.toml", "--budget", "2"]);
-    assert_eq!(code(&o), 2);
-    assert!(String::from_utf8_lossy(&o.stderr).contains("this command takes one body"));
+    assert!(e.contains("Fleet::load"), "says what reads it: {e}");
 }
 
 #[test]
@@ -495,7 +501,7 @@ fn bodies_that_break_the_same_premise_are_named_in_one_line() {
         rigid_body("b", [0.0, 3.0], [8.0, 3.0])
     );
     let fleet = parse(&text).expect("parses");
-    let v = vcz::app::fleet::violations(&fleet);
+    let v = vcz::app::violations(&fleet);
     assert!(!v.is_empty());
     assert!(
         v.iter().any(|x| x.message.starts_with("bodies a, b: ")),

@@ -13,7 +13,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 use vcz::sim::{LimitError, Limits, RunOptions, SimError};
-use vcz::world::bodies::{Fleet, is_multi_body};
+use vcz::world::bodies::Fleet;
 use vcz::world::{World, assumptions};
 
 #[global_allocator]
@@ -84,9 +84,9 @@ fn exercise_fleet(text: &str) -> Outcome {
     let Ok(mut fleet) = Fleet::parse(text, Path::new("fuzz.toml")) else {
         return Outcome::default();
     };
-    let _ = vcz::app::fleet::violations(&fleet);
+    let _ = vcz::app::violations(&fleet);
     let options = options();
-    let mut r = vcz::app::fleet::run(&fleet, &options);
+    let mut r = vcz::app::run(&fleet, &options, None);
     if let Err(vcz::app::AppError::Sim {
         source: SimError::Limit(LimitError::Steps { .. }),
         ..
@@ -96,12 +96,17 @@ fn exercise_fleet(text: &str) -> Outcome {
         for w in &mut fleet.bodies {
             w.horizon.0 = horizon;
         }
-        r = vcz::app::fleet::run(&fleet, &options);
+        r = vcz::app::run(&fleet, &options, None);
     }
     Outcome {
         parsed: true,
         ran: r.is_ok(),
     }
+}
+
+/// Whether `text` is a `[[bodies]]` file (for the counts; the loader decides on its own).
+fn is_multi_body(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("bodies"))
 }
 
 /// Parse, check, and a run bounded to [`STEPS`] steps (the horizon cut when it is longer).

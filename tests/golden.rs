@@ -78,58 +78,36 @@ impl Record {
     }
 }
 
-/// Runs `world` as `vcz run` does and records its result. The run id is left out of the
-/// summary's hash: it hashes the world file's bytes, so an edited comment would change it.
+/// Runs `world` (one body or several) as `vcz run` does, its trace streamed as `vcz run`
+/// streams it, and records its result. The run id is left out of the summary's hash: it
+/// hashes the world file's bytes, so an edited comment would change it. `min_clearance` is
+/// the closest any body came to an obstacle or another body (`f64::MAX` when none came
+/// within the judges' margins, so that the facts still compare).
 fn record(world: &Path) -> Record {
-    if vcz::world::bodies::is_multi_body_file(world) {
-        return record_fleet(world);
-    }
-    let loaded = vcz::World::load(world).unwrap_or_else(|e| panic!("{}: {e}", world.display()));
+    let fleet = vcz::world::bodies::Fleet::load(world)
+        .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
+    let mut csv = vcz::report::trace::CsvTrace::new(Vec::new(), "trace.csv");
     let options = vcz::sim::RunOptions {
         record_trace: true,
         ..vcz::sim::RunOptions::default()
     };
-    let result =
-        vcz::sim::run(&loaded, &options).unwrap_or_else(|e| panic!("{}: {e}", world.display()));
-    let trace = result.trace.as_ref().expect("trace recorded").to_csv();
-    let mut summary = serde_json::to_value(&result.summary).expect("summary serialises");
+    let s = vcz::sim::run_fleet(&fleet, &options, Some(&mut csv))
+        .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
+    let trace = csv.finish().expect("in memory");
+    let mut summary = serde_json::to_value(&s).expect("summary serialises");
     if let Some(m) = summary.as_object_mut() {
         m.remove("run_id");
     }
-    let s = &result.summary;
     Record {
-        trace: fnv(trace.as_bytes()),
+        trace: fnv(&trace),
         summary: fnv(serde_json::to_string_pretty(&summary)
             .expect("json")
             .as_bytes()),
         verdict: s.verdict.to_string().trim().to_string(),
         steps: s.steps as u64,
         reached: s.reached,
-        min_clearance: s.min_clearance,
-    }
-}
-
-/// [`record`] for a multi-body world: its `trace.csv` and `summary.json` bytes, its overall
-/// verdict, and the closest any body came to an obstacle or another body (`f64::MAX` when
-/// none came within the judges' margins, so that the facts still compare).
-fn record_fleet(world: &Path) -> Record {
-    let fleet = vcz::world::bodies::Fleet::load(world)
-        .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
-    let mut csv = vcz::report::trace::CsvTrace::new(Vec::new(), "trace.csv");
-    let options = vcz::sim::RunOptions::default();
-    let s = vcz::sim::run_fleet(&fleet, &options, Some(&mut csv))
-        .unwrap_or_else(|e| panic!("{}: {e}", world.display()));
-    let trace = csv.finish().expect("in memory");
-    // The whole run's clearance: the closest any body came to an obstacle or another body.
-    let closest = s.min_clearance;
-    Record {
-        trace: fnv(&trace),
-        summary: fnv(serde_json::to_string_pretty(&s).expect("json").as_bytes()),
-        verdict: s.verdict.to_string().trim().to_string(),
-        steps: s.steps as u64,
-        reached: s.reached,
-        min_clearance: if closest.is_finite() {
-            closest
+        min_clearance: if s.min_clearance.is_finite() {
+            s.min_clearance
         } else {
             f64::MAX
         },

@@ -148,13 +148,9 @@ fn the_rotation_narrows_the_window_by_its_cosine() {
 fn every_world_is_silent_or_explains_its_warning() {
     for p in cli::worlds() {
         // A multi-body world's bodies are each one world, with its description.
-        let each = if vcz::world::bodies::is_multi_body_file(&p) {
-            vcz::world::bodies::Fleet::load(&p)
-                .expect("world loads")
-                .bodies
-        } else {
-            vec![World::load(&p).expect("world loads")]
-        };
+        let each = vcz::world::bodies::Fleet::load(&p)
+            .expect("world loads")
+            .bodies;
         for w in each {
             let warnings = preflight::warnings(&w);
             assert!(

@@ -41,9 +41,10 @@ mod work_limits;
 mod world_errors;
 
 // Several bodies.
+mod body_stress;
 mod fleet;
 mod fleet_figures;
-mod fleet_stress;
+mod many_tools;
 
 // The library's API and the pins on its results.
 mod api;

@@ -129,7 +129,7 @@ fn the_streamed_csv_is_the_in_memory_csv_for_every_world() {
         let path = e.expect("entry").path();
         // Multi-body worlds stream their own trace (tests/fleet.rs).
         if path.extension().and_then(|x| x.to_str()) != Some("toml")
-            || vcz::world::bodies::is_multi_body_file(&path)
+            || vcz::world::bodies::Fleet::load(&path).is_ok_and(|f| f.body_count() > 1)
         {
             continue;
         }

@@ -48,8 +48,8 @@ fn tuning_lifts_the_gusts_campaign_on_seeds_it_did_not_tune_on() {
         r.after
     );
     // The tuned world is what the report says, and it runs certified as written.
-    assert_eq!(tune::gains_of(&r.world).expect("gains"), r.tuned);
-    let run = vcz::sim::run(&r.world, &vcz::sim::RunOptions::default()).expect("runs");
+    assert_eq!(tune::subject_gains(&r.world).expect("gains"), r.tuned);
+    let run = vcz::sim::run(r.world.first(), &vcz::sim::RunOptions::default()).expect("runs");
     vcz::check_certified(&run.summary).expect("the tuned world is certified");
 }
 

@@ -44,14 +44,6 @@ fn main() {
 }
 
 fn certify(path: &std::path::Path) -> Result<(), Failed> {
-    if vcz::world::bodies::is_multi_body_file(path) {
-        let summary = vcz::certify_fleet(path).map_err(|e| Failed::from(e.to_string()))?;
-        return if summary.certified() {
-            Ok(())
-        } else {
-            Err(Failed::from(summary.to_text()))
-        };
-    }
     let summary = vcz::certify_world(path).map_err(|e| Failed::from(e.to_string()))?;
     vcz::check_certified(&summary).map_err(Failed::from)
 }

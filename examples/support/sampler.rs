@@ -47,18 +47,27 @@ impl Sampler {
         }
     }
 
-    /// How far `v` is from breaking `h' >= -alpha h` on the worst ball (positive: safe).
+    /// How far `v` is from breaking `h' >= -alpha h` on the worst ball (positive: safe):
+    /// every obstacle ball, and in a world of several bodies every other body's published
+    /// zone (its centre stepped over the period by its velocity, its radius grown by this
+    /// body's own), each body taking half of each pair's constraint.
     fn slack(&self, obs: &Observation, v: Vector2<f64>) -> f64 {
         let t = &self.tuning;
-        obs.obstacles
+        let barrier = |center: Vector2<f64>, velocity: Vector2<f64>, r: f64, share: f64| {
+            let d = obs.position - center;
+            let h = d.norm_squared() - r * r;
+            2.0 * d.dot(&(v - velocity)) + share * t.alpha * h
+        };
+        let balls = obs
+            .obstacles
             .iter()
-            .map(|b| {
-                let d = obs.position - b.center;
-                let r = b.radius + t.margin;
-                let h = d.norm_squared() - r * r;
-                2.0 * d.dot(&(v - b.velocity)) + t.alpha * h
-            })
-            .fold(f64::INFINITY, f64::min)
+            .map(|b| barrier(b.center, b.velocity, b.radius + t.margin, 1.0));
+        let own = obs.peers.own;
+        let peers = obs.peers.zones.iter().map(|z| {
+            let center = z.center + z.velocity * self.period;
+            barrier(center, Vector2::zeros(), z.radius + own, 0.5)
+        });
+        balls.chain(peers).fold(f64::INFINITY, f64::min)
     }
 
     /// The safe velocity nearest the goal-seeking one, among rotated and slowed copies.

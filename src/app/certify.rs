@@ -1,6 +1,6 @@
 //! `vcz certify`: run and certify each world, and say so as a table or JSON.
 
-use super::{AppError, json, load_checked, run_world};
+use super::json;
 use crate::sim::{self, RunOptions};
 use std::path::PathBuf;
 
@@ -49,13 +49,7 @@ pub fn certify_all_with(
         limits,
         ..RunOptions::default()
     };
-    let certify = |p: &PathBuf| -> Result<crate::Summary, AppError> {
-        if crate::world::bodies::is_multi_body_file(p) {
-            return super::fleet::certify(p, &options, unchecked);
-        }
-        let world = load_checked(p, unchecked)?;
-        Ok(run_world(&world, &options)?.summary)
-    };
+    let certify = |p: &PathBuf| super::certify_file(p, &options, unchecked);
     paths
         .par_iter()
         .map(|p| CertifyRow {

@@ -1,6 +1,6 @@
 //! `vcz compare`: one world under each controller, judged alike (the paper's Table 1).
 
-use super::{AppError, json, run_world};
+use super::{AppError, json};
 use crate::sim::{self, RunOptions};
 use crate::world::World;
 use crate::world::bodies::Fleet;
@@ -45,17 +45,12 @@ fn rows(
 /// Runs a world of several bodies with each controller (every body driven by that kind; the
 /// baselines see no other body), within `limits`: the same rows as a one-body world's.
 pub fn compare_fleet(fleet: &Fleet, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
-    rows(limits, |options| {
-        sim::run_fleet(fleet, options, None).map_err(|source| AppError::Sim {
-            path: fleet.source.clone(),
-            source,
-        })
-    })
+    rows(limits, |options| super::run(fleet, options, None))
 }
 
-/// Runs the world with each controller, within `limits`.
+/// [`compare_fleet`] on a one-body world.
 pub fn compare(world: &World, limits: sim::Limits) -> Result<Vec<CompareRow>, AppError> {
-    rows(limits, |options| Ok(run_world(world, options)?.summary))
+    compare_fleet(&Fleet::of_one(world.clone()), limits)
 }
 
 /// `compare`'s claim is the method's: the `vcz` row is certified.

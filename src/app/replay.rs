@@ -3,7 +3,8 @@
 
 use crate::app::{self, AppError, Origin, json};
 use crate::report::trace::TraceSink;
-use crate::sim::{self, Limits, RunOptions};
+use crate::sim::{Limits, RunOptions};
+use crate::stress::Subject;
 use crate::stress::sample;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -47,52 +48,54 @@ pub fn replay(
     show: ReplayShow,
     limits: Limits,
 ) -> Result<(bool, String), AppError> {
-    if crate::world::bodies::is_multi_body_file(world) {
-        let replay = super::fleet_replay::replay;
-        return replay(world, seed, origin, out, unchecked, show, limits);
-    }
-    let w = app::load_checked(world, unchecked)?;
+    let subject = Subject::of(app::load(world, unchecked)?);
+    let w = subject.first();
     let seed = seed.unwrap_or(w.seed);
     let i = index(origin);
     let base = RunOptions {
         limits,
         ..RunOptions::default()
     };
-    let Some((params, run_seed, values)) = sample::episode_point(&w, seed, i) else {
-        return Err(AppError::Input {
-            path: world.to_path_buf(),
-            message: "the world has no [stress] table, so it has no episodes".into(),
-        });
+    let no_episodes = || AppError::Input {
+        path: world.to_path_buf(),
+        message: "the world has no [stress] table, so it has no episodes".into(),
     };
-    let (sampled, run_options) = sample::prepare(&w, &params, &values, run_seed, &base);
+    let spec = subject.spec().ok_or_else(no_episodes)?;
+    let params = subject.parameters();
+    let (run_seed, units) = sample::draw(&params, seed, i);
+    let values = sample::values(spec, &params, &units);
+    let (sampled, run_options, sampled_toml) = subject
+        .sampled(&params, &values, run_seed, &base)
+        .map_err(|e| AppError::Input {
+        path: world.to_path_buf(),
+        message: format!("cannot write the sampled world: {e}"),
+    })?;
     let dir = match out {
         Some(d) => d,
-        None => default_dir(&app::default_out(&w)?, origin),
+        None => default_dir(&app::default_out(w)?, origin),
     };
     let options = RunOptions {
         record_trace: true,
         limits,
         ..RunOptions::default()
     };
-    let id = app::run_id(&app::world_bytes(&w)?, seed, origin, &options);
-    let sampled_toml = toml::to_string(&sampled).map_err(|e| AppError::Input {
+    let id = app::run_id(&app::world_bytes(w)?, seed, origin, &options);
+    app::run_limits(&sampled, &run_options).map_err(|e| AppError::Sim {
         path: world.to_path_buf(),
-        message: format!("cannot write the sampled world: {e}"),
+        source: e.into(),
     })?;
-    app::preflight(&sampled, &run_options)?;
     let run = |sink: &mut dyn TraceSink| {
-        let mut summary =
-            sim::run_into(&sampled, &run_options, sink).map_err(|source| AppError::Sim {
-                path: world.to_path_buf(),
-                source,
-            })?;
+        let mut summary = app::run(&sampled, &run_options, Some(sink))?;
         summary.episode = Some(i);
         Ok(summary)
     };
     let mut episode = episode_json(&id, origin, seed, i, run_seed, &params, &values);
     let mut inadmissible = Vec::new();
     let extra = |summary: &crate::Summary| -> app::Extra {
-        inadmissible = sample::inadmissible_of(summary);
+        inadmissible = match &subject {
+            Subject::One(_) => sample::inadmissible_of(summary),
+            Subject::Many(_) => subject.inadmissible(&sampled),
+        };
         episode["inadmissible"] = inadmissible.clone().into();
         vec![("episode.json", format!("{episode:#}\n").into_bytes())]
     };
@@ -103,8 +106,7 @@ pub fn replay(
         inadmissible: &inadmissible,
     };
     let report = compose(show, &result.summary, &dir, episode, drawn)?;
-    let holds = crate::check_certified(&result.summary).is_ok();
-    Ok((holds, report))
+    Ok((result.summary.certified(), report))
 }
 
 /// The `episode.json` record of a replayed point (its `inadmissible` is filled after the run).
@@ -147,7 +149,7 @@ fn compose(
         Vec::new()
     };
     Ok(if show.json {
-        let code = json::claim_code(crate::check_certified(summary).is_ok());
+        let code = json::claim_code(summary.certified());
         let mut fields = json::run_fields(summary, dir, &figures);
         fields["episode"] = episode;
         format!("{}\n", json::object("run", code, fields))

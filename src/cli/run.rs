@@ -12,7 +12,7 @@ use vcz::sim::{ControllerKind, RunOptions};
 
 /// Raised by Ctrl-C or SIGTERM during `vcz run`.
 static STOP: AtomicBool = AtomicBool::new(false);
-/// Set while a one-body run streams its trace through [`Stoppable`], which ends it cleanly;
+/// Set while a run streams its trace through [`Stoppable`], which ends it cleanly;
 /// otherwise (a fleet, a replay, a second signal) the handler exits at once, and the next run
 /// cleans the temporary folder, as after a kill.
 static WATCHED: AtomicBool = AtomicBool::new(false);
@@ -164,15 +164,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         print!("{report}");
         return Ok(app::claim(holds));
     }
-    if vcz::world::bodies::is_multi_body_file(&world) {
-        let options = RunOptions {
-            seed,
-            limits,
-            ..RunOptions::default()
-        };
-        return run_fleet(world, out, (json, plot), unchecked, (controller, &options));
-    }
-    let w = app::load_checked(&world, unchecked)?;
+    let fleet = app::load(&world, unchecked)?;
     let options = RunOptions {
         record_trace: true,
         seed,
@@ -182,13 +174,16 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
     };
     let dir = match out {
         Some(d) => d,
-        None => app::default_out(&w)?,
+        None => app::default_out(&fleet.bodies[0])?,
     };
-    let bytes = app::world_bytes(&w)?;
-    let seed = options.seed.unwrap_or(w.seed);
+    let bytes = app::world_bytes(&fleet.bodies[0])?;
+    let seed = options.seed.unwrap_or(fleet.seed());
     let id = app::run_id(&bytes, seed, app::Origin::Run, &options);
-    app::preflight(&w, &options)?;
-    let run = |sink: &mut dyn TraceSink| app::run_world_into(&w, &options, &mut Stoppable(sink));
+    app::run_limits(&fleet, &options).map_err(|e| AppError::Sim {
+        path: fleet.source.clone(),
+        source: e.into(),
+    })?;
+    let run = |sink: &mut dyn TraceSink| app::run(&fleet, &options, Some(&mut Stoppable(sink)));
     WATCHED.store(true, Ordering::SeqCst);
     let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new());
     WATCHED.store(false, Ordering::SeqCst);
@@ -295,35 +290,13 @@ pub fn compare(
     unchecked: bool,
     limits: &LimitArgs,
 ) -> Result<ExitCode, AppError> {
-    let (rows, named) = if vcz::world::bodies::is_multi_body_file(world) {
-        let fleet = app::fleet::load_checked(world, unchecked)?;
-        let rows = app::compare_fleet(&fleet, limits.limits())?;
-        (rows, (fleet.name, fleet.description))
-    } else {
-        let w = app::load_checked(world, unchecked)?;
-        let rows = app::compare(&w, limits.limits())?;
-        (rows, (w.name, w.description))
-    };
+    let fleet = app::load(world, unchecked)?;
+    let rows = app::compare_fleet(&fleet, limits.limits())?;
+    let named = (fleet.name, fleet.description);
     if json {
         println!("{}", app::compare_json(&rows));
     } else {
         print!("{}", app::compare_table_of((&named.0, &named.1), &rows));
     }
     Ok(app::claim(app::compare_holds(&rows)))
-}
-
-/// `vcz run` on a multi-body world: every body driven by `--controller`'s kind (the VCZ-CBF
-/// by default, with one row per other body's zone).
-fn run_fleet(
-    world: PathBuf,
-    out: Option<PathBuf>,
-    show: (bool, bool),
-    unchecked: bool,
-    (controller, options): (ControllerArg, &RunOptions),
-) -> Result<ExitCode, AppError> {
-    let options = RunOptions {
-        controller: controller.into(),
-        ..options.clone()
-    };
-    super::fleet::run(&world, out, show, unchecked, &options)
 }

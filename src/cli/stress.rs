@@ -10,8 +10,8 @@ use std::sync::Once;
 use std::sync::atomic::{AtomicBool, Ordering};
 use vcz::app::{self, AppError};
 use vcz::sim::{Limits, limits};
+use vcz::stress::Subject;
 use vcz::stress::{StressError, campaign, falsify, merge};
-use vcz::world::World;
 
 /// Raised by the first Ctrl-C; a second one exits at once (between lines).
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -56,40 +56,12 @@ fn code_of(interrupted: bool, holds: bool) -> u8 {
     }
 }
 
-fn load(world: &Path, unchecked: bool) -> Result<World, AppError> {
-    let w = app::load_checked(world, unchecked)?;
-    if w.stress.is_none() {
-        return Err(StressError::NoStress(world.to_path_buf()).into());
-    }
-    Ok(w)
-}
-
-/// What `vcz stress` runs: one body's world or a fleet, each with its `[stress]` table.
-enum Subject {
-    One(Box<World>),
-    Many(Box<vcz::world::bodies::Fleet>),
-}
-
-impl Subject {
-    fn load(path: &Path, unchecked: bool) -> Result<Subject, AppError> {
-        if !vcz::world::bodies::is_multi_body_file(path) {
-            return load(path, unchecked).map(|w| Subject::One(Box::new(w)));
-        }
-        let f = app::fleet::load_checked(path, unchecked)?;
-        if f.stress.is_none() {
-            return Err(StressError::NoStress(path.to_path_buf()).into());
-        }
-        Ok(Subject::Many(Box::new(f)))
-    }
-
-    /// The world that names the output folder and the seed (a fleet's first body shares
-    /// both), and the ranges.
-    fn base(&self) -> (&World, Option<&vcz::world::stress::StressSpec>) {
-        match self {
-            Subject::One(w) => (w, w.stress.as_ref()),
-            Subject::Many(f) => (&f.bodies[0], f.stress.as_ref()),
-        }
-    }
+/// Loads any world file with its `[stress]` table (refused when a premise fails, unless
+/// `unchecked`).
+fn load(world: &Path, unchecked: bool) -> Result<Subject, AppError> {
+    let subject = Subject::of(app::load(world, unchecked)?);
+    subject.require_spec()?;
+    Ok(subject)
 }
 
 /// `--max-steps`, `--max-work` and `--max-trace-bytes`, shared by every command that runs
@@ -202,8 +174,8 @@ pub fn stress(a: StressArgs) -> ExitCode {
     let json = a.json.then_some("stress");
     finish(
         (|| {
-            let subject = Subject::load(&a.world, a.unchecked)?;
-            let (base_world, stress) = subject.base();
+            let subject = load(&a.world, a.unchecked)?;
+            let (base_world, stress) = (subject.first(), subject.spec());
             let runs = a.runs.or(stress.and_then(|s| s.runs)).unwrap_or(100);
             let out = match a.out {
                 Some(d) => d,
@@ -234,10 +206,7 @@ pub fn stress(a: StressArgs) -> ExitCode {
                 controller: None,
             };
             install_ctrlc();
-            let report = match &subject {
-                Subject::One(w) => campaign::run(w, &opts, &STOP)?,
-                Subject::Many(f) => campaign::run_fleet(f, &opts, &STOP)?,
-            };
+            let report = campaign::run_subject(&subject, &opts, &STOP)?;
             if let Some(file) = &a.junit {
                 write_junit(file, &out, &report)?;
             }
@@ -352,10 +321,11 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
     let json = a.json.then_some("falsify");
     finish(
         (|| {
-            let w = load(&a.world, a.unchecked)?;
+            let subject = load(&a.world, a.unchecked)?;
+            let w = subject.first();
             let out = match a.out {
                 Some(d) => d,
-                None => app::default_out(&w)?.join("falsify"),
+                None => app::default_out(w)?.join("falsify"),
             };
             let opts = falsify::Options {
                 budget: a.budget,
@@ -371,7 +341,7 @@ pub fn falsify(a: FalsifyArgs) -> ExitCode {
                 controller: None,
             };
             install_ctrlc();
-            let report = falsify::run(&w, &opts, &STOP)?;
+            let report = falsify::run_subject(&subject, &opts, &STOP)?;
             let holds = report.random.failures == 0 && report.cem.failures == 0;
             let code = code_of(STOP.load(Ordering::SeqCst), holds);
             if a.json {

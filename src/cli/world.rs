@@ -56,7 +56,7 @@ pub struct TuneArgs {
 pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
     use std::sync::atomic::{AtomicBool, Ordering};
     static STOP: AtomicBool = AtomicBool::new(false);
-    let w = app::load_checked(&a.world, a.unchecked)?;
+    let w = vcz::stress::Subject::of(app::load(&a.world, a.unchecked)?);
     let out = a
         .out
         .clone()
@@ -67,7 +67,8 @@ pub fn tune(a: TuneArgs) -> Result<ExitCode, AppError> {
     };
     writable(&out).map_err(input)?;
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
-    let r = vcz::stress::tune::tune(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
+    let r =
+        vcz::stress::tune::tune_subject(&w, &a.opts, &STOP).map_err(|e| input(e.to_string()))?;
     write_tuned(&a.world, &out, &r).map_err(input)?;
     print_tuned(&a, &r);
     println!("  wrote {}", out.display());
@@ -102,10 +103,11 @@ fn writable(out: &Path) -> Result<(), String> {
 /// changes (issue #26): how the file was tuned is printed, not written.
 fn write_tuned(world: &Path, out: &Path, r: &vcz::stress::tune::Report) -> Result<(), String> {
     let source = std::fs::read_to_string(world).map_err(|e| e.to_string())?;
-    let gains = vcz::stress::tune::gains_of(&r.world).map_err(|e| e.to_string())?;
+    let gains = vcz::stress::tune::subject_gains(&r.world).map_err(|e| e.to_string())?;
     let text = vcz::stress::tune::with_gains_text(&source, &gains)?;
-    let reread = vcz::World::parse(&text, out).map_err(|e| e.to_string())?;
-    if vcz::stress::tune::gains_of(&reread).ok().as_ref() != Some(&gains) {
+    let reread = vcz::world::bodies::Fleet::parse(&text, out).map_err(|e| e.to_string())?;
+    let reread = vcz::stress::Subject::of(reread);
+    if vcz::stress::tune::subject_gains(&reread).ok().as_ref() != Some(&gains) {
         return Err("the edited file does not hold the tuned gains".into());
     }
     std::fs::write(out, &text).map_err(|e| e.to_string())
@@ -193,20 +195,20 @@ pub fn calibrate(
     let mut why = Vec::new();
     for p in worlds {
         // A file that does not load, violates an assumption or passes a limit predicts nothing.
-        let w = match vcz::World::load(p) {
-            Ok(w) => w,
+        let w = match vcz::world::bodies::Fleet::load(p) {
+            Ok(f) => vcz::stress::Subject::of(f),
             Err(e) => {
                 skipped += 1;
                 why.push(e.to_string());
                 continue;
             }
         };
-        if let Err(e) = vcz::stress::campaign::preflight(&w, limits) {
+        if let Err(e) = w.preflight(limits) {
             skipped += 1;
             why.push(e.to_string());
             continue;
         }
-        match calibrate::world_case(&w, limits) {
+        match calibrate::world_case_of(&w, limits) {
             Some(c) => cases.push(c),
             None => {
                 skipped += 1;
@@ -218,9 +220,9 @@ pub fn calibrate(
         }
     }
     for p in campaign {
-        let w = vcz::World::load(p)?;
-        vcz::stress::campaign::preflight(&w, limits)?;
-        cases.extend(calibrate::campaign_cases(&w, seed, runs, limits));
+        let w = vcz::stress::Subject::of(vcz::world::bodies::Fleet::load(p)?);
+        w.preflight(limits)?;
+        cases.extend(calibrate::campaign_cases_of(&w, seed, runs, limits));
     }
     if cases.is_empty() {
         return Err(vcz::stress::StressError::Usage(format!(

@@ -18,7 +18,7 @@ use crate::plant::{Applied, Plant};
 use crate::report::summary::{BodySummary, PlantFailure, Summary};
 use crate::report::trace::{BodyRow, Layout, TraceRow, TraceSink};
 use crate::world::bodies::{Communication, Fleet};
-use crate::world::{Kinematics, World, assumptions, fleet_checks};
+use crate::world::{Kinematics, World, assumptions, pair_premises};
 use nalgebra::Vector2;
 
 /// How a sample ended.
@@ -350,6 +350,6 @@ fn finish(
         (seed, fleet.bodies[0].horizon.0),
         parts,
         pairs.certificate(),
-        fleet_checks::assess(fleet),
+        pair_premises::assess(fleet),
     )
 }

@@ -2,6 +2,7 @@
 //! then do. A warning that never predicts a failure is noise; a failure with no warning is a
 //! gap in the check. This tabulates both, over world files and sampled campaign episodes.
 
+use super::subject::Subject;
 use crate::sim::{Limits, RunOptions};
 use crate::world::World;
 use crate::world::preflight::{self, DETOUR, FORCE_BUDGET, GAIN_WINDOW, RATE, SAMPLING_MARGIN};
@@ -48,26 +49,51 @@ pub fn tabulate(cases: &[Case]) -> Vec<(&'static str, Counts)> {
     rows
 }
 
-fn rules_of(world: &World) -> Vec<&'static str> {
-    let mut r: Vec<&'static str> = preflight::warnings(world).iter().map(|w| w.rule).collect();
+/// The rules that warn for any of `worlds` (every body's pre-flight).
+fn rules_of(worlds: &[World]) -> Vec<&'static str> {
+    let mut r: Vec<&'static str> = worlds
+        .iter()
+        .flat_map(preflight::warnings)
+        .map(|w| w.rule)
+        .collect();
+    r.sort_unstable();
     r.dedup();
     r
+}
+
+/// Whether every body's premises and every pair's hold.
+fn admissible(subject: &Subject) -> bool {
+    let bodies_hold = subject
+        .worlds()
+        .iter()
+        .all(|w| crate::world::assumptions::check(w).is_empty());
+    let pairs_hold = match subject {
+        Subject::One(_) => true,
+        Subject::Many(f) => crate::world::pair_premises::check(f).is_empty(),
+    };
+    bodies_hold && pairs_hold
 }
 
 /// A world file as one case; `None` when it violates an assumption (the method does not
 /// apply, so nothing is predicted) or cannot run.
 pub fn world_case(world: &World, limits: Limits) -> Option<Case> {
-    if !crate::world::assumptions::check(world).is_empty() {
+    world_case_of(&Subject::One(Box::new(world.clone())), limits)
+}
+
+/// [`world_case`] for any world file: warned when any body's pre-flight warns, a success
+/// when the whole run is certified.
+pub fn world_case_of(subject: &Subject, limits: Limits) -> Option<Case> {
+    if !admissible(subject) {
         return None;
     }
     let options = RunOptions {
         limits,
         ..RunOptions::default()
     };
-    let run = crate::sim::run(world, &options).ok()?;
+    let run = subject.run_plain(subject.first().seed, &options).ok()?;
     Some(Case {
-        label: world.source.display().to_string(),
-        warned: rules_of(world),
+        label: subject.source().display().to_string(),
+        warned: rules_of(subject.worlds()),
         success: run.summary.certified(),
     })
 }
@@ -75,6 +101,12 @@ pub fn world_case(world: &World, limits: Limits) -> Option<Case> {
 /// Episodes `0..runs` of `world`'s campaign at `seed`, each an admissible case (inadmissible
 /// episodes are left out, as in the campaign's admissible rate).
 pub fn campaign_cases(world: &World, seed: u64, runs: u64, limits: Limits) -> Vec<Case> {
+    campaign_cases_of(&Subject::One(Box::new(world.clone())), seed, runs, limits)
+}
+
+/// [`campaign_cases`] for any world file (a world of several bodies: every sampled body's
+/// warnings, the whole run's outcome).
+pub fn campaign_cases_of(subject: &Subject, seed: u64, runs: u64, limits: Limits) -> Vec<Case> {
     let base = crate::sim::RunOptions {
         limits,
         ..crate::sim::RunOptions::default()
@@ -82,14 +114,21 @@ pub fn campaign_cases(world: &World, seed: u64, runs: u64, limits: Limits) -> Ve
     (0..runs)
         .into_par_iter()
         .filter_map(|i| {
-            let o = super::sample::run_episode(world, seed, i, false, &base)?;
+            let o = subject.run_episode_into(seed, i, None, &base)?;
             if !o.inadmissible.is_empty() {
                 return None;
             }
+            let warned = match subject {
+                Subject::One(_) => rules_of(std::slice::from_ref(&o.world)),
+                Subject::Many(f) => {
+                    let point = super::subject::bodies::episode_point(f, seed, i)?;
+                    rules_of(&super::subject::bodies::apply(f, &point).bodies)
+                }
+            };
             let run = o.result.ok()?;
             Some(Case {
-                label: format!("{}#{i}", world.source.display()),
-                warned: rules_of(&o.world),
+                label: format!("{}#{i}", subject.source().display()),
+                warned,
                 success: run.summary.certified(),
             })
         })

@@ -13,11 +13,9 @@
 mod line;
 mod workers;
 
+pub use super::subject::Subject;
 pub use line::{line, line_value, row};
-use workers::drive;
-pub(super) use workers::{Done, Subject, Work};
-
-pub use super::fleet::run_campaign as run_fleet;
+use workers::{Work, drive};
 
 use super::folder::{self, Start};
 use super::sample;
@@ -197,23 +195,32 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> StressError + '_ {
 /// Runs the campaign of `world` (which must have a `[stress]` table); `stop` ends it early.
 /// After a stop, threads still running an abandoned episode finish it and write nothing.
 pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
-    let spec = world
-        .stress
-        .as_ref()
-        .ok_or_else(|| StressError::NoStress(world.source.clone()))?;
+    run_subject(&Subject::One(Box::new(world.clone())), opts, stop)
+}
+
+/// [`run`] on a world of several bodies (its `[stress]` drawn per body): the same folder,
+/// lines and summary as one body's.
+pub fn run_fleet(
+    fleet: &crate::world::bodies::Fleet,
+    opts: &Options,
+    stop: &AtomicBool,
+) -> Result<Report, StressError> {
+    run_subject(&Subject::Many(Box::new(fleet.clone())), opts, stop)
+}
+
+/// [`run`] on any world file.
+pub fn run_subject(
+    subject: &Subject,
+    opts: &Options,
+    stop: &AtomicBool,
+) -> Result<Report, StressError> {
+    subject.require_spec()?;
     check_runs(opts.runs)?;
-    preflight(world, opts.limits)?;
-    let mut campaign = identity(
-        world,
-        &opts.world_file,
-        opts.seed,
-        opts.runs,
-        opts.unchecked,
-    );
+    subject.preflight(opts.limits)?;
+    let mut campaign = subject.identity(&opts.world_file, opts.seed, opts.runs, opts.unchecked);
     campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
-    let params = spec.parameters(world);
-    let subject = Subject::One(Box::new(world.clone()));
-    run_subject(subject, campaign, params, opts, stop)
+    let params = subject.parameters();
+    run_loop(subject.clone(), campaign, params, opts, stop)
 }
 
 pub(super) fn check_runs(runs: u64) -> Result<(), StressError> {
@@ -226,7 +233,7 @@ pub(super) fn check_runs(runs: u64) -> Result<(), StressError> {
 }
 
 /// The campaign loop, whatever runs an episode.
-pub(super) fn run_subject(
+fn run_loop(
     subject: Subject,
     campaign: Campaign,
     params: Vec<Parameter>,

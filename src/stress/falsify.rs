@@ -17,8 +17,9 @@
 mod eval;
 
 use super::campaign::{self, pool, progress_bar};
-use super::sample::{self, run_point};
+use super::sample;
 use super::stats::{self, Row};
+use super::subject::Subject;
 use super::{Campaign, StressError, eval_command as replay_command};
 use crate::report::write_atomic;
 use crate::world::World;
@@ -261,7 +262,7 @@ fn judge(
     cem_owned: &[Eval],
     order: &dyn Fn(&Row, &Row) -> Cmp,
 ) -> Result<(MethodResult, MethodResult, String), StressError> {
-    let (world, spec, params, opts) = (eval.world, eval.spec, eval.params, eval.opts);
+    let (world, spec, params, opts) = (eval.subject.first(), eval.spec, eval.params, eval.opts);
     let cem_all: Vec<&Eval> = random.iter().take(pop).chain(cem_owned.iter()).collect();
     let random_all: Vec<&Eval> = random.iter().collect();
     let summarize = |method: &str, evals: &[&Eval], command: &dyn Fn(&Eval) -> String| {
@@ -300,15 +301,21 @@ fn judge(
 /// Runs both searches and writes `falsify.json`, `evaluations.jsonl` and, when CEM's worst
 /// case is not a campaign episode, `worst.toml` (the world with every drawn value pinned).
 pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
-    let spec = world
-        .stress
-        .as_ref()
-        .ok_or_else(|| StressError::NoStress(world.source.clone()))?;
+    run_subject(&Subject::One(Box::new(world.clone())), opts, stop)
+}
+
+/// [`run`] on any world file: a world of several bodies searches every body's ranges
+/// (`label.key`) at once.
+pub fn run_subject(
+    subject: &Subject,
+    opts: &Options,
+    stop: &AtomicBool,
+) -> Result<Report, StressError> {
+    let spec = subject.require_spec()?;
     let (budget, pop) = sizes(opts)?;
-    campaign::preflight(world, opts.limits)?;
-    let params = spec.parameters(world);
-    let mut campaign =
-        campaign::identity(world, &opts.world_file, opts.seed, budget, opts.unchecked);
+    subject.preflight(opts.limits)?;
+    let params = subject.parameters();
+    let mut campaign = subject.identity(&opts.world_file, opts.seed, budget, opts.unchecked);
     campaign.controller = opts.controller.as_ref().map(|f| f.name().to_string());
     let elite = pop.div_ceil(5).max(2).min(pop);
     std::fs::create_dir_all(&opts.out).map_err(|source| StressError::Io {
@@ -328,7 +335,7 @@ pub fn run(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, S
     };
 
     let eval = Evaluator {
-        world,
+        subject,
         spec,
         params: &params,
         opts,

@@ -15,6 +15,7 @@
 
 use super::StressError;
 use super::stats::Rate;
+use super::subject::Subject;
 use crate::sim::Limits;
 use crate::world::values::Num;
 use crate::world::{PlantSpec, World};
@@ -81,9 +82,9 @@ pub struct Report {
     pub episodes: u64,
     /// Stopped by Ctrl-C before the budget was spent.
     pub interrupted: bool,
-    /// The tuned world, as TOML.
+    /// The tuned world (every body's gains replaced).
     #[serde(skip)]
-    pub world: World,
+    pub world: Subject,
 }
 
 /// Each gain's search range (log-uniform): wide, but inside the world file's ranges.
@@ -145,6 +146,24 @@ pub fn with_gains(world: &World, gains: &Gains) -> Option<World> {
 /// `world`'s campaign at `seed`, with the margins of the certified ones; a world without
 /// `[stress]` is run as written, seeded per episode.
 pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicBool) -> Score {
+    score_subject(
+        &Subject::One(Box::new(world.clone())),
+        seed,
+        runs,
+        limits,
+        stop,
+    )
+}
+
+/// [`score`] on any world file: a world of several bodies counts an episode certified only
+/// when the whole run is ([`crate::Summary::certified`]).
+pub fn score_subject(
+    subject: &Subject,
+    seed: u64,
+    runs: u64,
+    limits: Limits,
+    stop: &AtomicBool,
+) -> Score {
     let base = crate::sim::RunOptions {
         limits,
         ..crate::sim::RunOptions::default()
@@ -165,15 +184,11 @@ pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicB
             if stop.load(Ordering::Relaxed) {
                 return None;
             }
-            let o = match world.stress {
-                Some(_) => super::sample::run_episode(world, seed, i, false, &base)?,
+            let run_seed = super::sample::run_seed(seed, i);
+            let o = match subject.spec() {
+                Some(_) => subject.run_episode_into(seed, i, None, &base)?,
                 None => {
-                    let options = crate::sim::RunOptions {
-                        seed: Some(super::sample::run_seed(seed, i)),
-                        limits,
-                        ..crate::sim::RunOptions::default()
-                    };
-                    let r = crate::sim::run(world, &options);
+                    let r = subject.run_plain(run_seed, &base);
                     return Some(r.as_ref().map_or(failed, outcome));
                 }
             };
@@ -185,6 +200,37 @@ pub fn score(world: &World, seed: u64, runs: u64, limits: Limits, stop: &AtomicB
         .collect();
     let admissible: Vec<Outcome> = outcomes.into_iter().flatten().collect();
     Score::of(&admissible)
+}
+
+/// The gains every body of `subject` states: one set, tuned for all of them (bodies that
+/// state different gains are refused: one search cannot move several sets at once).
+pub fn subject_gains(subject: &Subject) -> Result<Gains, StressError> {
+    let worlds = subject.worlds();
+    let first = gains_of(&worlds[0])?;
+    for (i, w) in worlds.iter().enumerate().skip(1) {
+        if gains_of(w)? != first {
+            return Err(StressError::Usage(format!(
+                "body {i} states other confinement gains than body 0: `vcz tune` tunes one \
+                 set for every body (state body 0's in each body, or tune the bodies \
+                 apart)"
+            )));
+        }
+    }
+    Ok(first)
+}
+
+/// `subject` with `gains` in every body ([`with_gains`]).
+pub fn subject_with_gains(subject: &Subject, gains: &Gains) -> Option<Subject> {
+    match subject {
+        Subject::One(w) => with_gains(w, gains).map(|w| Subject::One(Box::new(w))),
+        Subject::Many(f) => {
+            let mut f = f.clone();
+            for w in &mut f.bodies {
+                *w = with_gains(w, gains)?;
+            }
+            Some(Subject::Many(f))
+        }
+    }
 }
 
 fn sample(rng: &mut ChaCha8Rng, mean: &[f64], sd: &[f64], names: &[&'static str]) -> Gains {
@@ -226,6 +272,16 @@ fn refit(generation: &mut [(Gains, Score)], n: usize, (mean, sd): (&mut [f64], &
 
 /// Runs the search and both evaluations.
 pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, StressError> {
+    tune_subject(&Subject::One(Box::new(world.clone())), opts, stop)
+}
+
+/// [`tune`] on any world file: a world of several bodies tunes the one set of gains its
+/// bodies share, scored on whole runs.
+pub fn tune_subject(
+    world: &Subject,
+    opts: &Options,
+    stop: &AtomicBool,
+) -> Result<Report, StressError> {
     if opts.seed == opts.eval_seed {
         return Err(StressError::Usage(
             "the evaluation seed must differ from the tuning seed, or the rate is fitted to \
@@ -234,13 +290,13 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
         ));
     }
     // A campaign every episode of which the limits refuse would "tune" by running nothing.
-    super::campaign::preflight(world, opts.limits)?;
-    let original = gains_of(world)?;
+    world.preflight(opts.limits)?;
+    let original = subject_gains(world)?;
     let names = original.names.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x7475_6e65);
     let mut mean: Vec<f64> = original.values.iter().map(|v| v.abs().ln()).collect();
     let mut sd = vec![0.7; names.len()];
-    let original_tuning = score(world, opts.seed, opts.runs, opts.limits, stop);
+    let original_tuning = score_subject(world, opts.seed, opts.runs, opts.limits, stop);
     let mut best = (original.clone(), original_tuning.clone());
     let mut scores = vec![original_tuning.clone()];
     let mut scored = 1;
@@ -251,10 +307,10 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
         let mut generation: Vec<(Gains, Score)> = Vec::with_capacity(n);
         for _ in 0..n {
             let g = sample(&mut rng, &mean, &sd, &names);
-            let Some(w) = with_gains(world, &g) else {
+            let Some(w) = subject_with_gains(world, &g) else {
                 continue;
             };
-            let r = score(&w, opts.seed, opts.runs, opts.limits, stop);
+            let r = score_subject(&w, opts.seed, opts.runs, opts.limits, stop);
             episodes += opts.runs;
             // Strictly better only: at a full tie the earlier candidate stays.
             if r.rank(&best.1).is_gt() {
@@ -272,9 +328,9 @@ pub fn tune(world: &World, opts: &Options, stop: &AtomicBool) -> Result<Report, 
     }
     let interrupted = stop.load(Ordering::Relaxed);
     let tied = scores.iter().filter(|s| s.same_fraction(&best.1)).count();
-    let tuned_world = with_gains(world, &best.0).unwrap_or_else(|| world.clone());
-    let before = score(world, opts.eval_seed, opts.eval_runs, opts.limits, stop).rate;
-    let after = score(
+    let tuned_world = subject_with_gains(world, &best.0).unwrap_or_else(|| world.clone());
+    let before = score_subject(world, opts.eval_seed, opts.eval_runs, opts.limits, stop).rate;
+    let after = score_subject(
         &tuned_world,
         opts.eval_seed,
         opts.eval_runs,

@@ -1,12 +1,12 @@
-//! Multi-body worlds: `[[bodies]]`, each with its own plant, target and controller, sharing
-//! the time, the obstacles and the seed.
+//! Every world file as one type, [`Fleet`]: one body or several (`[[bodies]]`), each with its
+//! own plant, target and controller, sharing the time, the obstacles and the seed.
 //!
-//! A file with a top-level `bodies` key is a [`Fleet`]; any other is today's single-body
-//! [`World`], unchanged. A fleet is held as one single-body [`World`] per body (its own plant,
-//! target and controller, the shared rest), so every per-body rule (validation, assumptions,
-//! the controller's assembly, the judge) is today's. What joins the bodies is here (the
-//! schema and the one-kind rule), in [`super::fleet_checks`] (the pre-flight between bodies),
-//! `control::peers` (the zones' mutual rows) and `sim::fleet` (the loop).
+//! A file without a top-level `bodies` key is a fleet of one, read by [`World::parse`] exactly
+//! as written. A fleet is held as one single-body [`World`] per body (its own plant, target and
+//! controller, the shared rest), so every per-body rule (validation, assumptions, the
+//! controller's assembly, the judge) is one body's. What joins the bodies is here (the schema
+//! and the one-kind rule), in [`super::pair_premises`] (the premises between bodies),
+//! `control::peers` (the zones' mutual rows) and `sim::episode` (the one loop).
 
 use super::motion::MotionLaw;
 use super::name::safe_name;
@@ -87,7 +87,8 @@ struct FleetFile {
     stress: Option<StressSpec>,
 }
 
-/// A multi-body world: one single-body [`World`] per body, sharing time, obstacles and seed.
+/// A world file: one single-body [`World`] per body, sharing time, obstacles and seed (one
+/// body for a file without `[[bodies]]`).
 #[derive(Clone, Debug)]
 pub struct Fleet {
     /// The world's name (also each body world's, so the output folder is `out/<name>/`).
@@ -101,33 +102,67 @@ pub struct Fleet {
     /// Body `i`'s label.
     pub labels: Vec<String>,
     /// The `[stress]` table: ranges every body draws from on its own (README, "Many bodies").
+    /// A fleet of one keeps it in its body's world as well, where one body's campaign reads
+    /// it with its unprefixed names.
     pub stress: Option<StressSpec>,
     /// Where it was read from.
     pub source: PathBuf,
 }
 
-/// Whether world text is a multi-body file (a top-level `bodies` key). Text that does not
-/// parse is not: [`World::parse`] then reports its error.
-pub fn is_multi_body(text: &str) -> bool {
+/// Whether world text uses the `[[bodies]]` schema (a top-level `bodies` key): which of the
+/// two schemas [`Fleet::parse`] reads it with. Text that does not parse is not: [`World::parse`]
+/// then reports its error.
+pub(crate) fn has_bodies_key(text: &str) -> bool {
     toml::de::DeTable::parse(text)
         .map(|t| t.get_ref().iter().any(|(k, _)| k.get_ref() == "bodies"))
         .unwrap_or(false)
 }
 
-/// Whether the file at `path` is a multi-body world (false if it cannot be read).
-pub fn is_multi_body_file(path: impl AsRef<Path>) -> bool {
-    std::fs::read_to_string(path).is_ok_and(|t| is_multi_body(&t))
-}
-
 impl Fleet {
-    /// Reads, parses and validates a multi-body world file.
+    /// Reads, parses and validates any world file (one body or `[[bodies]]`).
     pub fn load(path: impl AsRef<Path>) -> Result<Fleet, WorldError> {
         let path = path.as_ref();
         Fleet::parse(&super::load::read_text(path)?, path)
     }
 
-    /// Parses multi-body world text; `path` names it in messages.
+    /// Parses any world text; `path` names it in messages. A file without `[[bodies]]` is a
+    /// fleet of one ([`Fleet::of_one`]).
     pub fn parse(text: &str, path: &Path) -> Result<Fleet, WorldError> {
+        if !has_bodies_key(text) {
+            return World::parse(text, path).map(Fleet::of_one);
+        }
+        Fleet::parse_bodies(text, path)
+    }
+
+    /// A one-body world as a fleet of one: its name, its `[stress]`, its source; the body's
+    /// label is the world's name.
+    pub fn of_one(world: World) -> Fleet {
+        Fleet {
+            name: world.name.clone(),
+            description: world.description.clone(),
+            communication: Communication::On,
+            labels: vec![world.name.clone()],
+            stress: world.stress.clone(),
+            source: world.source.clone(),
+            bodies: vec![world],
+        }
+    }
+
+    /// How many bodies.
+    pub fn body_count(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// The one body's world, when there is one body.
+    pub fn single(&self) -> Option<&World> {
+        match self.bodies.as_slice() {
+            [w] => Some(w),
+            _ => None,
+        }
+    }
+
+    /// `[[bodies]]` text.
+    fn parse_bodies(text: &str, path: &Path) -> Result<Fleet, WorldError> {
         let at = |keys: &[&str], message: String| {
             let (line, column) = line_col(text, span::offset(text, keys));
             WorldError::Parse {
@@ -166,7 +201,7 @@ impl Fleet {
             source: path.to_path_buf(),
         };
         if let Some(spec) = &fleet.stress {
-            super::fleet_stress::validate(spec, &fleet)
+            super::body_stress::validate(spec, &fleet)
                 .map_err(|(key, m)| at(&["stress", &key], m))?;
         }
         Ok(fleet)

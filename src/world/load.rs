@@ -22,15 +22,14 @@ impl World {
     /// Parses world text; `path` is only used in messages and as [`World::source`].
     pub fn parse(text: &str, path: &Path) -> Result<World, WorldError> {
         let mut world: World = toml::from_str(text).map_err(|e| {
-            if super::bodies::is_multi_body(text) {
+            if super::bodies::has_bodies_key(text) {
                 let (line, column) = line_col(text, span::offset(text, &["bodies"]));
                 return WorldError::Parse {
                     path: path.to_path_buf(),
                     line,
                     column,
-                    message: "a multi-body world (`[[bodies]]`): `vcz run`, `vcz check`, \
-                              `vcz certify` and `vcz stress` take it; this command takes one \
-                              body"
+                    message: "a multi-body world (`[[bodies]]`): `World` holds one body; \
+                              load it with `Fleet::load`, which reads every world file"
                         .into(),
                 };
             }

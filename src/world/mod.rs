@@ -7,12 +7,12 @@
 
 pub mod assumptions;
 pub mod bodies;
+pub mod body_stress;
 pub mod expr;
-pub mod fleet_checks;
-pub mod fleet_stress;
 mod load;
 pub mod motion;
 pub mod name;
+pub mod pair_premises;
 pub mod preflight;
 pub mod range;
 pub mod rigid;

@@ -8,7 +8,7 @@ use crate::world::assumptions::Assessment;
 
 impl Summary {
     /// The summary of a world of several bodies: each body's own, the pair judge's
-    /// certificate and the premises between bodies ([`crate::world::fleet_checks::assess`]).
+    /// certificate and the premises between bodies ([`crate::world::pair_premises::assess`]).
     ///
     /// The top-level fields are the whole run's: the worst verdict of any part; reached if
     /// every body reached; the smallest clearance to anything (obstacle or other body); the
@@ -179,7 +179,7 @@ fn join_guarantee<'a>(
         return Guarantee::none();
     }
     for p in premises.iter().filter(|p| !p.holds) {
-        reasons.push(if p.rule == crate::world::fleet_checks::COMMUNICATION {
+        reasons.push(if p.rule == crate::world::pair_premises::COMMUNICATION {
             VoidReason::CommunicationOff
         } else {
             VoidReason::Assumption

@@ -73,7 +73,7 @@ impl Summary {
         let communication = self
             .assumptions
             .iter()
-            .find(|a| a.rule == crate::world::fleet_checks::COMMUNICATION)
+            .find(|a| a.rule == crate::world::pair_premises::COMMUNICATION)
             .map_or("on", |a| if a.holds { "on" } else { "off" });
         let mut s = String::new();
         let _ = writeln!(

@@ -7,24 +7,14 @@ use crate::report::AtomicFile;
 use crate::report::trace::{CsvTrace, TraceSink};
 use crate::stress::StressError;
 use crate::stress::folder;
-use crate::stress::sample;
 use crate::stress::stats::Row;
-use crate::world::World;
-use crate::world::bodies::Fleet;
+use crate::stress::subject::Subject;
 use crate::world::stress::Parameter;
 use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
-
-/// What a campaign's episodes run: one body's world, or a fleet.
-pub(crate) enum Subject {
-    /// One body's world.
-    One(Box<World>),
-    /// A multi-body world.
-    Many(Box<Fleet>),
-}
 
 /// What the worker threads share.
 pub(crate) struct Work {
@@ -54,20 +44,17 @@ fn worker(w: &Work, tx: &mpsc::Sender<Done>) {
             continue;
         }
         let i = folder::episode_at(k, o.shard);
-        let sent = match &w.subject {
-            Subject::One(world) => one_episode(w, world, i),
-            Subject::Many(fleet) => crate::stress::fleet::episode(w, fleet, i),
-        };
-        let Some(sent) = sent else { return };
+        let Some(sent) = episode(w, i) else { return };
         if tx.send(sent).is_err() {
             return;
         }
     }
 }
 
-/// Runs one body's episode `i` (its trace streamed into a hidden file, renamed in when whole);
-/// `None` when the worker should stop.
-fn one_episode(w: &Work, world: &World, i: u64) -> Option<Done> {
+/// Runs episode `i` (its trace streamed into a hidden file, renamed in when whole); `None`
+/// when the worker should stop. A fleet's line also names the first body–body touch, so its
+/// row counts it as a collision.
+fn episode(w: &Work, i: u64) -> Option<Done> {
     let o = &w.opts;
     let path = o.out.join("traces").join(format!("episode-{i}.csv"));
     let mut csv = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
@@ -75,7 +62,7 @@ fn one_episode(w: &Work, world: &World, i: u64) -> Option<Done> {
         Err(e) => return Some(Err(e.into())),
     };
     let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
-    let out = sample::run_episode_into(world, o.seed, i, sink, &w.base)?;
+    let out = w.subject.run_episode_into(o.seed, i, sink, &w.base)?;
     let mut sent = Ok((line(&w.params, i, &out), row(i, &out)));
     if let Some(c) = csv
         && out.result.is_ok()

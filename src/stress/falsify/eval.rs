@@ -5,7 +5,7 @@ use super::*;
 
 /// What one evaluation needs, shared by both searches' workers.
 pub(super) struct Evaluator<'a> {
-    pub(super) world: &'a World,
+    pub(super) subject: &'a Subject,
     pub(super) spec: &'a crate::world::stress::StressSpec,
     pub(super) params: &'a [crate::world::stress::Parameter],
     pub(super) opts: &'a Options,
@@ -18,7 +18,7 @@ pub(super) struct Evaluator<'a> {
 impl Evaluator<'_> {
     /// Evaluates points `(k, units)` in parallel, logging each under `method`; in `k` order.
     pub(super) fn run(&self, method: &str, points: Vec<(u64, Vec<f64>)>) -> Vec<Eval> {
-        let (world, spec, params, opts) = (self.world, self.spec, self.params, self.opts);
+        let (spec, params, opts) = (self.spec, self.params, self.opts);
         let mut out: Vec<Eval> = points
             .into_par_iter()
             .filter_map(|(k, units)| {
@@ -26,15 +26,10 @@ impl Evaluator<'_> {
                     return None;
                 }
                 let values = sample::values(spec, params, &units);
-                let o = run_point(
-                    world,
-                    params,
-                    values,
-                    sample::run_seed(opts.seed, k),
-                    k,
-                    false,
-                    self.base,
-                );
+                let seeds = (sample::run_seed(opts.seed, k), k);
+                let o = self
+                    .subject
+                    .run_point_into(params, values, seeds, None, self.base);
                 let mut v = campaign::line_value(params, k, &o);
                 v["method"] = method.into();
                 if let Ok(mut f) = self.file.lock() {

@@ -16,15 +16,38 @@ fn path_of(name: &str) -> [&'static str; 3] {
     }
 }
 
-/// `text` (a world file) with each of `gains` written in place of the number it holds; an
-/// unchanged value keeps its text. `Err` names a gain the file does not hold as a number.
+/// `text` (a world file) with each of `gains` written in place of the number it holds, in
+/// every `[[bodies]]` table of a world of several; an unchanged value keeps its text. `Err`
+/// names a gain the file does not hold as a number.
 pub fn with_gains_text(text: &str, gains: &Gains) -> Result<String, String> {
     let mut doc: DocumentMut = text
         .parse()
         .map_err(|e: toml_edit::TomlError| e.to_string())?;
+    match doc
+        .get("bodies")
+        .and_then(Item::as_array_of_tables)
+        .map(|a| a.len())
+    {
+        Some(n) => {
+            for i in 0..n {
+                let body = doc
+                    .as_item_mut()
+                    .get_mut("bodies")
+                    .and_then(|b| b.get_mut(i))
+                    .ok_or_else(|| format!("body {i}: no `[[bodies]]` table"))?;
+                set_gains(body, gains).map_err(|e| format!("body {i}: {e}"))?;
+            }
+        }
+        None => set_gains(doc.as_item_mut(), gains)?,
+    }
+    Ok(doc.to_string())
+}
+
+/// Writes `gains` under `root` (a file's top level, or one `[[bodies]]` table).
+fn set_gains(root: &mut Item, gains: &Gains) -> Result<(), String> {
     for (name, &value) in gains.names.iter().zip(&gains.values) {
         let [a, b, c] = path_of(name);
-        let mut item: &mut Item = doc.as_item_mut();
+        let mut item: &mut Item = root;
         for key in [a, b, c].into_iter().filter(|k| !k.is_empty()) {
             item = item
                 .get_mut(key)
@@ -43,7 +66,7 @@ pub fn with_gains_text(text: &str, gains: &Gains) -> Result<String, String> {
         *slot = Value::from(value);
         *slot.decor_mut() = decor;
     }
-    Ok(doc.to_string())
+    Ok(())
 }
 
 #[cfg(test)]
@@ -83,5 +106,13 @@ mod tests {
         );
         let e = with_gains_text("[controller]\n", &gains).expect_err("no cascade");
         assert!(e.contains("k1"), "{e}");
+        // Every body of a world of several, each in place.
+        let bodies = "[[bodies]]\n[bodies.controller]\ngain = -2.0\n\n\
+                      [[bodies]]\n[bodies.controller]\ngain = 2.0 # b\n";
+        assert_eq!(
+            with_gains_text(bodies, &one).expect("edits"),
+            "[[bodies]]\n[bodies.controller]\ngain = -3.25\n\n\
+             [[bodies]]\n[bodies.controller]\ngain = -3.25 # b\n"
+        );
     }
 }

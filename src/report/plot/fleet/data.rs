@@ -54,7 +54,7 @@ pub struct FleetData {
 /// Whether the run folder `dir` holds a multi-body world (`[[bodies]]` in its `world.toml`).
 pub fn is_fleet_dir(dir: &Path) -> bool {
     std::fs::read_to_string(dir.join("world.toml"))
-        .is_ok_and(|text| crate::world::bodies::is_multi_body(&text))
+        .is_ok_and(|text| crate::world::bodies::has_bodies_key(&text))
 }
 
 impl FleetData {

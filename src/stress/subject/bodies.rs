@@ -1,27 +1,24 @@
-//! Campaigns over a multi-body world: every body's parameters drawn on its own, the fleet run
-//! by `run_fleet`, and its result folded into the one line a single-body episode writes.
+//! The points of a world of several bodies: every body's parameters drawn on its own, the
+//! bodies run together by `run_fleet`, and the result folded into the one line a one-body
+//! episode writes.
 //!
 //! Episode `i` of seed `S` draws exactly as a single body does ([`sample::draw`]): its own
 //! ChaCha8 stream (`seed S`, `stream i`) gives the run seed, then one uniform per parameter
-//! in [`fleet_stress::parameters`] order (body 0's, then body 1's, ...). So body `b`'s draws
+//! in [`body_stress::parameters`] order (body 0's, then body 1's, ...). So body `b`'s draws
 //! depend on `(S, i, b)` only, and sharding, merging and resuming work unchanged.
 //!
 //! An episode counts as certified only if the fleet is ([`Summary::certified`]): every body
 //! certified with its guarantee intact, every premise between bodies held, and the pair
 //! judge certified.
 
-use super::campaign::{self, Done, Options, Report, Subject, Work};
-use super::sample::{self, Outcome};
-use super::{Campaign, StressError};
-use crate::report::AtomicFile;
 use crate::report::summary::Summary;
-use crate::report::trace::{CsvTrace, TraceSink};
+use crate::report::trace::TraceSink;
 use crate::sim::run_fleet;
 use crate::sim::{RunOptions, RunResult};
+use crate::stress::sample::{self, Outcome};
 use crate::world::bodies::Fleet;
-use crate::world::fleet_stress;
+use crate::world::body_stress;
 use crate::world::stress::Parameter;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One drawn point of a fleet campaign.
 pub struct FleetPoint {
@@ -38,7 +35,7 @@ pub struct FleetPoint {
 /// Episode `index` of the campaign `(fleet, seed)` (`None` without `[stress]`).
 pub fn episode_point(fleet: &Fleet, seed: u64, index: u64) -> Option<FleetPoint> {
     let spec = fleet.stress.as_ref()?;
-    let (params, owner) = fleet_stress::parameters(spec, fleet);
+    let (params, owner) = body_stress::parameters(spec, fleet);
     let (run_seed, units) = sample::draw(&params, seed, index);
     let values = sample::values(spec, &params, &units);
     Some(FleetPoint {
@@ -81,7 +78,7 @@ pub fn inadmissible(fleet: &Fleet) -> Vec<String> {
         );
     }
     out.extend(
-        crate::world::fleet_checks::check(fleet)
+        crate::world::pair_premises::check(fleet)
             .into_iter()
             .map(|p| format!("{}: {}", p.rule, p.message)),
     );
@@ -114,6 +111,18 @@ pub fn run_episode_into(
     base: &RunOptions,
 ) -> Option<FleetOutcome> {
     let point = episode_point(fleet, seed, index)?;
+    Some(run_point_into(fleet, point, index, trace, base))
+}
+
+/// Runs `point` of `fleet` as evaluation or episode `index`, its trace bytes streamed to
+/// `trace` when given.
+pub fn run_point_into(
+    fleet: &Fleet,
+    point: FleetPoint,
+    index: u64,
+    trace: Option<&mut dyn TraceSink>,
+    base: &RunOptions,
+) -> FleetOutcome {
     let sampled = apply(fleet, &point);
     let options = RunOptions {
         record_trace: false,
@@ -124,7 +133,6 @@ pub fn run_episode_into(
     let inadmissible = inadmissible(&sampled);
     let world = sampled.bodies[0].clone();
     let (result, summary) = match ran {
-        // A loaded fleet has a body, so it has a headline.
         Ok(s) => {
             let mut h = line_summary(&s);
             h.episode = Some(index);
@@ -143,70 +151,8 @@ pub fn run_episode_into(
         result,
         world,
     };
-    Some(FleetOutcome {
+    FleetOutcome {
         outcome,
         fleet: summary,
-    })
-}
-
-/// Runs the campaign of a multi-body world (its `[stress]` drawn per body,
-/// [`super::fleet`]): the same folder, lines and summary as a single body's.
-pub fn run_campaign(
-    fleet: &Fleet,
-    opts: &Options,
-    stop: &AtomicBool,
-) -> Result<Report, StressError> {
-    let spec = fleet
-        .stress
-        .as_ref()
-        .ok_or_else(|| StressError::NoStress(fleet.source.clone()))?;
-    campaign::check_runs(opts.runs)?;
-    for w in &fleet.bodies {
-        campaign::preflight(w, opts.limits)?;
     }
-    let (params, _) = crate::world::fleet_stress::parameters(spec, fleet);
-    let campaign = Campaign {
-        name: spec.name.clone().unwrap_or_else(|| fleet.name.clone()),
-        world: fleet.name.clone(),
-        world_file: opts.world_file.clone(),
-        seed: opts.seed,
-        runs: opts.runs,
-        unchecked: opts.unchecked,
-        parameters: params.iter().map(|p| p.name.clone()).collect(),
-        ranges: serde_json::to_value(spec).unwrap_or(serde_json::Value::Null),
-        world_hash: crate::report::set::hash_hex(&std::fs::read(&fleet.source).unwrap_or_default()),
-        controller: opts.controller.as_ref().map(|f| f.name().to_string()),
-    };
-    campaign::run_subject(
-        Subject::Many(Box::new(fleet.clone())),
-        campaign,
-        params,
-        opts,
-        stop,
-    )
-}
-
-/// Runs a fleet's episode `i`, as a single body's (its trace streamed into a hidden file, renamed in when whole); its line also names the first body–body
-/// touch, so its row counts it as a collision.
-pub(crate) fn episode(w: &Work, fleet: &Fleet, i: u64) -> Option<Done> {
-    let o = &w.opts;
-    let path = o.out.join("traces").join(format!("episode-{i}.csv"));
-    let mut csv = match o.keep_traces.then(|| AtomicFile::create(&path)).transpose() {
-        Ok(f) => f.map(|f| CsvTrace::new(f, path.clone())),
-        Err(e) => return Some(Err(e.into())),
-    };
-    let sink = csv.as_mut().map(|c| -> &mut dyn TraceSink { c });
-    let done = run_episode_into(fleet, o.seed, i, sink, &w.base)?;
-    let out = &done.outcome;
-    let value = campaign::line_value(&w.params, i, out);
-    let row = campaign::row(i, out);
-    let mut sent = Ok((value.to_string(), row));
-    if let Some(c) = csv
-        && out.result.is_ok()
-        && !w.quit.load(Ordering::SeqCst)
-        && let Err(e) = c.finish().and_then(AtomicFile::commit)
-    {
-        sent = Err(e.into());
-    }
-    Some(sent)
 }
