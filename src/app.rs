@@ -17,9 +17,8 @@ pub use compare::{
     compare_table_of,
 };
 
-pub use load::{
-    certify as certify_file, check_file, load, run, run_limits, run_world_to_set, violations,
-};
+pub use crate::world::assumptions::check_all as violations;
+pub use load::{certify as certify_file, check_file, load, run, run_limits, run_world_to_set};
 pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
 
 use crate::report::ReportError;

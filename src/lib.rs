@@ -75,7 +75,19 @@ pub use nalgebra as na;
 /// assert_eq!(summary.verdict, vcz::Verdict::Certified);
 /// ```
 pub fn certify_world(path: impl AsRef<std::path::Path>) -> Result<Summary, app::AppError> {
-    app::certify_file(path.as_ref(), &sim::RunOptions::default(), false)
+    let path = path.as_ref();
+    let fleet = world::bodies::Fleet::load(path)?;
+    let violations = world::assumptions::check_all(&fleet);
+    if !violations.is_empty() {
+        return Err(app::AppError::Assumptions {
+            path: path.to_path_buf(),
+            violations,
+        });
+    }
+    sim::run_fleet(&fleet, &sim::RunOptions::default(), None).map_err(|source| app::AppError::Sim {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// [`certify_world`], under the name earlier releases gave it for `[[bodies]]` files: every

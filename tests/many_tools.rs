@@ -190,3 +190,18 @@ fn calibrate_counts_a_fleet_and_its_sampled_episodes_as_cases() {
     assert_eq!(code(&o), 2, "{table}{}", stderr(&o));
     assert!(stderr(&o).contains("ran no case"), "{}", stderr(&o));
 }
+
+#[test]
+fn compare_obstacles_is_the_one_body_tool_and_says_so() {
+    let o = vcz(&["compare", SWAP4, "--obstacles", "ball,shape"]);
+    assert_eq!(code(&o), 2);
+    let e = stderr(&o);
+    assert!(e.contains("on one body") && e.contains("has 4"), "{e}");
+    let o = vcz(&[
+        "compare",
+        "worlds/paper_rigid.toml",
+        "--obstacles",
+        "ball,shape",
+    ]);
+    assert!(matches!(code(&o), 0 | 1), "{}", stderr(&o));
+}

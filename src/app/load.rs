@@ -6,57 +6,16 @@ use super::{AppError, CheckReport};
 use crate::report::summary::Summary;
 use crate::report::trace::TraceSink;
 use crate::sim::{Limits, RunOptions, run_fleet};
-use crate::world::assumptions::{self, Violation};
+use crate::world::assumptions;
 use crate::world::bodies::Fleet;
-use crate::world::{WorldError, pair_premises, preflight};
+use crate::world::{WorldError, preflight};
 use std::path::Path;
-
-/// Every broken premise of a world: each body's own (named by its label when there are
-/// several), then the pairs'.
-pub fn violations(fleet: &Fleet) -> Vec<Violation> {
-    if let Some(w) = fleet.single() {
-        return assumptions::check(w);
-    }
-    // One line per distinct premise, naming every body it fails for (bodies alike in zone
-    // and shape break a shared obstacle premise alike).
-    let mut seen: Vec<(Violation, Vec<&str>)> = Vec::new();
-    for (label, w) in fleet.labels.iter().zip(&fleet.bodies) {
-        for v in assumptions::check(w) {
-            match seen.iter_mut().find(|(x, _)| *x == v) {
-                Some((_, labels)) => labels.push(label),
-                None => seen.push((v, vec![label])),
-            }
-        }
-    }
-    let n = fleet.bodies.len();
-    let mut out: Vec<Violation> = seen
-        .into_iter()
-        .map(|(v, labels)| {
-            let who = match labels.len() {
-                1 => format!("body {}", labels[0]),
-                k if k == n && n > 2 => format!("every body ({n})"),
-                _ => format!("bodies {}", labels.join(", ")),
-            };
-            Violation {
-                rule: v.rule,
-                message: format!("{who}: {}", v.message),
-            }
-        })
-        .collect();
-    for p in pair_premises::check(fleet) {
-        out.push(Violation {
-            rule: p.rule,
-            message: p.message,
-        });
-    }
-    out
-}
 
 /// Loads any world file and refuses it if a premise fails (unless `unchecked`).
 pub fn load(path: &Path, unchecked: bool) -> Result<Fleet, AppError> {
     let fleet = Fleet::load(path)?;
     if !unchecked {
-        let violations = violations(&fleet);
+        let violations = assumptions::check_all(&fleet);
         if !violations.is_empty() {
             return Err(AppError::Assumptions {
                 path: path.to_path_buf(),
@@ -95,7 +54,7 @@ pub fn check_file(path: &Path, limits: Limits) -> Result<CheckReport, WorldError
         warnings.extend(preflight::warnings(w));
     }
     Ok(CheckReport {
-        violations: violations(&fleet),
+        violations: assumptions::check_all(&fleet),
         warnings,
     })
 }

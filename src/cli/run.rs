@@ -265,16 +265,26 @@ pub fn compare_models(
     obstacles: Vec<ObstaclesArg>,
     limits: &LimitArgs,
 ) -> Result<ExitCode, AppError> {
-    let w = app::load_checked(world, true)?;
+    let fleet = app::load(world, true)?;
+    let Some(w) = fleet.single() else {
+        return Err(AppError::Input {
+            path: world.to_path_buf(),
+            message: format!(
+                "`vcz compare --obstacles` compares obstacle models on one body, and this \
+                 world has {} (`vcz compare` runs every controller on every body)",
+                fleet.body_count()
+            ),
+        });
+    };
     let models: Vec<_> = obstacles.into_iter().map(Into::into).collect();
-    let rows = app::models::compare_models(&w, &models, limits.limits())?;
+    let rows = app::models::compare_models(w, &models, limits.limits())?;
     if json {
         println!(
             "{}",
             serde_json::to_string_pretty(&rows).unwrap_or_default()
         );
     } else {
-        print!("{}", app::models::models_table(&w, &rows));
+        print!("{}", app::models::models_table(w, &rows));
     }
     // The claim: every model the world's assumptions admit is certified.
     Ok(app::claim(rows.iter().all(|r| {

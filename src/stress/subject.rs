@@ -153,16 +153,7 @@ impl Subject {
                 sample::run_point_into(w, params, values, run_seed, index, trace, base)
             }
             Subject::Many(f) => {
-                let owner = match f.stress.as_ref() {
-                    Some(spec) => crate::world::body_stress::parameters(spec, f).1,
-                    None => Vec::new(),
-                };
-                let point = bodies::FleetPoint {
-                    params: params.to_vec(),
-                    owner,
-                    run_seed,
-                    values,
-                };
+                let point = bodies::FleetPoint::at(f, params, values, run_seed);
                 bodies::run_point_into(f, point, index, trace, base).outcome
             }
         }
@@ -185,16 +176,7 @@ impl Subject {
                 Ok((Fleet::of_one(world), options, text))
             }
             Subject::Many(f) => {
-                let owner = match f.stress.as_ref() {
-                    Some(spec) => crate::world::body_stress::parameters(spec, f).1,
-                    None => Vec::new(),
-                };
-                let point = bodies::FleetPoint {
-                    params: params.to_vec(),
-                    owner,
-                    run_seed,
-                    values: values.to_vec(),
-                };
+                let point = bodies::FleetPoint::at(f, params, values.to_vec(), run_seed);
                 let sampled = bodies::apply(f, &point);
                 let options = RunOptions {
                     seed: Some(run_seed),

@@ -9,6 +9,7 @@
 //! `shape` model (`joined.rs`); the body-overlap check uses the true shapes.
 
 use super::World;
+use super::bodies::Fleet;
 use checks::{any, ode, rigid};
 use premises::{Premises, premises};
 use serde::{Deserialize, Serialize};
@@ -179,4 +180,45 @@ pub fn assessments<'a>(
             }
         })
         .collect()
+}
+
+/// Every broken premise of a world: each body's own (named by its label when there are
+/// several), then the pairs'.
+pub fn check_all(fleet: &Fleet) -> Vec<Violation> {
+    if let Some(w) = fleet.single() {
+        return check(w);
+    }
+    // One line per distinct premise, naming every body it fails for (bodies alike in zone
+    // and shape break a shared obstacle premise alike).
+    let mut seen: Vec<(Violation, Vec<&str>)> = Vec::new();
+    for (label, w) in fleet.labels.iter().zip(&fleet.bodies) {
+        for v in check(w) {
+            match seen.iter_mut().find(|(x, _)| *x == v) {
+                Some((_, labels)) => labels.push(label),
+                None => seen.push((v, vec![label])),
+            }
+        }
+    }
+    let n = fleet.bodies.len();
+    let mut out: Vec<Violation> = seen
+        .into_iter()
+        .map(|(v, labels)| {
+            let who = match labels.len() {
+                1 => format!("body {}", labels[0]),
+                k if k == n && n > 2 => format!("every body ({n})"),
+                _ => format!("bodies {}", labels.join(", ")),
+            };
+            Violation {
+                rule: v.rule,
+                message: format!("{who}: {}", v.message),
+            }
+        })
+        .collect();
+    for p in super::pair_premises::check(fleet) {
+        out.push(Violation {
+            rule: p.rule,
+            message: p.message,
+        });
+    }
+    out
 }

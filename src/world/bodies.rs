@@ -172,15 +172,8 @@ impl Fleet {
                 message,
             }
         };
-        let file: FleetFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
-            WorldError::Parse {
-                path: path.to_path_buf(),
-                line,
-                column,
-                message: e.message().trim().to_string(),
-            }
-        })?;
+        let file: FleetFile =
+            toml::from_str(text).map_err(|e| super::load::parse_error(text, path, &e))?;
         if file.bodies.is_empty() {
             return Err(at(&["bodies"], "`bodies` lists no body".into()));
         }

@@ -56,14 +56,7 @@ pub fn validate(spec: &StressSpec, fleet: &Fleet) -> Result<(), (String, String)
     let (params, owner) = parameters(spec, fleet);
     for (name, &v) in &spec.pin {
         let Some(k) = params.iter().position(|p| &p.name == name) else {
-            let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
-            return Err((
-                "pin".into(),
-                format!(
-                    "stress.pin: `{name}` is not a drawn parameter of this campaign (drawn: {})",
-                    names.join(", ")
-                ),
-            ));
+            return Err(super::stress::unknown_pin(name, &params));
         };
         // The body's own rule for the value, under the name the body knows it by.
         let (b, label) = (owner[k], &fleet.labels[owner[k]]);

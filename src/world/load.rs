@@ -12,6 +12,17 @@ pub(super) fn read_text(path: &Path) -> Result<String, WorldError> {
     })
 }
 
+/// A TOML or schema error of `text`, at its line and column.
+pub(super) fn parse_error(text: &str, path: &Path, e: &toml::de::Error) -> WorldError {
+    let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+    WorldError::Parse {
+        path: path.to_path_buf(),
+        line,
+        column,
+        message: e.message().trim().to_string(),
+    }
+}
+
 impl World {
     /// Reads, parses and validates a world file. Errors name the file, line and column.
     pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
@@ -33,13 +44,7 @@ impl World {
                         .into(),
                 };
             }
-            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
-            WorldError::Parse {
-                path: path.to_path_buf(),
-                line,
-                column,
-                message: e.message().trim().to_string(),
-            }
+            parse_error(text, path, &e)
         })?;
         world.source = path.to_path_buf();
         world.validate(text)?;

@@ -234,14 +234,7 @@ impl StressSpec {
         let params = self.parameters(world);
         for (name, &v) in &self.pin {
             let Some(p) = params.iter().find(|p| &p.name == name) else {
-                let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
-                return Err((
-                    "pin".into(),
-                    format!(
-                        "stress.pin: `{name}` is not a drawn parameter of this campaign (drawn: {})",
-                        names.join(", ")
-                    ),
-                ));
+                return Err(unknown_pin(name, &params));
             };
             let key = name.split('.').next().unwrap_or(name);
             let domain = self
@@ -261,4 +254,16 @@ impl StressSpec {
         }
         Ok(())
     }
+}
+
+/// The refusal of a `stress.pin` that names no drawn parameter, with the ones drawn.
+pub(crate) fn unknown_pin(name: &str, params: &[Parameter]) -> (String, String) {
+    let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+    (
+        "pin".into(),
+        format!(
+            "stress.pin: `{name}` is not a drawn parameter of this campaign (drawn: {})",
+            names.join(", ")
+        ),
+    )
 }

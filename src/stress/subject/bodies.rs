@@ -32,6 +32,23 @@ pub struct FleetPoint {
     pub values: Vec<f64>,
 }
 
+impl FleetPoint {
+    /// The point `values` of `params` (the fleet's own, [`body_stress::parameters`]) with
+    /// run seed `run_seed`.
+    pub fn at(fleet: &Fleet, params: &[Parameter], values: Vec<f64>, run_seed: u64) -> FleetPoint {
+        let owner = match fleet.stress.as_ref() {
+            Some(spec) => body_stress::parameters(spec, fleet).1,
+            None => Vec::new(),
+        };
+        FleetPoint {
+            params: params.to_vec(),
+            owner,
+            run_seed,
+            values,
+        }
+    }
+}
+
 /// Episode `index` of the campaign `(fleet, seed)` (`None` without `[stress]`).
 pub fn episode_point(fleet: &Fleet, seed: u64, index: u64) -> Option<FleetPoint> {
     let spec = fleet.stress.as_ref()?;
