@@ -198,14 +198,40 @@ fn a_wind_turning_nan_stops_the_rigid_run_at_its_step() {
 }
 
 /// rapier 0.36 caps a body's speed at `normalized_max_linear_velocity * length_unit` = 400 m/s
-/// after each substep by `v *= 400 / |v|`; when `|v|` overflows (a finite push of 1e308 N on a
-/// 0.1 g body: `F h / m` is past `f64::MAX`) the body is left at rest, and the plant reports
-/// neither the push nor a non-finite state: its trace says a force of 8e307 N acted, and the
-/// body did not move.
+/// after each substep by `v *= 400 / |v|`; when `|v|` overflowed (a finite push of 1e308 N on a
+/// 0.1 g body: `F h / m` is past `f64::MAX`) the body was left at rest, and the plant reported
+/// neither the push nor a non-finite state. The plant now lifts the cap and refuses a step
+/// whose velocity change is not a number, at that step.
 #[test]
-#[ignore = "fails until the rigid plant reports a velocity change the engine cannot represent (lead)"]
 fn a_push_past_what_the_engine_represents_is_a_plant_error() {
     let world = short_world(None, "1e-4");
     let push = Vector2::new(1e308, 0.0);
     stopped_at(&world, &run(&world, Some(6), push, true), 6);
+}
+
+/// The twin: a push that f64 represents acts in full. 1e5 N on the 0.1 g body for one step
+/// of 1/240 s adds about 4e6 m/s, past rapier's default cap of 400 m/s, which no longer
+/// rewrites what the force did.
+#[test]
+fn a_fast_push_acts_in_full_without_the_engine_s_speed_cap() {
+    let world = short_world(None, "1e-4");
+    let w = run(&world, Some(6), Vector2::new(1e5, 0.0), true);
+    assert!(
+        w.summary.plant_error.is_none(),
+        "{:?}",
+        w.summary.plant_error
+    );
+    // A row holds the numeric columns: the header without the QP's two text columns.
+    let v1 = w
+        .trace
+        .header()
+        .iter()
+        .filter(|h| !["qp_status", "qp_path"].contains(&h.as_str()))
+        .position(|h| h == "v1")
+        .expect("v1");
+    let after = w.trace.row(7)[v1];
+    assert!(
+        after > 1e6,
+        "the push's velocity change is kept: v1 = {after}"
+    );
 }

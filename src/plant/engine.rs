@@ -42,6 +42,11 @@ impl Engine {
             pipeline: PhysicsPipeline::new(),
             params: IntegrationParameters {
                 dt,
+                // rapier caps every speed at 400 m/s by default (`v *= 400 / |v|` after each
+                // substep, and a `|v|` that overflows leaves the body at rest): a plant that
+                // rewrote what the forces did would hide it. No cap: a push past what f64
+                // represents is reported instead ([`Drive::force`]).
+                normalized_max_linear_velocity: f64::MAX,
                 ..IntegrationParameters::default()
             },
             islands: IslandManager::new(),
@@ -218,7 +223,10 @@ impl Drive {
         let total = applied
             + self.ground_friction(state.velocity, rb.mass(), h)
             + self.wind.force(t, state.position);
-        if !total.iter().all(|x| x.is_finite()) || !tau.is_finite() {
+        // The velocity the step would add must be a number too: a finite force on a light
+        // body can still ask for more than f64 holds.
+        let dv = total.norm() * h / rb.mass();
+        if !total.iter().all(|x| x.is_finite()) || !tau.is_finite() || !dv.is_finite() {
             return Err(PlantError::NonFinite { t });
         }
         let a = Applied {
