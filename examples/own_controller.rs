@@ -5,7 +5,8 @@
 //! `cargo run --release --example own_controller [-- WORLD RUNS]` (default `worlds/gusts.toml`,
 //! 20 episodes; the campaign lands in `out/<world>/stress-sampler/`). A world of several
 //! bodies works alike: `-- worlds/swap4.toml 4` drives each body with its own sampler, which
-//! reads the other bodies' published zones.
+//! reads the other bodies' published zones. `-- suite` scores the sampler on the benchmark
+//! suite's quick subset (`out/suite-sampler/card.json`).
 
 #[path = "support/sampler.rs"]
 mod sampler;
@@ -33,10 +34,29 @@ fn main() -> ExitCode {
 fn main_text() -> Result<String, Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let world = args.next().unwrap_or_else(|| "worlds/gusts.toml".into());
+    if world == "suite" {
+        return card(Path::new("out/suite-sampler"));
+    }
     let runs = args.next().map_or(Ok(20), |r| r.parse())?;
     let bed = Testbed::load(&world, sampler::factory(sampler::TUNING))?;
     let dir = vcz::app::default_out(bed.world())?.join("stress-sampler");
     run(&world, runs, &dir)
+}
+
+/// The sampler's score card on the benchmark suite's quick subset (`-- suite`), written into
+/// `dir`: a user's controller scored exactly as `vcz suite run` scores the built-in ones.
+fn card(dir: &Path) -> Result<String, Box<dyn std::error::Error>> {
+    let suite = vcz::suite::Suite::load("suite/2027.1")?;
+    let opts = vcz::suite::RunOptions {
+        out: dir.to_path_buf(),
+        controller: vcz::suite::SuiteController::Factory(sampler::factory(sampler::TUNING)),
+        jobs: None,
+        shard: None,
+        quick: true,
+        progress: false,
+    };
+    let card = vcz::suite::run(&suite, &opts, &std::sync::atomic::AtomicBool::new(false))?;
+    Ok(card.markdown())
 }
 
 /// Everything the example prints (the test calls this too).
@@ -72,6 +92,18 @@ mod tests {
         assert!(text.contains("certify worlds/gusts.toml"), "{text}");
         assert!(text.contains("sampler"), "{text}");
         assert!(text.contains("episodes"), "{text}");
+    }
+
+    /// Issue #30: a user's controller gets a score card, as the built-in ones do.
+    #[test]
+    fn the_sampler_gets_a_score_card() {
+        let dir = std::env::temp_dir().join(format!("vcz-own-card-{}", std::process::id()));
+        let text = super::card(&dir).expect("the suite runs the sampler");
+        let card = vcz::suite::Card::load(&dir.join("card.json")).expect("card.json");
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(card.controller, "sampler");
+        assert!(card.quick && card.ids.len() >= 3, "{text}");
+        assert!(text.contains("controller sampler"), "{text}");
     }
 
     /// Issue #23: the same example drives a world of several bodies, one sampler per body,

@@ -52,6 +52,7 @@ pub mod report;
 pub mod sim;
 pub mod stats;
 pub mod stress;
+pub mod suite;
 pub mod testbed;
 pub mod world;
 

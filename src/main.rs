@@ -128,6 +128,10 @@ enum Command {
         #[command(flatten)]
         limits: LimitArgs,
     },
+    /// The versioned benchmark suite: score a controller (`run`), join shards (`merge`),
+    /// set two cards side by side (`compare`).
+    #[command(subcommand)]
+    Suite(cli::suite::SuiteCommand),
     /// Parse, validate and check the paper's assumptions and `vcz run`'s limits; non-zero
     /// exit on any violation.
     Check {
@@ -213,6 +217,7 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
         Command::Stress(a) => Ok(cli::stress::stress(a)),
         Command::Merge(a) => Ok(cli::stress::merge(a)),
         Command::Falsify(a) => Ok(cli::stress::falsify(a)),
+        Command::Suite(c) => cli::suite::suite(c),
         Command::Certify {
             worlds,
             json,

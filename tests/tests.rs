@@ -68,6 +68,7 @@ mod resume;
 mod run_kill;
 mod stress;
 mod stress_spec;
+mod suite;
 mod tune;
 mod writers;
 

@@ -3,6 +3,7 @@
 
 pub mod run;
 pub mod stress;
+pub mod suite;
 pub mod world;
 
 pub use vcz::app::{claim, exit};

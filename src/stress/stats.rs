@@ -24,7 +24,7 @@ pub fn worse(a: &Row, b: &Row) -> Ordering {
 }
 
 /// A proportion with its Wilson 95% interval.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize, PartialEq)]
 pub struct Rate {
     /// Successes.
     pub count: u64,
