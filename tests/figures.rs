@@ -2,12 +2,14 @@
 //!
 //! Runs the paper's world into fresh temporary folders and checks that every figure is written
 //! as a real PNG and SVG, that drawing the same run twice gives the same SVG bytes, and that a
-//! run without `--plot` writes no figure at all.
+//! run without `--plot` writes no figure at all. The same figures of a run of several bodies
+//! draw every body in its own colour.
 
 use std::path::{Path, PathBuf};
 
 use crate::support::cli;
 use crate::support::cli::{tmp, vcz_ok as vcz};
+use vcz::report::plot::style;
 
 const FIGURES: [&str; 5] = ["trajectory", "states", "clearance", "barriers", "effort"];
 
@@ -189,4 +191,105 @@ fn wall_names_are_drawn_on_the_walls() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The most points of any one stroke (`<polyline>`) drawn in `color` (`#RRGGBB`) in an SVG
+/// of plotters': a body's path is one long stroke, its dashes and marks are short ones.
+fn longest_stroke(svg: &str, color: &str) -> usize {
+    let needle = format!("stroke=\"{}\"", color.to_uppercase());
+    svg.split("<polyline")
+        .skip(1)
+        .filter(|e| e[..e.find("/>").unwrap_or(e.len())].contains(&needle))
+        .filter_map(|e| {
+            let start = e.find("points=\"")? + 8;
+            Some(
+                e[start..start + e[start..].find('"')?]
+                    .split_whitespace()
+                    .count(),
+            )
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// The bodies of `n` whose colour has no long stroke (a path or a time series) in `svg`.
+fn missing_bodies(svg: &str, n: usize) -> Vec<usize> {
+    (0..n)
+        .filter(|&i| longest_stroke(svg, &style::hex(style::body_color(i))) < 100)
+        .collect()
+}
+
+/// `worlds/swap4.toml`'s figures: all five, each drawing every body's path or curves as a
+/// long stroke in the body's own colour; the trajectory a real 1200 x 900 PNG with the same
+/// bytes when drawn again. The negative twin: a fifth body, absent, is found missing.
+#[test]
+fn four_bodies_are_each_drawn_in_every_figure() {
+    let dir = tmp("swap4");
+    let d = dir.to_str().expect("utf-8");
+    vcz(&["run", "worlds/swap4.toml", "--out", d]);
+    vcz(&["plot", d]);
+    let (w, h, colors) = png_stats(&dir.join("trajectory.png"));
+    assert_eq!((w, h), (1200, 900));
+    assert!(colors > 50, "trajectory.png has only {colors} colors");
+    for name in FIGURES {
+        let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).expect("svg");
+        let wanted: &[usize] = if name == "clearance" {
+            &[0, 1, 2, 3]
+        } else {
+            &[]
+        };
+        // swap4 has no obstacle: its clearance panel has no curve of any body.
+        let expected: Vec<usize> = wanted.to_vec();
+        assert_eq!(missing_bodies(&svg, 4), expected, "{name}.svg");
+        assert_eq!(
+            missing_bodies(&svg, 5).last(),
+            Some(&4),
+            "{name}.svg: body 4 is absent"
+        );
+    }
+    let svg = std::fs::read_to_string(dir.join("trajectory.svg")).expect("svg");
+    vcz(&["plot", d]);
+    let again = std::fs::read_to_string(dir.join("trajectory.svg")).expect("svg");
+    assert!(
+        svg == again,
+        "drawing the same run twice must give the same bytes"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `worlds/aisle.toml` (two bodies, two walls): each body's clearance to the walls is drawn.
+#[test]
+fn each_body_has_its_clearance_curves() {
+    let dir = tmp("aisle");
+    let d = dir.to_str().expect("utf-8");
+    vcz(&["run", "worlds/aisle.toml", "--out", d]);
+    vcz(&["plot", d]);
+    for name in FIGURES {
+        let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).expect("svg");
+        assert_eq!(missing_bodies(&svg, 2), Vec::<usize>::new(), "{name}.svg");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Body colours: the first eight fixed, all of the first 256 distinct from one another's
+/// neighbours and from every obstacle colour; one body keeps the figures' classic colours.
+#[test]
+fn body_colours_are_distinct() {
+    let c: Vec<_> = (0..256).map(style::body_color).collect();
+    for i in 1..c.len() {
+        assert_ne!(c[i], c[i - 1], "bodies {} and {i}", i - 1);
+    }
+    for (i, b) in c.iter().enumerate() {
+        assert!(
+            !style::OBSTACLES.contains(b),
+            "body {i} looks like an obstacle"
+        );
+    }
+    assert_eq!(c[0], style::BODIES[0]);
+    let alone = style::look(1, 0);
+    assert_eq!(
+        (alone.body, alone.zone, alone.target),
+        (style::BODY, style::ZONE, style::TARGET)
+    );
+    assert_eq!(style::look(2, 1).zone, style::body_color(1));
 }

@@ -1,7 +1,9 @@
 //! The replay page without a browser (issue #17): it embeds every frame of the run (thinned
-//! evenly to at most `MAX_FRAMES`, the last row kept) and references nothing outside itself.
+//! evenly to at most `MAX_FRAMES`, the last row kept) and references nothing outside itself;
+//! one page for any number of bodies, every body embedded with its own track and colours.
 
 use serde_json::Value;
+use vcz::report::plot::style;
 use vcz::report::replay::MAX_FRAMES;
 
 use crate::support::cli::{tmp_path as scratch, vcz_ok};
@@ -97,15 +99,95 @@ fn the_page_embeds_every_frame_and_nothing_external() {
     }
     assert_eq!(t[0], 0.0);
     assert!((t[t.len() - 1] - 10.0).abs() < 1e-9, "the last row is kept");
-    for key in ["x", "y", "cx", "cy"] {
-        let n = data["frames"][key].as_array().map_or(0, Vec::len);
-        assert_eq!(n, t.len(), "frames.{key}");
-    }
+    assert_eq!(tracks(&data, t.len(), 2), 1, "one body");
+    assert_eq!(data["bodies"][0]["color"], style::hex(style::BODY).as_str());
+    assert_eq!(data["bodies"][0]["zone"], style::hex(style::ZONE).as_str());
+    assert_eq!(data["reachBalls"], true);
     assert_eq!(data["obstacles"].as_array().map(Vec::len), Some(2));
     assert_eq!(data["verdict"], "certified");
     assert_eq!(data["guarantee"], "intact");
     let external = external_references(&page);
     assert!(external.is_empty(), "the page references: {external:?}");
+    let _ = std::fs::remove_dir_all(&run);
+}
+
+/// The number of body tracks in a page's data, each checked to hold `frames` samples of
+/// every per-frame key and one clearance column per obstacle (`obstacles`).
+fn tracks(data: &Value, frames: usize, obstacles: usize) -> usize {
+    let tracks = data["frames"]["b"].as_array().expect("body tracks");
+    assert_eq!(data["bodies"].as_array().map(Vec::len), Some(tracks.len()));
+    for (i, b) in tracks.iter().enumerate() {
+        for key in ["x", "y", "a", "cx", "cy", "xi"] {
+            let n = b[key].as_array().map_or(0, Vec::len);
+            assert_eq!(n, frames, "body {i}: frames.b[{i}].{key}");
+        }
+        let d = b["d"].as_array().expect("clearances");
+        assert_eq!(d.len(), obstacles, "body {i}: one clearance per obstacle");
+        assert!(d.iter().all(|c| c.as_array().map(Vec::len) == Some(frames)));
+    }
+    tracks.len()
+}
+
+/// The page of four bodies (`worlds/swap4.toml`) is the same page: every body with its
+/// label, colour (the figures'), zone radius, target and a full track; no reach balls; the
+/// communication model and the verdict; the same script as one body's.
+#[test]
+fn a_page_of_four_bodies_embeds_every_body() {
+    let run = scratch("swap4-page");
+    let dir = run.to_str().expect("utf-8");
+    vcz(&["run", "worlds/swap4.toml", "--out", dir]);
+    vcz(&["replay", dir]);
+    let page = std::fs::read_to_string(run.join("replay.html")).expect("replay.html");
+    let data = embedded(&page);
+    let frames = data["frames"]["t"].as_array().expect("times").len();
+    assert!(frames > 100, "{frames} frames");
+    assert_eq!(tracks(&data, frames, 0), 4);
+    let bodies = data["bodies"].as_array().expect("bodies");
+    let labels: Vec<&str> = bodies
+        .iter()
+        .map(|b| b["label"].as_str().expect("a label"))
+        .collect();
+    assert_eq!(labels, ["sw", "se", "ne", "nw"]);
+    for (i, b) in bodies.iter().enumerate() {
+        assert_eq!(
+            b["color"],
+            style::hex(style::body_color(i)).as_str(),
+            "body {i}"
+        );
+        assert_eq!(b["zone"], b["color"], "body {i}'s zone is in its colour");
+        assert!(b["rc"].as_f64().is_some_and(|r| r > 0.0));
+        assert!(b["target"]["r"].as_f64().is_some_and(|r| r > 0.0));
+    }
+    assert_eq!(data["reachBalls"], false);
+    assert_eq!(data["communication"], "on");
+    assert_eq!(data["verdict"], "certified");
+    let script = crate::support::cli::root().join("assets/replay/replay.js");
+    let one = std::fs::read_to_string(script).expect("the page's script");
+    assert!(page.contains(one.trim()), "the one script is embedded");
+    assert!(external_references(&page).is_empty());
+    let _ = std::fs::remove_dir_all(&run);
+}
+
+/// The page of two bodies among walls (`worlds/aisle.toml`): both tracks, one clearance
+/// column per body and wall, the walls' pose tracks.
+#[test]
+fn a_page_of_two_bodies_among_walls_embeds_their_clearances() {
+    let run = scratch("aisle-page");
+    let dir = run.to_str().expect("utf-8");
+    vcz(&["run", "worlds/aisle.toml", "--out", dir]);
+    vcz(&["replay", dir]);
+    let page = std::fs::read_to_string(run.join("replay.html")).expect("replay.html");
+    let data = embedded(&page);
+    let frames = data["frames"]["t"].as_array().expect("times").len();
+    assert_eq!(tracks(&data, frames, 2), 2);
+    assert_eq!(data["frames"]["o"].as_array().map(Vec::len), Some(2));
+    let b0 = &data["frames"]["b"][0]["d"][0];
+    assert!(
+        b0.as_array()
+            .expect("d")
+            .iter()
+            .all(|d| d.as_f64().is_some_and(|d| d > 0.0))
+    );
     let _ = std::fs::remove_dir_all(&run);
 }
 

@@ -42,7 +42,6 @@ mod world_errors;
 
 // Several bodies.
 mod fleet;
-mod fleet_figures;
 mod fleet_stress;
 
 // The library's API and the pins on its results.

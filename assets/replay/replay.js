@@ -1,11 +1,15 @@
-// The vcz replay page: draws one run frame by frame on a canvas. Plain JS, no network.
-// The run's data is the JSON in <script id="vcz-data">, written by `vcz replay DIR`.
+// The vcz replay page: draws one run of any number of bodies frame by frame on a canvas,
+// each body, its zone, trail and target in its own colours (the figures'). Plain JS, no
+// network. The run's data is the JSON in <script id="vcz-data">, written by `vcz replay DIR`.
 "use strict";
 (function () {
   const D = JSON.parse(document.getElementById("vcz-data").textContent);
   const F = D.frames;
   const N = F.t.length;
   const C = D.colors;
+  const B = D.bodies;
+  const one = B.length === 1;
+  const NAMED = 16; // bodies named on the canvas and in the legend
   const canvas = document.getElementById("view");
   const ctx = canvas.getContext("2d");
   const slider = document.getElementById("slider");
@@ -100,9 +104,54 @@
     ctx.fillText("x1 [m] →, x2 [m] ↑", cssW - 120, 14);
   }
 
-  function reachRadius(t) {
+  function reachRadius(b, t) {
     const a = Math.min(1, Math.max(0, t / D.horizon));
-    return D.reach.start + (D.reach.end - D.reach.start) * a;
+    return b.reach.start + (b.reach.end - b.reach.start) * a;
+  }
+
+  function moverAt(o, p, k, color, alpha, width) {
+    if (p[0][k] === null) return false;
+    shapePath(o.shape, p[0][k], p[1][k], p[2][k]);
+    ctx.fillStyle = rgba(color, alpha); ctx.fill();
+    ctx.strokeStyle = color; ctx.lineWidth = width; ctx.stroke();
+    return true;
+  }
+
+  // Body i's trail up to frame k, its zone and centre, and its true shape (or a dot).
+  function drawBody(b, f, k) {
+    ctx.beginPath();
+    let pen = false;
+    for (let r = 0; r <= k; r++) {
+      if (f.x[r] === null || f.y[r] === null) { pen = false; continue; }
+      if (pen) ctx.lineTo(sx(f.x[r]), sy(f.y[r])); else ctx.moveTo(sx(f.x[r]), sy(f.y[r]));
+      pen = true;
+    }
+    ctx.strokeStyle = b.trail; ctx.lineWidth = 2; ctx.stroke();
+    if (f.cx[k] !== null) {
+      circle(f.cx[k], f.cy[k], b.rc);
+      ctx.strokeStyle = b.zone; ctx.lineWidth = one ? 2 : 1.5; ctx.setLineDash([6, 4]); ctx.stroke();
+      ctx.setLineDash([]);
+      ctx.beginPath(); ctx.arc(sx(f.cx[k]), sy(f.cy[k]), one ? 3 : 2, 0, 2 * Math.PI);
+      ctx.fillStyle = b.zone; ctx.fill();
+    }
+    if (f.x[k] === null) return;
+    const a = f.a[k] || 0;
+    if (b.shape) {
+      shapePath(b.shape, f.x[k], f.y[k], a);
+      ctx.fillStyle = b.color; ctx.fill();
+      const r = b.radius * scale;
+      ctx.beginPath();
+      ctx.moveTo(sx(f.x[k]), sy(f.y[k]));
+      ctx.lineTo(sx(f.x[k]) + r * Math.cos(a), sy(f.y[k]) - r * Math.sin(a));
+      ctx.strokeStyle = "#ffffff"; ctx.lineWidth = 2; ctx.stroke();
+    } else {
+      ctx.beginPath(); ctx.arc(sx(f.x[k]), sy(f.y[k]), one ? 7 : 5, 0, 2 * Math.PI);
+      ctx.fillStyle = b.color; ctx.fill();
+    }
+    if (!one && B.length <= NAMED) {
+      ctx.fillStyle = "#222"; ctx.font = "12px sans-serif";
+      ctx.fillText(b.label, sx(f.x[k]) + 8, sy(f.y[k]) - 8);
+    }
   }
 
   // ---- one frame ----
@@ -113,81 +162,42 @@
     ctx.fillRect(0, 0, cssW, cssH);
     grid();
 
-    // Target and the shrinking reach ball.
-    circle(D.target.c[0], D.target.c[1], D.target.r);
-    ctx.fillStyle = rgba(C.target, 0.18); ctx.fill();
-    ctx.strokeStyle = C.target; ctx.lineWidth = 2; ctx.setLineDash([]); ctx.stroke();
-    circle(D.target.c[0], D.target.c[1], reachRadius(t));
-    ctx.strokeStyle = C.reach; ctx.lineWidth = 1.5; ctx.setLineDash([8, 6]); ctx.stroke();
-    ctx.setLineDash([]);
+    // Targets and (one body) the shrinking reach ball.
+    B.forEach((b) => {
+      circle(b.target.c[0], b.target.c[1], b.target.r);
+      ctx.fillStyle = rgba(b.target.color, one ? 0.18 : 0.12); ctx.fill();
+      ctx.strokeStyle = b.target.color; ctx.lineWidth = one ? 2 : 1.5; ctx.setLineDash([]); ctx.stroke();
+      if (!D.reachBalls) return;
+      circle(b.target.c[0], b.target.c[1], reachRadius(b, t));
+      ctx.strokeStyle = b.reach.color; ctx.lineWidth = 1.5; ctx.setLineDash([8, 6]); ctx.stroke();
+      ctx.setLineDash([]);
+    });
 
     // Obstacles and debris, true shapes at their poses.
     D.obstacles.forEach((o, j) => {
       const p = F.o[j];
-      if (p[0][k] === null) return;
-      shapePath(o.shape, p[0][k], p[1][k], p[2][k]);
-      ctx.fillStyle = rgba(C.obstacles[j % C.obstacles.length], 0.4); ctx.fill();
-      ctx.strokeStyle = C.obstacles[j % C.obstacles.length]; ctx.lineWidth = 2; ctx.stroke();
+      if (!moverAt(o, p, k, C.obstacles[j % C.obstacles.length], 0.4, 2)) return;
       ctx.fillStyle = "#333"; ctx.font = "12px sans-serif";
       ctx.fillText(o.label, sx(p[0][k]) - 12, sy(p[1][k]) + 4);
     });
-    D.debris.forEach((o, j) => {
-      const p = F.p[j];
-      if (p[0][k] === null) return;
-      shapePath(o.shape, p[0][k], p[1][k], p[2][k]);
-      ctx.fillStyle = rgba(C.debris, 0.45); ctx.fill();
-      ctx.strokeStyle = C.debris; ctx.lineWidth = 1.5; ctx.stroke();
-    });
+    D.debris.forEach((o, j) => moverAt(o, F.p[j], k, C.debris, 0.45, 1.5));
 
-    // Trail of the body up to now.
-    ctx.beginPath();
-    let pen = false;
-    for (let i = 0; i <= k; i++) {
-      const x = F.x[i], y = F.y[i];
-      if (x === null || y === null) { pen = false; continue; }
-      if (pen) ctx.lineTo(sx(x), sy(y)); else ctx.moveTo(sx(x), sy(y));
-      pen = true;
-    }
-    ctx.strokeStyle = C.trail; ctx.lineWidth = 2; ctx.stroke();
-
-    // The zone B(c, r_c) and its center.
-    if (F.cx[k] !== null) {
-      circle(F.cx[k], F.cy[k], D.rc);
-      ctx.strokeStyle = C.zone; ctx.lineWidth = 2; ctx.setLineDash([6, 4]); ctx.stroke();
-      ctx.setLineDash([]);
-      ctx.beginPath(); ctx.arc(sx(F.cx[k]), sy(F.cy[k]), 3, 0, 2 * Math.PI);
-      ctx.fillStyle = C.zone; ctx.fill();
-    }
-
-    // The body: its true shape, or a dot for the paper's point system.
-    if (F.x[k] !== null) {
-      if (D.body) {
-        shapePath(D.body, F.x[k], F.y[k], F.a[k] || 0);
-        ctx.fillStyle = C.body; ctx.fill();
-        const r = D.bodyRadius * scale, a = F.a[k] || 0;
-        ctx.beginPath();
-        ctx.moveTo(sx(F.x[k]), sy(F.y[k]));
-        ctx.lineTo(sx(F.x[k]) + r * Math.cos(a), sy(F.y[k]) - r * Math.sin(a));
-        ctx.strokeStyle = "#ffffff"; ctx.lineWidth = 2; ctx.stroke();
-      } else {
-        ctx.beginPath(); ctx.arc(sx(F.x[k]), sy(F.y[k]), 7, 0, 2 * Math.PI);
-        ctx.fillStyle = C.body; ctx.fill();
-      }
-    }
-    ctx.fillStyle = "#222"; ctx.font = "15px sans-serif";
+    B.forEach((b, i) => drawBody(b, F.b[i], k));
     ctx.fillStyle = "rgba(255,255,255,0.85)"; ctx.fillRect(6, 4, 120, 24);
-    ctx.fillStyle = "#222";
+    ctx.fillStyle = "#222"; ctx.font = "15px sans-serif";
     ctx.fillText("t = " + t.toFixed(3) + " s", 12, 22);
     updateReadout(k);
   }
 
-  function updateReadout(k) {
-    const rows = [["t", num(F.t[k], 3) + " s"], ["xi1 = |x - c| / r_c", num(F.xi[k], 3)]];
-    if (F.xi2) rows.push(["xi2 = |v - v_d| / rho", num(F.xi2[k], 3)]);
+  // One body: xi, xi2 and its clearance to each obstacle.
+  function oneBody(k) {
+    const f = F.b[0];
+    const rows = [["xi1 = |x - c| / r_c", num(f.xi[k], 3)]];
+    if (f.xi2) rows.push(["xi2 = |v - v_d| / rho", num(f.xi2[k], 3)]);
     let html = rows.map((r) => "<tr><td>" + r[0] + "</td><td class=num>" + r[1] + "</td></tr>").join("");
     let min = Infinity;
     D.obstacles.forEach((o, j) => {
-      const d = F.d[j][k];
+      const d = f.d[j][k];
       if (d !== null && d < min) min = d;
       const col = C.obstacles[j % C.obstacles.length];
       const cls = d !== null && d <= 0 ? " bad" : "";
@@ -195,7 +205,34 @@
         escapeHtml(o.label) + "</td><td class='num" + cls + "'>" + num(d, 3) + " m</td></tr>";
     });
     if (D.obstacles.length) html += "<tr><td>min clearance now</td><td class=num>" + num(min, 3) + " m</td></tr>";
-    readout.innerHTML = html;
+    return html;
+  }
+
+  // Several bodies: the largest xi1, the smallest clearance and the two closest zones now.
+  function manyBodies(k) {
+    let xi = -Infinity, xiAt = null, d = Infinity, dAt = null, gap = Infinity, pair = null;
+    B.forEach((b, i) => {
+      const f = F.b[i];
+      if (f.xi[k] !== null && f.xi[k] > xi) { xi = f.xi[k]; xiAt = i; }
+      f.d.forEach((dj) => { if (dj[k] !== null && dj[k] < d) { d = dj[k]; dAt = i; } });
+      for (let j = i + 1; j < B.length; j++) {
+        const g = F.b[j];
+        if (f.cx[k] === null || g.cx[k] === null) continue;
+        const s = Math.hypot(f.cx[k] - g.cx[k], f.cy[k] - g.cy[k]) - b.rc - B[j].rc;
+        if (s < gap) { gap = s; pair = [i, j]; }
+      }
+    });
+    const name = (i) => escapeHtml(B[i].label);
+    const rows = [];
+    if (xiAt !== null) rows.push(["largest xi1 now: " + name(xiAt), num(xi, 3), ""]);
+    if (dAt !== null) rows.push(["min clearance now: " + name(dAt), num(d, 3) + " m", d <= 0 ? " bad" : ""]);
+    if (pair) rows.push(["closest zones now: " + name(pair[0]) + " & " + name(pair[1]), num(gap, 3) + " m", ""]);
+    return rows.map((r) => "<tr><td>" + r[0] + "</td><td class='num" + r[2] + "'>" + r[1] + "</td></tr>").join("");
+  }
+
+  function updateReadout(k) {
+    readout.innerHTML = "<tr><td>t</td><td class=num>" + num(F.t[k], 3) + " s</td></tr>" +
+      (one ? oneBody(k) : manyBodies(k));
     slider.value = String(k);
   }
 
@@ -204,17 +241,25 @@
   }
 
   function legend() {
-    const items = [
-      ["<span class=sw style='background:" + rgba(C.body, 0.6) + "'></span>body (true shape)"],
-      ["<span class=sw style='background:" + C.trail + "'></span>trail x(t)"],
-      ["<span class=ring style='border-color:" + C.zone + "'></span>zone B(c, r_c), r_c = " + D.rc],
-      ["<span class=sw style='background:" + rgba(C.target, 0.3) + "'></span>target B(b_R, " + D.target.r + ")"],
-      ["<span class=ring style='border-color:" + C.reach + "'></span>reach ball r_r(t): " + short(D.reach.start) + " → " + short(D.reach.end) + " m"],
-    ];
-    D.obstacles.forEach((o, j) => items.push(["<span class=sw style='background:" +
-      rgba(C.obstacles[j % C.obstacles.length], 0.5) + "'></span>obstacle " + escapeHtml(o.label)]));
-    if (D.debris.length) items.push(["<span class=sw style='background:" + rgba(C.debris, 0.5) + "'></span>debris"]);
-    document.getElementById("legend").innerHTML = items.map((i) => "<div>" + i[0] + "</div>").join("");
+    const sw = (c, a) => "<span class=sw style='background:" + rgba(c, a) + "'></span>";
+    const ring = (c) => "<span class=ring style='border-color:" + c + "'></span>";
+    const b = B[0], items = [];
+    if (!one) {
+      B.slice(0, NAMED).forEach((b) => items.push(sw(b.color, 0.6) + "body " + escapeHtml(b.label) +
+        ": shape, trail, zone (r_c = " + b.rc + "), target"));
+      if (B.length > NAMED) items.push("... and " + (B.length - NAMED) + " more bodies, one colour each");
+    }
+    items.push(sw(b.color, 0.6) + "body (true shape)");
+    items.push("<span class=sw style='background:" + b.trail + "'></span>trail x(t)");
+    items.push(ring(b.zone) + "zone B(c, r_c)" + (one ? ", r_c = " + b.rc : ""));
+    items.push(sw(b.target.color, 0.3) + "target B(b_R, " + (one ? b.target.r : "r_R") + ")");
+    if (D.reachBalls) {
+      items.push(ring(b.reach.color) + "reach ball r_r(t): " + short(b.reach.start) + " → " + short(b.reach.end) + " m");
+    }
+    D.obstacles.forEach((o, j) => items.push(sw(C.obstacles[j % C.obstacles.length], 0.5) + "obstacle " + escapeHtml(o.label)));
+    if (D.debris.length) items.push(sw(C.debris, 0.5) + "debris");
+    D.notes.forEach((n) => items.push(escapeHtml(n)));
+    document.getElementById("legend").innerHTML = items.map((i) => "<div>" + i + "</div>").join("");
   }
 
   // ---- playback ----
@@ -275,8 +320,8 @@
   window.addEventListener("hashchange", fromUrl);
 
   document.getElementById("title").textContent = "replay: " + D.world;
-  document.getElementById("subtitle").textContent =
-    "verdict " + D.verdict + ", guarantee " + D.guarantee + ", min clearance " + num(D.minClearance, 4) + " m, t_f = " + D.horizon + " s";
+  document.getElementById("subtitle").textContent = (one ? "" : B.length + " bodies, ") +
+    (D.communication ? "communication " + D.communication + ", " : "") + "verdict " + D.verdict + ", guarantee " + D.guarantee + ", min clearance " + num(D.minClearance, 4) + " m, t_f = " + D.horizon + " s";
   slider.max = String(N - 1);
   legend();
   layout();

@@ -1,11 +1,12 @@
 //! Figures of a finished run, drawn with `plotters` from the run folder alone.
 //!
 //! [`plot_dir`] reads `DIR/trace.csv`, `DIR/world.toml` and `DIR/summary.json` and writes, next
-//! to them, each figure as PNG and SVG:
+//! to them, each figure as PNG and SVG, for a run of any number of bodies ([`run`] loads one
+//! of N, every figure loops over them, each body in its [`style::look`]):
 //!
-//! - `trajectory`: the plane, with the body's path, the obstacles' true shapes at marked times
-//!   (time written beside each marker, as the paper's Fig. 2a), the zone at those times, the
-//!   target and the shrinking reach ball;
+//! - `trajectory`: the plane, with each body's path, the obstacles' true shapes at marked
+//!   times (time written beside each marker, as the paper's Fig. 2a), the zones at those
+//!   times, the targets and (one body) the shrinking reach ball;
 //! - `states`: each coordinate over time inside the band `c ± r_c` (the paper's Fig. 2b);
 //! - `clearance`: the judge's signed distance per obstacle, with its swept lower bound;
 //! - `barriers`: `xi1` (and `xi2`) with the limit 1;
@@ -57,10 +58,10 @@ pub mod campaign;
 pub mod clip;
 pub mod data;
 mod draw;
-pub mod fleet;
 pub mod geom;
 mod panel;
 mod plane;
+pub mod run;
 mod series;
 pub mod style;
 
@@ -71,7 +72,7 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
 pub use campaign::plot_campaign;
-pub use data::RunData;
+pub use run::RunData;
 
 /// What drawing returns: plotters' errors, boxed.
 pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
@@ -148,14 +149,9 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError>
     Ok(out)
 }
 
-/// Draws every figure of the run in `dir` and returns the files written.
-///
-/// A multi-body run (its `world.toml` has `[[bodies]]`) gets the multi-body trajectory.
+/// Draws every figure of the run in `dir` (any number of bodies) and returns the files
+/// written.
 pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
-    if fleet::is_fleet_dir(dir) {
-        let run = fleet::FleetData::load(dir)?;
-        return render(dir, &fleet::FleetTrajectory(&run));
-    }
     let run = RunData::load(dir)?;
     let mut out = Vec::new();
     out.extend(render(dir, &plane::Trajectory(&run))?);

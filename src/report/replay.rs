@@ -1,18 +1,21 @@
 //! The self-contained replay page: `vcz replay DIR` writes `DIR/replay.html`.
 //!
 //! One HTML file with everything inside: the run's data as JSON (thinned to at most
-//! [`MAX_FRAMES`] frames, numbers rounded to 10 µm / 1e-5), the page's script and style. It
-//! loads nothing from anywhere, so it opens from disk, offline, in any browser. It animates
-//! the true shapes of the body, the obstacles and the debris, the zone and the target's
-//! shrinking reach ball, with a trail, play and pause, a time slider, speed, and a readout
-//! of `t`, the clearance to each obstacle and `xi`. `replay.html#t=3.5` opens it paused at
-//! `t = 3.5 s` (a headless browser can screenshot any instant).
+//! [`frame_limit`] frames, numbers rounded to 10 µm / 1e-5), the page's script and style. It
+//! loads nothing from anywhere, so it opens from disk, offline, in any browser. For a run of
+//! any number of bodies ([`RunData`]) it animates the true shapes of every body, the
+//! obstacles and the debris, each body's zone, target (and, alone, its shrinking reach
+//! ball), with trails, play and pause, a time slider, speed, and a readout of `t`, `xi` and
+//! the clearances (with several bodies, the worst of each now and the closest zones).
+//! `replay.html#t=3.5` opens it paused at `t = 3.5 s` (a headless browser can screenshot
+//! any instant).
 //!
-//! The colors are the figures' ([`super::plot::style`]), so obstacle `j` looks the same in
-//! both.
+//! The colors are the figures' ([`style::look`] per body), so body `i` and obstacle `j`
+//! look the same in both.
 
-use super::plot::data::{Mover, RunData};
+use super::plot::data::Mover;
 use super::plot::geom::Rect;
+use super::plot::run::{BodyTrack, RunData};
 use super::plot::style;
 use super::{ReportError, write_atomic};
 use crate::world::shape::ShapeSpec;
@@ -21,21 +24,20 @@ use std::path::{Path, PathBuf};
 
 /// Most frames embedded; longer runs are thinned evenly (the last row is always kept).
 pub const MAX_FRAMES: usize = 3000;
+/// Most numbers embedded per page over all frames (bodies' tracks, obstacles' poses): many
+/// bodies get fewer frames, so that a page stays small enough to open (a number within
+/// 10 km takes at most 12 bytes, so the frames stay under 18 MB whatever the number of
+/// bodies, down to [`MIN_FRAMES`]).
+pub const MAX_VALUES: usize = 1_500_000;
+/// Fewest frames embedded, whatever the number of bodies.
+pub const MIN_FRAMES: usize = 50;
 
 const TEMPLATE: &str = include_str!("../../assets/replay/replay.html");
 const SCRIPT: &str = include_str!("../../assets/replay/replay.js");
-const SCRIPT_FLEET: &str = include_str!("../../assets/replay/fleet.js");
 
-mod fleet;
-
-/// Writes `dir/replay.html` and returns its path.
-/// A multi-body run gets the multi-body page (every body in its own colour).
+/// Writes `dir/replay.html` for a run of any number of bodies and returns its path.
 pub fn write_replay(dir: &Path) -> Result<PathBuf, ReportError> {
-    let html = if crate::report::plot::fleet::is_fleet_dir(dir) {
-        fleet::page(&crate::report::plot::fleet::FleetData::load(dir)?)
-    } else {
-        page(&RunData::load(dir)?)
-    };
+    let html = page(&RunData::load(dir)?);
     let path = dir.join("replay.html");
     write_atomic(&path, html.as_bytes())?;
     Ok(path)
@@ -45,7 +47,7 @@ pub fn write_replay(dir: &Path) -> Result<PathBuf, ReportError> {
 pub fn page(run: &RunData) -> String {
     // `</` inside a script element would end it early; JSON allows `<\/` for the same text.
     let data = payload(run).to_string().replace("</", "<\\/");
-    let title = escape_html(&run.world.name);
+    let title = escape_html(&run.name);
     fill(
         TEMPLATE,
         &[
@@ -101,9 +103,18 @@ fn shape_json(s: &ShapeSpec) -> Value {
     json!({ "parts": parts })
 }
 
-/// The rows kept: evenly spaced, with the last one.
-fn frame_rows(n: usize) -> Vec<usize> {
-    let stride = n.div_ceil(MAX_FRAMES).max(1);
+/// The most frames a run's page embeds: [`MAX_FRAMES`], fewer when its numbers per frame
+/// would make more than [`MAX_VALUES`], never fewer than [`MIN_FRAMES`].
+pub fn frame_limit(run: &RunData) -> usize {
+    let movers = 3 * (run.obstacles.len() + run.debris.len());
+    let per_body = 7 + run.obstacles.len();
+    let per_frame = 1 + movers + per_body * run.bodies.len();
+    (MAX_VALUES / per_frame).clamp(MIN_FRAMES, MAX_FRAMES)
+}
+
+/// The rows kept of `n`: evenly spaced, at most `limit` and the last one.
+fn frame_rows(n: usize, limit: usize) -> Vec<usize> {
+    let stride = n.div_ceil(limit).max(1);
     let mut v: Vec<usize> = (0..n).step_by(stride).collect();
     if n > 0 && v.last() != Some(&(n - 1)) {
         v.push(n - 1);
@@ -126,65 +137,100 @@ fn pose(m: &Mover, rows: &[usize]) -> Value {
 /// Everything that moves, over the whole run, with one scale on both axes in the page.
 fn bounds(run: &RunData) -> Rect {
     let mut b = Rect::empty();
-    let grow = |b: &mut Rect, x: f64, y: f64, r: f64| {
+    let mut grow = |x: f64, y: f64, r: f64| {
         b.add((x - r, y - r));
         b.add((x + r, y + r));
     };
-    let ra = run.world.body_radius();
-    let rc = run.schedule.zone_radius;
-    let (x, y, cx, cy) = (run.col("x1"), run.col("x2"), run.col("c1"), run.col("c2"));
-    for i in 0..run.rows() {
-        grow(&mut b, x[i], y[i], ra);
-        grow(&mut b, cx[i], cy[i], rc);
+    for body in &run.bodies {
+        let (ra, rc) = (body.world.body_radius(), body.schedule.zone_radius);
+        for i in 0..run.rows() {
+            grow(body.x[i], body.y[i], ra);
+            grow(body.cx[i], body.cy[i], rc);
+        }
+        let ((tx, ty), tr) = body.target();
+        grow(tx, ty, tr);
     }
     for m in run.obstacles.iter().chain(&run.debris) {
         let reach = m.shape.reach_from_origin();
         for i in 0..m.x.len() {
-            grow(&mut b, m.x[i], m.y[i], reach);
+            grow(m.x[i], m.y[i], reach);
         }
     }
-    let t = run.world.target_center();
-    grow(&mut b, t.x, t.y, run.world.target.radius.0);
     b
+}
+
+/// A colour seen at `alpha` over white, as `#rrggbb` (a trail under the body).
+fn faded(c: plotters::style::RGBColor, alpha: f64) -> String {
+    let f = |v: u8| (v as f64 * alpha + 255.0 * (1.0 - alpha)).round() as u8;
+    style::hex(plotters::style::RGBColor(f(c.0), f(c.1), f(c.2)))
+}
+
+/// Body `i`'s fixed part of the page: label, colours, shape, zone radius, target, reach.
+fn body_json(run: &RunData, i: usize) -> Value {
+    let b = &run.bodies[i];
+    let look = style::look(run.bodies.len(), i);
+    let trail = match run.bodies.len() {
+        1 => "#9db4ee".to_string(),
+        _ => faded(look.body, 0.55),
+    };
+    let ((tx, ty), tr) = b.target();
+    let s = b.schedule;
+    json!({
+        "label": b.label,
+        "color": style::hex(look.body),
+        "trail": trail,
+        "zone": style::hex(look.zone),
+        "target": {"c": [r(tx), r(ty)], "r": tr, "color": style::hex(look.target)},
+        "reach": {"start": s.reach_start, "end": s.reach_end, "color": style::hex(look.reach)},
+        "shape": b.world.body_shape().as_ref().map(shape_json),
+        "radius": b.world.body_radius(),
+        "rc": s.zone_radius,
+    })
+}
+
+/// Body `b`'s frames: pose, zone centre, `xi` (and `xi2` where it is used), and the judge's
+/// clearance to each obstacle.
+fn body_frames(run: &RunData, b: &BodyTrack, rows: &[usize]) -> Value {
+    let col = |name: &str| -> Value {
+        match b.col(&run.table, name) {
+            Some(v) => column(v, rows),
+            None => Value::Array(vec![Value::Null; rows.len()]),
+        }
+    };
+    let xi2 = b.col(&run.table, "xi2");
+    let has_xi2 = xi2.is_some_and(|v| v.iter().any(|x| x.is_finite() && *x != 0.0));
+    json!({
+        "x": column(&b.x, rows),
+        "y": column(&b.y, rows),
+        "a": column(&b.angle, rows),
+        "cx": column(&b.cx, rows),
+        "cy": column(&b.cy, rows),
+        "xi": col("xi"),
+        "xi2": if has_xi2 { col("xi2") } else { Value::Null },
+        "d": (0..run.obstacles.len()).map(|j| col(&format!("d{j}"))).collect::<Vec<_>>(),
+    })
 }
 
 /// The page's data: the world's geometry, the colors and the thinned frames.
 fn payload(run: &RunData) -> Value {
-    let rows = frame_rows(run.rows());
-    let world = &run.world;
-    let s = run.schedule;
-    let xi2 = run.table.col("xi2");
-    let has_xi2 = xi2.is_some_and(|v| v.iter().any(|x| x.is_finite() && *x != 0.0));
+    let rows = frame_rows(run.rows(), frame_limit(run));
     let b = bounds(run);
-    let obstacle_d = |j: usize, name: &str| -> Value {
-        match run.table.col(&format!("{name}{j}")) {
-            Some(v) => column(v, &rows),
-            None => Value::Array(vec![Value::Null; rows.len()]),
-        }
-    };
-    let tc = world.target_center();
     let summary = run.summary.as_ref();
     json!({
-        "world": world.name,
+        "world": run.name,
         "verdict": summary.map_or("unknown", |s| s.verdict.as_str()),
         "guarantee": summary.map_or("unknown", |s| s.guarantee.status.as_str()),
         "minClearance": summary.map(|s| s.min_clearance),
-        "horizon": world.horizon.0,
-        "rc": s.zone_radius,
-        "reach": {"start": s.reach_start, "end": s.reach_end},
-        "target": {"c": [tc.x, tc.y], "r": world.target.radius.0},
-        "body": world.body_shape().as_ref().map(shape_json),
-        "bodyRadius": world.body_radius(),
+        "horizon": run.horizon,
+        "communication": run.communication.map(|c| c.name()),
+        "notes": run.pair_notes(),
+        "reachBalls": run.bodies.len() <= style::REACH_BALLS,
         "bounds": [b.x0, b.x1, b.y0, b.y1],
         "colors": {
-            "body": style::hex(style::BODY),
-            "trail": "#9db4ee",
-            "zone": style::hex(style::ZONE),
-            "target": style::hex(style::TARGET),
-            "reach": style::hex(style::REACH),
             "debris": style::hex(style::DEBRIS),
             "obstacles": style::OBSTACLES.iter().map(|c| style::hex(*c)).collect::<Vec<_>>(),
         },
+        "bodies": (0..run.bodies.len()).map(|i| body_json(run, i)).collect::<Vec<_>>(),
         "obstacles": run.obstacles.iter().map(|o| json!({
             "label": o.label, "shape": shape_json(&o.shape), "moves": o.moves(),
         })).collect::<Vec<_>>(),
@@ -193,17 +239,9 @@ fn payload(run: &RunData) -> Value {
         })).collect::<Vec<_>>(),
         "frames": {
             "t": column(&run.t, &rows),
-            "x": column(&run.col("x1"), &rows),
-            "y": column(&run.col("x2"), &rows),
-            "a": column(&run.col("angle"), &rows),
-            "cx": column(&run.col("c1"), &rows),
-            "cy": column(&run.col("c2"), &rows),
-            "xi": column(&run.col("xi"), &rows),
-            "xi2": if has_xi2 { column(&run.col("xi2"), &rows) } else { Value::Null },
+            "b": run.bodies.iter().map(|b| body_frames(run, b, &rows)).collect::<Vec<_>>(),
             "o": run.obstacles.iter().map(|m| pose(m, &rows)).collect::<Vec<_>>(),
             "p": run.debris.iter().map(|m| pose(m, &rows)).collect::<Vec<_>>(),
-            "d": (0..run.obstacles.len()).map(|j| obstacle_d(j, "d")).collect::<Vec<_>>(),
-            "s": (0..run.obstacles.len()).map(|j| obstacle_d(j, "s")).collect::<Vec<_>>(),
         },
     })
 }
@@ -214,8 +252,8 @@ mod tests {
 
     #[test]
     fn frames_keep_the_ends() {
-        assert_eq!(frame_rows(1), vec![0]);
-        let v = frame_rows(10_001);
+        assert_eq!(frame_rows(1, MAX_FRAMES), vec![0]);
+        let v = frame_rows(10_001, MAX_FRAMES);
         assert!(v.len() <= MAX_FRAMES + 1);
         assert_eq!((v[0], *v.last().unwrap()), (0, 10_000));
         assert_eq!(r(f64::INFINITY), Value::Null);

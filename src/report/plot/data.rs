@@ -1,14 +1,12 @@
-//! A finished run read back from its folder: the trace as named columns, the world, the summary.
+//! What a finished run's folder holds, read back: the trace as named columns and the things
+//! drawn at traced poses ([`super::run`] joins them with the world and the summary).
 //!
 //! Columns are found by header name, never by position, so traces with more or fewer
 //! per-obstacle or debris columns (rigid-body worlds) read the same way.
 
-use crate::control::barrier::ReachSchedule;
-use crate::report::summary::Summary;
-use crate::report::{ReportError, set};
+use crate::report::ReportError;
 use crate::world::shape::ShapeSpec;
-use crate::world::{PlantSpec, Schedule, World};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The trace as columns. Text columns (`qp_status`, `qp_path`) are kept apart from the numeric ones.
 #[derive(Clone, Debug, Default)]
@@ -152,28 +150,6 @@ impl Mover {
     }
 }
 
-/// Everything the figures and the replay page read from a run folder.
-#[derive(Clone, Debug)]
-pub struct RunData {
-    /// The run folder.
-    pub dir: PathBuf,
-    /// The world, from the folder's `world.toml`.
-    pub world: World,
-    /// Its derived schedule (`r_c`, `r_r0`, `r_rf`), computed once: every figure and the
-    /// replay page read the zone radius and the reach schedule from here.
-    pub schedule: Schedule,
-    /// `summary.json`, if present.
-    pub summary: Option<Summary>,
-    /// The trace.
-    pub table: Table,
-    /// Sample times.
-    pub t: Vec<f64>,
-    /// Obstacles in world order, with their traced poses.
-    pub obstacles: Vec<Mover>,
-    /// Debris bodies (rigid worlds), with their traced poses.
-    pub debris: Vec<Mover>,
-}
-
 /// The file at `path` as text, or a read error naming it.
 pub(super) fn read(path: &Path) -> Result<String, ReportError> {
     std::fs::read_to_string(path).map_err(|e| ReportError::Read {
@@ -201,136 +177,4 @@ pub(super) fn sample_times(
 /// The row index at or just before time `t` among the sample times `times`.
 pub(super) fn row_at(times: &[f64], t: f64) -> usize {
     times.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
-}
-
-/// `dir/summary.json`, checked to be of run `run_id` and of a trace with `rows` rows.
-fn whole_summary(dir: &Path, run_id: &str, rows: usize) -> Result<Summary, ReportError> {
-    let path = dir.join("summary.json");
-    let bad = |message: String| ReportError::Read {
-        path: path.clone(),
-        message,
-    };
-    let summary: Summary =
-        serde_json::from_str(&read(&path)?).map_err(|e| bad(format!("not a run summary: {e}")))?;
-    let stamp = summary.run_id.as_deref();
-    if stamp != Some(run_id) {
-        return Err(bad(format!(
-            "is of run {}, the folder's manifest of run {run_id}: the folder mixes runs; rerun",
-            stamp.unwrap_or("(none)")
-        )));
-    }
-    if summary.steps.checked_add(1) != Some(rows) {
-        return Err(bad(format!(
-            "says {} steps, so {} trace rows, but trace.csv has {rows}: the trace is cut; rerun",
-            summary.steps,
-            summary.steps.saturating_add(1),
-        )));
-    }
-    Ok(summary)
-}
-
-impl RunData {
-    /// Reads `dir/trace.csv`, `dir/world.toml` and `dir/summary.json`, refusing a folder
-    /// that is not one whole set: a file that is not the one its `manifest.json` lists, a
-    /// summary of another run, or a trace with other than `steps + 1` rows.
-    pub fn load(dir: &Path) -> Result<RunData, ReportError> {
-        let manifest = set::verify(dir, &["trace.csv", "world.toml", "summary.json"])?;
-        let trace_path = dir.join("trace.csv");
-        let table = Table::parse(&read(&trace_path)?).map_err(|message| ReportError::Read {
-            path: trace_path.clone(),
-            message,
-        })?;
-        let world_path = dir.join("world.toml");
-        let world = World::load(&world_path).map_err(|e| ReportError::Read {
-            path: world_path.clone(),
-            message: e.to_string(),
-        })?;
-        let summary = whole_summary(dir, &manifest.run_id, table.rows())?;
-        let bad = |message: String| ReportError::Read {
-            path: trace_path.clone(),
-            message,
-        };
-        let t = sample_times(&table, bad)?;
-        for c in ["x1", "x2"] {
-            if table.col(c).is_none() {
-                return Err(bad(format!("no `{c}` column")));
-            }
-        }
-        let mut obstacles = Vec::new();
-        for (j, o) in world.obstacles.iter().enumerate() {
-            let mover = match table.pose(&format!("o{j}")) {
-                Some(pose) => Mover::traced(o.label(j), o.shape.clone(), pose),
-                // An older trace without poses: the motion law gives the same b(t).
-                None => {
-                    let k: Vec<_> = t.iter().map(|&s| o.kinematics(s)).collect();
-                    Mover {
-                        label: o.label(j),
-                        shape: o.shape.clone(),
-                        x: k.iter().map(|k| k.position.x).collect(),
-                        y: k.iter().map(|k| k.position.y).collect(),
-                        angle: k.iter().map(|k| k.angle).collect(),
-                    }
-                }
-            };
-            obstacles.push(mover);
-        }
-        let mut debris = Vec::new();
-        if let PlantSpec::Rigid(r) = &world.plant {
-            for (k, d) in r.debris.iter().enumerate() {
-                if let Some(pose) = table.pose(&format!("p{k}")) {
-                    // The engine places debris by their centroid (as the body).
-                    let shape = d.shape.centered();
-                    debris.push(Mover::traced(format!("debris #{k}"), shape, pose));
-                }
-            }
-        }
-        Ok(RunData {
-            dir: dir.to_path_buf(),
-            schedule: world.schedule(),
-            world,
-            summary: Some(summary),
-            table,
-            t,
-            obstacles,
-            debris,
-        })
-    }
-
-    /// Number of rows.
-    pub fn rows(&self) -> usize {
-        self.t.len()
-    }
-
-    /// A numeric column, or zeros.
-    pub fn col(&self, name: &str) -> Vec<f64> {
-        or_zeros(self.table.col(name), self.rows())
-    }
-
-    /// The reach ball's radius `r_r(t)`, from the controller's own [`ReachSchedule`].
-    pub fn reach_radius(&self, t: f64) -> f64 {
-        ReachSchedule {
-            start: self.schedule.reach_start,
-            end: self.schedule.reach_end,
-            horizon: self.world.horizon.0,
-        }
-        .radius(t)
-    }
-
-    /// The force limit of a rigid plant's actuator, if it has one.
-    pub fn force_limit(&self) -> Option<f64> {
-        match &self.world.plant {
-            PlantSpec::Rigid(r) => r.actuator.force_limit.map(|p| p.0),
-            PlantSpec::Ode(_) => None,
-        }
-    }
-
-    /// Whether the plant is force-driven (rigid) rather than the paper's first-order system.
-    pub fn is_rigid(&self) -> bool {
-        matches!(self.world.plant, PlantSpec::Rigid(_))
-    }
-
-    /// The row index at or just before time `t`.
-    pub fn row_at(&self, t: f64) -> usize {
-        row_at(&self.t, t)
-    }
 }

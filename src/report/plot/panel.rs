@@ -1,15 +1,23 @@
 //! The time-series panel: [`Line`]s and [`Band`]s over `t`, with axes, units and the legend
 //! column, shared by every time-series figure so they all look the same.
 
-use super::data::RunData;
 use super::geom::{P, finite_range, padded, thin};
+use super::run::RunData;
 use super::style::{self, Entry, Key};
 use super::{Backend, DrawResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// Samples kept per series when drawing (min/max per bucket, so spikes survive).
+/// Samples kept per series when drawing (min/max per bucket, so spikes survive), shared by
+/// the bodies of a run (each keeps at least [`MIN_BUCKETS`]) so many bodies stay light.
 const BUCKETS: usize = 1500;
+/// See [`BUCKETS`].
+const MIN_BUCKETS: usize = 100;
+
+/// Buckets per series for a run of `n` bodies.
+pub fn buckets(n: usize) -> usize {
+    (BUCKETS / n.max(1)).max(MIN_BUCKETS)
+}
 /// Width of the legend column.
 const LEGEND_W: u32 = 300;
 
@@ -28,8 +36,9 @@ pub struct Line {
 }
 
 impl Line {
-    /// A thinned series `y(t)`.
+    /// A series `y(t)` thinned to `buckets` (see [`buckets`]).
     pub fn of(
+        buckets: usize,
         t: &[f64],
         y: &[f64],
         color: RGBColor,
@@ -38,7 +47,7 @@ impl Line {
         label: &str,
     ) -> Line {
         Line {
-            pieces: thin(t, y, BUCKETS),
+            pieces: thin(t, y, buckets),
             color,
             width,
             dashed,
@@ -82,9 +91,15 @@ pub struct Band {
 }
 
 impl Band {
-    /// The band `[lo, hi]` over `t`, sampled every so many rows (the zone center is smooth).
-    pub fn between(t: &[f64], lo: &[f64], hi: &[f64], color: RGBColor, label: &str) -> Band {
-        let stride = t.len().div_ceil(BUCKETS).max(1);
+    /// The band `[lo, hi]` over `t`, sampled every so many rows (the zone center is smooth):
+    /// about `buckets` samples.
+    pub fn between(
+        buckets: usize,
+        (t, lo, hi): (&[f64], &[f64], &[f64]),
+        color: RGBColor,
+        label: &str,
+    ) -> Band {
+        let stride = t.len().div_ceil(buckets).max(1);
         let idx: Vec<usize> = (0..t.len())
             .step_by(stride)
             .chain(std::iter::once(t.len().saturating_sub(1)))
@@ -101,6 +116,7 @@ impl Band {
 }
 
 /// A point marked on a panel with a note beside it.
+#[derive(Clone)]
 pub struct Note {
     /// Where.
     pub at: P,
@@ -193,6 +209,7 @@ impl Panel {
         let mut v: Vec<Entry> = self
             .bands
             .iter()
+            .filter(|b| !b.label.is_empty())
             .map(|b| Entry::new(Key::Fill(b.color), b.label.clone()))
             .collect();
         v.extend(self.lines.iter().filter_map(Line::entry));
@@ -210,7 +227,7 @@ pub fn stacked<DB: Backend>(
     let (w, _) = root.dim_in_pixel();
     let (left, right) = root.split_horizontally(w - LEGEND_W);
     let t_last = run.t.last().copied().unwrap_or(0.0);
-    let t_max = run.world.horizon.0.max(t_last).max(1e-6);
+    let t_max = run.horizon.max(t_last).max(1e-6);
     let areas = left.split_evenly((panels.len(), 1));
     let mut entries: Vec<Entry> = Vec::new();
     for (p, a) in panels.iter().zip(&areas) {
@@ -228,12 +245,12 @@ pub fn stacked<DB: Backend>(
 
 /// The run's identity and verdict, as plain legend rows.
 pub fn run_notes(run: &RunData) -> Vec<Entry> {
-    let mut v = vec![Entry::new(Key::Note, format!("world: {}", run.world.name))];
+    let mut v = vec![Entry::new(Key::Note, format!("world: {}", run.name))];
     if let Some(verdict) = run.summary.as_ref().map(|s| s.verdict) {
         v.push(Entry::new(Key::Note, format!("verdict: {verdict}")));
     }
     let t_last = run.t.last().copied().unwrap_or(0.0);
-    if t_last + 1e-9 < run.world.horizon.0 {
+    if t_last + 1e-9 < run.horizon {
         v.push(Entry::new(
             Key::Note,
             format!("run stopped at t = {t_last:.3} s"),

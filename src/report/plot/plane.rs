@@ -1,17 +1,19 @@
-//! The trajectory figure (the paper's Fig. 2a): the plane at marked times.
+//! The trajectory figure (the paper's Fig. 2a): the plane at marked times, for any number
+//! of bodies.
 //!
-//! Drawn back to front: the reach ball `B(b_R, r_r(t))` at each marked time (dashed), the
-//! target, the obstacles' true shapes (static ones once, moving ones at each marked time with
-//! the time beside them), debris, the zone `B(c, r_c)` at each marked time, the zone center's
-//! path, the body's path, and the body (its true shape, or a square for a point) at each
-//! marked time with the time beside it. Everything is clipped to the view, which has one
-//! scale on both axes.
+//! Drawn back to front: the reach ball `B(b_R, r_r(t))` at each marked time (dashed; one
+//! body only, see [`style::REACH_BALLS`]), every target, the obstacles' true shapes (static ones
+//! once, moving ones at each marked time with the time beside them), debris, every zone
+//! `B(c_i, r_c)` at each marked time, the zone centres' paths, the bodies' paths, and each
+//! body (its true shape, or a square for a point) at each marked time, the times beside the
+//! first body and each body's label at its start when there are several. Each body is in its
+//! [`style::look`]. Everything is clipped to the view, which has one scale on both axes.
 
-use super::data::RunData;
 use super::draw::{Canvas, Marks, style_of, view_unit};
 use super::geom::{self, P, Rect, circle, closed, outlines};
 use super::panel::run_notes;
-use super::style::{self, Entry, Key};
+use super::run::{BodyTrack, RunData};
+use super::style::{self, Entry, Key, Look, REACH_BALLS};
 use super::{Backend, DrawResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -21,34 +23,40 @@ figure!(
     Trajectory(RunData), "trajectory", (W, H), draw draw
 );
 
-// The plane's layout, shared with the multi-body figure (`fleet/plane.rs`) so both look alike.
-pub(super) const W: u32 = 1200;
-pub(super) const H: u32 = 900;
-pub(super) const LEGEND_W: u32 = 330;
-pub(super) const MARGIN: u32 = 14;
-pub(super) const X_LABELS: u32 = 46;
-pub(super) const Y_LABELS: u32 = 60;
+const W: u32 = 1200;
+const H: u32 = 900;
+const LEGEND_W: u32 = 330;
+const MARGIN: u32 = 14;
+const X_LABELS: u32 = 46;
+const Y_LABELS: u32 = 60;
 const CAPTION: u32 = 34;
 
+/// Bodies named one per legend row; the rest are summed up in one row.
+const LEGEND_BODIES: usize = 16;
+/// Points of all drawn paths together (each body's share at least [`PATH_MIN`]), so a
+/// figure of many bodies stays light.
+const PATH_POINTS: usize = 4000;
+/// See [`PATH_POINTS`].
+const PATH_MIN: usize = 200;
+
 fn marks(run: &RunData) -> Marks {
-    Marks::of(&run.t, run.world.horizon.0)
+    Marks::of(&run.t, run.horizon)
 }
 
 /// Everything that should be in view.
 fn bounds(run: &RunData, m: &Marks) -> Rect {
     let mut r = Rect::empty();
-    let rc = run.schedule.zone_radius;
-    let (x, y) = (run.col("x1"), run.col("x2"));
-    let (cx, cy) = (run.col("c1"), run.col("c2"));
-    for i in 0..run.rows() {
-        r.add((x[i], y[i]));
-        r.add((cx[i] - rc, cy[i] - rc));
-        r.add((cx[i] + rc, cy[i] + rc));
+    for b in &run.bodies {
+        let rc = b.schedule.zone_radius;
+        for i in 0..run.rows() {
+            r.add((b.x[i], b.y[i]));
+            r.add((b.cx[i] - rc, b.cy[i] - rc));
+            r.add((b.cx[i] + rc, b.cy[i] + rc));
+        }
+        let ((tx, ty), rr) = b.target();
+        r.add((tx - rr, ty - rr));
+        r.add((tx + rr, ty + rr));
     }
-    let b = run.world.target_center();
-    let rr = run.world.target.radius.0;
-    r.add((b.x - rr, b.y - rr));
-    r.add((b.x + rr, b.y + rr));
     for o in run.obstacles.iter().chain(&run.debris) {
         for &i in &m.rows {
             for p in outlines(&o.shape, o.x[i], o.y[i], o.angle[i]).concat() {
@@ -75,30 +83,28 @@ fn reach_label_at(b: P, r: f64, view: &Rect) -> Option<P> {
     })
 }
 
-/// The reach ball `B(b_R, r_r(t))` at each marked time, with its time, and the target.
-fn reach_balls<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResult {
-    let b = run.world.target_center();
-    let b = (b.x, b.y);
+/// A body's reach ball `B(b_R, r_r(t))` at each marked time (with its time) if the run
+/// shows them, and its target.
+fn target<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, i: usize, m: &Marks) -> DrawResult {
+    let b = &run.bodies[i];
+    let look = style::look(run.bodies.len(), i);
+    let (center, radius) = b.target();
     let unit = view_unit(&c.view);
-    for &t in &m.times {
-        let r = run.reach_radius(t);
-        c.path(
-            &closed(circle(b, r, 192)),
-            style_of(style::REACH, 1),
-            Some(unit),
-        )?;
-        if let Some(at) = reach_label_at(b, r, &c.view) {
+    for &t in m.times.iter().filter(|_| run.bodies.len() <= REACH_BALLS) {
+        let r = b.reach_radius(t);
+        let ring = closed(circle(center, r, 192));
+        c.path(&ring, style_of(look.reach, 1), Some(unit))?;
+        if let Some(at) = reach_label_at(center, r, &c.view) {
             let text = format!("r_r({})", geom::short(t));
-            c.label(at, (3, -14), text, style::REACH)?;
+            c.label(at, (3, -14), text, look.reach)?;
         }
     }
-    let target = circle(b, run.world.target.radius.0, 128);
-    c.shape(&target, style::TARGET, 0.18, 2)
+    c.shape(&circle(center, radius, 128), look.target, 0.18, 2)
 }
 
 /// Every `stride`-th point of a path, plus its last point, so long runs stay light.
-fn thin(x: &[f64], y: &[f64]) -> Vec<P> {
-    let stride = x.len().div_ceil(4000).max(1);
+fn thin(x: &[f64], y: &[f64], points: usize) -> Vec<P> {
+    let stride = x.len().div_ceil(points).max(1);
     let mut v: Vec<P> = (0..x.len()).step_by(stride).map(|i| (x[i], y[i])).collect();
     if let (Some(&lx), Some(&ly)) = (x.last(), y.last()) {
         v.push((lx, ly));
@@ -106,70 +112,104 @@ fn thin(x: &[f64], y: &[f64]) -> Vec<P> {
     v
 }
 
-/// The zone `B(c, r_c)` at each marked time, the zone center's path and the body's path.
-fn zones_and_paths<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResult {
+/// A body's zone `B(c, r_c)` at each marked time, its centre's path and the body's path.
+fn zone_and_path<DB: Backend>(
+    c: &mut Canvas<DB>,
+    b: &BodyTrack,
+    look: Look,
+    m: &Marks,
+    points: usize,
+) -> DrawResult {
     let unit = view_unit(&c.view);
-    let rc = run.schedule.zone_radius;
-    let (cx, cy) = (run.col("c1"), run.col("c2"));
+    let rc = b.schedule.zone_radius;
     for &i in &m.rows {
-        let z = closed(circle((cx[i], cy[i]), rc, 96));
-        c.path(&z, style_of(style::ZONE, 2), Some(unit * 0.8))?;
+        let z = closed(circle((b.cx[i], b.cy[i]), rc, 96));
+        c.path(&z, style_of(look.zone, 2), Some(unit * 0.8))?;
     }
-    c.path(&thin(&cx, &cy), style_of(style::ZONE, 1), Some(unit * 0.5))?;
-    let (x, y) = (run.col("x1"), run.col("x2"));
-    c.path(&thin(&x, &y), style_of(style::BODY, 2), None)
+    c.path(
+        &thin(&b.cx, &b.cy, points),
+        style_of(look.zone, 1),
+        Some(unit * 0.5),
+    )?;
+    c.path(&thin(&b.x, &b.y, points), style_of(look.body, 2), None)
 }
 
-/// The body (its true shape, and a square at its reference point) at each marked time.
-fn bodies<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResult {
-    let (x, y, a) = (run.col("x1"), run.col("x2"), run.col("angle"));
-    let body = run.world.body_shape();
+/// A body (its true shape, and a square at its reference point) at each marked time, with
+/// the time beside it if `times`.
+fn body_at_marks<DB: Backend>(
+    c: &mut Canvas<DB>,
+    b: &BodyTrack,
+    look: Look,
+    m: &Marks,
+    times: bool,
+) -> DrawResult {
+    let shape = b.world.body_shape();
+    let dark = style::darker(look.body);
     for (&i, &t) in m.rows.iter().zip(&m.times) {
-        for poly in body.iter().flat_map(|s| outlines(s, x[i], y[i], a[i])) {
-            c.shape(&poly, style::BODY, 0.3, 1)?;
+        let (x, y) = (b.x[i], b.y[i]);
+        for poly in shape.iter().flat_map(|s| outlines(s, x, y, b.angle[i])) {
+            c.shape(&poly, look.body, 0.3, 1)?;
         }
-        if x[i].is_finite() && y[i].is_finite() {
+        if x.is_finite() && y.is_finite() {
             c.chart.draw_series(std::iter::once(
-                EmptyElement::at((x[i], y[i]))
-                    + Rectangle::new([(-4, -4), (4, 4)], style::BODY.filled()),
+                EmptyElement::at((x, y)) + Rectangle::new([(-4, -4), (4, 4)], look.body.filled()),
             ))?;
-            let dark = style::darker(style::BODY);
-            c.label((x[i], y[i]), (6, 4), geom::short(t), dark)?;
+            if times {
+                c.label((x, y), (6, 4), geom::short(t), dark)?;
+            }
         }
     }
     Ok(())
 }
 
-/// The legend: what each stroke and fill is, then the run's notes.
+/// The legend rows naming each body (several bodies only; up to [`LEGEND_BODIES`]).
+fn body_entries(run: &RunData) -> Vec<Entry> {
+    let n = run.bodies.len();
+    let mut entries = Vec::new();
+    for (i, b) in run
+        .bodies
+        .iter()
+        .enumerate()
+        .take(LEGEND_BODIES)
+        .filter(|_| n > 1)
+    {
+        entries.push(Entry::new(
+            Key::Fill(style::look(n, i).body),
+            format!(
+                "body {}: path, zone r_c = {}, target",
+                b.label, b.schedule.zone_radius
+            ),
+        ));
+    }
+    if n > LEGEND_BODIES {
+        let more = format!("... and {} more bodies, one colour each", n - LEGEND_BODIES);
+        entries.push(Entry::new(Key::Note, more));
+    }
+    entries
+}
+
+/// The legend: the bodies, what each stroke and fill is, then the run's notes.
 fn legend_entries(run: &RunData) -> Vec<Entry> {
-    let rc = run.schedule.zone_radius;
-    let mut entries = vec![
-        Entry::new(
-            Key::Line {
-                color: style::BODY,
-                width: 2,
-                dashed: false,
-            },
-            "body path x(t)",
-        ),
-        Entry::new(Key::Marker(style::BODY), "body at marked times (t in s)"),
-        Entry::new(
-            Key::Line {
-                color: style::ZONE,
-                width: 1,
-                dashed: true,
-            },
-            "zone center c(t)",
-        ),
-        Entry::new(
-            Key::Line {
-                color: style::ZONE,
-                width: 2,
-                dashed: true,
-            },
-            format!("zone B(c, r_c), r_c = {rc}, at marks"),
-        ),
-    ];
+    let n = run.bodies.len();
+    let (first, look) = (&run.bodies[0], style::look(n, 0));
+    let rc = first.schedule.zone_radius;
+    let line = |color, width, dashed| Key::Line {
+        color,
+        width,
+        dashed,
+    };
+    let mut entries = body_entries(run);
+    entries.push(Entry::new(line(look.body, 2, false), "body path x(t)"));
+    entries.push(Entry::new(
+        Key::Marker(look.body),
+        "body at marked times (t in s)",
+    ));
+    entries.push(Entry::new(line(look.zone, 1, true), "zone center c(t)"));
+    let zone = match n {
+        1 => format!("zone B(c, r_c), r_c = {rc}, at marks"),
+        _ => "zone B(c, r_c) at marks".to_string(),
+    };
+    entries.push(Entry::new(line(look.zone, 2, true), zone));
     for (j, o) in run.obstacles.iter().enumerate() {
         let how = if o.moves() {
             "true shape at marks"
@@ -184,29 +224,33 @@ fn legend_entries(run: &RunData) -> Vec<Entry> {
     if !run.debris.is_empty() {
         entries.push(Entry::new(Key::Fill(style::DEBRIS), "debris at marks"));
     }
-    entries.push(Entry::new(
-        Key::Fill(style::TARGET),
-        format!("target B(b_R, r_R), r_R = {}", run.world.target.radius.0),
-    ));
-    let s = run.schedule;
-    entries.push(Entry::new(
-        Key::Line {
-            color: style::REACH,
-            width: 1,
-            dashed: true,
-        },
-        "reach ball B(b_R, r_r(t)) at marks",
-    ));
-    entries.push(Entry::new(
-        Key::Note,
-        format!(
-            "r_r: {} to {} over {} s",
-            geom::short(s.reach_start),
-            geom::short(s.reach_end),
-            geom::short(run.world.horizon.0)
-        ),
-    ));
+    let target = match n {
+        1 => format!("target B(b_R, r_R), r_R = {}", first.world.target.radius.0),
+        _ => "targets B(b_R, r_R), one per body".to_string(),
+    };
+    entries.push(Entry::new(Key::Fill(look.target), target));
+    if n <= REACH_BALLS {
+        let s = first.schedule;
+        entries.push(Entry::new(
+            line(look.reach, 1, true),
+            "reach ball B(b_R, r_r(t)) at marks",
+        ));
+        entries.push(Entry::new(
+            Key::Note,
+            format!(
+                "r_r: {} to {} over {} s",
+                geom::short(s.reach_start),
+                geom::short(s.reach_end),
+                geom::short(run.horizon)
+            ),
+        ));
+    }
     entries.extend(run_notes(run));
+    entries.extend(
+        run.pair_notes()
+            .into_iter()
+            .map(|n| Entry::new(Key::Note, n)),
+    );
     if let Some(c) = (run.summary.as_ref())
         .map(|s| s.min_clearance)
         .filter(|c| c.is_finite())
@@ -216,7 +260,33 @@ fn legend_entries(run: &RunData) -> Vec<Entry> {
     entries
 }
 
-/// Draws the plane: legend column on the right, the chart back to front on the left.
+/// The chart, back to front: targets, obstacles, debris, zones and paths, bodies, labels.
+fn plane<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResult {
+    let n = run.bodies.len();
+    for i in 0..n {
+        target(c, run, i, m)?;
+    }
+    for (j, o) in run.obstacles.iter().enumerate() {
+        c.mover(o, m, style::obstacle_color(j))?;
+    }
+    for d in &run.debris {
+        c.mover(d, m, style::DEBRIS)?;
+    }
+    let points = (PATH_POINTS / n).max(PATH_MIN);
+    for (i, b) in run.bodies.iter().enumerate() {
+        zone_and_path(c, b, style::look(n, i), m, points)?;
+    }
+    for (i, b) in run.bodies.iter().enumerate() {
+        body_at_marks(c, b, style::look(n, i), m, i == 0)?;
+    }
+    for (i, b) in run.bodies.iter().enumerate().filter(|_| n > 1) {
+        let dark = style::darker(style::look(n, i).body);
+        c.label((b.x[0], b.y[0]), (6, -18), b.label.clone(), dark)?;
+    }
+    Ok(())
+}
+
+/// Draws the plane: legend column on the right, the chart on the left.
 fn draw<DB: Backend>(root: &DrawingArea<DB, Shift>, run: &RunData) -> DrawResult {
     root.fill(&WHITE)?;
     let (left, right) = root.split_horizontally(W - LEGEND_W);
@@ -224,10 +294,14 @@ fn draw<DB: Backend>(root: &DrawingArea<DB, Shift>, run: &RunData) -> DrawResult
     let pw = (W - LEGEND_W - 2 * MARGIN - Y_LABELS) as f64;
     let ph = (H - 2 * MARGIN - X_LABELS - CAPTION) as f64;
     let view = bounds(run, &m).framed(0.04, pw, ph);
-    let title = format!(
-        "trajectory in the plane, marks every {} s",
-        geom::short(m.step)
-    );
+    let step = geom::short(m.step);
+    let title = match run.bodies.len() {
+        1 => format!("trajectory in the plane, marks every {step} s"),
+        n => format!(
+            "{}: {n} bodies in the plane, marks every {step} s",
+            run.name
+        ),
+    };
     let mut chart = ChartBuilder::on(&left)
         .caption(title, style::font(18.0))
         .margin(MARGIN)
@@ -240,15 +314,7 @@ fn draw<DB: Backend>(root: &DrawingArea<DB, Shift>, run: &RunData) -> DrawResult
     )
     .draw()?;
     let mut c = Canvas { chart, view };
-    reach_balls(&mut c, run, &m)?;
-    for (j, o) in run.obstacles.iter().enumerate() {
-        c.mover(o, &m, style::obstacle_color(j))?;
-    }
-    for d in &run.debris {
-        c.mover(d, &m, style::DEBRIS)?;
-    }
-    zones_and_paths(&mut c, run, &m)?;
-    bodies(&mut c, run, &m)?;
+    plane(&mut c, run, &m)?;
     style::legend(&right, &legend_entries(run))?;
     Ok(())
 }

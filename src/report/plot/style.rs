@@ -91,6 +91,46 @@ pub fn body_color(i: usize) -> RGBColor {
     hsv(hue, 0.75, 0.75)
 }
 
+/// Runs with at most this many bodies show the reach balls (figures and replay page): with
+/// more, their large early circles (at least each start's distance to its target) hide the
+/// plane.
+pub const REACH_BALLS: usize = 1;
+
+/// The colours of one body and what is its own (zone, target, reach ball), the same in the
+/// figures and the replay page.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Look {
+    /// The body, its path and its marks.
+    pub body: RGBColor,
+    /// Its zone and the zone centre's path.
+    pub zone: RGBColor,
+    /// Its target ball.
+    pub target: RGBColor,
+    /// Its shrinking reach ball.
+    pub reach: RGBColor,
+}
+
+/// Body `i` of `n`: alone, each part in its own colour ([`BODY`], [`ZONE`], [`TARGET`],
+/// [`REACH`]); among several, every part in the body's colour ([`body_color`]), so that a
+/// zone and a target can be told whose they are.
+pub fn look(n: usize, i: usize) -> Look {
+    if n == 1 {
+        return Look {
+            body: BODY,
+            zone: ZONE,
+            target: TARGET,
+            reach: REACH,
+        };
+    }
+    let c = body_color(i);
+    Look {
+        body: c,
+        zone: c,
+        target: c,
+        reach: c,
+    }
+}
+
 /// An RGB colour from hue (degrees), saturation and value in `[0, 1]`.
 fn hsv(h: f64, s: f64, v: f64) -> RGBColor {
     let c = v * s;
