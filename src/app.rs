@@ -3,7 +3,6 @@
 mod certify;
 mod compare;
 pub mod fleet;
-pub mod fleet_replay;
 pub mod json;
 pub mod models;
 pub mod replay;

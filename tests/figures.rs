@@ -219,27 +219,32 @@ fn missing_bodies(svg: &str, n: usize) -> Vec<usize> {
         .collect()
 }
 
+/// `worlds/NAME.toml` run and plotted in a scratch folder.
+fn plotted(name: &str) -> PathBuf {
+    let dir = tmp(name);
+    let d = dir.to_str().expect("utf-8");
+    vcz(&["run", &format!("worlds/{name}.toml"), "--out", d]);
+    vcz(&["plot", d]);
+    dir
+}
+
 /// `worlds/swap4.toml`'s figures: all five, each drawing every body's path or curves as a
 /// long stroke in the body's own colour; the trajectory a real 1200 x 900 PNG with the same
 /// bytes when drawn again. The negative twin: a fifth body, absent, is found missing.
 #[test]
 fn four_bodies_are_each_drawn_in_every_figure() {
-    let dir = tmp("swap4");
-    let d = dir.to_str().expect("utf-8");
-    vcz(&["run", "worlds/swap4.toml", "--out", d]);
-    vcz(&["plot", d]);
+    let dir = plotted("swap4");
     let (w, h, colors) = png_stats(&dir.join("trajectory.png"));
     assert_eq!((w, h), (1200, 900));
     assert!(colors > 50, "trajectory.png has only {colors} colors");
     for name in FIGURES {
         let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).expect("svg");
-        let wanted: &[usize] = if name == "clearance" {
-            &[0, 1, 2, 3]
-        } else {
-            &[]
-        };
         // swap4 has no obstacle: its clearance panel has no curve of any body.
-        let expected: Vec<usize> = wanted.to_vec();
+        let expected = if name == "clearance" {
+            vec![0, 1, 2, 3]
+        } else {
+            vec![]
+        };
         assert_eq!(missing_bodies(&svg, 4), expected, "{name}.svg");
         assert_eq!(
             missing_bodies(&svg, 5).last(),
@@ -248,7 +253,7 @@ fn four_bodies_are_each_drawn_in_every_figure() {
         );
     }
     let svg = std::fs::read_to_string(dir.join("trajectory.svg")).expect("svg");
-    vcz(&["plot", d]);
+    vcz(&["plot", dir.to_str().expect("utf-8")]);
     let again = std::fs::read_to_string(dir.join("trajectory.svg")).expect("svg");
     assert!(
         svg == again,
@@ -260,10 +265,7 @@ fn four_bodies_are_each_drawn_in_every_figure() {
 /// `worlds/aisle.toml` (two bodies, two walls): each body's clearance to the walls is drawn.
 #[test]
 fn each_body_has_its_clearance_curves() {
-    let dir = tmp("aisle");
-    let d = dir.to_str().expect("utf-8");
-    vcz(&["run", "worlds/aisle.toml", "--out", d]);
-    vcz(&["plot", d]);
+    let dir = plotted("aisle");
     for name in FIGURES {
         let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).expect("svg");
         assert_eq!(missing_bodies(&svg, 2), Vec::<usize>::new(), "{name}.svg");

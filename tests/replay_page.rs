@@ -128,17 +128,23 @@ fn tracks(data: &Value, frames: usize, obstacles: usize) -> usize {
     tracks.len()
 }
 
+/// `worlds/NAME.toml` run and replayed in a scratch folder: the folder, the page, its data.
+fn page_of(name: &str) -> (std::path::PathBuf, String, Value) {
+    let run = scratch(&format!("{name}-page"));
+    let dir = run.to_str().expect("utf-8");
+    vcz(&["run", &format!("worlds/{name}.toml"), "--out", dir]);
+    vcz(&["replay", dir]);
+    let page = std::fs::read_to_string(run.join("replay.html")).expect("replay.html");
+    let data = embedded(&page);
+    (run, page, data)
+}
+
 /// The page of four bodies (`worlds/swap4.toml`) is the same page: every body with its
 /// label, colour (the figures'), zone radius, target and a full track; no reach balls; the
 /// communication model and the verdict; the same script as one body's.
 #[test]
 fn a_page_of_four_bodies_embeds_every_body() {
-    let run = scratch("swap4-page");
-    let dir = run.to_str().expect("utf-8");
-    vcz(&["run", "worlds/swap4.toml", "--out", dir]);
-    vcz(&["replay", dir]);
-    let page = std::fs::read_to_string(run.join("replay.html")).expect("replay.html");
-    let data = embedded(&page);
+    let (run, page, data) = page_of("swap4");
     let frames = data["frames"]["t"].as_array().expect("times").len();
     assert!(frames > 100, "{frames} frames");
     assert_eq!(tracks(&data, frames, 0), 4);
@@ -172,12 +178,7 @@ fn a_page_of_four_bodies_embeds_every_body() {
 /// column per body and wall, the walls' pose tracks.
 #[test]
 fn a_page_of_two_bodies_among_walls_embeds_their_clearances() {
-    let run = scratch("aisle-page");
-    let dir = run.to_str().expect("utf-8");
-    vcz(&["run", "worlds/aisle.toml", "--out", dir]);
-    vcz(&["replay", dir]);
-    let page = std::fs::read_to_string(run.join("replay.html")).expect("replay.html");
-    let data = embedded(&page);
+    let (run, _, data) = page_of("aisle");
     let frames = data["frames"]["t"].as_array().expect("times").len();
     assert_eq!(tracks(&data, frames, 2), 2);
     assert_eq!(data["frames"]["o"].as_array().map(Vec::len), Some(2));

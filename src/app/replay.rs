@@ -1,9 +1,11 @@
-//! `vcz run WORLD --episode I` and `--eval K`: one campaign point replayed with its trace,
-//! into a folder of its own kind (`stress-episode-I/` or `falsify-eval-K/`).
+//! `vcz run WORLD --episode I` and `--eval K`: one campaign point of a world of one body or
+//! several replayed with its trace, into a folder of its own kind (`stress-episode-I/` or
+//! `falsify-eval-K/`).
 
 use crate::app::{self, AppError, Origin, json};
 use crate::report::trace::TraceSink;
 use crate::sim::{self, Limits, RunOptions};
+use crate::stress::fleet as fleet_sample;
 use crate::stress::sample;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -33,11 +35,150 @@ fn index(origin: Origin) -> u64 {
     }
 }
 
+/// A campaign point drawn and ready to run, of one body or several: how a point is drawn
+/// and applied differs by world type (`stress::sample`, `stress::fleet`); from here on
+/// [`replay`] takes one path.
+struct Prepared {
+    seed: u64,
+    run_seed: u64,
+    params: Vec<crate::world::stress::Parameter>,
+    values: Vec<f64>,
+    /// Broken premises of the sampled world, if known before the run (else the run's
+    /// summary says them).
+    inadmissible: Option<Vec<String>>,
+    toml: String,
+    id: String,
+    /// The world's output folder (`out/NAME`).
+    base: PathBuf,
+    run: RunPoint,
+}
+
+/// A prepared point's run into a trace sink.
+type RunPoint = Box<dyn FnOnce(&mut dyn TraceSink) -> Result<crate::Summary, AppError>>;
+
+fn input(world: &Path, message: &str) -> AppError {
+    AppError::Input {
+        path: world.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Which point of which campaign to replay, and how.
+#[derive(Clone, Copy)]
+struct Ask<'a> {
+    world: &'a Path,
+    seed: Option<u64>,
+    origin: Origin,
+    unchecked: bool,
+    limits: Limits,
+}
+
+const NO_EPISODES: &str = "the world has no [stress] table, so it has no episodes";
+
+/// Point `origin` of a one-body world's campaign.
+fn prepare_one(ask: &Ask<'_>) -> Result<Prepared, AppError> {
+    let Ask {
+        world,
+        seed,
+        origin,
+        unchecked,
+        limits,
+    } = *ask;
+    let w = app::load_checked(world, unchecked)?;
+    let seed = seed.unwrap_or(w.seed);
+    let i = index(origin);
+    let base = RunOptions {
+        limits,
+        ..RunOptions::default()
+    };
+    let (params, run_seed, values) =
+        sample::episode_point(&w, seed, i).ok_or_else(|| input(world, NO_EPISODES))?;
+    let (sampled, run_options) = sample::prepare(&w, &params, &values, run_seed, &base);
+    let options = RunOptions {
+        record_trace: true,
+        limits,
+        ..RunOptions::default()
+    };
+    let id = app::run_id(&app::world_bytes(&w)?, seed, origin, &options);
+    let toml = toml::to_string(&sampled)
+        .map_err(|e| input(world, &format!("cannot write the sampled world: {e}")))?;
+    app::preflight(&sampled, &run_options)?;
+    let path = world.to_path_buf();
+    let run = move |sink: &mut dyn TraceSink| {
+        let mut summary = sim::run_into(&sampled, &run_options, sink)
+            .map_err(|source| AppError::Sim { path, source })?;
+        summary.episode = Some(i);
+        Ok(summary)
+    };
+    Ok(Prepared {
+        seed,
+        run_seed,
+        params,
+        values,
+        inadmissible: None,
+        toml,
+        id,
+        base: app::default_out(&w)?,
+        run: Box::new(run),
+    })
+}
+
+/// Episode `origin` of a multi-body world's campaign (stress episodes only).
+fn prepare_many(ask: &Ask<'_>) -> Result<Prepared, AppError> {
+    let world = ask.world;
+    let Origin::StressEpisode(i) = ask.origin else {
+        return Err(input(
+            world,
+            "`vcz falsify` takes one body: a multi-body world has stress episodes only",
+        ));
+    };
+    let fleet = app::fleet::load_checked(world, ask.unchecked)?;
+    let seed = ask.seed.unwrap_or(fleet.seed());
+    let point =
+        fleet_sample::episode_point(&fleet, seed, i).ok_or_else(|| input(world, NO_EPISODES))?;
+    let sampled = fleet_sample::apply(&fleet, &point);
+    let options = RunOptions {
+        seed: Some(point.run_seed),
+        limits: ask.limits,
+        ..RunOptions::default()
+    };
+    let bytes = std::fs::read(world).map_err(|source| {
+        AppError::World(crate::world::WorldError::Io {
+            path: world.to_path_buf(),
+            source,
+        })
+    })?;
+    let toml = sampled
+        .to_toml()
+        .map_err(|e| input(world, &format!("cannot write the sampled world: {e}")))?;
+    let base = app::default_out(&fleet.bodies[0])?;
+    let inadmissible = Some(fleet_sample::inadmissible(&sampled));
+    let id = app::run_id(&bytes, seed, ask.origin, &options);
+    let run = move |sink: &mut dyn TraceSink| {
+        crate::sim::run_fleet(&sampled, &options, Some(sink)).map_err(|source| AppError::Sim {
+            path: sampled.source.clone(),
+            source,
+        })
+    };
+    Ok(Prepared {
+        seed,
+        run_seed: point.run_seed,
+        id,
+        params: point.params,
+        values: point.values,
+        inadmissible,
+        toml,
+        base,
+        run: Box::new(run),
+    })
+}
+
 /// Replays point `origin` of the campaign `(world, seed)` with its trace, into `out`
-/// (default [`default_dir`] under out/WORLD). `world.toml` there is the sampled world with
-/// its run seed and `[imperfections]`: `vcz run` on it alone gives the same trace.
-/// `episode.json` holds the campaign seed, the index and the drawn values. Returns whether
-/// the replayed run is certified (the job's claim) and the report to print.
+/// (default [`default_dir`] under out/WORLD), for a world of one body or several.
+/// `world.toml` there is the sampled world with its run seed and `[imperfections]` (every
+/// body's draws applied): `vcz run` on it alone gives the same trace. `episode.json` holds
+/// the campaign seed, the index and the drawn values. Returns whether the replayed run is
+/// certified (the job's claim) and the report to print.
 pub fn replay(
     world: &Path,
     seed: Option<u64>,
@@ -47,59 +188,33 @@ pub fn replay(
     show: ReplayShow,
     limits: Limits,
 ) -> Result<(bool, String), AppError> {
-    if crate::world::bodies::is_multi_body_file(world) {
-        let replay = super::fleet_replay::replay;
-        return replay(world, seed, origin, out, unchecked, show, limits);
-    }
-    let w = app::load_checked(world, unchecked)?;
-    let seed = seed.unwrap_or(w.seed);
+    // Which sampling applies; one world type for any number of bodies will make it one.
+    let ask = Ask {
+        world,
+        seed,
+        origin,
+        unchecked,
+        limits,
+    };
+    let p = if crate::world::bodies::is_multi_body_file(world) {
+        prepare_many(&ask)?
+    } else {
+        prepare_one(&ask)?
+    };
     let i = index(origin);
-    let base = RunOptions {
-        limits,
-        ..RunOptions::default()
-    };
-    let Some((params, run_seed, values)) = sample::episode_point(&w, seed, i) else {
-        return Err(AppError::Input {
-            path: world.to_path_buf(),
-            message: "the world has no [stress] table, so it has no episodes".into(),
-        });
-    };
-    let (sampled, run_options) = sample::prepare(&w, &params, &values, run_seed, &base);
-    let dir = match out {
-        Some(d) => d,
-        None => default_dir(&app::default_out(&w)?, origin),
-    };
-    let options = RunOptions {
-        record_trace: true,
-        limits,
-        ..RunOptions::default()
-    };
-    let id = app::run_id(&app::world_bytes(&w)?, seed, origin, &options);
-    let sampled_toml = toml::to_string(&sampled).map_err(|e| AppError::Input {
-        path: world.to_path_buf(),
-        message: format!("cannot write the sampled world: {e}"),
-    })?;
-    app::preflight(&sampled, &run_options)?;
-    let run = |sink: &mut dyn TraceSink| {
-        let mut summary =
-            sim::run_into(&sampled, &run_options, sink).map_err(|source| AppError::Sim {
-                path: world.to_path_buf(),
-                source,
-            })?;
-        summary.episode = Some(i);
-        Ok(summary)
-    };
-    let mut episode = episode_json(&id, origin, seed, i, run_seed, &params, &values);
+    let dir = out.unwrap_or_else(|| default_dir(&p.base, origin));
+    let mut episode = episode_json(&p.id, origin, p.seed, i, p.run_seed, &p.params, &p.values);
     let mut inadmissible = Vec::new();
+    let known = p.inadmissible;
     let extra = |summary: &crate::Summary| -> app::Extra {
-        inadmissible = sample::inadmissible_of(summary);
+        inadmissible = known.unwrap_or_else(|| sample::inadmissible_of(summary));
         episode["inadmissible"] = inadmissible.clone().into();
         vec![("episode.json", format!("{episode:#}\n").into_bytes())]
     };
-    let result = app::run_to_set(&dir, sampled_toml.as_bytes(), &id, run, extra)?;
+    let result = app::run_to_set(&dir, p.toml.as_bytes(), &p.id, p.run, extra)?;
     let drawn = Drawn {
-        params: &params,
-        values: &values,
+        params: &p.params,
+        values: &p.values,
         inadmissible: &inadmissible,
     };
     let report = compose(show, &result.summary, &dir, episode, drawn)?;

@@ -112,54 +112,51 @@ fn thin(x: &[f64], y: &[f64], points: usize) -> Vec<P> {
     v
 }
 
-/// A body's zone `B(c, r_c)` at each marked time, its centre's path and the body's path.
-fn zone_and_path<DB: Backend>(
-    c: &mut Canvas<DB>,
-    b: &BodyTrack,
+/// One body as drawn on the plane: its track, its colours and the marked times.
+struct Pen<'a> {
+    b: &'a BodyTrack,
     look: Look,
-    m: &Marks,
-    points: usize,
-) -> DrawResult {
-    let unit = view_unit(&c.view);
-    let rc = b.schedule.zone_radius;
-    for &i in &m.rows {
-        let z = closed(circle((b.cx[i], b.cy[i]), rc, 96));
-        c.path(&z, style_of(look.zone, 2), Some(unit * 0.8))?;
-    }
-    c.path(
-        &thin(&b.cx, &b.cy, points),
-        style_of(look.zone, 1),
-        Some(unit * 0.5),
-    )?;
-    c.path(&thin(&b.x, &b.y, points), style_of(look.body, 2), None)
+    m: &'a Marks,
 }
 
-/// A body (its true shape, and a square at its reference point) at each marked time, with
-/// the time beside it if `times`.
-fn body_at_marks<DB: Backend>(
-    c: &mut Canvas<DB>,
-    b: &BodyTrack,
-    look: Look,
-    m: &Marks,
-    times: bool,
-) -> DrawResult {
-    let shape = b.world.body_shape();
-    let dark = style::darker(look.body);
-    for (&i, &t) in m.rows.iter().zip(&m.times) {
-        let (x, y) = (b.x[i], b.y[i]);
-        for poly in shape.iter().flat_map(|s| outlines(s, x, y, b.angle[i])) {
-            c.shape(&poly, look.body, 0.3, 1)?;
+impl Pen<'_> {
+    /// The zone `B(c, r_c)` at each marked time, its centre's path and the body's path, each
+    /// path thinned to `points`.
+    fn zone_and_path<DB: Backend>(&self, c: &mut Canvas<DB>, points: usize) -> DrawResult {
+        let (b, look) = (self.b, self.look);
+        let unit = view_unit(&c.view);
+        let rc = b.schedule.zone_radius;
+        for &i in &self.m.rows {
+            let z = closed(circle((b.cx[i], b.cy[i]), rc, 96));
+            c.path(&z, style_of(look.zone, 2), Some(unit * 0.8))?;
         }
-        if x.is_finite() && y.is_finite() {
-            c.chart.draw_series(std::iter::once(
-                EmptyElement::at((x, y)) + Rectangle::new([(-4, -4), (4, 4)], look.body.filled()),
-            ))?;
-            if times {
-                c.label((x, y), (6, 4), geom::short(t), dark)?;
+        let centre = thin(&b.cx, &b.cy, points);
+        c.path(&centre, style_of(look.zone, 1), Some(unit * 0.5))?;
+        c.path(&thin(&b.x, &b.y, points), style_of(look.body, 2), None)
+    }
+
+    /// The body (its true shape, and a square at its reference point) at each marked time,
+    /// with the time beside it if `times`.
+    fn at_marks<DB: Backend>(&self, c: &mut Canvas<DB>, times: bool) -> DrawResult {
+        let (b, look) = (self.b, self.look);
+        let shape = b.world.body_shape();
+        let dark = style::darker(look.body);
+        for (&i, &t) in self.m.rows.iter().zip(&self.m.times) {
+            let (x, y) = (b.x[i], b.y[i]);
+            for poly in shape.iter().flat_map(|s| outlines(s, x, y, b.angle[i])) {
+                c.shape(&poly, look.body, 0.3, 1)?;
+            }
+            if x.is_finite() && y.is_finite() {
+                let square = Rectangle::new([(-4, -4), (4, 4)], look.body.filled());
+                c.chart
+                    .draw_series(std::iter::once(EmptyElement::at((x, y)) + square))?;
+                if times {
+                    c.label((x, y), (6, 4), geom::short(t), dark)?;
+                }
             }
         }
+        Ok(())
     }
-    Ok(())
 }
 
 /// The legend rows naming each body (several bodies only; up to [`LEGEND_BODIES`]).
@@ -273,11 +270,16 @@ fn plane<DB: Backend>(c: &mut Canvas<DB>, run: &RunData, m: &Marks) -> DrawResul
         c.mover(d, m, style::DEBRIS)?;
     }
     let points = (PATH_POINTS / n).max(PATH_MIN);
-    for (i, b) in run.bodies.iter().enumerate() {
-        zone_and_path(c, b, style::look(n, i), m, points)?;
+    let pen = |i: usize| Pen {
+        b: &run.bodies[i],
+        look: style::look(n, i),
+        m,
+    };
+    for i in 0..n {
+        pen(i).zone_and_path(c, points)?;
     }
-    for (i, b) in run.bodies.iter().enumerate() {
-        body_at_marks(c, b, style::look(n, i), m, i == 0)?;
+    for i in 0..n {
+        pen(i).at_marks(c, i == 0)?;
     }
     for (i, b) in run.bodies.iter().enumerate().filter(|_| n > 1) {
         let dark = style::darker(style::look(n, i).body);
