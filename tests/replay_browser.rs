@@ -4,6 +4,8 @@
 //! `#t=0` and `#t=6`, taking a screenshot each time. Each screenshot must show a rendered page
 //! (many distinct colors), the body (a blob of the body's color) must have moved between the
 //! two, and the browser's own network log must show no request made on behalf of the page.
+//! The same page of four bodies (`worlds/swap4.toml`) must show each body as a blob of its
+//! own colour, every one of them moved between `#t=0` and `#t=6`.
 //!
 //! The network check reads chromium's `--log-net-log` JSON: every URL request for an
 //! `http`, `https`, `ws` or `wss` URL that was made for a `file://` document (its network
@@ -22,6 +24,8 @@ use std::time::{Duration, Instant};
 
 /// The body's color in the page (`style::BODY` in src/report/plot/style.rs).
 const BODY: [u8; 3] = [31, 80, 220];
+/// Four bodies' colours in the page (`style::body_color(0..4)`).
+const BODIES: [[u8; 3]; 4] = [[31, 80, 220], [40, 150, 40], [130, 60, 200], [0, 160, 180]];
 
 use crate::support::cli::{tmp as temp_dir, vcz_ok};
 
@@ -35,14 +39,25 @@ fn chromium() -> Option<PathBuf> {
     candidates.into_iter().flatten().find(|p| p.is_file())
 }
 
-/// The one browser test, run where chromium is installed.
+const NO_CHROMIUM: &str =
+    "chromium is not installed (apt-get install chromium, or set VCZ_CHROMIUM)";
+
+/// The browser tests, run where chromium is installed.
 pub fn trials() -> Vec<libtest_mimic::Trial> {
-    vec![crate::needs(
-        "replay_browser::replay_page_renders_animates_and_stays_offline",
-        chromium,
-        "chromium is not installed (apt-get install chromium, or set VCZ_CHROMIUM)",
-        |chrome| replay_page_renders_animates_and_stays_offline(&chrome),
-    )]
+    vec![
+        crate::needs(
+            "replay_browser::replay_page_renders_animates_and_stays_offline",
+            chromium,
+            NO_CHROMIUM,
+            |chrome| replay_page_renders_animates_and_stays_offline(&chrome),
+        ),
+        crate::needs(
+            "replay_browser::a_page_of_four_bodies_draws_and_moves_each",
+            chromium,
+            NO_CHROMIUM,
+            |chrome| a_page_of_four_bodies_draws_and_moves_each(&chrome),
+        ),
+    ]
 }
 
 fn vcz(args: &[&str]) {
@@ -137,11 +152,11 @@ fn distinct_colors(img: &Image) -> usize {
         .len()
 }
 
-/// Centroid and size of the pixels within 30 of the body's color on every channel.
-fn body_blob(img: &Image) -> (f64, f64, usize) {
+/// Centroid and size of the pixels within 30 of `color` on every channel.
+fn body_blob(img: &Image, color: [u8; 3]) -> (f64, f64, usize) {
     let (mut sx, mut sy, mut n) = (0.0, 0.0, 0usize);
     for (i, p) in img.rgb.iter().enumerate() {
-        if p.iter().zip(BODY).all(|(a, b)| a.abs_diff(b) <= 30) {
+        if p.iter().zip(color).all(|(a, b)| a.abs_diff(b) <= 30) {
             sx += (i % img.w) as f64;
             sy += (i / img.w) as f64;
             n += 1;
@@ -236,7 +251,7 @@ fn replay_page_renders_animates_and_stays_offline(chrome: &Path) {
             colors > 100,
             "{tag}: only {colors} distinct colors: the page did not render"
         );
-        let blob = body_blob(&img);
+        let blob = body_blob(&img, BODY);
         assert!(
             blob.2 >= 30,
             "{tag}: the body is not visible ({} body-colored pixels)",
@@ -256,5 +271,40 @@ fn replay_page_renders_animates_and_stays_offline(chrome: &Path) {
         blobs[0],
         blobs[1]
     );
+    let _ = std::fs::remove_dir_all(&work);
+}
+
+/// Runs `worlds/NAME.toml` and writes its page in `work/NAME`; returns the page's URL.
+fn page_url(work: &Path, name: &str) -> String {
+    let run = work.join(name);
+    let dir = run.to_str().expect("utf-8");
+    vcz(&["run", &format!("worlds/{name}.toml"), "--out", dir]);
+    vcz(&["replay", dir]);
+    file_url(&run.join("replay.html"))
+}
+
+fn a_page_of_four_bodies_draws_and_moves_each(chrome: &Path) {
+    let work = temp_dir("browser-swap4");
+    let url = page_url(&work, "swap4");
+    let mut shots = Vec::new();
+    for (tag, t) in [("early", "0"), ("late", "6")] {
+        let (shot, net) = screenshot(chrome, &work, tag, &format!("{url}#t={t}"));
+        let requests = page_requests(&net);
+        assert!(requests.is_empty(), "{tag}: requests {requests:?}");
+        shots.push(decode(&shot));
+    }
+    for (i, color) in BODIES.iter().enumerate() {
+        let (a, b) = (body_blob(&shots[0], *color), body_blob(&shots[1], *color));
+        assert!(
+            a.2 >= 30 && b.2 >= 30,
+            "body {i} is not visible: {} and {} pixels of its colour",
+            a.2,
+            b.2
+        );
+        let moved = (b.0 - a.0).hypot(b.1 - a.1);
+        assert!(moved > 20.0, "body {i} did not move: {a:?} -> {b:?}");
+    }
+    // The negative twin: a colour no body has is not found.
+    assert!(body_blob(&shots[1], [20, 30, 110]).2 < 30, "a fifth body?");
     let _ = std::fs::remove_dir_all(&work);
 }
