@@ -106,10 +106,19 @@ fn shape_json(s: &ShapeSpec) -> Value {
 /// The most frames a run's page embeds: [`MAX_FRAMES`], fewer when its numbers per frame
 /// would make more than [`MAX_VALUES`], never fewer than [`MIN_FRAMES`].
 pub fn frame_limit(run: &RunData) -> usize {
-    let movers = 3 * (run.obstacles.len() + run.debris.len());
-    let per_body = 7 + run.obstacles.len();
-    let per_frame = 1 + movers + per_body * run.bodies.len();
-    (MAX_VALUES / per_frame).clamp(MIN_FRAMES, MAX_FRAMES)
+    let movers = run.obstacles.len() + run.debris.len();
+    frames_for(run.bodies.len(), run.obstacles.len(), movers)
+}
+
+/// [`frame_limit`] of `bodies` bodies, `obstacles` obstacles and `movers` posed shapes.
+fn frames_for(bodies: usize, obstacles: usize, movers: usize) -> usize {
+    (MAX_VALUES / values_per_frame(bodies, obstacles, movers)).clamp(MIN_FRAMES, MAX_FRAMES)
+}
+
+/// Numbers in one frame: `t`, each mover's pose, and each body's pose, zone centre, `xi`,
+/// `xi2` and clearance to each obstacle.
+fn values_per_frame(bodies: usize, obstacles: usize, movers: usize) -> usize {
+    1 + 3 * movers + (7 + obstacles) * bodies
 }
 
 /// The rows kept of `n`: evenly spaced, at most `limit` and the last one.
@@ -258,5 +267,25 @@ mod tests {
         assert_eq!((v[0], *v.last().unwrap()), (0, 10_000));
         assert_eq!(r(f64::INFINITY), Value::Null);
         assert_eq!(r(0.123456789), json!(0.12346));
+    }
+
+    /// One body keeps every frame up to [`MAX_FRAMES`]; many get fewer, so that the frames'
+    /// numbers stay within [`MAX_VALUES`]: 1024 bodies among 6 obstacles at 12 bytes a number
+    /// (a coordinate within 10 km rounded to 1e-5, and its comma) stay under 25 MB.
+    #[test]
+    fn many_bodies_get_fewer_frames_within_the_budget() {
+        assert_eq!(frames_for(1, 2, 2), MAX_FRAMES);
+        assert_eq!(frames_for(4, 0, 0), MAX_FRAMES);
+        let mut last = MAX_FRAMES;
+        for n in [64, 256, 1024] {
+            let f = frames_for(n, 6, 6);
+            assert!(f <= last && f >= MIN_FRAMES, "{n} bodies: {f} frames");
+            assert!(f * values_per_frame(n, 6, 6) <= MAX_VALUES, "{n} bodies");
+            last = f;
+        }
+        let bytes = frames_for(1024, 6, 6) * values_per_frame(1024, 6, 6) * 12;
+        assert!(bytes < 25 << 20, "{bytes} bytes");
+        assert!(frames_for(1024, 6, 6) < frames_for(64, 6, 6));
+        assert_eq!(frames_for(1_000_000, 0, 0), MIN_FRAMES);
     }
 }
