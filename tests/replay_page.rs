@@ -209,3 +209,36 @@ fn the_external_reference_check_catches_what_it_claims() {
         assert!(!external_references(bad).is_empty(), "missed: {bad}");
     }
 }
+
+/// A world of one body written as `[[bodies]]` (swap4's first body alone) writes a one-body
+/// trace, so its page is a one-body page (reach ball shown) and it has all five figures.
+#[test]
+fn a_one_body_bodies_file_gets_the_one_body_page() {
+    let text = std::fs::read_to_string(crate::support::cli::root().join("worlds/swap4.toml"))
+        .expect("swap4");
+    let parts: Vec<&str> = text.split("[[bodies]]").collect();
+    let run = scratch("one-of-bodies");
+    std::fs::create_dir_all(&run).expect("scratch");
+    let world = run.join("one.toml");
+    std::fs::write(&world, format!("{}[[bodies]]{}", parts[0], parts[1])).expect("written");
+    let out = run.join("out");
+    let dir = out.to_str().expect("utf-8");
+    vcz(&[
+        "run",
+        world.to_str().expect("utf-8"),
+        "--out",
+        dir,
+        "--plot",
+    ]);
+    vcz(&["replay", dir]);
+    let page = std::fs::read_to_string(out.join("replay.html")).expect("replay.html");
+    let data = embedded(&page);
+    let frames = data["frames"]["t"].as_array().expect("times").len();
+    assert_eq!(tracks(&data, frames, 0), 1);
+    assert_eq!(data["bodies"][0]["label"], "sw");
+    assert_eq!(data["reachBalls"], true);
+    for f in ["trajectory", "states", "clearance", "barriers", "effort"] {
+        assert!(out.join(format!("{f}.svg")).is_file(), "{f}.svg");
+    }
+    let _ = std::fs::remove_dir_all(&run);
+}
