@@ -212,10 +212,11 @@ fn longest_stroke(svg: &str, color: &str) -> usize {
         .unwrap_or(0)
 }
 
-/// The bodies of `n` whose colour has no long stroke (a path or a time series) in `svg`.
+/// The bodies of `n` whose colour has no long stroke (a path or a time series) in `svg`:
+/// longer than any ring drawn in it (a target is 129 points, a zone is dashed).
 fn missing_bodies(svg: &str, n: usize) -> Vec<usize> {
     (0..n)
-        .filter(|&i| longest_stroke(svg, &style::hex(style::body_color(i))) < 100)
+        .filter(|&i| longest_stroke(svg, &style::hex(style::body_color(i))) < 200)
         .collect()
 }
 
