@@ -47,9 +47,28 @@ fn flags(text: &str) -> BTreeSet<String> {
     out
 }
 
-/// The subcommands `vcz --help` lists (without `help`).
+/// The subcommands `vcz --help` lists (without `help`), a group's as `group sub`
+/// (`suite run`).
 fn subcommands() -> Vec<String> {
-    let text = help(&[]);
+    let mut out = Vec::new();
+    for cmd in subcommands_of(&[]) {
+        let nested = help(&[cmd.as_str()]);
+        if nested.contains("Commands:") {
+            out.extend(
+                subcommands_of(&[cmd.as_str()])
+                    .into_iter()
+                    .map(|sub| format!("{cmd} {sub}")),
+            );
+        } else {
+            out.push(cmd);
+        }
+    }
+    out
+}
+
+/// The subcommands `vcz ARGS --help` lists (without `help`).
+fn subcommands_of(args: &[&str]) -> Vec<String> {
+    let text = help(args);
     let list =
         &text[text.find("Commands:").expect("commands")..text.find("Options:").expect("options")];
     list.lines()
@@ -62,7 +81,8 @@ fn subcommands() -> Vec<String> {
 
 /// The options `vcz CMD --help` lists (without `--help` and `--version`).
 fn options(cmd: &str) -> BTreeSet<String> {
-    let text = help(&[cmd]);
+    let words: Vec<&str> = cmd.split(' ').collect();
+    let text = help(&words);
     let opts = &text[text.find("Options:").expect("options")..];
     // A flag is defined at the start of its line; the descriptions may name others.
     let defined: String = opts

@@ -82,11 +82,11 @@ fn blocks(text: &str) -> Vec<Block> {
     out
 }
 
-/// A scratch folder where `worlds` and `tests` are the crate's, so commands print the
+/// A scratch folder where `worlds`, `tests` and `suite` are the crate's, so commands print the
 /// README's paths and write their `out/` there.
 fn scratch(name: &str) -> PathBuf {
     let dir = cli::tmp(name);
-    for name in ["worlds", "tests"] {
+    for name in ["worlds", "tests", "suite"] {
         std::os::unix::fs::symlink(cli::root().join(name), dir.join(name)).expect("link");
     }
     std::fs::create_dir_all(dir.join("out")).expect("out");

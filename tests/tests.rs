@@ -43,7 +43,6 @@ mod world_errors;
 // Several bodies.
 mod body_stress;
 mod fleet;
-mod fleet_figures;
 mod many_tools;
 
 // The library's API and the pins on its results.
