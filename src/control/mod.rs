@@ -7,6 +7,7 @@
 
 pub mod barrier;
 pub mod baseline;
+pub mod broad;
 pub mod confine;
 pub mod exact;
 pub mod peers;
@@ -49,24 +50,57 @@ pub struct Observation<'a> {
 }
 
 /// What a body's controller is told of the other bodies: their zones as published at the
-/// previous sample ([`peers`], the communication model), never their true states.
+/// previous sample ([`peers`], the communication model), never their true states. One buffer
+/// of every body's zone is shared by all bodies; the broad phase ([`broad`]) says which of them
+/// can bind this body's rows.
 #[derive(Clone, Copy, Debug)]
 pub struct PeerView<'a> {
-    /// Each other body's published zone, in file order (this body left out).
+    /// Every body's published zone, in file order (this body's included, at `index`).
     pub zones: &'a [peers::PeerZone],
+    /// This body's place in `zones`.
+    pub index: usize,
+    /// The zones whose rows can bind at this sample (ascending indices into `zones`, never
+    /// `index`), or `None`: every other zone.
+    pub near: Option<&'a [u32]>,
     /// This body's own `r_c + R_a`, the radius it publishes.
     pub own: f64,
     /// How to treat the zones (the reciprocal half split, or static with communication off).
     pub rule: peers::PeerRule,
 }
 
-impl PeerView<'_> {
+impl<'a> PeerView<'a> {
     /// No other body (a one-body world).
     pub const NONE: PeerView<'static> = PeerView {
         zones: &[],
+        index: 0,
+        near: None,
         own: 0.0,
         rule: peers::PeerRule::Reciprocal,
     };
+
+    /// The zones this body must write rows for, in file order: the near ones, or every other.
+    pub fn others(&self) -> impl Iterator<Item = &'a peers::PeerZone> + 'a {
+        let (zones, index, near) = (self.zones, self.index, self.near);
+        let listed = near
+            .into_iter()
+            .flatten()
+            .filter_map(move |&j| zones.get(j as usize));
+        let every = near
+            .is_none()
+            .then_some(zones)
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .filter(move |(j, _)| *j != index)
+            .map(|(_, z)| z);
+        listed.chain(every)
+    }
+
+    /// How many zones [`PeerView::others`] yields.
+    pub fn count(&self) -> usize {
+        self.near
+            .map_or(self.zones.len().saturating_sub(1), <[u32]>::len)
+    }
 }
 
 /// How the CBF-QP ended, in our own terms (clarabel's statuses mapped, none hidden).
@@ -169,5 +203,11 @@ pub trait Controller {
     /// such promise, so their runs report the guarantee as `none`, never `intact`.
     fn carries_guarantee(&self) -> bool {
         false
+    }
+
+    /// Where this controller's zone is and beyond which gap its peer rows cannot bind
+    /// ([`broad`]); `None` (the default) gives it every other zone.
+    fn peer_reach(&self) -> Option<broad::PeerReach> {
+        None
     }
 }

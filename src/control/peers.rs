@@ -55,10 +55,7 @@ pub fn peer_row(
     alpha: f64,
     rule: PeerRule,
 ) -> Constraint {
-    let (other, share) = match rule {
-        PeerRule::Reciprocal => (peer.center + peer.velocity * period, 0.5),
-        PeerRule::Static => (peer.center, 1.0),
-    };
+    let (other, share) = super::broad::seen_at(peer, period, rule);
     let d = c - other;
     let dist = d.norm();
     // Coincident centres have no normal; any unit direction is as good (both are infeasible).

@@ -40,9 +40,15 @@ pub use types::{CapturedQp, Constraint, QpConfig, QpError, QpSolution, QpSolver,
 /// Rows the exact path takes on (see [`super::exact`]).
 pub const EXACT_ROW_BUDGET: usize = MAX_ROWS;
 
-/// A CBF-QP solver sized for a fixed number of obstacles, reused every sample.
+/// A CBF-QP solver reused every sample, sized for its avoid rows: a sample with more rows than
+/// before grows it (clarabel's two solvers by half at least, so growth is amortised), fewer
+/// rows leave the room in place.
 pub struct CbfQp {
     solver: DefaultSolver<f64>,
+    /// Rows clarabel's solvers were built for (at least `rows`; the rest padded vacuous).
+    capacity: usize,
+    /// The padded copy of `a`, `b` clarabel gets when `capacity > rows`.
+    padded: (Vec<f64>, Vec<f64>),
     config: QpConfig,
     obstacles: usize,
     rows: usize,
@@ -71,18 +77,10 @@ impl CbfQp {
             vec![0, 0, 1, 2],
             vec![h[(0, 0)], h[(0, 1)], h[(1, 1)], config.slack_penalty],
         );
-        let rowval: Vec<usize> = (0..3).flat_map(|_| 0..rows).collect();
-        let colptr = vec![0, rows, 2 * rows, 3 * rows];
         let mut qp = CbfQp {
-            solver: DefaultSolver::new(
-                &p.clone(),
-                &[0.0; 3],
-                &CscMatrix::new(rows, 3, colptr, rowval, vec![1.0; 3 * rows]),
-                &vec![1.0; rows],
-                &[NonnegativeConeT(rows)],
-                settings(false)?,
-            )
-            .map_err(|e| QpError::Setup(e.to_string()))?,
+            solver: dense_solver(&p, rows)?,
+            capacity: rows,
+            padded: (Vec::new(), Vec::new()),
             config,
             obstacles,
             rows,
@@ -110,16 +108,57 @@ impl CbfQp {
                 "clarabel does not allow data updates".into(),
             ));
         }
-        // Fixed rows: s >= 0 and the box.
-        qp.set_row(obstacles + 1, [0.0, 0.0, -1.0], 0.0);
-        if let Some(m) = config.speed_limit {
-            let base = obstacles + 2;
-            qp.set_row(base, [1.0, 0.0, 0.0], m);
-            qp.set_row(base + 1, [-1.0, 0.0, 0.0], m);
-            qp.set_row(base + 2, [0.0, 1.0, 0.0], m);
-            qp.set_row(base + 3, [0.0, -1.0, 0.0], m);
-        }
+        qp.set_fixed();
         Ok(qp)
+    }
+
+    /// The fixed rows after the avoid and reach rows: `s >= 0` and the box.
+    fn set_fixed(&mut self) {
+        let obstacles = self.obstacles;
+        self.set_row(obstacles + 1, [0.0, 0.0, -1.0], 0.0);
+        if let Some(m) = self.config.speed_limit {
+            let base = obstacles + 2;
+            self.set_row(base, [1.0, 0.0, 0.0], m);
+            self.set_row(base + 1, [-1.0, 0.0, 0.0], m);
+            self.set_row(base + 2, [0.0, 1.0, 0.0], m);
+            self.set_row(base + 3, [0.0, -1.0, 0.0], m);
+        }
+    }
+
+    /// Lays the rows out for `obstacles` avoid rows (the sample's near peers changed); the
+    /// screening scratch grows with them. clarabel's solvers grow only when asked
+    /// ([`CbfQp::grow_clarabel`]).
+    fn resize(&mut self, obstacles: usize) {
+        self.obstacles = obstacles;
+        self.rows = obstacles
+            + 2
+            + if self.config.speed_limit.is_some() {
+                4
+            } else {
+                0
+            };
+        self.a.resize(3 * self.rows, 0.0);
+        self.b.resize(self.rows, 0.0);
+        self.set_fixed();
+        if self.config.solver == QpSolver::Auto && self.rows > MAX_ROWS {
+            match self.screen.as_mut() {
+                Some(screened) => screened.resize(obstacles),
+                // Unbuilt, the exact path declines the sample and clarabel answers it.
+                None => {
+                    self.screen = ScreenedQp::new(obstacles, self.config.speed_limit, &self.p).ok()
+                }
+            }
+        }
+    }
+
+    /// clarabel's solvers rebuilt for at least `rows` rows (half as many again as before, so
+    /// that a run rebuilds them a logarithmic number of times).
+    fn grow_clarabel(&mut self) -> Result<(), QpError> {
+        let capacity = self.rows.max(self.capacity + self.capacity / 2);
+        self.solver = dense_solver(&self.p, capacity)?;
+        self.retry = Retry::new(&self.p, capacity)?;
+        self.capacity = capacity;
+        Ok(())
     }
 
     /// Number of avoid constraints this solver was sized for.
@@ -202,7 +241,9 @@ impl CbfQp {
         nominal: Vector2<f64>,
         fallback: Vector2<f64>,
     ) -> QpSolution {
-        debug_assert_eq!(avoid.len(), self.obstacles);
+        if avoid.len() != self.obstacles {
+            self.resize(avoid.len());
+        }
         if let Some(store) = self.captured.as_mut() {
             store.push(CapturedQp {
                 avoid: avoid.to_vec(),
@@ -236,7 +277,8 @@ impl CbfQp {
         if let Some(exact) = self.exact.as_mut() {
             let x0 = Vector3::new(nominal.x, nominal.y, 0.0);
             let data = (&self.a[..], &self.b[..], self.rows);
-            let answer = match self.screen.as_mut() {
+            let screen = self.screen.as_mut().filter(|_| self.rows > MAX_ROWS);
+            let answer = match screen {
                 None => exact
                     .solve(data.0, data.1, self.rows, x0)
                     .ok()
@@ -292,12 +334,21 @@ impl CbfQp {
 
     /// clarabel on the loaded data, with the equilibrated retry when the reused solver stalls.
     fn solve_clarabel(&mut self) -> (SolverStatus, [f64; 3]) {
+        if self.capacity < self.rows && self.grow_clarabel().is_err() {
+            return (SolverStatus::NumericalError, [0.0; 3]);
+        }
+        self.pad();
+        let (a, b) = if self.capacity == self.rows {
+            (&self.a, &self.b)
+        } else {
+            (&self.padded.0, &self.padded.1)
+        };
         // clarabel's copy of the data is refreshed only here, when it is asked.
         let updated = self
             .solver
             .update_q(&self.q)
-            .and_then(|_| self.solver.update_A(&self.a))
-            .and_then(|_| self.solver.update_b(&self.b));
+            .and_then(|_| self.solver.update_A(a))
+            .and_then(|_| self.solver.update_b(b));
         if updated.is_err() {
             return (SolverStatus::NumericalError, [0.0; 3]);
         }
@@ -316,11 +367,34 @@ impl CbfQp {
             // (MaxIterations, InsufficientProgress). Solve that one again equilibrated on its
             // own data, on the second solver kept for it (`retry`).
             self.rescues += 1;
-            let (st, sol, iterations) = self.retry.solve(&self.a, &self.b, &self.q);
+            let (a, b) = if self.capacity == self.rows {
+                (&self.a[..], &self.b[..])
+            } else {
+                (&self.padded.0[..], &self.padded.1[..])
+            };
+            let (st, sol, iterations) = self.retry.solve(a, b, &self.q);
             self.iterations += u64::from(iterations);
             (status, x) = (st, sol);
         }
         (status, x)
+    }
+
+    /// Fills `padded`: the rows padded with the vacuous row `0 . x <= 1` (no feasible set
+    /// changes) up to the capacity clarabel's solvers were built for; nothing when they fit.
+    fn pad(&mut self) {
+        let (rows, cap) = (self.rows, self.capacity);
+        if cap == rows {
+            return;
+        }
+        let (pa, pb) = &mut self.padded;
+        pa.clear();
+        pb.clear();
+        for col in 0..3 {
+            pa.extend_from_slice(&self.a[col * rows..(col + 1) * rows]);
+            pa.resize((col + 1) * cap, 0.0);
+        }
+        pb.extend_from_slice(&self.b);
+        pb.resize(cap, 1.0);
     }
 
     /// The answer with its reported slack: how far `input` falls short of the un-relaxed
@@ -346,6 +420,21 @@ impl CbfQp {
             rows,
         }
     }
+}
+
+/// A solver of `rows` dense rows on the three variables, data to be loaded by updates.
+fn dense_solver(p: &CscMatrix<f64>, rows: usize) -> Result<DefaultSolver<f64>, QpError> {
+    let rowval: Vec<usize> = (0..3).flat_map(|_| 0..rows).collect();
+    let colptr = vec![0, rows, 2 * rows, 3 * rows];
+    DefaultSolver::new(
+        &p.clone(),
+        &[0.0; 3],
+        &CscMatrix::new(rows, 3, colptr, rowval, vec![1.0; 3 * rows]),
+        &vec![1.0; rows],
+        &[NonnegativeConeT(rows)],
+        settings(false)?,
+    )
+    .map_err(|e| QpError::Setup(e.to_string()))
 }
 
 /// Equilibration off for the reused solver (its scaling would go stale as the data change,

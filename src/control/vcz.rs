@@ -2,11 +2,12 @@
 //! body inside the zone (paper Steps 1 and 2).
 
 use super::barrier::{self, ReachSchedule};
+use super::broad::{self, PeerReach};
 use super::confine::{AngularBarrier, Cascade, FirstOrder};
-use super::peers::{PeerRule, PeerZone, peer_row};
+use super::peers::peer_row;
 use super::qp::{CbfQp, Constraint, QpConfig, QpError};
 use super::shape::Part;
-use super::{Action, Controller, Observation};
+use super::{Action, Controller, Observation, PeerView};
 use nalgebra::Vector2;
 
 /// The confinement law the zone is held with.
@@ -84,7 +85,9 @@ pub struct VczController {
     filtered_zone_velocity: Vector2<f64>,
     /// The widening velocity funnel's width now (when the cascade widens under saturation).
     funnel: Option<f64>,
-    /// The last this many avoid rows are the other bodies' zones ([`super::peers`]).
+    /// Avoid rows of the obstacles (or their parts); the other bodies' zones follow them.
+    own_rows: usize,
+    /// The most other bodies' zones this controller may be given ([`super::peers`]; 0 alone).
     peers: usize,
 }
 
@@ -108,29 +111,30 @@ impl VczController {
                 Confinement::Cascade(law, _) => law.widening.map(|_| law.rho0),
                 _ => None,
             },
+            own_rows: obstacles,
             peers: 0,
         })
     }
 
-    /// The same controller with `peers` more avoid rows, one per other body's zone, written
-    /// from [`Observation::peers`] at each [`Controller::act`] ([`VczController::set_peers`]).
+    /// The same controller with up to `peers` more avoid rows, one per other body's zone that
+    /// the broad phase keeps ([`super::broad`]), written from [`Observation::peers`] at each
+    /// [`Controller::act`] ([`VczController::set_peers`]). Nothing is sized for them here: the
+    /// rows and the QP grow to the near peers a sample has.
     pub fn with_peers(mut self, peers: usize) -> Result<Self, QpError> {
-        let own = self.avoid.len() - self.peers;
-        self.qp = CbfQp::new(own + peers, *self.qp.config())?;
-        self.avoid.resize(own, Constraint::default());
-        self.avoid.resize(own + peers, Constraint::vacuous());
         self.peers = peers;
         Ok(self)
     }
 
     /// Writes the peer rows for this sample from what the others published
-    /// ([`super::peers`]): `own` is `r_c + R_a` of this body.
-    pub fn set_peers(&mut self, zones: &[PeerZone], own: f64, rule: PeerRule) {
+    /// ([`super::peers`]), one per zone of [`PeerView::others`], in file order.
+    pub fn set_peers(&mut self, view: &PeerView<'_>) {
         let cfg = self.config;
-        let start = self.avoid.len() - self.peers;
-        for (slot, z) in self.avoid[start..].iter_mut().zip(zones) {
-            *slot = peer_row(self.center, own, z, cfg.period, cfg.alpha_avoid, rule);
-        }
+        self.avoid.truncate(self.own_rows);
+        let c = self.center;
+        self.avoid.extend(
+            view.others()
+                .map(|z| peer_row(c, view.own, z, cfg.period, cfg.alpha_avoid, view.rule)),
+        );
     }
 
     /// The controller of the `shape` model: its avoid rows are `model`'s parts, placed by
@@ -196,10 +200,20 @@ impl Controller for VczController {
         !matches!(self.config.confinement, Confinement::Pd { .. })
     }
 
+    /// With a zone speed limit, its rows hold beyond [`broad::reach`]; without one, any row
+    /// may bind (`None`: every zone).
+    fn peer_reach(&self) -> Option<PeerReach> {
+        let limit = self.qp.config().speed_limit?;
+        Some(PeerReach {
+            center: self.center,
+            reach: broad::reach(self.config.alpha_avoid, limit),
+            period: self.config.period,
+        })
+    }
+
     fn act(&mut self, obs: &Observation) -> Action {
         if self.peers > 0 {
-            let p = obs.peers;
-            self.set_peers(p.zones, p.own, p.rule);
+            self.set_peers(&obs.peers);
         }
         let cfg = self.config;
         let c = self.center;

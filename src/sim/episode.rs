@@ -12,6 +12,7 @@ use super::lane::Lane;
 use super::record::{fail_summary, summarize};
 use super::{RunOptions, SimError};
 use crate::certify::{BodyGeometry, PairJudge};
+use crate::control::broad::{Near, PeerReach};
 use crate::control::peers::{PeerRule, PeerZone};
 use crate::control::{Controller, PeerView};
 use crate::plant::{Applied, Plant};
@@ -37,7 +38,13 @@ struct Shared {
     /// What each body published at the previous sample (at `k = 0`: its start, at rest).
     published: Vec<PeerZone>,
     next: Vec<PeerZone>,
-    peers: Vec<PeerZone>,
+    /// The step a published zone is moved by (the fleet's one `dt`).
+    period: f64,
+    /// Each body's `r_c + R_a`, and what its controller says of its reach at this sample.
+    own: Vec<f64>,
+    reaches: Vec<Option<PeerReach>>,
+    /// Which zones each body's rows need at this sample (`control::broad`).
+    near: Near,
     truth: Vec<Kinematics>,
     obstacles: Vec<Kinematics>,
     debris: Vec<Kinematics>,
@@ -77,13 +84,19 @@ impl Episode<'_, '_, '_> {
     /// any lost confinement (the run then stops).
     fn act(&mut self, t: f64) -> bool {
         let sh = &mut self.shared;
+        if self.lanes.len() > 1 {
+            for (slot, lane) in sh.reaches.iter_mut().zip(&self.lanes) {
+                *slot = lane.controller.peer_reach();
+            }
+            let step = (sh.period, sh.rule);
+            sh.near.update(&sh.published, &sh.own, &sh.reaches, step);
+        }
         let mut lost = false;
         for (i, lane) in self.lanes.iter_mut().enumerate() {
-            sh.peers.clear();
-            let others = sh.published.iter().enumerate().filter(|(j, _)| *j != i);
-            sh.peers.extend(others.map(|(_, z)| *z));
             let view = PeerView {
-                zones: &sh.peers,
+                zones: &sh.published,
+                index: i,
+                near: sh.near.of(i),
                 own: lane.own,
                 rule: sh.rule,
             };
@@ -301,7 +314,10 @@ fn shared(bodies: &Bodies<'_>, lanes: &[Lane<'_, '_>], debris: usize) -> Shared 
         },
         published: start.clone(),
         next: start,
-        peers: Vec::with_capacity(n.saturating_sub(1)),
+        period: bodies.worlds[0].dt(),
+        own: lanes.iter().map(|l| l.own).collect(),
+        reaches: vec![None; n],
+        near: Near::default(),
         truth: vec![Kinematics::rest(); n],
         obstacles: vec![Kinematics::rest(); obstacles],
         debris: vec![Kinematics::rest(); debris],

@@ -100,6 +100,15 @@ impl Screen {
         }
     }
 
+    /// Room for `obstacles` avoid rows; last sample's active rows are forgotten when the rows
+    /// changed (their indices may now name other rows: they only seed the working set).
+    pub fn resize(&mut self, obstacles: usize) {
+        if obstacles != self.in_work.len() {
+            self.in_work.resize(obstacles, false);
+            self.n_last = 0;
+        }
+    }
+
     /// The counts so far.
     pub fn stats(&self) -> ScreenStats {
         self.stats

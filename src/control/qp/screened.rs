@@ -46,6 +46,11 @@ impl ScreenedQp {
         })
     }
 
+    /// Room for `obstacles` avoid rows (a sample with more near peers than before).
+    pub fn resize(&mut self, obstacles: usize) {
+        self.screen.resize(obstacles);
+    }
+
     /// The counts so far.
     pub fn stats(&self) -> ScreenStats {
         self.screen.stats()
