@@ -1,7 +1,9 @@
 //! No allocation per control step: the whole VCZ step on the 150-obstacle world (screened
 //! working set, dropped-row check), counted by a global allocator after one warm-up pass; and
 //! on an infeasible screened problem (proved in the input plane, without clarabel); and on clarabel's retry of a stalled solve, nothing beyond its one allocation per
-//! solve (see the last test).
+//! solve (see the last test). And a fleet's heap is linear in its bodies: the peak live bytes of
+//! a many-body run at 2N bodies stay within 2.2 times those at N (issue #25: every body's QP
+//! once held N - 1 peer rows).
 
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -11,12 +13,32 @@ use vcz::control::{Controller, Observation, ObstacleBall};
 use vcz::sim;
 use vcz::world::World;
 
+#[path = "support/grid.rs"]
+mod grid;
+
 struct Counting;
 
 thread_local! {
     /// Allocations made by this thread: the test harness's own threads (printing a finished
     /// test's line, say) allocate while a test counts, and must not be counted.
     static MINE: Cell<usize> = const { Cell::new(0) };
+    /// This thread's live heap bytes and their peak (frees of another thread's blocks are not
+    /// seen, so `live` may run high; it never wraps).
+    static LIVE: Cell<(usize, usize)> = const { Cell::new((0, 0)) };
+}
+
+/// Resets this thread's peak to its live bytes, and returns the live bytes.
+fn reset_peak() -> usize {
+    LIVE.with(|c| {
+        let (live, _) = c.get();
+        c.set((live, live));
+        live
+    })
+}
+
+/// This thread's peak live bytes since [`reset_peak`].
+fn peak() -> usize {
+    LIVE.with(|c| c.get().1)
 }
 
 /// This thread's allocations so far.
@@ -28,9 +50,18 @@ unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         // `try_with`: a thread being torn down has no counter, and is not a test's.
         let _ = MINE.try_with(|c| c.set(c.get() + 1));
+        let _ = LIVE.try_with(|c| {
+            let (live, top) = c.get();
+            let live = live.saturating_add(layout.size());
+            c.set((live, top.max(live)));
+        });
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        let _ = LIVE.try_with(|c| {
+            let (live, top) = c.get();
+            c.set((live.saturating_sub(layout.size()), top));
+        });
         unsafe { System.dealloc(ptr, layout) }
     }
 }
@@ -249,4 +280,43 @@ fn clarabels_stalled_solve_retries_with_nothing_of_its_own_allocated() {
         "retried samples allocate beyond clarabel's {per_solve} per solve: {:?}",
         histogram(&retried)
     );
+}
+
+/// Peak heap bytes of a run of `n` discs on the generated grid (10 a row) over a few steps,
+/// driven by `kind`.
+fn fleet_peak(n: usize, kind: sim::ControllerKind) -> usize {
+    let text = grid::grid_text(n, 6);
+    let fleet = vcz::world::bodies::Fleet::parse(&text, Path::new("grid.toml")).expect("parses");
+    let options = sim::RunOptions {
+        controller: kind,
+        ..sim::RunOptions::default()
+    };
+    let base = reset_peak();
+    let summary = sim::run_fleet(&fleet, &options, None).expect("runs");
+    std::hint::black_box(summary);
+    peak() - base
+}
+
+/// The controllers' heap: a VCZ run's peak less that of the same run under the nominal
+/// baseline (no QP; the plant, the judges and the loop alike). Every VCZ body once sized its
+/// QP for N - 1 peer rows (4x from N to 2N); now for the near peers.
+fn controllers_peak(n: usize) -> usize {
+    let (vcz, plain) = (
+        fleet_peak(n, sim::ControllerKind::Vcz),
+        fleet_peak(n, sim::ControllerKind::Nominal),
+    );
+    vcz.saturating_sub(plain)
+}
+
+#[test]
+fn a_fleets_controllers_take_heap_linear_in_the_bodies() {
+    // Warm-up: the first run builds what every run shares (thread-locals, caches).
+    fleet_peak(20, sim::ControllerKind::Vcz);
+    let (one, two) = (controllers_peak(150), controllers_peak(300));
+    let ratio = two as f64 / one as f64;
+    assert!(
+        ratio <= 2.2,
+        "controllers' peak heap {one} B at 150 bodies, {two} B at 300: {ratio:.2}x"
+    );
+    assert!(one > 1_000_000, "the counter sees the controllers: {one} B");
 }
