@@ -7,7 +7,7 @@ use nalgebra::{Matrix2, Vector2};
 use std::path::Path;
 use vcz::certify::Verdict;
 use vcz::control::barrier::ReachSchedule;
-use vcz::control::broad::{Near, PeerReach, reach};
+use vcz::control::broad::{Near, PeerReach, kept_bound, reach};
 use vcz::control::confine::FirstOrder;
 use vcz::control::peers::{PeerRule, PeerZone, peer_row};
 use vcz::control::qp::{QpConfig, QpSolver};
@@ -268,4 +268,38 @@ fn a_dense_crossing_still_certifies_and_its_twin_without_communication_does_not_
     assert!(gap(&on).is_some_and(|g| g > 0.7), "{:?}", gap(&on));
     let off = grid_run(16, Communication::Off);
     assert!(gap(&off).is_some_and(|g| g < 0.1), "{:?}", gap(&off));
+}
+
+/// The limit's bound (`kept_bound`, a packing of disjoint zones) is never below what the broad
+/// phase keeps while the zones are apart; halved, it is.
+#[test]
+fn the_broad_phase_keeps_no_more_peers_than_the_limits_bound() {
+    let mut rng = Rng(0x51_7cc1_b727_220a);
+    let mut near = Near::default();
+    let (mut most, mut over_half) = (0, 0);
+    for case in 0..60 {
+        let n = 20 + case;
+        // Dense crowds: the bound is reached where zones pack.
+        let c = crowd(&mut rng, n, 0.9 * (n as f64).sqrt());
+        let r_min = c.own.iter().copied().fold(f64::INFINITY, f64::min);
+        let r_max = c.own.iter().copied().fold(0.0, f64::max);
+        near.update(
+            &c.zones,
+            &c.own,
+            &reaches(&c, 1.0),
+            (PERIOD, PeerRule::Static),
+        );
+        for i in 0..n {
+            let kept = near.of(i).expect("a list").len();
+            let (alpha, m) = c.gains[i];
+            let bound = kept_bound(c.own[i], reach(alpha, m), (r_min, r_max), n - 1);
+            assert!(kept <= bound, "case {case} body {i}: {kept} > {bound}");
+            most = most.max(kept);
+            over_half += usize::from(kept > bound / 2);
+        }
+    }
+    assert!(
+        most > 10 && over_half > 0,
+        "dense enough to test: {most}, {over_half}"
+    );
 }

@@ -214,3 +214,40 @@ fn an_expression_past_the_length_limit_is_refused_at_its_line() {
     assert!(out.len() < 2_000, "the message holds the whole expression");
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// A 100-disc grid (`support::grid`), each body's steps well within `--max-work 1000` but the
+/// fleet's not: refused before it starts, with the numbers, the peer rows and the flag.
+#[test]
+fn a_fleet_past_the_work_limit_is_refused_with_its_bodies_peers_and_the_flag() {
+    use vcz::sim::{Limits, RunOptions, SimError, limits::peer_rows};
+    let text = crate::support::grid::grid_text(100, 6);
+    let fleet = vcz::world::bodies::Fleet::parse(&text, Path::new("grid.toml")).expect("parses");
+    let peers: u64 = (0..100).map(|i| peer_rows(&fleet.bodies, i)).sum();
+    assert!(
+        peers > 0 && peers < 100 * 99 / 2,
+        "a bound below every pair: {peers}"
+    );
+    let options = |max_work| RunOptions {
+        limits: Limits {
+            max_work,
+            ..Limits::default()
+        },
+        ..RunOptions::default()
+    };
+    let e = vcz::sim::run_fleet(&fleet, &options(1000), None).expect_err("refused");
+    let msg = e.to_string();
+    assert!(matches!(e, SimError::Limit(_)), "{msg}");
+    assert!(
+        msg.contains("100 bodies over 6 steps")
+            && msg.contains(&format!("{peers} peer rows"))
+            && msg.contains("--max-work"),
+        "{msg}"
+    );
+    let units = 6 * (100 + peers);
+    assert!(vcz::sim::run_fleet(&fleet, &options(units), None).is_ok());
+    assert!(vcz::sim::run_fleet(&fleet, &options(units - 1), None).is_err());
+    // Without a zone speed limit, any row may bind: every other zone is counted.
+    let free = text.replace("zone_speed_limit = 1.5\n", "");
+    let fleet = vcz::world::bodies::Fleet::parse(&free, Path::new("grid.toml")).expect("parses");
+    assert_eq!(peer_rows(&fleet.bodies, 0), 99);
+}

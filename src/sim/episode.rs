@@ -236,6 +236,9 @@ pub(crate) fn run_episode(
             .limits
             .check(w, options.imperfections_for(w).control_delay)?;
     }
+    if worlds.len() > 1 {
+        options.limits.fleet_work(worlds, steps)?;
+    }
     if sink.is_some() {
         options.limits.trace_of(worlds, steps)?;
     }

@@ -6,7 +6,9 @@
 //! row, a judge query) and per expression instruction, and the trace is a column group per
 //! obstacle. So the work (steps times the units of a step) and the trace's bytes (estimated
 //! from its rows and columns) are limited as well (issue #25: 10,000 wall parts once wrote a
-//! 1.1 GB trace).
+//! 1.1 GB trace). A world of several bodies counts every body's units and the peer rows
+//! each body's broad phase may keep (`control::broad`), so its work and its controllers'
+//! memory are known before it starts (issue #25: they were once quadratic in the bodies).
 
 use crate::world::{PlantSpec, World};
 
@@ -122,6 +124,30 @@ pub enum LimitError {
         /// The limit.
         max: u64,
     },
+    /// A world of several bodies: its steps times every body's units is more than allowed.
+    #[error(
+        "{bodies} bodies over {steps} steps of {per_step} units each (each body's 1 + convex \
+         obstacle parts and debris bodies + expression instructions, and {peers} peer rows \
+         their broad phase may keep) is {} units of work, more than the limit of {max} (raise \
+         it with --max-work N, at most {MAX_WORK_CEILING}, or use fewer bodies, a \
+         zone_speed_limit on every body (without one a body keeps every other zone's row), a \
+         larger dt or a shorter horizon)",
+        num(*.work)
+    )]
+    FleetWork {
+        /// Bodies of the world.
+        bodies: usize,
+        /// Steps of the run.
+        steps: u64,
+        /// Peer rows over all bodies, at most ([`peer_rows`]).
+        peers: u64,
+        /// Units of one step over all bodies.
+        per_step: u64,
+        /// `steps per_step`, as a float.
+        work: f64,
+        /// The limit.
+        max: u64,
+    },
     /// The trace would be larger than allowed.
     #[error(
         "the trace would be about {} bytes ({rows} rows of {columns} columns, about \
@@ -157,6 +183,30 @@ pub fn parts(world: &World) -> u64 {
 /// bound for a rigid body's field).
 pub fn expression_ops(world: &World) -> u64 {
     4 * world.expression_ops() as u64
+}
+
+/// The most peer rows body `i` of `bodies` keeps at a sample (`control::broad::kept_bound`):
+/// with a `zone_speed_limit`, the zones within its reach, of which only so many fit while the
+/// zones stay apart (the premises; after a failed QP a body may keep more, up to every other
+/// one, and that run is void); without one, every other zone.
+pub fn peer_rows(bodies: &[World], i: usize) -> u64 {
+    let others = bodies.len().saturating_sub(1);
+    let own = |w: &World| {
+        let s = w.schedule();
+        s.zone_radius + s.body_radius
+    };
+    let (r_min, r_max) = bodies
+        .iter()
+        .map(own)
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
+            (lo.min(r), hi.max(r))
+        });
+    let w = &bodies[i];
+    let bound = w.controller.zone_speed_limit.map(|m| {
+        let reach = crate::control::broad::reach(w.schedule().alpha_avoid, m.0);
+        crate::control::broad::kept_bound(own(w), reach, (r_min, r_max), others)
+    });
+    bound.unwrap_or(others) as u64
 }
 
 fn debris(world: &World) -> usize {
@@ -226,6 +276,31 @@ impl Limits {
                 parts,
                 ops,
                 per_step,
+                work,
+                max: self.max_work,
+            });
+        }
+        Ok(())
+    }
+
+    /// A world of several bodies (`bodies`: each body's world) over `steps` steps within the
+    /// work limit: every body's units a step ([`Limits::work`]'s) and the peer rows its broad
+    /// phase may keep ([`peer_rows`]). What each body's QP holds is those rows, so this bounds
+    /// the controllers' memory too.
+    pub fn fleet_work(&self, bodies: &[World], steps: usize) -> Result<(), LimitError> {
+        let (mut units, mut peers) = (0.0, 0_u64);
+        for (i, w) in bodies.iter().enumerate() {
+            let rows = peer_rows(bodies, i);
+            peers = peers.saturating_add(rows);
+            units += 1.0 + parts(w) as f64 + expression_ops(w) as f64 + rows as f64;
+        }
+        let work = steps as f64 * units;
+        if !within(work, self.max_work as f64) {
+            return Err(LimitError::FleetWork {
+                bodies: bodies.len(),
+                steps: steps as u64,
+                peers,
+                per_step: units as u64,
                 work,
                 max: self.max_work,
             });
