@@ -101,7 +101,7 @@ fn binding_left_out(c: &Crowd, near: &Near, rule: PeerRule) -> usize {
             let row = peer_row(center(c, i), c.own[i], z, PERIOD, alpha, rule);
             // The row's least value over the box is at a corner.
             let least = row.offset - (row.coef.x.abs() + row.coef.y.abs()) * m;
-            bad += usize::from(!(least > 0.0));
+            bad += usize::from(least.is_nan() || least <= 0.0);
         }
     }
     bad

@@ -126,7 +126,7 @@ impl Near {
         self.start.clear();
         self.all.clear();
         self.list.clear();
-        for i in 0..n {
+        for (i, &own_i) in own.iter().enumerate().take(n) {
             self.start.push(self.list.len());
             let usable = reaches
                 .get(i)
@@ -138,7 +138,7 @@ impl Near {
                 continue;
             };
             self.all.push(false);
-            self.sweep(i, &r, own[i], zones, (r_max, p_max));
+            self.sweep(i, &r, own_i, zones, (r_max, p_max));
         }
         self.start.push(self.list.len());
     }
@@ -160,8 +160,11 @@ impl Near {
                 continue;
             }
             let p = self.points[ju];
-            // `!(d > keep)`: a NaN distance keeps the row.
-            if !((q - p).norm() > keep(zones[ju].radius, p.norm())) {
+            // Kept unless proven far: a NaN distance keeps the row.
+            let far = (q - p)
+                .norm()
+                .partial_cmp(&keep(zones[ju].radius, p.norm()));
+            if far != Some(std::cmp::Ordering::Greater) {
                 self.list.push(j);
             }
         }
