@@ -1,8 +1,9 @@
 //! Many-body benches (issue #15, scale).
 //!
 //! - `episode_swarm/N`, N = 4, 16, 64, 256: a whole generated multi-body run (rigid discs in
-//!   one rapier world, 240 Hz, 4 s = 960 steps, no trace): every body's VCZ-CBF with the other
-//!   N - 1 zones as rows, the shared engine, each body's obstacle judge and the pair judge.
+//!   one rapier world, 240 Hz, 4 s = 960 steps, no trace): every body's VCZ-CBF with the zones
+//!   its broad phase keeps as rows (`control::broad`: those within reach of the zone speed
+//!   limit), the shared engine, each body's obstacle judge and the pair judge.
 //!   Time per step is the median run over 960.
 //! - `pair_judge_swarm/N`: the pair judge alone over the same run's true samples (read back from
 //!   its trace), so its share of an episode is the ratio of the two medians.
@@ -10,7 +11,7 @@
 //! The world: bodies on a square grid 2 m apart; in every row, bodies `2k` and `2k + 1` swap
 //! places (targets 0.6 m off the other's start and cruise speeds 1.0 and 0.8 m/s, so no pair is
 //! perfectly symmetric): every pair's
-//! zones meet and give way, half and half, while the other N - 2 zones stay rows of its QP.
+//! zones meet and give way, half and half, beside the neighbours within reach.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
