@@ -303,3 +303,57 @@ fn the_broad_phase_keeps_no_more_peers_than_the_limits_bound() {
         "dense enough to test: {most}, {over_half}"
     );
 }
+
+/// One QP reused over samples of 3 to 40 avoid rows (grown, shrunk, grown again: clarabel then
+/// sees its rows padded with vacuous ones, the screen its scratch grown) answers as a QP built
+/// for each sample's size: the same status, the same input to clarabel's tolerance (bit for bit
+/// on the exact path).
+#[test]
+fn a_qp_that_grows_and_shrinks_answers_as_one_built_for_each_size() {
+    use vcz::control::qp::{CbfQp, Constraint};
+    let mut rng = Rng(0xd1b5_4a32_d192_ed03);
+    for solver in [QpSolver::Clarabel, QpSolver::Auto] {
+        let config = QpConfig {
+            cost: Matrix2::identity(),
+            slack_penalty: 1e4,
+            speed_limit: Some(2.0),
+            solver,
+        };
+        let mut reused = CbfQp::new(0, config).expect("solver");
+        let (mut padded, mut constrained) = (0, 0);
+        for size in [3, 10, 4, 25, 7, 40, 12, 1, 40, 18] {
+            let avoid: Vec<Constraint> = (0..size)
+                .map(|_| {
+                    let a = rng.range(0.0, std::f64::consts::TAU);
+                    Constraint {
+                        coef: Vector2::new(a.cos(), a.sin()),
+                        offset: rng.range(-0.5, 3.0),
+                    }
+                })
+                .collect();
+            let reach = Constraint::vacuous();
+            let nominal = Vector2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
+            let mut fresh = CbfQp::new(size, config).expect("solver");
+            let a = reused.solve(&avoid, &reach, nominal, Vector2::zeros());
+            let b = fresh.solve(&avoid, &reach, nominal, Vector2::zeros());
+            assert_eq!(a.status, b.status, "{solver:?} {size} rows");
+            let tolerance = if b.path == QpPath::Clarabel {
+                1e-6
+            } else {
+                0.0
+            };
+            assert!(
+                (a.input - b.input).norm() <= tolerance * (1.0 + b.input.norm()),
+                "{solver:?} {size} rows: {} vs {}",
+                a.input,
+                b.input
+            );
+            padded += usize::from(b.path == QpPath::Clarabel && size < 40);
+            constrained += usize::from(b.path != QpPath::Unconstrained);
+        }
+        assert!(constrained > 5, "{solver:?}: rows must bind");
+        if solver == QpSolver::Clarabel {
+            assert!(padded > 0, "clarabel must meet padded rows");
+        }
+    }
+}

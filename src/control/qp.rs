@@ -21,17 +21,18 @@ use super::exact::{ExactQp, MAX_ROWS};
 use super::{QpPath, QpStatus};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
-    SolverStatus,
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus,
 };
 use nalgebra::{Vector2, Vector3};
 
+mod grow;
 mod plane;
 mod retry;
 mod screen;
 mod screened;
 mod small;
 mod types;
+use grow::dense_solver;
 use retry::Retry;
 pub use screen::{ROUNDS as SCREEN_ROUNDS, START as SCREEN_START, ScreenStats};
 use screened::{Screened, ScreenedQp};
@@ -110,55 +111,6 @@ impl CbfQp {
         }
         qp.set_fixed();
         Ok(qp)
-    }
-
-    /// The fixed rows after the avoid and reach rows: `s >= 0` and the box.
-    fn set_fixed(&mut self) {
-        let obstacles = self.obstacles;
-        self.set_row(obstacles + 1, [0.0, 0.0, -1.0], 0.0);
-        if let Some(m) = self.config.speed_limit {
-            let base = obstacles + 2;
-            self.set_row(base, [1.0, 0.0, 0.0], m);
-            self.set_row(base + 1, [-1.0, 0.0, 0.0], m);
-            self.set_row(base + 2, [0.0, 1.0, 0.0], m);
-            self.set_row(base + 3, [0.0, -1.0, 0.0], m);
-        }
-    }
-
-    /// Lays the rows out for `obstacles` avoid rows (the sample's near peers changed); the
-    /// screening scratch grows with them. clarabel's solvers grow only when asked
-    /// ([`CbfQp::grow_clarabel`]).
-    fn resize(&mut self, obstacles: usize) {
-        self.obstacles = obstacles;
-        self.rows = obstacles
-            + 2
-            + if self.config.speed_limit.is_some() {
-                4
-            } else {
-                0
-            };
-        self.a.resize(3 * self.rows, 0.0);
-        self.b.resize(self.rows, 0.0);
-        self.set_fixed();
-        if self.config.solver == QpSolver::Auto && self.rows > MAX_ROWS {
-            match self.screen.as_mut() {
-                Some(screened) => screened.resize(obstacles),
-                // Unbuilt, the exact path declines the sample and clarabel answers it.
-                None => {
-                    self.screen = ScreenedQp::new(obstacles, self.config.speed_limit, &self.p).ok()
-                }
-            }
-        }
-    }
-
-    /// clarabel's solvers rebuilt for at least `rows` rows (half as many again as before, so
-    /// that a run rebuilds them a logarithmic number of times).
-    fn grow_clarabel(&mut self) -> Result<(), QpError> {
-        let capacity = self.rows.max(self.capacity + self.capacity / 2);
-        self.solver = dense_solver(&self.p, capacity)?;
-        self.retry = Retry::new(&self.p, capacity)?;
-        self.capacity = capacity;
-        Ok(())
     }
 
     /// Number of avoid constraints this solver was sized for.
@@ -379,24 +331,6 @@ impl CbfQp {
         (status, x)
     }
 
-    /// Fills `padded`: the rows padded with the vacuous row `0 . x <= 1` (no feasible set
-    /// changes) up to the capacity clarabel's solvers were built for; nothing when they fit.
-    fn pad(&mut self) {
-        let (rows, cap) = (self.rows, self.capacity);
-        if cap == rows {
-            return;
-        }
-        let (pa, pb) = &mut self.padded;
-        pa.clear();
-        pb.clear();
-        for col in 0..3 {
-            pa.extend_from_slice(&self.a[col * rows..(col + 1) * rows]);
-            pa.resize((col + 1) * cap, 0.0);
-        }
-        pb.extend_from_slice(&self.b);
-        pb.resize(cap, 1.0);
-    }
-
     /// The answer with its reported slack: how far `input` falls short of the un-relaxed
     /// reach condition, ignoring residue at the solver's tolerance.
     fn finish(
@@ -420,21 +354,6 @@ impl CbfQp {
             rows,
         }
     }
-}
-
-/// A solver of `rows` dense rows on the three variables, data to be loaded by updates.
-fn dense_solver(p: &CscMatrix<f64>, rows: usize) -> Result<DefaultSolver<f64>, QpError> {
-    let rowval: Vec<usize> = (0..3).flat_map(|_| 0..rows).collect();
-    let colptr = vec![0, rows, 2 * rows, 3 * rows];
-    DefaultSolver::new(
-        &p.clone(),
-        &[0.0; 3],
-        &CscMatrix::new(rows, 3, colptr, rowval, vec![1.0; 3 * rows]),
-        &vec![1.0; rows],
-        &[NonnegativeConeT(rows)],
-        settings(false)?,
-    )
-    .map_err(|e| QpError::Setup(e.to_string()))
 }
 
 /// Equilibration off for the reused solver (its scaling would go stale as the data change,
