@@ -21,17 +21,18 @@ use super::exact::{ExactQp, MAX_ROWS};
 use super::{QpPath, QpStatus};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
-    SolverStatus,
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus,
 };
 use nalgebra::{Vector2, Vector3};
 
+mod grow;
 mod plane;
 mod retry;
 mod screen;
 mod screened;
 mod small;
 mod types;
+use grow::dense_solver;
 use retry::Retry;
 pub use screen::{ROUNDS as SCREEN_ROUNDS, START as SCREEN_START, ScreenStats};
 use screened::{Screened, ScreenedQp};
@@ -40,9 +41,15 @@ pub use types::{CapturedQp, Constraint, QpConfig, QpError, QpSolution, QpSolver,
 /// Rows the exact path takes on (see [`super::exact`]).
 pub const EXACT_ROW_BUDGET: usize = MAX_ROWS;
 
-/// A CBF-QP solver sized for a fixed number of obstacles, reused every sample.
+/// A CBF-QP solver reused every sample, sized for its avoid rows: a sample with more rows than
+/// before grows it (clarabel's two solvers by half at least, so growth is amortised), fewer
+/// rows leave the room in place.
 pub struct CbfQp {
     solver: DefaultSolver<f64>,
+    /// Rows clarabel's solvers were built for (at least `rows`; the rest padded vacuous).
+    capacity: usize,
+    /// The padded copy of `a`, `b` clarabel gets when `capacity > rows`.
+    padded: (Vec<f64>, Vec<f64>),
     config: QpConfig,
     obstacles: usize,
     rows: usize,
@@ -71,18 +78,10 @@ impl CbfQp {
             vec![0, 0, 1, 2],
             vec![h[(0, 0)], h[(0, 1)], h[(1, 1)], config.slack_penalty],
         );
-        let rowval: Vec<usize> = (0..3).flat_map(|_| 0..rows).collect();
-        let colptr = vec![0, rows, 2 * rows, 3 * rows];
         let mut qp = CbfQp {
-            solver: DefaultSolver::new(
-                &p.clone(),
-                &[0.0; 3],
-                &CscMatrix::new(rows, 3, colptr, rowval, vec![1.0; 3 * rows]),
-                &vec![1.0; rows],
-                &[NonnegativeConeT(rows)],
-                settings(false)?,
-            )
-            .map_err(|e| QpError::Setup(e.to_string()))?,
+            solver: dense_solver(&p, rows)?,
+            capacity: rows,
+            padded: (Vec::new(), Vec::new()),
             config,
             obstacles,
             rows,
@@ -110,15 +109,7 @@ impl CbfQp {
                 "clarabel does not allow data updates".into(),
             ));
         }
-        // Fixed rows: s >= 0 and the box.
-        qp.set_row(obstacles + 1, [0.0, 0.0, -1.0], 0.0);
-        if let Some(m) = config.speed_limit {
-            let base = obstacles + 2;
-            qp.set_row(base, [1.0, 0.0, 0.0], m);
-            qp.set_row(base + 1, [-1.0, 0.0, 0.0], m);
-            qp.set_row(base + 2, [0.0, 1.0, 0.0], m);
-            qp.set_row(base + 3, [0.0, -1.0, 0.0], m);
-        }
+        qp.set_fixed();
         Ok(qp)
     }
 
@@ -202,7 +193,9 @@ impl CbfQp {
         nominal: Vector2<f64>,
         fallback: Vector2<f64>,
     ) -> QpSolution {
-        debug_assert_eq!(avoid.len(), self.obstacles);
+        if avoid.len() != self.obstacles {
+            self.resize(avoid.len());
+        }
         if let Some(store) = self.captured.as_mut() {
             store.push(CapturedQp {
                 avoid: avoid.to_vec(),
@@ -236,7 +229,8 @@ impl CbfQp {
         if let Some(exact) = self.exact.as_mut() {
             let x0 = Vector3::new(nominal.x, nominal.y, 0.0);
             let data = (&self.a[..], &self.b[..], self.rows);
-            let answer = match self.screen.as_mut() {
+            let screen = self.screen.as_mut().filter(|_| self.rows > MAX_ROWS);
+            let answer = match screen {
                 None => exact
                     .solve(data.0, data.1, self.rows, x0)
                     .ok()
@@ -292,12 +286,21 @@ impl CbfQp {
 
     /// clarabel on the loaded data, with the equilibrated retry when the reused solver stalls.
     fn solve_clarabel(&mut self) -> (SolverStatus, [f64; 3]) {
+        if self.capacity < self.rows && self.grow_clarabel().is_err() {
+            return (SolverStatus::NumericalError, [0.0; 3]);
+        }
+        self.pad();
+        let (a, b) = if self.capacity == self.rows {
+            (&self.a, &self.b)
+        } else {
+            (&self.padded.0, &self.padded.1)
+        };
         // clarabel's copy of the data is refreshed only here, when it is asked.
         let updated = self
             .solver
             .update_q(&self.q)
-            .and_then(|_| self.solver.update_A(&self.a))
-            .and_then(|_| self.solver.update_b(&self.b));
+            .and_then(|_| self.solver.update_A(a))
+            .and_then(|_| self.solver.update_b(b));
         if updated.is_err() {
             return (SolverStatus::NumericalError, [0.0; 3]);
         }
@@ -316,7 +319,12 @@ impl CbfQp {
             // (MaxIterations, InsufficientProgress). Solve that one again equilibrated on its
             // own data, on the second solver kept for it (`retry`).
             self.rescues += 1;
-            let (st, sol, iterations) = self.retry.solve(&self.a, &self.b, &self.q);
+            let (a, b) = if self.capacity == self.rows {
+                (&self.a[..], &self.b[..])
+            } else {
+                (&self.padded.0[..], &self.padded.1[..])
+            };
+            let (st, sol, iterations) = self.retry.solve(a, b, &self.q);
             self.iterations += u64::from(iterations);
             (status, x) = (st, sol);
         }
