@@ -251,3 +251,35 @@ fn a_fleet_past_the_work_limit_is_refused_with_its_bodies_peers_and_the_flag() {
     let fleet = vcz::world::bodies::Fleet::parse(&free, Path::new("grid.toml")).expect("parses");
     assert_eq!(peer_rows(&fleet.bodies, 0), 99);
 }
+
+/// `vcz check` and `vcz stress` apply the fleet's work limit as `vcz run` does: a grid past
+/// `--max-work` is refused by both before anything runs, and passes at the defaults.
+#[test]
+fn check_and_stress_apply_the_fleet_work_limit() {
+    let dir = tmp("fleet-work");
+    let text = crate::support::grid::grid_text(100, 6);
+    let world = dir.join("grid.toml");
+    std::fs::write(&world, &text).expect("write");
+    let o = vcz(&["check", s(&world), "--max-work", "1000"]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    assert!(stdout(&o).contains("--max-work"), "{}", stdout(&o));
+    let o = vcz(&["check", s(&world)]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    let stressed = dir.join("grid_stress.toml");
+    std::fs::write(&stressed, format!("{text}\n[stress]\nmass = [0.9, 1.1]\n")).expect("write");
+    let out = dir.join("c");
+    let o = vcz(&[
+        "stress",
+        s(&stressed),
+        "--runs",
+        "2",
+        "--max-work",
+        "1000",
+        "--quiet",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("--max-work"), "{}", stderr(&o));
+    assert!(!out.join("episodes.jsonl").exists(), "nothing ran");
+}

@@ -27,12 +27,16 @@ pub fn load(path: &Path, unchecked: bool) -> Result<Fleet, AppError> {
 }
 
 /// The limits `vcz run` applies to `fleet` under `options`, its trace included: every body's
-/// steps, delay and work, and the trace of all their columns.
+/// steps, delay and work, the work of all bodies with their peer rows, and the trace of all
+/// their columns (the loop checks them again, `sim::episode`).
 pub fn run_limits(fleet: &Fleet, options: &RunOptions) -> Result<(), crate::sim::LimitError> {
     let mut steps = 0;
     for w in &fleet.bodies {
         let delay = options.imperfections_for(w).control_delay;
         steps = options.limits.check(w, delay)?;
+    }
+    if fleet.body_count() > 1 {
+        options.limits.fleet_work(&fleet.bodies, steps)?;
     }
     options.limits.trace_of(&fleet.bodies, steps)
 }

@@ -109,7 +109,13 @@ impl Subject {
                 for w in &f.bodies {
                     super::campaign::preflight(w, limits)?;
                 }
-                Ok(())
+                let steps = f.time_grid().steps;
+                limits
+                    .fleet_work(&f.bodies, steps)
+                    .map_err(|source| StressError::Limit {
+                        path: f.source.clone(),
+                        source,
+                    })
             }
         }
     }
