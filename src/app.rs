@@ -23,7 +23,7 @@ pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, 
 
 use crate::report::ReportError;
 use crate::sim::{self, RunOptions, RunResult, SimError};
-use crate::world::assumptions::{self, Violation};
+use crate::world::assumptions::Violation;
 use crate::world::{World, WorldError};
 use std::path::{Path, PathBuf};
 
@@ -103,19 +103,20 @@ fn list(v: &[Violation]) -> String {
 }
 
 /// Loads a one-body world and refuses it if it violates an assumption (unless `unchecked`);
-/// [`load`] takes any world file.
+/// [`load`] takes any world file, and this is it for one body (a file of several is refused
+/// at its `bodies`, as [`World::load`] refuses it).
 pub fn load_checked(path: &Path, unchecked: bool) -> Result<World, AppError> {
-    let world = World::load(path)?;
-    if !unchecked {
-        let violations = assumptions::check(&world);
-        if !violations.is_empty() {
-            return Err(AppError::Assumptions {
+    let fleet = load(path, unchecked)?;
+    match <[World; 1]>::try_from(fleet.bodies) {
+        Ok([world]) => Ok(world),
+        Err(_) => Err(World::load(path).err().map_or_else(
+            || AppError::Input {
                 path: path.to_path_buf(),
-                violations,
-            });
-        }
+                message: "a world of several bodies, where one is asked".into(),
+            },
+            AppError::World,
+        )),
     }
-    Ok(world)
 }
 
 /// Runs a loaded world with a trace.
@@ -138,21 +139,14 @@ pub fn run_world_into(
     })
 }
 
-/// Refuses a run with a trace past its limits before anything is written (the run checks
-/// again).
+/// Refuses a one-body run with a trace past its limits before anything is written (the run
+/// checks again): [`run_limits`] on a fleet of one.
 pub fn preflight(world: &World, options: &RunOptions) -> Result<(), AppError> {
-    let delay = options.imperfections_for(world).control_delay;
-    let limits = options.limits;
-    match limits
-        .check(world, delay)
-        .and_then(|n| limits.trace(world, n))
-    {
-        Ok(()) => Ok(()),
-        Err(e) => Err(AppError::Sim {
-            path: world.source.clone(),
-            source: e.into(),
-        }),
-    }
+    let fleet = crate::world::bodies::Fleet::of_one(world.clone());
+    run_limits(&fleet, options).map_err(|e| AppError::Sim {
+        path: world.source.clone(),
+        source: e.into(),
+    })
 }
 
 /// What `vcz check` finds in one world: the violated assumptions (the method does not apply)

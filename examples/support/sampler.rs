@@ -63,7 +63,7 @@ impl Sampler {
             .iter()
             .map(|b| barrier(b.center, b.velocity, b.radius + t.margin, 1.0));
         let own = obs.peers.own;
-        let peers = obs.peers.zones.iter().map(|z| {
+        let peers = obs.peers.others().map(|z| {
             let center = z.center + z.velocity * self.period;
             barrier(center, Vector2::zeros(), z.radius + own, 0.5)
         });
