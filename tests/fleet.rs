@@ -85,7 +85,7 @@ fn a_one_body_file_is_a_fleet_of_one_and_a_bodies_file_has_each_body() {
     let one = Fleet::load(&path).expect("a one-body file loads as one type");
     let world = vcz::World::load(&path).expect("and as one body");
     assert_eq!(one.body_count(), 1);
-    assert_eq!(one.labels, [world.name.clone()]);
+    assert_eq!(one.labels, std::slice::from_ref(&world.name));
     assert_eq!(one.name, world.name);
     assert_eq!(
         toml::to_string(&one.bodies[0]).expect("toml"),
