@@ -1,5 +1,6 @@
 //! Outputs of a run: the trace CSV and the summary JSON, written whole or not at all.
 
+pub mod decimal;
 pub mod episode;
 pub mod fleet;
 pub mod junit;

@@ -12,7 +12,6 @@ use super::ReportError;
 use crate::control::{QpPath, QpStatus};
 use crate::world::Kinematics;
 use nalgebra::Vector2;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Numeric columns before `qp_status`.
@@ -224,7 +223,7 @@ fn write_line(out: &mut String, numeric: &[f64], qp: &[(QpStatus, QpPath)]) {
             out.push_str(path.as_str());
             out.push(',');
         }
-        let _ = write!(out, "{v}");
+        super::decimal::push_f64(out, *v);
         if c + 1 < numeric.len() {
             out.push(',');
         }
