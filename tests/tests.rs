@@ -11,6 +11,7 @@ mod support;
 
 // The judge (`src/certify/`).
 mod judge;
+mod judge_broad;
 mod judge_clock;
 mod judge_exact;
 mod judge_oracle;

@@ -1,10 +1,14 @@
 //! The judge's per-sample work: distances, the step that just ended, and contacts.
 
+mod far;
+
 use super::bound::{
     Frame, Hull, ball_bound, join_error, lipschitz_lower, lower_bound, lower_bound_in,
 };
+
+use super::pairs::DEFAULT_PRUNE_MARGIN;
 use super::refine::{Pair, Refined, dated, refine};
-use super::swept::{self, Step, lipschitz_bound, obstacle_speed_bound, point_speed_bound};
+use super::swept::{self, Step, lipschitz_bound, point_speed_bound};
 use super::{CertifyError, Contact, ContactKind, TOLERANCE, Witness, signed_distance};
 use crate::world::shape::ShapeSpec;
 use crate::world::{Kinematics, Obstacle, ReachMode, World};
@@ -47,8 +51,12 @@ struct Previous {
     /// Rounding-safe lower bounds on the law's distance there (the sample's bound less the
     /// gap from the sampled pose to the law's).
     joined: Vec<f64>,
-    /// Whether that bound is only the cheap ball bound.
+    /// Whether that bound is only the cheap ball bound (or a pruned step's gap).
     cheap: Vec<bool>,
+    /// The gap from the sampled pose to the law's, per obstacle.
+    join: Vec<f64>,
+    /// Whether the signed distance was measured (not pruned with far distances off).
+    measured: Vec<bool>,
 }
 
 /// Keeps the earliest contact (the first offered on ties).
@@ -77,6 +85,8 @@ pub(super) struct Known {
     shape: SharedShape,
     hull: Hull,
     reach: f64,
+    /// The same, rounded up, from the hull (the broad phase's).
+    reach_bound: f64,
     law: Obstacle,
 }
 
@@ -86,7 +96,22 @@ pub struct Judge {
     body_hull: Hull,
     pub(super) body_spec: Option<ShapeSpec>,
     body_reach: f64,
+    body_reach_bound: f64,
     obstacles: Vec<Known>,
+    /// The broad phase's margin (`inf`: no pruning) and whether a pruned obstacle's signed
+    /// distance is still measured (for the trace).
+    margin: f64,
+    far_distances: bool,
+    /// Per obstacle over the step that ended at the last sample: pruned or not, the swept
+    /// balls' rounding-safe gap, the Lipschitz constant; and at the last sample the join error
+    /// and whether the distance was measured.
+    far: Vec<bool>,
+    gap: Vec<f64>,
+    lipschitz: Vec<f64>,
+    join: Vec<f64>,
+    measured: Vec<bool>,
+    /// Obstacle-steps pruned so far.
+    pruned: u64,
     pub(super) target: (Vector2<f64>, f64, ReachMode),
     pub(super) horizon: f64,
     prev: Option<Previous>,
@@ -138,21 +163,33 @@ impl Judge {
                     .shape
                     .to_parry()
                     .map_err(|e| CertifyError::Shape(format!("obstacle {}: {e}", o.label(j))))?;
+                let hull = Hull::new(Some(&o.shape))?;
                 Ok(Known {
                     shape,
-                    hull: Hull::new(Some(&o.shape))?,
+                    reach_bound: hull.reach_bound(),
+                    hull,
                     reach: o.shape.reach_from_origin(),
                     law: o.clone(),
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let n = obstacles.len();
+        let body_hull = Hull::new(world.body_shape().as_ref())?;
         Ok(Judge {
             body,
-            body_hull: Hull::new(world.body_shape().as_ref())?,
+            body_reach_bound: body_hull.reach_bound().max(world.body_radius()),
+            body_hull,
             body_spec: world.body_shape(),
             body_reach: world.body_radius(),
             obstacles,
+            margin: DEFAULT_PRUNE_MARGIN,
+            far_distances: true,
+            far: vec![false; n],
+            gap: vec![f64::NEG_INFINITY; n],
+            lipschitz: vec![f64::NAN; n],
+            join: vec![0.0; n],
+            measured: vec![true; n],
+            pruned: 0,
             target: (
                 world.target_center(),
                 world.target.radius.0,
@@ -182,6 +219,26 @@ impl Judge {
         })
     }
 
+    /// The same judge with another broad-phase margin (`f64::INFINITY`: every obstacle's
+    /// proof at every step, the brute force the broad phase is tested against). A margin below
+    /// [`TOLERANCE`] is raised to it.
+    pub fn with_margin(mut self, margin: f64) -> Judge {
+        self.margin = if margin > TOLERANCE {
+            margin
+        } else {
+            TOLERANCE
+        };
+        self
+    }
+
+    /// The same judge, measuring a pruned obstacle's signed distance (and its f64 step bound)
+    /// or not (`false`: [`Judge::distances`] and [`Judge::swept_bounds`] are NaN for it, and
+    /// [`Judge::measured`] says so). The certificate is the same either way.
+    pub fn with_far_distances(mut self, measure: bool) -> Judge {
+        self.far_distances = measure;
+        self
+    }
+
     /// Judges one sample: the body's and the obstacles' true poses and twists at `t`, and
     /// which obstacles the engine reports a contact with (all `false` without an engine).
     pub fn observe(
@@ -191,8 +248,17 @@ impl Judge {
         obstacles: &[Kinematics],
         engine: &[bool],
     ) {
+        let mut prev = self.prev.take();
+        self.broad_phase(t, body, obstacles, prev.as_ref());
         let frame = Frame::new(&self.body_hull, body);
-        for (j, (o, k)) in self.obstacles.iter().zip(obstacles).enumerate() {
+        for (j, k) in obstacles.iter().enumerate().take(self.obstacles.len()) {
+            if self.far[j] {
+                let reported = engine.get(j).copied().unwrap_or(false);
+                self.observe_far(j, (t, body, k), reported);
+                continue;
+            }
+            let o = &self.obstacles[j];
+            self.measured[j] = true;
             let of = Frame::cached(&o.hull, k, &mut self.trig[j]);
             let d = signed_distance(self.body.as_ref(), body, o.shape.as_ref(), k);
             self.distances[j] = d;
@@ -215,14 +281,14 @@ impl Judge {
             };
             self.band_samples += usize::from(d > 0.0 && lb <= 0.0);
             self.proven[j] = lb;
-            self.joined[j] = lb - join_error(&o.law, t, k, o.reach);
+            self.joined[j] = lb - self.join[j];
             self.proven_clearance.offer(lb, t, j);
         }
         self.entry.fill(None);
-        if let Some(prev) = self.prev.take() {
-            self.judge_step(&prev, t, body, obstacles);
-            self.prev = Some(prev);
+        if let Some(p) = prev.as_mut() {
+            self.judge_step(p, t, body, obstacles);
         }
+        self.prev = prev;
         self.sample_contacts(t, engine);
         self.remember(t, body, obstacles);
     }
@@ -234,17 +300,28 @@ impl Judge {
     /// ended in overlap, the instant of first contact.
     // About 85 lines on purpose: one step's proof read in the order it is tried (bound, time
     // of impact, bisection, entry), each branch writing the same per-obstacle records.
-    fn judge_step(&mut self, prev: &Previous, t: f64, body: &Kinematics, obstacles: &[Kinematics]) {
+    fn judge_step(
+        &mut self,
+        prev: &mut Previous,
+        t: f64,
+        body: &Kinematics,
+        obstacles: &[Kinematics],
+    ) {
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
-        for (j, o) in self.obstacles.iter().enumerate() {
+        for (j, k1) in obstacles.iter().enumerate().take(self.obstacles.len()) {
+            if self.far[j] {
+                self.step_far(j, prev, h);
+                continue;
+            }
+            self.catch_up(j, prev);
+            let o = &self.obstacles[j];
             let step = Step {
                 span: (prev.t, t),
                 body: (&prev.body, body),
-                obstacle: (&prev.obstacles[j], &obstacles[j]),
+                obstacle: (&prev.obstacles[j], k1),
             };
-            let (o0, o1) = step.obstacle;
-            let l = body_speed + obstacle_speed_bound(&o.law, o0, o1, step.span, o.reach);
+            let l = self.lipschitz[j];
             let (d0, d1) = (prev.distances[j], self.distances[j]);
             let bound = lipschitz_bound(d0, d1, l, h);
             let mut ends = ((d0, prev.joined[j]), (d1, self.joined[j]));
@@ -261,7 +338,7 @@ impl Judge {
                     ends.0.1 = joined;
                 }
                 if self.cheap[j] {
-                    let (lb, joined) = self.sharp(j, t, body, &obstacles[j]);
+                    let (lb, joined) = self.sharp(j, t, body, k1);
                     self.band_samples += usize::from(lb <= 0.0);
                     self.proven_clearance.offer(lb, t, j);
                     (self.proven[j], self.joined[j], self.cheap[j]) = (lb, joined, false);
@@ -373,6 +450,8 @@ impl Judge {
                 p.distances.copy_from_slice(&self.distances);
                 p.joined.copy_from_slice(&self.joined);
                 p.cheap.copy_from_slice(&self.cheap);
+                p.join.copy_from_slice(&self.join);
+                p.measured.copy_from_slice(&self.measured);
             }
             None => {
                 self.prev = Some(Previous {
@@ -382,19 +461,33 @@ impl Judge {
                     distances: self.distances.clone(),
                     joined: self.joined.clone(),
                     cheap: self.cheap.clone(),
+                    join: self.join.clone(),
+                    measured: self.measured.clone(),
                 })
             }
         }
         self.last_body = Some((t, *body));
     }
 
-    /// Signed distances of the last sample, one per obstacle.
+    /// Signed distances of the last sample, one per obstacle (NaN for one pruned with far
+    /// distances off).
     pub fn distances(&self) -> &[f64] {
         &self.distances
     }
 
+    /// Obstacle-steps the broad phase pruned so far (their proof rests on the swept-ball gap).
+    pub fn pruned_steps(&self) -> u64 {
+        self.pruned
+    }
+
+    /// Whether each obstacle's signed distance was measured at the last sample (all `true`
+    /// unless far distances are off).
+    pub fn measured(&self) -> &[bool] {
+        &self.measured
+    }
+
     /// Rounding-safe lower bounds on the signed distances of the last sample, one per obstacle
-    /// (the f64 distance itself where that is not positive).
+    /// (the f64 distance itself where that is not positive; a pruned one's swept-ball gap).
     pub fn proven_distances(&self) -> &[f64] {
         &self.proven
     }

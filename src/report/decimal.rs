@@ -224,14 +224,13 @@ mod tests {
             f64::from_bits(1),
             f64::from_bits(0x000f_ffff_ffff_ffff),
             5e-324,
-            2.2250738585072009e-308,
             9007199254740993.0,
             4.35,
             0.3,
             2.0f64.powi(-1074),
             // Exact ties between two shortest candidates (zmij alone would write ...312, ...599.2).
             2.0f64.powi(-25),
-            2086735591068599.25,
+            f64::from_bits(0x431d_a77f_f695_4edd), // 2086735591068599.25
         ];
         for v in named {
             check(v);

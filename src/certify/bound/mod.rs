@@ -24,6 +24,12 @@ use direction::{direction, polish};
 
 pub use path::{interpolation_error, join_error, law_error, lipschitz_lower};
 
+/// `x` rounded up by the share of error a handful of f64 operations on it may carry
+/// (`64 u`, as [`lipschitz_lower`] takes for a travel `L h`).
+pub fn travel_up(x: f64) -> f64 {
+    x * (1.0 + 64.0 * U)
+}
+
 use super::CertifyError;
 use crate::world::Kinematics;
 use crate::world::shape::ShapeSpec;
@@ -169,6 +175,12 @@ impl Hull {
             turns,
             ball: (centre, radius),
         })
+    }
+
+    /// A radius about the reference point that holds the whole shape at every angle, rounded
+    /// up: the broad phase's reach (the hull's ball, itself rounding-safe, seen from the origin).
+    pub fn reach_bound(&self) -> f64 {
+        (self.ball.0.norm() + self.ball.1) * (1.0 + 8.0 * U) + FLOOR
     }
 
     /// Each piece's core points in the world frame at `k`, computed in f64 as
@@ -339,6 +351,17 @@ pub fn ball_bound(a: &Hull, fa: &Frame, b: &Hull, fb: &Frame) -> f64 {
     };
     let ((ca, ra), (cb, rb)) = (world(a, fa), world(b, fb));
     discs(ca, ra, cb, rb)
+}
+
+/// A rounding-safe lower bound on the gap between two balls whose centres are each the f64
+/// midpoint of two points (within `u` of exact per coordinate) and whose radii are rounded up.
+pub fn ball_gap(ca: Vector2<f64>, ra: f64, cb: Vector2<f64>, rb: f64) -> f64 {
+    discs(
+        ca,
+        ra + 4.0 * U * l1(ca) + FLOOR,
+        cb,
+        rb + 4.0 * U * l1(cb) + FLOOR,
+    )
 }
 
 /// Two discs (or points) at their centres, in closed form: `|xb - xa| - ra - rb`. The

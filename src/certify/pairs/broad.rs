@@ -19,6 +19,22 @@ pub struct SweptBall {
 }
 
 impl SweptBall {
+    /// The ball about the chord from `p0` to `p1` that holds a shape of reach `reach` whose
+    /// reference point travels at most `travel` over the step.
+    pub fn over_chord(p0: Vector2<f64>, p1: Vector2<f64>, reach: f64, travel: f64) -> SweptBall {
+        SweptBall {
+            center: 0.5 * (p0 + p1),
+            radius: reach + 0.5 * travel,
+        }
+    }
+
+    /// A rounding-safe lower bound on [`SweptBall::gap`] (for a centre made by
+    /// [`SweptBall::over_chord`] and a radius already rounded up): what may prune an obstacle
+    /// from the proof.
+    pub fn proven_gap(&self, other: &SweptBall) -> f64 {
+        crate::certify::bound::ball_gap(self.center, self.radius, other.center, other.radius)
+    }
+
     /// Gap between the two balls: a lower bound on the true distance over the step.
     pub fn gap(&self, other: &SweptBall) -> f64 {
         (self.center - other.center).norm() - self.radius - other.radius

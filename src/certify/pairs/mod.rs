@@ -327,10 +327,7 @@ impl PairJudge {
                     let travel = super::point_speed_bound(k0, k, h, 0.0) * h;
                     self.speeds
                         .push(super::point_speed_bound(k0, k, h, m.reach));
-                    SweptBall {
-                        center: 0.5 * (k0.position + k.position),
-                        radius: m.reach + 0.5 * travel,
-                    }
+                    SweptBall::over_chord(k0.position, k.position, m.reach, travel)
                 }
                 None => SweptBall {
                     center: k.position,
