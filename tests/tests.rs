@@ -52,6 +52,7 @@ mod golden;
 mod independence;
 mod own_crate;
 mod testbed;
+mod trace_near;
 
 // Through the binary: results, exit codes, campaigns, reports.
 mod campaign_figures;

@@ -32,6 +32,10 @@ pub fn run_id(world_bytes: &[u8], seed: u64, origin: Origin, options: &RunOption
         .part(format!("{:?}", options.imperfections).as_bytes())
         .part(&options.limits.max_steps.to_le_bytes())
         .part(&[u8::from(options.record_trace)]);
+    // Only a non-default trace choice adds a part, so other run ids are as they were.
+    if options.trace_distances != crate::report::trace::Distances::All {
+        h.part(format!("trace-distances {:?}", options.trace_distances).as_bytes());
+    }
     // Only a user's controller adds a part, so built-in run ids are as they were.
     if let Some(f) = &options.factory {
         h.part(b"factory").part(f.name().as_bytes());

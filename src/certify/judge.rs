@@ -235,8 +235,13 @@ impl Judge {
     /// or not (`false`: [`Judge::distances`] and [`Judge::swept_bounds`] are NaN for it, and
     /// [`Judge::measured`] says so). The certificate is the same either way.
     pub fn with_far_distances(mut self, measure: bool) -> Judge {
-        self.far_distances = measure;
+        self.set_far_distances(measure);
         self
+    }
+
+    /// [`Judge::with_far_distances`] on a judge already built.
+    pub fn set_far_distances(&mut self, measure: bool) {
+        self.far_distances = measure;
     }
 
     /// Judges one sample: the body's and the obstacles' true poses and twists at `t`, and

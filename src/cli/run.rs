@@ -93,8 +93,30 @@ pub struct RunArgs {
     /// out/<name>/falsify-eval-K/.
     #[arg(long, value_name = "K")]
     pub eval: Option<u64>,
+    /// Which obstacles' distances `d<j>`, `s<j>` trace.csv gives: all, or only those within the
+    /// judge's broad-phase margin (NaN for the others; the certificate is the same).
+    #[arg(long, value_enum, default_value_t = TraceDistancesArg::All)]
+    pub trace_distances: TraceDistancesArg,
     #[command(flatten)]
     pub limits: LimitArgs,
+}
+
+/// `--trace-distances` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TraceDistancesArg {
+    /// Every obstacle at every row.
+    All,
+    /// Only obstacles the judge's broad phase did not prune (NaN for far ones).
+    Near,
+}
+
+impl From<TraceDistancesArg> for vcz::report::trace::Distances {
+    fn from(d: TraceDistancesArg) -> Self {
+        match d {
+            TraceDistancesArg::All => vcz::report::trace::Distances::All,
+            TraceDistancesArg::Near => vcz::report::trace::Distances::Near,
+        }
+    }
 }
 
 /// `--obstacles` values.
@@ -148,8 +170,10 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         controller,
         episode,
         eval,
+        trace_distances,
         limits,
     } = a;
+    let trace_distances = trace_distances.into();
     let limits = limits.limits();
     install_stop();
     let origin = match (episode, eval) {
@@ -168,6 +192,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         let options = RunOptions {
             seed,
             limits,
+            trace_distances,
             ..RunOptions::default()
         };
         return run_fleet(world, out, (json, plot), unchecked, (controller, &options));
@@ -178,6 +203,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         seed,
         controller: controller.into(),
         limits,
+        trace_distances,
         ..RunOptions::default()
     };
     let dir = match out {

@@ -23,10 +23,56 @@ pub fn push_f64(out: &mut String, v: f64) {
         return;
     }
     let mut buffer = zmij::Buffer::new();
-    let text = buffer.format_finite(v).as_bytes();
-    if !lay_out(out, text, v) {
+    let text = buffer.format_finite(v);
+    if fixed(out, text, v) {
+        return;
+    }
+    if !lay_out(out, text.as_bytes(), v) {
         // Not a form zmij is known to write: std's own text, slower but the same.
         let _ = write!(out, "{v}");
+    }
+}
+
+/// The common case, written straight: zmij's fixed form `I.F` is Display's text once a
+/// trailing `.0` is dropped, unless the value may be an exact tie (then `false`, nothing
+/// written: [`lay_out`] decides).
+fn fixed(out: &mut String, text: &str, v: f64) -> bool {
+    let b = text.as_bytes();
+    if b.contains(&b'e') {
+        return false;
+    }
+    let Some(dot) = b.iter().position(|&c| c == b'.') else {
+        return false;
+    };
+    let (int, frac) = (&b[..dot], &b[dot + 1..]);
+    // The last digit's place: 10^k.
+    let k = if frac == b"0" {
+        int.iter().rev().take_while(|&&c| c == b'0').count() as i32
+    } else {
+        -(frac.len() as i32)
+    };
+    if may_tie(v, k) {
+        return false;
+    }
+    out.push_str(if frac == b"0" { &text[..dot] } else { text });
+    true
+}
+
+/// Whether `|v| = m 2^e` has the power of two an exact tie `(D + 1/2) 10^k` needs:
+/// `e + tz(m) = k - 1` (the first check of [`lower_tie`], which is rarely passed).
+fn may_tie(v: f64, k: i32) -> bool {
+    let (m, e) = parts(v);
+    m != 0 && e + m.trailing_zeros() as i32 == k - 1
+}
+
+/// `|v| = m 2^e` with `m` below `2^53`.
+fn parts(v: f64) -> (u64, i32) {
+    let bits = v.to_bits();
+    let (frac, biased) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
+    if biased == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), biased - 1075)
     }
 }
 
@@ -109,13 +155,7 @@ fn lay_out(out: &mut String, text: &[u8], v: f64) -> bool {
 /// and the odd parts must agree. An odd part of `m` is below `2^53`, so any product past that
 /// is no tie.
 fn lower_tie(v: f64, digits: &[u8], k: i32) -> bool {
-    let bits = v.to_bits();
-    let (frac, biased) = (bits & ((1 << 52) - 1), ((bits >> 52) & 0x7ff) as i32);
-    let (m, e) = if biased == 0 {
-        (frac, -1074)
-    } else {
-        (frac | (1 << 52), biased - 1075)
-    };
+    let (m, e) = parts(v);
     if m == 0 || digits.len() > 17 {
         return false;
     }

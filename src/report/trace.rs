@@ -14,6 +14,19 @@ use crate::world::Kinematics;
 use nalgebra::Vector2;
 use std::path::PathBuf;
 
+/// Which obstacles' `d<j>` and `s<j>` a trace gives at each row.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Distances {
+    /// Every obstacle's, at every row.
+    #[default]
+    All,
+    /// Only those the judge's broad phase did not prune over the step that ends at the row
+    /// (within its margin, 0.5 m, or near a smallest value the certificate reports); `NaN`
+    /// for the others, whose proof is the swept-ball gap. For big runs: a far obstacle costs
+    /// the trace its pose and two short cells, and the judge no exact distance.
+    Near,
+}
+
 /// Numeric columns before `qp_status`.
 pub const HEAD: [&str; 11] = [
     "t", "x1", "x2", "c1", "c2", "u1", "u2", "uc1", "uc2", "xi", "slack",

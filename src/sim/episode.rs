@@ -16,7 +16,7 @@ use crate::control::peers::{PeerRule, PeerZone};
 use crate::control::{Controller, PeerView};
 use crate::plant::{Applied, Plant};
 use crate::report::summary::{BodySummary, PlantFailure, Summary};
-use crate::report::trace::{BodyRow, Layout, TraceRow, TraceSink};
+use crate::report::trace::{BodyRow, Distances, Layout, TraceRow, TraceSink};
 use crate::world::bodies::{Communication, Fleet};
 use crate::world::{Kinematics, World, assumptions, fleet_checks};
 use nalgebra::Vector2;
@@ -230,8 +230,12 @@ pub(crate) fn run_episode(
     debug_assert_eq!(grid.steps, steps);
     let n = worlds.len();
     let mut lanes = Vec::with_capacity(n);
+    // Without a trace that shows them, a pruned obstacle's distances are not measured.
+    let far = sink.is_some() && options.trace_distances == Distances::All;
     for (i, (w, c)) in worlds.iter().zip(controllers).enumerate() {
-        lanes.push(Lane::new(w, i, c, options, steps)?);
+        let mut lane = Lane::new(w, i, c, options, steps)?;
+        lane.judge.set_far_distances(far);
+        lanes.push(lane);
     }
     let pairs = if n > 1 {
         Some(pair_judge(worlds)?)

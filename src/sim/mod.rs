@@ -83,6 +83,8 @@ pub struct RunOptions {
     pub qp_solver: QpSolver,
     /// A user's controller; when set it drives the run instead of `controller`.
     pub factory: Option<ControllerFactory>,
+    /// Which obstacles' distances the trace gives (default all; the certificate is the same).
+    pub trace_distances: crate::report::trace::Distances,
 }
 
 /// Sensor noise and actuation delay between the plant and the controller. The judge always
