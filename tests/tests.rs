@@ -11,6 +11,7 @@ mod support;
 
 // The judge (`src/certify/`).
 mod judge;
+mod judge_broad;
 mod judge_clock;
 mod judge_exact;
 mod judge_oracle;
@@ -52,6 +53,7 @@ mod golden;
 mod independence;
 mod own_crate;
 mod testbed;
+mod trace_near;
 
 // Through the binary: results, exit codes, campaigns, reports.
 mod campaign_figures;

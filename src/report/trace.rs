@@ -12,8 +12,20 @@ use super::ReportError;
 use crate::control::{QpPath, QpStatus};
 use crate::world::Kinematics;
 use nalgebra::Vector2;
-use std::fmt::Write as _;
 use std::path::PathBuf;
+
+/// Which obstacles' `d<j>` and `s<j>` a trace gives at each row.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Distances {
+    /// Every obstacle's, at every row.
+    #[default]
+    All,
+    /// Only those the judge's broad phase did not prune over the step that ends at the row
+    /// (within its margin, 0.5 m, or near a smallest value the certificate reports); `NaN`
+    /// for the others, whose proof is the swept-ball gap. For big runs: a far obstacle costs
+    /// the trace its pose and two short cells, and the judge no exact distance.
+    Near,
+}
 
 /// Numeric columns before `qp_status`.
 pub const HEAD: [&str; 11] = [
@@ -224,7 +236,7 @@ fn write_line(out: &mut String, numeric: &[f64], qp: &[(QpStatus, QpPath)]) {
             out.push_str(path.as_str());
             out.push(',');
         }
-        let _ = write!(out, "{v}");
+        super::decimal::push_f64(out, *v);
         if c + 1 < numeric.len() {
             out.push(',');
         }
