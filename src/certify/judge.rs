@@ -1,6 +1,10 @@
 //! The judge's per-sample work: distances, the step that just ended, and contacts.
 
 mod far;
+mod records;
+
+pub(super) use records::Best;
+use records::{Previous, between, earliest};
 
 use super::bound::{
     Frame, Hull, ball_bound, join_error, lipschitz_lower, lower_bound, lower_bound_in,
@@ -14,70 +18,6 @@ use crate::world::shape::ShapeSpec;
 use crate::world::{Kinematics, Obstacle, ReachMode, World};
 use nalgebra::Vector2;
 use parry2d_f64::shape::{Ball, SharedShape};
-
-/// The smallest value seen, with when and where.
-#[derive(Clone, Copy)]
-pub(super) struct Best {
-    pub value: f64,
-    pub time: f64,
-    pub obstacle: Option<usize>,
-}
-
-impl Best {
-    fn new() -> Best {
-        Best {
-            value: f64::INFINITY,
-            time: 0.0,
-            obstacle: None,
-        }
-    }
-    fn offer(&mut self, value: f64, time: f64, obstacle: usize) {
-        if value < self.value {
-            *self = Best {
-                value,
-                time,
-                obstacle: Some(obstacle),
-            };
-        }
-    }
-}
-
-/// The last sample, kept to judge the step that follows it.
-struct Previous {
-    t: f64,
-    body: Kinematics,
-    obstacles: Vec<Kinematics>,
-    distances: Vec<f64>,
-    /// Rounding-safe lower bounds on the law's distance there (the sample's bound less the
-    /// gap from the sampled pose to the law's).
-    joined: Vec<f64>,
-    /// Whether that bound is only the cheap ball bound (or a pruned step's gap).
-    cheap: Vec<bool>,
-    /// The gap from the sampled pose to the law's, per obstacle.
-    join: Vec<f64>,
-    /// Whether the signed distance was measured (not pruned with far distances off).
-    measured: Vec<bool>,
-}
-
-/// Keeps the earliest contact (the first offered on ties).
-fn earliest(slot: &mut Option<Contact>, contact: Contact) {
-    if slot.as_ref().is_none_or(|c| contact.time < c.time) {
-        *slot = Some(contact);
-    }
-}
-
-/// A true touch found between two clear samples, at `time`, by `witness`.
-fn between(obstacle: usize, (time, witness): (f64, Witness)) -> Contact {
-    Contact {
-        kind: ContactKind::Touch,
-        time,
-        obstacle,
-        gap: 0.0,
-        depth: 0.0,
-        witness,
-        witness_time: time,
-    }
-}
 
 /// One obstacle as the judge knows it: true shape, reach about its reference point, and its
 /// motion law (the world's true path between samples).
