@@ -525,3 +525,19 @@ fn compare_runs_on_a_fleet_and_only_the_method_is_certified() {
         assert!(r.contains("bodies #"), "the pair met: {r}");
     }
 }
+
+/// Mutation survivor (issue #23, `fleet_checks.rs`): a problem between bodies displays as its
+/// message (a library caller's `{problem}`), not as nothing.
+#[test]
+fn a_fleet_problem_displays_as_its_message() {
+    let text = format!(
+        "{HEAD}{}{}",
+        rigid_body("a", [0.0, 0.0], [6.0, 0.0]),
+        rigid_body("b", [0.0, 1.0], [6.0, 4.0])
+    );
+    let fleet = parse(&text).expect("parses");
+    let p = vcz::world::fleet_checks::check(&fleet);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert_eq!(p[0].to_string(), p[0].message);
+    assert!(p[0].to_string().starts_with("bodies a and b start"));
+}

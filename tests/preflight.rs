@@ -5,7 +5,7 @@
 
 use std::path::Path;
 use vcz::World;
-use vcz::world::preflight::{self, DETOUR, FORCE_BUDGET, GAIN_WINDOW, SAMPLING_MARGIN};
+use vcz::world::preflight::{self, DETOUR, FORCE_BUDGET, GAIN_WINDOW, RATE, SAMPLING_MARGIN};
 
 use crate::support::cli;
 
@@ -278,4 +278,82 @@ fn the_detour_warning_against_a_sweep_of_the_two_door_room() {
         }
     }
     println!("{table}");
+}
+
+/// A first-order world for the rate rule: `g = I`, `f = (0, 0.1 x2)`, no obstacle. The
+/// pre-flight region is the target's square of half-width `max(r_r0, |x0 - b_R|) + r_c = 5`,
+/// so `f_bar = 0.1 * 5 = 0.5` and `D = f_bar + c_bar = 0.5 + 1.5 = 2`.
+fn rate_world(dt: f64) -> World {
+    parse(&format!(
+        r#"name = "rate"
+horizon = 10.0
+dt = {dt:?}
+
+[plant]
+kind = "ode"
+x0 = [0.0, 0.0]
+f = ["0", "0.1*x2"]
+g = [[1.0, 0.0], [0.0, 1.0]]
+
+[target]
+center = [4.0, 0.0]
+radius = 1.0
+
+[controller]
+zone_radius = 0.5
+gain = 5.0
+reach_radius_start = 4.5
+reach_radius_end = 0.4
+nominal = {{ gain = 1.0, max_speed = 1.5 }}
+"#
+    ))
+}
+
+/// Mutation survivors (issue #23, `preflight/mod.rs` `rate_bound` and `sup_over_region`): the
+/// rate rule `h D <= 0.9 r_c g_min / g_max` with its numbers worked by hand (`h_max = 0.9 *
+/// 0.5 / 2 = 0.225 s`; at `dt = 0.25` one step's change is `0.25 * 2 = 0.5 m` against room
+/// `0.45 m`), and its twin inside the bound is free of it.
+#[test]
+fn a_step_past_the_rate_bound_is_warned_with_its_numbers() {
+    let long = preflight::warnings(&rate_world(0.25));
+    let rate: Vec<_> = long.iter().filter(|w| w.rule == RATE).collect();
+    assert_eq!(rate.len(), 1, "{long:?}");
+    let m = &rate[0].message;
+    for words in [
+        "at dt = 2.500e-1 s no gain keeps the zone",
+        "one step (0.500 m)",
+        "0.9 r_c g_min/g_max = 0.450 m",
+        "use dt <= 2.250e-1 s",
+    ] {
+        assert!(m.contains(words), "`{words}` not in: {m}");
+    }
+    assert!(
+        !rules(&rate_world(0.2)).contains(&RATE),
+        "dt = 0.2 s is inside the bound"
+    );
+}
+
+/// Mutation survivor (issue #23, `preflight/detour.rs`): a reach ball that starts exactly on
+/// the start (`r_r0 = |x(0) - b_R|` to the last bit, which the reach-start rule allows) still
+/// gets the detour check: the two-door room (10.40 m straight, a longer way round the fence)
+/// with `reach_radius_start` written as that distance, round-tripped through `{:?}`.
+#[test]
+fn a_reach_ball_starting_on_the_start_is_checked_for_a_detour() {
+    let text = std::fs::read_to_string(cli::root().join("tests/fixtures/worlds/two_doors.toml"))
+        .expect("fixture");
+    let straight = (parse(&text).start() - parse(&text).target_center()).norm();
+    let text = replace(
+        &text,
+        "zone_radius = 0.3\n",
+        &format!("zone_radius = 0.3\nreach_radius_start = {straight:?}\n"),
+    );
+    let w = parse(&text);
+    assert_eq!(w.schedule().reach_start, straight);
+    assert!(vcz::world::assumptions::check(&w).is_empty());
+    let warned = preflight::warnings(&w);
+    assert_eq!(rules(&w), vec![DETOUR], "{warned:?}");
+    assert!(
+        warned[0].message.contains("against 10.40 m straight"),
+        "{warned:?}"
+    );
 }

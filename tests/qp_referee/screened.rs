@@ -160,3 +160,48 @@ fn screening_counts_the_rows_it_kept_as_computed_by_hand() {
     assert_eq!(s, expected);
     assert!((s.mean_kept() - 9.5).abs() < 1e-15 && (s.rate() - 25.0 / 44.0).abs() < 1e-15);
 }
+
+/// Mutation survivor (issue #23, `screen.rs` `add_violated`): when more dropped rows are
+/// violated than the working set has room for, the most violated go in first. 22 avoid rows,
+/// `u_nom = (1, 0)`: rows 0 to 5, `u1 <= 0.9 + 0.01 j`, are the 6 closest to violation at
+/// `u_nom` and start with the two fixed rows; rows 6 to 21, `2 u1 + u2 >= 1.9 + 0.001 k`
+/// (`k = 0..15`), read about +0.04 at `u_nom` but are all violated at round 1's answer
+/// `(0.9, 0)`. 8 + 16 rows do not fit in 16, so the rows round 1 left inactive leave (3 stay:
+/// the fixed ones and row 0), and 16 violated rows compete for 13 places: the 13 most violated
+/// (`k = 3..15`) include the one active at the optimum `(0.9, 0.115)` (rows 0 and `k = 15`), so
+/// round 2 answers on 16 rows. The first 13 in row order (`k = 0..12`) would need a third round.
+#[test]
+fn screening_adds_the_most_violated_rows_first() {
+    assert_eq!(
+        (
+            vcz::control::qp::SCREEN_START,
+            vcz::control::qp::EXACT_ROW_BUDGET
+        ),
+        (6, 16),
+        "the rounds below assume 6 start rows and a budget of 16"
+    );
+    let config = QpConfig {
+        cost: nalgebra::Matrix2::identity(),
+        slack_penalty: 1e4,
+        speed_limit: None,
+        solver: QpSolver::Auto,
+    };
+    let mut qp = CbfQp::new(22, config).expect("solver builds");
+    let row = |x: f64, y: f64, offset: f64| Constraint {
+        coef: nalgebra::Vector2::new(x, y),
+        offset,
+    };
+    let mut avoid: Vec<_> = (0..6)
+        .map(|j| row(-1.0, 0.0, 0.9 + 0.01 * f64::from(j)))
+        .collect();
+    avoid.extend((0..16).map(|k| row(2.0, 1.0, -(1.9 + 1e-3 * f64::from(k)))));
+    let nominal = nalgebra::Vector2::new(1.0, 0.0);
+    let sol = qp.solve(&avoid, &Constraint::vacuous(), nominal, nominal);
+    assert_eq!(sol.path, vcz::control::QpPath::Exact, "{sol:?}");
+    assert!(
+        (sol.input - nalgebra::Vector2::new(0.9, 0.115)).norm() < 1e-9,
+        "{sol:?}"
+    );
+    let s = qp.screen_stats();
+    assert_eq!((sol.rows, s.rounds, s.kept), (16, 2, 16), "{s:?}");
+}

@@ -245,6 +245,27 @@ mod tests {
         assert_eq!(tri(0.0), Plane::Unsure);
     }
 
+    /// Mutation survivors (issue #23): the square's half-width comes from Cramer's rule on the
+    /// crossing of two rows, and feet alone are too short for a wide wedge.
+    #[test]
+    fn a_wide_wedge_is_found_at_the_crossing_of_its_rows() {
+        let deg = |a: f64| [a.to_radians().cos(), a.to_radians().sin()];
+        // Normals 160 degrees apart: the apex is at u_x = 1 / cos(80 deg) = 5.76, beyond the
+        // feet's bound 2 |g0| = 2, so only the crossing sizes a square that meets the wedge.
+        let wedge = [(deg(80.0), -1.0), (deg(-80.0), -1.0)];
+        assert_eq!(decide(&wedge), Plane::NonEmpty);
+        // The negative twin: the wedge cut off before its apex.
+        assert_eq!(
+            decide(&[wedge[0], wedge[1], ([-1.0, 0.0], 5.0)]),
+            Plane::Empty
+        );
+        // A row along an axis (a zero component) beside a slanted one: u_x >= 1.
+        assert_eq!(
+            decide(&[(deg(5.0), -1.0), ([1.0, 0.0], -1.0)]),
+            Plane::NonEmpty
+        );
+    }
+
     #[test]
     fn nearly_antiparallel_rows_are_left_to_clarabel() {
         assert_eq!(
