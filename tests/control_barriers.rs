@@ -234,3 +234,37 @@ fn reach_gradient_vanishes_at_the_target_only() {
         "points toward the target"
     );
 }
+
+/// Mutation survivor (issue #23, `peers.rs` `peer_row`): a peer row's coefficient is the
+/// gradient of `h_ij = |c_i - c_j| - (r_i + r_j)` in `c_i` (a unit normal, not `c_i - c_j`
+/// unscaled), against central differences at random zones, with both rules.
+#[test]
+fn peer_rows_have_the_gradient_of_the_zone_distance() {
+    use vcz::control::peers::{PeerRule, PeerZone, peer_row};
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    for _ in 0..200 {
+        let c = point(&mut rng, 10.0);
+        let peer = PeerZone {
+            center: point(&mut rng, 10.0),
+            velocity: point(&mut rng, 2.0),
+            radius: rng.random_range(0.1..1.0),
+        };
+        let (own, period, alpha) = (0.5, 0.01, 2.0);
+        for (rule, share, other) in [
+            (
+                PeerRule::Reciprocal,
+                0.5,
+                peer.center + peer.velocity * period,
+            ),
+            (PeerRule::Static, 1.0, peer.center),
+        ] {
+            let h = |c: Vector2<f64>| (c - other).norm() - (own + peer.radius);
+            let row = peer_row(c, own, &peer, period, alpha, rule);
+            for (k, e) in [Vector2::x(), Vector2::y()].into_iter().enumerate() {
+                let fd = (h(c + e * STEP) - h(c - e * STEP)) / (2.0 * STEP);
+                close(row.coef[k], fd, "peer row coefficient");
+            }
+            close(row.offset, share * alpha * h(c), "peer row offset");
+        }
+    }
+}

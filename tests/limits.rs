@@ -313,3 +313,20 @@ fn the_library_refuses_bad_counts_with_plain_messages() {
     let e = vcz::stress::campaign::pool(Some(1000)).expect_err("1000 jobs refused");
     assert_eq!(e.to_string(), "--jobs 1000 is outside 1..=256");
 }
+
+/// Mutation survivor (issue #23, `sim/mod.rs` `Imperfections::of`): a delay the world file
+/// states (`[imperfections]`) is the run's, and refused before running like the option's.
+#[test]
+fn a_world_files_own_delay_is_refused_like_the_options() {
+    let text = std::fs::read_to_string(root().join("worlds/paper.toml")).expect("paper world");
+    let text = format!("{text}\n[imperfections]\ncontrol_delay = {}\n", 1u64 << 50);
+    let w = vcz::World::parse(&text, std::path::Path::new("delayed.toml")).expect("parses");
+    assert_eq!(
+        RunOptions::default().imperfections_for(&w).control_delay,
+        1 << 50
+    );
+    assert!(matches!(
+        vcz::sim::run(&w, &RunOptions::default()),
+        Err(SimError::Limit(LimitError::Delay { .. }))
+    ));
+}
