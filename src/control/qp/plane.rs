@@ -259,9 +259,10 @@ mod tests {
             decide(&[wedge[0], wedge[1], ([-1.0, 0.0], 5.0)]),
             Plane::Empty
         );
-        // A row along an axis (a zero component) beside a slanted one: u_x >= 1.
+        // Offsets of different sizes: u_x <= -3 beside a row at 10 degrees puts the nearest
+        // input near (-3, 22.8), where only the crossing's second coordinate reaches.
         assert_eq!(
-            decide(&[(deg(5.0), -1.0), ([1.0, 0.0], -1.0)]),
+            decide(&[(deg(10.0), -1.0), ([-1.0, 0.0], -3.0)]),
             Plane::NonEmpty
         );
     }
