@@ -280,9 +280,10 @@ fn the_detour_warning_against_a_sweep_of_the_two_door_room() {
     println!("{table}");
 }
 
-/// A first-order world for the rate rule: `g = I`, `f = (0, 0.1 x2)`, no obstacle. The
-/// pre-flight region is the target's square of half-width `max(r_r0, |x0 - b_R|) + r_c = 5`,
-/// so `f_bar = 0.1 * 5 = 0.5` and `D = f_bar + c_bar = 0.5 + 1.5 = 2`.
+/// A first-order world for the rate rule: `g = diag(2, 1)` (`g_min = 1`, `g_max = 2`), `f = (0,
+/// 0.1 x2)`, no obstacle. The pre-flight region is the target's square of half-width
+/// `max(r_r0, |x0 - b_R|) + r_c = 5`, so `f_bar = 0.1 * 5 = 0.5` and `D = f_bar + c_bar = 0.5 +
+/// 1.5 = 2`.
 fn rate_world(dt: f64) -> World {
     parse(&format!(
         r#"name = "rate"
@@ -293,7 +294,7 @@ dt = {dt:?}
 kind = "ode"
 x0 = [0.0, 0.0]
 f = ["0", "0.1*x2"]
-g = [[1.0, 0.0], [0.0, 1.0]]
+g = [[2.0, 0.0], [0.0, 1.0]]
 
 [target]
 center = [4.0, 0.0]
@@ -311,8 +312,8 @@ nominal = {{ gain = 1.0, max_speed = 1.5 }}
 
 /// Mutation survivors (issue #23, `preflight/mod.rs` `rate_bound` and `sup_over_region`): the
 /// rate rule `h D <= 0.9 r_c g_min / g_max` with its numbers worked by hand (`h_max = 0.9 *
-/// 0.5 / 2 = 0.225 s`; at `dt = 0.25` one step's change is `0.25 * 2 = 0.5 m` against room
-/// `0.45 m`), and its twin inside the bound is free of it.
+/// 0.5 * 1 / (2 * 2) = 0.1125 s`; at `dt = 0.25` one step's change is `0.25 * 2 = 0.5 m`
+/// against room `0.9 * 0.5 / 2 = 0.225 m`), and its twin inside the bound is free of it.
 #[test]
 fn a_step_past_the_rate_bound_is_warned_with_its_numbers() {
     let long = preflight::warnings(&rate_world(0.25));
@@ -322,14 +323,14 @@ fn a_step_past_the_rate_bound_is_warned_with_its_numbers() {
     for words in [
         "at dt = 2.500e-1 s no gain keeps the zone",
         "one step (0.500 m)",
-        "0.9 r_c g_min/g_max = 0.450 m",
-        "use dt <= 2.250e-1 s",
+        "0.9 r_c g_min/g_max = 0.225 m",
+        "use dt <= 1.125e-1 s",
     ] {
         assert!(m.contains(words), "`{words}` not in: {m}");
     }
     assert!(
-        !rules(&rate_world(0.2)).contains(&RATE),
-        "dt = 0.2 s is inside the bound"
+        !rules(&rate_world(0.1)).contains(&RATE),
+        "dt = 0.1 s is inside the bound"
     );
 }
 
