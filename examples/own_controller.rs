@@ -47,16 +47,8 @@ fn main_text() -> Result<String, Box<dyn std::error::Error>> {
 /// `dir`: a user's controller scored exactly as `vcz suite run` scores the built-in ones.
 fn card(dir: &Path) -> Result<String, Box<dyn std::error::Error>> {
     let suite = vcz::suite::Suite::load("suite/2027.1")?;
-    let opts = vcz::suite::RunOptions {
-        out: dir.to_path_buf(),
-        controller: vcz::suite::SuiteController::Factory(sampler::factory(sampler::TUNING)),
-        jobs: None,
-        shard: None,
-        quick: true,
-        progress: false,
-    };
-    let card = vcz::suite::run(&suite, &opts, &std::sync::atomic::AtomicBool::new(false))?;
-    Ok(card.markdown())
+    let bed = Testbed::load("worlds/gusts.toml", sampler::factory(sampler::TUNING))?;
+    Ok(bed.suite(&suite, dir, true)?.markdown())
 }
 
 /// Everything the example prints (the test calls this too).

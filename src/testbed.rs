@@ -226,6 +226,26 @@ impl Testbed {
         falsify::run_subject(&self.subject, &opts, &NEVER)
     }
 
+    /// This testbed's controller scored on a benchmark suite (`vcz suite run` for a user's
+    /// controller): every selected ID's campaign into `out/<id>/` and the score card there.
+    /// The testbed's own world plays no part; its factory and the suite's worlds do.
+    pub fn suite(
+        &self,
+        suite: &crate::suite::Suite,
+        out: impl Into<PathBuf>,
+        quick: bool,
+    ) -> Result<crate::suite::Card, crate::suite::SuiteError> {
+        let opts = crate::suite::RunOptions {
+            out: out.into(),
+            controller: crate::suite::SuiteController::Factory(self.factory.clone()),
+            jobs: None,
+            shard: None,
+            quick,
+            progress: false,
+        };
+        crate::suite::run(suite, &opts, &NEVER)
+    }
+
     /// Episode `i` of the campaign of seed `seed`, with its trace: what `vcz run --episode`
     /// replays for a built-in controller. `None` if the world has no `[stress]` table.
     pub fn episode(&self, seed: u64, i: u64) -> Option<Outcome> {
