@@ -243,8 +243,6 @@ impl Judge {
     /// either fails, bisection (a proof on shorter pieces, or an overlap found between the
     /// samples, which a time of impact before it dates); for a step that started clear and
     /// ended in overlap, the instant of first contact.
-    // About 85 lines on purpose: one step's proof read in the order it is tried (bound, time
-    // of impact, bisection, entry), each branch writing the same per-obstacle records.
     fn judge_step(
         &mut self,
         prev: &mut Previous,
@@ -260,7 +258,6 @@ impl Judge {
                 continue;
             }
             self.catch_up(j, prev);
-            let o = &self.obstacles[j];
             let step = Step {
                 span: (prev.t, t),
                 body: (&prev.body, body),
@@ -276,21 +273,10 @@ impl Judge {
             let sharpen =
                 safe <= 0.0 || safe < self.proven_swept.value || bound <= (l * h).max(TOLERANCE);
             if sharpen && (prev.cheap[j] || self.cheap[j]) {
-                if prev.cheap[j] {
-                    let (lb, joined) = self.sharp(j, prev.t, &prev.body, &prev.obstacles[j]);
-                    self.band_samples += usize::from(lb <= 0.0);
-                    self.proven_clearance.offer(lb, prev.t, j);
-                    ends.0.1 = joined;
-                }
-                if self.cheap[j] {
-                    let (lb, joined) = self.sharp(j, t, body, k1);
-                    self.band_samples += usize::from(lb <= 0.0);
-                    self.proven_clearance.offer(lb, t, j);
-                    (self.proven[j], self.joined[j], self.cheap[j]) = (lb, joined, false);
-                    ends.1.1 = joined;
-                }
+                self.sharpen_ends(j, prev, (t, body, k1), &mut ends);
                 safe = lipschitz_lower(ends.0.1, ends.1.1, l, h);
             }
+            let o = &self.obstacles[j];
             let toi = || swept::time_of_impact(self.body.as_ref(), o.shape.as_ref(), &o.law, &step);
             let (mut lower, mut proven) = (bound, safe);
             if d0 > 0.0 && d1 > 0.0 {
@@ -310,25 +296,9 @@ impl Judge {
                         body_reach: self.body_reach,
                         reach: o.reach,
                     };
-                    match refine(&pair, &step, ends, candidate) {
-                        Refined::Proven(lb, plb) => {
-                            (lower, proven) = (bound.max(lb), safe.max(plb))
-                        }
-                        Refined::Touch(tm) => {
-                            // A step with a touch in it bounds the distance by at most 0.
-                            lower = bound.min(0.0);
-                            let found = dated(tm, candidate, h);
-                            earliest(&mut self.first_violation, between(j, found));
-                        }
-                        Refined::Unproven(lb, plb, band) => {
-                            (lower, proven) = (bound.max(lb), safe.max(plb));
-                            if band {
-                                self.band_steps += 1;
-                            } else {
-                                self.unproven += 1;
-                            }
-                        }
-                    }
+                    let refined = refine(&pair, &step, ends, candidate);
+                    (lower, proven) =
+                        self.record_refined(j, refined, (bound, safe), (candidate, h));
                 }
                 self.proven_swept.offer(proven, prev.t, j);
             } else if d0 > 0.0 {
@@ -340,6 +310,60 @@ impl Judge {
             }
             self.swept[j] = lower;
             self.swept_min.offer(lower, prev.t, j);
+        }
+    }
+
+    /// The sharp bound at either end of obstacle `j`'s step that holds only the cheap ball
+    /// bound (the sample at `t` is this one's), each offered as a proven clearance; `ends`
+    /// gets their joined bounds.
+    fn sharpen_ends(
+        &mut self,
+        j: usize,
+        prev: &Previous,
+        (t, body, k1): (f64, &Kinematics, &Kinematics),
+        ends: &mut ((f64, f64), (f64, f64)),
+    ) {
+        if prev.cheap[j] {
+            let (lb, joined) = self.sharp(j, prev.t, &prev.body, &prev.obstacles[j]);
+            self.band_samples += usize::from(lb <= 0.0);
+            self.proven_clearance.offer(lb, prev.t, j);
+            ends.0.1 = joined;
+        }
+        if self.cheap[j] {
+            let (lb, joined) = self.sharp(j, t, body, k1);
+            self.band_samples += usize::from(lb <= 0.0);
+            self.proven_clearance.offer(lb, t, j);
+            (self.proven[j], self.joined[j], self.cheap[j]) = (lb, joined, false);
+            ends.1.1 = joined;
+        }
+    }
+
+    /// The step's `(lower, proven)` bounds after bisection, from the Lipschitz `(bound,
+    /// safe)`; a touch found is dated (against the time-of-impact `candidate`, step `h`) and
+    /// kept if earliest, an unproven step counted.
+    fn record_refined(
+        &mut self,
+        j: usize,
+        refined: Refined,
+        (bound, safe): (f64, f64),
+        (candidate, h): (Option<f64>, f64),
+    ) -> (f64, f64) {
+        match refined {
+            Refined::Proven(lb, plb) => (bound.max(lb), safe.max(plb)),
+            Refined::Touch(tm) => {
+                // A step with a touch in it bounds the distance by at most 0.
+                let found = dated(tm, candidate, h);
+                earliest(&mut self.first_violation, between(j, found));
+                (bound.min(0.0), safe)
+            }
+            Refined::Unproven(lb, plb, band) => {
+                if band {
+                    self.band_steps += 1;
+                } else {
+                    self.unproven += 1;
+                }
+                (bound.max(lb), safe.max(plb))
+            }
         }
     }
 

@@ -23,8 +23,6 @@ pub mod campaign;
 pub mod falsify;
 pub mod subject;
 pub use subject::Subject;
-/// The points of a world of several bodies (under its earlier name).
-pub use subject::bodies as fleet;
 pub mod folder;
 pub mod merge;
 pub mod sample;

@@ -160,7 +160,7 @@ impl Subject {
             }
             Subject::Many(f) => {
                 let point = bodies::FleetPoint::at(f, params, values, run_seed);
-                bodies::run_point_into(f, point, index, trace, base).outcome
+                bodies::run_point_into(f, point, index, trace, base)
             }
         }
     }

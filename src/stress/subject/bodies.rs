@@ -111,35 +111,16 @@ pub fn line_summary(s: &Summary) -> Summary {
     }
 }
 
-/// A fleet episode's outcome, as a single body's campaign writes it, and its fleet summary.
-pub struct FleetOutcome {
-    /// The line's fields (its `world` is body 0's sampled world).
-    pub outcome: Outcome,
-    /// The whole fleet's summary, when it ran.
-    pub fleet: Option<Summary>,
-}
-
-/// Runs episode `index` of `(fleet, seed)`, its trace bytes streamed to `trace` when given.
-pub fn run_episode_into(
-    fleet: &Fleet,
-    seed: u64,
-    index: u64,
-    trace: Option<&mut dyn TraceSink>,
-    base: &RunOptions,
-) -> Option<FleetOutcome> {
-    let point = episode_point(fleet, seed, index)?;
-    Some(run_point_into(fleet, point, index, trace, base))
-}
-
 /// Runs `point` of `fleet` as evaluation or episode `index`, its trace bytes streamed to
-/// `trace` when given.
+/// `trace` when given: the outcome a one-body point gives, its summary the whole run's
+/// without the per-body parts ([`line_summary`]).
 pub fn run_point_into(
     fleet: &Fleet,
     point: FleetPoint,
     index: u64,
     trace: Option<&mut dyn TraceSink>,
     base: &RunOptions,
-) -> FleetOutcome {
+) -> Outcome {
     let sampled = apply(fleet, &point);
     let options = RunOptions {
         record_trace: false,
@@ -149,27 +130,19 @@ pub fn run_point_into(
     let ran = run_fleet(&sampled, &options, trace);
     let inadmissible = inadmissible(&sampled);
     let world = sampled.bodies[0].clone();
-    let (result, summary) = match ran {
-        Ok(s) => {
-            let mut h = line_summary(&s);
-            h.episode = Some(index);
-            let r = RunResult {
-                summary: h,
-                trace: None,
-            };
-            (Ok(r), Some(s))
+    let result = ran.map(|s| {
+        let mut summary = line_summary(&s);
+        summary.episode = Some(index);
+        RunResult {
+            summary,
+            trace: None,
         }
-        Err(e) => (Err(e), None),
-    };
-    let outcome = Outcome {
+    });
+    Outcome {
         seed: point.run_seed,
         values: point.values,
         inadmissible,
         result,
         world,
-    };
-    FleetOutcome {
-        outcome,
-        fleet: summary,
     }
 }
