@@ -16,6 +16,10 @@ const DEADLINE: f64 = 4.0;
 /// The 1,024-body world (`vcz certify` it; about 5 s of CPU).
 const SWAP1024: &str = "tests/fixtures/scale/swap1024.toml";
 
+/// The 256-body world, certified with every world by the `worlds` test binary and pinned by
+/// `tests/golden.rs`.
+const SWAP256: &str = "worlds/swap256.toml";
+
 fn run(n: usize, right_hand: Option<f64>) -> Summary {
     let text = swap_grid_text(n, DEADLINE, right_hand);
     let fleet = Fleet::parse(&text, Path::new("swap.toml")).expect("the grid parses");
@@ -96,17 +100,19 @@ fn a_turn_of_a_right_angle_is_refused() {
     }
 }
 
-/// The 1,024-body world file is what the generator writes, so that it cannot drift
-/// (`VCZ_BLESS=1` writes it again).
+/// The 1,024- and 256-body world files are what the generator writes, so that they cannot
+/// drift (`VCZ_BLESS=1` writes them again).
 #[test]
-fn the_thousand_body_fixture_is_the_generated_grid() {
-    let path = root().join(SWAP1024);
-    let text = swap_grid_text(1024, DEADLINE, Some(RIGHT_HAND));
-    if std::env::var_os("VCZ_BLESS").is_some() {
-        std::fs::write(&path, &text).expect("write the fixture");
+fn the_large_grid_files_are_the_generated_grids() {
+    for (n, file) in [(1024, SWAP1024), (256, SWAP256)] {
+        let path = root().join(file);
+        let text = swap_grid_text(n, DEADLINE, Some(RIGHT_HAND));
+        if std::env::var_os("VCZ_BLESS").is_some() {
+            std::fs::write(&path, &text).expect("write the grid");
+        }
+        let on_disk = std::fs::read_to_string(&path).expect("the grid file");
+        assert!(on_disk == text, "{file} is not the generated grid");
     }
-    let file = std::fs::read_to_string(&path).expect("the fixture");
-    assert!(file == text, "{SWAP1024} is not the generated grid");
 }
 
 /// `vcz certify` on the 1,024-body world: certified, every guarantee intact (exit 0). About

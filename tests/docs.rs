@@ -179,6 +179,25 @@ fn walk<'a>(v: &'a mut toml::Value, at: &[PathStep]) -> &'a mut toml::Value {
     })
 }
 
+/// What decides which keys a table accepts: its keys, and the words that pick a variant
+/// (`type`, `kind`, ...); numbers do not.
+fn shape(base: &toml::Value, at: &[PathStep]) -> String {
+    let v = at.iter().try_fold(base, |v, s| match s {
+        PathStep::Key(k) => v.get(k.as_str()),
+        PathStep::Index(i) => v.get(*i),
+    });
+    let Some(t) = v.and_then(|v| v.as_table()) else {
+        return String::new();
+    };
+    t.iter()
+        .map(|(k, x)| match x {
+            toml::Value::String(w) => format!("{k}={w}"),
+            x => format!("{k}:{}", x.type_str()),
+        })
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 /// The keys serde accepts in the table at `at`: an unknown key is refused with the list of
 /// the expected ones, which is the schema's own word.
 fn accepted(base: &toml::Value, at: &[PathStep]) -> Option<BTreeSet<String>> {
@@ -232,7 +251,12 @@ fn schema() -> BTreeMap<String, BTreeSet<String>> {
         }
         let mut all = Vec::new();
         tables(&base, "", &mut all, Vec::new());
+        // A fleet's bodies repeat the same tables (256 in `swap256`): probe each shape once.
+        let mut probed = BTreeSet::new();
         for (path, at) in all {
+            if !probed.insert(format!("{path} {}", shape(&base, &at))) {
+                continue;
+            }
             if let Some(k) = accepted(&base, &at) {
                 keys.entry(path).or_default().extend(k);
             }
