@@ -175,3 +175,77 @@ fn a_steered_zone_is_still_filtered() {
     app::run(&fleet, &options(), Some(&mut plain)).expect("runs");
     assert_ne!(trace.to_csv(), plain.to_csv());
 }
+
+/// Steps `fleet` to its end; the pair facts seen after every sample, and the summary.
+fn pair_facts_of(
+    fleet: &Fleet,
+    controllers: &mut [Box<dyn Controller>],
+) -> (Vec<sim::PairFacts>, vcz::Summary) {
+    let refs = controllers
+        .iter_mut()
+        .map(|c| (c.as_mut() as &mut dyn Controller, "vcz"))
+        .collect();
+    let mut s = Stepper::new(fleet, refs, &options(), None).expect("starts");
+    let mut facts = Vec::new();
+    while !s.step().expect("steps") {
+        facts.push(s.pair_facts().expect("a fleet has pair facts"));
+    }
+    (facts, s.finish())
+}
+
+#[test]
+fn a_stepped_fleet_tells_the_pair_judges_proof_so_far() {
+    let fleet = app::load("worlds/swap4.toml".as_ref(), false).expect("loads");
+    let (facts, summary) = pair_facts_of(&fleet, &mut vcz_of(&fleet));
+    let pairs = summary.pairs.as_ref().expect("a fleet's pair certificate");
+    assert!(summary.certified() && facts.iter().all(|f| f.touched.is_none()));
+    assert!(facts.iter().all(|f| f.proven_clearance > 0.0));
+    assert!(
+        facts
+            .windows(2)
+            .all(|w| w[1].proven_clearance <= w[0].proven_clearance)
+    );
+    let last = facts.last().expect("facts");
+    assert_eq!(last.proven_clearance, pairs.min_proven_clearance);
+    assert_eq!(last.proven_swept, pairs.min_proven_swept_bound);
+    // A one-body world has no pair judge.
+    let one = app::load("worlds/paper.toml".as_ref(), false).expect("loads");
+    let mut c = vcz_of(&one);
+    let s = Stepper::new(&one, vec![(c[0].as_mut(), "vcz")], &options(), None).expect("starts");
+    assert!(s.pair_facts().is_none());
+}
+
+/// Pushes straight at a point, blind to the others.
+struct Straight(Vector2<f64>);
+
+impl Controller for Straight {
+    fn act(&mut self, obs: &Observation) -> Action {
+        let to = self.0 - obs.position;
+        Action {
+            input: to.normalize() * 3.0 - obs.velocity,
+            zone_center: obs.position,
+            ..Action::default()
+        }
+    }
+}
+
+#[test]
+fn bodies_that_collide_show_the_pair_in_the_facts_when_it_happens() {
+    let fleet = app::load("worlds/swap4.toml".as_ref(), false).expect("loads");
+    // Every body at the square's middle: they meet there.
+    let mut straight: Vec<Box<dyn Controller>> = fleet
+        .bodies
+        .iter()
+        .map(|_| Box::new(Straight(Vector2::zeros())) as Box<dyn Controller>)
+        .collect();
+    let (facts, summary) = pair_facts_of(&fleet, &mut straight);
+    let first = facts
+        .iter()
+        .position(|f| f.touched.is_some())
+        .expect("a touch");
+    assert!(first > 0 && facts[first - 1].touched.is_none());
+    assert!(facts[first].proven_clearance <= 0.0);
+    let pairs = summary.pairs.expect("a fleet's pair certificate");
+    let v = pairs.first_violation.expect("the pair judge saw it");
+    assert_eq!(facts[first].touched, Some(v.pair));
+}

@@ -84,6 +84,12 @@ impl Episode<'_, '_, '_> {
         }
     }
 
+    /// The pair judge's certificate so far (`None` for one body): what a stepped fleet's
+    /// caller is told of the bodies' clearance to each other between samples.
+    pub(super) fn pair_certificate(&self) -> Option<crate::certify::PairCertificate> {
+        self.pairs.as_ref().map(PairJudge::certificate)
+    }
+
     /// Measure: every body's sensor reading (each lane draws its own noise stream).
     pub(super) fn measure(&mut self) {
         for lane in &mut self.lanes {

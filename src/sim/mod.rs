@@ -31,7 +31,7 @@ use episode::{Bodies, run_episode};
 pub use factory::{ControllerFactory, MakeController};
 pub use limits::{LimitError, Limits};
 pub use sensing::{ObstacleView, observe_obstacles};
-pub use stepper::{StepFacts, Stepper};
+pub use stepper::{PairFacts, StepFacts, Stepper};
 
 use crate::certify::CertifyError;
 use crate::control::Controller;

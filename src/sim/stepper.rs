@@ -34,6 +34,19 @@ pub struct StepFacts {
     pub guarantee: GuaranteeStatus,
 }
 
+/// What the pair judge says of a fleet after the last sample: one minimum over every pair
+/// (so a lower bound on each body's clearance to every other), and the first touch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairFacts {
+    /// The smallest rounding-safe lower bound on the clearance between two bodies at any
+    /// sample so far (`inf` before the first).
+    pub proven_clearance: f64,
+    /// The smallest rounding-safe swept lower bound between two bodies over any step so far.
+    pub proven_swept: f64,
+    /// The first pair of bodies (file order) found touching, at a sample or between samples.
+    pub touched: Option<(usize, usize)>,
+}
+
 /// An episode of a loaded world, driven one sample at a time.
 pub struct Stepper<'w, 'c, 's> {
     bodies: Bodies<'w>,
@@ -154,6 +167,15 @@ impl<'w, 'c, 's> Stepper<'w, 'c, 's> {
             xi1: lane.action.xi1,
             xi2: lane.action.xi2,
             guarantee: lane.tally.guarantee(carried, assessed).status,
+        })
+    }
+
+    /// The pair judge's facts after the last sample sensed (`None` for a one-body world).
+    pub fn pair_facts(&self) -> Option<PairFacts> {
+        self.ep.pair_certificate().map(|c| PairFacts {
+            proven_clearance: c.min_proven_clearance,
+            proven_swept: c.min_proven_swept_bound,
+            touched: c.first_violation.map(|v| v.pair),
         })
     }
 
