@@ -2,16 +2,17 @@
 
     python python/bench/step_cost.py [world ...]     (default: worlds/paper.toml worlds/paper_rigid.toml)
 
-For each world, the same episodes are driven four ways, each timed over whole episodes:
+For each world, the same episodes are driven these ways, each timed over whole episodes:
 
-- rust:       `Env.advance`, every step in Rust (no Python between steps): the Rust step;
-- env:        `VczEnv.step`, one Python call per step (observation, info dict);
-- vector-64:  `VczVectorEnv.step` on 64 environments, one call per step of all 64, the GIL
-              released (per environment step);
-- subprocess: `vcz run WORLD --out DIR` once per episode through `subprocess.run`.
+- rust:        `Env.advance`, every step in Rust (no Python between steps): the Rust step;
+- env:         `VczEnv.step`, one Python call per step (observation, info dict);
+- vector-64/T: `VczVectorEnv.step` on 64 environments, one call per step of all 64, the GIL
+               released, on T threads (1 and 2); per environment step of wall time;
+- subprocess:  `vcz run WORLD --out DIR` once per episode through `subprocess.run`.
 
-It prints each way's cost per environment step, the Python cost over the Rust step, and
-how much faster an episode is through the vector environment than through a subprocess.
+It prints the load average (the machine may be shared), each way's cost per environment
+step (the best of `REPEAT` timings), the Python cost over the Rust step, and how much faster
+an episode is through the vector environment than through a subprocess.
 """
 
 import os
@@ -28,13 +29,14 @@ from vcz.gym import VczEnv, VczVectorEnv
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 N_VEC = 64
+REPEAT = int(os.environ.get("REPEAT", "3"))
 
 
-def best(f, repeat=3):
+def best(f, repeat=None):
     """The best of `repeat` timings of f() (the machine is shared: the minimum is the least
     disturbed)."""
     times = []
-    for _ in range(repeat):
+    for _ in range(repeat or REPEAT):
         t = time.perf_counter()
         f()
         times.append(time.perf_counter() - t)
@@ -64,13 +66,17 @@ def bench(path):
         for _ in range(steps):
             env.step(zero)
 
-    venv = VczVectorEnv(w, num_envs=N_VEC, filter=True)
     actions = np.zeros((N_VEC, 2))
 
-    def vector():
-        venv.reset(seed=0)
-        for _ in range(steps):
-            venv.step(actions)
+    def vector(threads):
+        venv = VczVectorEnv(w, num_envs=N_VEC, filter=True, threads=threads)
+
+        def go():
+            venv.reset(seed=0)
+            for _ in range(steps):
+                venv.step(actions)
+
+        return go
 
     tmp = tempfile.mkdtemp()
 
@@ -79,15 +85,16 @@ def bench(path):
 
     t_rust = best(rust) / steps
     t_env = best(single) / steps
-    t_vec = best(vector) / (steps * N_VEC)
+    t_vec = {t: best(vector(t)) / (steps * N_VEC) for t in (1, 2)}
     t_sub = best(sub)
-    episode_vec = t_vec * steps
-    print(f"{path}: {steps} steps an episode")
-    print(f"  rust        {t_rust * 1e6:8.2f} us/step")
-    print(f"  env         {t_env * 1e6:8.2f} us/step   (+{(t_env - t_rust) * 1e6:.2f} us over Rust)")
-    print(f"  vector-{N_VEC}   {t_vec * 1e6:8.2f} us/step   (+{(t_vec - t_rust) * 1e6:.2f} us over Rust)")
-    print(f"  subprocess  {t_sub * 1e3:8.2f} ms/episode; vector-{N_VEC} {episode_vec * 1e3:.2f} ms/episode: "
-          f"{t_sub / episode_vec:.1f}x faster")
+    print(f"{path}: {steps} steps an episode; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"  rust          {t_rust * 1e6:8.2f} us/step")
+    print(f"  env           {t_env * 1e6:8.2f} us/step   (+{(t_env - t_rust) * 1e6:.2f} us over Rust)")
+    for t, v in t_vec.items():
+        print(f"  vector-{N_VEC}/{t}   {v * 1e6:8.2f} us/step   ({(v - t_rust) * 1e6:+.2f} us over Rust)")
+    print(f"  subprocess    {t_sub * 1e3:8.2f} ms/episode ({t_sub / steps * 1e6:.2f} us/step)")
+    for t, v in t_vec.items():
+        print(f"  vector-{N_VEC}/{t}   {v * steps * 1e3:8.2f} ms/episode: {t_sub / (v * steps):.1f}x faster than the subprocess")
 
 
 def main(worlds):

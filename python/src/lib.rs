@@ -7,10 +7,13 @@
 //! a bad world file included). A Python controller's own exception is raised as it was,
 //! chained to a `VczError` naming the sample where it happened.
 
+mod core;
 mod env;
 mod owned;
+mod parallel;
 mod pyctl;
 mod trace;
+mod vecenv;
 mod world;
 
 use pyo3::create_exception;
@@ -134,7 +137,8 @@ fn _vcz(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("VczError", m.py().get_type::<VczError>())?;
     m.add_class::<World>()?;
     m.add_class::<env::Env>()?;
-    m.add_class::<env::VecEnv>()?;
+    m.add_class::<vecenv::VecEnv>()?;
+    m.add_class::<parallel::ParallelEnv>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(certify, m)?)?;

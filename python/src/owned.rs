@@ -1,4 +1,4 @@
-//! An episode that owns what its [`Stepper`] borrows (the world, the controller, the trace),
+//! An episode that owns what its [`Stepper`] borrows (the world, the controllers, the trace),
 //! so that a Python object can hold it between calls.
 //!
 //! `Stepper<'w, 'c, 's>` borrows; a `#[pyclass]` must be `'static`. The borrowed values live
@@ -11,56 +11,59 @@ use std::sync::Arc;
 use vcz::Summary;
 use vcz::control::{Controller, Observation};
 use vcz::report::trace::{Trace, TraceSink};
-use vcz::sim::{RunOptions, SimError, StepFacts, Stepper};
+use vcz::sim::{PairFacts, RunOptions, SimError, StepFacts, Stepper};
 use vcz::world::bodies::Fleet;
 
-/// One body's episode, owned whole.
+/// One episode (of one body or of a fleet), owned whole.
 pub struct Owned {
     /// Declared first: dropped (in `Drop`) before what it borrows.
     stepper: Option<Stepper<'static, 'static, 'static>>,
-    controller: NonNull<dyn Controller>,
+    controllers: Vec<NonNull<dyn Controller>>,
     trace: Option<NonNull<Trace>>,
     fleet: Arc<Fleet>,
 }
 
-// SAFETY: an `Owned` is only ever used on the thread that made it (the Python objects holding
-// it are `unsendable`); `Send` is asked for by `Python::detach`, which runs its closure on the
-// calling thread. Everything inside (the clarabel solver's boxes, the controller's `Rc`s) is
-// owned by this value alone, so even a move to another thread would move all of it at once.
+// SAFETY: an `Owned` is reached from one thread at a time: the Python objects holding it are
+// `unsendable`, `Python::detach` runs its closure on the calling thread, and the vector
+// environment's pool hands each episode to one worker by `&mut` and joins before returning.
+// Everything inside (the clarabel solvers' boxes, the controllers' `Rc`s) is owned by this
+// value alone (no thread-local state), so a move to another thread moves all of it at once.
 unsafe impl Send for Owned {}
 
 impl Owned {
-    /// Starts `fleet`'s episode (one body) under `options`, driven by `controller`; keeps its
-    /// trace when `record`.
+    /// Starts `fleet`'s episode under `options`, body `i` driven by `controllers[i]`; keeps
+    /// its trace when `record`.
     pub fn new(
         fleet: Arc<Fleet>,
-        controller: Box<dyn Controller>,
+        controllers: Vec<Box<dyn Controller>>,
         name: &str,
         options: &RunOptions,
         record: bool,
     ) -> Result<Owned, SimError> {
         let mut owned = Owned {
             stepper: None,
-            controller: NonNull::from(Box::leak(controller)),
+            controllers: controllers
+                .into_iter()
+                .map(|c| NonNull::from(Box::leak(c)))
+                .collect(),
             trace: record.then(|| NonNull::from(Box::leak(Box::new(Trace::new(0, 0, 0))))),
             fleet,
         };
-        // SAFETY: the three live on the heap until `Drop`, after the stepper; each `&mut` is
-        // made once here and only the stepper uses it.
-        let (fleet, controller, sink) = unsafe {
+        // SAFETY: they live on the heap until `Drop`, after the stepper; each `&mut` is made
+        // once here (one per distinct controller) and only the stepper uses it.
+        let (fleet, controllers, sink) = unsafe {
             let fleet: &'static Fleet = &*Arc::as_ptr(&owned.fleet);
-            let controller: &'static mut dyn Controller = &mut *owned.controller.as_ptr();
+            let controllers: Vec<(&'static mut dyn Controller, &str)> = owned
+                .controllers
+                .iter()
+                .map(|c| (&mut *c.as_ptr(), name))
+                .collect();
             let sink = owned
                 .trace
                 .map(|t| &mut *t.as_ptr() as &'static mut dyn TraceSink);
-            (fleet, controller, sink)
+            (fleet, controllers, sink)
         };
-        owned.stepper = Some(Stepper::new(
-            fleet,
-            vec![(controller, name)],
-            options,
-            sink,
-        )?);
+        owned.stepper = Some(Stepper::new(fleet, controllers, options, sink)?);
         Ok(owned)
     }
 
@@ -87,16 +90,23 @@ impl Owned {
         s.sample() == s.steps()
     }
 
-    pub fn observation(&self) -> Observation<'_> {
+    /// Body `i`'s observation (`i` below the fleet's body count).
+    pub fn observation(&self, i: usize) -> Observation<'_> {
         self.stepper()
-            .observation(0)
-            .expect("a one-body episode has body 0")
+            .observation(i)
+            .expect("the caller asks for bodies of the fleet")
     }
 
-    pub fn facts(&self) -> StepFacts {
+    /// Body `i`'s facts (`i` below the fleet's body count).
+    pub fn facts(&self, i: usize) -> StepFacts {
         self.stepper()
-            .facts(0)
-            .expect("a one-body episode has body 0")
+            .facts(i)
+            .expect("the caller asks for bodies of the fleet")
+    }
+
+    /// The pair judge's facts (`None` for one body).
+    pub fn pair_facts(&self) -> Option<PairFacts> {
+        self.stepper().pair_facts()
     }
 
     /// The summary, and the trace if it was kept.
@@ -119,7 +129,9 @@ impl Drop for Owned {
         self.stepper = None;
         // SAFETY: made by `Box::leak` in `new`; their only borrower was just dropped.
         unsafe {
-            drop(Box::from_raw(self.controller.as_ptr()));
+            for c in self.controllers.drain(..) {
+                drop(Box::from_raw(c.as_ptr()));
+            }
             if let Some(t) = self.trace.take() {
                 drop(Box::from_raw(t.as_ptr()));
             }

@@ -151,3 +151,31 @@ def test_the_vector_env_refuses_bad_shapes():
     venv.reset(seed=0)
     with pytest.raises(Exception):
         venv.step(np.zeros((3, 2)))
+
+
+def test_the_vector_env_on_two_threads_is_bit_for_bit_one_thread():
+    """Random actions through whole episodes and an autoreset: two threads, one thread."""
+    runs = []
+    for threads in (1, 2):
+        venv = VczVectorEnv(WORLD, num_envs=6, filter=True, threads=threads)
+        assert venv.threads == threads
+        rng = np.random.default_rng(5)
+        obs, _ = venv.reset(seed=3)
+        got = [obs]
+        ids = []
+        for _ in range(2500):
+            obs, rew, term, trunc, info = venv.step(rng.uniform(-1, 1, (6, 2)))
+            got += [obs, rew, term, info["proven_clearance"], info["guarantee_holds"]]
+            if "run_id" in info:
+                ids += list(info["run_id"][info["_run_id"]])
+        runs.append((got, ids))
+    (a, ia), (b, ib) = runs
+    assert len(ia) == 6 and ia == ib
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
+def test_the_vector_env_refuses_a_fleet_and_zero_threads():
+    with pytest.raises(vcz.VczError, match="steps one-body worlds; this one has 4"):
+        VczVectorEnv("worlds/swap4.toml", num_envs=2)
+    with pytest.raises(vcz.VczError, match="threads must be at least 1"):
+        VczVectorEnv(WORLD, num_envs=2, threads=0)

@@ -1,6 +1,7 @@
 """Gymnasium environments over vcz worlds, with the judge's certificate in every `info`.
 
-`VczEnv(world)` drives one body. Its action is the policy's input:
+`VczEnv(world)` drives one body (`vcz.pettingzoo.VczParallelEnv` drives a fleet, every
+body an agent). Its action is the policy's input:
 
 - `filter=False`: the plant input itself (a force for a rigid body, the velocity input `u`
   of the first-order plant), clipped to the action box. No guarantee (`guarantee: none`):
@@ -31,6 +32,7 @@ prescribed time, or when confinement is lost; it is never truncated.
 from __future__ import annotations
 
 import json
+import os
 from typing import Any, Optional, Sequence, Union
 
 import gymnasium
@@ -93,20 +95,22 @@ class VczEnv(gymnasium.Env):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
-        obs = np.asarray(self._core.reset(seed), dtype=np.float64)
-        return obs, {}
+        return self._core.reset(seed), {}
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64).reshape(2)
         obs, reward, terminated, info = self._core.step((float(a[0]), float(a[1])))
         if "summary_json" in info:
             info["summary"] = json.loads(info.pop("summary_json"))
-        return np.asarray(obs, dtype=np.float64), reward, terminated, False, info
+        return obs, reward, terminated, False, info
 
 
 class VczVectorEnv(VectorEnv):
-    """N vcz worlds stepped in Rust in one call, the GIL released. Next-step autoreset: the
-    step after an episode ends resets that environment (its action ignored, reward 0).
+    """N vcz worlds (one body each) stepped in Rust in one call, the GIL released, on
+    `threads` threads (default: one per CPU, at most one per environment). Each episode is
+    stepped by one thread at a time and owns all it touches, so the results do not depend on
+    `threads`, bit for bit. Next-step autoreset: the step after an episode ends resets that
+    environment (its action ignored, reward 0).
 
     `info` holds one array per fact (`FACTS`), and, for environments that ended this step,
     `verdict`, `run_id` and `summary` with their masks `_verdict`, `_run_id`, `_summary`.
@@ -120,38 +124,31 @@ class VczVectorEnv(VectorEnv):
         num_envs: Optional[int] = None,
         filter: bool = False,
         action_high: Optional[float] = None,
+        threads: Optional[int] = None,
     ):
         if isinstance(worlds, (World, str)):
             worlds = [worlds] * (num_envs or 1)
         ws = [_world(w) for w in worlds]
         self.filter = filter
         high = _high(ws[0], filter, action_high)
-        self._core = _vcz.VecEnv(ws, filter, high)
+        if threads is None:
+            threads = max(1, min(len(ws), os.cpu_count() or 1))
+        self._core = _vcz.VecEnv(ws, filter, high, threads)
         self.num_envs = self._core.num_envs
+        self.threads = self._core.threads
         dim = self._core.dim
         self.single_observation_space, self.single_action_space = _spaces(dim, high)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        n = self.num_envs
-        self._obs = np.zeros((n, dim), dtype=np.float64)
-        self._rewards = np.zeros(n, dtype=np.float64)
-        self._terminated = np.zeros(n, dtype=np.bool_)
-        self._truncated = np.zeros(n, dtype=np.bool_)
-        self._facts = np.zeros((n, len(FACTS)), dtype=np.float64)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         if seed is not None:
             self._np_random, self._np_random_seed = gymnasium.utils.seeding.np_random(seed)
-        self._core.reset(self._obs, seed)
-        return self._obs.copy(), {}
+        return self._core.reset(seed), {}
 
     def step(self, actions):
         a = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
-        ended = self._core.step(a, self._obs, self._rewards, self._terminated, self._facts)
-        info: dict[str, Any] = {}
-        for j, name in enumerate(FACTS):
-            col = self._facts[:, j]
-            info[name] = col.astype(np.bool_) if name in ("guarantee_holds", "touched") else col.copy()
+        obs, rewards, terminated, info, ended = self._core.step(a)
         if ended:
             mask = np.zeros(self.num_envs, dtype=np.bool_)
             verdict = np.full(self.num_envs, None, dtype=object)
@@ -162,10 +159,4 @@ class VczVectorEnv(VectorEnv):
                 verdict[i], run_id[i], summary[i] = v, rid, json.loads(s)
             info.update(verdict=verdict, run_id=run_id, summary=summary)
             info.update(_verdict=mask, _run_id=mask.copy(), _summary=mask.copy())
-        return (
-            self._obs.copy(),
-            self._rewards.copy(),
-            self._terminated.copy(),
-            self._truncated.copy(),
-            info,
-        )
+        return obs, rewards, terminated, np.zeros(self.num_envs, dtype=np.bool_), info
