@@ -5,6 +5,7 @@ use crate::core::{Core, End};
 use crate::err;
 use crate::world::World;
 use numpy::PyArray1;
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -20,19 +21,22 @@ pub fn info<'py>(
     i: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("t", f.t)?;
-    d.set_item("proven_clearance", f.judge.proven_clearance)?;
-    d.set_item("swept_bound", f.judge.last_swept)?;
-    d.set_item("xi1", f.xi1)?;
-    d.set_item("xi2", f.xi2)?;
-    d.set_item("guarantee", f.guarantee.as_str())?;
-    d.set_item("guarantee_holds", f.guarantee == GuaranteeStatus::Intact)?;
-    d.set_item("touched", f.judge.violated)?;
+    d.set_item(intern!(py, "t"), f.t)?;
+    d.set_item(intern!(py, "proven_clearance"), f.judge.proven_clearance)?;
+    d.set_item(intern!(py, "swept_bound"), f.judge.last_swept)?;
+    d.set_item(intern!(py, "xi1"), f.xi1)?;
+    d.set_item(intern!(py, "xi2"), f.xi2)?;
+    d.set_item(intern!(py, "guarantee"), f.guarantee.as_str())?;
+    d.set_item(
+        intern!(py, "guarantee_holds"),
+        f.guarantee == GuaranteeStatus::Intact,
+    )?;
+    d.set_item(intern!(py, "touched"), f.judge.violated)?;
     if let Some(p) = pair {
-        d.set_item("pair_clearance", p.proven_clearance)?;
-        d.set_item("pair_swept_bound", p.proven_swept)?;
+        d.set_item(intern!(py, "pair_clearance"), p.proven_clearance)?;
+        d.set_item(intern!(py, "pair_swept_bound"), p.proven_swept)?;
         let mine = p.touched.is_some_and(|(a, b)| a == i || b == i);
-        d.set_item("pair_touched", mine)?;
+        d.set_item(intern!(py, "pair_touched"), mine)?;
     }
     Ok(d)
 }
@@ -40,9 +44,10 @@ pub fn info<'py>(
 /// Adds the end of the episode to an `info`: the verdict, run id and `summary.json` text.
 pub fn end_info(d: &Bound<'_, PyDict>, end: &End) -> PyResult<()> {
     let (verdict, id, summary) = end;
-    d.set_item("verdict", verdict)?;
-    d.set_item("run_id", id)?;
-    d.set_item("summary_json", summary)
+    let py = d.py();
+    d.set_item(intern!(py, "verdict"), verdict)?;
+    d.set_item(intern!(py, "run_id"), id)?;
+    d.set_item(intern!(py, "summary_json"), summary)
 }
 
 /// What a step returns: `(observation, reward, terminated, info)`.

@@ -6,10 +6,11 @@
 use crate::core::{Core, End};
 use crate::err;
 use crate::world::World;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
+use std::borrow::Cow;
 use vcz::report::summary::GuaranteeStatus;
 
 /// The facts of a batch's `info`, one array each: `proven_clearance`, `swept_bound`, `xi1`,
@@ -28,6 +29,16 @@ struct Row {
 
 /// The ended environments of a step: `(index, verdict, run id, summary.json)`.
 type Ended = Vec<(usize, String, String, String)>;
+
+/// A batch step: observations, rewards, terminations, truncations, `info`, the ended.
+type Batch<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyDict>,
+    Ended,
+);
 
 /// N environments and the pool that steps them (`None`: on the calling thread).
 #[pyclass(module = "vcz._vcz", unsendable)]
@@ -188,22 +199,21 @@ impl VecEnv {
         PyArray1::from_vec(py, obs).reshape([n, dim])
     }
 
-    /// Steps every environment with its row of `actions` (N x 2); returns the observations
-    /// (N x dim), rewards, terminations, the `info` arrays and the ended environments.
-    #[allow(clippy::type_complexity)]
+    /// Steps every environment with its row of `actions` (N x 2, any layout); returns the
+    /// observations (N x dim), rewards, terminations, truncations (none), the `info` arrays
+    /// and the ended environments.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        actions: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyDict>,
-        Ended,
-    )> {
+        actions: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Batch<'py>> {
         let (n, dim, chunk) = (self.cores.len(), self.dim(), self.chunk());
-        let actions = actions.as_slice().map_err(err)?;
+        // Row-major, whatever the array's memory order (a Fortran-ordered slice is columns).
+        let actions: Cow<'_, [f64]> = match actions.as_slice() {
+            Ok(a) if actions.is_c_contiguous() => Cow::Borrowed(a),
+            _ => Cow::Owned(actions.as_array().iter().copied().collect()),
+        };
+        let actions = &actions[..];
         if actions.len() != n * 2 {
             return Err(err(format!(
                 "actions: {} values where {} are needed",
@@ -252,6 +262,7 @@ impl VecEnv {
         }
         let rewards = PyArray1::from_iter(py, rows.iter().map(|r| r.reward));
         let terminated = PyArray1::from_iter(py, rows.iter().map(|r| r.done));
-        Ok((obs, rewards, terminated, info, ended))
+        let truncated = PyArray1::zeros(py, n, false);
+        Ok((obs, rewards, terminated, truncated, info, ended))
     }
 }

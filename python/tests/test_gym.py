@@ -179,3 +179,26 @@ def test_the_vector_env_refuses_a_fleet_and_zero_threads():
         VczVectorEnv("worlds/swap4.toml", num_envs=2)
     with pytest.raises(vcz.VczError, match="threads must be at least 1"):
         VczVectorEnv(WORLD, num_envs=2, threads=0)
+
+
+def test_actions_of_any_layout_are_the_same_actions():
+    """A float64 array goes to Rust as it is; lists, float32 and strided arrays are converted."""
+    outs = []
+    for make in (
+        lambda a: a,
+        lambda a: a.tolist(),
+        lambda a: a.astype(np.float32).astype(np.float64),
+        lambda a: np.asfortranarray(a),
+        lambda a: np.repeat(a, 2, axis=1)[:, ::2],
+    ):
+        venv = VczVectorEnv(WORLD, num_envs=3, threads=1)
+        venv.reset(seed=0)
+        a = np.array([[0.5, -0.25], [1.0, 0.0], [-0.75, 0.5]])
+        outs.append([venv.step(make(a))[0] for _ in range(20)])
+    assert all(np.array_equal(x, y) for o in outs[1:] for x, y in zip(outs[0], o))
+    env = VczEnv(WORLD)
+    env.reset(seed=0)
+    a = env.step(np.array([0.5, -0.25]))[0]
+    env.reset(seed=0)
+    b = env.step([[0.5, -0.25]])[0]
+    assert np.array_equal(a, b)

@@ -98,8 +98,11 @@ class VczEnv(gymnasium.Env):
         return self._core.reset(seed), {}
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float64).reshape(2)
-        obs, reward, terminated, info = self._core.step((float(a[0]), float(a[1])))
+        try:
+            obs, reward, terminated, info = self._core.step(action)
+        except (TypeError, ValueError):  # not a sequence of two numbers: converted here
+            a = np.asarray(action, dtype=np.float64).reshape(2)
+            obs, reward, terminated, info = self._core.step((float(a[0]), float(a[1])))
         if "summary_json" in info:
             info["summary"] = json.loads(info.pop("summary_json"))
         return obs, reward, terminated, False, info
@@ -147,8 +150,11 @@ class VczVectorEnv(VectorEnv):
         return self._core.reset(seed), {}
 
     def step(self, actions):
-        a = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
-        obs, rewards, terminated, info, ended = self._core.step(a)
+        try:
+            obs, rewards, terminated, truncated, info, ended = self._core.step(actions)
+        except TypeError:  # not a float64 array: converted once here
+            a = np.asarray(actions, dtype=np.float64)
+            obs, rewards, terminated, truncated, info, ended = self._core.step(a)
         if ended:
             mask = np.zeros(self.num_envs, dtype=np.bool_)
             verdict = np.full(self.num_envs, None, dtype=object)
@@ -159,4 +165,4 @@ class VczVectorEnv(VectorEnv):
                 verdict[i], run_id[i], summary[i] = v, rid, json.loads(s)
             info.update(verdict=verdict, run_id=run_id, summary=summary)
             info.update(_verdict=mask, _run_id=mask.copy(), _summary=mask.copy())
-        return obs, rewards, terminated, np.zeros(self.num_envs, dtype=np.bool_), info
+        return obs, rewards, terminated, truncated, info
