@@ -10,6 +10,9 @@ For each world, the same episodes are driven these ways, each timed over whole e
                released, on T threads (1 and 2); per environment step of wall time;
 - subprocess:  `vcz run WORLD --out DIR` once per episode through `subprocess.run`.
 
+With `SCALE=1` it also steps 1, 4, 16 and 64 environments on one thread (per environment
+step): what interleaving many episodes costs the Rust step itself.
+
 It prints the load average (the machine may be shared), each way's cost per environment
 step (the best of `REPEAT` timings), the Python cost over the Rust step, and how much faster
 an episode is through the vector environment than through a subprocess.
@@ -97,9 +100,27 @@ def bench(path):
         print(f"  vector-{N_VEC}/{t}   {v * steps * 1e3:8.2f} ms/episode: {t_sub / (v * steps):.1f}x faster than the subprocess")
 
 
+def scale(path):
+    """The cost of an environment step with 1, 4, 16 and 64 environments on one thread."""
+    w = load(path)
+    steps = w.info()["steps"]
+    for n in (1, 4, 16, 64):
+        venv = VczVectorEnv(w, num_envs=n, filter=True, threads=1)
+        actions = np.zeros((n, 2))
+
+        def go():
+            venv.reset(seed=0)
+            for _ in range(steps):
+                venv.step(actions)
+
+        print(f"  scale {n:3d} envs, 1 thread {best(go) / (steps * n) * 1e6:8.2f} us/step")
+
+
 def main(worlds):
     for w in worlds or ["worlds/paper.toml", "worlds/paper_rigid.toml"]:
         bench(w)
+        if os.environ.get("SCALE"):
+            scale(w)
 
 
 if __name__ == "__main__":
