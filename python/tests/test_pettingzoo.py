@@ -2,6 +2,8 @@
 judge's included), the nominal law through it giving `vcz run`'s run, and colliding agents
 caught."""
 
+import warnings
+
 import numpy as np
 import pytest
 from pettingzoo.test import parallel_api_test
@@ -15,7 +17,9 @@ FLEET = "worlds/swap4.toml"
 @pytest.mark.parametrize("world,filter", [(FLEET, True), ("worlds/swarm.toml", False), ("worlds/paper.toml", True)])
 def test_the_environment_passes_the_parallel_api_test(world, filter):
     env = VczParallelEnv(world, filter=filter)
-    parallel_api_test(env, num_cycles=200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the API test words its complaints as warnings
+        parallel_api_test(env, num_cycles=200)
     assert len(env.possible_agents) == vcz.load(world).bodies
 
 
@@ -109,5 +113,7 @@ def test_bad_actions_and_steps_are_clear_errors():
     env.reset(seed=0)
     with pytest.raises(vcz.VczError, match=r"unknown agent\(s\) \['zz'\]"):
         env.step({"zz": np.zeros(2)})
-    with pytest.raises(Exception):
+    with pytest.raises(vcz.VczError, match=r"agent sw: an action is 2 numbers, not an array of shape \(3,\)"):
         env.step({"sw": np.zeros(3)})
+    obs, *_ = env.step({"sw": [1, 2]})  # a list of ints is an action
+    assert set(obs) == set(env.possible_agents)

@@ -89,7 +89,13 @@ class VczParallelEnv(ParallelEnv):
         rows = []
         for a in names:
             act = actions.get(a)
-            rows.append(None if act is None else tuple(np.asarray(act, dtype=np.float64).reshape(2)))
+            if act is None:
+                rows.append(None)
+                continue
+            v = np.asarray(act, dtype=np.float64)
+            if v.size != 2:
+                raise _vcz.VczError(f"agent {a}: an action is 2 numbers, not an array of shape {v.shape}")
+            rows.append(tuple(v.reshape(2)))
         obs, rewards, done, infos = self._core.step(rows)
         if done and "summary_json" in infos[0]:
             summary = json.loads(infos[0]["summary_json"])
