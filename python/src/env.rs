@@ -4,7 +4,7 @@
 use crate::core::{Core, End};
 use crate::err;
 use crate::world::World;
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -61,9 +61,12 @@ pub struct Env {
 
 impl Env {
     fn obs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let mut obs = vec![0.0; self.core.dim()];
-        self.core.observe(&mut obs);
-        PyArray1::from_vec(py, obs)
+        let obs = PyArray1::<f64>::zeros(py, self.core.dim(), false);
+        // SAFETY: `obs` was just made by NumPy, contiguous, and nothing else holds it yet.
+        if let Ok(o) = unsafe { obs.as_slice_mut() } {
+            self.core.observe(o);
+        }
+        obs
     }
 }
 

@@ -6,24 +6,38 @@
 use crate::core::{Core, End};
 use crate::err;
 use crate::world::World;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{
+    Element, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods,
+};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use std::borrow::Cow;
 use vcz::report::summary::GuaranteeStatus;
 
-/// The facts of a batch's `info`, one array each: `proven_clearance`, `swept_bound`, `xi1`,
-/// `xi2` (numbers), then `guarantee_holds`, `touched` (booleans).
-const NUMBERS: [&str; 4] = ["proven_clearance", "swept_bound", "xi1", "xi2"];
-const FLAGS: [&str; 2] = ["guarantee_holds", "touched"];
+/// A fresh array of `n` values (made by NumPy and filled here: no Rust buffer behind it).
+fn column<'py, T: Element>(
+    py: Python<'py>,
+    n: usize,
+    values: impl Iterator<Item = T>,
+) -> Bound<'py, PyArray1<T>> {
+    let a = PyArray1::<T>::zeros(py, n, false);
+    // SAFETY: `a` was just made by NumPy, contiguous, and nothing else holds it yet.
+    if let Ok(s) = unsafe { a.as_slice_mut() } {
+        s.iter_mut().zip(values).for_each(|(x, v)| *x = v);
+    }
+    a
+}
 
 /// One environment's step, besides its observation row.
 #[derive(Clone, Copy, Default)]
 struct Row {
     reward: f64,
     done: bool,
+    /// `proven_clearance`, `swept_bound`, `xi1`, `xi2`.
     numbers: [f64; 4],
+    /// `guarantee_holds`, `touched`.
     flags: [bool; 2],
 }
 
@@ -222,8 +236,8 @@ impl VecEnv {
             )));
         }
         let obs = PyArray2::<f64>::zeros(py, [n, dim], false);
-        let mut view = obs.readwrite();
-        let o = view.as_slice_mut().map_err(err)?;
+        // SAFETY: `obs` was just made by NumPy and nothing else holds it until it is returned.
+        let o = unsafe { obs.as_slice_mut() }.map_err(err)?;
         let (cores, rows, pool) = (&mut self.cores, &mut self.rows, self.pool.as_ref());
         let ended = py
             .detach(|| match pool {
@@ -245,23 +259,18 @@ impl VecEnv {
                 }),
             })
             .map_err(err)?;
-        drop(view);
         let rows = &self.rows;
         let info = PyDict::new(py);
-        for (j, name) in NUMBERS.iter().enumerate() {
-            info.set_item(
-                name,
-                PyArray1::from_iter(py, rows.iter().map(|r| r.numbers[j])),
-            )?;
-        }
-        for (j, name) in FLAGS.iter().enumerate() {
-            info.set_item(
-                name,
-                PyArray1::from_iter(py, rows.iter().map(|r| r.flags[j])),
-            )?;
-        }
-        let rewards = PyArray1::from_iter(py, rows.iter().map(|r| r.reward));
-        let terminated = PyArray1::from_iter(py, rows.iter().map(|r| r.done));
+        let num = |j: usize| column(py, n, rows.iter().map(|r| r.numbers[j]));
+        info.set_item(intern!(py, "proven_clearance"), num(0))?;
+        info.set_item(intern!(py, "swept_bound"), num(1))?;
+        info.set_item(intern!(py, "xi1"), num(2))?;
+        info.set_item(intern!(py, "xi2"), num(3))?;
+        let flag = |j: usize| column(py, n, rows.iter().map(|r| r.flags[j]));
+        info.set_item(intern!(py, "guarantee_holds"), flag(0))?;
+        info.set_item(intern!(py, "touched"), flag(1))?;
+        let rewards = column(py, n, rows.iter().map(|r| r.reward));
+        let terminated = column(py, n, rows.iter().map(|r| r.done));
         let truncated = PyArray1::zeros(py, n, false);
         Ok((obs, rewards, terminated, truncated, info, ended))
     }
