@@ -117,3 +117,14 @@ def test_bad_actions_and_steps_are_clear_errors():
         env.step({"sw": np.zeros(3)})
     obs, *_ = env.step({"sw": [1, 2]})  # a list of ints is an action
     assert set(obs) == set(env.possible_agents)
+
+
+def test_the_nominal_laws_trace_through_it_is_vcz_runs_bytes(tmp_path):
+    """With `out`, the episode's result set is written; its `trace.csv` is `vcz run`'s."""
+    w = vcz.load(FLEET)
+    vcz.run(w, seed=2, out=tmp_path / "run")
+    env = VczParallelEnv(w, filter=True, out=tmp_path / "env")
+    steps = run_through(env, lambda obs: {}, seed=2)
+    got = (tmp_path / "env" / "seed-2" / "trace.csv").read_bytes()
+    assert got == (tmp_path / "run" / "trace.csv").read_bytes()
+    assert steps[-1][1]["se"]["summary"]["controller"] == "gym:filter"
