@@ -1,7 +1,7 @@
 //! `vcz._vcz`: the Rust half of the Python package. Every command goes through `vcz::app`
 //! as the CLI's do, so a run from Python writes the bytes `vcz run` writes; the pure-Python
 //! half (`python/vcz/`) wraps these functions in classes (`Summary`, `RunResult`, the
-//! Gymnasium environments).
+//! Gymnasium environments, the PettingZoo one).
 //!
 //! Errors: one exception class, `vcz.VczError`, whose message is the CLI's (file and line of
 //! a bad world file included). A Python controller's own exception is raised as it was,
