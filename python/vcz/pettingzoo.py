@@ -27,7 +27,6 @@ loses confinement. Rewards as `VczEnv`'s, per body (a touch of another body coun
 
 from __future__ import annotations
 
-import functools
 import json
 from typing import Any, Dict, Optional, Union
 
@@ -65,11 +64,10 @@ class VczParallelEnv(ParallelEnv):
             obs[a], act[a] = _spaces(self._core.dim, high)
         self.observation_spaces, self.action_spaces = obs, act
 
-    @functools.lru_cache(maxsize=None)
+    # The same space object every call (PettingZoo's API test checks it).
     def observation_space(self, agent):
         return self.observation_spaces[agent]
 
-    @functools.lru_cache(maxsize=None)
     def action_space(self, agent):
         return self.action_spaces[agent]
 
