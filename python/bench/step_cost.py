@@ -14,12 +14,14 @@ With `SCALE=1` it also steps 1, 4, 16 and 64 environments on one thread (per env
 step): what interleaving many episodes costs the Rust step itself.
 
 It prints the load average (the machine may be shared), each way's cost per environment
-step (the best of `REPEAT` timings), the Python cost over the Rust step, and how much faster
+step (the best of `REPEAT` timings, wall and CPU: the CPU time of this process and its
+children, which waiting for a busy core does not inflate), the Python cost over the Rust step, and how much faster
 an episode is through the vector environment than through a subprocess.
 """
 
 import os
 import pathlib
+import resource
 import subprocess
 import sys
 import tempfile
@@ -35,15 +37,26 @@ N_VEC = 64
 REPEAT = int(os.environ.get("REPEAT", "3"))
 
 
+def cpu():
+    """CPU time of this process (every thread) and of its finished children."""
+    c = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + c.ru_utime + c.ru_stime
+
+
 def best(f, repeat=None):
-    """The best of `repeat` timings of f() (the machine is shared: the minimum is the least
-    disturbed)."""
-    times = []
+    """The best of `repeat` wall timings of f() (the machine is shared: the minimum is the
+    least disturbed); the best CPU time goes to `CPU[f]`."""
+    times, cpus = [], []
     for _ in range(repeat or REPEAT):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), cpu()
         f()
         times.append(time.perf_counter() - t)
+        cpus.append(cpu() - c)
+    CPU[f] = min(cpus)
     return min(times)
+
+
+CPU = {}
 
 
 def vcz_bin():
@@ -87,17 +100,27 @@ def bench(path):
         subprocess.run([vcz_bin(), "run", path, "--out", tmp, "--json"], check=True, capture_output=True)
 
     t_rust = best(rust) / steps
+    c_rust = CPU[rust] / steps
     t_env = best(single) / steps
-    t_vec = {t: best(vector(t)) / (steps * N_VEC) for t in (1, 2)}
+    c_env = CPU[single] / steps
+    t_vec, c_vec = {}, {}
+    for t in (1, 2):
+        go = vector(t)
+        t_vec[t] = best(go) / (steps * N_VEC)
+        c_vec[t] = CPU[go] / (steps * N_VEC)
     t_sub = best(sub)
+    c_sub = CPU[sub]
     print(f"{path}: {steps} steps an episode; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"  rust          {t_rust * 1e6:8.2f} us/step")
-    print(f"  env           {t_env * 1e6:8.2f} us/step   (+{(t_env - t_rust) * 1e6:.2f} us over Rust)")
+    print(f"  rust          {t_rust * 1e6:8.2f} us/step                            cpu {c_rust * 1e6:6.2f} us")
+    print(f"  env           {t_env * 1e6:8.2f} us/step   (+{(t_env - t_rust) * 1e6:.2f} us over Rust)   cpu {c_env * 1e6:6.2f} us")
     for t, v in t_vec.items():
-        print(f"  vector-{N_VEC}/{t}   {v * 1e6:8.2f} us/step   ({(v - t_rust) * 1e6:+.2f} us over Rust)")
-    print(f"  subprocess    {t_sub * 1e3:8.2f} ms/episode ({t_sub / steps * 1e6:.2f} us/step)")
+        print(f"  vector-{N_VEC}/{t}   {v * 1e6:8.2f} us/step   ({(v - t_rust) * 1e6:+.2f} us over Rust)   cpu {c_vec[t] * 1e6:6.2f} us")
+    print(f"  subprocess    {t_sub * 1e3:8.2f} ms/episode ({t_sub / steps * 1e6:.2f} us/step)      cpu {c_sub / steps * 1e6:6.2f} us/step")
     for t, v in t_vec.items():
-        print(f"  vector-{N_VEC}/{t}   {v * steps * 1e3:8.2f} ms/episode: {t_sub / (v * steps):.1f}x faster than the subprocess")
+        print(
+            f"  vector-{N_VEC}/{t}   {v * steps * 1e3:8.2f} ms/episode: {t_sub / (v * steps):.1f}x faster than the "
+            f"subprocess (cpu: {c_sub / (c_vec[t] * steps):.1f}x less)"
+        )
 
 
 def scale(path):
