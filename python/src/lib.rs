@@ -1,16 +1,19 @@
 //! `vcz._vcz`: the Rust half of the Python package. Every command goes through `vcz::app`
 //! as the CLI's do, so a run from Python writes the bytes `vcz run` writes; the pure-Python
 //! half (`python/vcz/`) wraps these functions in classes (`Summary`, `RunResult`, the
-//! Gymnasium environments).
+//! Gymnasium environments, the PettingZoo one).
 //!
 //! Errors: one exception class, `vcz.VczError`, whose message is the CLI's (file and line of
 //! a bad world file included). A Python controller's own exception is raised as it was,
 //! chained to a `VczError` naming the sample where it happened.
 
+mod core;
 mod env;
 mod owned;
+mod parallel;
 mod pyctl;
 mod trace;
+mod vecenv;
 mod world;
 
 use pyo3::create_exception;
@@ -134,7 +137,8 @@ fn _vcz(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("VczError", m.py().get_type::<VczError>())?;
     m.add_class::<World>()?;
     m.add_class::<env::Env>()?;
-    m.add_class::<env::VecEnv>()?;
+    m.add_class::<vecenv::VecEnv>()?;
+    m.add_class::<parallel::ParallelEnv>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(certify, m)?)?;
