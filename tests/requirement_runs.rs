@@ -225,7 +225,8 @@ fn a_crafted_unproven_step_is_never_satisfied() {
             monitor.record(&row).expect("records");
         }
         let cert = judge.finish();
-        let result = monitor.results(cert.verdict)[0].clone();
+        // No `certified` in this set: the number it would take is not read.
+        let result = monitor.results(f64::NAN)[0].clone();
         (cert, clear, result)
     };
     let (cert, clear, result) = run(0.0);
@@ -384,4 +385,48 @@ fn a_point_s_outcome_gives_the_robustness_a_search_minimises() {
     let outcome = subject.run_point_into(&[], Vec::new(), (0, 0), None, &asked);
     let rho = outcome.robustness(CERTIFIED).expect("asked");
     assert!(rho <= 0.0, "the tunnel is violated: {rho}");
+}
+
+/// One `certified`: the number a run's summary reports for it is the falsifier's objective,
+/// bit for bit, on a run that holds (above 0, certified) and on its twins that do not (a
+/// tunnel the nominal controller drives through, a fleet's head-on contact: at most 0), and
+/// on the slow tunnel, which the nominal controller (no guarantee to void) passes clear.
+#[test]
+fn certified_in_the_summary_is_the_falsifier_s_objective_bit_for_bit() {
+    use vcz::stress::falsify::objective::Objective;
+    let asked = |controller| RunOptions {
+        evaluate_certified: true,
+        controller,
+        ..RunOptions::default()
+    };
+    let mut seen = Vec::new();
+    for (rel, controller) in [
+        ("tests/fixtures/requirement/holds.toml", ControllerKind::Vcz),
+        ("tests/fixtures/judge/tunnel.toml", ControllerKind::Nominal),
+        ("slow tunnel", ControllerKind::Nominal),
+        (
+            "tests/fixtures/fleet/headon_no_communication.toml",
+            ControllerKind::Vcz,
+        ),
+    ] {
+        let fleet = match rel {
+            "slow tunnel" => with(
+                "tests/fixtures/judge/tunnel.toml",
+                "",
+                Some(("velocity = [100.0, 0.0]", "velocity = [1.0, 0.0]")),
+            ),
+            _ => Fleet::load(path(rel)).expect("loads"),
+        };
+        let s = sim::run_fleet(&fleet, &asked(controller), None).expect("runs");
+        let reported = s.requirement(CERTIFIED).expect("asked").robustness;
+        let objective = Objective::Certified.robustness(Some(&s));
+        assert_eq!(reported.to_bits(), objective.to_bits(), "{rel}");
+        assert_eq!(
+            reported.to_bits(),
+            vcz::requirement::certified::robustness(&s).to_bits()
+        );
+        assert_eq!(reported > 0.0, s.judged_clear(), "{rel}: {reported}");
+        seen.push(reported > 0.0);
+    }
+    assert_eq!(seen, vec![true, false, true, false], "two hold, two fail");
 }

@@ -5,9 +5,10 @@
 //! evaluated at `t = 0` on the run's samples by its quantitative robustness ([`robustness`]):
 //! satisfied iff the robustness is above 0 (0 is not satisfied). Every world also has the
 //! implicit requirement [`CERTIFIED`], `G[0,t_f](clearance > 0) and F[t_f,t_f](target_distance
-//! <= 0)`, capped at 0 unless the judge's verdict is `certified` (its clearance does not see
-//! body–body contacts, nor a run that stopped early): a requirement never claims what the
-//! judge does not back.
+//! <= 0)`, whose robustness is computed from the run's certificate by [`certified`] (the
+//! judge's rounding-safe bounds, the pair judge's for a fleet; at most 0 unless the run is
+//! certified, guarantee included): the same number `vcz falsify` minimises. A requirement
+//! never claims what the judge does not back.
 //!
 //! The signals are read off each trace row as the episode records it ([`Monitor`], a sink
 //! around the run's own), keeping only those the requirements name. No `mstlo`: it monitors
@@ -15,6 +16,7 @@
 //! no license on crates.io (0.2.2); an offline evaluation on a fixed grid is a page, and its
 //! errors can point into the world file.
 
+pub mod certified;
 pub mod formula;
 mod lex;
 mod monitor;

@@ -5,7 +5,6 @@
 use super::robustness::{Signals, robustness};
 use super::signals::Extractor;
 use super::{CERTIFIED, RequirementResult, RequirementSet};
-use crate::certify::Verdict;
 use crate::report::ReportError;
 use crate::report::trace::{Layout, TraceRow, TraceSink};
 use crate::world::World;
@@ -38,10 +37,11 @@ impl<'s> Monitor<'s> {
         }
     }
 
-    /// Each requirement's robustness at `t = 0`, given the run's verdict. A window that
-    /// reaches past the last sample of a run that stopped early is capped at 0, as is
-    /// [`CERTIFIED`] unless the verdict is `certified`.
-    pub fn results(&self, verdict: Verdict) -> Vec<RequirementResult> {
+    /// Each requirement's robustness at `t = 0`. A declared one whose window reaches past the
+    /// last sample of a run that stopped early is capped at 0; [`CERTIFIED`]'s is `certified`,
+    /// which the caller computes from the run's summary with [`super::certified::robustness`]
+    /// (one definition with the falsifier's).
+    pub fn results(&self, certified: f64) -> Vec<RequirementResult> {
         let signals = Signals {
             times: &self.times,
             values: &self.values,
@@ -52,13 +52,18 @@ impl<'s> Monitor<'s> {
             .requirements
             .iter()
             .map(|r| {
+                if r.name == CERTIFIED {
+                    return RequirementResult {
+                        name: r.name.clone(),
+                        robustness: certified,
+                        satisfied: certified > 0.0,
+                    };
+                }
                 let mut rho = robustness(&r.formula, &signals)
                     .first()
                     .copied()
                     .unwrap_or(f64::NAN);
-                let cut_short = r.formula.horizon() > end + signals.slack;
-                let unbacked = r.name == CERTIFIED && verdict != Verdict::Certified;
-                if cut_short || unbacked {
+                if r.formula.horizon() > end + signals.slack {
                     rho = if rho.is_nan() { rho } else { rho.min(0.0) };
                 }
                 RequirementResult {

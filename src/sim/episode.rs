@@ -399,7 +399,7 @@ pub(super) fn finish(
     let monitor = ep.monitor;
     let mut summary = summarize_all(bodies, options, ep.lanes, ep.pairs, plant_error);
     if let Some(m) = &monitor {
-        summary.requirements = m.results(summary.verdict);
+        summary.requirements = m.results(crate::requirement::certified::robustness(&summary));
     }
     summary
 }

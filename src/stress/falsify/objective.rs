@@ -4,13 +4,11 @@
 //! file declares (`[[requirement]]`), whose robustness is the STL monitor's
 //! ([`crate::requirement`], on the judge's signals) as the run's summary carries it.
 //!
-//! Its robustness is `min(judge's proven clearance lower bound, reach margin)`, cut at 0
-//! whenever the run is not certified: a contact, an inconclusive step, a lost confinement,
-//! reach slack, saturation or any other void guarantee, a run that could not run, all give
-//! `<= 0`, never `> 0`. So a robustness above 0 is always backed by a certificate. The
-//! clearance is the judge's own lower bound (the smallest of its rounding-safe bounds at
-//! samples and over steps, its swept bound over every step, and the pair judge's for a
-//! fleet), never the controller's belief.
+//! `certified`'s robustness is the one definition of [`crate::requirement::certified`], the
+//! number the run's summary reports too: `min(judge's proven clearance lower bound, reach
+//! margin)`, cut at 0 unless the run is judged clear with no promise broken (a run that
+//! could not run gives 0).
+//! So a robustness above 0 is always backed by a certificate.
 
 use crate::report::summary::Summary;
 use crate::stress::StressError;
@@ -63,7 +61,7 @@ impl Objective {
     /// requirement the run did not evaluate, or a NaN, is 0 too: never "satisfied".
     pub fn robustness(&self, summary: Option<&Summary>) -> f64 {
         match self {
-            Objective::Certified => summary.map_or(0.0, certified_robustness),
+            Objective::Certified => summary.map_or(0.0, crate::requirement::certified::robustness),
             Objective::Requirement(name) => summary
                 .and_then(|s| s.requirement(name))
                 .map(|r| r.robustness)
@@ -71,33 +69,6 @@ impl Objective {
                 .map_or(0.0, |r| if r > 0.0 { r } else { r.min(0.0) }),
         }
     }
-}
-
-/// `min(clearance, reach margin)`, at most 0 unless certified; never NaN.
-fn certified_robustness(s: &Summary) -> f64 {
-    let c = &s.certificate;
-    let finite = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
-    // The rounding-safe bounds where the summary has them (one body), and the judge's swept
-    // bound over every step (a fleet's whole-run certificate has only that one).
-    let mut clearance = finite(c.min_proven_clearance)
-        .min(finite(c.min_proven_swept_bound))
-        .min(finite(c.min_swept_bound));
-    if let Some(p) = &s.pairs {
-        clearance = clearance.min(finite(p.min_swept_bound));
-    }
-    let margin = finite(s.target_radius - s.final_distance);
-    let mut rho = clearance.min(margin);
-    if !s.reached {
-        rho = rho.min(0.0);
-    }
-    if rho.is_nan() {
-        return 0.0;
-    }
-    if !s.certified() {
-        return rho.min(0.0);
-    }
-    // Certified means satisfied: a margin that rounds to 0 still counts as held.
-    rho.max(f64::MIN_POSITIVE)
 }
 
 #[cfg(test)]
