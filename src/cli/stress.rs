@@ -343,8 +343,7 @@ fn falsify_trials(
                 .unwrap_or(falsify::objective::CERTIFIED),
             subject.requirements(),
         )?,
-        cmaes_sigma: trials::CMAES_SIGMA,
-        cmaes_lambda: trials::CMAES_LAMBDA,
+        cmaes: trials::CmaesPlan::DEFAULT,
     };
     install_ctrlc();
     let report = trials::run(subject, opts, &topts, &STOP)?;

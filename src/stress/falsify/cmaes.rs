@@ -3,9 +3,10 @@
 //! the evolution path. Written here because the `cmaes` crate (0.2.2) pulls a second
 //! nalgebra (0.33), rand 0.8 and statrs, and has no box bounds.
 //!
-//! Bounds: a sample is mirrored into `[0, 1]^n` (reflected at each face), and the mirrored
-//! point is the one evaluated and the one the update learns from, so the mean and the
-//! covariance only ever see points of the cube. Deterministic: one ChaCha8 stream gives every
+//! Bounds ([`Bounds`]): a sample is mirrored into `[0, 1]^n` (reflected at each face) or
+//! clamped onto it (projected to the nearest point of the cube, so a face or a corner is
+//! reachable exactly), and that point is the one evaluated and the one the update learns
+//! from, so the mean and the covariance only ever see points of the cube. Deterministic: one ChaCha8 stream gives every
 //! generation's normals in order, and ties in fitness keep sample order.
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
@@ -18,9 +19,31 @@ pub fn mirror(x: f64) -> f64 {
     if r > 1.0 { 2.0 - r } else { r }
 }
 
+/// How a sample outside the cube is brought into it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Bounds {
+    /// Reflected at each face ([`mirror`]).
+    Mirror,
+    /// Projected onto the cube (`clamp(x, 0, 1)`): a falsifying input at a range's end (a
+    /// top pace, a full gust) is reached exactly rather than approached.
+    Clamp,
+}
+
+impl Bounds {
+    /// `x` brought into `[0, 1]`.
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Bounds::Mirror => mirror(x),
+            Bounds::Clamp => x.clamp(0.0, 1.0),
+        }
+    }
+}
+
 /// One CMA-ES run's state.
 #[derive(Clone, Debug)]
 pub struct Cmaes {
+    bounds: Bounds,
     n: usize,
     lambda: usize,
     weights: Vec<f64>,
@@ -68,6 +91,7 @@ impl Cmaes {
         let mut m = mean;
         m.resize(n, 0.5);
         Cmaes {
+            bounds: Bounds::Mirror,
             n,
             lambda,
             weights,
@@ -89,6 +113,12 @@ impl Cmaes {
         }
     }
 
+    /// The same run with samples brought into the cube by `bounds` (default mirrored).
+    pub fn with_bounds(mut self, bounds: Bounds) -> Cmaes {
+        self.bounds = bounds;
+        self
+    }
+
     /// Samples a generation.
     pub fn lambda(&self) -> usize {
         self.lambda
@@ -104,14 +134,14 @@ impl Cmaes {
         self.mean.as_slice()
     }
 
-    /// `count` samples `m + sigma B D z`, each mirrored into the cube.
+    /// `count` samples `m + sigma B D z`, each brought into the cube.
     pub fn ask(&self, rng: &mut impl Rng, count: usize) -> Vec<Vec<f64>> {
         (0..count)
             .map(|_| {
                 let z = DVector::from_fn(self.n, |_, _| StandardNormal.sample(rng));
                 let y = &self.b * self.d.component_mul(&z);
                 (0..self.n)
-                    .map(|i| mirror(self.mean[i] + self.sigma * y[i]))
+                    .map(|i| self.bounds.apply(self.mean[i] + self.sigma * y[i]))
                     .collect()
             })
             .collect()
@@ -227,6 +257,36 @@ mod tests {
         let f = |x: &[f64]| x.iter().map(|v| (v + 0.5).powi(2)).sum::<f64>();
         let best = minimise(f, 4, 1500, 7);
         assert!(best < 4.0 * 0.25 + 1e-6, "{best}");
+    }
+
+    #[test]
+    fn clamped_cmaes_reaches_a_corner_exactly() {
+        // Minimum past the corner (1, 1, ...): clamped samples sit on it; mirrored ones only
+        // approach it.
+        let f = |x: &[f64]| x.iter().map(|v| (v - 1.5).powi(2)).sum::<f64>();
+        let corner = 4.0 * 0.25;
+        let mut es = Cmaes::new(vec![0.5; 4], 0.3, None).with_bounds(Bounds::Clamp);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut best = f64::INFINITY;
+        for _ in 0..100 {
+            let batch: Vec<(Vec<f64>, f64)> = es
+                .ask(&mut rng, es.lambda())
+                .into_iter()
+                .map(|x| {
+                    let v = f(&x);
+                    (x, v)
+                })
+                .collect();
+            best = batch.iter().map(|g| g.1).fold(best, f64::min);
+            es.tell(batch);
+        }
+        assert_eq!(best, corner, "clamped: the corner itself");
+        assert!(
+            minimise(f, 4, 800, 3) > corner,
+            "mirrored: never the corner"
+        );
+        assert_eq!(Bounds::Clamp.apply(-0.25), 0.0);
+        assert_eq!(Bounds::Clamp.apply(1.25), 1.0);
     }
 
     #[test]

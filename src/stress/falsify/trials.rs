@@ -16,6 +16,7 @@ mod report;
 
 use methods::{Bench, Log, Point, cem, cmaes, random};
 
+use super::cmaes::Bounds;
 use super::objective::Objective;
 use super::{Options, write_pinned};
 use crate::stress::campaign::pool;
@@ -84,19 +85,44 @@ pub struct TrialOptions {
     pub methods: Vec<Method>,
     /// What is minimised.
     pub objective: Objective,
-    /// CMA-ES's first step size in the unit cube ([`CMAES_SIGMA`] on the command line).
-    pub cmaes_sigma: f64,
-    /// CMA-ES's samples a generation (`None`: its default `4 + floor(3 ln n)`).
-    pub cmaes_lambda: Option<usize>,
+    /// How CMA-ES runs ([`CmaesPlan::DEFAULT`] on the command line).
+    pub cmaes: CmaesPlan,
 }
 
-/// CMA-ES's first step size from the cube's centre.
+/// CMA-ES's settings in a trial: a space-filling start, then CMA-ES from its best point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CmaesPlan {
+    /// First step size in the unit cube.
+    pub sigma: f64,
+    /// Samples a generation (`None`: its default `4 + floor(3 ln n)`).
+    pub lambda: Option<usize>,
+    /// Points of the Latin hypercube evaluated first (0: start at the cube's centre).
+    pub design: usize,
+    /// How a sample outside the cube is brought into it.
+    pub bounds: Bounds,
+}
+
+impl CmaesPlan {
+    /// What `vcz falsify --trials` runs: 10 Latin-hypercube points, then CMA-ES with 4
+    /// samples a generation and step 0.3 from the best, its samples clamped onto the cube.
+    /// Chosen at campaign seed 1000 (trials 1000..1029), never at the report's seed 0
+    /// (README, "Falsification the ARCH-COMP way").
+    pub const DEFAULT: CmaesPlan = CmaesPlan {
+        sigma: CMAES_SIGMA,
+        lambda: CMAES_LAMBDA,
+        design: CMAES_DESIGN,
+        bounds: Bounds::Clamp,
+    };
+}
+
+/// CMA-ES's first step size from its start.
 pub const CMAES_SIGMA: f64 = 0.3;
 
-/// CMA-ES's samples a generation on the command line: 4 (the tutorial asks only lambda >= 2), which
-/// at budgets of a few hundred beat the default `4 + floor(3 ln n)` on the three fixtures of
-/// `tests/fixtures/falsify/` (README, "Falsification the ARCH-COMP way").
+/// CMA-ES's samples a generation on the command line: 4 (the tutorial asks only lambda >= 2).
 pub const CMAES_LAMBDA: Option<usize> = Some(4);
+
+/// Latin-hypercube points CMA-ES evaluates before its first generation.
+pub const CMAES_DESIGN: usize = 10;
 
 /// CMA-ES restarts once its step is below this.
 pub const CMAES_RESTART: f64 = 0.01;
@@ -185,7 +211,7 @@ fn trial(
     match method {
         Method::Random => random(bench, &mut log, seed),
         Method::Cem => cem(bench, &mut log, seed, pop),
-        Method::Cmaes => cmaes(bench, &mut log, seed, topts.cmaes_sigma, topts.cmaes_lambda),
+        Method::Cmaes => cmaes(bench, &mut log, seed, &topts.cmaes),
     }
     // Keep everything up to the first falsification (a generation may run past it).
     if let Some(i) = log.points.iter().position(|p| p.rho <= 0.0) {

@@ -2,7 +2,7 @@
 //! evaluation of a generation, and the log that stops at the first falsification.
 
 use super::super::cmaes::Cmaes;
-use super::{CMAES_RESTART, Objective};
+use super::{CMAES_RESTART, CmaesPlan, Objective};
 use crate::stress::sample;
 use crate::stress::subject::Subject;
 use crate::world::stress::Parameter;
@@ -125,17 +125,33 @@ pub(super) fn cem(bench: &Bench, log: &mut Log, seed: u64, pop: usize) {
     }
 }
 
-/// CMA-ES from the cube's centre, restarted from a uniform random mean (same step and
-/// population) once its step has shrunk below [`CMAES_RESTART`]: a converged search that has
-/// not falsified spends the rest of its budget elsewhere.
-pub(super) fn cmaes(bench: &Bench, log: &mut Log, seed: u64, sigma: f64, lambda: Option<usize>) {
+/// CMA-ES ([`CmaesPlan`]): first `plan.design` points of a Latin hypercube (its own stream),
+/// then CMA-ES from the best of them (the cube's centre without a design), restarted from a
+/// uniform random mean once its step has shrunk below [`CMAES_RESTART`] (a converged search
+/// that has not falsified spends the rest of its budget elsewhere).
+pub(super) fn cmaes(bench: &Bench, log: &mut Log, seed: u64, plan: &CmaesPlan) {
     let d = bench.params.len();
-    let mut es = Cmaes::new(vec![0.5; d], sigma, lambda);
+    let mut start = vec![0.5; d];
+    if plan.design > 0 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6c68_735f_7365_6564);
+        let n = log.room(plan.design as u64) as usize;
+        let points = (0..).zip(latin_hypercube(&mut rng, n, d)).collect();
+        log.points.extend(bench.eval(seed, points));
+        let best = log
+            .points
+            .iter()
+            .min_by(|a, b| a.rho.total_cmp(&b.rho).then(a.k.cmp(&b.k)));
+        if let Some(p) = best {
+            start = p.units.clone();
+        }
+    }
+    let fresh = |mean, lambda| Cmaes::new(mean, plan.sigma, lambda).with_bounds(plan.bounds);
+    let mut es = fresh(start, plan.lambda);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x636d_6165_735f_7365);
     while !log.done(bench.stop) {
         if es.sigma() < CMAES_RESTART {
             let mean = (0..d).map(|_| rand::Rng::random::<f64>(&mut rng)).collect();
-            es = Cmaes::new(mean, sigma, lambda);
+            es = fresh(mean, plan.lambda);
         }
         let n = log.room(es.lambda() as u64);
         let k0 = log.next();
@@ -148,5 +164,40 @@ pub(super) fn cmaes(bench: &Bench, log: &mut Log, seed: u64, sigma: f64, lambda:
                 .map(|p| (p.units.clone(), p.rho))
                 .collect(),
         );
+    }
+}
+
+/// `n` points of a Latin hypercube in `[0, 1]^d`: along each axis one point in each of the
+/// `n` equal strata (at a uniform place within it), the strata paired at random.
+pub(super) fn latin_hypercube(rng: &mut ChaCha8Rng, n: usize, d: usize) -> Vec<Vec<f64>> {
+    use rand::Rng;
+    use rand::seq::SliceRandom;
+    let mut points = vec![vec![0.0; d]; n];
+    let mut strata: Vec<usize> = (0..n).collect();
+    for i in 0..d {
+        strata.shuffle(rng);
+        for (p, &s) in points.iter_mut().zip(&strata) {
+            p[i] = (s as f64 + rng.random::<f64>()) / n as f64;
+        }
+    }
+    points
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_latin_hypercube_has_one_point_in_each_stratum_of_each_axis() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let points = latin_hypercube(&mut rng, 7, 3);
+        assert_eq!(points.len(), 7);
+        for i in 0..3 {
+            let mut strata: Vec<usize> = points.iter().map(|p| (p[i] * 7.0) as usize).collect();
+            strata.sort_unstable();
+            assert_eq!(strata, (0..7).collect::<Vec<_>>(), "axis {i}");
+        }
+        let again = latin_hypercube(&mut ChaCha8Rng::seed_from_u64(5), 7, 3);
+        assert_eq!(points, again, "deterministic per stream");
     }
 }
