@@ -65,6 +65,7 @@ mod campaign_figures;
 mod campaign_outcomes;
 mod docs;
 mod exit_codes;
+mod falsify_signals;
 mod falsify_trials;
 mod figures;
 mod json_output;

@@ -91,8 +91,10 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
 /// draws (a fleet body's world holds no `[stress]`, so the fleet passes its own).
 pub fn apply_signals(w: &mut World, spec: &StressSpec, params: &[Parameter], values: &[f64]) {
     let (gust, pace) = (spec.gust.as_ref(), spec.obstacle_pace.as_ref());
-    if gust.is_some() || pace.is_some() {
-        crate::world::stress::signal::apply(w, gust, pace, params, values);
+    let heading = spec.obstacle_heading.as_ref();
+    if gust.is_some() || pace.is_some() || heading.is_some() {
+        let obstacles = crate::world::stress::signal::Obstacles { pace, heading };
+        crate::world::stress::signal::apply(w, gust, obstacles, params, values);
     }
 }
 

@@ -29,7 +29,10 @@ fn refused(spec: &StressSpec) -> Option<(&'static str, &'static str)> {
 pub const SHARED: usize = usize::MAX;
 
 fn shared(p: &Parameter) -> bool {
-    matches!(p.knob, super::stress::Knob::Pace(..))
+    matches!(
+        p.knob,
+        super::stress::Knob::Pace(..) | super::stress::Knob::Heading(..)
+    )
 }
 
 /// Every body's drawn parameters, body by body in file order, each named `label.name`;

@@ -117,6 +117,10 @@ pub struct StressSpec {
     /// (`obstacle_pace.<label>.0`, ...).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obstacle_pace: Option<SignalSpec>,
+    /// Each linearly moving obstacle's heading over time: a turn of its velocity, rad
+    /// (counter-clockwise), piecewise constant (`obstacle_heading.<label>.0`, ...).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_heading: Option<SignalSpec>,
     /// Drawn parameters held at a value, by name (how a found worst case is replayed).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub pin: BTreeMap<String, f64>,
@@ -173,6 +177,8 @@ pub enum Knob {
     Gust(usize),
     /// Control point `i` of obstacle `j`'s pace signal: `Pace(j, i)`.
     Pace(usize, usize),
+    /// Control point `i` of obstacle `j`'s heading signal: `Heading(j, i)`.
+    Heading(usize, usize),
 }
 
 impl Knob {
@@ -300,6 +306,9 @@ impl StressSpec {
     fn validate_signals(&self, world: &World) -> Result<(), (String, String)> {
         if let Some(g) = &self.gust {
             g.check("gust").map_err(|m| ("gust".to_string(), m))?;
+        }
+        if let Some(h) = &self.obstacle_heading {
+            signal::check_heading(h, world).map_err(|m| ("obstacle_heading".to_string(), m))?;
         }
         if let Some(p) = &self.obstacle_pace {
             let err = |m: &str| {

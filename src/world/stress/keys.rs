@@ -252,6 +252,14 @@ impl StressSpec {
                 }
             }
         }
+        if let Some(h) = &self.obstacle_heading {
+            for (j, o) in world.obstacles.iter().enumerate() {
+                if matches!(o.motion, MotionLaw::Linear { .. }) {
+                    let prefix = format!("obstacle_heading.{}", o.label(j));
+                    out.extend(h.parameters(&prefix, |i| Knob::Heading(j, i)));
+                }
+            }
+        }
         out
     }
 }

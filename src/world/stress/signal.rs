@@ -18,7 +18,10 @@
 //! expression, so the world file a replay writes reproduces the run on its own.
 //! `obstacle_pace` scales each linearly moving obstacle's speed over time (piecewise constant
 //! only: a piecewise-linear pace would curve its path between waypoints); the sampled world
-//! holds the obstacle as the waypoints it then passes, exactly.
+//! holds the obstacle as the waypoints it then passes, exactly. `obstacle_heading` turns each
+//! linearly moving obstacle's velocity by `theta(t)` rad (piecewise constant only, for the
+//! same reason; refused on a world with no linear obstacle, whose motions have no heading of
+//! their own to turn), with its pace if it has one, as the waypoints at either's segment ends.
 
 use super::{Dist, Knob, Parameter};
 use crate::world::expr::Expr;
@@ -191,12 +194,49 @@ fn points_of(
     out.into_iter().collect()
 }
 
+/// The obstacles' signal inputs: pace and heading.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Obstacles<'a> {
+    /// `obstacle_pace`.
+    pub pace: Option<&'a SignalSpec>,
+    /// `obstacle_heading`.
+    pub heading: Option<&'a SignalSpec>,
+}
+
+/// Refuses an `obstacle_heading` that cannot be drawn or has nothing to turn, in words.
+pub fn check_heading(h: &SignalSpec, world: &World) -> Result<(), String> {
+    h.check("obstacle_heading")?;
+    let err = |m: &str| Err(format!("stress.obstacle_heading: {m}"));
+    if h.signal != Shape::PiecewiseConstant {
+        return err(
+            "takes `signal = \"piecewise_constant\"` only (a turning heading would curve the \
+             obstacle's path between waypoints)",
+        );
+    }
+    if h.direction.is_some() {
+        return err("has no `direction` (it turns each obstacle's own velocity)");
+    }
+    let linear = world
+        .obstacles
+        .iter()
+        .any(|o| matches!(o.motion, MotionLaw::Linear { .. }));
+    if !linear {
+        return err(
+            "a heading is a turn of a linearly moving obstacle's velocity, and the world has \
+             none (a static obstacle has no heading; a circling, rotating or waypoint \
+             obstacle's direction is its law's own)",
+        );
+    }
+    Ok(())
+}
+
 /// Applies `spec`'s signal inputs at `values` to the sampled world `w` (after its scalar
-/// draws): the gust into the plant's field or `w`, each obstacle's pace into waypoints.
+/// draws): the gust into the plant's field or `w`, each obstacle's pace and heading into
+/// waypoints.
 pub fn apply(
     w: &mut World,
     gust: Option<&SignalSpec>,
-    pace: Option<&SignalSpec>,
+    obstacles: Obstacles<'_>,
     params: &[Parameter],
     values: &[f64],
 ) {
@@ -216,20 +256,80 @@ pub fn apply(
             add_gust(&mut w.plant, &e, g.direction.unwrap_or([1.0, 0.0]));
         }
     }
-    let Some(p) = pace else { return };
     for j in 0..w.obstacles.len() {
-        let Some(v) = points_of(params, values, p.points, |k| match k {
-            Knob::Pace(o, i) if o == j => Some(i),
+        let of = |spec: Option<&SignalSpec>, pick: fn(Knob) -> Option<(usize, usize)>| {
+            let s = spec?;
+            let v = points_of(params, values, s.points, |k| match pick(k) {
+                Some((o, i)) if o == j => Some(i),
+                _ => None,
+            })?;
+            Some(Signal {
+                shape: s.signal,
+                values: v,
+                span,
+            })
+        };
+        let pace = of(obstacles.pace, |k| match k {
+            Knob::Pace(o, i) => Some((o, i)),
             _ => None,
-        }) else {
-            continue;
-        };
-        let signal = Signal {
-            shape: p.signal,
-            values: v,
-            span,
-        };
-        repace(&mut w.obstacles[j].motion, &signal);
+        });
+        let heading = of(obstacles.heading, |k| match k {
+            Knob::Heading(o, i) => Some((o, i)),
+            _ => None,
+        });
+        match (pace, heading) {
+            (Some(p), None) => repace(&mut w.obstacles[j].motion, &p),
+            (p, Some(h)) => steer(&mut w.obstacles[j].motion, p.as_ref(), &h),
+            (None, None) => {}
+        }
+    }
+}
+
+/// A linear law `b(t) = b0 + v t` at pace `s(t)` (1 without a pace) along `v` turned by
+/// `theta(t)` (both piecewise constant): the waypoints at every segment end of either, and
+/// one segment past the horizon, so that its last velocity holds to the end. Between two
+/// waypoints the velocity is `s R(theta) v`, so the path is exact.
+fn steer(motion: &mut MotionLaw, pace: Option<&Signal>, heading: &Signal) {
+    let MotionLaw::Linear { start, velocity } = motion else {
+        return;
+    };
+    let span = heading.span;
+    let mut times: Vec<f64> = ends(heading)
+        .chain(pace.into_iter().flat_map(ends))
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let last = times.last().copied().unwrap_or(span);
+    times.push(last + span / heading.values.len() as f64);
+    let (vx, vy) = (velocity[0].0, velocity[1].0);
+    let mut at = (0.0, start[0].0, start[1].0);
+    let mut points = vec![waypoint(at)];
+    for &t in &times {
+        // The velocity on (at.0, t): read in the segment's middle.
+        let mid = 0.5 * (at.0 + t);
+        let s = pace.map_or(1.0, |p| p.at(mid));
+        let (sin, cos) = heading.at(mid).sin_cos();
+        let d = t - at.0;
+        at = (
+            t,
+            at.1 + s * d * (cos * vx - sin * vy),
+            at.2 + s * d * (sin * vx + cos * vy),
+        );
+        points.push(waypoint(at));
+    }
+    *motion = MotionLaw::Waypoints { points };
+}
+
+/// The ends of a piecewise-constant signal's segments.
+fn ends(s: &Signal) -> impl Iterator<Item = f64> + '_ {
+    let k = s.values.len();
+    (1..=k).map(move |i| i as f64 * s.span / k as f64)
+}
+
+fn waypoint((t, x, y): (f64, f64, f64)) -> Waypoint {
+    Waypoint {
+        t: Num(t),
+        position: [Num(x), Num(y)],
     }
 }
 
@@ -343,6 +443,56 @@ mod tests {
                 .check("gust")
                 .is_ok()
         );
+    }
+
+    #[test]
+    fn heading_and_pace_become_exact_waypoints() {
+        let linear = || MotionLaw::Linear {
+            start: [Num(0.0), Num(0.0)],
+            velocity: [Num(1.0), Num(0.0)],
+        };
+        let heading = Signal {
+            shape: Shape::PiecewiseConstant,
+            values: vec![0.0, std::f64::consts::FRAC_PI_2],
+            span: 2.0,
+        };
+        let pace = Signal {
+            values: vec![1.0, 2.0, 1.0, 3.0],
+            ..heading.clone()
+        };
+        let mut m = linear();
+        steer(&mut m, None, &heading);
+        let MotionLaw::Waypoints { points } = m else {
+            panic!("waypoints")
+        };
+        // East for 1 s, then north (and held past the horizon).
+        let want = [
+            (0.0, 0.0, 0.0),
+            (1.0, 1.0, 0.0),
+            (2.0, 1.0, 1.0),
+            (3.0, 1.0, 2.0),
+        ];
+        assert_eq!(points.len(), want.len());
+        for (p, (t, x, y)) in points.iter().zip(want) {
+            assert_eq!(p.t.0, t);
+            assert!((p.position[0].0 - x).abs() < 1e-12 && (p.position[1].0 - y).abs() < 1e-12);
+        }
+        // With a pace on 0.5 s segments: breaks at both signals' segment ends.
+        let mut m = linear();
+        steer(&mut m, Some(&pace), &heading);
+        let MotionLaw::Waypoints { points } = m else {
+            panic!("waypoints")
+        };
+        let ys: Vec<f64> = points.iter().map(|p| p.position[1].0).collect();
+        let xs: Vec<f64> = points.iter().map(|p| p.position[0].0).collect();
+        let times: Vec<f64> = points.iter().map(|p| p.t.0).collect();
+        assert_eq!(times, vec![0.0, 0.5, 1.0, 1.5, 2.0, 3.0]);
+        for (got, want) in xs.iter().zip([0.0, 0.5, 1.5, 1.5, 1.5, 1.5]) {
+            assert!((got - want).abs() < 1e-12, "{xs:?}");
+        }
+        for (got, want) in ys.iter().zip([0.0, 0.0, 0.0, 0.5, 2.0, 5.0]) {
+            assert!((got - want).abs() < 1e-12, "{ys:?}");
+        }
     }
 
     #[test]
