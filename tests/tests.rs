@@ -70,6 +70,7 @@ mod falsify_trials;
 mod figures;
 mod json_output;
 mod junit;
+mod noise_level;
 mod readme_outputs;
 mod replay_page;
 mod replay_scale;

@@ -124,8 +124,9 @@ impl Perception {
         let Some(&(stamp, from)) = self.past.front() else {
             return;
         };
+        let p = self.sensing.position_noise_at(stamp, world.horizon.0);
         for (j, o) in world.obstacles.iter().enumerate() {
-            let (noise, turn) = self.draw();
+            let (noise, turn) = self.draw(p);
             let k = o.kinematics(stamp);
             let (local, r) = self.local[j];
             let centre = k.position + Rotation2::new(k.angle) * local;
@@ -141,9 +142,10 @@ impl Perception {
         }
     }
 
-    /// One obstacle's position and angle noise (three draws, whatever the values).
-    fn draw(&mut self) -> (Vector2<f64>, f64) {
-        let (p, a) = (self.sensing.position_noise, self.sensing.angle_noise);
+    /// One obstacle's position noise of radius (or sigma) `p` and its angle noise (three
+    /// draws, whatever the values).
+    fn draw(&mut self, p: f64) -> (Vector2<f64>, f64) {
+        let a = self.sensing.angle_noise;
         match self.sensing.kind {
             NoiseKind::Disc => {
                 let (u, phi, w): (f64, f64, f64) =

@@ -71,6 +71,9 @@ pub fn apply(world: &World, params: &[Parameter], values: &[f64]) -> (World, Imp
     // The base world's own imperfections, unless a draw replaces them.
     let mut imp = Imperfections::of(world);
     let d = set_knobs(&mut w, &mut imp, params, values);
+    if let Some(l) = crate::world::stress::signal::noise_level(params, values) {
+        imp.obstacles.level = Some(l);
+    }
     // The input matrix becomes R(theta) B diag(sx, sy).
     let rot = Rotation2::new(d.theta).into_inner();
     let scale = Matrix2::from_diagonal(&d.gain.into());

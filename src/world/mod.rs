@@ -12,6 +12,7 @@ pub mod expr;
 mod load;
 pub mod motion;
 pub mod name;
+pub mod noise_level;
 pub mod pair_premises;
 pub mod perception;
 pub mod preflight;
@@ -133,6 +134,10 @@ pub struct ImperfectionSpec {
     /// Radius of the obstacle position noise's disc (the sigma when Gaussian), m.
     #[serde(default, skip_serializing_if = "Num::is_zero")]
     pub obstacle_position_noise: Num<{ range::SCALE0 }>,
+    /// The position noise's level over time, a factor of `obstacle_position_noise` at each
+    /// measurement (`world::noise_level`; default 1 throughout).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_noise_level: Option<noise_level::NoiseLevels>,
     /// Half-width of the obstacle angle noise (the sigma when Gaussian), rad.
     #[serde(default, skip_serializing_if = "Num::is_zero")]
     pub obstacle_angle_noise: Num<{ range::SCALE0 }>,

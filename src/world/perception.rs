@@ -9,6 +9,7 @@
 //! first seen cannot already be inside the zone's reach before its row acts.
 
 use super::motion::MotionLaw;
+use super::noise_level::NoiseLevels;
 use super::{ImperfectionSpec, World};
 use serde::{Deserialize, Serialize};
 
@@ -33,13 +34,15 @@ impl NoiseKind {
 }
 
 /// The obstacle sensor of one run (all off by default: the law's pose and velocity, exactly).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 pub struct ObstacleSensing {
     /// The sensor on even when every other key is at its default (a perfect sensor, but the
     /// controller still estimates velocities from poses).
     pub forced: bool,
     /// Radius of the position noise's disc (or the Gaussian's sigma), m.
     pub position_noise: f64,
+    /// Its level over time, a factor of `position_noise` (none: 1 throughout).
+    pub level: Option<NoiseLevels>,
     /// Half-width of the angle noise (or its sigma), rad.
     pub angle_noise: f64,
     /// The noise's distribution.
@@ -58,11 +61,34 @@ pub struct ObstacleSensing {
     pub margin: bool,
 }
 
+/// As derived, with the level shown only when there is one: run ids hash this text, and a
+/// sensor without a level keeps the id it had.
+impl std::fmt::Debug for ObstacleSensing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("ObstacleSensing");
+        d.field("forced", &self.forced)
+            .field("position_noise", &self.position_noise);
+        if let Some(l) = &self.level {
+            d.field("level", l);
+        }
+        d.field("angle_noise", &self.angle_noise)
+            .field("kind", &self.kind)
+            .field("noise_bound", &self.noise_bound)
+            .field("angle_bound", &self.angle_bound)
+            .field("delay", &self.delay)
+            .field("rate", &self.rate)
+            .field("range", &self.range)
+            .field("margin", &self.margin)
+            .finish()
+    }
+}
+
 impl Default for ObstacleSensing {
     fn default() -> Self {
         ObstacleSensing {
             forced: false,
             position_noise: 0.0,
+            level: None,
             angle_noise: 0.0,
             kind: NoiseKind::Disc,
             noise_bound: None,
@@ -87,6 +113,7 @@ impl ObstacleSensing {
         ObstacleSensing {
             forced: spec.obstacle_sensor,
             position_noise: spec.obstacle_position_noise.0,
+            level: spec.obstacle_noise_level,
             angle_noise: spec.obstacle_angle_noise.0,
             kind: spec.obstacle_noise,
             noise_bound: spec.obstacle_noise_bound.map(|v| v.0),
@@ -103,6 +130,7 @@ impl ObstacleSensing {
         use super::values::Num;
         spec.obstacle_sensor = self.forced;
         spec.obstacle_position_noise = Num(self.position_noise);
+        spec.obstacle_noise_level = self.level;
         spec.obstacle_angle_noise = Num(self.angle_noise);
         spec.obstacle_noise = self.kind;
         spec.obstacle_noise_bound = self.noise_bound.map(Num);
@@ -111,6 +139,22 @@ impl ObstacleSensing {
         spec.obstacle_rate = (self.rate != 1).then_some(self.rate as u64);
         spec.obstacle_range = self.range.is_finite().then_some(Num(self.range));
         spec.obstacle_margin = (!self.margin).then_some(false);
+    }
+
+    /// The position noise's radius (or sigma) for a truth taken at `t`, of a run of `horizon`.
+    pub fn position_noise_at(&self, t: f64, horizon: f64) -> f64 {
+        match &self.level {
+            Some(l) => self.position_noise * l.at(t, horizon),
+            None => self.position_noise,
+        }
+    }
+
+    /// The largest position noise at any time: what the told bound must cover.
+    pub fn peak_position_noise(&self) -> f64 {
+        match &self.level {
+            Some(l) => self.position_noise * l.peak(),
+            None => self.position_noise,
+        }
     }
 
     /// The position-noise bound the estimator works with.
@@ -183,15 +227,23 @@ pub fn broken(world: &World, s: &ObstacleSensing) -> Vec<String> {
                 .to_string(),
         );
     }
-    if s.kind == NoiseKind::Gaussian && (s.position_noise > 0.0 || s.angle_noise > 0.0) {
+    if s.kind == NoiseKind::Gaussian && (s.peak_position_noise() > 0.0 || s.angle_noise > 0.0) {
         out.push(
             "the obstacle sensor's noise is Gaussian, so no stated bound covers it".to_string(),
         );
     } else {
-        if s.position_noise > s.stated_noise() {
+        if s.peak_position_noise() > s.stated_noise() {
+            let peak = match s.level {
+                Some(l) => format!(
+                    "{} at its peak, {} x level {}",
+                    s.peak_position_noise(),
+                    s.position_noise,
+                    l.peak()
+                ),
+                None => s.position_noise.to_string(),
+            };
             out.push(format!(
-                "the obstacle position noise ({}) is past the bound the estimator is told ({})",
-                s.position_noise,
+                "the obstacle position noise ({peak}) is past the bound the estimator is told ({})",
                 s.stated_noise()
             ));
         }

@@ -121,6 +121,10 @@ pub struct StressSpec {
     /// (counter-clockwise), piecewise constant (`obstacle_heading.<label>.0`, ...).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub obstacle_heading: Option<SignalSpec>,
+    /// The obstacle sensor's noise level over time, a factor of its position noise
+    /// (`obstacle_noise_level.0`, ...; `world::noise_level`), drawn per body in a fleet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_noise_level: Option<SignalSpec>,
     /// Drawn parameters held at a value, by name (how a found worst case is replayed).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub pin: BTreeMap<String, f64>,
@@ -179,6 +183,17 @@ pub enum Knob {
     Pace(usize, usize),
     /// Control point `i` of obstacle `j`'s heading signal: `Heading(j, i)`.
     Heading(usize, usize),
+    /// Control point `point` of the `of` points of the sensor's noise level, `linear` when
+    /// piecewise linear (the shape travels with the draw: a fleet body's world holds no
+    /// `[stress]` to read it from).
+    NoiseLevel {
+        /// Which control point.
+        point: usize,
+        /// How many there are.
+        of: usize,
+        /// Piecewise linear (else constant).
+        linear: bool,
+    },
 }
 
 impl Knob {
@@ -309,6 +324,11 @@ impl StressSpec {
         }
         if let Some(h) = &self.obstacle_heading {
             signal::check_heading(h, world).map_err(|m| ("obstacle_heading".to_string(), m))?;
+        }
+        if let Some(l) = &self.obstacle_noise_level {
+            let drawn = self.obstacle_position_noise.is_some();
+            signal::check_noise_level(l, world, drawn)
+                .map_err(|m| ("obstacle_noise_level".to_string(), m))?;
         }
         if let Some(p) = &self.obstacle_pace {
             let err = |m: &str| {

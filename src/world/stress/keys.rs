@@ -6,6 +6,7 @@ use super::{Dist, Domain, Knob, Parameter, StressSpec, axis, of};
 use crate::world::World;
 use crate::world::motion::MotionLaw;
 use crate::world::range;
+use crate::world::stress::signal::Shape;
 
 /// How one `[stress]` key becomes drawn parameters.
 #[derive(Clone, Copy)]
@@ -259,6 +260,16 @@ impl StressSpec {
                     out.extend(h.parameters(&prefix, |i| Knob::Heading(j, i)));
                 }
             }
+        }
+        if let Some(l) = &self.obstacle_noise_level {
+            let (of, linear) = (l.points, l.signal == Shape::PiecewiseLinear);
+            out.extend(
+                l.parameters("obstacle_noise_level", |point| Knob::NoiseLevel {
+                    point,
+                    of,
+                    linear,
+                }),
+            );
         }
         out
     }

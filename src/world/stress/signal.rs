@@ -26,6 +26,7 @@
 use super::{Dist, Knob, Parameter};
 use crate::world::expr::Expr;
 use crate::world::motion::{MotionLaw, Waypoint};
+use crate::world::noise_level::{MAX_LEVELS, NoiseLevels};
 use crate::world::values::Num;
 use crate::world::{PlantSpec, World};
 use serde::{Deserialize, Serialize};
@@ -135,20 +136,7 @@ impl Signal {
 
     /// Its value at time `t`.
     pub fn at(&self, t: f64) -> f64 {
-        let (v, h, k) = (&self.values, self.step(), self.values.len());
-        match self.shape {
-            Shape::PiecewiseConstant => {
-                let i = (t / h).floor().clamp(0.0, (k - 1) as f64) as usize;
-                v[i]
-            }
-            Shape::PiecewiseLinear if k == 1 => v[0],
-            Shape::PiecewiseLinear => {
-                let s = t.clamp(0.0, self.span) / h;
-                let i = (s.floor() as usize).min(k - 2);
-                let f = s - i as f64;
-                v[i] + f * (v[i + 1] - v[i])
-            }
-        }
+        value_at(self.shape, &self.values, self.span, t)
     }
 
     /// The signal as an expression in `t` (what the plant evaluates and a world file holds):
@@ -173,6 +161,27 @@ impl Signal {
                 .join(" + "),
         };
         Expr::parse(&text)
+    }
+}
+
+/// The value at time `t` of a signal of `shape` with control values `v` (never empty) over
+/// `[0, span]`: what [`Signal::at`] and the sensor's noise level (`world::noise_level`) read.
+pub fn value_at(shape: Shape, v: &[f64], span: f64, t: f64) -> f64 {
+    let k = v.len();
+    match shape {
+        Shape::PiecewiseConstant => {
+            let h = span / k as f64;
+            let i = (t / h).floor().clamp(0.0, (k - 1) as f64) as usize;
+            v[i]
+        }
+        Shape::PiecewiseLinear if k == 1 => v[0],
+        Shape::PiecewiseLinear => {
+            let h = span / (k - 1) as f64;
+            let s = t.clamp(0.0, span) / h;
+            let i = (s.floor() as usize).min(k - 2);
+            let f = s - i as f64;
+            v[i] + f * (v[i + 1] - v[i])
+        }
     }
 }
 
@@ -228,6 +237,55 @@ pub fn check_heading(h: &SignalSpec, world: &World) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// Refuses an `obstacle_noise_level` that cannot be drawn or has no noise to scale, in words
+/// (`drawn`: the campaign draws `obstacle_position_noise` itself).
+pub fn check_noise_level(l: &SignalSpec, world: &World, drawn: bool) -> Result<(), String> {
+    l.check("obstacle_noise_level")?;
+    let err = |m: String| Err(format!("stress.obstacle_noise_level: {m}"));
+    if l.points > MAX_LEVELS {
+        return err(format!(
+            "`points = {}` is past {MAX_LEVELS}, the most a sensor's level holds",
+            l.points
+        ));
+    }
+    if l.direction.is_some() {
+        return err("has no `direction` (it scales the sensor's position noise)".into());
+    }
+    if l.range[0] < 0.0 {
+        return err("a level is a factor of the position noise, at least 0".into());
+    }
+    let stated = world
+        .imperfections
+        .is_some_and(|i| i.obstacle_position_noise.0 > 0.0);
+    if !(stated || drawn) {
+        return err(
+            "scales the obstacle sensor's position noise, and the world has none: state              `[imperfections] obstacle_position_noise` or draw `obstacle_position_noise`"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
+/// The noise level a draw holds: the `NoiseLevel` points of `params` at `values`, or `None`
+/// without them.
+pub fn noise_level(params: &[Parameter], values: &[f64]) -> Option<NoiseLevels> {
+    let (of, linear) = params.iter().find_map(|p| match p.knob {
+        Knob::NoiseLevel { of, linear, .. } => Some((of, linear)),
+        _ => None,
+    })?;
+    let v = points_of(params, values, of, |k| match k {
+        Knob::NoiseLevel { point, .. } => Some(point),
+        _ => None,
+    })?;
+    let shape = if linear {
+        Shape::PiecewiseLinear
+    } else {
+        Shape::PiecewiseConstant
+    };
+    // A drawn value lies in the checked range, so this holds; a level refused is none.
+    NoiseLevels::new(shape, &v).ok()
 }
 
 /// Applies `spec`'s signal inputs at `values` to the sampled world `w` (after its scalar
