@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::support::cli::{code, fnv, json, root, s, stderr, tmp, vcz, vcz_in};
+use crate::support::cli::{code, fnv, json, root, s, stderr, tmp, vcz, vcz_in, xxh3};
 
 const PAPER: &str = "worlds/paper.toml";
 const CROSSING: &str = "tests/fixtures/stress/crossing.toml";
@@ -169,13 +169,55 @@ fn plot_and_replay_refuse_a_cut_trace() {
     for f in m["files"].as_array_mut().unwrap() {
         if f["name"] == "trace.csv" {
             f["bytes"] = cut.len().into();
-            f["fnv1a64"] = fnv(cut.as_bytes()).into();
+            f["xxh3_64"] = xxh3(cut.as_bytes()).into();
         }
     }
     std::fs::write(dir.join("manifest.json"), m.to_string()).unwrap();
     let o = vcz(&["replay", s(&dir)]);
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("rows"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// Rewrites the manifest's entries as manifests listed them before XXH3 (FNV-1a 64 only).
+fn as_fnv_manifest(dir: &Path) {
+    let mut m = json(&dir.join("manifest.json"));
+    for f in m["files"].as_array_mut().unwrap() {
+        let bytes = std::fs::read(dir.join(f["name"].as_str().unwrap())).unwrap();
+        let entry = f.as_object_mut().unwrap();
+        entry.remove("xxh3_64");
+        entry.insert("fnv1a64".into(), fnv(&bytes).into());
+    }
+    std::fs::write(dir.join("manifest.json"), m.to_string()).unwrap();
+}
+
+#[test]
+fn manifests_list_xxh3_and_older_fnv_manifests_still_verify() {
+    // XXH3-64's published value for no bytes: the manifest's hash is the standard one.
+    assert_eq!(xxh3(b""), "2d06800538d394c2");
+    let base = tmp("hashes");
+    let dir = base.join("a");
+    run_into(PAPER, &dir);
+    let m = json(&dir.join("manifest.json"));
+    for f in m["files"].as_array().unwrap() {
+        let bytes = std::fs::read(dir.join(f["name"].as_str().unwrap())).unwrap();
+        assert_eq!(f["xxh3_64"], xxh3(&bytes).as_str(), "{f}");
+        assert!(f.get("fnv1a64").is_none(), "{f}");
+    }
+    as_fnv_manifest(&dir);
+    let o = vcz(&["replay", s(&dir)]);
+    assert_eq!(code(&o), 0, "an older manifest refused: {}", stderr(&o));
+    // Its negative twin: the older hash is checked, not just accepted.
+    let mut m = json(&dir.join("manifest.json"));
+    m["files"][1]["fnv1a64"] = "0000000000000000".into();
+    std::fs::write(dir.join("manifest.json"), m.to_string()).unwrap();
+    let o = vcz(&["replay", s(&dir)]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("is not the file of run"),
+        "{}",
+        stderr(&o)
+    );
     let _ = std::fs::remove_dir_all(&base);
 }
 

@@ -178,7 +178,10 @@ fn vcz_run_writes_the_in_memory_csv_and_lists_its_hash() {
         .find(|f| f.name == "trace.csv")
         .expect("listed");
     assert_eq!(entry.bytes, held.len() as u64);
-    assert_eq!(entry.fnv1a64, vcz::report::set::hash_hex(held.as_bytes()));
+    assert_eq!(
+        entry.xxh3_64,
+        format!("{:016x}", xxhash_rust::xxh3::xxh3_64(held.as_bytes()))
+    );
     assert_no_temporaries(out.parent().expect("a parent"));
 }
 

@@ -1,5 +1,5 @@
 //! Result folders written and read as one set: every file of a run is stamped with one run id
-//! and listed in `manifest.json` (name, byte length, FNV-1a 64 hash), and the folder is built
+//! and listed in `manifest.json` (name, byte length, XXH3-64 hash), and the folder is built
 //! under a temporary name beside its target and renamed into place. A reader sees an older
 //! whole set, the new whole set, or (for an instant, while a set is replaced) none; never one
 //! run's world beside another run's trace.
@@ -47,9 +47,38 @@ impl Fnv {
     }
 }
 
-/// The FNV-1a 64 hash of `bytes`, as 16 hex digits.
+/// The FNV-1a 64 hash of `bytes`, as 16 hex digits (the suite's and campaigns' world hashes,
+/// and the run id: small inputs, and formats other files pin).
 pub fn hash_hex(bytes: &[u8]) -> String {
     Fnv::default().write(bytes).hex()
+}
+
+/// XXH3-64 (seed 0) of a set's files: a specified, platform-independent hash that reads
+/// gigabytes a second, where FNV-1a's byte-at-a-time loop was a tenth of a 1,024-body run.
+#[derive(Clone)]
+pub struct FileHash(xxhash_rust::xxh3::Xxh3);
+
+impl Default for FileHash {
+    fn default() -> FileHash {
+        FileHash(xxhash_rust::xxh3::Xxh3::new())
+    }
+}
+
+impl FileHash {
+    /// Feeds `bytes`.
+    pub fn write(&mut self, bytes: &[u8]) {
+        self.0.update(bytes);
+    }
+
+    /// The hash as 16 hex digits.
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0.digest())
+    }
+}
+
+/// The XXH3-64 hash of a file's `bytes`, as 16 hex digits: what a manifest lists.
+pub fn file_hash_hex(bytes: &[u8]) -> String {
+    format!("{:016x}", xxhash_rust::xxh3::xxh3_64(bytes))
 }
 
 /// One file of a set.
@@ -59,8 +88,30 @@ pub struct Entry {
     pub name: String,
     /// Length in bytes.
     pub bytes: u64,
-    /// FNV-1a 64 of the bytes, hex.
-    pub fnv1a64: String,
+    /// XXH3-64 of the bytes, hex.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub xxh3_64: String,
+    /// FNV-1a 64 of the bytes, hex: what manifests listed before XXH3, still verified when read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fnv1a64: Option<String>,
+}
+
+impl Entry {
+    /// The hash this entry lists: XXH3-64, or FNV-1a 64 in an older manifest.
+    fn listed(&self) -> &str {
+        match &self.fnv1a64 {
+            Some(fnv) if self.xxh3_64.is_empty() => fnv,
+            _ => &self.xxh3_64,
+        }
+    }
+
+    /// The hash of `bytes` by the algorithm this entry lists.
+    fn found(&self, bytes: &[u8]) -> String {
+        match &self.fnv1a64 {
+            Some(_) if self.xxh3_64.is_empty() => hash_hex(bytes),
+            _ => file_hash_hex(bytes),
+        }
+    }
 }
 
 /// `manifest.json`: the run id and every file of the set.
@@ -248,17 +299,17 @@ pub fn verify(dir: &Path, required: &[&str]) -> Result<Manifest, ReportError> {
     for f in &manifest.files {
         let p = dir.join(&f.name);
         let bytes = std::fs::read(&p).map_err(|e| bad(&p, format!("cannot read: {e}")))?;
-        if bytes.len() as u64 != f.bytes || hash_hex(&bytes) != f.fnv1a64 {
+        let found = f.found(&bytes);
+        if bytes.len() as u64 != f.bytes || found != f.listed() {
             return Err(bad(
                 &p,
                 format!(
-                    "is not the file of run {} ({} bytes, hash {}; the manifest says {} bytes, \
-                     hash {}): the folder mixes runs or a file was cut; rerun",
+                    "is not the file of run {} ({} bytes, hash {found}; the manifest says {} \
+                     bytes, hash {}): the folder mixes runs or a file was cut; rerun",
                     manifest.run_id,
                     bytes.len(),
-                    hash_hex(&bytes),
                     f.bytes,
-                    f.fnv1a64
+                    f.listed()
                 ),
             ));
         }

@@ -105,6 +105,11 @@ pub fn worlds() -> Vec<PathBuf> {
     files
 }
 
+/// XXH3-64 as 16 hex digits (what a manifest lists), from the crate, not the library's wrapper.
+pub fn xxh3(bytes: &[u8]) -> String {
+    format!("{:016x}", xxhash_rust::xxh3::xxh3_64(bytes))
+}
+
 /// FNV-1a 64 as 16 hex digits, written out here so that tests owe nothing to the library's.
 pub fn fnv(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

@@ -2,8 +2,8 @@
 //! the manifest, then the rename into place.
 
 use super::{
-    Entry, Fnv, MANIFEST, Manifest, bad, clean_stale, hash_hex, io, place, replaceable, split,
-    write_file,
+    Entry, FileHash, MANIFEST, Manifest, bad, clean_stale, file_hash_hex, io, place, replaceable,
+    split, write_file,
 };
 use crate::report::ReportError;
 use crate::report::lock::FolderLock;
@@ -70,7 +70,8 @@ impl SetWriter {
         self.manifest.files.push(Entry {
             name: name.to_string(),
             bytes: bytes.len() as u64,
-            fnv1a64: hash_hex(bytes),
+            xxh3_64: file_hash_hex(bytes),
+            fnv1a64: None,
         });
         Ok(())
     }
@@ -83,7 +84,7 @@ impl SetWriter {
             name: name.to_string(),
             path,
             out: std::io::BufWriter::with_capacity(1 << 16, file),
-            hash: Fnv::default(),
+            hash: FileHash::default(),
             bytes: 0,
         })
     }
@@ -105,7 +106,8 @@ impl SetWriter {
         self.manifest.files.push(Entry {
             name,
             bytes,
-            fnv1a64: hash.hex(),
+            xxh3_64: hash.hex(),
+            fnv1a64: None,
         });
         Ok(())
     }
@@ -128,13 +130,13 @@ impl Drop for SetWriter {
     }
 }
 
-/// A file of a set being written: it counts and hashes (FNV-1a 64) the bytes as they pass,
+/// A file of a set being written: it counts and hashes (XXH3-64) the bytes as they pass,
 /// so the manifest needs no second read of a file that may be gigabytes long.
 pub struct Stream {
     name: String,
     path: PathBuf,
     out: std::io::BufWriter<std::fs::File>,
-    hash: Fnv,
+    hash: FileHash,
     bytes: u64,
 }
 
