@@ -9,8 +9,8 @@ pub mod replay;
 pub mod results;
 
 pub use certify::{
-    CertifyOutcome, CertifyRow, certify_all, certify_all_with, certify_holds, certify_json,
-    certify_table,
+    CertifyOutcome, CertifyRow, certify_all, certify_all_on, certify_all_with, certify_holds,
+    certify_json, certify_table,
 };
 pub use compare::{
     CompareRow, compare, compare_fleet, compare_holds, compare_json, compare_table,

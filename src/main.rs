@@ -58,6 +58,10 @@ enum Command {
         /// guarantee is void).
         #[arg(long)]
         unchecked: bool,
+        /// Threads for the bodies' controllers at each sample of a run, 1..=256 (worlds also
+        /// run side by side); the certificates are the same on any number.
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = cli::run::threads_arg())]
+        threads: usize,
         #[command(flatten)]
         limits: LimitArgs,
     },
@@ -223,8 +227,15 @@ fn dispatch(command: Command) -> Result<ExitCode, AppError> {
             json,
             junit,
             unchecked,
+            threads,
             limits,
-        } => certify(&worlds, json, junit.as_deref(), unchecked, &limits),
+        } => certify(
+            &worlds,
+            json,
+            junit.as_deref(),
+            (unchecked, threads),
+            &limits,
+        ),
         Command::Compare {
             world,
             json,

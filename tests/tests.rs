@@ -50,6 +50,7 @@ mod body_stress;
 mod deadlock;
 mod fleet;
 mod many_tools;
+mod threads;
 
 // The library's API and the pins on its results.
 mod api;

@@ -44,9 +44,21 @@ pub fn certify_all_with(
     limits: sim::Limits,
     unchecked: bool,
 ) -> Vec<CertifyRow> {
+    certify_all_on(paths, limits, unchecked, 1)
+}
+
+/// [`certify_all_with`], each run's act stage on `threads` ([`RunOptions::threads`]; the
+/// certificates are the same on any number).
+pub fn certify_all_on(
+    paths: &[PathBuf],
+    limits: sim::Limits,
+    unchecked: bool,
+    threads: usize,
+) -> Vec<CertifyRow> {
     use rayon::prelude::*;
     let options = RunOptions {
         limits,
+        threads,
         ..RunOptions::default()
     };
     let certify = |p: &PathBuf| super::certify_file(p, &options, unchecked);

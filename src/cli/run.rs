@@ -97,8 +97,17 @@ pub struct RunArgs {
     /// judge's broad-phase margin (NaN for the others; the certificate is the same).
     #[arg(long, value_enum, default_value_t = TraceDistancesArg::All)]
     pub trace_distances: TraceDistancesArg,
+    /// Threads for the bodies' controllers at each sample, 1..=256; the trace and summary are
+    /// the same bit for bit on any number.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = threads_arg())]
+    pub threads: usize,
     #[command(flatten)]
     pub limits: LimitArgs,
+}
+
+/// `--threads`: 1..=256 threads for the bodies' act stage (`RunOptions::threads`).
+pub fn threads_arg() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::new().range(1..=256)
 }
 
 /// `--trace-distances` values.
@@ -171,6 +180,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         episode,
         eval,
         trace_distances,
+        threads,
         limits,
     } = a;
     let trace_distances = trace_distances.into();
@@ -195,6 +205,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         controller: controller.into(),
         limits,
         trace_distances,
+        threads,
         ..RunOptions::default()
     };
     let dir = match out {
@@ -268,10 +279,10 @@ pub fn certify(
     worlds: &[PathBuf],
     json: bool,
     junit: Option<&std::path::Path>,
-    unchecked: bool,
+    (unchecked, threads): (bool, usize),
     limits: &LimitArgs,
 ) -> Result<ExitCode, AppError> {
-    let rows = app::certify_all_with(worlds, limits.limits(), unchecked);
+    let rows = app::certify_all_on(worlds, limits.limits(), unchecked, threads);
     if let Some(file) = junit {
         vcz::report::write_atomic(file, vcz::report::junit::certify(&rows).as_bytes())?;
     }

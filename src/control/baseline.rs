@@ -63,6 +63,10 @@ impl NominalController {
 }
 
 impl Controller for NominalController {
+    fn as_send(&mut self) -> Option<&mut (dyn Controller + Send)> {
+        Some(self)
+    }
+
     fn act(&mut self, obs: &Observation) -> Action {
         Action {
             input: self.config.goal(obs),
@@ -102,6 +106,10 @@ impl ModelCbfController {
 }
 
 impl Controller for ModelCbfController {
+    fn as_send(&mut self) -> Option<&mut (dyn Controller + Send)> {
+        Some(self)
+    }
+
     fn act(&mut self, obs: &Observation) -> Action {
         let a = self.config.alpha;
         let (x, v) = (obs.position, obs.velocity);

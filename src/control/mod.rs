@@ -219,4 +219,11 @@ pub trait Controller {
     fn peer_reach(&self) -> Option<broad::PeerReach> {
         None
     }
+
+    /// This controller, if it may act on another thread than the episode's (the act stage's
+    /// threads, `sim::RunOptions::threads`). `None` (the default) keeps every body's act on
+    /// the episode's thread; the answer is the same either way.
+    fn as_send(&mut self) -> Option<&mut (dyn Controller + Send)> {
+        None
+    }
 }

@@ -259,6 +259,11 @@ impl VczController {
 }
 
 impl Controller for VczController {
+    /// It owns all its state (its QP's solvers included), so it may act on any thread.
+    fn as_send(&mut self) -> Option<&mut (dyn Controller + Send)> {
+        Some(self)
+    }
+
     /// The confinement laws carry it; a PD tracker in their place does not.
     fn carries_guarantee(&self) -> bool {
         !matches!(self.config.confinement, Confinement::Pd { .. })

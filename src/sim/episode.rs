@@ -9,6 +9,7 @@
 //! hands one typed row to the trace sink.
 
 use super::lane::Lane;
+use super::parallel::ActPool;
 use super::record::{fail_summary, summarize};
 use super::{RunOptions, SimError};
 use crate::certify::{BodyGeometry, PairJudge};
@@ -67,6 +68,8 @@ pub(super) struct Episode<'w, 'c, 's> {
     sink: Option<&'s mut dyn TraceSink>,
     /// The requirements' monitor, which then holds the sink (`crate::requirement`).
     monitor: Option<Monitor<'s>>,
+    /// The act stage's threads (`RunOptions::threads` above 1, several bodies).
+    pool: Option<ActPool>,
 }
 
 impl Episode<'_, '_, '_> {
@@ -102,16 +105,21 @@ impl Episode<'_, '_, '_> {
             let step = (sh.period, sh.rule);
             sh.near.update(&sh.published, &sh.own, &sh.reaches, step);
         }
+        let view = |i: usize, own: f64| PeerView {
+            zones: &sh.published,
+            index: i,
+            near: sh.near.of(i),
+            own,
+            rule: sh.rule,
+        };
+        let pooled = self.pool.as_mut();
+        if !pooled.is_some_and(|pool| pool.act(t, &mut self.lanes, view)) {
+            for (i, lane) in self.lanes.iter_mut().enumerate() {
+                lane.act(t, view(i, lane.own));
+            }
+        }
         let mut lost = false;
-        for (i, lane) in self.lanes.iter_mut().enumerate() {
-            let view = PeerView {
-                zones: &sh.published,
-                index: i,
-                near: sh.near.of(i),
-                own: lane.own,
-                rule: sh.rule,
-            };
-            lane.act(t, view);
+        for (i, lane) in self.lanes.iter().enumerate() {
             let a = &lane.action;
             lost |= a.confinement_lost;
             if sh.rule == PeerRule::Reciprocal {
@@ -335,6 +343,7 @@ pub(super) fn begin<'w, 'c, 's>(
         pairs,
         sink,
         monitor,
+        pool: ActPool::new(options.threads, n),
     })
 }
 

@@ -133,7 +133,30 @@ impl<'w, 'c> Lane<'w, 'c> {
             t,
             peers,
         );
-        self.action = self.controller.act(&obs);
+        let action = self.controller.act(&obs);
+        self.acted(t, action);
+    }
+
+    /// The controller, if it may act on another thread, with what it is given at `t`
+    /// (`sim/parallel.rs`); hand its action back with [`Lane::acted`].
+    pub(super) fn job<'a>(
+        &'a mut self,
+        t: f64,
+        peers: PeerView<'a>,
+    ) -> Option<super::parallel::Job<'a>> {
+        let obs = observation(
+            self.measured,
+            self.truth.spin,
+            (&self.balls, &self.poses),
+            t,
+            peers,
+        );
+        Some((self.controller.as_send()?, obs))
+    }
+
+    /// Keeps the controller's action at `t` and counts it.
+    pub(super) fn acted(&mut self, t: f64, action: Action) {
+        self.action = action;
         self.tally.action(t, &self.action);
     }
 

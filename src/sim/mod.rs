@@ -17,6 +17,7 @@ mod episode;
 mod factory;
 mod lane;
 pub mod limits;
+mod parallel;
 mod perception;
 mod record;
 pub mod sensing;
@@ -98,6 +99,11 @@ pub struct RunOptions {
     /// Evaluate the implicit requirement `certified` even where the world declares none (a
     /// search that minimises its robustness); a world with `[[requirement]]` has it anyway.
     pub evaluate_certified: bool,
+    /// Threads for the bodies' act stage (0 or 1: the episode's own thread). The answer is the
+    /// same bit for bit on any number (`sim/parallel.rs`); a controller that may not leave
+    /// its thread ([`Controller::as_send`](crate::control::Controller::as_send) is `None`, as
+    /// for a user's or a Python controller unless it says otherwise) keeps the stage on one.
+    pub threads: usize,
 }
 
 /// Sensor noise and actuation delay between the plant and the controller. The judge always
