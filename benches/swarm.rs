@@ -5,6 +5,8 @@
 //!   its broad phase keeps as rows (`control::broad`: those within reach of the zone speed
 //!   limit), the shared engine, each body's obstacle judge and the pair judge.
 //!   Time per step is the median run over 960.
+//! - `episode_swarm_threads2/N`, N = 256, 1024: the same runs with the bodies' act stage on two
+//!   threads (`vcz run --threads 2`): wall time on the 2-core machine, answers bit-identical.
 //! - `pair_judge_swarm/N`: the pair judge alone over the same run's true samples (read back from
 //!   its trace), so its share of an episode is the ratio of the two medians.
 //!
@@ -56,6 +58,25 @@ fn episode_swarm(c: &mut Criterion) {
     for n in SIZES {
         let f = fleet(n);
         let options = RunOptions::default();
+        group.bench_with_input(BenchmarkId::from_parameter(n), &f, |b, f| {
+            b.iter(|| black_box(run_fleet(f, &options, None).expect("run")))
+        });
+    }
+    group.finish();
+}
+
+/// `episode_swarm` at 256 and 1,024 bodies with the act stage on two threads
+/// (`RunOptions::threads`, `vcz run --threads 2`): wall time, the same answer bit for bit.
+fn episode_swarm_threads(c: &mut Criterion) {
+    let mut group = c.benchmark_group("episode_swarm_threads2");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(20));
+    for n in [256, 1024] {
+        let f = fleet(n);
+        let options = RunOptions {
+            threads: 2,
+            ..RunOptions::default()
+        };
         group.bench_with_input(BenchmarkId::from_parameter(n), &f, |b, f| {
             b.iter(|| black_box(run_fleet(f, &options, None).expect("run")))
         });
@@ -118,6 +139,6 @@ fn pair_judge_swarm(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().without_plots();
-    targets = episode_swarm, pair_judge_swarm
+    targets = episode_swarm, episode_swarm_threads, pair_judge_swarm
 }
 criterion_main!(benches);

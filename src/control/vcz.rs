@@ -5,7 +5,7 @@ use super::barrier::{self, ReachSchedule};
 use super::broad::{self, PeerReach};
 use super::confine::{AngularBarrier, Cascade, FirstOrder};
 use super::deadlock::RightHand;
-use super::peers::peer_row;
+use super::peers::{PeerZone, peer_row};
 use super::qp::{CbfQp, Constraint, QpConfig, QpError};
 use super::shape::Part;
 use super::{Action, Controller, Observation, PeerView};
@@ -137,10 +137,20 @@ impl VczController {
         let cfg = &self.config;
         self.avoid.truncate(self.own_rows);
         let c = self.center;
-        self.avoid.extend(
-            view.others()
-                .map(|z| peer_row(c, view.own, z, cfg.period, cfg.alpha_avoid, view.rule)),
-        );
+        let row = |z: &PeerZone| peer_row(c, view.own, z, cfg.period, cfg.alpha_avoid, view.rule);
+        // The broad phase's list, read straight (the general iterator's chain was 4 % of a
+        // 256-body run); the same rows in the same order.
+        match view.near {
+            Some(near) => {
+                self.avoid.reserve(near.len());
+                for &j in near {
+                    if let Some(z) = view.zones.get(j as usize) {
+                        self.avoid.push(row(z));
+                    }
+                }
+            }
+            None => self.avoid.extend(view.others().map(row)),
+        }
     }
 
     /// The controller of the `shape` model: its avoid rows are `model`'s parts, placed by

@@ -48,7 +48,9 @@ impl SweptBall {
 
 /// Pairs `(i, j)`, `i < j`, whose swept balls are not proven more than `margin` apart,
 /// in lexicographic order (deterministic whatever the sort met). Every other pair has
-/// `gap > margin`. `order` and `out` are scratch buffers, reused between steps.
+/// `gap > margin`. `order` and `out` are scratch buffers, reused between steps: `order` keeps
+/// the last step's sweep order, which bodies moving by a step barely change, so it is sorted
+/// again by insertion ([`resort`]).
 pub fn candidates(
     balls: &[SweptBall],
     margin: f64,
@@ -56,10 +58,14 @@ pub fn candidates(
     out: &mut Vec<(usize, usize)>,
 ) {
     out.clear();
-    order.clear();
     let finite =
         |i: &usize| balls[*i].center.iter().all(|c| c.is_finite()) && balls[*i].radius.is_finite();
-    order.extend((0..balls.len()).filter(finite));
+    let all_finite = (0..balls.len()).all(|i| finite(&i));
+    // The last order is a permutation of these balls only when they are as many and finite.
+    if !(all_finite && order.len() == balls.len()) {
+        order.clear();
+        order.extend((0..balls.len()).filter(finite));
+    }
     // A ball that is not finite (a NaN pose) proves nothing: it is paired with every body.
     for i in (0..balls.len()).filter(|i| !finite(i)) {
         out.extend(
@@ -70,7 +76,10 @@ pub fn candidates(
     }
     let grown = |i: usize| balls[i].radius + 0.5 * margin;
     let low = |i: usize| balls[i].center.x - grown(i);
-    order.sort_by(|&a, &b| low(a).total_cmp(&low(b)).then(a.cmp(&b)));
+    let before = |a: usize, b: usize| low(a).total_cmp(&low(b)).then(a.cmp(&b)).is_lt();
+    if !resort(order, before) {
+        order.sort_by(|&a, &b| low(a).total_cmp(&low(b)).then(a.cmp(&b)));
+    }
     let mut active: Vec<usize> = Vec::new();
     for &i in order.iter() {
         let (lo, ball) = (low(i), &balls[i]);
@@ -86,6 +95,28 @@ pub fn candidates(
         active.push(i);
     }
     out.sort_unstable();
+}
+
+/// Insertion sort of `order` by the strict total order `before`, for an order that is nearly
+/// sorted; gives up (`false`, `order` a permutation still) past `4 n` moves, for a full sort.
+/// The order is total (ties broken by index), so either way the result is the one sorted order.
+fn resort(order: &mut [usize], before: impl Fn(usize, usize) -> bool) -> bool {
+    let mut budget = 4 * order.len();
+    for k in 1..order.len() {
+        let item = order[k];
+        let mut j = k;
+        while j > 0 && before(item, order[j - 1]) {
+            if budget == 0 {
+                order[j] = item;
+                return false;
+            }
+            budget -= 1;
+            order[j] = order[j - 1];
+            j -= 1;
+        }
+        order[j] = item;
+    }
+    true
 }
 
 #[cfg(test)]
@@ -114,6 +145,50 @@ mod tests {
             }
         }
         v
+    }
+
+    /// The insertion re-sort gives the full sort's order, from a sorted, a nearly sorted and a
+    /// reversed start (which exhausts its budget and is handed to the full sort).
+    #[test]
+    fn the_insertion_resort_is_the_full_sort() {
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        let keys: Vec<f64> = (0..300).map(|_| (rng.next() * 50.0).floor()).collect();
+        let before = |a: usize, b: usize| keys[a].total_cmp(&keys[b]).then(a.cmp(&b)).is_lt();
+        let mut sorted: Vec<usize> = (0..keys.len()).collect();
+        sorted.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]).then(a.cmp(&b)));
+        let mut near = sorted.clone();
+        near.swap(10, 11);
+        near.swap(200, 203);
+        assert!(resort(&mut near, before));
+        assert_eq!(near, sorted);
+        let mut reversed: Vec<usize> = sorted.iter().rev().copied().collect();
+        assert!(
+            !resort(&mut reversed, before),
+            "a reversed order is past the budget"
+        );
+        reversed.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]).then(a.cmp(&b)));
+        assert_eq!(reversed, sorted);
+        // Over many steps of moving balls the kept order gives the brute force's pairs.
+        let mut balls: Vec<SweptBall> = (0..60)
+            .map(|_| SweptBall {
+                center: Vector2::new(20.0 * rng.next(), 20.0 * rng.next()),
+                radius: 0.5 * rng.next(),
+            })
+            .collect();
+        let (mut order, mut out) = (Vec::new(), Vec::new());
+        for step in 0..200 {
+            for b in &mut balls {
+                b.center += Vector2::new(rng.next() - 0.5, rng.next() - 0.5);
+            }
+            if step == 100 {
+                balls[7].center.x = f64::NAN;
+            }
+            if step == 101 {
+                balls[7].center.x = 3.0;
+            }
+            candidates(&balls, 0.2, &mut order, &mut out);
+            assert_eq!(out, brute(&balls, 0.2), "step {step}");
+        }
     }
 
     /// A NaN ball is paired with every other body.
