@@ -63,6 +63,8 @@ pub fn seen_at(peer: &PeerZone, period: f64, rule: PeerRule) -> (Vector2<f64>, f
 #[derive(Clone, Debug, Default)]
 pub struct Near {
     points: Vec<Vector2<f64>>,
+    /// `|p_j|`, once a sample (the left-out test's rounding term reads it for every query).
+    norms: Vec<f64>,
     order: Vec<u32>,
     cells: cells::Cells,
     /// Body `i`'s peers are `list[start[i]..start[i + 1]]`, or every other one when `all[i]`.
@@ -104,6 +106,8 @@ impl Near {
         self.points.clear();
         self.points
             .extend(zones.iter().map(|z| seen_at(z, period, rule).0));
+        self.norms.clear();
+        self.norms.extend(self.points.iter().map(|p| p.norm()));
         let finite = |p: &Vector2<f64>, r: f64| p.x.is_finite() && p.y.is_finite() && r.is_finite();
         self.order.clear();
         self.strays.clear();
@@ -147,10 +151,11 @@ impl Near {
     /// test ([`keeps`]), and every zone that is not finite; sorted by index.
     fn sweep(&mut self, i: usize, r: &PeerReach, own: f64, zones: &[PeerZone], big: (f64, f64)) {
         let from = self.list.len();
-        let (points, list) = (&self.points, &mut self.list);
+        let (points, norms, list) = (&self.points, &self.norms, &mut self.list);
+        let qn = r.center.norm();
         self.cells.within(r.center, window(own, r, big), |j| {
             let ju = j as usize;
-            if ju != i && keeps(r, own, zones[ju].radius, points[ju]) {
+            if ju != i && keeps_at((r, qn), own, zones[ju].radius, (points[ju], norms[ju])) {
                 list.push(j);
             }
         });
@@ -164,9 +169,14 @@ impl Near {
 /// radius `r_j` seen at `p`: unless proven far (module text), with the margins; a NaN
 /// distance keeps the row.
 pub fn keeps(r: &PeerReach, own: f64, r_j: f64, p: Vector2<f64>) -> bool {
-    let q = r.center;
-    let keep = (own + r_j + r.reach) * (1.0 + MARGIN) + ROUNDING * (1.0 + q.norm() + p.norm());
-    (q - p).norm().partial_cmp(&keep) != Some(std::cmp::Ordering::Greater)
+    keeps_at((r, r.center.norm()), own, r_j, (p, p.norm()))
+}
+
+/// [`keeps`] with `|c_i|` and `|p|` given (computed once a query and once a sample): the same
+/// operations in the same order, so the same answer.
+fn keeps_at((r, qn): (&PeerReach, f64), own: f64, r_j: f64, (p, pn): (Vector2<f64>, f64)) -> bool {
+    let keep = (own + r_j + r.reach) * (1.0 + MARGIN) + ROUNDING * (1.0 + qn + pn);
+    (r.center - p).norm().partial_cmp(&keep) != Some(std::cmp::Ordering::Greater)
 }
 
 /// The distance within which body `i` may keep any zone: [`keeps`]'s bound at the largest

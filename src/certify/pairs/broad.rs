@@ -83,15 +83,24 @@ pub fn candidates(
     let mut active: Vec<usize> = Vec::new();
     for &i in order.iter() {
         let (lo, ball) = (low(i), &balls[i]);
-        active.retain(|&j| balls[j].center.x + grown(j) >= lo);
-        for &j in &active {
+        // One pass: the balls that end before this one starts leave, the others are tested.
+        let mut kept = 0;
+        for r in 0..active.len() {
+            let j = active[r];
             let other = &balls[j];
+            let alive = other.center.x + grown(j) >= lo;
+            if !alive {
+                continue;
+            }
+            active[kept] = j;
+            kept += 1;
             let reach = grown(i) + grown(j);
             let near_y = (ball.center.y - other.center.y).abs() <= reach;
             if near_y && !ball.clear_by(other, margin) {
                 out.push((i.min(j), i.max(j)));
             }
         }
+        active.truncate(kept);
         active.push(i);
     }
     out.sort_unstable();

@@ -3,9 +3,10 @@
 //! of a column band: `O(N^1.5)` on a square fleet).
 //!
 //! Only the cost depends on the cell size: a query visits every cell its window meets, so
-//! every point within the window is offered, whatever the size. The size is the widest window
-//! (so a query meets at most 3 x 3 cells), but never so small that the grid has more than
-//! about `6 N` cells.
+//! every point within the window is offered, whatever the size. The size is half the widest
+//! window `w` (a query meets at most 5 x 5 cells, `6.25 w^2` of plane against `9 w^2` for 3 x 3
+//! cells of `w`: fewer points offered to the exact test), but never so small that the grid
+//! has more than about `6 N` cells.
 
 use nalgebra::Vector2;
 
@@ -36,7 +37,7 @@ impl Cells {
         }
         let n = order.len().max(1) as f64;
         let (w, h) = ((hi.x - lo.x).max(0.0), (hi.y - lo.y).max(0.0));
-        let size = widest
+        let size = (0.5 * widest)
             .max((w * h / (2.0 * n)).sqrt())
             .max(w.max(h) / (2.0 * n));
         // One cell for everything when the extent or the window is not usable.
@@ -89,7 +90,7 @@ impl Cells {
         }
         let (f, s) = ((v - o) / self.size, r / self.size);
         let pad = 1e-9 * (1.0 + f.abs() + s);
-        let (a, b) = ((f - s - pad).floor(), (f + s + pad).floor());
+        let (a, b) = (floor(f - s - pad), floor(f + s + pad));
         if !(a.is_finite() && b.is_finite()) {
             return Some((0, d - 1));
         }
@@ -116,5 +117,54 @@ impl Cells {
                 f(j);
             }
         }
+    }
+}
+
+/// `x.floor()` without the call into libm that the x86-64 baseline (no SSE4.1) makes of it
+/// (1 % of a 256-body run, four a query): the integer part, one less for a negative fraction.
+/// Every `f64` of magnitude `2^52` or more is an integer already, and NaN and the infinities
+/// are returned as they are; only the sign of a zero may differ, which no comparison sees.
+fn floor(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn floor_is_std_floor() {
+        let mut cases = vec![
+            0.0,
+            -0.5,
+            0.5,
+            -1.0,
+            1.0,
+            -1.5,
+            2.5,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+        ];
+        cases.extend([
+            4.5e15,
+            -4.5e15,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ]);
+        cases.extend([
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            0.999_999_999_999_999_9,
+        ]);
+        cases.extend((0..2000).map(|k| (k as f64 - 1000.0) * 0.37));
+        for x in cases {
+            assert_eq!(super::floor(x), x.floor(), "{x}");
+        }
+        assert!(super::floor(f64::NAN).is_nan());
     }
 }
