@@ -2,10 +2,12 @@
 
 mod facts;
 mod far;
+mod index;
 mod records;
 
 pub use facts::SoFar;
 pub(super) use records::Best;
+use index::FarIndex;
 use records::{Previous, between, earliest};
 
 use super::bound::{
@@ -40,10 +42,12 @@ pub struct Judge {
     body_reach: f64,
     body_reach_bound: f64,
     obstacles: Vec<Known>,
-    /// The broad phase's margin (`inf`: no pruning) and whether a pruned obstacle's signed
-    /// distance is still measured (for the trace).
+    /// The broad phase's margin (`inf`: no pruning) and, per obstacle, whether a pruned
+    /// obstacle's signed distance is still measured (for the trace).
     margin: f64,
-    far_distances: bool,
+    far_distances: Vec<bool>,
+    /// The still, pruned obstacles not visited until the body could come near (`index.rs`).
+    index: FarIndex,
     /// Per obstacle over the step that ended at the last sample: pruned or not, the swept
     /// balls' rounding-safe gap, the Lipschitz constant; and at the last sample the join error
     /// and whether the distance was measured.
@@ -130,7 +134,8 @@ impl Judge {
             body_reach: world.body_radius(),
             obstacles,
             margin: DEFAULT_PRUNE_MARGIN,
-            far_distances: true,
+            far_distances: vec![true; n],
+            index: FarIndex::new(n),
             far: vec![false; n],
             gap: vec![f64::NEG_INFINITY; n],
             lipschitz: vec![f64::NAN; n],
@@ -189,7 +194,17 @@ impl Judge {
 
     /// [`Judge::with_far_distances`] on a judge already built.
     pub fn set_far_distances(&mut self, measure: bool) {
-        self.far_distances = measure;
+        self.far_distances.fill(measure);
+        self.reindex();
+    }
+
+    /// [`Judge::set_far_distances`] per obstacle: `measure[j]` for obstacle `j` (`true` past
+    /// the slice's end). Set before the first sample.
+    pub fn set_far_distances_of(&mut self, measure: &[bool]) {
+        for (j, m) in self.far_distances.iter_mut().enumerate() {
+            *m = measure.get(j).copied().unwrap_or(true);
+        }
+        self.reindex();
     }
 
     /// Judges one sample: the body's and the obstacles' true poses and twists at `t`, and
@@ -203,9 +218,12 @@ impl Judge {
     ) {
         let mut prev = self.prev.take();
         self.doubt.fill(false);
-        self.broad_phase(t, body, obstacles, prev.as_deref());
+        self.broad_phase(t, (body, obstacles, engine), prev.as_deref_mut());
         let frame = Frame::new(&self.body_hull, body);
         for (j, k) in obstacles.iter().enumerate().take(self.obstacles.len()) {
+            if self.index.skip[j] {
+                continue;
+            }
             if self.far[j] {
                 let reported = engine.get(j).copied().unwrap_or(false);
                 self.observe_far(j, (t, body, k), reported);
@@ -263,6 +281,9 @@ impl Judge {
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
         for (j, k1) in obstacles.iter().enumerate().take(self.obstacles.len()) {
+            if self.index.skip[j] {
+                continue;
+            }
             if self.far[j] {
                 self.step_far(j, prev, h);
                 continue;
@@ -470,7 +491,8 @@ impl Judge {
     }
 
     /// Rounding-safe lower bounds on the signed distances of the last sample, one per obstacle
-    /// (the f64 distance itself where that is not positive; a pruned one's swept-ball gap).
+    /// (the f64 distance itself where that is not positive; a pruned one's swept-ball gap, or
+    /// the broad-phase margin for one the far index skips, which its gap stays above).
     pub fn proven_distances(&self) -> &[f64] {
         &self.proven
     }

@@ -32,25 +32,37 @@ impl Judge {
     }
 
     /// For the step that ends at `t` (none at the first sample): each obstacle's join error at
-    /// `t`, the step's Lipschitz constant, and whether it is pruned (with its gap `G`).
+    /// `t`, the step's Lipschitz constant, and whether it is pruned (with its gap `G`). An
+    /// obstacle the index skips keeps its constant join error and is pruned unvisited.
     pub(super) fn broad_phase(
         &mut self,
         t: f64,
-        body: &Kinematics,
-        obstacles: &[Kinematics],
-        prev: Option<&Previous>,
+        (body, obstacles, engine): (&Kinematics, &[Kinematics], &[bool]),
+        prev: Option<&mut Previous>,
     ) {
         for (j, (o, k)) in self.obstacles.iter().zip(obstacles).enumerate() {
-            self.join[j] = join_error(&o.law, t, k, o.reach);
+            if !self.index.skip[j] {
+                self.join[j] = join_error(&o.law, t, k, o.reach);
+            }
         }
-        self.far.fill(false);
-        let Some(prev) = prev else { return };
+        let Some(prev) = prev else {
+            self.far.fill(false);
+            return;
+        };
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
         let (p0, p1) = (prev.body.position, body.position);
         let own = SweptBall::over_chord(p0, p1, self.body_reach_bound, travel_up(body_speed * h));
+        self.advance_index(&own, body_speed * h, obstacles, engine, prev);
         let floor = self.floor();
-        for (j, (o, k)) in self.obstacles.iter().zip(obstacles).enumerate() {
+        self.pruned += self.index.skipped() as u64;
+        for (j, k) in obstacles.iter().enumerate().take(self.obstacles.len()) {
+            if self.index.skip[j] {
+                self.far[j] = true;
+                continue;
+            }
+            self.far[j] = false;
+            let o = &self.obstacles[j];
             let o0 = &prev.obstacles[j];
             let lo = obstacle_speed_bound(&o.law, o0, k, (prev.t, t), o.reach);
             let l = body_speed + lo;
@@ -58,15 +70,32 @@ impl Judge {
             if !floor.is_finite() {
                 continue;
             }
-            let mut ball = SweptBall::over_chord(o0.position, k.position, o.reach_bound, 0.0);
-            let stray = prev.join[j].max(self.join[j]);
-            ball.radius = (ball.radius + 0.5 * travel_up(lo * h) + stray) * (1.0 + 1e-15);
+            let ball = self.obstacle_ball(j, (o0, k), lo * h, prev.join[j].max(self.join[j]));
             let gap = own.proven_gap(&ball);
             // The slack covers parry's own f64 error on the distances it would have measured.
             self.far[j] = gap > floor + 2.0 * l * h + TOLERANCE + 1e-9 * floor;
             self.gap[j] = gap;
             self.pruned += u64::from(self.far[j]);
+            if self.far[j] && !engine.get(j).copied().unwrap_or(false) {
+                self.offer_index(j, (o0, k), (&own, lo, gap, floor));
+            }
         }
+        self.close_index(own);
+    }
+
+    /// Obstacle `j`'s swept ball over a step between its samples `k0`, `k1`: its chord's,
+    /// grown by half its travel bound `travel` and the larger join error `stray`.
+    pub(super) fn obstacle_ball(
+        &self,
+        j: usize,
+        (k0, k1): (&Kinematics, &Kinematics),
+        travel: f64,
+        stray: f64,
+    ) -> SweptBall {
+        let reach = self.obstacles[j].reach_bound;
+        let mut ball = SweptBall::over_chord(k0.position, k1.position, reach, 0.0);
+        ball.radius = (ball.radius + 0.5 * travel_up(travel) + stray) * (1.0 + 1e-15);
+        ball
     }
 
     /// A pruned obstacle's sample: the signed distance if the trace shows it (or the engine
@@ -77,7 +106,7 @@ impl Judge {
         (t, body, k): (f64, &Kinematics, &Kinematics),
         engine: bool,
     ) {
-        let measure = self.far_distances || engine;
+        let measure = self.far_distances[j] || engine;
         let d = if measure {
             signed_distance(
                 self.body.as_ref(),
