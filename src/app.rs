@@ -5,6 +5,7 @@ mod compare;
 pub mod json;
 mod load;
 pub mod models;
+mod pick;
 pub mod replay;
 pub mod results;
 
@@ -19,7 +20,10 @@ pub use compare::{
 
 pub use crate::world::assumptions::check_all as violations;
 pub use load::{certify as certify_file, check_file, load, run, run_limits, run_world_to_set};
-pub use results::{Extra, Origin, default_out, run_id, run_to_set, summary_json, write_results};
+pub use pick::trace_pick;
+pub use results::{
+    Extra, Origin, default_out, run_id, run_to_set, run_to_set_picked, summary_json, write_results,
+};
 
 use crate::report::ReportError;
 use crate::sim::{self, RunOptions, RunResult, SimError};

@@ -79,6 +79,8 @@ struct Judged {
     swept: Vec<Vec<f64>>,
     measured: Vec<Vec<bool>>,
     pruned: u64,
+    /// The most obstacles the far index skipped at one sample.
+    skipped: usize,
 }
 
 fn run(w: &World, samples: &[(f64, Kinematics)], judge: Judge) -> Judged {
@@ -90,6 +92,7 @@ fn run(w: &World, samples: &[(f64, Kinematics)], judge: Judge) -> Judged {
         swept: Vec::new(),
         measured: Vec::new(),
         pruned: 0,
+        skipped: 0,
     };
     for (t, body) in samples {
         let obs: Vec<Kinematics> = w.obstacles.iter().map(|o| o.kinematics(*t)).collect();
@@ -97,6 +100,7 @@ fn run(w: &World, samples: &[(f64, Kinematics)], judge: Judge) -> Judged {
         out.distances.push(judge.distances().to_vec());
         out.swept.push(judge.swept_bounds().to_vec());
         out.measured.push(judge.measured().to_vec());
+        out.skipped = out.skipped.max(judge.skipped_far());
     }
     out.pruned = judge.pruned_steps();
     out.cert = judge.finish();
@@ -132,6 +136,10 @@ fn compare(w: &World, samples: &[(f64, Kinematics)]) -> Judged {
         pruned.pruned
     );
     assert_eq!(near.pruned, pruned.pruned);
+    // The far index holds only still obstacles whose distances are not measured.
+    assert_eq!(pruned.skipped, 0);
+    // (Of the 200, the 17 still ones without spin: `k % 12 == 0`.)
+    assert!(near.skipped > 8, "{}", near.skipped);
     let json = |c: &Certificate| serde_json::to_string(c).expect("serializes");
     assert_eq!(json(&pruned.cert), json(&brute.cert));
     assert_eq!(json(&near.cert), json(&brute.cert));

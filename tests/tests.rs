@@ -59,6 +59,7 @@ mod own_crate;
 mod stepper;
 mod testbed;
 mod trace_near;
+mod trace_pick;
 
 // Through the binary: results, exit codes, campaigns, reports.
 mod campaign_figures;

@@ -89,7 +89,9 @@ pub fn run_world_to_set(
         source: e.into(),
     })?;
     let run = |sink: &mut dyn TraceSink| run(fleet, options, Some(sink));
-    Ok(super::run_to_set(dir, world_toml, run_id, run, |_| Vec::new())?.summary)
+    let pick = options.trace_obstacles.as_ref();
+    let set = super::run_to_set_picked(dir, (world_toml, run_id), pick, run, |_| Vec::new());
+    Ok(set?.summary)
 }
 
 /// `vcz certify` on one world file: its summary (certified as any run's,

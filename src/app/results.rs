@@ -3,7 +3,7 @@
 use super::AppError;
 use crate::report::set::{self, Fnv, SetWriter};
 use crate::report::summary::Summary;
-use crate::report::trace::{CsvTrace, TraceSink};
+use crate::report::trace::{CsvTrace, Pick, TraceSink};
 use crate::sim::{RunOptions, RunResult};
 use crate::world::{World, name_problem};
 use std::path::{Path, PathBuf};
@@ -35,6 +35,9 @@ pub fn run_id(world_bytes: &[u8], seed: u64, origin: Origin, options: &RunOption
     // Only a non-default trace choice adds a part, so other run ids are as they were.
     if options.trace_distances != crate::report::trace::Distances::All {
         h.part(format!("trace-distances {:?}", options.trace_distances).as_bytes());
+    }
+    if let Some(p) = &options.trace_obstacles {
+        h.part(format!("trace-obstacles {:?}", p.obstacles()).as_bytes());
     }
     // Only a user's controller adds a part, so built-in run ids are as they were.
     if let Some(f) = &options.factory {
@@ -100,9 +103,21 @@ pub fn run_to_set(
     run: impl FnOnce(&mut dyn TraceSink) -> Result<Summary, AppError>,
     extra: impl FnOnce(&Summary) -> Extra,
 ) -> Result<RunResult, AppError> {
+    run_to_set_picked(dir, (world_toml, run_id), None, run, extra)
+}
+
+/// [`run_to_set`] with only `pick`'s obstacles' columns in `trace.csv` (`None`: all).
+pub fn run_to_set_picked(
+    dir: &Path,
+    (world_toml, run_id): (&[u8], &str),
+    pick: Option<&Pick>,
+    run: impl FnOnce(&mut dyn TraceSink) -> Result<Summary, AppError>,
+    extra: impl FnOnce(&Summary) -> Extra,
+) -> Result<RunResult, AppError> {
     let mut set = SetWriter::begin(dir, run_id)?;
     set.file("world.toml", world_toml)?;
-    let mut csv = CsvTrace::new(set.stream("trace.csv")?, dir.join("trace.csv"));
+    let csv = CsvTrace::new(set.stream("trace.csv")?, dir.join("trace.csv"));
+    let mut csv = csv.with_pick(pick.cloned());
     let mut summary = run(&mut csv)?;
     set.add(csv.finish()?)?;
     summary.run_id = Some(run_id.to_string());

@@ -6,8 +6,8 @@ mod index;
 mod records;
 
 pub use facts::SoFar;
-pub(super) use records::Best;
 use index::FarIndex;
+pub(super) use records::Best;
 use records::{Previous, between, earliest};
 
 use super::bound::{

@@ -97,6 +97,11 @@ pub struct RunArgs {
     /// judge's broad-phase margin (NaN for the others; the certificate is the same).
     #[arg(long, value_enum, default_value_t = TraceDistancesArg::All)]
     pub trace_distances: TraceDistancesArg,
+    /// Only these obstacles' columns (pose, `d<j>`, `s<j>`) in trace.csv: their names, or
+    /// `#j` for the j-th, comma-separated (`none`: no obstacle's). For big runs with many far
+    /// obstacles; the certificate and the summary are the same.
+    #[arg(long, value_name = "NAMES", conflicts_with_all = ["episode", "eval"])]
+    pub trace_obstacles: Option<String>,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
@@ -171,6 +176,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         episode,
         eval,
         trace_distances,
+        trace_obstacles,
         limits,
     } = a;
     let trace_distances = trace_distances.into();
@@ -195,6 +201,10 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         controller: controller.into(),
         limits,
         trace_distances,
+        trace_obstacles: match &trace_obstacles {
+            Some(names) => Some(app::trace_pick(&fleet, names)?),
+            None => None,
+        },
         ..RunOptions::default()
     };
     let dir = match out {
@@ -210,7 +220,8 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
     })?;
     let run = |sink: &mut dyn TraceSink| app::run(&fleet, &options, Some(&mut Stoppable(sink)));
     WATCHED.store(true, Ordering::SeqCst);
-    let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new());
+    let pick = options.trace_obstacles.as_ref();
+    let result = app::run_to_set_picked(&dir, (&bytes, &id), pick, run, |_| Vec::new());
     WATCHED.store(false, Ordering::SeqCst);
     if STOP.load(Ordering::SeqCst) {
         return Ok(stopped(&dir, result.is_ok()));

@@ -210,9 +210,15 @@ impl RigidPlant {
 }
 
 pub(super) fn kinematics(rb: &rapier2d_f64::prelude::RigidBody) -> Kinematics {
+    let r = rb.rotation();
     Kinematics {
         position: na(rb.translation()),
-        angle: rb.rotation().angle(),
+        // `atan2(±0, 1)` is `±0` exactly: an unturned body (every static obstacle) skips it.
+        angle: if r.re == 1.0 && r.im == 0.0 {
+            r.im
+        } else {
+            r.angle()
+        },
         velocity: na(rb.linvel()),
         spin: rb.angvel(),
     }

@@ -15,7 +15,9 @@ use nalgebra::Vector2;
 use std::path::PathBuf;
 
 mod memo;
+mod pick;
 use memo::{Memo, write_line_reusing};
+pub use pick::Pick;
 
 /// Which obstacles' `d<j>` and `s<j>` a trace gives at each row.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -269,6 +271,8 @@ pub struct CsvTrace<W: std::io::Write> {
     qp: Vec<(QpStatus, QpPath)>,
     rows: usize,
     memo: Memo,
+    /// Only these obstacles' columns (`None`: every obstacle's).
+    pick: Option<Pick>,
 }
 
 impl<W: std::io::Write> CsvTrace<W> {
@@ -282,7 +286,14 @@ impl<W: std::io::Write> CsvTrace<W> {
             qp: Vec::new(),
             rows: 0,
             memo: Memo::default(),
+            pick: None,
         }
+    }
+
+    /// The same trace with only `pick`'s obstacles' columns (`None`: all, the default bytes).
+    pub fn with_pick(mut self, pick: Option<Pick>) -> CsvTrace<W> {
+        self.pick = pick;
+        self
     }
 
     /// Rows written so far.
@@ -318,13 +329,22 @@ impl<W: std::io::Write> TraceSink for CsvTrace<W> {
     fn begin(&mut self, layout: Layout, _rows: usize) -> Result<(), ReportError> {
         self.values = Vec::with_capacity(layout.width());
         self.memo = Memo::default();
-        write_header(&mut self.line, &layout);
+        match &self.pick {
+            None => write_header(&mut self.line, &layout),
+            Some(p) => {
+                self.line.push_str(&p.header(&layout).join(","));
+                self.line.push('\n');
+            }
+        }
         self.emit()
     }
 
     fn record(&mut self, row: &TraceRow<'_>) -> Result<(), ReportError> {
         self.values.clear();
-        row.extend_numeric(&mut self.values);
+        match &self.pick {
+            None => row.extend_numeric(&mut self.values),
+            Some(p) => p.extend_numeric(row, &mut self.values),
+        }
         self.qp.clear();
         self.qp
             .extend(row.bodies.iter().map(|b| (b.qp_status, b.qp_path)));

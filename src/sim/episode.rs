@@ -303,9 +303,10 @@ pub(super) fn begin<'w, 'c, 's>(
     // A requirement's clearance reads every distance.
     let far =
         (sink.is_some() && options.trace_distances == Distances::All) || requirements.is_some();
+    let shown = super::watch::far_measured(first, far, requirements.is_some(), options);
     for (i, (w, c)) in worlds.iter().zip(controllers).enumerate() {
         let mut lane = Lane::new(w, i, c, options, steps)?;
-        lane.judge.set_far_distances(far);
+        lane.judge.set_far_distances_of(&shown);
         lanes.push(lane);
     }
     let pairs = if n > 1 {

@@ -95,6 +95,10 @@ pub struct RunOptions {
     pub factory: Option<ControllerFactory>,
     /// Which obstacles' distances the trace gives (default all; the certificate is the same).
     pub trace_distances: crate::report::trace::Distances,
+    /// Only these obstacles' columns in a streamed `trace.csv` (`vcz run --trace-obstacles`;
+    /// default all): the others' distances are then not measured where the broad phase
+    /// prunes them. The certificate is the same.
+    pub trace_obstacles: Option<crate::report::trace::Pick>,
     /// Evaluate the implicit requirement `certified` even where the world declares none (a
     /// search that minimises its robustness); a world with `[[requirement]]` has it anyway.
     pub evaluate_certified: bool,

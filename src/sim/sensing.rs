@@ -73,25 +73,48 @@ pub fn observe_obstacles(world: &World, t: f64, out: &mut [ObstacleBall]) {
 pub struct ObstacleView {
     local_balls: Vec<(Vector2<f64>, f64)>,
     body_radius: f64,
+    /// A still obstacle's ball (a static law without spin), the same bits at every `t >= 0`:
+    /// computed once (issue #28: many far static discs cost the view a copy each).
+    still: Vec<Option<(Vector2<f64>, Vector2<f64>, f64)>>,
 }
 
 impl ObstacleView {
     /// Precomputes the view of `world`.
     pub fn new(world: &World) -> ObstacleView {
+        let local_balls: Vec<_> = world
+            .obstacles
+            .iter()
+            .map(|o| o.shape.bounding_ball())
+            .collect();
+        let still = world
+            .obstacles
+            .iter()
+            .zip(&local_balls)
+            .map(|(o, local)| {
+                let still = matches!(o.motion, crate::world::motion::MotionLaw::Static { .. })
+                    && o.spin.0 == 0.0;
+                still.then(|| o.ball_from(*local, 0.0))
+            })
+            .collect();
         ObstacleView {
-            local_balls: world
-                .obstacles
-                .iter()
-                .map(|o| o.shape.bounding_ball())
-                .collect(),
+            local_balls,
             body_radius: world.body_radius(),
+            still,
         }
     }
 
     /// The balls at `t`, grown by `R_a`.
     pub fn observe(&self, world: &World, t: f64, out: &mut [ObstacleBall]) {
-        for ((o, local), slot) in world.obstacles.iter().zip(&self.local_balls).zip(out) {
-            let (center, velocity, r) = o.ball_from(*local, t);
+        let balls = world
+            .obstacles
+            .iter()
+            .zip(&self.local_balls)
+            .zip(&self.still);
+        for (((o, local), still), slot) in balls.zip(out) {
+            let (center, velocity, r) = match still {
+                Some(ball) if t.is_finite() && t >= 0.0 => *ball,
+                _ => o.ball_from(*local, t),
+            };
             *slot = ObstacleBall {
                 center,
                 velocity,

@@ -26,3 +26,25 @@ pub(super) fn requirement_set(
     options.limits.requirements(&set, worlds[0].dt(), steps)?;
     Ok(Some(set))
 }
+
+/// Per obstacle of `world`, whether the judge measures its distance where the broad phase
+/// prunes it: always for a requirement (its clearance reads every one), else where the trace
+/// shows it (`far`: the trace gives far distances; with a pick, only the picked ones).
+pub(super) fn far_measured(
+    world: &crate::world::World,
+    far: bool,
+    requirements: bool,
+    options: &RunOptions,
+) -> Vec<bool> {
+    let n = world.obstacles.len();
+    match &options.trace_obstacles {
+        Some(p) if !requirements => {
+            let mut shown = vec![false; n];
+            for &j in p.obstacles().iter().filter(|&&j| j < n) {
+                shown[j] = far;
+            }
+            shown
+        }
+        _ => vec![far; n],
+    }
+}

@@ -80,19 +80,15 @@ fn slack(scale: f64) -> f64 {
     1e-6 + 1e-9 * scale
 }
 
+/// Field by field (an array compare became a `memcmp` call per obstacle per sample).
 fn same_bits(a: &Kinematics, b: &Kinematics) -> bool {
-    let bits = |k: &Kinematics| {
-        [
-            k.position.x,
-            k.position.y,
-            k.angle,
-            k.velocity.x,
-            k.velocity.y,
-            k.spin,
-        ]
-        .map(f64::to_bits)
-    };
-    bits(a) == bits(b)
+    let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
+    same(a.position.x, b.position.x)
+        & same(a.position.y, b.position.y)
+        & same(a.angle, b.angle)
+        & same(a.velocity.x, b.velocity.x)
+        & same(a.velocity.y, b.velocity.y)
+        & same(a.spin, b.spin)
 }
 
 fn l1(v: nalgebra::Vector2<f64>) -> f64 {
@@ -118,6 +114,11 @@ impl FarIndex {
 }
 
 impl Judge {
+    /// Obstacles the far index skipped at the last sample (pruned unvisited).
+    pub fn skipped_far(&self) -> usize {
+        self.index.skipped
+    }
+
     /// Which obstacles the index may hold: still ones whose distances are not measured far.
     pub(super) fn reindex(&mut self) {
         for (j, o) in self.obstacles.iter().enumerate() {
