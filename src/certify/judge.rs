@@ -220,10 +220,10 @@ impl Judge {
         self.doubt.fill(false);
         self.broad_phase(t, (body, obstacles, engine), prev.as_deref_mut());
         let frame = Frame::new(&self.body_hull, body);
-        for (j, k) in obstacles.iter().enumerate().take(self.obstacles.len()) {
-            if self.index.skip[j] {
-                continue;
-            }
+        // Only the obstacles the far index does not skip (a skipped one's records stand).
+        let active = std::mem::take(&mut self.index.active);
+        for &j in &active {
+            let Some(k) = obstacles.get(j) else { continue };
             if self.far[j] {
                 let reported = engine.get(j).copied().unwrap_or(false);
                 self.observe_far(j, (t, body, k), reported);
@@ -257,6 +257,7 @@ impl Judge {
             self.joined[j] = lb - self.join[j];
             self.proven_clearance.offer(lb, t, j);
         }
+        self.index.active = active;
         self.entry.fill(None);
         if let Some(p) = prev.as_mut() {
             self.judge_step(p, t, body, obstacles);
@@ -280,10 +281,9 @@ impl Judge {
     ) {
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
-        for (j, k1) in obstacles.iter().enumerate().take(self.obstacles.len()) {
-            if self.index.skip[j] {
-                continue;
-            }
+        let active = std::mem::take(&mut self.index.active);
+        for &j in &active {
+            let Some(k1) = obstacles.get(j) else { continue };
             if self.far[j] {
                 self.step_far(j, prev, h);
                 continue;
@@ -342,6 +342,7 @@ impl Judge {
             self.swept[j] = lower;
             self.swept_min.offer(lower, prev.t, j);
         }
+        self.index.active = active;
     }
 
     /// The sharp bound at either end of obstacle `j`'s step that holds only the cheap ball
@@ -411,7 +412,11 @@ impl Judge {
 
     /// Contacts at the sample `t`: true touches (`d <= 0`), else the engine's reports.
     fn sample_contacts(&mut self, t: f64, engine: &[bool]) {
-        for (j, &d) in self.distances.iter().enumerate() {
+        // A skipped obstacle has no distance and no engine report (either pops it).
+        for &j in &self.index.active {
+            let Some(&d) = self.distances.get(j) else {
+                continue;
+            };
             let touch = d <= 0.0;
             let reported = engine.get(j).copied().unwrap_or(false);
             if !touch && !reported {
@@ -450,12 +455,16 @@ impl Judge {
             Some(p) => {
                 p.t = t;
                 p.body = *body;
-                p.obstacles.copy_from_slice(obstacles);
-                p.distances.copy_from_slice(&self.distances);
-                p.joined.copy_from_slice(&self.joined);
-                p.cheap.copy_from_slice(&self.cheap);
-                p.join.copy_from_slice(&self.join);
-                p.measured.copy_from_slice(&self.measured);
+                // A skipped obstacle's records, and its pose, are those of the sample that
+                // pruned it (`judge/index.rs`): only the others change.
+                for &j in &self.index.active {
+                    p.obstacles[j] = obstacles[j];
+                    p.distances[j] = self.distances[j];
+                    p.joined[j] = self.joined[j];
+                    p.cheap[j] = self.cheap[j];
+                    p.join[j] = self.join[j];
+                    p.measured[j] = self.measured[j];
+                }
             }
             None => {
                 self.prev = Some(Box::new(Previous {

@@ -47,6 +47,9 @@ pub struct RigidPlant {
     controlled: Vec<Controlled>,
     /// Body index of each controlled collider (to name the engine's pairs).
     index: HashMap<ColliderHandle, usize>,
+    /// Obstacle index of each obstacle collider (a body's contacts name their obstacles, so
+    /// many far obstacles cost no lookup each).
+    obstacle_of: HashMap<ColliderHandle, usize>,
     debris: Vec<RigidBodyHandle>,
     k: usize,
     grid: TimeGrid,
@@ -194,6 +197,11 @@ impl RigidPlant {
             });
         }
         let obstacles = insert_obstacles(world, &mut bodies, &mut colliders)?;
+        let obstacle_of = obstacles
+            .iter()
+            .enumerate()
+            .map(|(j, o)| (o.collider, j))
+            .collect();
         let mut debris = Vec::new();
         for spec in specs {
             debris.extend(insert_debris(spec, &mut bodies, &mut colliders)?);
@@ -202,6 +210,7 @@ impl RigidPlant {
             engine: Engine::new(world.dt(), bodies, colliders, obstacles),
             controlled,
             index,
+            obstacle_of,
             debris,
             k: 0,
             grid: world.time_grid(),
@@ -238,8 +247,17 @@ impl Plant for RigidPlant {
     /// The engine's contacts with body `i` as `Engine::touching` reads them.
     fn engine_contacts(&self, i: usize, out: &mut [bool]) {
         let c = self.controlled[i].collider;
-        for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
-            *slot = self.engine.touching(c, o.collider);
+        let n = self.engine.obstacles.len();
+        out.iter_mut().take(n).for_each(|slot| *slot = false);
+        for pair in self.engine.narrow_phase.contact_pairs_with(c) {
+            let other = if pair.collider1 == c {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            if let Some(slot) = self.obstacle_of.get(&other).and_then(|&j| out.get_mut(j)) {
+                *slot = self.engine.touching(c, other);
+            }
         }
     }
 

@@ -40,8 +40,8 @@ impl Judge {
         (body, obstacles, engine): (&Kinematics, &[Kinematics], &[bool]),
         prev: Option<&mut Previous>,
     ) {
-        for (j, (o, k)) in self.obstacles.iter().zip(obstacles).enumerate() {
-            if !self.index.skip[j] {
+        for &j in &self.index.active {
+            if let (Some(o), Some(k)) = (self.obstacles.get(j), obstacles.get(j)) {
                 self.join[j] = join_error(&o.law, t, k, o.reach);
             }
         }
@@ -56,11 +56,9 @@ impl Judge {
         self.advance_index(&own, body_speed * h, obstacles, engine, prev);
         let floor = self.floor();
         self.pruned += self.index.skipped() as u64;
-        for (j, k) in obstacles.iter().enumerate().take(self.obstacles.len()) {
-            if self.index.skip[j] {
-                self.far[j] = true;
-                continue;
-            }
+        let active = std::mem::take(&mut self.index.active);
+        for &j in &active {
+            let Some(k) = obstacles.get(j) else { continue };
             self.far[j] = false;
             let o = &self.obstacles[j];
             let o0 = &prev.obstacles[j];
@@ -80,6 +78,7 @@ impl Judge {
                 self.offer_index(j, (o0, k), (&own, lo, gap, floor));
             }
         }
+        self.index.active = active;
         self.close_index(own);
     }
 

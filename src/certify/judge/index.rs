@@ -70,6 +70,10 @@ pub(super) struct FarIndex {
     /// Indexed at the last sample, skipped from this one on.
     pending: Vec<(usize, f64)>,
     skipped: usize,
+    /// The obstacles not skipped, ascending (the order every loop offers minima in), and
+    /// whether a skip or pop since makes it stale.
+    pub(super) active: Vec<usize>,
+    stale: bool,
     odometer: f64,
     /// The body's swept ball over the step before this one.
     pub(super) last_own: Option<SweptBall>,
@@ -103,7 +107,18 @@ impl FarIndex {
             skip: vec![false; n],
             pose: vec![Kinematics::rest(); n],
             generation: vec![0; n],
+            active: (0..n).collect(),
             ..FarIndex::default()
+        }
+    }
+
+    /// The active list again after skips or pops.
+    fn refresh(&mut self) {
+        if self.stale {
+            let skip = &self.skip;
+            self.active.clear();
+            self.active.extend((0..skip.len()).filter(|&j| !skip[j]));
+            self.stale = false;
         }
     }
 
@@ -174,6 +189,7 @@ impl Judge {
         for j in popped {
             self.unskip(j, prev);
         }
+        self.index.refresh();
     }
 
     /// Obstacle `j` skipped from this sample until its budget is reached: its records those
@@ -181,6 +197,7 @@ impl Judge {
     fn skip_from_now(&mut self, j: usize, budget: f64) {
         let ix = &mut self.index;
         ix.skip[j] = true;
+        ix.stale = true;
         ix.skipped += 1;
         let generation = ix.generation[j];
         ix.heap.push(Entry {
@@ -203,6 +220,7 @@ impl Judge {
             return;
         }
         ix.skip[j] = false;
+        ix.stale = true;
         ix.skipped -= 1;
         ix.generation[j] = ix.generation[j].wrapping_add(1);
         if let Some(last) = ix.last_own {
