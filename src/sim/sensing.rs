@@ -75,8 +75,11 @@ pub struct ObstacleView {
     body_radius: f64,
     /// A still obstacle's ball (a static law without spin), the same bits at every `t >= 0`:
     /// computed once (issue #28: many far static discs cost the view a copy each).
-    still: Vec<Option<(Vector2<f64>, Vector2<f64>, f64)>>,
+    still: Vec<Option<Ball>>,
 }
+
+/// A ball as [`crate::world::Obstacle::ball_from`] gives it: centre, its velocity, radius.
+type Ball = (Vector2<f64>, Vector2<f64>, f64);
 
 impl ObstacleView {
     /// Precomputes the view of `world`.
