@@ -50,6 +50,9 @@ pub struct RigidPlant {
     /// Obstacle index of each obstacle collider (a body's contacts name their obstacles, so
     /// many far obstacles cost no lookup each).
     obstacle_of: HashMap<ColliderHandle, usize>,
+    /// A fixed obstacle's kinematics, read once: the engine never moves a fixed body (the
+    /// golden traces, which hold every obstacle's pose at every row, pin it).
+    fixed: Vec<Option<Kinematics>>,
     debris: Vec<RigidBodyHandle>,
     k: usize,
     grid: TimeGrid,
@@ -206,11 +209,16 @@ impl RigidPlant {
         for spec in specs {
             debris.extend(insert_debris(spec, &mut bodies, &mut colliders)?);
         }
+        let fixed = obstacles
+            .iter()
+            .map(|o| (!o.moving).then(|| kinematics(&bodies[o.body])))
+            .collect();
         Ok(RigidPlant {
             engine: Engine::new(world.dt(), bodies, colliders, obstacles),
             controlled,
             index,
             obstacle_of,
+            fixed,
             debris,
             k: 0,
             grid: world.time_grid(),
@@ -294,8 +302,11 @@ impl Plant for RigidPlant {
     }
 
     fn obstacles(&self, out: &mut [Kinematics]) {
-        for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
-            *slot = kinematics(&self.engine.bodies[o.body]);
+        for ((o, fixed), slot) in self.engine.obstacles.iter().zip(&self.fixed).zip(out) {
+            *slot = match fixed {
+                Some(k) => *k,
+                None => kinematics(&self.engine.bodies[o.body]),
+            };
         }
     }
 
