@@ -185,3 +185,51 @@ fn a_touch_among_many_far_obstacles_is_caught() {
     assert_eq!(v.obstacle, 200);
     assert!(c.min_clearance < 0.0);
 }
+
+/// The far index's negative twin: a still disc 9.5 m down the body's straight path is skipped
+/// while far (a moving obstacle near the start keeps every minimum low), then run into; the
+/// indexed judge pops it in time and gives the brute force's certificate, the touch included.
+/// Its twin 1 m off the path is passed clear, with the same certificate as the brute force.
+#[test]
+fn an_indexed_still_disc_that_comes_near_is_caught() {
+    let line: Vec<(f64, Kinematics)> = (0..=360)
+        .map(|i| {
+            let t = i as f64 / 60.0;
+            (t, pose(2.0 * t, 0.0, 0.0, (2.0, 0.0), 0.0))
+        })
+        .collect();
+    for (y, verdict) in [(0.0, Verdict::Violated), (1.0, Verdict::Certified)] {
+        let near_start = obstacle(
+            circle(0.2),
+            MotionLaw::Linear {
+                start: v(0.5, 0.75),
+                velocity: v(0.0, 0.0),
+            },
+            0.0,
+            0.0,
+        );
+        let w = world(
+            Some(cuboid(0.3, 0.15)),
+            vec![near_start, obstacle(circle(0.3), still(9.5, y), 0.0, 0.0)],
+            6.0,
+        );
+        let brute = run(
+            &w,
+            &line,
+            Judge::new(&w).expect("judge").with_margin(f64::INFINITY),
+        );
+        let near = run(
+            &w,
+            &line,
+            Judge::new(&w).expect("judge").with_far_distances(false),
+        );
+        assert!(near.skipped > 0, "the still disc was never skipped");
+        let json = |c: &Certificate| serde_json::to_string(c).expect("serializes");
+        assert_eq!(json(&near.cert), json(&brute.cert));
+        assert_eq!(near.cert.verdict, verdict, "{:#?}", near.cert);
+        if verdict == Verdict::Violated {
+            let v = near.cert.first_violation.as_ref().expect("a touch");
+            assert_eq!(v.obstacle, 1);
+        }
+    }
+}
