@@ -79,6 +79,8 @@ struct Judged {
     swept: Vec<Vec<f64>>,
     measured: Vec<Vec<bool>>,
     pruned: u64,
+    /// The most obstacles the far index skipped at one sample.
+    skipped: usize,
 }
 
 fn run(w: &World, samples: &[(f64, Kinematics)], judge: Judge) -> Judged {
@@ -90,6 +92,7 @@ fn run(w: &World, samples: &[(f64, Kinematics)], judge: Judge) -> Judged {
         swept: Vec::new(),
         measured: Vec::new(),
         pruned: 0,
+        skipped: 0,
     };
     for (t, body) in samples {
         let obs: Vec<Kinematics> = w.obstacles.iter().map(|o| o.kinematics(*t)).collect();
@@ -97,6 +100,7 @@ fn run(w: &World, samples: &[(f64, Kinematics)], judge: Judge) -> Judged {
         out.distances.push(judge.distances().to_vec());
         out.swept.push(judge.swept_bounds().to_vec());
         out.measured.push(judge.measured().to_vec());
+        out.skipped = out.skipped.max(judge.skipped_far());
     }
     out.pruned = judge.pruned_steps();
     out.cert = judge.finish();
@@ -132,6 +136,10 @@ fn compare(w: &World, samples: &[(f64, Kinematics)]) -> Judged {
         pruned.pruned
     );
     assert_eq!(near.pruned, pruned.pruned);
+    // The far index holds only still obstacles whose distances are not measured.
+    assert_eq!(pruned.skipped, 0);
+    // (Of the 200, the 17 still ones without spin: `k % 12 == 0`.)
+    assert!(near.skipped > 8, "{}", near.skipped);
     let json = |c: &Certificate| serde_json::to_string(c).expect("serializes");
     assert_eq!(json(&pruned.cert), json(&brute.cert));
     assert_eq!(json(&near.cert), json(&brute.cert));
@@ -176,4 +184,52 @@ fn a_touch_among_many_far_obstacles_is_caught() {
     let v = c.first_violation.as_ref().expect("a touch");
     assert_eq!(v.obstacle, 200);
     assert!(c.min_clearance < 0.0);
+}
+
+/// The far index's negative twin: a still disc 9.5 m down the body's straight path is skipped
+/// while far (a moving obstacle near the start keeps every minimum low), then run into; the
+/// indexed judge pops it in time and gives the brute force's certificate, the touch included.
+/// Its twin 1 m off the path is passed clear, with the same certificate as the brute force.
+#[test]
+fn an_indexed_still_disc_that_comes_near_is_caught() {
+    let line: Vec<(f64, Kinematics)> = (0..=360)
+        .map(|i| {
+            let t = i as f64 / 60.0;
+            (t, pose(2.0 * t, 0.0, 0.0, (2.0, 0.0), 0.0))
+        })
+        .collect();
+    for (y, verdict) in [(0.0, Verdict::Violated), (1.0, Verdict::Certified)] {
+        let near_start = obstacle(
+            circle(0.2),
+            MotionLaw::Linear {
+                start: v(0.5, 0.75),
+                velocity: v(0.0, 0.0),
+            },
+            0.0,
+            0.0,
+        );
+        let w = world(
+            Some(cuboid(0.3, 0.15)),
+            vec![near_start, obstacle(circle(0.3), still(9.5, y), 0.0, 0.0)],
+            6.0,
+        );
+        let brute = run(
+            &w,
+            &line,
+            Judge::new(&w).expect("judge").with_margin(f64::INFINITY),
+        );
+        let near = run(
+            &w,
+            &line,
+            Judge::new(&w).expect("judge").with_far_distances(false),
+        );
+        assert!(near.skipped > 0, "the still disc was never skipped");
+        let json = |c: &Certificate| serde_json::to_string(c).expect("serializes");
+        assert_eq!(json(&near.cert), json(&brute.cert));
+        assert_eq!(near.cert.verdict, verdict, "{:#?}", near.cert);
+        if verdict == Verdict::Violated {
+            let v = near.cert.first_violation.as_ref().expect("a touch");
+            assert_eq!(v.obstacle, 1);
+        }
+    }
 }

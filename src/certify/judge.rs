@@ -2,9 +2,11 @@
 
 mod facts;
 mod far;
+mod index;
 mod records;
 
 pub use facts::SoFar;
+use index::FarIndex;
 pub(super) use records::Best;
 use records::{Previous, between, earliest};
 
@@ -40,10 +42,12 @@ pub struct Judge {
     body_reach: f64,
     body_reach_bound: f64,
     obstacles: Vec<Known>,
-    /// The broad phase's margin (`inf`: no pruning) and whether a pruned obstacle's signed
-    /// distance is still measured (for the trace).
+    /// The broad phase's margin (`inf`: no pruning) and, per obstacle, whether a pruned
+    /// obstacle's signed distance is still measured (for the trace).
     margin: f64,
-    far_distances: bool,
+    far_distances: Vec<bool>,
+    /// The still, pruned obstacles not visited until the body could come near (`index.rs`).
+    index: FarIndex,
     /// Per obstacle over the step that ended at the last sample: pruned or not, the swept
     /// balls' rounding-safe gap, the Lipschitz constant; and at the last sample the join error
     /// and whether the distance was measured.
@@ -130,7 +134,8 @@ impl Judge {
             body_reach: world.body_radius(),
             obstacles,
             margin: DEFAULT_PRUNE_MARGIN,
-            far_distances: true,
+            far_distances: vec![true; n],
+            index: FarIndex::new(n),
             far: vec![false; n],
             gap: vec![f64::NEG_INFINITY; n],
             lipschitz: vec![f64::NAN; n],
@@ -189,7 +194,17 @@ impl Judge {
 
     /// [`Judge::with_far_distances`] on a judge already built.
     pub fn set_far_distances(&mut self, measure: bool) {
-        self.far_distances = measure;
+        self.far_distances.fill(measure);
+        self.reindex();
+    }
+
+    /// [`Judge::set_far_distances`] per obstacle: `measure[j]` for obstacle `j` (`true` past
+    /// the slice's end). Set before the first sample.
+    pub fn set_far_distances_of(&mut self, measure: &[bool]) {
+        for (j, m) in self.far_distances.iter_mut().enumerate() {
+            *m = measure.get(j).copied().unwrap_or(true);
+        }
+        self.reindex();
     }
 
     /// Judges one sample: the body's and the obstacles' true poses and twists at `t`, and
@@ -203,9 +218,12 @@ impl Judge {
     ) {
         let mut prev = self.prev.take();
         self.doubt.fill(false);
-        self.broad_phase(t, body, obstacles, prev.as_deref());
+        self.broad_phase(t, (body, obstacles, engine), prev.as_deref_mut());
         let frame = Frame::new(&self.body_hull, body);
-        for (j, k) in obstacles.iter().enumerate().take(self.obstacles.len()) {
+        // Only the obstacles the far index does not skip (a skipped one's records stand).
+        let active = std::mem::take(&mut self.index.active);
+        for &j in &active {
+            let Some(k) = obstacles.get(j) else { continue };
             if self.far[j] {
                 let reported = engine.get(j).copied().unwrap_or(false);
                 self.observe_far(j, (t, body, k), reported);
@@ -239,6 +257,7 @@ impl Judge {
             self.joined[j] = lb - self.join[j];
             self.proven_clearance.offer(lb, t, j);
         }
+        self.index.active = active;
         self.entry.fill(None);
         if let Some(p) = prev.as_mut() {
             self.judge_step(p, t, body, obstacles);
@@ -262,7 +281,9 @@ impl Judge {
     ) {
         let h = t - prev.t;
         let body_speed = point_speed_bound(&prev.body, body, h, self.body_reach);
-        for (j, k1) in obstacles.iter().enumerate().take(self.obstacles.len()) {
+        let active = std::mem::take(&mut self.index.active);
+        for &j in &active {
+            let Some(k1) = obstacles.get(j) else { continue };
             if self.far[j] {
                 self.step_far(j, prev, h);
                 continue;
@@ -321,6 +342,7 @@ impl Judge {
             self.swept[j] = lower;
             self.swept_min.offer(lower, prev.t, j);
         }
+        self.index.active = active;
     }
 
     /// The sharp bound at either end of obstacle `j`'s step that holds only the cheap ball
@@ -390,7 +412,11 @@ impl Judge {
 
     /// Contacts at the sample `t`: true touches (`d <= 0`), else the engine's reports.
     fn sample_contacts(&mut self, t: f64, engine: &[bool]) {
-        for (j, &d) in self.distances.iter().enumerate() {
+        // A skipped obstacle has no distance and no engine report (either pops it).
+        for &j in &self.index.active {
+            let Some(&d) = self.distances.get(j) else {
+                continue;
+            };
             let touch = d <= 0.0;
             let reported = engine.get(j).copied().unwrap_or(false);
             if !touch && !reported {
@@ -429,12 +455,16 @@ impl Judge {
             Some(p) => {
                 p.t = t;
                 p.body = *body;
-                p.obstacles.copy_from_slice(obstacles);
-                p.distances.copy_from_slice(&self.distances);
-                p.joined.copy_from_slice(&self.joined);
-                p.cheap.copy_from_slice(&self.cheap);
-                p.join.copy_from_slice(&self.join);
-                p.measured.copy_from_slice(&self.measured);
+                // A skipped obstacle's records, and its pose, are those of the sample that
+                // pruned it (`judge/index.rs`): only the others change.
+                for &j in &self.index.active {
+                    p.obstacles[j] = obstacles[j];
+                    p.distances[j] = self.distances[j];
+                    p.joined[j] = self.joined[j];
+                    p.cheap[j] = self.cheap[j];
+                    p.join[j] = self.join[j];
+                    p.measured[j] = self.measured[j];
+                }
             }
             None => {
                 self.prev = Some(Box::new(Previous {
@@ -470,7 +500,8 @@ impl Judge {
     }
 
     /// Rounding-safe lower bounds on the signed distances of the last sample, one per obstacle
-    /// (the f64 distance itself where that is not positive; a pruned one's swept-ball gap).
+    /// (the f64 distance itself where that is not positive; a pruned one's swept-ball gap, or
+    /// the broad-phase margin for one the far index skips, which its gap stays above).
     pub fn proven_distances(&self) -> &[f64] {
         &self.proven
     }

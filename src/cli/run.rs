@@ -101,6 +101,11 @@ pub struct RunArgs {
     /// the same bit for bit on any number.
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = threads_arg())]
     pub threads: usize,
+    /// Only these obstacles' columns (pose, `d<j>`, `s<j>`) in trace.csv: their names, or
+    /// `#j` for the j-th, comma-separated (`none`: no obstacle's). For big runs with many far
+    /// obstacles; the certificate and the summary are the same.
+    #[arg(long, value_name = "NAMES", conflicts_with_all = ["episode", "eval"])]
+    pub trace_obstacles: Option<String>,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
@@ -181,6 +186,7 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         eval,
         trace_distances,
         threads,
+        trace_obstacles,
         limits,
     } = a;
     let trace_distances = trace_distances.into();
@@ -206,6 +212,10 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
         limits,
         trace_distances,
         threads,
+        trace_obstacles: match &trace_obstacles {
+            Some(names) => Some(app::trace_pick(&fleet, names)?),
+            None => None,
+        },
         ..RunOptions::default()
     };
     let dir = match out {
@@ -221,7 +231,8 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
     })?;
     let run = |sink: &mut dyn TraceSink| app::run(&fleet, &options, Some(&mut Stoppable(sink)));
     WATCHED.store(true, Ordering::SeqCst);
-    let result = app::run_to_set(&dir, &bytes, &id, run, |_| Vec::new());
+    let pick = options.trace_obstacles.as_ref();
+    let result = app::run_to_set_picked(&dir, (&bytes, &id), pick, run, |_| Vec::new());
     WATCHED.store(false, Ordering::SeqCst);
     if STOP.load(Ordering::SeqCst) {
         return Ok(stopped(&dir, result.is_ok()));

@@ -47,6 +47,12 @@ pub struct RigidPlant {
     controlled: Vec<Controlled>,
     /// Body index of each controlled collider (to name the engine's pairs).
     index: HashMap<ColliderHandle, usize>,
+    /// Obstacle index of each obstacle collider (a body's contacts name their obstacles, so
+    /// many far obstacles cost no lookup each).
+    obstacle_of: HashMap<ColliderHandle, usize>,
+    /// A fixed obstacle's kinematics, read once: the engine never moves a fixed body (the
+    /// golden traces, which hold every obstacle's pose at every row, pin it).
+    fixed: Vec<Option<Kinematics>>,
     debris: Vec<RigidBodyHandle>,
     k: usize,
     grid: TimeGrid,
@@ -194,14 +200,25 @@ impl RigidPlant {
             });
         }
         let obstacles = insert_obstacles(world, &mut bodies, &mut colliders)?;
+        let obstacle_of = obstacles
+            .iter()
+            .enumerate()
+            .map(|(j, o)| (o.collider, j))
+            .collect();
         let mut debris = Vec::new();
         for spec in specs {
             debris.extend(insert_debris(spec, &mut bodies, &mut colliders)?);
         }
+        let fixed = obstacles
+            .iter()
+            .map(|o| (!o.moving).then(|| kinematics(&bodies[o.body])))
+            .collect();
         Ok(RigidPlant {
             engine: Engine::new(world.dt(), bodies, colliders, obstacles),
             controlled,
             index,
+            obstacle_of,
+            fixed,
             debris,
             k: 0,
             grid: world.time_grid(),
@@ -210,9 +227,15 @@ impl RigidPlant {
 }
 
 pub(super) fn kinematics(rb: &rapier2d_f64::prelude::RigidBody) -> Kinematics {
+    let r = rb.rotation();
     Kinematics {
         position: na(rb.translation()),
-        angle: rb.rotation().angle(),
+        // `atan2(±0, 1)` is `±0` exactly: an unturned body (every static obstacle) skips it.
+        angle: if r.re == 1.0 && r.im == 0.0 {
+            r.im
+        } else {
+            r.angle()
+        },
         velocity: na(rb.linvel()),
         spin: rb.angvel(),
     }
@@ -232,8 +255,17 @@ impl Plant for RigidPlant {
     /// The engine's contacts with body `i` as `Engine::touching` reads them.
     fn engine_contacts(&self, i: usize, out: &mut [bool]) {
         let c = self.controlled[i].collider;
-        for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
-            *slot = self.engine.touching(c, o.collider);
+        let n = self.engine.obstacles.len();
+        out.iter_mut().take(n).for_each(|slot| *slot = false);
+        for pair in self.engine.narrow_phase.contact_pairs_with(c) {
+            let other = if pair.collider1 == c {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            if let Some(slot) = self.obstacle_of.get(&other).and_then(|&j| out.get_mut(j)) {
+                *slot = self.engine.touching(c, other);
+            }
         }
     }
 
@@ -270,8 +302,11 @@ impl Plant for RigidPlant {
     }
 
     fn obstacles(&self, out: &mut [Kinematics]) {
-        for (o, slot) in self.engine.obstacles.iter().zip(out.iter_mut()) {
-            *slot = kinematics(&self.engine.bodies[o.body]);
+        for ((o, fixed), slot) in self.engine.obstacles.iter().zip(&self.fixed).zip(out) {
+            *slot = match fixed {
+                Some(k) => *k,
+                None => kinematics(&self.engine.bodies[o.body]),
+            };
         }
     }
 
