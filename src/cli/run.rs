@@ -237,27 +237,35 @@ pub fn run(a: RunArgs) -> Result<ExitCode, AppError> {
     if STOP.load(Ordering::SeqCst) {
         return Ok(stopped(&dir, result.is_ok()));
     }
-    let result = result?;
+    show(&result?.summary, &dir, plot, json)
+}
+
+/// A finished run's figures (with `--plot`), its summary as text or JSON, and its exit code.
+fn show(
+    summary: &vcz::Summary,
+    dir: &std::path::Path,
+    plot: bool,
+    json: bool,
+) -> Result<ExitCode, AppError> {
     let figures = if plot {
-        vcz::report::plot::plot_dir(&dir)?
+        vcz::report::plot::plot_dir(dir)?
     } else {
         Vec::new()
     };
     if json {
-        let (code, text) = app::json::run(&result.summary, &dir, &figures);
+        let (code, text) = app::json::run(summary, dir, &figures);
         println!("{text}");
         return Ok(ExitCode::from(code));
-    } else {
-        for f in &figures {
-            println!("  wrote {}", f.display());
-        }
-        print!("{}", result.summary.to_text());
-        println!(
-            "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
-            dir.display()
-        );
     }
-    Ok(app::claim(result.summary.certified()))
+    for f in &figures {
+        println!("  wrote {}", f.display());
+    }
+    print!("{}", summary.to_text());
+    println!(
+        "  wrote {}/trace.csv, summary.json, world.toml and manifest.json",
+        dir.display()
+    );
+    Ok(app::claim(summary.certified()))
 }
 
 /// `vcz plot`: a campaign folder (it has campaign.json) or a single run's result set.
