@@ -99,7 +99,7 @@ impl<'w, 'c> Lane<'w, 'c> {
             );
             return;
         }
-        self.view.observe(self.world, t, &mut self.balls);
+        self.view.observe_kept(self.world, t, &mut self.balls);
         // Only the `shape` model reads poses; the ball model's loop costs what it did.
         if self.world.controller.obstacles == ObstacleModel::Shape {
             super::shapes::observe_poses(self.world, t, &mut self.poses);

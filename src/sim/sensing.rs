@@ -76,6 +76,10 @@ pub struct ObstacleView {
     /// A still obstacle's ball (a static law without spin), the same bits at every `t >= 0`:
     /// computed once (issue #28: many far static discs cost the view a copy each).
     still: Vec<Option<Ball>>,
+    /// The obstacles that are not still, in world order.
+    moving: Vec<usize>,
+    /// Whether [`Self::observe_kept`]'s buffer holds every still obstacle's ball already.
+    kept: bool,
 }
 
 /// A ball as [`crate::world::Obstacle::ball_from`] gives it: centre, its velocity, radius.
@@ -89,7 +93,7 @@ impl ObstacleView {
             .iter()
             .map(|o| o.shape.bounding_ball())
             .collect();
-        let still = world
+        let still: Vec<Option<Ball>> = world
             .obstacles
             .iter()
             .zip(&local_balls)
@@ -99,31 +103,53 @@ impl ObstacleView {
                 still.then(|| o.ball_from(*local, 0.0))
             })
             .collect();
+        let moving = (0..world.obstacles.len())
+            .filter(|&j| still[j].is_none())
+            .collect();
         ObstacleView {
             local_balls,
             body_radius: world.body_radius(),
             still,
+            moving,
+            kept: false,
         }
     }
 
     /// The balls at `t`, grown by `R_a`.
     pub fn observe(&self, world: &World, t: f64, out: &mut [ObstacleBall]) {
-        let balls = world
-            .obstacles
-            .iter()
-            .zip(&self.local_balls)
-            .zip(&self.still);
-        for (((o, local), still), slot) in balls.zip(out) {
-            let (center, velocity, r) = match still {
-                Some(ball) if t.is_finite() && t >= 0.0 => *ball,
-                _ => o.ball_from(*local, t),
-            };
-            *slot = ObstacleBall {
-                center,
-                velocity,
-                radius: r + self.body_radius,
-                ..ObstacleBall::default()
-            };
+        for (j, slot) in out.iter_mut().enumerate().take(world.obstacles.len()) {
+            *slot = self.ball(world, j, t);
+        }
+    }
+
+    /// [`Self::observe`] into the same buffer at every call (a lane's): a still obstacle's
+    /// slot, the same bits at every `t >= 0`, is written once, so that many far static discs
+    /// cost a sample nothing here (issue #28).
+    pub fn observe_kept(&mut self, world: &World, t: f64, out: &mut [ObstacleBall]) {
+        let settled = t.is_finite() && t >= 0.0;
+        if !(self.kept && settled) {
+            self.observe(world, t, out);
+            self.kept = settled;
+            return;
+        }
+        for &j in &self.moving {
+            if let Some(slot) = out.get_mut(j) {
+                *slot = self.ball(world, j, t);
+            }
+        }
+    }
+
+    /// Obstacle `j`'s ball at `t`, grown by `R_a`.
+    fn ball(&self, world: &World, j: usize, t: f64) -> ObstacleBall {
+        let (center, velocity, r) = match self.still[j] {
+            Some(ball) if t.is_finite() && t >= 0.0 => ball,
+            _ => world.obstacles[j].ball_from(self.local_balls[j], t),
+        };
+        ObstacleBall {
+            center,
+            velocity,
+            radius: r + self.body_radius,
+            ..ObstacleBall::default()
         }
     }
 }
