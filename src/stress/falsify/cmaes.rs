@@ -223,7 +223,11 @@ mod tests {
     }
 
     fn minimise(f: fn(&[f64]) -> f64, n: usize, evals: usize, seed: u64) -> f64 {
-        let mut es = Cmaes::new(vec![0.5; n], 0.3, None);
+        run(&mut Cmaes::new(vec![0.5; n], 0.3, None), f, evals, seed)
+    }
+
+    /// The best value `es` finds of `f` in whole generations of at least `evals` evaluations.
+    fn run(es: &mut Cmaes, f: impl Fn(&[f64]) -> f64, evals: usize, seed: u64) -> f64 {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut best = f64::INFINITY;
         let mut used = 0;
@@ -266,20 +270,8 @@ mod tests {
         let f = |x: &[f64]| x.iter().map(|v| (v - 1.5).powi(2)).sum::<f64>();
         let corner = 4.0 * 0.25;
         let mut es = Cmaes::new(vec![0.5; 4], 0.3, None).with_bounds(Bounds::Clamp);
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut best = f64::INFINITY;
-        for _ in 0..100 {
-            let batch: Vec<(Vec<f64>, f64)> = es
-                .ask(&mut rng, es.lambda())
-                .into_iter()
-                .map(|x| {
-                    let v = f(&x);
-                    (x, v)
-                })
-                .collect();
-            best = batch.iter().map(|g| g.1).fold(best, f64::min);
-            es.tell(batch);
-        }
+        let evals = 100 * es.lambda();
+        let best = run(&mut es, f, evals, 3);
         assert_eq!(best, corner, "clamped: the corner itself");
         assert!(
             minimise(f, 4, 800, 3) > corner,
