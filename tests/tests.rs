@@ -23,6 +23,7 @@ mod judge_turning;
 // The control math (`src/control/`).
 mod control_barriers;
 mod control_broad;
+mod control_far;
 mod control_qp;
 mod control_shapes;
 mod qp_referee;

@@ -1,7 +1,7 @@
 //! `vcz run --trace-obstacles` (issue #28): the paper world with far static discs, its trace
 //! keeping only the paper's two obstacles' columns, is the paper world's own trace column by
-//! column, bit for bit (but `qp_rows` where the controller keeps a far disc's row), with the
-//! certificate and summary of the full trace; the readers draw and replay it.
+//! column, bit for bit (`qp_rows` too: the controller leaves the far discs' rows out,
+//! `src/control/far.rs`), with the certificate and summary of the full trace; the readers draw and replay it.
 
 use vcz::app;
 use vcz::report::trace::{CsvTrace, Distances, Pick};
@@ -59,7 +59,7 @@ fn columns(csv: &str) -> Vec<(String, Vec<String>)> {
 }
 
 /// With the paper's obstacles picked, 24 far discs leave the paper world's default trace as it
-/// is: the same header, every column the same text (so the same bits) but `qp_rows`; and
+/// is: the same header, every column the same text (so the same bits), `qp_rows` too; and
 /// the summary is the one of the crowded world's full trace.
 #[test]
 fn picked_far_discs_leave_the_papers_columns() {
@@ -73,7 +73,7 @@ fn picked_far_discs_leave_the_papers_columns() {
         assert_eq!(names(&p), names(&a));
         for ((name, x), (_, y)) in a.iter().zip(&p) {
             let distance = name.starts_with('d') || name.starts_with('s');
-            if name == "qp_rows" || (distances == Distances::Near && distance) {
+            if distances == Distances::Near && distance {
                 continue;
             }
             assert!(x == y, "{distances:?}: column {name} differs");

@@ -11,9 +11,11 @@ pub mod broad;
 pub mod confine;
 pub mod deadlock;
 pub mod exact;
+pub mod far;
 pub mod peers;
 pub mod perceive;
 pub mod qp;
+mod rows;
 pub mod shape;
 pub mod vcz;
 

@@ -5,10 +5,12 @@ use super::barrier::{self, ReachSchedule};
 use super::broad::{self, PeerReach};
 use super::confine::{AngularBarrier, Cascade, FirstOrder};
 use super::deadlock::RightHand;
+use super::far::FarRows;
 use super::peers::{PeerZone, peer_row};
-use super::qp::{CbfQp, Constraint, QpConfig, QpError};
+use super::qp::{CbfQp, Constraint, QpConfig, QpError, QpSolution};
+use super::rows::{ball_row, far_cap, shape_row};
 use super::shape::Part;
-use super::{Action, Controller, Observation, PeerView};
+use super::{Action, Controller, Observation, PeerView, QpStatus};
 use nalgebra::Vector2;
 
 /// The confinement law the zone is held with.
@@ -94,6 +96,8 @@ pub struct VczController {
     peers: usize,
     /// A caller's nominal zone velocity in place of the goal-seeking one ([`Self::steer`]).
     steered: Option<Vector2<f64>>,
+    /// The still obstacles whose rows cannot bind, left out of the QP ([`super::far`]).
+    far: FarRows,
 }
 
 impl VczController {
@@ -119,23 +123,42 @@ impl VczController {
             own_rows: obstacles,
             peers: 0,
             steered: None,
+            far: FarRows::new(
+                config.alpha_avoid,
+                config.period,
+                config.zone_radius,
+                far_cap(&config, qp.speed_limit),
+            ),
         })
+    }
+
+    /// The same controller building every avoid row at every sample (no [`super::far`]
+    /// skip): the reference its answers are checked against.
+    pub fn without_far_skip(mut self) -> Self {
+        let cfg = &self.config;
+        self.far = FarRows::new(cfg.alpha_avoid, cfg.period, cfg.zone_radius, None);
+        self
+    }
+
+    /// The broad phase over still obstacles (its counters).
+    pub fn far_rows(&self) -> &FarRows {
+        &self.far
     }
 
     /// The same controller with up to `peers` more avoid rows, one per other body's zone that
     /// the broad phase keeps ([`super::broad`]), written from [`Observation::peers`] at each
-    /// [`Controller::act`] ([`VczController::set_peers`]). Nothing is sized for them here: the
+    /// [`Controller::act`] ([`VczController::push_peers`]). Nothing is sized for them here: the
     /// rows and the QP grow to the near peers a sample has.
     pub fn with_peers(mut self, peers: usize) -> Result<Self, QpError> {
         self.peers = peers;
         Ok(self)
     }
 
-    /// Writes the peer rows for this sample from what the others published
-    /// ([`super::peers`]), one per zone of [`PeerView::others`], in file order.
-    pub fn set_peers(&mut self, view: &PeerView<'_>) {
+    /// Appends the peer rows for this sample, after the obstacles' ([`Self::fill_avoid`]),
+    /// from what the others published ([`super::peers`]), one per zone of
+    /// [`PeerView::others`], in file order.
+    fn push_peers(&mut self, view: &PeerView<'_>) {
         let cfg = &self.config;
-        self.avoid.truncate(self.own_rows);
         let c = self.center;
         let row = |z: &PeerZone| peer_row(c, view.own, z, cfg.period, cfg.alpha_avoid, view.rule);
         // The broad phase's list, read straight (the general iterator's chain was 4 % of a
@@ -167,56 +190,27 @@ impl VczController {
     }
 
     /// Fills the avoid rows at zone centre `c` (paper eq. 6, or its shape analogue), each
-    /// grown by how far the zone and the obstacle can close in over half a step.
+    /// grown by how far the zone and the obstacle can close in over half a step: for balls,
+    /// the rows of [`FarRows::near`] only, compacted in world order.
     fn fill_avoid(&mut self, obs: &Observation, c: Vector2<f64>) {
         let cfg = &self.config;
         let speed = self.last_feasible.norm();
         match &self.shapes {
             None => {
-                for (slot, o) in self.avoid.iter_mut().zip(obs.obstacles) {
-                    if o.hidden {
-                        *slot = Constraint::vacuous();
-                        continue;
+                self.avoid.clear();
+                for &j in self.far.near() {
+                    if let Some(o) = obs.obstacles.get(j) {
+                        self.avoid.push(ball_row(o, c, speed, cfg));
                     }
-                    // A sensed obstacle's bounds (zero otherwise, adding nothing): the ball
-                    // grows by the centre's error, and `dh/dt` takes the worst `b'` within
-                    // its error (the paper's `b'` term, robustly).
-                    let u = o.uncertainty;
-                    let grow = (speed + o.velocity.norm() + u.center_velocity) * cfg.period / 2.0;
-                    let r = o.radius + grow + u.center;
-                    let mut h = barrier::avoid(c, o.center, o.velocity, r, cfg.zone_radius);
-                    if u.center_velocity > 0.0 {
-                        h.time_derivative -= 2.0 * (c - o.center).norm() * u.center_velocity;
-                    }
-                    *slot = Constraint::cbf(&h, cfg.alpha_avoid);
                 }
             }
             Some(model) => {
+                self.avoid.truncate(self.own_rows);
                 for (slot, part) in self.avoid.iter_mut().zip(&model.parts) {
-                    let Some(pose) = obs.poses.get(part.obstacle) else {
-                        continue;
-                    };
-                    let seen = obs.obstacles.get(part.obstacle);
-                    if seen.is_some_and(|b| b.hidden) {
-                        *slot = Constraint::vacuous();
-                        continue;
+                    if let Some(pose) = obs.poses.get(part.obstacle) {
+                        let seen = obs.obstacles.get(part.obstacle);
+                        *slot = shape_row(part, pose, seen, (c, speed), cfg, model.body_radius);
                     }
-                    let u = seen.map_or_else(Default::default, |b| b.uncertainty);
-                    // A point at `reach` from the origin errs by `e_p + reach min(e_θ, 2)`, its
-                    // velocity by `e_v + reach (e_w + |w| min(e_θ, 2))` (zero when exact).
-                    let turn = u.angle.min(2.0);
-                    let slip = u.velocity + part.reach * (u.spin + pose.spin.abs() * turn);
-                    let closing =
-                        speed + pose.velocity.norm() + pose.spin.abs() * part.reach + slip;
-                    let margin = cfg.zone_radius
-                        + model.body_radius
-                        + closing * cfg.period / 2.0
-                        + (u.position + part.reach * turn);
-                    let mut h = barrier::avoid_shape(c, &part.shape, pose, margin);
-                    if slip > 0.0 {
-                        h.time_derivative -= slip;
-                    }
-                    *slot = Constraint::cbf(&h, cfg.alpha_avoid);
                 }
             }
         }
@@ -251,6 +245,23 @@ impl VczController {
 }
 
 impl VczController {
+    /// The sample's CBF-QP (paper eq. 9) on the obstacle rows [`Self::fill_avoid`] builds and
+    /// the peers' rows after them.
+    fn solve(
+        &mut self,
+        obs: &Observation,
+        c: Vector2<f64>,
+        reach: &Constraint,
+        nominal: Vector2<f64>,
+    ) -> QpSolution {
+        self.fill_avoid(obs, c);
+        if self.peers > 0 {
+            self.push_peers(&obs.peers);
+        }
+        self.qp
+            .solve(&self.avoid, reach, nominal, self.last_feasible)
+    }
+
     /// The QP's nominal zone velocity (eq. 9's objective): a caller's steer, else the nominal
     /// law toward the target; turned by the right-hand rule near a peer (`deadlock`), which
     /// changes the objective only, never a row.
@@ -291,24 +302,48 @@ impl Controller for VczController {
     }
 
     fn act(&mut self, obs: &Observation) -> Action {
-        if self.peers > 0 {
-            self.set_peers(&obs.peers);
-        }
         let c = self.center;
-        self.fill_avoid(obs, c);
-        // Borrowed, not copied: the configuration is a few hundred bytes, read at every sample.
-        let cfg = &self.config;
-        let reach = Constraint::cbf(
-            &barrier::reach(c, obs.t, cfg.target, &cfg.reach),
-            cfg.alpha_reach,
-        );
+        let sol = self.zone_velocity(obs, c);
+        self.confine(obs, c, &sol)
+    }
+}
+
+impl VczController {
+    /// The sample's zone velocity `u_c` (paper eq. 9), with the still obstacles whose rows
+    /// cannot bind left out ([`super::far`]): the answer is the QP's on every row only within
+    /// the left-out rows' budgets, so past them every row comes back and it is solved again
+    /// (an infeasible reduced QP already makes the whole one infeasible).
+    fn zone_velocity(&mut self, obs: &Observation, c: Vector2<f64>) -> QpSolution {
+        let balls = self.shapes.is_none();
+        if balls {
+            self.far.pick(obs.obstacles, c, self.last_feasible.norm());
+        }
         let nominal = self.nominal(c, obs);
-        let sol = self
-            .qp
-            .solve(&self.avoid, &reach, nominal, self.last_feasible);
+        let reach = Constraint::cbf(
+            &barrier::reach(c, obs.t, self.config.target, &self.config.reach),
+            self.config.alpha_reach,
+        );
+        let mut sol = self.solve(obs, c, &reach, nominal);
+        let proved = match sol.status {
+            QpStatus::Solved | QpStatus::Inaccurate => self.far.covers(sol.input),
+            QpStatus::Infeasible => true,
+            _ => self.far.near().len() == obs.obstacles.len(),
+        };
+        if balls && !proved {
+            self.far.release(obs.obstacles.len());
+            sol = self.solve(obs, c, &reach, nominal);
+        }
         if !sol.status.is_failure() {
             self.last_feasible = sol.input;
         }
+        sol
+    }
+
+    /// The confinement law's input toward the zone `c` (paper eq. 10, or the cascade of
+    /// DESIGN §2.3), with the QP's answer `sol`; the zone then moves under hold.
+    fn confine(&mut self, obs: &Observation, c: Vector2<f64>, sol: &QpSolution) -> Action {
+        // Borrowed, not copied: the configuration is a few hundred bytes, read at every sample.
+        let cfg = &self.config;
         let mut action = Action {
             zone_center: c,
             zone_velocity: sol.input,

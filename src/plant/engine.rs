@@ -28,6 +28,9 @@ pub(super) struct Engine {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     pub(super) obstacles: Vec<EngineObstacle>,
+    /// The obstacles a law moves, ascending: the only ones a step visits (issue #28: a world of
+    /// still ones walked them all twice a step).
+    moving: Vec<usize>,
 }
 
 impl Engine {
@@ -58,6 +61,9 @@ impl Engine {
             multibody_joints: MultibodyJointSet::new(),
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
+            moving: (0..obstacles.len())
+                .filter(|&j| obstacles[j].moving)
+                .collect(),
             obstacles,
         }
     }
@@ -70,11 +76,11 @@ impl Engine {
     /// one engine step of `params.dt` as the caller set it (the grid's step length).
     pub(super) fn advance(&mut self, t0: f64, t1: f64) {
         let margin = 1e-9 * (t1 - t0);
+        let obstacles = &self.obstacles;
         let mut cuts: Vec<f64> = self
-            .obstacles
+            .moving
             .iter()
-            .filter(|o| o.moving)
-            .flat_map(|o| o.law.motion.knots_within(t0, t1, margin))
+            .flat_map(|&j| obstacles[j].law.motion.knots_within(t0, t1, margin))
             .collect();
         if cuts.is_empty() {
             self.engine_step(t1);
@@ -96,12 +102,10 @@ impl Engine {
     /// One engine step of `params.dt`, ending with the moving obstacles at their law's pose
     /// at `t_end`.
     fn engine_step(&mut self, t_end: f64) {
-        for o in &self.obstacles {
-            if o.moving {
-                let k = o.law.kinematics(t_end);
-                self.bodies[o.body]
-                    .set_next_kinematic_position(Pose::new(vec(k.position), k.angle));
-            }
+        for &j in &self.moving {
+            let o = &self.obstacles[j];
+            let k = o.law.kinematics(t_end);
+            self.bodies[o.body].set_next_kinematic_position(Pose::new(vec(k.position), k.angle));
         }
         self.pipeline.step(
             Vector::ZERO,

@@ -86,13 +86,15 @@ fn slack(scale: f64) -> f64 {
 
 /// Field by field (an array compare became a `memcmp` call per obstacle per sample).
 fn same_bits(a: &Kinematics, b: &Kinematics) -> bool {
-    let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
-    same(a.position.x, b.position.x)
-        & same(a.position.y, b.position.y)
-        & same(a.angle, b.angle)
-        & same(a.velocity.x, b.velocity.x)
-        & same(a.velocity.y, b.velocity.y)
-        & same(a.spin, b.spin)
+    // One OR of XORs, so that the compiler branches once.
+    let diff = |x: f64, y: f64| x.to_bits() ^ y.to_bits();
+    (diff(a.position.x, b.position.x)
+        | diff(a.position.y, b.position.y)
+        | diff(a.angle, b.angle)
+        | diff(a.velocity.x, b.velocity.x)
+        | diff(a.velocity.y, b.velocity.y)
+        | diff(a.spin, b.spin))
+        == 0
 }
 
 fn l1(v: nalgebra::Vector2<f64>) -> f64 {
@@ -166,9 +168,12 @@ impl Judge {
         let ix = &mut self.index;
         let mut popped = Vec::new();
         if ix.skipped > 0 {
-            for (j, k) in obstacles.iter().enumerate() {
+            // Zipped and without short cuts: indexed, the loop reloaded its slices at every
+            // obstacle and branched on each field (issue #28: 8 ns an obstacle a sample).
+            let flags = ix.skip.iter().zip(&ix.pose);
+            for (j, (k, (&skip, pose))) in obstacles.iter().zip(flags).enumerate() {
                 let reported = engine.get(j).copied().unwrap_or(false);
-                if ix.skip[j] && (reported || !same_bits(k, &ix.pose[j])) {
+                if skip & (reported | !same_bits(k, pose)) {
                     ix.eligible[j] &= !reported;
                     popped.push(j);
                 }
