@@ -61,6 +61,7 @@ fn controller_episode_rigid(c: &mut Criterion) {
                     velocity: body.velocity,
                     spin: body.spin,
                     obstacles: &balls,
+                    rewritten: None,
                     poses: &[],
                     peers: vcz::control::PeerView::NONE,
                 };

@@ -196,6 +196,7 @@ fn control_step(c: &mut Criterion) {
                     velocity: Vector2::zeros(),
                     spin: 0.0,
                     obstacles: balls,
+                    rewritten: None,
                     poses: &[],
                     peers: vcz::control::PeerView::NONE,
                 };

@@ -70,6 +70,7 @@ fn control_step(c: &mut Criterion) {
                     velocity: Vector2::zeros(),
                     spin: 0.0,
                     obstacles: &s.balls,
+                    rewritten: None,
                     poses: &s.poses,
                     peers: vcz::control::PeerView::NONE,
                 }))

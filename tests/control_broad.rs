@@ -255,6 +255,7 @@ fn the_qp_answers_with_the_near_rows_what_it_answers_with_every_row() {
                 velocity: Vector2::zeros(),
                 spin: 0.0,
                 obstacles: &[],
+                rewritten: None,
                 poses: &[],
                 peers,
             };

@@ -24,7 +24,11 @@ fn load(path: &str) -> World {
 /// fed the same observation.
 struct Twin {
     far: VczController,
+    /// The same broad phase, never told which balls changed (it visits every obstacle).
+    visiting: VczController,
     full: VczController,
+    /// Samples where `visiting` left out other rows or answered other bits than `far`.
+    unlike_visiting: usize,
     /// The largest `|u_far - u_full| / (1 + |u_full|)` over the samples.
     worst: f64,
     /// Samples whose status or path differed.
@@ -43,7 +47,9 @@ impl Twin {
         let make = || sim::vcz_controller(world).expect("controller");
         Twin {
             far: make(),
+            visiting: make(),
             full: make().without_far_skip(),
+            unlike_visiting: 0,
             worst: 0.0,
             disagreed: 0,
             left_out: 0,
@@ -59,6 +65,15 @@ impl Controller for Twin {
     fn act(&mut self, obs: &Observation) -> Action {
         let a = self.far.act(obs);
         let b = self.full.act(obs);
+        let v = self.visiting.act(&Observation {
+            rewritten: None,
+            ..*obs
+        });
+        let bits = |u: Vector2<f64>| (u.x.to_bits(), u.y.to_bits());
+        self.unlike_visiting += usize::from(
+            bits(v.zone_velocity) != bits(a.zone_velocity)
+                || self.visiting.far_rows().near() != self.far.far_rows().near(),
+        );
         let gap = (a.zone_velocity - b.zone_velocity).norm() / (1.0 + b.zone_velocity.norm());
         self.worst = self.worst.max(gap);
         self.disagreed += usize::from(a.qp_status != b.qp_status || a.qp_path != b.qp_path);
@@ -113,6 +128,7 @@ fn rows_left_out_change_no_answer() {
             twin.worst
         );
         assert_eq!(twin.disagreed, 0, "{name}: status or path differed");
+        assert_eq!(twin.unlike_visiting, 0, "{name}: told and visiting differ");
     }
 }
 
@@ -177,7 +193,8 @@ fn budget(o: &ObstacleBall, c: Vector2<f64>, speed: f64, (alpha, h, rc): (f64, f
 
 /// Along random walks of the zone (steps up to 40 m/s, speeds that jump), with discs that now
 /// and then jump next to the zone or start to move, every row left out has its true budget above
-/// the floor, the floor is above the cap, and no moving disc is left out.
+/// the floor, the floor is above the cap, and no moving disc is left out; told which disc may
+/// have changed, the unvisited path leaves out the same rows with the same floor, bit for bit.
 #[test]
 fn every_row_left_out_keeps_its_budget_above_the_floor() {
     let (alpha, h, rc, cap) = (2.0, 0.01, 0.5, 4.0);
@@ -185,6 +202,9 @@ fn every_row_left_out_keeps_its_budget_above_the_floor() {
     let (mut left_out, mut moved_back) = (0usize, 0usize);
     for _walk in 0..20 {
         let mut far = FarRows::new(alpha, h, rc, Some(cap));
+        // The same, told at each sample which disc may have changed (`None` at the first).
+        let mut told = FarRows::new(alpha, h, rc, Some(cap));
+        let mut first = true;
         let mut discs: Vec<ObstacleBall> = (0..64)
             .map(|_| ObstacleBall {
                 center: Vector2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0)),
@@ -207,7 +227,12 @@ fn every_row_left_out_keeps_its_budget_above_the_floor() {
             } else {
                 discs[changed].velocity = Vector2::zeros();
             }
-            far.pick(&discs, c, speed);
+            far.pick(&discs, None, c, speed);
+            let list = [changed];
+            told.pick(&discs, (!first).then_some(&list[..]), c, speed);
+            first = false;
+            assert_eq!(told.near(), far.near(), "told which disc changed");
+            assert_eq!(told.floor().to_bits(), far.floor().to_bits());
             let near = far.near();
             for (j, o) in discs.iter().enumerate() {
                 if near.contains(&j) {
@@ -249,9 +274,9 @@ fn without_a_cap_every_row_is_built() {
         };
         5
     ];
-    far.pick(&discs, Vector2::zeros(), 1.0);
+    far.pick(&discs, None, Vector2::zeros(), 1.0);
     assert_eq!(far.near(), &[0, 1, 2, 3, 4]);
     let mut capped = FarRows::new(2.0, 0.01, 0.5, Some(4.0));
-    capped.pick(&discs, Vector2::zeros(), 1.0);
+    capped.pick(&discs, None, Vector2::zeros(), 1.0);
     assert!(capped.near().is_empty());
 }

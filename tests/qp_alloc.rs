@@ -94,6 +94,7 @@ fn the_screened_control_step_does_not_allocate() {
             velocity: Vector2::zeros(),
             spin: 0.0,
             obstacles: &balls,
+            rewritten: None,
             poses: &[],
             peers: vcz::control::PeerView::NONE,
         };

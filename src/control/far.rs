@@ -15,19 +15,66 @@
 //! reached zero the row's `R <= d` would already fail, and before that the rates hold).
 //!
 //! **The skip.** A row enters the skip with a budget of at least [`ENTER`] times the speed cap
-//! `v` (`sqrt 2` times the zone speed limit, else twice the nominal's top speed), and is built
-//! again once its bound falls under `v`, or its ball changes at all. The QP is solved on the
+//! `v` (1.5 times the zone speed limit, past the box's `sqrt 2`, else twice the nominal's top
+//! speed), and is built again once its bound falls under `v`, or its ball changes at all. The QP is solved on the
 //! rows left; its answer `u*` is the whole QP's when `|u*|` is within every skipped row's
 //! bound (then it meets them all: the working-set argument of `qp::screen`). If it is not,
 //! every row comes back and the QP is solved again, so the answer is always the QP's on
 //! every row. An infeasible reduced QP makes the whole one infeasible too.
 
+//!
+//! **Unvisited.** When the observation says which balls may have changed
+//! ([`super::Observation::rewritten`]), a left-out row is not visited at all: the others are
+//! the same bits as at the last sample, so only the listed ones are checked, and the rows
+//! whose bound falls under the cap surface from a min-heap on their keys. The rows built and
+//! the floor are the ones a visit of every obstacle gives (`tests/control_far.rs` runs both).
+
 use super::ObstacleBall;
 use nalgebra::Vector2;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
 
 /// A row leaves the QP at a budget of `ENTER` speed caps, and comes back under one: the
 /// margin is how far the zone may drift before the row is looked at again.
 pub const ENTER: f64 = 2.0;
+
+/// A left-out row's key in the heap, stamped with its obstacle's generation (a stale one is
+/// dropped when it surfaces).
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    key: f64,
+    obstacle: usize,
+    generation: u32,
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Entry {
+    /// Reversed: the heap's top is the least key (ties by obstacle).
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .key
+            .total_cmp(&self.key)
+            .then(other.obstacle.cmp(&self.obstacle))
+    }
+}
+
+/// Whether a ball's row may be left out at all: seen, without velocity or velocity error.
+fn still(o: &ObstacleBall) -> bool {
+    !o.hidden
+        & (o.velocity.x == 0.0)
+        & (o.velocity.y == 0.0)
+        & (o.uncertainty.center_velocity == 0.0)
+}
 
 /// The broad phase's state for one controller.
 #[derive(Clone, Debug)]
@@ -43,6 +90,14 @@ pub struct FarRows {
     /// is built) and the ball it was computed for (any change brings the row back).
     keys: Vec<f64>,
     balls: Vec<(Vector2<f64>, f64)>,
+    generation: Vec<u32>,
+    /// The left-out rows by key and the built ones ascending, for the unvisited path; kept
+    /// only while `synced` (a visit of every obstacle leaves them stale).
+    heap: BinaryHeap<Entry>,
+    built: Vec<usize>,
+    synced: bool,
+    /// `built` needs listing again (a row left or came back).
+    stale: bool,
     near: Vec<usize>,
     /// The least skipped budget bound at this sample.
     floor: f64,
@@ -62,6 +117,11 @@ impl FarRows {
             last: None,
             keys: Vec::new(),
             balls: Vec::new(),
+            generation: Vec::new(),
+            heap: BinaryHeap::new(),
+            built: Vec::new(),
+            synced: false,
+            stale: false,
             near: Vec::new(),
             floor: f64::INFINITY,
             reruns: 0,
@@ -85,13 +145,24 @@ impl FarRows {
     }
 
     /// Picks this sample's rows at zone centre `c`, the last answer's speed `speed` being
-    /// the one `fill_avoid` inflates with.
-    pub fn pick(&mut self, obstacles: &[ObstacleBall], c: Vector2<f64>, speed: f64) {
+    /// the one `fill_avoid` inflates with; `rewritten` as [`super::Observation::rewritten`]
+    /// (`None`: every obstacle is visited).
+    pub fn pick(
+        &mut self,
+        obstacles: &[ObstacleBall],
+        rewritten: Option<&[usize]>,
+        c: Vector2<f64>,
+        speed: f64,
+    ) {
         self.near.clear();
         self.floor = f64::INFINITY;
         let n = obstacles.len();
-        self.keys.resize(n, f64::NEG_INFINITY);
-        self.balls.resize(n, (Vector2::zeros(), 0.0));
+        if n != self.keys.len() {
+            self.keys.resize(n, f64::NEG_INFINITY);
+            self.balls.resize(n, (Vector2::zeros(), 0.0));
+            self.generation.resize(n, 0);
+            self.synced = false;
+        }
         let Some(cap) = self.cap else {
             self.near.extend(0..n);
             return;
@@ -100,44 +171,161 @@ impl FarRows {
             self.drift += (c - c0).norm() + (speed - s0).max(0.0) * self.half_period;
         }
         self.last = Some((c, speed));
-        let (alpha, drift, inflate) = (
-            self.alpha,
-            self.drift,
-            self.zone_radius + speed * self.half_period,
-        );
+        match rewritten {
+            Some(list) if self.synced => self.pick_unvisited(obstacles, list, c, (speed, cap)),
+            _ => {
+                self.pick_visiting(obstacles, c, (speed, cap));
+                if rewritten.is_some() {
+                    self.sync();
+                } else {
+                    self.synced = false;
+                }
+            }
+        }
+    }
+
+    /// Obstacle `j`'s row examined afresh (it is built this sample, or its key is reset): left
+    /// out with its key when still with a budget of [`ENTER`] caps, else pushed to `near`.
+    fn examine(&mut self, j: usize, o: &ObstacleBall, c: Vector2<f64>, (speed, cap): (f64, f64)) {
+        self.keys[j] = f64::NEG_INFINITY;
+        if still(o) {
+            let radius = o.radius + o.uncertainty.center;
+            let d = (c - o.center).norm();
+            let r = radius + self.zone_radius + speed * self.half_period;
+            let budget = self.alpha * (d * d - r * r) / (2.0 * d);
+            if budget >= ENTER * cap {
+                let key = budget + self.alpha * self.drift;
+                self.keys[j] = key;
+                self.balls[j] = (o.center, radius);
+                self.floor = self.floor.min(key - self.alpha * self.drift);
+                if self.synced {
+                    self.leave(j, key);
+                }
+                return;
+            }
+        }
+        self.near.push(j);
+    }
+
+    /// Every obstacle visited: a left-out row stays out while still, with the same ball and
+    /// its bound at least the cap.
+    fn pick_visiting(&mut self, obstacles: &[ObstacleBall], c: Vector2<f64>, sc: (f64, f64)) {
+        let ad = self.alpha * self.drift;
         // A local floor: kept in `self` it was a store per obstacle on the loop's critical path.
         let mut floor = f64::INFINITY;
-        for (j, ((o, key), ball)) in obstacles
-            .iter()
-            .zip(&mut self.keys)
-            .zip(&mut self.balls)
-            .enumerate()
-        {
-            let still = !o.hidden
-                & (o.velocity.x == 0.0)
-                & (o.velocity.y == 0.0)
-                & (o.uncertainty.center_velocity == 0.0);
+        for (j, o) in obstacles.iter().enumerate() {
+            let bound = self.keys[j] - ad;
+            let ball = self.balls[j];
             let radius = o.radius + o.uncertainty.center;
-            let bound = *key - alpha * drift;
-            if still & (bound >= cap) & (o.center == ball.0) & (radius == ball.1) {
+            if still(o) & (bound >= sc.1) & (o.center == ball.0) & (radius == ball.1) {
                 floor = floor.min(bound);
                 continue;
             }
-            *key = f64::NEG_INFINITY;
-            if still {
-                let d = (c - o.center).norm();
-                let r = radius + inflate;
-                let budget = alpha * (d * d - r * r) / (2.0 * d);
-                if budget >= ENTER * cap {
-                    *key = budget + alpha * drift;
-                    *ball = (o.center, radius);
-                    floor = floor.min(budget);
-                    continue;
-                }
-            }
-            self.near.push(j);
+            self.examine(j, o, c, sc);
         }
-        self.floor = floor;
+        self.floor = self.floor.min(floor);
+    }
+
+    /// Only the listed balls, the rows whose bound surfaces under the cap and the built rows
+    /// visited: the others are the last sample's, bit for bit.
+    fn pick_unvisited(
+        &mut self,
+        obstacles: &[ObstacleBall],
+        list: &[usize],
+        c: Vector2<f64>,
+        sc: (f64, f64),
+    ) {
+        for &j in list {
+            let (Some(o), Some(&key)) = (obstacles.get(j), self.keys.get(j)) else {
+                continue;
+            };
+            let ball = self.balls[j];
+            let radius = o.radius + o.uncertainty.center;
+            if key > f64::NEG_INFINITY && !(still(o) & (o.center == ball.0) & (radius == ball.1)) {
+                self.come_back(j);
+            }
+        }
+        let ad = self.alpha * self.drift;
+        while let Some(top) = self.heap.peek().copied() {
+            if top.generation != self.generation[top.obstacle] {
+                self.heap.pop();
+            } else if top.key - ad >= sc.1 {
+                break;
+            } else {
+                self.heap.pop();
+                self.come_back(top.obstacle);
+            }
+        }
+        if self.stale {
+            let keys = &self.keys;
+            self.built.clear();
+            self.built
+                .extend((0..keys.len()).filter(|&j| keys[j] == f64::NEG_INFINITY));
+            self.stale = false;
+        }
+        let built = std::mem::take(&mut self.built);
+        for &j in &built {
+            self.examine(j, &obstacles[j], c, sc);
+        }
+        self.built = built;
+        while let Some(top) = self.heap.peek().copied() {
+            if top.generation == self.generation[top.obstacle] {
+                self.floor = self.floor.min(top.key - ad);
+                break;
+            }
+            self.heap.pop();
+        }
+    }
+
+    /// Obstacle `j`'s row out of the QP from this sample, under `key`. Stale entries surface
+    /// only at the top, so past twice the obstacles the heap is laid again from the keys: its
+    /// size stays bounded by the obstacles, not the horizon.
+    fn leave(&mut self, j: usize, key: f64) {
+        self.heap.push(Entry {
+            key,
+            obstacle: j,
+            generation: self.generation[j],
+        });
+        self.stale = true;
+        if self.heap.len() > 2 * self.keys.len() + 16 {
+            let (keys, generation) = (&self.keys, &self.generation);
+            let live = (0..keys.len())
+                .filter(|&j| keys[j] > f64::NEG_INFINITY)
+                .map(|j| Entry {
+                    key: keys[j],
+                    obstacle: j,
+                    generation: generation[j],
+                });
+            self.heap = live.collect();
+        }
+    }
+
+    /// Obstacle `j`'s row built again (its heap entry now stale).
+    fn come_back(&mut self, j: usize) {
+        self.keys[j] = f64::NEG_INFINITY;
+        self.generation[j] = self.generation[j].wrapping_add(1);
+        self.stale = true;
+    }
+
+    /// The heap and the built list from the keys, after a visit of every obstacle.
+    fn sync(&mut self) {
+        self.heap.clear();
+        self.built.clear();
+        for j in 0..self.keys.len() {
+            self.generation[j] = self.generation[j].wrapping_add(1);
+            let key = self.keys[j];
+            if key == f64::NEG_INFINITY {
+                self.built.push(j);
+            } else {
+                self.heap.push(Entry {
+                    key,
+                    obstacle: j,
+                    generation: self.generation[j],
+                });
+            }
+        }
+        self.synced = true;
+        self.stale = false;
     }
 
     /// Whether the reduced QP's answer `u` meets every skipped row (always, with none).
@@ -151,6 +339,7 @@ impl FarRows {
     pub fn release(&mut self, obstacles: usize) {
         self.reruns += 1;
         self.keys.fill(f64::NEG_INFINITY);
+        self.synced = false;
         self.near.clear();
         self.near.extend(0..obstacles);
         self.floor = f64::INFINITY;

@@ -52,6 +52,11 @@ pub struct Observation<'a> {
     /// One ball per obstacle, in world order (with the obstacle sensor: as estimated, with its
     /// [`ObstacleBall::uncertainty`], and [`ObstacleBall::hidden`] beyond the range).
     pub obstacles: &'a [ObstacleBall],
+    /// The obstacles whose ball may differ from the previous observation of the same source,
+    /// ascending: every other ball is that observation's, bit for bit. `None` (a source's first
+    /// observation, sensed obstacles, any caller that does not track it): any may differ. What
+    /// lets the broad phase over still obstacles ([`far`]) leave them unvisited.
+    pub rewritten: Option<&'a [usize]>,
     /// One pose per obstacle, in world order, from its motion law (or, with the obstacle
     /// sensor, as [`perceive`] estimates it from measured poses): what the `shape` model
     /// places its convex parts with (empty when no controller reads it).

@@ -316,7 +316,8 @@ impl VczController {
     fn zone_velocity(&mut self, obs: &Observation, c: Vector2<f64>) -> QpSolution {
         let balls = self.shapes.is_none();
         if balls {
-            self.far.pick(obs.obstacles, c, self.last_feasible.norm());
+            let speed = self.last_feasible.norm();
+            self.far.pick(obs.obstacles, obs.rewritten, c, speed);
         }
         let nominal = self.nominal(c, obs);
         let reach = Constraint::cbf(

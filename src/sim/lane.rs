@@ -117,7 +117,11 @@ impl<'w, 'c> Lane<'w, 'c> {
         observation(
             self.measured,
             self.truth.spin,
-            (&self.balls, &self.poses),
+            (
+                &self.balls,
+                &self.poses,
+                rewritten(&self.perception, &self.view),
+            ),
             t,
             peers,
         )
@@ -129,7 +133,11 @@ impl<'w, 'c> Lane<'w, 'c> {
         let obs = observation(
             self.measured,
             self.truth.spin,
-            (&self.balls, &self.poses),
+            (
+                &self.balls,
+                &self.poses,
+                rewritten(&self.perception, &self.view),
+            ),
             t,
             peers,
         );
@@ -147,7 +155,11 @@ impl<'w, 'c> Lane<'w, 'c> {
         let obs = observation(
             self.measured,
             self.truth.spin,
-            (&self.balls, &self.poses),
+            (
+                &self.balls,
+                &self.poses,
+                rewritten(&self.perception, &self.view),
+            ),
             t,
             peers,
         );
@@ -184,12 +196,21 @@ impl<'w, 'c> Lane<'w, 'c> {
     }
 }
 
+/// Which balls this sample's view rewrote ([`Observation::rewritten`]): the view's moving ones
+/// once it keeps the still ones; none known with an obstacle sensor.
+fn rewritten<'a>(perception: &Option<Perception>, view: &'a ObstacleView) -> Option<&'a [usize]> {
+    match perception {
+        Some(_) => None,
+        None => view.rewritten(),
+    }
+}
+
 /// The controller's view at `t`: the measured state, the obstacles as it knows them (balls and
 /// poses) and the peers' published zones; never the engine's truth but the spin.
 fn observation<'a>(
     (position, velocity): (Vector2<f64>, Vector2<f64>),
     spin: f64,
-    (obstacles, poses): (&'a [ObstacleBall], &'a [ObstaclePose]),
+    (obstacles, poses, rewritten): (&'a [ObstacleBall], &'a [ObstaclePose], Option<&'a [usize]>),
     t: f64,
     peers: PeerView<'a>,
 ) -> Observation<'a> {
@@ -199,6 +220,7 @@ fn observation<'a>(
         velocity,
         spin,
         obstacles,
+        rewritten,
         poses,
         peers,
     }

@@ -80,6 +80,8 @@ pub struct ObstacleView {
     moving: Vec<usize>,
     /// Whether [`Self::observe_kept`]'s buffer holds every still obstacle's ball already.
     kept: bool,
+    /// Whether the last [`Self::observe_kept`] wrote only the moving obstacles' balls.
+    only_moving: bool,
 }
 
 /// A ball as [`crate::world::Obstacle::ball_from`] gives it: centre, its velocity, radius.
@@ -112,6 +114,7 @@ impl ObstacleView {
             still,
             moving,
             kept: false,
+            only_moving: false,
         }
     }
 
@@ -127,7 +130,8 @@ impl ObstacleView {
     /// cost a sample nothing here (issue #28).
     pub fn observe_kept(&mut self, world: &World, t: f64, out: &mut [ObstacleBall]) {
         let settled = t.is_finite() && t >= 0.0;
-        if !(self.kept && settled) {
+        self.only_moving = self.kept && settled;
+        if !self.only_moving {
             self.observe(world, t, out);
             self.kept = settled;
             return;
@@ -137,6 +141,13 @@ impl ObstacleView {
                 *slot = self.ball(world, j, t);
             }
         }
+    }
+
+    /// The obstacles whose balls the last [`Self::observe_kept`] wrote, ascending, when it
+    /// left every other slot as the call before left it (`None` after it wrote them all):
+    /// [`crate::control::Observation::rewritten`].
+    pub fn rewritten(&self) -> Option<&[usize]> {
+        self.only_moving.then_some(&self.moving[..])
     }
 
     /// Obstacle `j`'s ball at `t`, grown by `R_a`.
