@@ -17,6 +17,7 @@ mod judge_exact;
 mod judge_oracle;
 mod judge_pairs;
 mod judge_records;
+mod judge_still;
 mod judge_terms;
 mod judge_turning;
 

@@ -54,6 +54,18 @@ pub trait Plant {
     }
     /// Every obstacle's true pose and twist now, in world order.
     fn obstacles(&self, out: &mut [Kinematics]);
+    /// The obstacles whose pose [`Plant::obstacles`] may change from call to call, ascending:
+    /// every other one's is the same bits at every call. `None` (the default, and what any
+    /// plant that wraps another must answer unless it moves none): no such promise, and the
+    /// judge compares each pose it relies on at every sample.
+    fn moving_obstacles(&self) -> Option<&[usize]> {
+        None
+    }
+    /// [`Plant::obstacles`] into `out` as an earlier call left it: only the poses that may
+    /// have changed are written (all of them by default).
+    fn refresh_obstacles(&self, out: &mut [Kinematics]) {
+        self.obstacles(out);
+    }
     /// Number of loose debris bodies.
     fn debris_count(&self) -> usize {
         0

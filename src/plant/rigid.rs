@@ -53,6 +53,8 @@ pub struct RigidPlant {
     /// A fixed obstacle's kinematics, read once: the engine never moves a fixed body (the
     /// golden traces, which hold every obstacle's pose at every row, pin it).
     fixed: Vec<Option<Kinematics>>,
+    /// The obstacles that are not fixed (a law moves them), ascending.
+    moving: Vec<usize>,
     debris: Vec<RigidBodyHandle>,
     k: usize,
     grid: TimeGrid,
@@ -209,16 +211,18 @@ impl RigidPlant {
         for spec in specs {
             debris.extend(insert_debris(spec, &mut bodies, &mut colliders)?);
         }
-        let fixed = obstacles
+        let fixed: Vec<Option<Kinematics>> = obstacles
             .iter()
             .map(|o| (!o.moving).then(|| kinematics(&bodies[o.body])))
             .collect();
+        let moving = (0..fixed.len()).filter(|&j| fixed[j].is_none()).collect();
         Ok(RigidPlant {
             engine: Engine::new(world.dt(), bodies, colliders, obstacles),
             controlled,
             index,
             obstacle_of,
             fixed,
+            moving,
             debris,
             k: 0,
             grid: world.time_grid(),
@@ -307,6 +311,19 @@ impl Plant for RigidPlant {
                 Some(k) => *k,
                 None => kinematics(&self.engine.bodies[o.body]),
             };
+        }
+    }
+
+    /// A fixed obstacle's kinematics are the copy read at build: the same bits at every call.
+    fn moving_obstacles(&self) -> Option<&[usize]> {
+        Some(&self.moving)
+    }
+
+    fn refresh_obstacles(&self, out: &mut [Kinematics]) {
+        for &j in &self.moving {
+            if let (Some(o), Some(slot)) = (self.engine.obstacles.get(j), out.get_mut(j)) {
+                *slot = kinematics(&self.engine.bodies[o.body]);
+            }
         }
     }
 

@@ -49,6 +49,8 @@ struct Shared {
     near: Near,
     truth: Vec<Kinematics>,
     obstacles: Vec<Kinematics>,
+    /// Whether `obstacles` holds a full [`Plant::obstacles`] call's poses.
+    sensed: bool,
     debris: Vec<Kinematics>,
     engine: Vec<(usize, usize)>,
     inputs: Vec<(Vector2<f64>, f64)>,
@@ -76,7 +78,13 @@ impl Episode<'_, '_, '_> {
     /// Sense: the truth at `t` to every judge, and each body's view of the obstacles.
     pub(super) fn sense(&mut self, t: f64) {
         let sh = &mut self.shared;
-        self.plant.obstacles(&mut sh.obstacles);
+        // The first sample writes every pose; later ones only those the plant may move.
+        if sh.sensed {
+            self.plant.refresh_obstacles(&mut sh.obstacles);
+        } else {
+            self.plant.obstacles(&mut sh.obstacles);
+            sh.sensed = true;
+        }
         for (i, lane) in self.lanes.iter_mut().enumerate() {
             lane.sense(t, self.plant.as_ref(), i, &sh.obstacles);
             sh.truth[i] = lane.truth;
@@ -321,6 +329,7 @@ pub(super) fn begin<'w, 'c, 's>(
     for (i, (w, c)) in worlds.iter().zip(controllers).enumerate() {
         let mut lane = Lane::new(w, i, c, options, steps)?;
         lane.judge.set_far_distances_of(&shown);
+        lane.judge.set_moving(plant.moving_obstacles());
         lanes.push(lane);
     }
     let pairs = if n > 1 {
@@ -393,6 +402,7 @@ fn shared(bodies: &Bodies<'_>, lanes: &[Lane<'_, '_>], debris: usize) -> Shared 
         near: Near::default(),
         truth: vec![Kinematics::rest(); n],
         obstacles: vec![Kinematics::rest(); obstacles],
+        sensed: false,
         debris: vec![Kinematics::rest(); debris],
         engine: Vec::new(),
         inputs: vec![(Vector2::zeros(), 0.0); n],

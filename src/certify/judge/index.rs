@@ -15,9 +15,13 @@
 //! `E_m = D_m + r_m + 2 L_m h_m < B_j = D_k + G_k + r_k - floor_k (1 + 1e-9) - TOL`, less a
 //! slack far above f64's rounding of these sums. `B_j` is kept in a min-heap; a sample pops
 //! the obstacles whose `B_j` it reaches (and those the engine reports, or whose pose moved),
-//! which the broad phase then measures exactly: each pruned step's records are the ones the
-//! unindexed judge makes, and the only one a later step reads, the previous sample's joined
-//! bound, is recomputed on popping from the body's previous swept ball.
+//! which the broad phase then measures exactly (whether a pose moved is read by comparing
+//! its bits at every sample, or, where the plant says which obstacles it may move, by
+//! comparing only theirs: a rigid plant's fixed obstacle is the copy it read at build,
+//! `Plant::moving_obstacles`; a plant that says nothing has every pose compared): each pruned
+//! step's records are the ones the unindexed judge makes, and the only one a later step reads,
+//! the previous sample's joined bound, is recomputed on popping from the body's previous swept
+//! ball.
 
 use super::{Judge, Previous};
 use crate::certify::pairs::SweptBall;
@@ -77,6 +81,9 @@ pub(super) struct FarIndex {
     odometer: f64,
     /// The body's swept ball over the step before this one.
     pub(super) last_own: Option<SweptBall>,
+    /// The obstacles the plant may move, when it says so ([`crate::plant::Plant::moving_obstacles`]):
+    /// only their poses are compared; the others are the same bits at every sample.
+    moving: Option<Vec<usize>>,
 }
 
 /// The slack on a budget or a level: far above the rounding of the sums it is made of.
@@ -128,12 +135,55 @@ impl FarIndex {
     pub(super) fn skipped(&self) -> usize {
         self.skipped
     }
+
+    /// The skipped obstacles to measure again because the engine reports them (no longer
+    /// eligible) or their pose moved, into `popped`: with the plant's word on which may move,
+    /// only those poses are compared (the engine's reports are read whatever it says).
+    fn moved(&mut self, obstacles: &[Kinematics], engine: &[bool], popped: &mut Vec<usize>) {
+        match &self.moving {
+            Some(moving) => {
+                for &j in moving {
+                    let (Some(k), Some(pose)) = (obstacles.get(j), self.pose.get(j)) else {
+                        continue;
+                    };
+                    if self.skip[j] && !same_bits(k, pose) {
+                        popped.push(j);
+                    }
+                }
+                for (j, (&reported, &skip)) in engine.iter().zip(&self.skip).enumerate() {
+                    if reported & skip {
+                        self.eligible[j] = false;
+                        popped.push(j);
+                    }
+                }
+            }
+            None => {
+                // Zipped and without short cuts: indexed, the loop reloaded its slices at every
+                // obstacle and branched on each field (issue #28: 8 ns an obstacle a sample).
+                let flags = self.skip.iter().zip(&self.pose);
+                for (j, (k, (&skip, pose))) in obstacles.iter().zip(flags).enumerate() {
+                    let reported = engine.get(j).copied().unwrap_or(false);
+                    if skip & (reported | !same_bits(k, pose)) {
+                        self.eligible[j] &= !reported;
+                        popped.push(j);
+                    }
+                }
+            }
+        }
+    }
 }
 
 impl Judge {
     /// Obstacles the far index skipped at the last sample (pruned unvisited).
     pub fn skipped_far(&self) -> usize {
         self.index.skipped
+    }
+
+    /// The plant's word on which obstacles it may move ([`crate::plant::Plant::moving_obstacles`];
+    /// `None`: every skipped obstacle's pose is compared at every sample). Set before the first
+    /// sample.
+    pub fn set_moving(&mut self, moving: Option<&[usize]>) {
+        self.index.moving = moving.map(<[usize]>::to_vec);
     }
 
     /// Which obstacles the index may hold: still ones whose distances are not measured far.
@@ -168,16 +218,7 @@ impl Judge {
         let ix = &mut self.index;
         let mut popped = Vec::new();
         if ix.skipped > 0 {
-            // Zipped and without short cuts: indexed, the loop reloaded its slices at every
-            // obstacle and branched on each field (issue #28: 8 ns an obstacle a sample).
-            let flags = ix.skip.iter().zip(&ix.pose);
-            for (j, (k, (&skip, pose))) in obstacles.iter().zip(flags).enumerate() {
-                let reported = engine.get(j).copied().unwrap_or(false);
-                if skip & (reported | !same_bits(k, pose)) {
-                    ix.eligible[j] &= !reported;
-                    popped.push(j);
-                }
-            }
+            ix.moved(obstacles, engine, &mut popped);
         }
         let level = ix.odometer + own.radius + 2.0 * lh;
         let level = level + slack(level.abs() + l1(own.center));
