@@ -1,5 +1,6 @@
 //! The plant's word on which obstacles it may move (`Plant::moving_obstacles`, issue #28): the
-//! rigid plant's fixed obstacles are the copies it read at build, so the judge's far index
+//! rigid plant's fixed obstacles are the copies it read at build (the first-order plant's still
+//! ones computed once), so the judge's far index
 //! compares only the others' poses, and the episode refreshes only theirs. Told or not, every
 //! result is the same bits; and a plant that says nothing has every pose compared, so a far
 //! disc it moves onto the body is caught.
@@ -63,7 +64,12 @@ impl Plant for Unsaid {
 
 /// The paper's rigid world with 24 static discs 30 m and more away.
 fn crowded() -> World {
-    let mut w = World::load(root().join("worlds/paper_rigid.toml")).expect("paper world");
+    crowded_from("worlds/paper_rigid.toml")
+}
+
+/// World `path` with 24 static discs 30 m and more away.
+fn crowded_from(path: &str) -> World {
+    let mut w = World::load(root().join(path)).expect("paper world");
     for k in 0..24 {
         let (x, y) = (-30.0 - 3.0 * (k % 6) as f64, -30.0 - 3.0 * (k / 6) as f64);
         w.obstacles
@@ -87,11 +93,13 @@ fn run(w: &World, plant: Box<dyn Plant>) -> (String, String) {
 }
 
 /// Told which obstacles may move or not, the run is the same bits, in worlds whose far index
-/// skips discs (the crowded paper world) and whose obstacles move (orbits, heavy).
+/// skips discs (the crowded paper worlds, rigid and first-order) and whose obstacles move
+/// (orbits, heavy).
 #[test]
 fn the_plants_word_changes_no_result() {
     let worlds = [
         crowded(),
+        crowded_from("worlds/paper.toml"),
         World::load(root().join("worlds/orbits.toml")).expect("orbits"),
         World::load(root().join("worlds/heavy.toml")).expect("heavy"),
     ];

@@ -2,6 +2,7 @@
 //! copy per body (points never collide, so only the judge can see two of them meet).
 
 use super::{Applied, Plant, PlantError};
+use crate::world::motion::MotionLaw;
 use crate::world::time::TimeGrid;
 use crate::world::{Kinematics, Obstacle, OdeSpec, values::v2};
 use nalgebra::{Matrix2, Vector2};
@@ -60,6 +61,11 @@ impl Point {
 pub struct OdePlant {
     points: Vec<Point>,
     obstacles: Vec<Obstacle>,
+    /// A still obstacle's kinematics (a static law without spin), the same bits at every
+    /// `t >= 0`: computed once (issue #28).
+    still: Vec<Option<Kinematics>>,
+    /// The others, ascending: the ones whose pose changes.
+    moving: Vec<usize>,
     t: f64,
     k: usize,
     grid: TimeGrid,
@@ -73,7 +79,16 @@ impl OdePlant {
 
     /// One body per spec, in order, on the shared obstacles and grid.
     pub fn many(specs: &[OdeSpec], obstacles: &[Obstacle], grid: TimeGrid) -> OdePlant {
+        let still: Vec<Option<Kinematics>> = obstacles
+            .iter()
+            .map(|o| {
+                let still = matches!(o.motion, MotionLaw::Static { .. }) && o.spin.0 == 0.0;
+                still.then(|| o.kinematics(0.0))
+            })
+            .collect();
         OdePlant {
+            moving: (0..still.len()).filter(|&j| still[j].is_none()).collect(),
+            still,
             points: specs
                 .iter()
                 .map(|spec| Point {
@@ -115,8 +130,21 @@ impl Plant for OdePlant {
     }
 
     fn obstacles(&self, out: &mut [Kinematics]) {
-        for (o, k) in self.obstacles.iter().zip(out) {
-            *k = o.kinematics(self.t);
+        for ((o, still), k) in self.obstacles.iter().zip(&self.still).zip(out) {
+            *k = still.unwrap_or_else(|| o.kinematics(self.t));
+        }
+    }
+
+    /// A still obstacle's kinematics are computed once: the same bits at every call.
+    fn moving_obstacles(&self) -> Option<&[usize]> {
+        Some(&self.moving)
+    }
+
+    fn refresh_obstacles(&self, out: &mut [Kinematics]) {
+        for &j in &self.moving {
+            if let (Some(o), Some(k)) = (self.obstacles.get(j), out.get_mut(j)) {
+                *k = o.kinematics(self.t);
+            }
         }
     }
 
