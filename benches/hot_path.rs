@@ -207,6 +207,79 @@ fn control_step(c: &mut Criterion) {
     }
 }
 
+/// `control_step_far/{paper,far256_visiting,far256_told}`: one `VczController::act` on
+/// `worlds/paper_rigid.toml` replaying its own run's observations, alone and with 256 static
+/// discs 40 m and more away (issue #28): visiting every obstacle at every sample, and told
+/// which balls changed (`Observation::rewritten`, the paper's moving disc) as a run tells it.
+fn control_step_far(c: &mut Criterion) {
+    let paper = world("paper_rigid.toml");
+    let options = RunOptions {
+        record_trace: true,
+        ..RunOptions::default()
+    };
+    let trace = sim::run(&paper, &options)
+        .expect("run")
+        .trace
+        .expect("trace");
+    // The discs written into the file before its target, as BENCHMARKS.md's script does.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_rigid.toml");
+    let base = std::fs::read_to_string(&path).expect("paper_rigid.toml");
+    let disc = |k: usize| {
+        let (x, y) = (-40.0 + 3.0 * (k % 16) as f64, -40.0 - 3.0 * (k / 16) as f64);
+        format!(
+            "[[obstacles]]\nshape = {{ type = \"circle\", radius = 0.2 }}\n\
+             motion = {{ type = \"static\", position = [{x:?}, {y:?}] }}\n\n"
+        )
+    };
+    let discs = (0..256).map(disc).collect::<String>();
+    let far = World::parse(
+        &base.replace("[target]", &format!("{discs}[target]")),
+        &path,
+    )
+    .expect("the far discs parse");
+    assert_eq!(far.obstacles.len(), paper.obstacles.len() + 256);
+    let mut group = c.benchmark_group("control_step_far");
+    let moving = [1usize];
+    for (name, w, told) in [
+        ("paper", &paper, true),
+        ("far256_visiting", &far, false),
+        ("far256_told", &far, true),
+    ] {
+        let view = sim::ObstacleView::new(w);
+        let samples: Vec<(f64, Vector2<f64>, Vec<ObstacleBall>)> = (0..trace.len())
+            .map(|i| {
+                let r = trace.row(i);
+                let mut balls = vec![ObstacleBall::default(); w.obstacles.len()];
+                view.observe(w, r[0], &mut balls);
+                (r[0], Vector2::new(r[1], r[2]), balls)
+            })
+            .collect();
+        let build = || sim::vcz_controller(w).expect("controller");
+        let (mut ctrl, mut i) = (build(), 0usize);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                if i == samples.len() {
+                    (ctrl, i) = (build(), 0);
+                }
+                let (t, position, balls) = &samples[i];
+                let obs = Observation {
+                    t: *t,
+                    position: *position,
+                    velocity: Vector2::zeros(),
+                    spin: 0.0,
+                    obstacles: balls,
+                    rewritten: (told && i > 0).then_some(&moving[..]),
+                    poses: &[],
+                    peers: vcz::control::PeerView::NONE,
+                };
+                i += 1;
+                black_box(ctrl.act(&obs))
+            })
+        });
+    }
+    group.finish();
+}
+
 /// `stress_throughput/{auto,clarabel}/jobs{1,2}`: a fixed 100-episode campaign of
 /// `worlds/gusts.toml` (seed 1), each episode drawn, applied and run exactly as `vcz stress`
 /// does (`stress::sample`), on a pool of 1 or 2 threads. Episodes per second = 100 / time.
@@ -280,6 +353,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = hot_path;
     config = config();
-    targets = cbf_qp, control_step, episode_paper, episode_rigid, stress_throughput
+    targets = cbf_qp, control_step, control_step_far, episode_paper, episode_rigid, stress_throughput
 }
 criterion_main!(hot_path);
