@@ -3,7 +3,8 @@
 //! One function per bench, all in one group at the bottom; add a bench by writing a function
 //! and listing it there. Names are part of BENCHMARKS.md.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix2, Vector2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -12,7 +13,9 @@ use std::path::Path;
 use std::time::Duration;
 use vcz::control::barrier::{self, ReachSchedule};
 use vcz::control::qp::{CbfQp, Constraint, QpConfig, QpSolver};
+use vcz::control::vcz::VczController;
 use vcz::control::{Controller, Observation, ObstacleBall};
+use vcz::report::trace::Trace;
 use vcz::sim::{self, RunOptions};
 use vcz::world::World;
 
@@ -156,53 +159,75 @@ fn episodes(c: &mut Criterion, name: &str, world: &World) {
     }
 }
 
-/// `control_step/many` (auto) and `control_step_clarabel/many`: one `VczController::act` on
-/// `worlds/debris_field.toml` (150 obstacles), replaying the observations of its own run in
-/// order, so that the controller's state follows the run's (a fresh controller at each wrap).
-fn control_step(c: &mut Criterion) {
-    let world = world("debris_field.toml");
+/// A run's trace, to replay its observations.
+fn recorded(world: &World) -> Trace {
     let options = RunOptions {
         record_trace: true,
         ..RunOptions::default()
     };
-    let trace = sim::run(&world, &options)
+    sim::run(world, &options)
         .expect("run")
         .trace
-        .expect("trace");
-    let view = sim::ObstacleView::new(&world);
-    let samples: Vec<(f64, Vector2<f64>, Vec<ObstacleBall>)> = (0..trace.len())
+        .expect("trace")
+}
+
+/// Each row's time, position and `world`'s balls then, as its view gives them.
+type Samples = Vec<(f64, Vector2<f64>, Vec<ObstacleBall>)>;
+
+fn samples(world: &World, trace: &Trace) -> Samples {
+    let view = sim::ObstacleView::new(world);
+    (0..trace.len())
         .map(|i| {
             let r = trace.row(i);
             let mut balls = vec![ObstacleBall::default(); world.obstacles.len()];
-            view.observe(&world, r[0], &mut balls);
+            view.observe(world, r[0], &mut balls);
             (r[0], Vector2::new(r[1], r[2]), balls)
         })
-        .collect();
+        .collect()
+}
+
+/// Bench `name`: one `act` a sample over `samples` in order, so that the controller's state
+/// follows the run's (a fresh controller from `build` at each wrap); every observation but a
+/// wrap's first says `rewritten` changed.
+fn replay(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    samples: &Samples,
+    build: impl Fn() -> VczController,
+    rewritten: Option<&[usize]>,
+) {
+    let (mut ctrl, mut i) = (build(), 0usize);
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            if i == samples.len() {
+                (ctrl, i) = (build(), 0);
+            }
+            let (t, position, balls) = &samples[i];
+            let obs = Observation {
+                t: *t,
+                position: *position,
+                velocity: Vector2::zeros(),
+                spin: 0.0,
+                obstacles: balls,
+                rewritten: rewritten.filter(|_| i > 0),
+                poses: &[],
+                peers: vcz::control::PeerView::NONE,
+            };
+            i += 1;
+            black_box(ctrl.act(&obs))
+        })
+    });
+}
+
+/// `control_step/many` (auto) and `control_step_clarabel/many`: one `VczController::act` on
+/// `worlds/debris_field.toml` (150 obstacles), replaying the observations of its own run.
+fn control_step(c: &mut Criterion) {
+    let world = world("debris_field.toml");
+    let samples = samples(&world, &recorded(&world));
     for (suffix, solver) in PATHS {
         let mut group = c.benchmark_group(format!("control_step{suffix}"));
         let build = || sim::vcz_controller_with(&world, None, solver).expect("controller");
-        let mut ctrl = build();
-        let mut i = 0usize;
-        group.bench_function("many", |b| {
-            b.iter(|| {
-                if i == samples.len() {
-                    (ctrl, i) = (build(), 0);
-                }
-                let (t, position, balls) = &samples[i];
-                i += 1;
-                let obs = Observation {
-                    t: *t,
-                    position: *position,
-                    velocity: Vector2::zeros(),
-                    spin: 0.0,
-                    obstacles: balls,
-                    rewritten: None,
-                    poses: &[],
-                    peers: vcz::control::PeerView::NONE,
-                };
-                black_box(ctrl.act(&obs))
-            })
-        });
+        replay(&mut group, "many", &samples, build, None);
         group.finish();
     }
 }
@@ -213,14 +238,7 @@ fn control_step(c: &mut Criterion) {
 /// which balls changed (`Observation::rewritten`, the paper's moving disc) as a run tells it.
 fn control_step_far(c: &mut Criterion) {
     let paper = world("paper_rigid.toml");
-    let options = RunOptions {
-        record_trace: true,
-        ..RunOptions::default()
-    };
-    let trace = sim::run(&paper, &options)
-        .expect("run")
-        .trace
-        .expect("trace");
+    let trace = recorded(&paper);
     // The discs written into the file before its target, as BENCHMARKS.md's script does.
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_rigid.toml");
     let base = std::fs::read_to_string(&path).expect("paper_rigid.toml");
@@ -245,37 +263,9 @@ fn control_step_far(c: &mut Criterion) {
         ("far256_visiting", &far, false),
         ("far256_told", &far, true),
     ] {
-        let view = sim::ObstacleView::new(w);
-        let samples: Vec<(f64, Vector2<f64>, Vec<ObstacleBall>)> = (0..trace.len())
-            .map(|i| {
-                let r = trace.row(i);
-                let mut balls = vec![ObstacleBall::default(); w.obstacles.len()];
-                view.observe(w, r[0], &mut balls);
-                (r[0], Vector2::new(r[1], r[2]), balls)
-            })
-            .collect();
         let build = || sim::vcz_controller(w).expect("controller");
-        let (mut ctrl, mut i) = (build(), 0usize);
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                if i == samples.len() {
-                    (ctrl, i) = (build(), 0);
-                }
-                let (t, position, balls) = &samples[i];
-                let obs = Observation {
-                    t: *t,
-                    position: *position,
-                    velocity: Vector2::zeros(),
-                    spin: 0.0,
-                    obstacles: balls,
-                    rewritten: (told && i > 0).then_some(&moving[..]),
-                    poses: &[],
-                    peers: vcz::control::PeerView::NONE,
-                };
-                i += 1;
-                black_box(ctrl.act(&obs))
-            })
-        });
+        let told = told.then_some(&moving[..]);
+        replay(&mut group, name, &samples(w, &trace), build, told);
     }
     group.finish();
 }

@@ -51,6 +51,7 @@ pub mod plant;
 pub mod report;
 pub mod requirement;
 pub mod sim;
+mod stamped;
 pub mod stats;
 pub mod stress;
 pub mod suite;

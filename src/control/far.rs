@@ -30,43 +30,13 @@
 //! the floor are the ones a visit of every obstacle gives (`tests/control_far.rs` runs both).
 
 use super::ObstacleBall;
+use crate::stamped::Stamped;
 use nalgebra::Vector2;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// A row leaves the QP at a budget of `ENTER` speed caps, and comes back under one: the
 /// margin is how far the zone may drift before the row is looked at again.
 pub const ENTER: f64 = 2.0;
-
-/// A left-out row's key in the heap, stamped with its obstacle's generation (a stale one is
-/// dropped when it surfaces).
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    key: f64,
-    obstacle: usize,
-    generation: u32,
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Entry {
-    /// Reversed: the heap's top is the least key (ties by obstacle).
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .key
-            .total_cmp(&self.key)
-            .then(other.obstacle.cmp(&self.obstacle))
-    }
-}
 
 /// Whether a ball's row may be left out at all: seen, without velocity or velocity error.
 fn still(o: &ObstacleBall) -> bool {
@@ -93,7 +63,7 @@ pub struct FarRows {
     generation: Vec<u32>,
     /// The left-out rows by key and the built ones ascending, for the unvisited path; kept
     /// only while `synced` (a visit of every obstacle leaves them stale).
-    heap: BinaryHeap<Entry>,
+    heap: BinaryHeap<Stamped>,
     built: Vec<usize>,
     synced: bool,
     /// `built` needs listing again (a row left or came back).
@@ -247,13 +217,13 @@ impl FarRows {
         }
         let ad = self.alpha * self.drift;
         while let Some(top) = self.heap.peek().copied() {
-            if top.generation != self.generation[top.obstacle] {
+            if top.generation != self.generation[top.item] {
                 self.heap.pop();
             } else if top.key - ad >= sc.1 {
                 break;
             } else {
                 self.heap.pop();
-                self.come_back(top.obstacle);
+                self.come_back(top.item);
             }
         }
         if self.stale {
@@ -269,7 +239,7 @@ impl FarRows {
         }
         self.built = built;
         while let Some(top) = self.heap.peek().copied() {
-            if top.generation == self.generation[top.obstacle] {
+            if top.generation == self.generation[top.item] {
                 self.floor = self.floor.min(top.key - ad);
                 break;
             }
@@ -281,9 +251,9 @@ impl FarRows {
     /// only at the top, so past twice the obstacles the heap is laid again from the keys: its
     /// size stays bounded by the obstacles, not the horizon.
     fn leave(&mut self, j: usize, key: f64) {
-        self.heap.push(Entry {
+        self.heap.push(Stamped {
             key,
-            obstacle: j,
+            item: j,
             generation: self.generation[j],
         });
         self.stale = true;
@@ -291,9 +261,9 @@ impl FarRows {
             let (keys, generation) = (&self.keys, &self.generation);
             let live = (0..keys.len())
                 .filter(|&j| keys[j] > f64::NEG_INFINITY)
-                .map(|j| Entry {
+                .map(|j| Stamped {
                     key: keys[j],
-                    obstacle: j,
+                    item: j,
                     generation: generation[j],
                 });
             self.heap = live.collect();
@@ -317,9 +287,9 @@ impl FarRows {
             if key == f64::NEG_INFINITY {
                 self.built.push(j);
             } else {
-                self.heap.push(Entry {
+                self.heap.push(Stamped {
                     key,
-                    obstacle: j,
+                    item: j,
                     generation: self.generation[j],
                 });
             }

@@ -25,40 +25,10 @@
 
 use super::{Judge, Previous};
 use crate::certify::pairs::SweptBall;
+use crate::stamped::Stamped;
 use crate::world::Kinematics;
 use crate::world::motion::MotionLaw;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-
-/// One obstacle's budget on the odometer scale, stamped with its generation (a stale one is
-/// dropped when it surfaces).
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    budget: f64,
-    obstacle: usize,
-    generation: u32,
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Entry {
-    /// Reversed: the heap's top is the smallest budget (ties by obstacle).
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .budget
-            .total_cmp(&self.budget)
-            .then(other.obstacle.cmp(&self.obstacle))
-    }
-}
 
 /// The index's state for one run's judge.
 #[derive(Default)]
@@ -70,7 +40,7 @@ pub(super) struct FarIndex {
     /// The pose it was indexed at (its samples must keep these bits).
     pose: Vec<Kinematics>,
     generation: Vec<u32>,
-    heap: BinaryHeap<Entry>,
+    heap: BinaryHeap<Stamped>,
     /// Indexed at the last sample, skipped from this one on.
     pending: Vec<(usize, f64)>,
     skipped: usize,
@@ -223,13 +193,13 @@ impl Judge {
         let level = ix.odometer + own.radius + 2.0 * lh;
         let level = level + slack(level.abs() + l1(own.center));
         while let Some(top) = ix.heap.peek().copied() {
-            if top.generation != ix.generation[top.obstacle] {
+            if top.generation != ix.generation[top.item] {
                 ix.heap.pop();
-            } else if level < top.budget {
+            } else if level < top.key {
                 break;
             } else {
                 ix.heap.pop();
-                popped.push(top.obstacle);
+                popped.push(top.item);
             }
         }
         for j in popped {
@@ -246,9 +216,9 @@ impl Judge {
         ix.stale = true;
         ix.skipped += 1;
         let generation = ix.generation[j];
-        ix.heap.push(Entry {
-            budget,
-            obstacle: j,
+        ix.heap.push(Stamped {
+            key: budget,
+            item: j,
             generation,
         });
         self.distances[j] = f64::NAN;
