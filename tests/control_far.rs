@@ -6,7 +6,9 @@
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use vcz::control::barrier;
 use vcz::control::far::FarRows;
+use vcz::control::qp::Constraint;
 use vcz::control::vcz::VczController;
 use vcz::control::{Action, Controller, Observation, ObstacleBall};
 use vcz::sim::{self, RunOptions};
@@ -279,4 +281,136 @@ fn without_a_cap_every_row_is_built() {
     let mut capped = FarRows::new(2.0, 0.01, 0.5, Some(4.0));
     capped.pick(&discs, None, Vector2::zeros(), 1.0);
     assert!(capped.near().is_empty());
+}
+
+/// The row `control::rows::ball_row` writes for ball `o` (its terms in its order): what a
+/// left-out row must hold at every `|u|` within the floor.
+fn written_row(
+    o: &ObstacleBall,
+    c: Vector2<f64>,
+    speed: f64,
+    (alpha, h, rc): (f64, f64, f64),
+) -> Constraint {
+    let u = o.uncertainty;
+    let grow = (speed + o.velocity.norm() + u.center_velocity) * h / 2.0;
+    let r = o.radius + grow + u.center;
+    let mut b = barrier::avoid(c, o.center, o.velocity, r, rc);
+    if u.center_velocity > 0.0 {
+        b.time_derivative -= 2.0 * (c - o.center).norm() * u.center_velocity;
+    }
+    Constraint::cbf(&b, alpha)
+}
+
+/// Whether every row left out holds, as written, at the worst `u` within the floor.
+fn left_out_hold(
+    far: &FarRows,
+    discs: &[ObstacleBall],
+    c: Vector2<f64>,
+    speed: f64,
+    k: (f64, f64, f64),
+) -> usize {
+    let mut checked = 0;
+    for (j, o) in discs.iter().enumerate() {
+        if far.near().contains(&j) {
+            continue;
+        }
+        let row = written_row(o, c, speed, k);
+        let u = -row.coef.normalize() * far.floor() * (1.0 - 1e-9);
+        assert!(
+            row.coef.dot(&u) + row.offset >= 0.0,
+            "disc {j}'s row fails within the floor"
+        );
+        checked += 1;
+    }
+    checked
+}
+
+/// Told and visiting agree through every transition the told path has: `None` now and then,
+/// a re-solve's release, a disc added in front (the count changes), moving discs that pause or
+/// hide, a still one that jumps and is listed; and every left-out row, as written, holds
+/// within the floor.
+#[test]
+fn told_and_visiting_agree_through_every_transition() {
+    let k = (2.0, 0.01, 0.5);
+    let cap = 4.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut checked, mut unvisited) = (0usize, 0usize);
+    for walk in 0..20 {
+        let mut far = FarRows::new(k.0, k.1, k.2, Some(cap));
+        let mut told = FarRows::new(k.0, k.1, k.2, Some(cap));
+        let mut discs: Vec<ObstacleBall> = (0..40 + walk)
+            .map(|_| ObstacleBall {
+                center: Vector2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0)),
+                radius: rng.random_range(0.1..2.0),
+                ..ObstacleBall::default()
+            })
+            .collect();
+        let mut c = Vector2::zeros();
+        for _ in 0..2000 {
+            let speed: f64 = rng.random_range(0.0..40.0);
+            let turn: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            c += Vector2::new(turn.cos(), turn.sin()) * speed * k.1;
+            let n = discs.len();
+            // The last five move (listed at every sample), pausing and hiding now and then.
+            let mut list: Vec<usize> = (n - 5..n).collect();
+            for d in &mut discs[n - 5..] {
+                if rng.random_bool(0.3) {
+                    d.velocity = Vector2::zeros();
+                } else {
+                    d.velocity = Vector2::new(1.0, 0.0);
+                    d.center.x += 0.01;
+                }
+                d.hidden ^= rng.random_bool(0.05);
+            }
+            if rng.random_bool(0.01) {
+                let j = rng.random_range(0..n - 5);
+                let a: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+                discs[j].center = c + Vector2::new(a.cos(), a.sin()) * 3.0;
+                list.push(j);
+                list.sort_unstable();
+            }
+            let grown = rng.random_bool(0.003);
+            if grown {
+                let front = ObstacleBall {
+                    center: Vector2::new(100.0, 0.0),
+                    radius: 1.0,
+                    ..ObstacleBall::default()
+                };
+                discs.insert(0, front);
+            }
+            let none = grown || rng.random_bool(0.03);
+            far.pick(&discs, None, c, speed);
+            told.pick(&discs, (!none).then_some(&list[..]), c, speed);
+            unvisited += usize::from(!none);
+            assert_eq!(told.near(), far.near());
+            assert_eq!(told.floor().to_bits(), far.floor().to_bits());
+            checked += left_out_hold(&far, &discs, c, speed, k);
+            if rng.random_bool(0.02) {
+                far.release(discs.len());
+                told.release(discs.len());
+            }
+        }
+    }
+    assert!(
+        checked > 10_000 && unvisited > 10_000,
+        "{checked} checked, {unvisited} told"
+    );
+}
+
+/// A total radius below zero (a negative zone radius, possible through the library only): a
+/// speed drop then moves the budget too, and the drift counts it; the row left out at speed
+/// 8 holds at speed 0 within the floor.
+#[test]
+fn a_speed_drop_counts_in_the_drift() {
+    let k = (1.0, 1.0, -5.0);
+    let mut far = FarRows::new(k.0, k.1, k.2, Some(1.0));
+    let discs = [ObstacleBall {
+        center: Vector2::new(6.0, 0.0),
+        radius: 0.1,
+        ..ObstacleBall::default()
+    }];
+    far.pick(&discs, None, Vector2::zeros(), 8.0);
+    assert!(far.near().is_empty(), "left out at speed 8");
+    far.pick(&discs, None, Vector2::zeros(), 0.0);
+    left_out_hold(&far, &discs, Vector2::zeros(), 0.0, k);
 }

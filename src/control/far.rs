@@ -8,11 +8,12 @@
 //! `|u| <= beta = alpha (d^2 - R^2) / (2 d)`, its *budget*.
 //!
 //! **Drift.** `beta = alpha/2 (d - R^2 / d)` rises with `d` at a rate in `[alpha/2, alpha]` and
-//! falls with `R` at a rate at most `alpha` while `R <= d`. The zone centre moves `|dc|` a sample
-//! and `R` grows only through the last answer's speed, by `max(0, d|u_last|) h / 2`; their sum
-//! over samples is the drift `D`. A budget computed at drift `D_k` is therefore at least
+//! moves with `R` at a rate at most `alpha` in size while `|R| <= d`. The zone centre moves
+//! `|dc|` a sample and `R` only through the last answer's speed, by `|d|u_last|| h / 2`; their
+//! sum over samples is the drift `D`. A budget computed at drift `D_k` is therefore at least
 //! `beta_k - alpha (D - D_k)` later, as long as that bound stays positive (where it first
-//! reached zero the row's `R <= d` would already fail, and before that the rates hold).
+//! reached zero `|R| <= d` would already fail, and before that the rates hold); a slack of
+//! `1e-9` of the key and the drift term covers their rounding.
 //!
 //! **The skip.** A row enters the skip with a budget of at least [`ENTER`] times the speed cap
 //! `v` (1.5 times the zone speed limit, past the box's `sqrt 2`, else twice the nominal's top
@@ -37,6 +38,13 @@ use std::collections::BinaryHeap;
 /// A row leaves the QP at a budget of `ENTER` speed caps, and comes back under one: the
 /// margin is how far the zone may drift before the row is looked at again.
 pub const ENTER: f64 = 2.0;
+
+/// A left-out row's budget bound from its key and the drift term `alpha D`, less a slack far
+/// above the rounding of the sums they are made of (increasing in `key`, so the heap's least
+/// key has the least bound).
+fn bound(key: f64, drift: f64) -> f64 {
+    key - drift - 1e-9 * (key.abs() + drift.abs())
+}
 
 /// Whether a ball's row may be left out at all: seen, without velocity or velocity error.
 fn still(o: &ObstacleBall) -> bool {
@@ -138,7 +146,7 @@ impl FarRows {
             return;
         };
         if let Some((c0, s0)) = self.last {
-            self.drift += (c - c0).norm() + (speed - s0).max(0.0) * self.half_period;
+            self.drift += (c - c0).norm() + (speed - s0).abs() * self.half_period;
         }
         self.last = Some((c, speed));
         match rewritten {
@@ -163,11 +171,12 @@ impl FarRows {
             let d = (c - o.center).norm();
             let r = radius + self.zone_radius + speed * self.half_period;
             let budget = self.alpha * (d * d - r * r) / (2.0 * d);
-            if budget >= ENTER * cap {
+            // A budget that overflowed stays in: the whole QP refuses its row (not finite).
+            if budget.is_finite() && budget >= ENTER * cap {
                 let key = budget + self.alpha * self.drift;
                 self.keys[j] = key;
                 self.balls[j] = (o.center, radius);
-                self.floor = self.floor.min(key - self.alpha * self.drift);
+                self.floor = self.floor.min(bound(key, self.alpha * self.drift));
                 if self.synced {
                     self.leave(j, key);
                 }
@@ -184,7 +193,7 @@ impl FarRows {
         // A local floor: kept in `self` it was a store per obstacle on the loop's critical path.
         let mut floor = f64::INFINITY;
         for (j, o) in obstacles.iter().enumerate() {
-            let bound = self.keys[j] - ad;
+            let bound = bound(self.keys[j], ad);
             let ball = self.balls[j];
             let radius = o.radius + o.uncertainty.center;
             if still(o) & (bound >= sc.1) & (o.center == ball.0) & (radius == ball.1) {
@@ -219,7 +228,7 @@ impl FarRows {
         while let Some(top) = self.heap.peek().copied() {
             if top.generation != self.generation[top.item] {
                 self.heap.pop();
-            } else if top.key - ad >= sc.1 {
+            } else if bound(top.key, ad) >= sc.1 {
                 break;
             } else {
                 self.heap.pop();
@@ -240,7 +249,7 @@ impl FarRows {
         self.built = built;
         while let Some(top) = self.heap.peek().copied() {
             if top.generation == self.generation[top.item] {
-                self.floor = self.floor.min(top.key - ad);
+                self.floor = self.floor.min(bound(top.key, ad));
                 break;
             }
             self.heap.pop();

@@ -52,10 +52,12 @@ pub struct Observation<'a> {
     /// One ball per obstacle, in world order (with the obstacle sensor: as estimated, with its
     /// [`ObstacleBall::uncertainty`], and [`ObstacleBall::hidden`] beyond the range).
     pub obstacles: &'a [ObstacleBall],
-    /// The obstacles whose ball may differ from the previous observation of the same source,
-    /// ascending: every other ball is that observation's, bit for bit. `None` (a source's first
-    /// observation, sensed obstacles, any caller that does not track it): any may differ. What
-    /// lets the broad phase over still obstacles ([`far`]) leave them unvisited.
+    /// The obstacles whose ball may differ from the last observation the same controller was
+    /// given, ascending: every ball not listed has the same bits as in every observation since
+    /// the last one that said `None`. `None` (a source's first observation, sensed obstacles,
+    /// any caller that does not track it, and any that changes balls it would not list): any
+    /// may differ. What lets the broad phase over still obstacles ([`far`]) leave them
+    /// unvisited; a wrapper that edits balls must list them or say `None`.
     pub rewritten: Option<&'a [usize]>,
     /// One pose per obstacle, in world order, from its motion law (or, with the obstacle
     /// sensor, as [`perceive`] estimates it from measured poses): what the `shape` model
