@@ -33,17 +33,21 @@ fn two_runs_at_once_into_one_folder_leave_one_whole_set() {
             (a.join().unwrap(), b.join().unwrap())
         });
         // One writer at a time (issue #25): a run that finds the other writing is refused
-        // with exit 2, naming it; at least one runs to a verdict.
+        // with exit 2, naming it (its pid, or, caught between taking the lock and writing its
+        // pid there, that it has not yet); at least one runs to a verdict.
         let (a, b) = (a.expect("ran"), b.expect("ran"));
         let mut ran = 0;
         for o in [&a, &b] {
+            let named = |e: &str| {
+                e.contains("another vcz is writing this folder (pid ")
+                    || e.contains(
+                        "another vcz is writing this folder (a process that has not yet \
+                         written its pid)",
+                    )
+            };
             match code(o) {
                 0 | 1 => ran += 1,
-                2 => assert!(
-                    stderr(o).contains("another vcz is writing this folder (pid "),
-                    "round {round}: {}",
-                    stderr(o)
-                ),
+                2 => assert!(named(&stderr(o)), "round {round}: {}", stderr(o)),
                 _ => panic!("round {round}: {}", stderr(o)),
             }
         }

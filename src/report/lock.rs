@@ -60,20 +60,25 @@ fn still_there(file: &File, path: &Path) -> bool {
     }
 }
 
-/// What the holder wrote: `pid N: COMMAND`, waiting briefly for a holder that has just taken
-/// the lock and not yet written it.
-fn holder(path: &Path) -> String {
+/// What the holder of the lock on `seen` (the file at `path` when it was found locked) wrote:
+/// `pid N: COMMAND`, waiting briefly for a holder that has just taken the lock and not yet
+/// written it. `None` when `seen` is no longer the file at `path`: its holder released it
+/// meanwhile (a holder removes its file), and the taker should try again.
+fn holder(path: &Path, seen: &File) -> Option<String> {
     for _ in 0..50 {
+        if !still_there(seen, path) {
+            return None;
+        }
         let mut text = String::new();
         if let Ok(mut f) = File::open(path) {
             let _ = f.read_to_string(&mut text);
         }
         if let Some(line) = text.strip_suffix('\n').filter(|t| alive(t)) {
-            return line.to_string();
+            return Some(line.to_string());
         }
         std::thread::sleep(Duration::from_millis(10));
     }
-    "a process that has not yet written its pid".into()
+    Some("a process that has not yet written its pid".into())
 }
 
 /// Whether a lock file's `pid N: ...` names a live process (a dead one's file is stale, about
@@ -112,12 +117,16 @@ impl FolderLock {
                 .map_err(io(&path))?;
             match file.try_lock() {
                 Ok(()) => {}
-                Err(TryLockError::WouldBlock) => {
-                    return Err(ReportError::Locked {
-                        path: dir.to_path_buf(),
-                        holder: holder(&path),
-                    });
-                }
+                Err(TryLockError::WouldBlock) => match holder(&path, &file) {
+                    Some(holder) => {
+                        return Err(ReportError::Locked {
+                            path: dir.to_path_buf(),
+                            holder,
+                        });
+                    }
+                    // Released while it was being read: the folder may be free now.
+                    None => continue,
+                },
                 Err(TryLockError::Error(e)) => return Err(io(&path)(e)),
             }
             if !still_there(&file, &path) {
