@@ -193,6 +193,26 @@ fn budget(o: &ObstacleBall, c: Vector2<f64>, speed: f64, (alpha, h, rc): (f64, f
     alpha * (d * d - r * r) / (2.0 * d)
 }
 
+/// `n` still discs of radius 0.1 to 2 m anywhere in an 80 m square.
+fn random_discs(rng: &mut ChaCha8Rng, n: usize) -> Vec<ObstacleBall> {
+    (0..n)
+        .map(|_| ObstacleBall {
+            center: Vector2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0)),
+            radius: rng.random_range(0.1..2.0),
+            ..ObstacleBall::default()
+        })
+        .collect()
+}
+
+/// One sample of a random walk of the zone at `c`: a speed up to 40 m/s in any direction,
+/// held for `h`; returns the speed (the answer's, which the inflation takes).
+fn random_step(rng: &mut ChaCha8Rng, c: &mut Vector2<f64>, h: f64) -> f64 {
+    let speed: f64 = rng.random_range(0.0..40.0);
+    let turn: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    *c += Vector2::new(turn.cos(), turn.sin()) * speed * h;
+    speed
+}
+
 /// Along random walks of the zone (steps up to 40 m/s, speeds that jump), with discs that now
 /// and then jump next to the zone or start to move, every row left out has its true budget above
 /// the floor, the floor is above the cap, and no moving disc is left out; told which disc may
@@ -207,18 +227,10 @@ fn every_row_left_out_keeps_its_budget_above_the_floor() {
         // The same, told at each sample which disc may have changed (`None` at the first).
         let mut told = FarRows::new(alpha, h, rc, Some(cap));
         let mut first = true;
-        let mut discs: Vec<ObstacleBall> = (0..64)
-            .map(|_| ObstacleBall {
-                center: Vector2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0)),
-                radius: rng.random_range(0.1..2.0),
-                ..ObstacleBall::default()
-            })
-            .collect();
+        let mut discs = random_discs(&mut rng, 64);
         let mut c = Vector2::zeros();
         for _ in 0..2000 {
-            let speed: f64 = rng.random_range(0.0..40.0);
-            let turn: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            c += Vector2::new(turn.cos(), turn.sin()) * speed * h;
+            let speed = random_step(&mut rng, &mut c, h);
             let changed = rng.random_range(0..64usize);
             if rng.random_bool(0.05) {
                 // Teleported next to the zone: its old budget would be far too high.
@@ -338,18 +350,10 @@ fn told_and_visiting_agree_through_every_transition() {
     for walk in 0..20 {
         let mut far = FarRows::new(k.0, k.1, k.2, Some(cap));
         let mut told = FarRows::new(k.0, k.1, k.2, Some(cap));
-        let mut discs: Vec<ObstacleBall> = (0..40 + walk)
-            .map(|_| ObstacleBall {
-                center: Vector2::new(rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0)),
-                radius: rng.random_range(0.1..2.0),
-                ..ObstacleBall::default()
-            })
-            .collect();
+        let mut discs = random_discs(&mut rng, 40 + walk);
         let mut c = Vector2::zeros();
         for _ in 0..2000 {
-            let speed: f64 = rng.random_range(0.0..40.0);
-            let turn: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            c += Vector2::new(turn.cos(), turn.sin()) * speed * k.1;
+            let speed = random_step(&mut rng, &mut c, k.1);
             let n = discs.len();
             // The last five move (listed at every sample), pausing and hiding now and then.
             let mut list: Vec<usize> = (n - 5..n).collect();
