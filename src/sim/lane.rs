@@ -129,19 +129,8 @@ impl<'w, 'c> Lane<'w, 'c> {
 
     /// Acts on the measured state and what the other bodies published.
     pub(super) fn act(&mut self, t: f64, peers: PeerView<'_>) {
-        // The fields apart from the controller, so that it can be borrowed mutably beside them.
-        let obs = observation(
-            self.measured,
-            self.truth.spin,
-            (
-                &self.balls,
-                &self.poses,
-                rewritten(&self.perception, &self.view),
-            ),
-            t,
-            peers,
-        );
-        let action = self.controller.act(&obs);
+        let (controller, obs) = self.split(t, peers);
+        let action = controller.act(&obs);
         self.acted(t, action);
     }
 
@@ -152,6 +141,17 @@ impl<'w, 'c> Lane<'w, 'c> {
         t: f64,
         peers: PeerView<'a>,
     ) -> Option<super::parallel::Job<'a>> {
+        let (controller, obs) = self.split(t, peers);
+        Some((controller.as_send()?, obs))
+    }
+
+    /// The controller and what it is given at `t`, borrowed apart (the controller mutably,
+    /// the fields its observation reads beside it).
+    fn split<'a>(
+        &'a mut self,
+        t: f64,
+        peers: PeerView<'a>,
+    ) -> (&'a mut dyn Controller, Observation<'a>) {
         let obs = observation(
             self.measured,
             self.truth.spin,
@@ -163,7 +163,7 @@ impl<'w, 'c> Lane<'w, 'c> {
             t,
             peers,
         );
-        Some((self.controller.as_send()?, obs))
+        (&mut *self.controller, obs)
     }
 
     /// Keeps the controller's action at `t` and counts it.
